@@ -1,0 +1,22 @@
+//! nimbus: self-affine clouds from quadratic Bézier curves, and mesh segmentation.
+//!
+//! # Overview
+//!
+//! The crate is laid out as a pipeline, one module per stage:
+//!
+//! - [`scene`]: scene files (RON/TOML), parsed and validated with diagnostics;
+//! - [`geom`]: quadratic Bézier curves, the QBCIFS maps, pooled IFSs and their convergence check;
+//! - [`render`]: the chaos game into a density histogram, tone mapping, figure layout;
+//! - [`output`]: PNG/GIF encoding, frame naming and atomic writes.
+//!
+//! The binary (`src/main.rs`) is a thin command-line front over these modules.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod geom;
+pub mod output;
+pub mod render;
+pub mod scene;
+
+pub use error::{Error, Result};

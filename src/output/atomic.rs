@@ -1,0 +1,106 @@
+//! Atomic writes: a temporary file in the destination's directory, renamed over the target, so
+//! that a reader (an image viewer, a CI job, a resumed render) never sees half a file.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::{Error, Result};
+
+/// Prefix of the temporary files nimbus writes next to its outputs (watchers ignore them).
+const TEMP_PREFIX: &str = ".nimbus-";
+/// Suffix of the temporary files.
+const TEMP_SUFFIX: &str = ".tmp";
+
+/// Whether `path` names one of nimbus's own temporary files.
+pub fn is_temp_file(path: &Path) -> bool {
+    path.file_name()
+        .and_then(|n| n.to_str())
+        .is_some_and(|n| n.starts_with(TEMP_PREFIX) && n.ends_with(TEMP_SUFFIX))
+}
+
+/// Writes `path` atomically: `fill` writes the content into a temporary file in the same
+/// directory, which is flushed and renamed over `path` only if `fill` succeeds. On any failure
+/// the temporary file is removed and `path` is left as it was.
+///
+/// # Errors
+/// [`Error::Write`] when the directory is missing or unwritable (user-fixable) or a write fails
+/// midway; whatever error `fill` returns.
+pub fn write_atomic<F>(path: &Path, fill: F) -> Result<()>
+where
+    F: FnOnce(&mut dyn Write) -> Result<()>,
+{
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(TEMP_PREFIX)
+        .suffix(TEMP_SUFFIX)
+        .tempfile_in(dir)
+        .map_err(|source| Error::Write {
+            path: dir.to_path_buf(),
+            source,
+            user_fixable: true,
+        })?;
+    {
+        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, tmp.as_file_mut());
+        fill(&mut buffered)?;
+        buffered.flush().map_err(|source| Error::Write {
+            path: path.to_path_buf(),
+            source,
+            user_fixable: false,
+        })?;
+    }
+    tmp.persist(path).map_err(|e| Error::Write {
+        path: path.to_path_buf(),
+        source: e.error,
+        user_fixable: false,
+    })?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failed_fill_leaves_no_file_and_no_temp() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("a.png");
+        let r = write_atomic(&target, |w| {
+            w.write_all(b"half").unwrap();
+            Err(Error::Interrupted)
+        });
+        assert!(r.is_err());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn success_replaces_target() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("a.txt");
+        std::fs::write(&target, b"old").unwrap();
+        write_atomic(&target, |w| {
+            w.write_all(b"new").map_err(|e| Error::Write {
+                path: target.clone(),
+                source: e,
+                user_fixable: false,
+            })
+        })
+        .unwrap();
+        assert_eq!(std::fs::read(&target).unwrap(), b"new");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn missing_directory_is_user_fixable() {
+        let err = write_atomic(Path::new("/nonexistent-nimbus-dir/x.png"), |_| Ok(())).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+    }
+
+    #[test]
+    fn temp_names_are_recognised() {
+        assert!(is_temp_file(Path::new("/x/.nimbus-abc123.tmp")));
+        assert!(!is_temp_file(Path::new("/x/stratus_00000.png")));
+    }
+}

@@ -1,0 +1,20 @@
+//! Output: atomic file writes, frame naming, PNG and GIF encoding.
+
+mod atomic;
+mod png;
+
+pub use atomic::{is_temp_file, write_atomic};
+pub use png::{PngCompression, encode_png, write_png};
+
+use std::path::{Path, PathBuf};
+
+/// The file name of frame `index` of a scene whose file stem is `stem`: `<stem>_NNNNN.png`,
+/// zero-padded to 5 digits, 0-based.
+pub fn frame_file_name(stem: &str, index: usize) -> String {
+    format!("{stem}_{index:05}.png")
+}
+
+/// The path of frame `index` in `dir`.
+pub fn frame_path(dir: &Path, stem: &str, index: usize) -> PathBuf {
+    dir.join(frame_file_name(stem, index))
+}

@@ -1,0 +1,1 @@
+//! Rendering: the chaos game into density histograms, tone mapping, figure layout.
