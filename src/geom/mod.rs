@@ -1,12 +1,72 @@
 //! Geometry: quadratic Bézier curves, the affine maps of the QBCIFS theorem, pooled IFSs.
 
+mod bezier;
+mod ifs;
+mod qbcifs;
+
+pub use bezier::{DeCasteljau, QuadBezier};
+pub use ifs::{CurveSpec, DIVERGENCE_THRESHOLD, Ifs, operator_norm};
+pub use qbcifs::{CurveMaps, MapKind, qbcifs_maps};
+
 use thiserror::Error;
 
 /// Why a curve or an IFS cannot be rendered.
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum GeomError {
-    /// Placeholder until the QBCIFS module lands.
-    #[error("{0}")]
-    Invalid(String),
+    /// The split parameter is outside the open interval (0, 1).
+    #[error("the split parameter u must lie strictly between 0 and 1, got {u}")]
+    InvalidSplit {
+        /// The offending value.
+        u: f64,
+    },
+    /// A coordinate is NaN or infinite.
+    #[error("non-finite coordinates in {what}")]
+    NonFinite {
+        /// What held them.
+        what: String,
+    },
+    /// An IFS needs at least one curve.
+    #[error("no curves: a cloud needs at least one curve")]
+    NoCurves,
+    /// A curve weight is not a positive finite number.
+    #[error("curve '{curve}': weight must be positive and finite, got {weight}")]
+    InvalidWeight {
+        /// The curve.
+        curve: String,
+        /// The weight.
+        weight: f64,
+    },
+    /// A curve's maps could not be built.
+    #[error("curve '{curve}': {source}")]
+    Curve {
+        /// The curve.
+        curve: String,
+        /// Why.
+        source: Box<GeomError>,
+    },
+    /// The pooled IFS does not contract on average, so the chaos game would diverge.
+    #[error(
+        "the pooled IFS diverges (top Lyapunov exponent {exponent:+.3} per step, needs to be \
+         below {threshold}); the maps with the largest norms are {}; move those curves' middle \
+         control points towards their chords or change their u",
+        culprits.join(", "),
+        threshold = DIVERGENCE_THRESHOLD
+    )]
+    Divergent {
+        /// The estimated exponent.
+        exponent: f64,
+        /// Descriptions of the maps with the largest norms, largest first.
+        culprits: Vec<String>,
+    },
+    /// An error at one frame of an animation.
+    #[error("at t = {time} s (frame {frame}): {source}")]
+    AtFrame {
+        /// Frame index, 0-based.
+        frame: usize,
+        /// Time in seconds.
+        time: f64,
+        /// Why.
+        source: Box<GeomError>,
+    },
 }
