@@ -20,3 +20,5 @@ pub mod render;
 pub mod scene;
 
 pub use error::{Error, Result};
+pub mod pipeline;
+pub mod timeline;

@@ -1,5 +1,9 @@
 //! Subcommands, one module each, and the mapping from errors to messages and exit codes.
 
+mod render;
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use clap::{Parser, Subcommand};
 
 /// nimbus: self-affine clouds from quadratic Bézier curves, and mesh segmentation.
@@ -11,11 +15,24 @@ pub(crate) struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    Render(render::RenderArgs),
+}
+
+/// Set by Ctrl-C; long renders poll it between chunks.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// Runs the chosen subcommand.
 pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {}
+    match cli.command {
+        Command::Render(args) => render::run(args, &INTERRUPTED),
+    }
+}
+
+/// Marks the process as interrupted (called from the Ctrl-C handler).
+#[allow(dead_code)]
+pub(crate) fn interrupt() {
+    INTERRUPTED.store(true, Ordering::Relaxed);
 }
 
 /// The exit code for an error: the library's own classification when it is a nimbus error,
@@ -26,7 +43,16 @@ pub(crate) fn exit_code(err: &anyhow::Error) -> u8 {
         .map_or(1, nimbus::Error::exit_code)
 }
 
-/// Prints an error with its causes to stderr.
+/// Prints an error to stderr: a scene diagnostic as a snippet of the file, anything else with
+/// its chain of causes.
 pub(crate) fn report(err: &anyhow::Error) {
+    if let Some(nimbus::Error::Scene(scene)) =
+        err.chain().find_map(|e| e.downcast_ref::<nimbus::Error>())
+    {
+        let colour = std::io::IsTerminal::is_terminal(&std::io::stderr())
+            && std::env::var_os("NO_COLOR").is_none();
+        eprint!("{}", scene.render(colour));
+        return;
+    }
     eprintln!("error: {err:#}");
 }

@@ -193,7 +193,8 @@ impl Ifs {
     pub fn sample_points(&self, count: usize, seed: u64) -> Vec<DVec2> {
         let cumulative = cumulative(&self.probabilities);
         let mut state = seed ^ 0xa11_5a3b_1e00;
-        let mut x = DVec2::ZERO;
+        // Start on the attractor: the fixed point of a map lies on it.
+        let mut x = fixed_point(&self.maps[0]).unwrap_or(DVec2::ZERO);
         let mut out = Vec::with_capacity(count);
         for i in 0..count + 64 {
             let r = splitmix(&mut state);
@@ -208,6 +209,12 @@ impl Ifs {
         }
         out
     }
+}
+
+/// The fixed point of an affine map, when its linear part does not have eigenvalue 1.
+pub fn fixed_point(m: &DAffine2) -> Option<DVec2> {
+    let a = DMat2::IDENTITY - m.matrix2;
+    (a.determinant().abs() > 1e-300).then(|| a.inverse() * m.translation)
 }
 
 /// The largest singular value of a 2x2 matrix.

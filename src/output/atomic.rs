@@ -42,6 +42,14 @@ where
             source,
             user_fixable: true,
         })?;
+    // tempfile creates files readable by the owner only; outputs get the usual mode.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = tmp
+            .as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644));
+    }
     {
         let mut buffered = std::io::BufWriter::with_capacity(1 << 16, tmp.as_file_mut());
         fill(&mut buffered)?;

@@ -13,9 +13,10 @@
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use glam::{DAffine2, DVec2};
+use glam::DAffine2;
 
 use super::rng::WyRand;
+use crate::geom::fixed_point;
 use crate::{Error, Result};
 
 /// Points per chunk (each chunk has its own random stream and warm-up).
@@ -267,11 +268,6 @@ pub fn run_chaos(job: &ChaosJob<'_>, progress: &dyn Progress) -> Result<Histogra
     }
 }
 
-fn fixed_point(m: &DAffine2) -> Option<DVec2> {
-    let a = glam::DMat2::IDENTITY - m.matrix2;
-    (a.determinant().abs() > 1e-300).then(|| a.inverse() * m.translation)
-}
-
 fn run_with<S: Select>(
     job: &ChaosJob<'_>,
     maps: &[PackedMap],
@@ -399,6 +395,7 @@ mod tests {
     use super::*;
     use crate::geom::{CurveSpec, Ifs, QuadBezier};
     use crate::render::ViewWindow;
+    use glam::DVec2;
 
     fn stratus_ifs() -> Ifs {
         let c = |pts: [(f64, f64); 3], name: &str| CurveSpec {

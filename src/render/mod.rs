@@ -1,12 +1,23 @@
 //! Rendering: the chaos game into density histograms, tone mapping, figure layout.
 
 mod chaos;
+mod frame;
+mod image;
+mod layout;
 mod rng;
+mod tonemap;
 mod view;
 
 pub use chaos::{
     CHUNK_POINTS, ChaosJob, Histogram, LANES, NoProgress, PackedMap, Progress, histogram_bytes,
     run_chaos,
 };
+pub use frame::{
+    DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, check_memory, human_bytes, render_frame,
+    warmup_for,
+};
+pub use image::{Image, Rgb};
+pub use layout::{Canvas, Layout, cloud_panel, curves_panel};
 pub use rng::{WyRand, mix};
+pub use tonemap::{ToneMap, tone_map, white_point};
 pub use view::ViewWindow;

@@ -1,0 +1,174 @@
+//! One frame: pooled IFS -> chaos game -> tone map -> layout -> image.
+
+use std::time::{Duration, Instant};
+
+use super::{
+    ChaosJob, Image, Layout, Progress, Rgb, ToneMap, ViewWindow, cloud_panel, curves_panel,
+    histogram_bytes, layout::Canvas, run_chaos, tone_map,
+};
+use crate::geom::{CurveSpec, Ifs};
+use crate::{Error, Result};
+
+/// Settings of one frame, resolved from the scene and the command line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameSettings {
+    /// Output width in pixels (the whole image).
+    pub width: u32,
+    /// Output height in pixels.
+    pub height: u32,
+    /// Supersampling factor per axis (1 = none).
+    pub supersample: u32,
+    /// Chaos-game points per frame.
+    pub points: u64,
+    /// The scene's seed.
+    pub seed: u64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Steps each walker discards; `None` derives it from the IFS's contraction rate.
+    pub warmup: Option<u32>,
+    /// Tone mapping.
+    pub tone: ToneMap,
+    /// Layout.
+    pub layout: Layout,
+    /// The world window (shared by both panels).
+    pub view: ViewWindow,
+    /// Background colour.
+    pub background: Rgb,
+    /// Foreground colour.
+    pub foreground: Rgb,
+    /// Memory budget for the histograms, in bytes.
+    pub max_memory: u64,
+}
+
+/// What rendering a frame cost and found.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FrameStats {
+    /// Time in the chaos game.
+    pub chaos: Duration,
+    /// Time tone mapping and laying out.
+    pub tone: Duration,
+    /// Output pixels with any brightness in the cloud panel.
+    pub lit_pixels: usize,
+    /// Points that landed inside the view.
+    pub inside: u64,
+    /// Steps discarded per walker.
+    pub warmup: u32,
+}
+
+/// The default memory budget for histograms: 8 GiB.
+pub const DEFAULT_MAX_MEMORY: u64 = 8 << 30;
+
+/// Steps after which a walker's starting error has shrunk by 1e-7, from the top Lyapunov
+/// exponent, clamped to [16, 100 000].
+pub fn warmup_for(ifs: &Ifs) -> u32 {
+    let lyap = ifs.lyapunov_exponent();
+    if lyap.is_nan() || lyap >= 0.0 {
+        return 100_000;
+    }
+    ((-16.2 / lyap).ceil() as u32).clamp(16, 100_000)
+}
+
+/// Checks the histogram memory of these settings against their budget.
+///
+/// # Errors
+/// [`Error::Budget`] with the estimate and the flag that raises the limit.
+pub fn check_memory(s: &FrameSettings) -> Result<()> {
+    if s.width == 0 || s.height == 0 {
+        return Err(Error::Usage(format!(
+            "canvas size {}x{} is empty",
+            s.width, s.height
+        )));
+    }
+    let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
+    let ss = u64::from(s.supersample.max(1));
+    let (rw, rh) = (u64::from(cw) * ss, u64::from(ch) * ss);
+    let too_big = rw > u64::from(u32::MAX) / 2 || rh > u64::from(u32::MAX) / 2;
+    let bytes = if too_big {
+        u64::MAX
+    } else {
+        histogram_bytes(rw as u32, rh as u32, s.threads)
+    };
+    if bytes > s.max_memory {
+        return Err(Error::Budget {
+            what: format!(
+                "the histograms of a {}x{} canvas at {}x supersampling with {} threads",
+                s.width, s.height, ss, s.threads
+            ),
+            estimate: human_bytes(bytes),
+            limit: human_bytes(s.max_memory),
+            flag: "--max-memory".into(),
+        });
+    }
+    Ok(())
+}
+
+/// Bytes as a short human-readable string.
+pub fn human_bytes(b: u64) -> String {
+    if b == u64::MAX {
+        return "more than 16 EiB".into();
+    }
+    let (v, unit) = match b {
+        b if b >= 1 << 30 => (b as f64 / f64::from(1u32 << 30), "GiB"),
+        b if b >= 1 << 20 => (b as f64 / f64::from(1u32 << 20), "MiB"),
+        b => (b as f64 / 1024.0, "KiB"),
+    };
+    format!("{v:.1} {unit}")
+}
+
+/// Renders one frame of the pooled IFS of `curves` (already pooled into `ifs`).
+///
+/// # Errors
+/// [`Error::Budget`] when the histograms exceed the budget, [`Error::Interrupted`] on
+/// cancellation.
+pub fn render_frame(
+    curves: &[CurveSpec],
+    ifs: &Ifs,
+    s: &FrameSettings,
+    frame: u64,
+    progress: &dyn Progress,
+) -> Result<(Image, FrameStats)> {
+    check_memory(s)?;
+    let ss = s.supersample.max(1);
+    let (cw, ch, x0) = cloud_panel(s.layout, s.width, s.height);
+    let warmup = s.warmup.unwrap_or_else(|| warmup_for(ifs));
+    let start = Instant::now();
+    let job = ChaosJob {
+        maps: ifs.maps(),
+        probabilities: ifs.probabilities(),
+        world_to_pixel: s.view.world_to_pixel(cw * ss, ch * ss),
+        width: cw * ss,
+        height: ch * ss,
+        points: s.points,
+        warmup,
+        seed: s.seed,
+        frame,
+        threads: s.threads,
+    };
+    let hist = run_chaos(&job, progress)?;
+    let chaos = start.elapsed();
+    let start = Instant::now();
+    let cloud = tone_map(&hist, ss, &s.tone);
+    let lit_pixels = cloud.iter().filter(|&&v| v > 0.0).count();
+    let values = match s.layout {
+        Layout::Cloud => cloud,
+        Layout::SideBySide => {
+            let mut canvas = Canvas::new(s.width, s.height);
+            let panel_w = s.width / 2;
+            let curves: Vec<_> = curves.iter().map(|c| c.curve).collect();
+            let left = curves_panel(&curves, s.view.world_to_pixel(panel_w, ch), panel_w, ch);
+            canvas.blit(&left.values, panel_w, 0);
+            canvas.blit(&cloud, cw, x0);
+            canvas.divider(x0);
+            canvas.values
+        }
+    };
+    let image = Image::from_values(&values, s.width, s.height, s.background, s.foreground);
+    let stats = FrameStats {
+        chaos,
+        tone: start.elapsed(),
+        lit_pixels,
+        inside: hist.total(),
+        warmup,
+    };
+    Ok((image, stats))
+}

@@ -1,0 +1,100 @@
+//! Colours and the 8-bit images the renderers produce.
+
+/// An sRGB colour with 8 bits per channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Rgb(pub [u8; 3]);
+
+impl Rgb {
+    /// Black.
+    pub const BLACK: Rgb = Rgb([0, 0, 0]);
+    /// White.
+    pub const WHITE: Rgb = Rgb([255, 255, 255]);
+
+    /// Parses `#rrggbb` or `#rgb`.
+    pub fn parse_hex(s: &str) -> Option<Rgb> {
+        let hex = s.strip_prefix('#')?;
+        let digit = |i: usize, len: usize| u8::from_str_radix(hex.get(i..i + len)?, 16).ok();
+        match hex.len() {
+            6 => Some(Rgb([digit(0, 2)?, digit(2, 2)?, digit(4, 2)?])),
+            3 => {
+                let d = |i| digit(i, 1).map(|v| v * 17);
+                Some(Rgb([d(0)?, d(1)?, d(2)?]))
+            }
+            _ => None,
+        }
+    }
+
+    /// Whether all three channels are equal.
+    pub fn is_grey(&self) -> bool {
+        self.0[0] == self.0[1] && self.0[1] == self.0[2]
+    }
+
+    /// `#rrggbb`.
+    pub fn to_hex(&self) -> String {
+        format!("#{:02x}{:02x}{:02x}", self.0[0], self.0[1], self.0[2])
+    }
+}
+
+/// An 8-bit image, grey (1 channel) or RGB (3 channels), row-major, top row first.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// 1 (grey) or 3 (RGB).
+    pub channels: usize,
+    /// Interleaved pixel bytes.
+    pub data: Vec<u8>,
+}
+
+impl Image {
+    /// Colours a brightness map: 0 is `background`, 1 is `foreground`, linear in between. The
+    /// image is grey when both colours are.
+    pub fn from_values(
+        values: &[f32],
+        width: u32,
+        height: u32,
+        background: Rgb,
+        foreground: Rgb,
+    ) -> Image {
+        let grey = background.is_grey() && foreground.is_grey();
+        let channels = if grey { 1 } else { 3 };
+        let (bg, fg) = (background.0.map(f32::from), foreground.0.map(f32::from));
+        let mut data = Vec::with_capacity(values.len() * channels);
+        for &v in values {
+            let v = v.clamp(0.0, 1.0);
+            for c in 0..channels {
+                data.push((bg[c] + v * (fg[c] - bg[c]) + 0.5) as u8);
+            }
+        }
+        Image {
+            width,
+            height,
+            channels,
+            data,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hex_colours_parse() {
+        assert_eq!(Rgb::parse_hex("#ff8000"), Some(Rgb([255, 128, 0])));
+        assert_eq!(Rgb::parse_hex("#fff"), Some(Rgb::WHITE));
+        assert_eq!(Rgb::parse_hex("ff8000"), None);
+        assert_eq!(Rgb::parse_hex("#ggg"), None);
+        assert_eq!(Rgb([1, 2, 255]).to_hex(), "#0102ff");
+    }
+
+    #[test]
+    fn values_become_grey_or_rgb() {
+        let g = Image::from_values(&[0.0, 0.5, 1.0], 3, 1, Rgb::BLACK, Rgb::WHITE);
+        assert_eq!((g.channels, g.data.clone()), (1, vec![0, 128, 255]));
+        let c = Image::from_values(&[1.0], 1, 1, Rgb([0, 0, 64]), Rgb([255, 200, 0]));
+        assert_eq!((c.channels, c.data), (3, vec![255, 200, 0]));
+    }
+}

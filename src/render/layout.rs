@@ -1,0 +1,188 @@
+//! Figure layout: the cloud alone, or the paper's figure layout with the curves and their
+//! control polygons in a left panel beside the cloud, both in the same view window.
+
+use glam::{DAffine2, DVec2};
+
+use crate::geom::QuadBezier;
+
+/// How a frame is laid out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Layout {
+    /// The cloud fills the image.
+    #[default]
+    Cloud,
+    /// Curves panel on the left half, cloud on the right half.
+    SideBySide,
+}
+
+/// Brightness of the control polygons' lines in the curves panel.
+const POLYGON_LEVEL: f32 = 0.4;
+/// Brightness of the curves.
+const CURVE_LEVEL: f32 = 1.0;
+/// Brightness of the control-point markers.
+const POINT_LEVEL: f32 = 0.8;
+/// Brightness of the line between the two panels.
+const DIVIDER_LEVEL: f32 = 0.25;
+/// Segments per curve when it is drawn as a polyline.
+const CURVE_SEGMENTS: usize = 96;
+
+/// The size of the cloud panel and the x offset where it starts, for an image of `w` x `h`.
+pub fn cloud_panel(layout: Layout, w: u32, h: u32) -> (u32, u32, u32) {
+    match layout {
+        Layout::Cloud => (w, h, 0),
+        Layout::SideBySide => (w - w / 2, h, w / 2),
+    }
+}
+
+/// A brightness raster that shapes are drawn into with anti-aliased edges (coverage from the
+/// distance of each pixel centre to the shape), keeping the brightest value at each pixel.
+#[derive(Debug, Clone)]
+pub struct Canvas {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Brightness per pixel, row-major.
+    pub values: Vec<f32>,
+}
+
+impl Canvas {
+    /// A black canvas.
+    pub fn new(width: u32, height: u32) -> Self {
+        Self {
+            width,
+            height,
+            values: vec![0.0; width as usize * height as usize],
+        }
+    }
+
+    /// Draws the segment a-b (pixel coordinates) with half-width `r` at brightness `level`.
+    pub fn line(&mut self, a: DVec2, b: DVec2, r: f64, level: f32) {
+        self.shape(a.min(b) - r - 1.0, a.max(b) + r + 1.0, level, |p| {
+            r + 0.5 - segment_distance(p, a, b)
+        });
+    }
+
+    /// Draws a filled disc of radius `r` around `c` at brightness `level`.
+    pub fn disc(&mut self, c: DVec2, r: f64, level: f32) {
+        self.shape(c - r - 1.0, c + r + 1.0, level, |p| r + 0.5 - p.distance(c));
+    }
+
+    fn shape(&mut self, lo: DVec2, hi: DVec2, level: f32, coverage: impl Fn(DVec2) -> f64) {
+        if !(lo.is_finite() && hi.is_finite()) {
+            return;
+        }
+        let (w, h) = (f64::from(self.width), f64::from(self.height));
+        let x0 = lo.x.clamp(0.0, w) as usize;
+        let x1 = hi.x.clamp(0.0, w).ceil() as usize;
+        let y0 = lo.y.clamp(0.0, h) as usize;
+        let y1 = hi.y.clamp(0.0, h).ceil() as usize;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let cov =
+                    coverage(DVec2::new(x as f64 + 0.5, y as f64 + 0.5)).clamp(0.0, 1.0) as f32;
+                let v = &mut self.values[y * self.width as usize + x];
+                *v = v.max(cov * level);
+            }
+        }
+    }
+
+    /// Copies `other` into this canvas with its left edge at column `x0`.
+    pub fn blit(&mut self, other: &[f32], other_w: u32, x0: u32) {
+        for (y, row) in other
+            .chunks_exact(other_w as usize)
+            .enumerate()
+            .take(self.height as usize)
+        {
+            let start = y * self.width as usize + x0 as usize;
+            let n = row.len().min(self.width as usize - x0 as usize);
+            self.values[start..start + n].copy_from_slice(&row[..n]);
+        }
+    }
+
+    /// A vertical line at column `x` (the divider between panels).
+    pub fn divider(&mut self, x: u32) {
+        if x < self.width {
+            for y in 0..self.height as usize {
+                let v = &mut self.values[y * self.width as usize + x as usize];
+                *v = v.max(DIVIDER_LEVEL);
+            }
+        }
+    }
+}
+
+fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + t * ab)
+}
+
+/// Draws the curves and their control polygons into a `w` x `h` panel through `world_to_pixel`.
+pub fn curves_panel(curves: &[QuadBezier], world_to_pixel: DAffine2, w: u32, h: u32) -> Canvas {
+    let mut canvas = Canvas::new(w, h);
+    let to_px = |p: DVec2| world_to_pixel.transform_point2(p);
+    for c in curves {
+        let [p0, p1, p2] = c.points().map(to_px);
+        canvas.line(p0, p1, 0.5, POLYGON_LEVEL);
+        canvas.line(p1, p2, 0.5, POLYGON_LEVEL);
+    }
+    for c in curves {
+        let mut prev = to_px(c.p0);
+        for i in 1..=CURVE_SEGMENTS {
+            let next = to_px(c.eval(i as f64 / CURVE_SEGMENTS as f64));
+            canvas.line(prev, next, 0.9, CURVE_LEVEL);
+            prev = next;
+        }
+    }
+    for c in curves {
+        for p in c.points() {
+            canvas.disc(to_px(p), 2.0, POINT_LEVEL);
+        }
+    }
+    canvas
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_covers_its_pixels_and_not_others() {
+        let mut c = Canvas::new(20, 10);
+        c.line(DVec2::new(2.0, 5.0), DVec2::new(18.0, 5.0), 0.5, 1.0);
+        // Pixel centres at y = 4.5 and 5.5 are half a pixel away: coverage 0.5.
+        assert!((c.values[4 * 20 + 10] - 0.5).abs() < 1e-6);
+        assert_eq!(c.values[20 + 10], 0.0);
+        assert_eq!(c.values[4 * 20 + 19], 0.0);
+    }
+
+    #[test]
+    fn panels_split_the_width() {
+        assert_eq!(cloud_panel(Layout::SideBySide, 101, 50), (51, 50, 50));
+        assert_eq!(cloud_panel(Layout::Cloud, 101, 50), (101, 50, 0));
+    }
+
+    #[test]
+    fn curves_panel_draws_the_curve_brightest() {
+        let curve = QuadBezier::new(
+            DVec2::new(-1.0, 0.0),
+            DVec2::new(0.0, 1.0),
+            DVec2::new(1.0, 0.0),
+        );
+        let view = crate::render::ViewWindow::from_centre_width(DVec2::new(0.0, 0.3), 2.4, 120, 60);
+        let canvas = curves_panel(&[curve], view.world_to_pixel(120, 60), 120, 60);
+        let at = |p: DVec2| {
+            let q = view.world_to_pixel(120, 60).transform_point2(p);
+            canvas.values[q.y as usize * 120 + q.x as usize]
+        };
+        assert!(at(curve.eval(0.3)) > 0.9);
+        // The middle of the polygon's first side is off the curve: dimmer.
+        let mid = 0.5 * (curve.p0 + curve.p1);
+        assert!(at(mid) > 0.1 && at(mid) < 0.5);
+    }
+}

@@ -1,0 +1,162 @@
+//! Tone mapping: hit counts to brightness in [0, 1], box-filtered from the supersampled raster.
+//!
+//! Every transcendental function here comes from `libm` (pure Rust), evaluated once per distinct
+//! count into a lookup table, so the same histogram gives the same bytes on every platform.
+
+use super::Histogram;
+
+/// How hit counts become brightness.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ToneMap {
+    /// Every hit pixel at full brightness on the background: the paper's pictures.
+    Points,
+    /// The shading the paper proposes: a hit pixel starts dim (`floor`) and brightens linearly
+    /// with each further hit up to full brightness at `saturation` hits (default: the white
+    /// point, the 99.5th percentile of the counts of hit pixels).
+    Density {
+        /// Brightness of a pixel hit once, in [0, 1].
+        floor: f64,
+        /// Count at which brightness reaches 1; `None` picks the white point.
+        saturation: Option<u32>,
+    },
+    /// Log density, the fractal-flame convention:
+    /// `(exposure * ln(1 + c) / ln(1 + white)) ^ (1 / gamma)`, clamped to [0, 1], where `white`
+    /// is the white point.
+    Log {
+        /// Brightness multiplier before the gamma.
+        exposure: f64,
+        /// Display gamma (> 0).
+        gamma: f64,
+    },
+}
+
+impl Default for ToneMap {
+    fn default() -> Self {
+        ToneMap::Log {
+            exposure: 1.0,
+            gamma: 2.2,
+        }
+    }
+}
+
+/// Percentile of hit-pixel counts used as the white point.
+const WHITE_PERCENTILE: f64 = 0.995;
+/// Largest lookup table; counts beyond it are evaluated directly (they are rare).
+const MAX_LUT: usize = 1 << 20;
+
+/// The count at the white-point percentile among hit pixels (1 when nothing was hit).
+pub fn white_point(hist: &Histogram) -> u32 {
+    let mut hits: Vec<u32> = hist.counts.iter().copied().filter(|&c| c > 0).collect();
+    if hits.is_empty() {
+        return 1;
+    }
+    let k = ((hits.len() - 1) as f64 * WHITE_PERCENTILE) as usize;
+    let (_, v, _) = hits.select_nth_unstable(k);
+    (*v).max(1)
+}
+
+/// Brightness of a pixel hit `c` times.
+fn brightness(tone: &ToneMap, white: u32, c: u32) -> f32 {
+    if c == 0 {
+        return 0.0;
+    }
+    let v = match *tone {
+        ToneMap::Points => 1.0,
+        ToneMap::Density { floor, saturation } => {
+            let sat = f64::from(saturation.unwrap_or(white).max(2));
+            floor + (1.0 - floor) * ((f64::from(c) - 1.0) / (sat - 1.0)).min(1.0)
+        }
+        ToneMap::Log { exposure, gamma } => {
+            let x = exposure * libm::log1p(f64::from(c)) / libm::log1p(f64::from(white.max(1)));
+            libm::pow(x.clamp(0.0, 1.0), 1.0 / gamma)
+        }
+    };
+    v.clamp(0.0, 1.0) as f32
+}
+
+/// Tone-maps a histogram rendered at `ss` x `ss` supersampling into brightness values of the
+/// output raster (`width / ss` x `height / ss`), each the mean of its subpixels' brightness.
+pub fn tone_map(hist: &Histogram, ss: u32, tone: &ToneMap) -> Vec<f32> {
+    let white = white_point(hist);
+    let lut_len = (white as usize + 2).min(MAX_LUT);
+    let lut: Vec<f32> = (0..lut_len as u32)
+        .map(|c| brightness(tone, white, c))
+        .collect();
+    let ss = ss.max(1) as usize;
+    let (w, h) = (hist.width as usize / ss, hist.height as usize / ss);
+    let stride = hist.width as usize;
+    let norm = 1.0 / (ss * ss) as f32;
+    let mut out = vec![0f32; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let mut sum = 0f32;
+            for sy in 0..ss {
+                let row = &hist.counts[(y * ss + sy) * stride + x * ss..][..ss];
+                for &c in row {
+                    sum += match lut.get(c as usize) {
+                        Some(&v) => v,
+                        None => brightness(tone, white, c),
+                    };
+                }
+            }
+            out[y * w + x] = sum * norm;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hist(counts: Vec<u32>, w: u32, h: u32) -> Histogram {
+        Histogram {
+            width: w,
+            height: h,
+            counts,
+        }
+    }
+
+    #[test]
+    fn points_is_binary_and_supersampling_averages() {
+        let h = hist(vec![0, 5, 0, 0, 1, 1, 1, 1], 4, 2);
+        assert_eq!(
+            tone_map(&h, 1, &ToneMap::Points),
+            vec![0., 1., 0., 0., 1., 1., 1., 1.]
+        );
+        assert_eq!(tone_map(&h, 2, &ToneMap::Points), vec![0.75, 0.5]);
+    }
+
+    #[test]
+    fn density_starts_dim_and_saturates() {
+        let tone = ToneMap::Density {
+            floor: 0.25,
+            saturation: Some(5),
+        };
+        let h = hist(vec![0, 1, 3, 5, 50], 5, 1);
+        let v = tone_map(&h, 1, &tone);
+        assert_eq!(v[0], 0.0);
+        assert!((v[1] - 0.25).abs() < 1e-6);
+        assert!((v[2] - 0.625).abs() < 1e-6);
+        assert_eq!(v[3], 1.0);
+        assert_eq!(v[4], 1.0);
+    }
+
+    #[test]
+    fn log_is_monotone_and_reaches_one_at_white_point() {
+        let counts: Vec<u32> = (0..1000).collect();
+        let h = hist(counts, 1000, 1);
+        let v = tone_map(&h, 1, &ToneMap::default());
+        assert!(v.windows(2).all(|p| p[0] <= p[1]));
+        assert_eq!(*v.last().unwrap(), 1.0);
+        assert!(v[1] > 0.0 && v[1] < 0.5);
+    }
+
+    #[test]
+    fn white_point_ignores_unhit_pixels() {
+        let mut counts = vec![0u32; 1000];
+        counts[0] = 7;
+        assert_eq!(white_point(&hist(counts, 1000, 1)), 7);
+        assert_eq!(white_point(&hist(vec![0; 4], 2, 2)), 1);
+    }
+}

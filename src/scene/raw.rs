@@ -1,0 +1,336 @@
+//! The scene schema as serde sees it. Range checks run inside deserialization (`try_from`
+//! newtypes), so ron and toml point their errors at the offending value.
+
+use glam::DVec2;
+use serde::Deserialize;
+
+use super::diagnostic::{suggest, with_hint};
+use crate::render::{Layout, Rgb};
+use crate::timeline::Ease;
+
+/// A finite point: `(x, y)` in RON, `[x, y]` in TOML.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(try_from = "(f64, f64)")]
+pub struct Point(pub DVec2);
+
+impl TryFrom<(f64, f64)> for Point {
+    type Error = String;
+    fn try_from((x, y): (f64, f64)) -> Result<Self, String> {
+        if x.is_finite() && y.is_finite() {
+            Ok(Point(DVec2::new(x, y)))
+        } else {
+            Err(format!(
+                "coordinates must be finite numbers, got ({x}, {y})"
+            ))
+        }
+    }
+}
+
+/// Three control points: `[(x, y), (x, y), (x, y)]` in RON, `[[x, y], ...]` in TOML.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(try_from = "Vec<Point>")]
+pub struct Control(pub [DVec2; 3]);
+
+impl TryFrom<Vec<Point>> for Control {
+    type Error = String;
+    fn try_from(v: Vec<Point>) -> Result<Self, String> {
+        match v.as_slice() {
+            [a, b, c] => Ok(Control([a.0, b.0, c.0])),
+            _ => Err(format!(
+                "a quadratic Bézier needs 3 control points, got {}",
+                v.len()
+            )),
+        }
+    }
+}
+
+/// Defines a float newtype whose range is checked during deserialization.
+macro_rules! checked_f64 {
+    ($(#[$doc:meta])* $name:ident, $ok:expr, $what:literal) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+        #[serde(try_from = "f64")]
+        pub struct $name(pub f64);
+
+        impl TryFrom<f64> for $name {
+            type Error = String;
+            fn try_from(v: f64) -> Result<Self, String> {
+                let ok: fn(f64) -> bool = $ok;
+                if ok(v) {
+                    Ok($name(v))
+                } else {
+                    Err(format!(concat!($what, ", got {}"), v))
+                }
+            }
+        }
+    };
+}
+
+checked_f64!(
+    /// The split parameter u of a curve: strictly between 0 and 1.
+    Split, |v| v > 0.0 && v < 1.0, "u must lie strictly between 0 and 1"
+);
+checked_f64!(
+    /// A positive finite number.
+    Positive, |v| v.is_finite() && v > 0.0, "must be a positive finite number"
+);
+checked_f64!(
+    /// A finite number >= 0.
+    NonNegative, |v| v.is_finite() && v >= 0.0, "must be a finite number >= 0"
+);
+checked_f64!(
+    /// A number in [0, 1].
+    Unit, |v| (0.0..=1.0).contains(&v), "must lie in [0, 1]"
+);
+
+/// Defines a string-valued enum parsed case-sensitively from a fixed list of names, with a
+/// "did you mean" for typos.
+macro_rules! named {
+    ($(#[$doc:meta])* $name:ident => $target:ty, $what:literal, { $($text:literal => $value:expr),+ $(,)? }) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+        #[serde(try_from = "String")]
+        pub struct $name(pub $target);
+
+        impl $name {
+            /// The accepted names.
+            pub const NAMES: &'static [&'static str] = &[$($text),+];
+        }
+
+        impl TryFrom<String> for $name {
+            type Error = String;
+            fn try_from(s: String) -> Result<Self, String> {
+                match s.as_str() {
+                    $($text => Ok($name($value)),)+
+                    _ => Err(with_hint(
+                        format!(concat!("unknown ", $what, " `{}`, expected one of {}"), s,
+                            Self::NAMES.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")),
+                        suggest(&s, Self::NAMES.iter().copied()),
+                    )),
+                }
+            }
+        }
+    };
+}
+
+named!(
+    /// `"cloud"` or `"side-by-side"`.
+    LayoutName => Layout, "layout", { "cloud" => Layout::Cloud, "side-by-side" => Layout::SideBySide }
+);
+named!(
+    /// `"points"`, `"density"` or `"log"`.
+    ToneName => ToneKind, "tone map", { "points" => ToneKind::Points, "density" => ToneKind::Density, "log" => ToneKind::Log }
+);
+named!(
+    /// An interpolation mode name.
+    EaseName => Ease, "interpolation", {
+        "step" => Ease::Step, "linear" => Ease::Linear, "ease-in-out" => Ease::EaseInOut, "smooth" => Ease::Smooth
+    }
+);
+
+/// Which tone map a scene names (its parameters are separate fields).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ToneKind {
+    /// Every hit pixel lit.
+    Points,
+    /// Linear brightening from a dim floor.
+    Density,
+    /// Log density.
+    Log,
+}
+
+/// `#rrggbb` or `#rgb`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(try_from = "String")]
+pub struct Colour(pub Rgb);
+
+impl TryFrom<String> for Colour {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        Rgb::parse_hex(&s)
+            .map(Colour)
+            .ok_or_else(|| format!("colour must be written #rrggbb or #rgb, got `{s}`"))
+    }
+}
+
+/// Output size in pixels, each side 1..=16384: `(w, h)` in RON, `[w, h]` in TOML.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(try_from = "(u32, u32)")]
+pub struct Size(pub u32, pub u32);
+
+/// Largest accepted side of a canvas.
+pub const MAX_SIDE: u32 = 16_384;
+
+impl TryFrom<(u32, u32)> for Size {
+    type Error = String;
+    fn try_from((w, h): (u32, u32)) -> Result<Self, String> {
+        if (1..=MAX_SIDE).contains(&w) && (1..=MAX_SIDE).contains(&h) {
+            Ok(Size(w, h))
+        } else {
+            Err(format!(
+                "canvas size must be 1..={MAX_SIDE} pixels on each side, got {w}x{h}"
+            ))
+        }
+    }
+}
+
+/// Supersampling factor per axis, 1..=8.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(try_from = "u32")]
+pub struct Supersample(pub u32);
+
+impl TryFrom<u32> for Supersample {
+    type Error = String;
+    fn try_from(v: u32) -> Result<Self, String> {
+        if (1..=8).contains(&v) {
+            Ok(Supersample(v))
+        } else {
+            Err(format!("supersample must be 1..=8, got {v}"))
+        }
+    }
+}
+
+/// The whole scene file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(rename = "Scene", deny_unknown_fields)]
+pub struct RawScene {
+    /// Output image.
+    #[serde(default)]
+    pub canvas: RawCanvas,
+    /// World window.
+    #[serde(default)]
+    pub view: RawView,
+    /// Chaos game and tone map.
+    #[serde(default)]
+    pub render: RawRender,
+    /// Frame rate and duration.
+    #[serde(default)]
+    pub timeline: RawTimeline,
+    /// The curves.
+    #[serde(default)]
+    pub curves: Vec<RawCurve>,
+    /// Mesh segmentation jobs (reserved; see the segmentation docs).
+    #[serde(default)]
+    pub jobs: Vec<RawJob>,
+}
+
+/// `canvas`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCanvas {
+    /// Output size in pixels.
+    pub size: Option<Size>,
+    /// Background colour.
+    pub background: Option<Colour>,
+    /// Foreground colour.
+    pub foreground: Option<Colour>,
+    /// Supersampling factor.
+    pub supersample: Option<Supersample>,
+    /// Layout.
+    pub layout: Option<LayoutName>,
+}
+
+/// `view`: give `centre` + `width`, or `min` + `max`, or neither for a window fitted to the
+/// attractor (`margin` applies to that fit).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawView {
+    /// Window centre.
+    #[serde(alias = "center")]
+    pub centre: Option<Point>,
+    /// Window width in world units (height follows the aspect).
+    pub width: Option<Positive>,
+    /// Lower-left corner.
+    pub min: Option<Point>,
+    /// Upper-right corner.
+    pub max: Option<Point>,
+    /// Margin of the automatic fit, as a fraction of the attractor's size.
+    pub margin: Option<NonNegative>,
+}
+
+/// `render`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRender {
+    /// Chaos-game points per frame.
+    pub points: Option<u64>,
+    /// Random seed.
+    pub seed: Option<u64>,
+    /// Tone map name.
+    pub tone: Option<ToneName>,
+    /// Log tone map: exposure.
+    pub exposure: Option<Positive>,
+    /// Log tone map: gamma.
+    pub gamma: Option<Positive>,
+    /// Density tone map: brightness of a single hit.
+    pub floor: Option<Unit>,
+    /// Density tone map: count at full brightness.
+    pub saturation: Option<u32>,
+    /// Steps each walker discards before plotting.
+    pub warmup: Option<u32>,
+}
+
+/// `timeline`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTimeline {
+    /// Frames per second.
+    pub fps: Option<Positive>,
+    /// Duration in seconds (default: the last keyframe's time).
+    pub duration: Option<NonNegative>,
+}
+
+/// One curve.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCurve {
+    /// Unique name.
+    pub name: String,
+    /// Start as a copy of this curve (its state at its first keyframe).
+    pub copy: Option<String>,
+    /// Relative selection weight of the curve's maps.
+    pub weight: Option<Positive>,
+    /// Keyframes, in increasing time.
+    #[serde(default)]
+    pub keyframes: Vec<RawKeyframe>,
+}
+
+/// One keyframe: a time and any of the curve's properties.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawKeyframe {
+    /// Time in seconds.
+    pub time: NonNegative,
+    /// P0.
+    pub p0: Option<Point>,
+    /// P1.
+    pub p1: Option<Point>,
+    /// P2.
+    pub p2: Option<Point>,
+    /// All three control points at once.
+    pub control: Option<Control>,
+    /// Split parameter.
+    pub u: Option<Split>,
+    /// Interpolation from the previous keyframe into this one.
+    pub ease: Option<EaseName>,
+}
+
+/// A mesh segmentation job (the segmentation feature fills in its meaning).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawJob {
+    /// Mesh file, relative to the scene file.
+    pub mesh: String,
+    /// Algorithm name.
+    pub method: String,
+    /// Target segment count.
+    pub k: Option<u32>,
+    /// Distance for top-down: geometric or geodesic.
+    pub distance: Option<String>,
+    /// Lloyd iterations.
+    pub iterations: Option<u32>,
+    /// Bottom-up threshold.
+    pub threshold: Option<f64>,
+    /// Seed.
+    pub seed: Option<u64>,
+}

@@ -1,0 +1,396 @@
+//! Cross-field validation: what serde cannot check value by value (names, references, keyframe
+//! order, which view fields go together), turning a raw scene into a [`Scene`].
+
+use std::collections::HashMap;
+use std::ops::Range;
+use std::path::Path;
+use std::sync::Arc;
+
+use glam::DVec2;
+
+use super::raw::{RawCurve, RawKeyframe, RawScene, RawView, ToneKind};
+use super::{CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec, suggest};
+use crate::render::{Layout, Rgb, ToneMap};
+use crate::timeline::{CurveState, Ease, Track};
+
+/// Default output size.
+pub const DEFAULT_SIZE: (u32, u32) = (800, 600);
+/// Default points per frame.
+pub const DEFAULT_POINTS: u64 = 1_000_000;
+/// Default frames per second.
+pub const DEFAULT_FPS: f64 = 24.0;
+/// Default split parameter (the paper gives none).
+pub const DEFAULT_U: f64 = 0.5;
+/// Default margin of the automatic view.
+pub const DEFAULT_MARGIN: f64 = 0.05;
+
+struct Ctx<'a> {
+    path: &'a Path,
+    text: Arc<str>,
+}
+
+impl Ctx<'_> {
+    fn err(&self, span: Option<Range<usize>>, msg: impl Into<String>) -> SceneError {
+        SceneError::new(self.path, self.text.clone(), span, msg)
+    }
+
+    /// The `nth` (0-based) occurrence of `"word"` (or `'word'`) given as the value of `key`
+    /// (`key: "word"` in RON, `key = "word"` in TOML).
+    fn value_of(&self, key: &str, word: &str, nth: usize) -> Option<Range<usize>> {
+        let mut found = Vec::new();
+        for q in ['"', '\''] {
+            let needle = format!("{q}{word}{q}");
+            for (i, m) in self.text.match_indices(&needle) {
+                let before = self.text[..i].trim_end();
+                let Some(before) = before
+                    .strip_suffix(':')
+                    .or_else(|| before.strip_suffix('='))
+                else {
+                    continue;
+                };
+                let before = before.trim_end();
+                let boundary = before.len() >= key.len()
+                    && before.ends_with(key)
+                    && before[..before.len() - key.len()]
+                        .chars()
+                        .next_back()
+                        .is_none_or(|c| !c.is_alphanumeric() && c != '_');
+                if boundary {
+                    found.push(i..i + m.len());
+                }
+            }
+        }
+        found.sort_by_key(|r| r.start);
+        found.into_iter().nth(nth)
+    }
+
+    /// The first occurrence of a bare key (`key:` in RON, `key =` in TOML) after `from`.
+    fn key(&self, key: &str, from: usize) -> Option<Range<usize>> {
+        let text = &self.text[from.min(self.text.len())..];
+        text.match_indices(key)
+            .find(|(i, _)| {
+                let before_ok = text[..*i]
+                    .chars()
+                    .next_back()
+                    .is_none_or(|c| !c.is_alphanumeric() && c != '_');
+                let after = text[i + key.len()..].trim_start();
+                before_ok && (after.starts_with(':') || after.starts_with('='))
+            })
+            .map(|(i, _)| from + i..from + i + key.len())
+    }
+}
+
+pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Scene, SceneError> {
+    let cx = Ctx { path, text };
+    let canvas = CanvasSpec {
+        width: raw.canvas.size.map_or(DEFAULT_SIZE.0, |s| s.0),
+        height: raw.canvas.size.map_or(DEFAULT_SIZE.1, |s| s.1),
+        background: raw.canvas.background.map_or(Rgb::BLACK, |c| c.0),
+        foreground: raw.canvas.foreground.map_or(Rgb::WHITE, |c| c.0),
+        supersample: raw.canvas.supersample.map_or(2, |s| s.0),
+        layout: raw.canvas.layout.map_or(Layout::Cloud, |l| l.0),
+    };
+    let view = view(&cx, &raw.view)?;
+    let r = &raw.render;
+    let points = r.points.unwrap_or(DEFAULT_POINTS);
+    if points == 0 {
+        return Err(cx.err(cx.key("points", 0), "render.points must be at least 1"));
+    }
+    let tone = match r.tone.map_or(ToneKind::Log, |t| t.0) {
+        ToneKind::Points => ToneMap::Points,
+        ToneKind::Density => ToneMap::Density {
+            floor: r.floor.map_or(0.2, |f| f.0),
+            saturation: r.saturation,
+        },
+        ToneKind::Log => ToneMap::Log {
+            exposure: r.exposure.map_or(1.0, |e| e.0),
+            gamma: r.gamma.map_or(2.2, |g| g.0),
+        },
+    };
+    let render = RenderSpec {
+        points,
+        seed: r.seed.unwrap_or(0),
+        tone,
+        warmup: r.warmup,
+    };
+    if raw.curves.is_empty() {
+        return Err(cx.err(
+            cx.key("curves", 0),
+            "the scene has no curves: a cloud needs at least one curve",
+        ));
+    }
+    let curves = curves(&cx, &raw.curves)?;
+    let last_key = curves
+        .iter()
+        .filter_map(|c| c.track.times().last().copied())
+        .fold(0.0, f64::max);
+    let fps = raw.timeline.fps.map_or(DEFAULT_FPS, |f| f.0);
+    let duration = raw.timeline.duration.map_or(last_key, |d| d.0);
+    if duration * fps > 1e6 {
+        return Err(cx.err(
+            cx.key("duration", 0).or_else(|| cx.key("fps", 0)),
+            format!("{duration} s at {fps} fps is over a million frames"),
+        ));
+    }
+    if !raw.jobs.is_empty() {
+        return Err(cx.err(
+            cx.key("jobs", 0),
+            "segmentation jobs are not supported by this version of nimbus yet; \
+             run `nimbus segment` on the mesh instead",
+        ));
+    }
+    Ok(Scene {
+        path: path.to_path_buf(),
+        canvas,
+        view,
+        render,
+        fps,
+        duration,
+        curves,
+        jobs: raw.jobs,
+    })
+}
+
+fn view(cx: &Ctx<'_>, v: &RawView) -> Result<ViewSpec, SceneError> {
+    let span = || cx.key("view", 0);
+    let window = match (v.centre, v.width) {
+        (Some(c), Some(w)) => Some(ViewSpec::Window {
+            centre: c.0,
+            width: w.0,
+        }),
+        (None, None) => None,
+        _ => return Err(cx.err(span(), "view: give both `centre` and `width`, or neither")),
+    };
+    let bounds = match (v.min, v.max) {
+        (Some(lo), Some(hi)) => {
+            if !(lo.0.x < hi.0.x && lo.0.y < hi.0.y) {
+                return Err(cx.err(
+                    cx.key("max", 0),
+                    "view: `max` must be above and right of `min`",
+                ));
+            }
+            Some(ViewSpec::Bounds {
+                min: lo.0,
+                max: hi.0,
+            })
+        }
+        (None, None) => None,
+        _ => return Err(cx.err(span(), "view: give both `min` and `max`, or neither")),
+    };
+    match (window, bounds) {
+        (Some(_), Some(_)) => Err(cx.err(
+            span(),
+            "view: give `centre`/`width` or `min`/`max`, not both",
+        )),
+        (Some(_), None) | (None, Some(_)) if v.margin.is_some() => Err(cx.err(
+            cx.key("margin", 0),
+            "view: `margin` applies only to the automatic view (no centre/width or min/max)",
+        )),
+        (Some(w), None) => Ok(w),
+        (None, Some(b)) => Ok(b),
+        (None, None) => Ok(ViewSpec::Auto {
+            margin: v.margin.map_or(DEFAULT_MARGIN, |m| m.0),
+        }),
+    }
+}
+
+/// A keyframe with every property known or not yet.
+#[derive(Clone, Copy)]
+struct Partial {
+    time: f64,
+    points: [Option<DVec2>; 3],
+    u: Option<f64>,
+    ease: Ease,
+}
+
+fn partial(
+    cx: &Ctx<'_>,
+    name_span: &Option<Range<usize>>,
+    curve: &str,
+    i: usize,
+    k: &RawKeyframe,
+) -> Result<Partial, SceneError> {
+    let mut points = [k.p0.map(|p| p.0), k.p1.map(|p| p.0), k.p2.map(|p| p.0)];
+    if let Some(c) = k.control {
+        if points.iter().any(Option::is_some) {
+            return Err(cx.err(
+                name_span.clone(),
+                format!(
+                    "curve '{curve}', keyframe {i}: give `control` or `p0`/`p1`/`p2`, not both"
+                ),
+            ));
+        }
+        points = c.0.map(Some);
+    }
+    Ok(Partial {
+        time: k.time.0,
+        points,
+        u: k.u.map(|u| u.0),
+        ease: k.ease.map_or(Ease::Linear, |e| e.0),
+    })
+}
+
+fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError> {
+    let mut seen: HashMap<&str, usize> = HashMap::new();
+    let mut name_spans = Vec::with_capacity(raw.len());
+    for (i, c) in raw.iter().enumerate() {
+        let nth = raw[..i].iter().filter(|r| r.name == c.name).count();
+        let span = cx.value_of("name", &c.name, nth);
+        if c.name.trim().is_empty() {
+            return Err(cx.err(span, format!("curve {i} has an empty name")));
+        }
+        if let Some(&first) = seen.get(c.name.as_str()) {
+            return Err(cx.err(
+                span,
+                format!(
+                    "curve name '{}' is used twice (curves {first} and {i})",
+                    c.name
+                ),
+            ));
+        }
+        seen.insert(&c.name, i);
+        name_spans.push(span);
+    }
+    for c in raw {
+        if let Some(src) = &c.copy {
+            if !seen.contains_key(src.as_str()) {
+                return Err(cx
+                    .err(
+                        cx.value_of("copy", src, 0),
+                        format!("curve '{}' copies '{src}', which does not exist", c.name),
+                    )
+                    .with_help(suggest(src, raw.iter().map(|r| r.name.as_str()))));
+            }
+        }
+    }
+    let mut resolved: Vec<Option<Track>> = vec![None; raw.len()];
+    for i in 0..raw.len() {
+        resolve(
+            cx,
+            raw,
+            &seen,
+            &name_spans,
+            i,
+            &mut resolved,
+            &mut Vec::new(),
+        )?;
+    }
+    Ok(raw
+        .iter()
+        .zip(resolved)
+        .map(|(c, t)| CurveTrack {
+            name: c.name.clone(),
+            weight: c.weight.map_or(1.0, |w| w.0),
+            track: t.expect("every curve resolved"),
+        })
+        .collect())
+}
+
+/// Resolves curve `i`'s track, resolving the curve it copies first (with cycle detection).
+fn resolve(
+    cx: &Ctx<'_>,
+    raw: &[RawCurve],
+    index: &HashMap<&str, usize>,
+    spans: &[Option<Range<usize>>],
+    i: usize,
+    done: &mut Vec<Option<Track>>,
+    stack: &mut Vec<usize>,
+) -> Result<(), SceneError> {
+    if done[i].is_some() {
+        return Ok(());
+    }
+    let c = &raw[i];
+    if stack.contains(&i) {
+        let names: Vec<&str> = stack.iter().map(|&j| raw[j].name.as_str()).collect();
+        return Err(cx.err(
+            spans[i].clone(),
+            format!(
+                "curves copy each other in a cycle: {} -> {}",
+                names.join(" -> "),
+                c.name
+            ),
+        ));
+    }
+    let mut keys: Vec<Partial> = Vec::new();
+    if let Some(src) = &c.copy {
+        let j = index[src.as_str()];
+        stack.push(i);
+        resolve(cx, raw, index, spans, j, done, stack)?;
+        stack.pop();
+        let src_track = done[j].as_ref().expect("resolved above");
+        let t0 = src_track.times()[0];
+        let s = src_track.states()[0];
+        keys.push(Partial {
+            time: t0,
+            points: s.points.map(Some),
+            u: Some(s.u),
+            ease: Ease::Linear,
+        });
+    }
+    for (k, key) in c.keyframes.iter().enumerate() {
+        let p = partial(cx, &spans[i], &c.name, k, key)?;
+        match keys.last_mut() {
+            // A keyframe at the copy's start time overrides the copied state there.
+            Some(last) if last.time == p.time && k == 0 && c.copy.is_some() => {
+                for (a, b) in last.points.iter_mut().zip(p.points) {
+                    *a = b.or(*a);
+                }
+                last.u = p.u.or(last.u);
+            }
+            Some(last) if p.time <= last.time => {
+                return Err(cx.err(
+                    spans[i].clone(),
+                    format!(
+                        "curve '{}': keyframe {k} at t = {} s does not come after the previous one at t = {} s; keyframe times must increase",
+                        c.name, p.time, last.time
+                    ),
+                ));
+            }
+            _ => keys.push(p),
+        }
+    }
+    let Some(first) = keys.first() else {
+        return Err(cx.err(
+            spans[i].clone(),
+            format!(
+                "curve '{}' has no keyframes (and copies no other curve)",
+                c.name
+            ),
+        ));
+    };
+    let missing: Vec<&str> = ["p0", "p1", "p2"]
+        .iter()
+        .zip(first.points)
+        .filter(|(_, p)| p.is_none())
+        .map(|(n, _)| *n)
+        .collect();
+    if !missing.is_empty() {
+        return Err(cx.err(
+            spans[i].clone(),
+            format!(
+                "curve '{}': its first keyframe must give every control point; missing {}",
+                c.name,
+                missing.join(", ")
+            ),
+        ));
+    }
+    // Properties a keyframe leaves out hold their previous value.
+    let mut state = CurveState {
+        points: first.points.map(|p| p.unwrap_or_default()),
+        u: first.u.unwrap_or(DEFAULT_U),
+    };
+    let mut track = Vec::with_capacity(keys.len());
+    for k in keys {
+        for (s, p) in state.points.iter_mut().zip(k.points) {
+            if let Some(p) = p {
+                *s = p;
+            }
+        }
+        if let Some(u) = k.u {
+            state.u = u;
+        }
+        track.push((k.time, state, k.ease));
+    }
+    done[i] = Some(Track::new(track));
+    Ok(())
+}
