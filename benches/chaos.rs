@@ -1,1 +1,101 @@
-fn main() {}
+//! Chaos-game kernel benchmark: points per second, wall and CPU time, for 8 and 32 maps,
+//! 1024² and 4096² histograms, uniform and weighted selection, 1 and 2 threads.
+//!
+//! Run: `cargo bench --bench chaos` (add `-- --quick` for fewer points). CPU time is read from
+//! `/proc/self/stat` (user + system, all threads), so on a shared machine the CPU figure is the
+//! one that compares across runs.
+
+use std::time::Instant;
+
+use glam::{DAffine2, DMat2, DVec2};
+use nimbus::render::{ChaosJob, NoProgress, ViewWindow, WyRand, run_chaos};
+
+/// User + system CPU seconds of this process, all threads.
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the command name, which is in parentheses and may hold spaces.
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    // utime and stime are fields 14 and 15 of the file, 12 and 13 after the name.
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+/// `n` random contractive maps: rotation, scales in 0.35..0.65, a little shear, spread
+/// translations, so the attractor covers the view.
+fn random_maps(n: usize, seed: u64) -> Vec<DAffine2> {
+    let mut r = WyRand::new(seed);
+    let mut f = move || f64::from(r.next_f32());
+    (0..n)
+        .map(|_| {
+            let angle = f() * std::f64::consts::TAU;
+            let (sx, sy) = (0.35 + 0.3 * f(), 0.35 + 0.3 * f());
+            let shear = 0.2 * (f() - 0.5);
+            let rot = DMat2::from_angle(angle);
+            let m = rot * DMat2::from_cols(DVec2::new(sx, 0.0), DVec2::new(shear, sy));
+            DAffine2::from_mat2_translation(m, DVec2::new(2.0 * f() - 1.0, 2.0 * f() - 1.0))
+        })
+        .collect()
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let points: u64 = if quick { 10_000_000 } else { 60_000_000 };
+    println!("chaos-game kernel: {points} points per case; M points/s (wall) and per CPU-second");
+    println!("{:<5} {:<11} {:<9} {:>7} {:>10} {:>10} {:>8}", "maps", "histogram", "select", "threads", "wall M/s", "CPU M/s", "hit %");
+    for &n in &[8usize, 32] {
+        let maps = random_maps(n, 7 + n as u64);
+        // Fit the view to a sample of the attractor.
+        let probe = nimbus::geom::fixed_point(&maps[0]).unwrap_or(DVec2::ZERO);
+        let (mut lo, mut hi, mut x) = (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN), probe);
+        let mut r = WyRand::new(1);
+        for i in 0..200_000 {
+            x = maps[(r.next_u64() % n as u64) as usize].transform_point2(x);
+            if i > 100 {
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+        }
+        for &side in &[1024u32, 4096] {
+            let view = ViewWindow::fit(lo, hi, 0.0, side, side);
+            for weighted in [false, true] {
+                let probabilities: Vec<f64> = if weighted {
+                    (0..n).map(|i| 1.0 + (i % 4) as f64).collect()
+                } else {
+                    vec![1.0; n]
+                };
+                let total: f64 = probabilities.iter().sum();
+                let probabilities: Vec<f64> = probabilities.iter().map(|p| p / total).collect();
+                for threads in [1usize, 2] {
+                    let job = ChaosJob {
+                        maps: &maps,
+                        probabilities: &probabilities,
+                        world_to_pixel: view.world_to_pixel(side, side),
+                        width: side,
+                        height: side,
+                        points,
+                        warmup: 32,
+                        seed: 3,
+                        frame: 0,
+                        threads,
+                    };
+                    let (c0, t0) = (cpu_seconds(), Instant::now());
+                    let hist = run_chaos(&job, &NoProgress).expect("benchmark render");
+                    let wall = t0.elapsed().as_secs_f64();
+                    let cpu = (cpu_seconds() - c0).max(1e-9);
+                    let hit = 100.0 * hist.hit_pixels() as f64 / f64::from(side * side);
+                    println!(
+                        "{:<5} {:<11} {:<9} {:>7} {:>10.1} {:>10.1} {:>8.1}",
+                        n,
+                        format!("{side}x{side}"),
+                        if weighted { "weighted" } else { "uniform" },
+                        threads,
+                        points as f64 / wall / 1e6,
+                        points as f64 / cpu / 1e6,
+                        hit
+                    );
+                }
+            }
+        }
+    }
+}
