@@ -42,7 +42,10 @@ fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let points: u64 = if quick { 10_000_000 } else { 60_000_000 };
     println!("chaos-game kernel: {points} points per case; M points/s (wall) and per CPU-second");
-    println!("{:<5} {:<11} {:<9} {:>7} {:>10} {:>10} {:>8}", "maps", "histogram", "select", "threads", "wall M/s", "CPU M/s", "hit %");
+    println!(
+        "{:<5} {:<11} {:<9} {:>7} {:>10} {:>10} {:>8}",
+        "maps", "histogram", "select", "threads", "wall M/s", "CPU M/s", "hit %"
+    );
     for &n in &[8usize, 32] {
         let maps = random_maps(n, 7 + n as u64);
         // Fit the view to a sample of the attractor.

@@ -1,0 +1,114 @@
+//! Bad scenes and flags: a clear message naming the file, line and column, exit code 2, no
+//! output file.
+
+use crate::util::*;
+
+/// Runs `render` on a scene with `text` and returns (exit code, stderr, files written).
+fn render_bad(name: &str, text: &str, extra: &[&str]) -> (i32, String, Vec<String>) {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), name, text);
+    let out = dir.path().join("out");
+    let mut args = vec![
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let r = run(&args);
+    (r.status.code().unwrap_or(-1), stderr(&r), entries(&out))
+}
+
+const CURVE: &str = r#"(name: "c", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),"#;
+
+#[test]
+fn split_outside_unit_interval_points_at_the_value() {
+    let text = ron_scene(
+        "",
+        r#"(name: "c", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0), u: 1.5)]),"#,
+    );
+    let (code, err, files) = render_bad("u.ron", &text, &[]);
+    assert_eq!(code, 2);
+    assert!(err.contains("u must lie strictly between 0 and 1"), "{err}");
+    // Line 6, column 74 is the bad value; the snippet shows its line.
+    assert!(err.contains("u.ron:6:74"), "{err}");
+    assert!(err.contains("u: 1.5"), "{err}");
+    assert!(files.is_empty());
+}
+
+#[test]
+fn nan_and_infinite_coordinates_are_refused() {
+    for bad in ["NaN", "inf"] {
+        let text = ron_scene(
+            "",
+            &format!(
+                r#"(name: "c", keyframes: [(time: 0, p0: ({bad}, 0), p1: (1, 2), p2: (2, 0))]),"#
+            ),
+        );
+        let (code, err, files) = render_bad("nan.ron", &text, &[]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("finite"), "{err}");
+        assert!(files.is_empty());
+    }
+}
+
+#[test]
+fn zero_curves_is_an_error() {
+    let (code, err, _) = render_bad("empty.ron", &ron_scene("", ""), &[]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no curves"), "{err}");
+}
+
+#[test]
+fn zero_size_canvas_is_an_error() {
+    let text = ron_scene("", CURVE).replace("size: (64, 32)", "size: (0, 32)");
+    let (code, err, files) = render_bad("zero.ron", &text, &[]);
+    assert_eq!(code, 2);
+    assert!(err.contains("canvas size"), "{err}");
+    assert!(files.is_empty());
+    let (code, err, _) = render_bad("zero2.ron", &ron_scene("", CURVE), &["--size", "0x10"]);
+    assert_eq!(code, 2, "{err}");
+}
+
+#[test]
+fn divergent_pooled_ifs_names_the_curves() {
+    let curves = r#"(name: "wide", keyframes: [(time: 0, p0: (0, 0), p1: (3, 1), p2: (1, 0))]),
+        (name: "tall", keyframes: [(time: 0, p0: (0, 0), p1: (1, 3), p2: (0, 1))]),"#;
+    let (code, err, files) = render_bad("div.ron", &ron_scene("", curves), &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("diverges"), "{err}");
+    assert!(err.contains("'wide'") || err.contains("'tall'"), "{err}");
+    assert!(files.is_empty());
+}
+
+#[test]
+fn canvas_over_the_memory_budget_is_refused_with_the_estimate() {
+    let text = ron_scene("", CURVE).replace(
+        "size: (64, 32), supersample: 1",
+        "size: (16384, 16384), supersample: 8",
+    );
+    let (code, err, files) = render_bad("huge.ron", &text, &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("GiB") && err.contains("--max-memory"), "{err}");
+    assert!(files.is_empty());
+}
+
+#[test]
+fn unknown_field_suggests_the_nearest_name() {
+    let text = ron_scene("    rendr: (),", CURVE);
+    let (code, err, _) = render_bad("typo.ron", &text, &[]);
+    assert_eq!(code, 2);
+    assert!(err.contains("did you mean `render`?"), "{err}");
+}
+
+#[test]
+fn missing_scene_file_is_bad_input() {
+    let r = run(&[
+        "render",
+        "/nonexistent/scene.ron",
+        "-o",
+        "/tmp/nimbus-never",
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(stderr(&r).contains("/nonexistent/scene.ron"));
+}

@@ -1,0 +1,61 @@
+//! Helpers shared by the integration tests: running the binary, temporary scenes, decoding PNGs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The built `nimbus` binary.
+pub fn nimbus() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_nimbus"));
+    c.env_remove("NO_COLOR").env("CI", "1");
+    c
+}
+
+/// Runs `nimbus` with `args` and returns its output.
+pub fn run(args: &[&str]) -> Output {
+    nimbus().args(args).output().expect("run nimbus")
+}
+
+/// The repository root (for bundled scenes).
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Writes `text` to `dir/name` and returns the path.
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("write fixture");
+    p
+}
+
+/// Decodes a PNG into (width, height, channels, pixels).
+pub fn decode_png(path: &Path) -> (u32, u32, usize, Vec<u8>) {
+    let img = image::open(path).unwrap_or_else(|e| panic!("decode {}: {e}", path.display()));
+    let (w, h) = (img.width(), img.height());
+    let channels = usize::from(img.color().channel_count());
+    (w, h, channels, img.into_bytes())
+}
+
+/// stderr as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The entries of a directory, sorted.
+pub fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .map(|r| {
+            r.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+/// A small static scene in RON with the given curves block and extra top-level fields.
+pub fn ron_scene(extra: &str, curves: &str) -> String {
+    format!(
+        "Scene(\n    canvas: (size: (64, 32), supersample: 1),\n    render: (points: 20000, seed: 3),\n{extra}\n    curves: [\n{curves}\n    ],\n)\n"
+    )
+}
