@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use crate::output::{PngCompression, frame_path, write_png};
-use crate::render::{FrameSettings, FrameStats, Image, Progress, render_frame};
+use crate::render::{FrameSettings, FrameStats, Image, Layout, Progress, render_frame};
 use crate::scene::Scene;
 use crate::{Error, Result};
 
@@ -101,6 +101,8 @@ pub struct Overrides {
     pub threads: Option<usize>,
     /// Histogram memory budget in bytes.
     pub max_memory: Option<u64>,
+    /// Layout (the storyboard forces side-by-side).
+    pub layout: Option<Layout>,
 }
 
 /// The number of threads to use when none is given: the machine's parallelism.
@@ -118,7 +120,8 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
     if width == 0 || height == 0 {
         return Err(Error::Usage(format!("--size {width}x{height} is empty")));
     }
-    let view = scene.resolve_view(width, height)?;
+    let layout = o.layout.unwrap_or(scene.canvas.layout);
+    let view = scene.resolve_view(width, height, layout)?;
     Ok(FrameSettings {
         width,
         height,
@@ -128,7 +131,7 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         threads: o.threads.unwrap_or_else(default_threads).max(1),
         warmup: scene.render.warmup,
         tone: scene.render.tone,
-        layout: scene.canvas.layout,
+        layout,
         view,
         background: scene.canvas.background,
         foreground: scene.canvas.foreground,
@@ -167,60 +170,241 @@ pub fn render_scene_frame(
     render_frame(&curves, &ifs, settings, i as u64, reporter)
 }
 
-/// What a render wrote.
+/// What a render wrote and what it cost.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RenderReport {
     /// The PNG frames, in frame order.
     pub frames: Vec<PathBuf>,
-    /// Time in the chaos game, summed over frames.
+    /// The GIF, when one was written.
+    pub gif: Option<PathBuf>,
+    /// Time in the chaos game, summed over frames (exceeds the wall time when frames render in
+    /// parallel).
     pub chaos: Duration,
-    /// Time tone mapping, summed.
+    /// Time tone mapping and laying out, summed.
     pub tone: Duration,
-    /// Time encoding and writing, summed.
+    /// Time encoding and writing, summed (overlapped with rendering).
     pub encode: Duration,
     /// Wall time of the whole render.
     pub wall: Duration,
+    /// Whether frames were rendered in parallel (one thread each) rather than one at a time
+    /// with every thread on the frame.
+    pub frames_in_parallel: bool,
 }
 
-/// Renders the selected frames of `scene` to `<dir>/<stem>_NNNNN.png`, creating `dir` if needed.
+/// Where and how an animation is written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputOptions {
+    /// Output directory (created if missing).
+    pub dir: PathBuf,
+    /// Write `<stem>_NNNNN.png` frames.
+    pub png: bool,
+    /// Write `<stem>.gif`.
+    pub gif: bool,
+    /// PNG compression.
+    pub compression: PngCompression,
+}
+
+/// Whether frames of `points` each should render in parallel, one thread per frame: when a frame
+/// has too few chunks to keep every thread busy, a frame per thread balances better. The pixels
+/// are the same either way.
+pub fn frames_in_parallel(points: u64, threads: usize, frames: usize) -> bool {
+    let chunks = points.div_ceil(crate::render::CHUNK_POINTS);
+    threads > 1 && frames > 1 && chunks < 8 * threads as u64
+}
+
+/// Renders the selected frames of `scene`: PNG frames `<dir>/<stem>_NNNNN.png` and/or a looping
+/// GIF `<dir>/<stem>.gif` at the scene's frame rate. Encoding runs on its own thread, overlapped
+/// with the rendering of later frames.
 ///
 /// # Errors
-/// [`Error::Write`] when `dir` cannot be created or a frame cannot be written; the errors of
-/// [`render_scene_frame`].
-pub fn render_frames(
+/// [`Error::Write`] when `dir` cannot be created or an output cannot be written; the errors of
+/// [`render_scene_frame`]. Outputs already written stay (each is complete); a GIF is written
+/// only when every frame succeeded.
+pub fn render_animation(
     scene: &Scene,
     settings: &FrameSettings,
     selection: FrameSelection,
-    dir: &Path,
-    compression: PngCompression,
+    out: &OutputOptions,
     reporter: &dyn Reporter,
 ) -> Result<RenderReport> {
     let start = Instant::now();
     let indices = selection.indices(scene.frame_count())?;
     crate::render::check_memory(settings)?;
-    prepare_dir(dir)?;
+    prepare_dir(&out.dir)?;
     let stem = scene.stem();
-    let mut report = RenderReport::default();
-    for i in indices {
-        let (image, stats) = render_scene_frame(scene, settings, i, reporter)?;
-        let t = Instant::now();
-        let path = frame_path(dir, &stem, i);
-        write_png(
-            &path,
-            &image.data,
-            image.width,
-            image.height,
-            image.channels,
-            compression,
-        )?;
-        report.encode += t.elapsed();
-        report.chaos += stats.chaos;
-        report.tone += stats.tone;
-        reporter.frame_done(i, &path, &stats);
-        report.frames.push(path);
+    let parallel = frames_in_parallel(settings.points, settings.threads, indices.len());
+    let delays = crate::output::gif_delays(scene.fps, indices.len());
+    let gif_path = out.dir.join(format!("{stem}.gif"));
+    let (tx, rx) = std::sync::mpsc::sync_channel::<(usize, Image, FrameStats)>(4);
+    std::thread::scope(|scope| {
+        let encoder = scope.spawn(|| encode_frames(rx, out, &stem, &gif_path, &delays, reporter));
+        let rendered = render_in_order(
+            scene,
+            settings,
+            indices.clone(),
+            parallel,
+            reporter,
+            |i, image, stats| tx.send((i, image, stats)).is_ok(),
+        );
+        drop(tx);
+        let encoded = encoder
+            .join()
+            .unwrap_or_else(|_| Err(Error::Usage("the encoder thread panicked".into())));
+        let (chaos, tone) = rendered?;
+        let mut report = encoded?;
+        report.chaos = chaos;
+        report.tone = tone;
+        report.wall = start.elapsed();
+        report.frames_in_parallel = parallel;
+        Ok(report)
+    })
+}
+
+/// Renders `indices` and hands each frame to `sink` in frame order; stops early when `sink`
+/// returns false (the encoder failed). Returns the summed chaos and tone-map times.
+fn render_in_order(
+    scene: &Scene,
+    settings: &FrameSettings,
+    indices: std::ops::Range<usize>,
+    parallel: bool,
+    reporter: &dyn Reporter,
+    mut sink: impl FnMut(usize, Image, FrameStats) -> bool,
+) -> Result<(Duration, Duration)> {
+    let (mut chaos, mut tone) = (Duration::ZERO, Duration::ZERO);
+    if !parallel {
+        for i in indices {
+            let (image, stats) = render_scene_frame(scene, settings, i, reporter)?;
+            chaos += stats.chaos;
+            tone += stats.tone;
+            if !sink(i, image, stats) {
+                break;
+            }
+        }
+        return Ok((chaos, tone));
     }
-    report.wall = start.elapsed();
+    let single = FrameSettings {
+        threads: 1,
+        ..settings.clone()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(settings.threads)
+        .build()
+        .map_err(|e| Error::Usage(format!("cannot start {} threads: {e}", settings.threads)))?;
+    let all: Vec<usize> = indices.collect();
+    for group in all.chunks(settings.threads) {
+        use rayon::prelude::*;
+        let frames: Vec<Result<(Image, FrameStats)>> = pool.install(|| {
+            group
+                .par_iter()
+                .map(|&i| render_scene_frame(scene, &single, i, reporter))
+                .collect()
+        });
+        for (&i, frame) in group.iter().zip(frames) {
+            let (image, stats) = frame?;
+            chaos += stats.chaos;
+            tone += stats.tone;
+            if !sink(i, image, stats) {
+                return Ok((chaos, tone));
+            }
+        }
+    }
+    Ok((chaos, tone))
+}
+
+/// The encoder thread: PNG frames and the GIF, in frame order.
+fn encode_frames(
+    rx: std::sync::mpsc::Receiver<(usize, Image, FrameStats)>,
+    out: &OutputOptions,
+    stem: &str,
+    gif_path: &Path,
+    delays: &[u16],
+    reporter: &dyn Reporter,
+) -> Result<RenderReport> {
+    let mut report = RenderReport::default();
+    let mut gif: Option<crate::output::GifSequence> = None;
+    for (n, (i, image, stats)) in rx.into_iter().enumerate() {
+        let t = Instant::now();
+        let path = frame_path(&out.dir, stem, i);
+        if out.png {
+            write_png(
+                &path,
+                &image.data,
+                image.width,
+                image.height,
+                image.channels,
+                out.compression,
+            )?;
+        }
+        if out.gif {
+            if gif.is_none() {
+                let palette = image
+                    .indexed
+                    .as_ref()
+                    .map(|ix| ix.palette.clone())
+                    .unwrap_or_default();
+                gif = Some(crate::output::GifSequence::create(
+                    gif_path,
+                    image.width,
+                    image.height,
+                    &palette,
+                )?);
+            }
+            if let Some(g) = gif.as_mut() {
+                g.add(&image, delays.get(n).copied().unwrap_or(2))?;
+            }
+        }
+        report.encode += t.elapsed();
+        reporter.frame_done(i, &path, &stats);
+        if out.png {
+            report.frames.push(path);
+        }
+    }
+    if let Some(g) = gif {
+        let t = Instant::now();
+        g.finish()?;
+        report.encode += t.elapsed();
+        report.gif = Some(gif_path.to_path_buf());
+    }
     Ok(report)
+}
+
+/// Renders `rows` frames spread evenly over the animation (first and last included), each as
+/// a side-by-side row of `settings`' size, stacked into one image: the layout of the paper's
+/// Figures 1 and 2. `settings` should have been resolved with the side-by-side layout.
+///
+/// # Errors
+/// [`Error::Usage`] for zero rows; the errors of [`render_scene_frame`].
+pub fn render_storyboard(
+    scene: &Scene,
+    settings: &FrameSettings,
+    rows: usize,
+    reporter: &dyn Reporter,
+) -> Result<Image> {
+    if rows == 0 {
+        return Err(Error::Usage("--storyboard needs at least 1 row".into()));
+    }
+    let count = scene.frame_count();
+    let mut levels = Vec::new();
+    let mut palette = Vec::new();
+    for r in 0..rows {
+        let i = if rows == 1 {
+            count - 1
+        } else {
+            (r * (count - 1) + (rows - 1) / 2) / (rows - 1)
+        };
+        let (image, _) = render_scene_frame(scene, settings, i, reporter)?;
+        let ix = image
+            .indexed
+            .ok_or_else(|| Error::Usage("storyboard rows must be indexed".into()))?;
+        if r > 0 {
+            // A dim line between rows.
+            levels.extend(std::iter::repeat_n(64u8, settings.width as usize));
+        }
+        levels.extend_from_slice(&ix.levels);
+        palette = ix.palette;
+    }
+    let height = (levels.len() / settings.width as usize) as u32;
+    Ok(Image::from_levels(levels, settings.width, height, palette))
 }
 
 /// Creates the output directory (and parents) when missing.
@@ -245,6 +429,14 @@ pub fn prepare_dir(dir: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn parallel_frames_only_when_chunks_are_few() {
+        assert!(frames_in_parallel(200_000, 2, 10));
+        assert!(!frames_in_parallel(200_000, 2, 1));
+        assert!(!frames_in_parallel(200_000, 1, 10));
+        assert!(!frames_in_parallel(20_000_000, 2, 10));
+    }
 
     #[test]
     fn frame_ranges_parse_like_rust() {

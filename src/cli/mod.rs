@@ -1,5 +1,6 @@
 //! Subcommands, one module each, and the mapping from errors to messages and exit codes.
 
+mod check;
 mod render;
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -17,6 +18,7 @@ pub(crate) struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     Render(render::RenderArgs),
+    Check(check::CheckArgs),
 }
 
 /// Set by Ctrl-C; long renders poll it between chunks.
@@ -26,6 +28,7 @@ static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Render(args) => render::run(args, &INTERRUPTED),
+        Command::Check(args) => check::run(args),
     }
 }
 

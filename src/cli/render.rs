@@ -9,7 +9,11 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use nimbus::output::PngCompression;
-use nimbus::pipeline::{FrameSelection, Overrides, Reporter, frame_settings, render_frames};
+use nimbus::pipeline::{
+    FrameSelection, OutputOptions, Overrides, Reporter, frame_settings, render_animation,
+    render_storyboard,
+};
+use nimbus::render::Layout;
 use nimbus::render::{FrameStats, Progress};
 
 /// Render a scene's frames to PNG files named `<scene-stem>_NNNNN.png`.
@@ -34,6 +38,16 @@ pub(crate) struct RenderArgs {
     /// PNG compression: `fast` (quick, large) or `small` (slower, about half the size).
     #[arg(long, default_value = "small", value_parser = parse_compression)]
     compression: PngCompression,
+    /// Also write `<scene-stem>.gif`, looping at the scene's frame rate.
+    #[arg(long)]
+    gif: bool,
+    /// Skip the PNG frames (with --gif).
+    #[arg(long, requires = "gif")]
+    no_png: bool,
+    /// Write `<scene-stem>_storyboard.png` instead: N frames spread over the animation, one
+    /// side-by-side row each (the paper's Figures 1 and 2).
+    #[arg(long, value_name = "N", conflicts_with_all = ["frame", "time", "frames", "gif"])]
+    storyboard: Option<usize>,
 }
 
 /// Rendering flags shared by `render` and `watch`; they override the scene's values.
@@ -64,6 +78,7 @@ impl CommonArgs {
             size: self.size,
             threads: self.threads,
             max_memory: self.max_memory,
+            layout: None,
         }
     }
 }
@@ -180,6 +195,9 @@ impl Reporter for Bar {
 
 pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow::Result<()> {
     let scene = nimbus::scene::load_scene(&args.scene)?;
+    if let Some(rows) = args.storyboard {
+        return storyboard(&args, &scene, rows, interrupted);
+    }
     let settings = frame_settings(&scene, &args.common.overrides())?;
     let selection = if let Some(n) = args.frame {
         FrameSelection::single(n)
@@ -197,16 +215,15 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         FrameSelection::All
     };
     let count = selection.indices(scene.frame_count())?.len() as u64;
+    let out = OutputOptions {
+        dir: args.output.clone(),
+        png: !args.no_png,
+        gif: args.gif,
+        compression: args.compression,
+    };
     let bar = Bar::new(count * settings.points, interrupted);
-    let report = render_frames(
-        &scene,
-        &settings,
-        selection,
-        &args.output,
-        args.compression,
-        &bar,
-    )
-    .with_context(|| format!("rendering {}", args.scene.display()));
+    let report = render_animation(&scene, &settings, selection, &out, &bar)
+        .with_context(|| format!("rendering {}", args.scene.display()));
     bar.finish();
     let report = report?;
     match report.frames.as_slice() {
@@ -220,13 +237,48 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         ),
         [] => {}
     }
+    if let Some(gif) = &report.gif {
+        println!("wrote {}", gif.display());
+    }
     eprintln!(
-        "{:.2} s: chaos game {:.2} s, tone map {:.2} s, encoding {:.2} s",
+        "{:.2} s wall{}: chaos game {:.2} s, tone map {:.2} s, encoding {:.2} s (overlapped)",
         report.wall.as_secs_f64(),
+        if report.frames_in_parallel {
+            ", frames in parallel"
+        } else {
+            ""
+        },
         report.chaos.as_secs_f64(),
         report.tone.as_secs_f64(),
         report.encode.as_secs_f64()
     );
+    Ok(())
+}
+
+fn storyboard(
+    args: &RenderArgs,
+    scene: &nimbus::scene::Scene,
+    rows: usize,
+    interrupted: &'static AtomicBool,
+) -> anyhow::Result<()> {
+    let mut overrides = args.common.overrides();
+    overrides.layout = Some(Layout::SideBySide);
+    let settings = frame_settings(scene, &overrides)?;
+    let bar = Bar::new(rows as u64 * settings.points, interrupted);
+    let image = render_storyboard(scene, &settings, rows, &bar);
+    bar.finish();
+    let image = image?;
+    nimbus::pipeline::prepare_dir(&args.output)?;
+    let path = args.output.join(format!("{}_storyboard.png", scene.stem()));
+    nimbus::output::write_png(
+        &path,
+        &image.data,
+        image.width,
+        image.height,
+        image.channels,
+        args.compression,
+    )?;
+    println!("wrote {}", path.display());
     Ok(())
 }
 

@@ -18,6 +18,81 @@ pub fn is_temp_file(path: &Path) -> bool {
         .is_some_and(|n| n.starts_with(TEMP_PREFIX) && n.ends_with(TEMP_SUFFIX))
 }
 
+/// A file being written atomically: content goes to a temporary file in the destination's
+/// directory, which [`AtomicFile::commit`] renames over the destination. Dropping it without
+/// committing removes the temporary file and leaves the destination as it was.
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: std::path::PathBuf,
+    tmp: tempfile::NamedTempFile,
+}
+
+impl AtomicFile {
+    /// Starts writing `path`.
+    ///
+    /// # Errors
+    /// [`Error::Write`] (user-fixable) when the directory is missing or unwritable.
+    pub fn create(path: &Path) -> Result<AtomicFile> {
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let tmp = tempfile::Builder::new()
+            .prefix(TEMP_PREFIX)
+            .suffix(TEMP_SUFFIX)
+            .tempfile_in(dir)
+            .map_err(|source| Error::Write {
+                path: dir.to_path_buf(),
+                source,
+                user_fixable: true,
+            })?;
+        // tempfile creates files readable by the owner only; outputs get the usual mode.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = tmp
+                .as_file()
+                .set_permissions(std::fs::Permissions::from_mode(0o644));
+        }
+        Ok(AtomicFile {
+            path: path.to_path_buf(),
+            tmp,
+        })
+    }
+
+    /// The destination path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The temporary file to write into.
+    pub fn file(&mut self) -> &mut std::fs::File {
+        self.tmp.as_file_mut()
+    }
+
+    /// Flushes and renames the temporary file over the destination.
+    ///
+    /// # Errors
+    /// [`Error::Write`] when the flush or the rename fails.
+    pub fn commit(mut self) -> Result<()> {
+        let path = self.path.clone();
+        self.tmp
+            .as_file_mut()
+            .flush()
+            .map_err(|source| Error::Write {
+                path: path.clone(),
+                source,
+                user_fixable: false,
+            })?;
+        self.tmp.persist(&path).map_err(|e| Error::Write {
+            path,
+            source: e.error,
+            user_fixable: false,
+        })?;
+        Ok(())
+    }
+}
+
 /// Writes `path` atomically: `fill` writes the content into a temporary file in the same
 /// directory, which is flushed and renamed over `path` only if `fill` succeeds. On any failure
 /// the temporary file is removed and `path` is left as it was.
@@ -29,29 +104,9 @@ pub fn write_atomic<F>(path: &Path, fill: F) -> Result<()>
 where
     F: FnOnce(&mut dyn Write) -> Result<()>,
 {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(TEMP_PREFIX)
-        .suffix(TEMP_SUFFIX)
-        .tempfile_in(dir)
-        .map_err(|source| Error::Write {
-            path: dir.to_path_buf(),
-            source,
-            user_fixable: true,
-        })?;
-    // tempfile creates files readable by the owner only; outputs get the usual mode.
-    #[cfg(unix)]
+    let mut file = AtomicFile::create(path)?;
     {
-        use std::os::unix::fs::PermissionsExt;
-        let _ = tmp
-            .as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    {
-        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, tmp.as_file_mut());
+        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, file.file());
         fill(&mut buffered)?;
         buffered.flush().map_err(|source| Error::Write {
             path: path.to_path_buf(),
@@ -59,12 +114,7 @@ where
             user_fixable: false,
         })?;
     }
-    tmp.persist(path).map_err(|e| Error::Write {
-        path: path.to_path_buf(),
-        source: e.error,
-        user_fixable: false,
-    })?;
-    Ok(())
+    file.commit()
 }
 
 #[cfg(test)]

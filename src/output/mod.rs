@@ -1,9 +1,11 @@
 //! Output: atomic file writes, frame naming, PNG and GIF encoding.
 
 mod atomic;
+mod gif_sequence;
 mod png;
 
-pub use atomic::{is_temp_file, write_atomic};
+pub use atomic::{AtomicFile, is_temp_file, write_atomic};
+pub use gif_sequence::{GifSequence, gif_delays};
 pub use png::{PngCompression, encode_png, write_png};
 
 use std::path::{Path, PathBuf};

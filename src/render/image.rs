@@ -36,6 +36,10 @@ impl Rgb {
 }
 
 /// An 8-bit image, grey (1 channel) or RGB (3 channels), row-major, top row first.
+///
+/// Images made from brightness values also keep each pixel's level (0..=255) and the 256-colour
+/// ramp from background to foreground that the levels index, so a GIF frame uses exactly the
+/// colours of the PNG with no quantization.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Image {
     /// Width in pixels.
@@ -46,11 +50,35 @@ pub struct Image {
     pub channels: usize,
     /// Interleaved pixel bytes.
     pub data: Vec<u8>,
+    /// Per-pixel level and its palette, when the image is a brightness ramp.
+    pub indexed: Option<Indexed>,
+}
+
+/// Pixels as indices into a 256-colour palette.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Indexed {
+    /// One palette index per pixel.
+    pub levels: Vec<u8>,
+    /// 256 colours.
+    pub palette: Vec<Rgb>,
+}
+
+/// The ramp from `bg` (level 0) to `fg` (level 255).
+pub fn ramp(bg: Rgb, fg: Rgb) -> Vec<Rgb> {
+    (0..=255u32)
+        .map(|l| {
+            Rgb(std::array::from_fn(|c| {
+                let (b, f) = (i32::from(bg.0[c]), i32::from(fg.0[c]));
+                // Integer rounding: the same bytes on every platform.
+                (b + ((f - b) * l as i32 + if f >= b { 127 } else { -127 }) / 255) as u8
+            }))
+        })
+        .collect()
 }
 
 impl Image {
-    /// Colours a brightness map: 0 is `background`, 1 is `foreground`, linear in between. The
-    /// image is grey when both colours are.
+    /// Colours a brightness map: 0 is `background`, 1 is `foreground`, linear in between
+    /// (quantized to 256 levels). The image is grey when both colours are.
     pub fn from_values(
         values: &[f32],
         width: u32,
@@ -58,21 +86,28 @@ impl Image {
         background: Rgb,
         foreground: Rgb,
     ) -> Image {
-        let grey = background.is_grey() && foreground.is_grey();
+        let levels: Vec<u8> = values
+            .iter()
+            .map(|&v| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8)
+            .collect();
+        Image::from_levels(levels, width, height, ramp(background, foreground))
+    }
+
+    /// An image from palette indices.
+    pub fn from_levels(levels: Vec<u8>, width: u32, height: u32, palette: Vec<Rgb>) -> Image {
+        let grey = palette.iter().all(Rgb::is_grey);
         let channels = if grey { 1 } else { 3 };
-        let (bg, fg) = (background.0.map(f32::from), foreground.0.map(f32::from));
-        let mut data = Vec::with_capacity(values.len() * channels);
-        for &v in values {
-            let v = v.clamp(0.0, 1.0);
-            for c in 0..channels {
-                data.push((bg[c] + v * (fg[c] - bg[c]) + 0.5) as u8);
-            }
+        let mut data = Vec::with_capacity(levels.len() * channels);
+        for &l in &levels {
+            let c = palette[usize::from(l)].0;
+            data.extend_from_slice(&c[..channels]);
         }
         Image {
             width,
             height,
             channels,
             data,
+            indexed: Some(Indexed { levels, palette }),
         }
     }
 }
@@ -94,7 +129,9 @@ mod tests {
     fn values_become_grey_or_rgb() {
         let g = Image::from_values(&[0.0, 0.5, 1.0], 3, 1, Rgb::BLACK, Rgb::WHITE);
         assert_eq!((g.channels, g.data.clone()), (1, vec![0, 128, 255]));
-        let c = Image::from_values(&[1.0], 1, 1, Rgb([0, 0, 64]), Rgb([255, 200, 0]));
-        assert_eq!((c.channels, c.data), (3, vec![255, 200, 0]));
+        let c = Image::from_values(&[1.0, 0.0], 2, 1, Rgb([0, 0, 64]), Rgb([255, 200, 0]));
+        assert_eq!((c.channels, c.data), (3, vec![255, 200, 0, 0, 0, 64]));
+        let r = ramp(Rgb([10, 200, 0]), Rgb([20, 100, 255]));
+        assert_eq!((r[0], r[255]), (Rgb([10, 200, 0]), Rgb([20, 100, 255])));
     }
 }

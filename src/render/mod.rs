@@ -16,7 +16,7 @@ pub use frame::{
     DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, check_memory, human_bytes, render_frame,
     warmup_for,
 };
-pub use image::{Image, Rgb};
+pub use image::{Image, Indexed, Rgb, ramp};
 pub use layout::{Canvas, Layout, cloud_panel, curves_panel};
 pub use rng::{WyRand, mix};
 pub use tonemap::{ToneMap, tone_map, white_point};

@@ -4,10 +4,12 @@
 
 mod diagnostic;
 mod raw;
+mod summary;
 mod validate;
 
 pub use diagnostic::{SceneError, line_col, suggest};
 pub use raw::{RawJob, ToneKind};
+pub use summary::{CurveSummary, Summary, summarize};
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -239,14 +241,19 @@ impl Scene {
         Ok((curves, ifs, warnings))
     }
 
-    /// The world window for a `width` x `height` image in the scene's layout, fixed over the
+    /// The world window for a `width` x `height` image in `layout`, fixed over the
     /// whole animation. `Auto` samples the attractor of up to 64 frames spread over the
     /// animation (and, side by side, the control polygons too, which the curves panel draws).
     ///
     /// # Errors
     /// As [`Scene::frame_ifs`] for the sampled frames.
-    pub fn resolve_view(&self, width: u32, height: u32) -> Result<ViewWindow, GeomError> {
-        let (pw, ph, _) = cloud_panel(self.canvas.layout, width, height);
+    pub fn resolve_view(
+        &self,
+        width: u32,
+        height: u32,
+        layout: Layout,
+    ) -> Result<ViewWindow, GeomError> {
+        let (pw, ph, _) = cloud_panel(layout, width, height);
         let (pw, ph) = (pw.max(1), ph.max(1));
         match self.view {
             ViewSpec::Window { centre, width } => {
@@ -269,7 +276,7 @@ impl Scene {
                         lo = lo.min(p);
                         hi = hi.max(p);
                     }
-                    if self.canvas.layout == Layout::SideBySide {
+                    if layout == Layout::SideBySide {
                         for c in &curves {
                             for p in c.curve.points() {
                                 lo = lo.min(p);
