@@ -18,6 +18,9 @@ pub enum Error {
     /// The geometry cannot be rendered (bad parameter, divergent IFS).
     #[error(transparent)]
     Geom(#[from] crate::geom::GeomError),
+    /// A mesh or segmentation file is unreadable or invalid.
+    #[error(transparent)]
+    Mesh(#[from] crate::mesh::MeshError),
     /// A requested resource exceeds a configured budget.
     #[error("{what} needs about {estimate}, over the limit of {limit}; raise it with {flag}")]
     Budget {
@@ -71,6 +74,7 @@ impl Error {
         match self {
             Error::Scene(_) | Error::Geom(_) | Error::Budget { .. } | Error::Usage(_) => 2,
             Error::Read { .. } => 2,
+            Error::Mesh(_) => 2,
             Error::Write { user_fixable, .. } => {
                 if *user_fixable {
                     2

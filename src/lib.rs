@@ -15,6 +15,7 @@
 
 pub mod error;
 pub mod geom;
+pub mod mesh;
 pub mod output;
 pub mod render;
 pub mod scene;

@@ -1,0 +1,160 @@
+//! Errors from reading, validating and writing meshes and segmentations.
+//!
+//! Every variant names the file and, where there is one, the element at fault (a line, a byte
+//! offset, a face or vertex number), because the person reading the message has to find it.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// Where in a file a problem was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Position {
+    /// A 1-based line of a text file.
+    Line(usize),
+    /// A 0-based byte offset into a binary file.
+    Byte(u64),
+    /// Nowhere more precise than the file (or the element number says it all).
+    File,
+}
+
+impl fmt::Display for Position {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Position::Line(n) => write!(f, "line {n}"),
+            Position::Byte(o) => write!(f, "byte offset {o}"),
+            Position::File => f.write_str("file"),
+        }
+    }
+}
+
+/// A mesh, a segmentation file or a mesh operation failed; always the input's fault.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MeshError {
+    /// The file could not be opened or read (missing, a directory, permissions).
+    #[error("cannot read mesh {}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The file's extension names no format nimbus reads.
+    #[error("{}: unknown mesh format {ext:?} (expected .ply, .obj, .stl or .off)", path.display())]
+    UnknownFormat {
+        /// The file.
+        path: PathBuf,
+        /// The extension as given (empty when there is none).
+        ext: String,
+    },
+    /// The file does not follow its format.
+    #[error("{}: {at}: {message}", path.display())]
+    Malformed {
+        /// The file.
+        path: PathBuf,
+        /// Where the problem is.
+        at: Position,
+        /// What is wrong, naming the element (e.g. "face 12").
+        message: String,
+    },
+    /// The file ends before all the elements its header announces.
+    #[error("{}: {at}: file is truncated inside {element} (expected {expected} {kind}s)", path.display())]
+    Truncated {
+        /// The file.
+        path: PathBuf,
+        /// Where the data stops (the start of the element that could not be read).
+        at: Position,
+        /// The element being read, e.g. "face 17".
+        element: String,
+        /// What kind of element ("vertex", "face", "facet").
+        kind: String,
+        /// How many the header announced.
+        expected: usize,
+    },
+    /// A face refers to a vertex that does not exist.
+    #[error(
+        "{}: {at}: face {face} refers to vertex {index}, but there are only {vertices} vertices",
+        path.display()
+    )]
+    IndexOutOfRange {
+        /// The file.
+        path: PathBuf,
+        /// Where the face is.
+        at: Position,
+        /// The 0-based face number, in file order.
+        face: usize,
+        /// The offending index.
+        index: i64,
+        /// The number of vertices.
+        vertices: usize,
+    },
+    /// A face with fewer than three vertices.
+    #[error("{}: {at}: face {face} has {count} vertices; a face needs at least 3", path.display())]
+    ShortFace {
+        /// The file.
+        path: PathBuf,
+        /// Where the face is.
+        at: Position,
+        /// The 0-based face number, in file order.
+        face: usize,
+        /// How many vertices it lists.
+        count: usize,
+    },
+    /// A vertex coordinate is NaN or infinite.
+    #[error("{}: {at}: vertex {vertex} has a non-finite coordinate {value}", path.display())]
+    NonFinite {
+        /// The file.
+        path: PathBuf,
+        /// Where the vertex is.
+        at: Position,
+        /// The 0-based vertex number.
+        vertex: usize,
+        /// The bad value.
+        value: f64,
+    },
+    /// The mesh has no faces (or no vertices).
+    #[error("{}: the mesh is empty ({what})", path.display())]
+    Empty {
+        /// The file.
+        path: PathBuf,
+        /// What is missing.
+        what: String,
+    },
+    /// A segmentation does not have one label per face.
+    #[error("{}: has {found} labels but the mesh has {expected} faces", path.display())]
+    LabelCount {
+        /// The segmentation file.
+        path: PathBuf,
+        /// The mesh's face count.
+        expected: usize,
+        /// The number of labels in the file.
+        found: usize,
+    },
+    /// A value given to a mesh operation is out of its range (e.g. a highlighted segment that
+    /// does not exist).
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl MeshError {
+    /// Shorthand for [`MeshError::Malformed`].
+    pub(crate) fn malformed(
+        path: &std::path::Path,
+        at: Position,
+        message: impl Into<String>,
+    ) -> Self {
+        MeshError::Malformed {
+            path: path.to_path_buf(),
+            at,
+            message: message.into(),
+        }
+    }
+
+    /// Shorthand for [`MeshError::Io`].
+    pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
+        MeshError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
