@@ -2,6 +2,9 @@
 
 use clap::{Parser, Subcommand};
 
+mod info;
+mod view;
+
 /// nimbus: self-affine clouds from quadratic Bézier curves, and mesh segmentation.
 #[derive(Debug, Parser)]
 #[command(name = "nimbus", version, about)]
@@ -11,11 +14,19 @@ pub(crate) struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Print counts and properties of a mesh.
+    Info(info::InfoArgs),
+    /// Render a mesh, plain or coloured by a segmentation, to PNG (or a GIF turntable).
+    View(view::ViewArgs),
+}
 
 /// Runs the chosen subcommand.
 pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {}
+    match cli.command {
+        Command::Info(args) => info::run(&args),
+        Command::View(args) => view::run(&args),
+    }
 }
 
 /// The exit code for an error: the library's own classification when it is a nimbus error,

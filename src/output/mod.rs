@@ -1,6 +1,7 @@
 //! Output: atomic file writes, frame naming, PNG and GIF encoding.
 
 mod atomic;
+pub mod gif;
 mod png;
 
 pub use atomic::{is_temp_file, write_atomic};

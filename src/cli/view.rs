@@ -1,0 +1,148 @@
+//! `nimbus view MESH -o OUT [--labels SEG] [--views top,iso] [--size WxH] [--turntable N]
+//! [--highlight S] [--up AXIS]`: a picture of a mesh, plain or coloured by a segmentation.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use nimbus::mesh::{Topology, load_mesh, read_seg};
+use nimbus::output::gif::{GifFrame, GifPixels, GifSpec, write_gif};
+use nimbus::output::{PngCompression, write_png};
+use nimbus::render::mesh::{Framing, MeshScene, MeshStyle, RenderSettings, UpAxis, View};
+
+/// Arguments of `nimbus view`.
+#[derive(Debug, Args)]
+pub(crate) struct ViewArgs {
+    /// The mesh file (.ply, .obj, .stl, .off).
+    mesh: PathBuf,
+    /// Output image: .png, or .gif with --turntable.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// A segmentation to colour by (.seg: one label per face per line).
+    #[arg(long)]
+    labels: Option<PathBuf>,
+    /// Comma-separated views side by side: top, bottom, front, back, left, right, iso, or
+    /// AZIMUTH:ELEVATION in degrees.
+    #[arg(long, value_delimiter = ',', default_value = "top")]
+    views: Vec<View>,
+    /// Size of the whole image, WIDTHxHEIGHT (views share the width).
+    #[arg(long, default_value = "800x800", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Write a GIF of N frames orbiting the mesh (at the first view's elevation).
+    #[arg(long, value_name = "N")]
+    turntable: Option<u32>,
+    /// Show segment S strongly and the others in shades of one hue.
+    #[arg(long, value_name = "S")]
+    highlight: Option<u32>,
+    /// The up axis (x, y, z, -x, -y, -z); by default z, flipped for caps stored upside down.
+    #[arg(long)]
+    up: Option<UpAxis>,
+    /// Samples per pixel along each axis.
+    #[arg(long, default_value_t = 2)]
+    supersample: u32,
+}
+
+/// Parses `WIDTHxHEIGHT`.
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("size {s:?}: expected WIDTHxHEIGHT, e.g. 800x600, each 1..=8192");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
+    if !(1..=8192).contains(&w) || !(1..=8192).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
+/// Renders the picture or animation.
+pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
+    let usage = |m: String| nimbus::Error::Usage(m);
+    let ext = args
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match (ext.as_deref(), args.turntable) {
+        (Some("png"), None) | (Some("gif"), Some(_)) => {}
+        (Some("gif"), None) => return Err(usage("a .gif output needs --turntable N".into()).into()),
+        (_, Some(_)) => {
+            return Err(usage("--turntable writes a .gif; name the output *.gif".into()).into());
+        }
+        _ => {
+            return Err(usage(format!(
+                "{}: the output must be a .png",
+                args.output.display()
+            ))
+            .into());
+        }
+    }
+    let file = load_mesh(&args.mesh).map_err(nimbus::Error::from)?;
+    let topology = Topology::new(&file.mesh);
+    let labels = match &args.labels {
+        Some(p) => Some(read_seg(p, file.mesh.face_count()).map_err(nimbus::Error::from)?),
+        None => None,
+    };
+    let style = MeshStyle {
+        labels: labels.as_deref(),
+        highlight: args.highlight,
+        up: args.up,
+    };
+    let scene = MeshScene::new(&file.mesh, &topology, &style).map_err(nimbus::Error::from)?;
+    let (w, h) = args.size;
+    let settings = RenderSettings {
+        supersample: args.supersample,
+        ..Default::default()
+    };
+    match args.turntable {
+        None => {
+            let img = scene.render_views(&args.views, w, h, &settings);
+            write_png(
+                &args.output,
+                &img.pixels,
+                img.width,
+                img.height,
+                3,
+                PngCompression::Small,
+            )?;
+        }
+        Some(n) => {
+            if n == 0 || n > 720 {
+                return Err(usage(format!("--turntable {n}: expected 1..=720 frames")).into());
+            }
+            let first = args.views.first().copied().unwrap_or(View::ISO);
+            // Straight down, an orbit would only spin the image; tilt it so it shows sides.
+            let elevation = if first.elevation.abs() > 80.0 {
+                30.0
+            } else {
+                first.elevation
+            };
+            let orbit = RenderSettings {
+                framing: Framing::Sphere,
+                ..settings
+            };
+            // About four seconds per turn, at least 2/100 s per frame (browsers' floor).
+            let delay = (400 / n).max(2) as u16;
+            let frames = (0..n).map(|i| {
+                let view = View {
+                    azimuth: first.azimuth + 360.0 * i as f32 / n as f32,
+                    elevation,
+                };
+                let img = scene.render(view, w, h, &orbit);
+                Ok(GifFrame {
+                    pixels: GifPixels::Rgb(img.pixels),
+                    delay,
+                })
+            });
+            let spec = GifSpec {
+                width: w,
+                height: h,
+                palette: None,
+                rgb_speed: 10,
+            };
+            write_gif(&args.output, &spec, frames)?;
+        }
+    }
+    eprintln!("wrote {} (up {})", args.output.display(), scene.up());
+    Ok(())
+}

@@ -1,0 +1,269 @@
+//! The software rasterizer: a z-buffer of face ids at the supersampled resolution, then a
+//! resolve pass that shades each sample (Lambert plus ambient, headlight, smooth normals),
+//! draws segment boundaries where neighbouring samples belong to different segments, and
+//! averages samples down to pixels.
+//!
+//! Storing face ids rather than colours (deferred shading) is what makes the boundary lines
+//! cheap: they are a comparison of neighbouring samples, independent of triangle sizes.
+
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+
+/// No face covers this sample.
+const EMPTY: u32 = u32::MAX;
+/// Rows of samples per parallel band.
+const BAND: usize = 16;
+
+/// Everything the rasterizer needs about the mesh, prepared once per scene.
+pub(super) struct Surface<'a> {
+    pub positions: &'a [Vec3],
+    pub faces: &'a [[u32; 3]],
+    pub face_normals: &'a [Vec3],
+    pub vertex_normals: &'a [Vec3],
+    /// Front-face colour of each face.
+    pub front: &'a [[f32; 3]],
+    /// Back-face colour of each face.
+    pub back: &'a [[f32; 3]],
+    /// Segment of each face, when boundaries are drawn.
+    pub segments: Option<&'a [u32]>,
+}
+
+/// A camera ready to project: basis, world point at the image centre, samples per unit.
+pub(super) struct Projection {
+    pub right: Vec3,
+    pub up: Vec3,
+    pub forward: Vec3,
+    pub center: Vec3,
+    pub scale: f32,
+    /// Unit vector towards the light (near the eye direction: a headlight).
+    pub light: Vec3,
+}
+
+/// Rendering parameters of one image.
+pub(super) struct Target {
+    pub width: usize,
+    pub height: usize,
+    pub supersample: usize,
+    pub background: [f32; 3],
+}
+
+const AMBIENT: f32 = 0.22;
+const DIFFUSE: f32 = 0.78;
+/// How dark segment boundary lines are (a factor on the shaded colour).
+const LINE: f32 = 0.15;
+
+/// Renders `surface` through `proj` into an RGB8 buffer of `target.width × target.height`.
+pub(super) fn render(surface: &Surface<'_>, proj: &Projection, target: &Target) -> Vec<u8> {
+    let ss = target.supersample.max(1);
+    let (ws, hs) = (target.width * ss, target.height * ss);
+    // Sample coordinates: x right, y down, sample centres at +0.5.
+    let half = Vec2::new(ws as f32, hs as f32) * 0.5;
+    let scale = proj.scale * ss as f32;
+    let screen: Vec<Vec3> = surface
+        .positions
+        .iter()
+        .map(|&p| {
+            let d = p - proj.center;
+            Vec3::new(
+                half.x + d.dot(proj.right) * scale,
+                half.y - d.dot(proj.up) * scale,
+                d.dot(proj.forward),
+            )
+        })
+        .collect();
+    let (depth, ids) = rasterize(&screen, surface.faces, ws, hs);
+    let eye = -proj.forward;
+    let light = proj.light;
+    let radius = (ss / 2).max(1);
+    let mut out = vec![0u8; target.width * target.height * 3];
+    out.par_chunks_mut(target.width * 3)
+        .enumerate()
+        .for_each(|(py, row)| {
+            for px in 0..target.width {
+                let mut acc = [0.0f32; 3];
+                for sy in py * ss..(py + 1) * ss {
+                    for sx in px * ss..(px + 1) * ss {
+                        let c = shade(
+                            surface,
+                            &screen,
+                            &ids,
+                            (ws, hs),
+                            (sx, sy),
+                            eye,
+                            light,
+                            radius,
+                            target,
+                        );
+                        for k in 0..3 {
+                            acc[k] += c[k];
+                        }
+                    }
+                }
+                let n = (ss * ss) as f32;
+                for k in 0..3 {
+                    row[px * 3 + k] = ((acc[k] / n).clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+                }
+            }
+        });
+    drop(depth);
+    out
+}
+
+/// Fills the z-buffer in horizontal bands, in parallel: each face is first filed under the
+/// bands its screen rows touch.
+fn rasterize(screen: &[Vec3], faces: &[[u32; 3]], ws: usize, hs: usize) -> (Vec<f32>, Vec<u32>) {
+    let bands = hs.div_ceil(BAND);
+    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); bands];
+    for (f, face) in faces.iter().enumerate() {
+        let [a, b, c] = face.map(|v| screen[v as usize]);
+        let ymin = a.y.min(b.y).min(c.y);
+        let ymax = a.y.max(b.y).max(c.y);
+        let xmin = a.x.min(b.x).min(c.x);
+        let xmax = a.x.max(b.x).max(c.x);
+        if ymax < 0.0 || xmax < 0.0 || ymin > hs as f32 || xmin > ws as f32 {
+            continue;
+        }
+        let b0 = (ymin.max(0.0) as usize / BAND).min(bands - 1);
+        let b1 = (ymax.max(0.0) as usize / BAND).min(bands - 1);
+        for bin in &mut bins[b0..=b1] {
+            bin.push(f as u32);
+        }
+    }
+    let mut depth = vec![f32::INFINITY; ws * hs];
+    let mut ids = vec![EMPTY; ws * hs];
+    depth
+        .par_chunks_mut(BAND * ws)
+        .zip(ids.par_chunks_mut(BAND * ws))
+        .zip(bins.par_iter())
+        .enumerate()
+        .for_each(|(band, ((depth, ids), bin))| {
+            let y0 = band * BAND;
+            let rows = depth.len() / ws;
+            for &f in bin {
+                let [a, b, c] = faces[f as usize].map(|v| screen[v as usize]);
+                raster_triangle(a, b, c, f, y0, rows, ws, depth, ids);
+            }
+        });
+    (depth, ids)
+}
+
+/// Twice the signed area of (a, b, p).
+fn edge(a: Vec3, b: Vec3, px: f32, py: f32) -> f32 {
+    (b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)
+}
+
+/// Scan-converts one triangle into the band of `rows` rows starting at row `y0`. Both
+/// windings are drawn (back faces must show), with barycentric coordinates normalised by the
+/// signed area so "inside" is the same test for either.
+#[allow(clippy::too_many_arguments)]
+fn raster_triangle(
+    a: Vec3,
+    b: Vec3,
+    c: Vec3,
+    f: u32,
+    y0: usize,
+    rows: usize,
+    ws: usize,
+    depth: &mut [f32],
+    ids: &mut [u32],
+) {
+    let area = edge(a, b, c.x, c.y);
+    if area.abs() < 1e-9 {
+        return;
+    }
+    let inv = 1.0 / area;
+    let x_lo = (a.x.min(b.x).min(c.x) - 0.5).ceil().max(0.0) as usize;
+    let x_hi = ((a.x.max(b.x).max(c.x) - 0.5).floor()).min(ws as f32 - 1.0);
+    let y_lo = ((a.y.min(b.y).min(c.y) - 0.5).ceil().max(y0 as f32)) as usize;
+    let y_hi = ((a.y.max(b.y).max(c.y) - 0.5).floor()).min((y0 + rows) as f32 - 1.0);
+    if x_hi < 0.0 || y_hi < 0.0 {
+        return;
+    }
+    let (x_hi, y_hi) = (x_hi as usize, y_hi as usize);
+    // Barycentric weights change linearly: step them along each row.
+    let d0 = Vec2::new(-(c.y - b.y), c.x - b.x) * inv;
+    let d1 = Vec2::new(-(a.y - c.y), a.x - c.x) * inv;
+    const TOLERANCE: f32 = -1e-5;
+    for y in y_lo..=y_hi {
+        let py = y as f32 + 0.5;
+        let px = x_lo as f32 + 0.5;
+        let mut w0 = edge(b, c, px, py) * inv;
+        let mut w1 = edge(c, a, px, py) * inv;
+        let row = (y - y0) * ws;
+        for x in x_lo..=x_hi {
+            let w2 = 1.0 - w0 - w1;
+            if w0 >= TOLERANCE && w1 >= TOLERANCE && w2 >= TOLERANCE {
+                let z = w0 * a.z + w1 * b.z + w2 * c.z;
+                let i = row + x;
+                if z < depth[i] {
+                    depth[i] = z;
+                    ids[i] = f;
+                }
+            }
+            w0 += d0.x;
+            w1 += d1.x;
+        }
+    }
+}
+
+/// The colour of one sample.
+#[allow(clippy::too_many_arguments)]
+fn shade(
+    s: &Surface<'_>,
+    screen: &[Vec3],
+    ids: &[u32],
+    (ws, hs): (usize, usize),
+    (sx, sy): (usize, usize),
+    eye: Vec3,
+    light: Vec3,
+    radius: usize,
+    target: &Target,
+) -> [f32; 3] {
+    let f = ids[sy * ws + sx];
+    if f == EMPTY {
+        return target.background;
+    }
+    let fi = f as usize;
+    let face_n = s.face_normals[fi];
+    let front = face_n.dot(eye) >= 0.0;
+    // Smooth normal from the corners' normals at this sample's barycentric position.
+    let [ia, ib, ic] = s.faces[fi];
+    let [a, b, c] = [ia, ib, ic].map(|v| screen[v as usize]);
+    let (px, py) = (sx as f32 + 0.5, sy as f32 + 0.5);
+    let area = edge(a, b, c.x, c.y);
+    let mut n = face_n;
+    if area.abs() > 1e-9 {
+        let w0 = edge(b, c, px, py) / area;
+        let w1 = edge(c, a, px, py) / area;
+        let w2 = 1.0 - w0 - w1;
+        let vn = s.vertex_normals[ia as usize] * w0
+            + s.vertex_normals[ib as usize] * w1
+            + s.vertex_normals[ic as usize] * w2;
+        // Where corner normals disagree with the face (creases, bad winding), stay flat.
+        if vn.dot(face_n) > 0.2 {
+            n = vn.normalize_or_zero();
+        }
+    }
+    if !front {
+        n = -n;
+    }
+    let light = AMBIENT + DIFFUSE * n.dot(light).max(0.0);
+    let base = if front { s.front[fi] } else { s.back[fi] };
+    let mut color = base.map(|c| c * light);
+    if let Some(seg) = s.segments {
+        let mine = seg[fi];
+        let differs = |x: usize, y: usize| {
+            let g = ids[y * ws + x];
+            g != EMPTY && seg[g as usize] != mine
+        };
+        let r = radius;
+        let boundary = (sx >= r && differs(sx - r, sy))
+            || (sx + r < ws && differs(sx + r, sy))
+            || (sy >= r && differs(sx, sy - r))
+            || (sy + r < hs && differs(sx, sy + r));
+        if boundary {
+            color = color.map(|c| c * LINE);
+        }
+    }
+    color
+}
