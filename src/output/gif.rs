@@ -185,7 +185,7 @@ mod tests {
             palette: None,
             rgb_speed: 10,
         };
-        let red = vec![250, 0, 0].repeat(4);
+        let red = [250, 0, 0].repeat(4);
         let mut buf = Vec::new();
         let one = [Ok(GifFrame {
             pixels: GifPixels::Rgb(red.clone()),
