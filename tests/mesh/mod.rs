@@ -2,8 +2,10 @@
 //! and the `info`/`view` commands.
 
 mod bad_input;
+mod cli;
 mod data;
 mod io;
+mod render;
 mod shapes;
 
 use std::path::PathBuf;
