@@ -17,6 +17,17 @@ pub enum Position {
     File,
 }
 
+impl Position {
+    /// `": line 4"`, `": byte offset 120"`, or nothing for [`Position::File`]: the piece that
+    /// follows the file name in messages.
+    pub fn suffix(&self) -> String {
+        match self {
+            Position::File => String::new(),
+            other => format!(": {other}"),
+        }
+    }
+}
+
 impl fmt::Display for Position {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -32,12 +43,13 @@ impl fmt::Display for Position {
 #[non_exhaustive]
 pub enum MeshError {
     /// The file could not be opened or read (missing, a directory, permissions).
-    #[error("cannot read mesh {}: {source}", path.display())]
+    #[error("cannot read mesh {}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The OS error.
-        source: std::io::Error,
+        /// The OS error. Not a `source`: the message already includes it, and error chains
+        /// printed with causes would repeat it.
+        error: std::io::Error,
     },
     /// The file's extension names no format nimbus reads.
     #[error("{}: unknown mesh format {ext:?} (expected .ply, .obj, .stl or .off)", path.display())]
@@ -48,7 +60,7 @@ pub enum MeshError {
         ext: String,
     },
     /// The file does not follow its format.
-    #[error("{}: {at}: {message}", path.display())]
+    #[error("{}{}: {message}", path.display(), at.suffix())]
     Malformed {
         /// The file.
         path: PathBuf,
@@ -58,7 +70,11 @@ pub enum MeshError {
         message: String,
     },
     /// The file ends before all the elements its header announces.
-    #[error("{}: {at}: file is truncated inside {element} (expected {expected} {kind}s)", path.display())]
+    #[error(
+        "{}{}: file is truncated inside {element} (the header announces {expected} {kind})",
+        path.display(),
+        at.suffix()
+    )]
     Truncated {
         /// The file.
         path: PathBuf,
@@ -66,15 +82,16 @@ pub enum MeshError {
         at: Position,
         /// The element being read, e.g. "face 17".
         element: String,
-        /// What kind of element ("vertex", "face", "facet").
+        /// What kind of element, plural ("vertices", "faces", "facets").
         kind: String,
         /// How many the header announced.
         expected: usize,
     },
     /// A face refers to a vertex that does not exist.
     #[error(
-        "{}: {at}: face {face} refers to vertex {index}, but there are only {vertices} vertices",
-        path.display()
+        "{}{}: face {face} refers to vertex {index}, but there are only {vertices} vertices",
+        path.display(),
+        at.suffix()
     )]
     IndexOutOfRange {
         /// The file.
@@ -89,7 +106,11 @@ pub enum MeshError {
         vertices: usize,
     },
     /// A face with fewer than three vertices.
-    #[error("{}: {at}: face {face} has {count} vertices; a face needs at least 3", path.display())]
+    #[error(
+        "{}{}: face {face} has {count} vertices; a face needs at least 3",
+        path.display(),
+        at.suffix()
+    )]
     ShortFace {
         /// The file.
         path: PathBuf,
@@ -101,7 +122,11 @@ pub enum MeshError {
         count: usize,
     },
     /// A vertex coordinate is NaN or infinite.
-    #[error("{}: {at}: vertex {vertex} has a non-finite coordinate {value}", path.display())]
+    #[error(
+        "{}{}: vertex {vertex} has a non-finite coordinate {value}",
+        path.display(),
+        at.suffix()
+    )]
     NonFinite {
         /// The file.
         path: PathBuf,
@@ -150,11 +175,29 @@ impl MeshError {
         }
     }
 
+    /// Shorthand for [`MeshError::Truncated`] while reading element `index` of a kind whose
+    /// plural is `kind`.
+    pub(crate) fn truncated(
+        path: &std::path::Path,
+        at: Position,
+        element: String,
+        kind: &str,
+        expected: usize,
+    ) -> Self {
+        MeshError::Truncated {
+            path: path.to_path_buf(),
+            at,
+            element,
+            kind: kind.to_string(),
+            expected,
+        }
+    }
+
     /// Shorthand for [`MeshError::Io`].
     pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
         MeshError::Io {
             path: path.to_path_buf(),
-            source,
+            error: source,
         }
     }
 }

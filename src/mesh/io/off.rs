@@ -59,7 +59,7 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<MeshBuilder, MeshError> 
             path: path.to_path_buf(),
             at: Position::Line(first_line + 1),
             element: "the counts line".into(),
-            kind: "count".into(),
+            kind: "counts".into(),
             expected: 3,
         })?
     } else {
@@ -68,15 +68,14 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<MeshBuilder, MeshError> 
     let nv: usize = number(path, count_line, counts.first(), "the vertex count")?;
     let nf: usize = number(path, count_line, counts.get(1), "the face count")?;
     let mut builder = MeshBuilder::new(path, nv, nf);
-    let truncated = |kind: &str, index: usize, expected: usize| MeshError::Truncated {
-        path: path.to_path_buf(),
-        at: Position::Line(text.lines().count() + 1),
-        element: format!("{kind} {index}"),
-        kind: kind.into(),
-        expected,
+    let end = Position::Line(text.lines().count() + 1);
+    let truncated = |kind: &str, plural: &str, index: usize, expected: usize| {
+        MeshError::truncated(path, end, format!("{kind} {index}"), plural, expected)
     };
     for v in 0..nv {
-        let (line, w) = lines.next().ok_or_else(|| truncated("vertex", v, nv))?;
+        let (line, w) = lines
+            .next()
+            .ok_or_else(|| truncated("vertex", "vertices", v, nv))?;
         let mut p = [0.0; 3];
         for (axis, slot) in p.iter_mut().enumerate() {
             *slot = number(
@@ -89,7 +88,9 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<MeshBuilder, MeshError> 
         builder.push_vertex(p, Position::Line(line))?;
     }
     for f in 0..nf {
-        let (line, w) = lines.next().ok_or_else(|| truncated("face", f, nf))?;
+        let (line, w) = lines
+            .next()
+            .ok_or_else(|| truncated("face", "faces", f, nf))?;
         let n: usize = number(path, line, w.first(), &format!("face {f} vertex count"))?;
         let mut indices = Vec::with_capacity(n.min(64));
         for k in 0..n {

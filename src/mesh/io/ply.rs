@@ -141,7 +141,7 @@ fn element_error(path: &Path, el: &ElementAt<'_>, e: &ply_rs_bw::parser::ParseEr
             path: path.to_path_buf(),
             at: el.at,
             element: format!("{} {}", el.kind, el.index),
-            kind: el.kind.to_string(),
+            kind: plural(el.kind),
             expected: el.count,
         }
     } else {
@@ -150,6 +150,14 @@ fn element_error(path: &Path, el: &ElementAt<'_>, e: &ply_rs_bw::parser::ParseEr
             el.at,
             format!("{} {}: {}", el.kind, el.index, first_line(e)),
         )
+    }
+}
+
+/// "vertex" → "vertices", "face" → "faces": for messages about element counts.
+fn plural(kind: &str) -> String {
+    match kind {
+        "vertex" => "vertices".into(),
+        other => format!("{other}s"),
     }
 }
 

@@ -42,7 +42,7 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<MeshBuilder, MeshError> 
                 path: path.to_path_buf(),
                 at: Position::Byte(bytes.len() as u64),
                 element: "the header".into(),
-                kind: "byte".into(),
+                kind: "bytes".into(),
                 expected: BINARY_HEADER as usize,
             }
         } else {
@@ -58,7 +58,7 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<MeshBuilder, MeshError> 
                     path: path.to_path_buf(),
                     at: position(facet),
                     element: format!("facet {facet}"),
-                    kind: "facet".into(),
+                    kind: "facets".into(),
                     expected: facet_count(bytes) as usize,
                 }
             } else {
