@@ -21,7 +21,7 @@ pub(crate) struct MeshBuilder {
 /// The number of elements to reserve for a count announced by a header: the file may lie, so
 /// a huge claim must not allocate gigabytes before the first element fails to arrive.
 pub(crate) fn reserve_hint(announced: usize) -> usize {
-    announced.min(1 << 22)
+    announced.min(1 << 20)
 }
 
 impl MeshBuilder {

@@ -235,3 +235,40 @@ fn random_bytes_never_panic() {
         }
     }
 }
+
+#[test]
+fn every_prefix_of_text_files_is_handled() {
+    // Cut valid ascii STL, OBJ and OFF files at every few bytes: each prefix either reads
+    // (if it happens to end on a complete element) or fails with an error, never a panic.
+    let m = shapes::icosphere(0);
+    let mut stl = String::from("solid s\n");
+    let mut obj = String::new();
+    let mut off = format!("OFF\n{} {} 0\n", m.vertex_count(), m.face_count());
+    for p in m.positions() {
+        obj += &format!("v {} {} {}\n", p.x, p.y, p.z);
+        off += &format!("{} {} {}\n", p.x, p.y, p.z);
+    }
+    for (f, t) in m.faces().iter().enumerate() {
+        obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+        off += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
+        stl += "facet normal 0 0 1\nouter loop\n";
+        for p in m.triangle(f) {
+            stl += &format!("vertex {} {} {}\n", p.x, p.y, p.z);
+        }
+        stl += "endloop\nendfacet\n";
+    }
+    stl += "endsolid s\n";
+    let dir = tempfile::tempdir().unwrap();
+    for (ext, text) in [("stl", &stl), ("obj", &obj), ("off", &off)] {
+        let full = dir.path().join(format!("full.{ext}"));
+        std::fs::write(&full, text).unwrap();
+        assert_eq!(load_mesh(&full).unwrap().mesh.face_count(), 20, "{ext}");
+        for cut in (0..text.len()).step_by(7) {
+            let p = dir.path().join(format!("cut.{ext}"));
+            std::fs::write(&p, &text.as_bytes()[..cut]).unwrap();
+            if let Ok(f) = load_mesh(&p) {
+                assert!(f.mesh.face_count() <= 20, "{ext} cut at {cut}");
+            }
+        }
+    }
+}

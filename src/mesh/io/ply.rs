@@ -180,15 +180,16 @@ fn without_line_prefix(s: &str) -> &str {
 struct ElementReader<'b> {
     cursor: Cursor<&'b [u8]>,
     encoding: Encoding,
-    /// The 1-based line the cursor is on (ascii only).
+    /// Lines consumed so far, header included (ascii only).
     line: usize,
     text: String,
 }
 
 impl ElementReader<'_> {
-    fn position(&self) -> Position {
+    /// Where the next element starts: its line (ascii) or byte offset (binary).
+    fn next_position(&self) -> Position {
         match self.encoding {
-            Encoding::Ascii => Position::Line(self.line),
+            Encoding::Ascii => Position::Line(self.line + 1),
             _ => Position::Byte(self.cursor.position()),
         }
     }
@@ -296,15 +297,7 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<MeshBuilder, MeshError> 
                 kind: def.name.as_str(),
                 index,
                 count: def.count,
-                at: reader.position(),
-            };
-            // The position is that of the element's start; for ascii, its own line.
-            let el = ElementAt {
-                at: match el.at {
-                    Position::Line(l) => Position::Line(l + 1),
-                    other => other,
-                },
-                ..el
+                at: reader.next_position(),
             };
             match def.name.as_str() {
                 "vertex" => {
