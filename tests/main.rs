@@ -2,5 +2,6 @@
 
 mod bad_input;
 mod cloud_core;
+mod mesh;
 mod render;
 mod util;

@@ -7,6 +7,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
 
+mod info;
+mod view;
+
 /// nimbus: self-affine clouds from quadratic Bézier curves, and mesh segmentation.
 #[derive(Debug, Parser)]
 #[command(name = "nimbus", version, about)]
@@ -19,6 +22,10 @@ pub(crate) struct Cli {
 enum Command {
     Render(render::RenderArgs),
     Check(check::CheckArgs),
+    /// Print counts and properties of a mesh.
+    Info(info::InfoArgs),
+    /// Render a mesh, plain or coloured by a segmentation, to PNG (or a GIF turntable).
+    View(view::ViewArgs),
 }
 
 /// Set by Ctrl-C; long renders poll it between chunks.
@@ -29,6 +36,8 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Render(args) => render::run(args, &INTERRUPTED),
         Command::Check(args) => check::run(args),
+        Command::Info(args) => info::run(&args),
+        Command::View(args) => view::run(&args),
     }
 }
 

@@ -21,3 +21,5 @@ pub use layout::{Canvas, Layout, cloud_panel, curves_panel};
 pub use rng::{WyRand, mix};
 pub use tonemap::{ToneMap, tone_map, white_point};
 pub use view::ViewWindow;
+
+pub mod mesh;
