@@ -112,3 +112,80 @@ fn missing_scene_file_is_bad_input() {
     assert_eq!(r.status.code(), Some(2));
     assert!(stderr(&r).contains("/nonexistent/scene.ron"));
 }
+
+/// (code, stderr) of `check` on a scene.
+fn check_bad(name: &str, text: &str) -> (i32, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), name, text);
+    let r = run(&["check", scene.to_str().unwrap()]);
+    (r.status.code().unwrap_or(-1), stderr(&r))
+}
+
+#[test]
+fn keyframe_times_going_backwards_name_the_curve() {
+    let curves = r#"(name: "c", keyframes: [(time: 1, p0: (0, 0), p1: (1, 2), p2: (2, 0)), (time: 0.5, p1: (1, 3))]),"#;
+    let (code, err) = check_bad("back.ron", &ron_scene("", curves));
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("curve 'c'") && err.contains("must increase"),
+        "{err}"
+    );
+    assert!(err.contains("back.ron:6:"), "{err}");
+}
+
+#[test]
+fn duplicate_names_and_missing_copies_point_at_the_name() {
+    let curves = format!("{CURVE}\n        {CURVE}");
+    let (code, err) = check_bad("dup.ron", &ron_scene("", &curves));
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("used twice") && err.contains("dup.ron:7:"),
+        "{err}"
+    );
+    let curves = format!("{CURVE}\n        (name: \"d\", copy: \"cc\"),");
+    let (code, err) = check_bad("copy.ron", &ron_scene("", &curves));
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("'cc', which does not exist") && err.contains("did you mean `c`?"),
+        "{err}"
+    );
+    let (code, err) = check_bad(
+        "cycle.ron",
+        &ron_scene("", r#"(name: "a", copy: "b"), (name: "b", copy: "a"),"#),
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("cycle"), "{err}");
+}
+
+#[test]
+fn negative_duration_and_zero_fps_are_refused_in_toml_too() {
+    let toml = |timeline: &str| {
+        format!(
+            "[timeline]\n{timeline}\n\n[[curves]]\nname = \"c\"\n[[curves.keyframes]]\ntime = 0\np0 = [0, 0]\np1 = [1, 2]\np2 = [2, 0]\n"
+        )
+    };
+    let (code, err) = check_bad("neg.toml", &toml("duration = -1.0"));
+    assert_eq!(code, 2);
+    assert!(err.contains("neg.toml:2:") && err.contains(">= 0"), "{err}");
+    let (code, err) = check_bad("fps.toml", &toml("fps = 0"));
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("fps.toml:2:") && err.contains("positive"),
+        "{err}"
+    );
+    let (code, err) = check_bad("typo.toml", &toml("fsp = 24"));
+    assert_eq!(code, 2);
+    assert!(err.contains("did you mean `fps`?"), "{err}");
+}
+
+#[test]
+fn unknown_layout_and_scene_extension_are_refused() {
+    let text =
+        ron_scene("", CURVE).replace("supersample: 1", "supersample: 1, layout: \"side-by-sid\"");
+    let (code, err) = check_bad("layout.ron", &text);
+    assert_eq!(code, 2);
+    assert!(err.contains("did you mean `side-by-side`?"), "{err}");
+    let (code, err) = check_bad("scene.yaml", "curves: []");
+    assert_eq!(code, 2);
+    assert!(err.contains(".ron or .toml"), "{err}");
+}
