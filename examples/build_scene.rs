@@ -1,0 +1,88 @@
+//! Builds a small animated scene in code through the library API (no scene file) and renders
+//! its middle frame to `example_00NNN.png` in the directory given as the first argument
+//! (default: the current directory).
+//!
+//! `cargo run --release --example build_scene -- out`
+
+use std::path::PathBuf;
+
+use glam::DVec2;
+use nimbus::output::PngCompression;
+use nimbus::pipeline::{FrameSelection, OutputOptions, Overrides, Silent, frame_settings, render_animation};
+use nimbus::render::{Layout, Rgb, ToneMap};
+use nimbus::scene::{CanvasSpec, CurveTrack, RenderSpec, Scene, ViewSpec};
+use nimbus::timeline::{CurveState, Ease, Track};
+
+fn state(p0: (f64, f64), p1: (f64, f64), p2: (f64, f64)) -> CurveState {
+    CurveState {
+        points: [DVec2::from(p0), DVec2::from(p1), DVec2::from(p2)],
+        u: 0.5,
+    }
+}
+
+fn main() -> Result<(), nimbus::Error> {
+    let out = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| ".".into()));
+    let flat = state((-6.0, 0.0), (0.0, 0.0), (6.0, 0.0));
+    let arch = |up: f64| {
+        Track::new(vec![
+            (0.0, flat, Ease::Linear),
+            (2.0, state((-6.0, 0.0), (0.0, up), (6.0, 0.0)), Ease::EaseInOut),
+        ])
+    };
+    let cross = |from: f64| {
+        Track::new(vec![
+            (0.0, state((-6.0 * from, 0.0), (0.0, 0.0), (6.0 * from, 0.0)), Ease::Linear),
+            (2.0, state((-5.0 * from, 0.0), (0.0, 1.5), (5.0 * from, 3.0)), Ease::EaseInOut),
+        ])
+    };
+    let curve = |name: &str, track: Track| CurveTrack {
+        name: name.into(),
+        weight: 1.0,
+        track,
+    };
+    let scene = Scene {
+        path: PathBuf::from("example.ron"),
+        canvas: CanvasSpec {
+            width: 800,
+            height: 300,
+            background: Rgb([8, 16, 40]),
+            foreground: Rgb([240, 244, 255]),
+            supersample: 2,
+            layout: Layout::SideBySide,
+        },
+        view: ViewSpec::Auto { margin: 0.05 },
+        render: RenderSpec {
+            points: 1_000_000,
+            seed: 7,
+            tone: ToneMap::default(),
+            warmup: None,
+        },
+        fps: 12.0,
+        duration: 2.0,
+        curves: vec![
+            curve("dome", arch(4.0)),
+            curve("base", arch(-0.8)),
+            curve("cross-a", cross(1.0)),
+            curve("cross-b", cross(-1.0)),
+        ],
+        jobs: Vec::new(),
+    };
+    let settings = frame_settings(&scene, &Overrides::default())?;
+    let middle = scene.frame_count() / 2;
+    let report = render_animation(
+        &scene,
+        &settings,
+        FrameSelection::single(middle),
+        &OutputOptions {
+            dir: out,
+            png: true,
+            gif: false,
+            compression: PngCompression::Fast,
+        },
+        &Silent,
+    )?;
+    for f in &report.frames {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
