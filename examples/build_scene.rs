@@ -8,7 +8,9 @@ use std::path::PathBuf;
 
 use glam::DVec2;
 use nimbus::output::PngCompression;
-use nimbus::pipeline::{FrameSelection, OutputOptions, Overrides, Silent, frame_settings, render_animation};
+use nimbus::pipeline::{
+    FrameSelection, OutputOptions, Overrides, Silent, frame_settings, render_animation,
+};
 use nimbus::render::{Layout, Rgb, ToneMap};
 use nimbus::scene::{CanvasSpec, CurveTrack, RenderSpec, Scene, ViewSpec};
 use nimbus::timeline::{CurveState, Ease, Track};
@@ -26,13 +28,25 @@ fn main() -> Result<(), nimbus::Error> {
     let arch = |up: f64| {
         Track::new(vec![
             (0.0, flat, Ease::Linear),
-            (2.0, state((-6.0, 0.0), (0.0, up), (6.0, 0.0)), Ease::EaseInOut),
+            (
+                2.0,
+                state((-6.0, 0.0), (0.0, up), (6.0, 0.0)),
+                Ease::EaseInOut,
+            ),
         ])
     };
     let cross = |from: f64| {
         Track::new(vec![
-            (0.0, state((-6.0 * from, 0.0), (0.0, 0.0), (6.0 * from, 0.0)), Ease::Linear),
-            (2.0, state((-5.0 * from, 0.0), (0.0, 1.5), (5.0 * from, 3.0)), Ease::EaseInOut),
+            (
+                0.0,
+                state((-6.0 * from, 0.0), (0.0, 0.0), (6.0 * from, 0.0)),
+                Ease::Linear,
+            ),
+            (
+                2.0,
+                state((-5.0 * from, 0.0), (0.0, 1.5), (5.0 * from, 3.0)),
+                Ease::EaseInOut,
+            ),
         ])
     };
     let curve = |name: &str, track: Track| CurveTrack {

@@ -6,8 +6,12 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use crate::geom::CurveSpec;
 use crate::output::{PngCompression, frame_path, write_png};
-use crate::render::{FrameSettings, FrameStats, Image, Layout, Progress, render_frame};
+use crate::render::{
+    FrameSettings, FrameStats, Histogram, Image, Layout, Progress, chaos_pass, compose,
+    render_frame,
+};
 use crate::scene::Scene;
 use crate::{Error, Result};
 
@@ -180,7 +184,8 @@ pub struct RenderReport {
     /// Time in the chaos game, summed over frames (exceeds the wall time when frames render in
     /// parallel).
     pub chaos: Duration,
-    /// Time tone mapping and laying out, summed.
+    /// Time tone mapping and laying out, summed (on the encoder thread, overlapped with
+    /// rendering).
     pub tone: Duration,
     /// Time encoding and writing, summed (overlapped with rendering).
     pub encode: Duration,
@@ -235,52 +240,79 @@ pub fn render_animation(
     let parallel = frames_in_parallel(settings.points, settings.threads, indices.len());
     let delays = crate::output::gif_delays(scene.fps, indices.len());
     let gif_path = out.dir.join(format!("{stem}.gif"));
-    let (tx, rx) = std::sync::mpsc::sync_channel::<(usize, Image, FrameStats)>(4);
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Chaosed>(4);
     std::thread::scope(|scope| {
-        let encoder = scope.spawn(|| encode_frames(rx, out, &stem, &gif_path, &delays, reporter));
+        let encoder =
+            scope.spawn(|| encode_frames(rx, settings, out, &stem, &gif_path, &delays, reporter));
         let rendered = render_in_order(
             scene,
             settings,
             indices.clone(),
             parallel,
             reporter,
-            |i, image, stats| tx.send((i, image, stats)).is_ok(),
+            |frame| tx.send(frame).is_ok(),
         );
         drop(tx);
         let encoded = encoder
             .join()
             .unwrap_or_else(|_| Err(Error::Usage("the encoder thread panicked".into())));
-        let (chaos, tone) = rendered?;
+        let chaos = rendered?;
         let mut report = encoded?;
         report.chaos = chaos;
-        report.tone = tone;
         report.wall = start.elapsed();
         report.frames_in_parallel = parallel;
         Ok(report)
     })
 }
 
-/// Renders `indices` and hands each frame to `sink` in frame order; stops early when `sink`
-/// returns false (the encoder failed). Returns the summed chaos and tone-map times.
+/// A frame after its chaos game, on its way to the encoder thread, which tone-maps, lays out
+/// and encodes it (so that work overlaps with the next frames' chaos games).
+struct Chaosed {
+    index: usize,
+    hist: Histogram,
+    curves: Vec<CurveSpec>,
+    stats: FrameStats,
+}
+
+fn chaos_frame(
+    scene: &Scene,
+    settings: &FrameSettings,
+    i: usize,
+    reporter: &dyn Reporter,
+) -> Result<Chaosed> {
+    let (curves, ifs, warnings) = scene.frame_ifs(i)?;
+    for w in &warnings {
+        reporter.warn(w);
+    }
+    let (hist, stats) = chaos_pass(&ifs, settings, i as u64, reporter)?;
+    Ok(Chaosed {
+        index: i,
+        hist,
+        curves,
+        stats,
+    })
+}
+
+/// Runs the chaos games of `indices` and hands each frame to `sink` in frame order; stops early
+/// when `sink` returns false (the encoder failed). Returns the summed chaos time.
 fn render_in_order(
     scene: &Scene,
     settings: &FrameSettings,
     indices: std::ops::Range<usize>,
     parallel: bool,
     reporter: &dyn Reporter,
-    mut sink: impl FnMut(usize, Image, FrameStats) -> bool,
-) -> Result<(Duration, Duration)> {
-    let (mut chaos, mut tone) = (Duration::ZERO, Duration::ZERO);
+    mut sink: impl FnMut(Chaosed) -> bool,
+) -> Result<Duration> {
+    let mut chaos = Duration::ZERO;
     if !parallel {
         for i in indices {
-            let (image, stats) = render_scene_frame(scene, settings, i, reporter)?;
-            chaos += stats.chaos;
-            tone += stats.tone;
-            if !sink(i, image, stats) {
+            let frame = chaos_frame(scene, settings, i, reporter)?;
+            chaos += frame.stats.chaos;
+            if !sink(frame) {
                 break;
             }
         }
-        return Ok((chaos, tone));
+        return Ok(chaos);
     }
     let single = FrameSettings {
         threads: 1,
@@ -293,27 +325,27 @@ fn render_in_order(
     let all: Vec<usize> = indices.collect();
     for group in all.chunks(settings.threads) {
         use rayon::prelude::*;
-        let frames: Vec<Result<(Image, FrameStats)>> = pool.install(|| {
+        let frames: Vec<Result<Chaosed>> = pool.install(|| {
             group
                 .par_iter()
-                .map(|&i| render_scene_frame(scene, &single, i, reporter))
+                .map(|&i| chaos_frame(scene, &single, i, reporter))
                 .collect()
         });
-        for (&i, frame) in group.iter().zip(frames) {
-            let (image, stats) = frame?;
-            chaos += stats.chaos;
-            tone += stats.tone;
-            if !sink(i, image, stats) {
-                return Ok((chaos, tone));
+        for frame in frames {
+            let frame = frame?;
+            chaos += frame.stats.chaos;
+            if !sink(frame) {
+                return Ok(chaos);
             }
         }
     }
-    Ok((chaos, tone))
+    Ok(chaos)
 }
 
-/// The encoder thread: PNG frames and the GIF, in frame order.
+/// The encoder thread: tone map and layout, then PNG frames and the GIF, in frame order.
 fn encode_frames(
-    rx: std::sync::mpsc::Receiver<(usize, Image, FrameStats)>,
+    rx: std::sync::mpsc::Receiver<Chaosed>,
+    settings: &FrameSettings,
     out: &OutputOptions,
     stem: &str,
     gif_path: &Path,
@@ -322,7 +354,19 @@ fn encode_frames(
 ) -> Result<RenderReport> {
     let mut report = RenderReport::default();
     let mut gif: Option<crate::output::GifSequence> = None;
-    for (n, (i, image, stats)) in rx.into_iter().enumerate() {
+    for (n, frame) in rx.into_iter().enumerate() {
+        let Chaosed {
+            index: i,
+            hist,
+            curves,
+            mut stats,
+        } = frame;
+        let t = Instant::now();
+        let (image, lit) = compose(&hist, &curves, settings);
+        drop(hist);
+        stats.tone = t.elapsed();
+        stats.lit_pixels = lit;
+        report.tone += stats.tone;
         let t = Instant::now();
         let path = frame_path(&out.dir, stem, i);
         if out.png {

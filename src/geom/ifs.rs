@@ -22,13 +22,33 @@ pub struct CurveSpec {
 }
 
 /// A pooled IFS: affine maps with selection probabilities, each remembering its curve.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Ifs {
     maps: Vec<DAffine2>,
     probabilities: Vec<f64>,
     owners: Vec<usize>,
     names: Vec<String>,
     kinds: Vec<MapKind>,
+    /// The Lyapunov estimate, computed once (the convergence check and the warm-up use it).
+    lyapunov: std::sync::OnceLock<f64>,
+}
+
+impl PartialEq for Ifs {
+    fn eq(&self, other: &Self) -> bool {
+        (
+            &self.maps,
+            &self.probabilities,
+            &self.owners,
+            &self.names,
+            &self.kinds,
+        ) == (
+            &other.maps,
+            &other.probabilities,
+            &other.owners,
+            &other.names,
+            &other.kinds,
+        )
+    }
 }
 
 /// The top Lyapunov exponent above which a pooled IFS counts as divergent. A random product of
@@ -53,6 +73,7 @@ impl Ifs {
             owners: Vec::with_capacity(2 * curves.len()),
             names: Vec::with_capacity(curves.len()),
             kinds: Vec::with_capacity(curves.len()),
+            lyapunov: std::sync::OnceLock::new(),
         };
         for (i, spec) in curves.iter().enumerate() {
             if !(spec.weight.is_finite() && spec.weight > 0.0) {
@@ -126,6 +147,10 @@ impl Ifs {
     /// the selection probabilities (natural log per step). Negative means the chaos game
     /// contracts on average. Deterministic: it uses a fixed internal random stream.
     pub fn lyapunov_exponent(&self) -> f64 {
+        *self.lyapunov.get_or_init(|| self.estimate_lyapunov())
+    }
+
+    fn estimate_lyapunov(&self) -> f64 {
         const RUNS: u64 = 4;
         const STEPS: usize = 3000;
         const WARMUP: usize = 100;

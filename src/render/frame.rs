@@ -3,8 +3,8 @@
 use std::time::{Duration, Instant};
 
 use super::{
-    ChaosJob, Image, Layout, Progress, Rgb, ToneMap, ViewWindow, cloud_panel, curves_panel,
-    histogram_bytes, layout::Canvas, run_chaos, tone_map,
+    ChaosJob, Histogram, Image, Layout, Progress, Rgb, ToneMap, ViewWindow, cloud_panel,
+    curves_panel, histogram_bytes, layout::Canvas, run_chaos, tone_map,
 };
 use crate::geom::{CurveSpec, Ifs};
 use crate::{Error, Result};
@@ -115,7 +115,8 @@ pub fn human_bytes(b: u64) -> String {
     format!("{v:.1} {unit}")
 }
 
-/// Renders one frame of the pooled IFS of `curves` (already pooled into `ifs`).
+/// Renders one frame of the pooled IFS of `curves` (already pooled into `ifs`): the chaos game,
+/// then [`compose`].
 ///
 /// # Errors
 /// [`Error::Budget`] when the histograms exceed the budget, [`Error::Interrupted`] on
@@ -127,9 +128,29 @@ pub fn render_frame(
     frame: u64,
     progress: &dyn Progress,
 ) -> Result<(Image, FrameStats)> {
+    let (hist, mut stats) = chaos_pass(ifs, s, frame, progress)?;
+    let start = Instant::now();
+    let (image, lit) = compose(&hist, curves, s);
+    stats.tone = start.elapsed();
+    stats.lit_pixels = lit;
+    Ok((image, stats))
+}
+
+/// The chaos game of one frame into its (supersampled) cloud-panel histogram. The returned
+/// stats have the chaos time, the points inside and the warm-up; tone time and lit pixels are
+/// filled in by [`compose`]'s caller.
+///
+/// # Errors
+/// As [`render_frame`].
+pub fn chaos_pass(
+    ifs: &Ifs,
+    s: &FrameSettings,
+    frame: u64,
+    progress: &dyn Progress,
+) -> Result<(Histogram, FrameStats)> {
     check_memory(s)?;
     let ss = s.supersample.max(1);
-    let (cw, ch, x0) = cloud_panel(s.layout, s.width, s.height);
+    let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
     let warmup = s.warmup.unwrap_or_else(|| warmup_for(ifs));
     let start = Instant::now();
     let job = ChaosJob {
@@ -145,9 +166,21 @@ pub fn render_frame(
         threads: s.threads,
     };
     let hist = run_chaos(&job, progress)?;
-    let chaos = start.elapsed();
-    let start = Instant::now();
-    let cloud = tone_map(&hist, ss, &s.tone);
+    let stats = FrameStats {
+        chaos: start.elapsed(),
+        inside: hist.total(),
+        warmup,
+        ..FrameStats::default()
+    };
+    Ok((hist, stats))
+}
+
+/// Tone-maps a frame's histogram and lays out the image (with the curves panel in
+/// side-by-side layout). Returns the image and the number of lit cloud pixels.
+pub fn compose(hist: &Histogram, curves: &[CurveSpec], s: &FrameSettings) -> (Image, usize) {
+    let ss = s.supersample.max(1);
+    let (cw, ch, x0) = cloud_panel(s.layout, s.width, s.height);
+    let cloud = tone_map(hist, ss, &s.tone);
     let lit_pixels = cloud.iter().filter(|&&v| v > 0.0).count();
     let values = match s.layout {
         Layout::Cloud => cloud,
@@ -162,13 +195,8 @@ pub fn render_frame(
             canvas.values
         }
     };
-    let image = Image::from_values(&values, s.width, s.height, s.background, s.foreground);
-    let stats = FrameStats {
-        chaos,
-        tone: start.elapsed(),
+    (
+        Image::from_values(&values, s.width, s.height, s.background, s.foreground),
         lit_pixels,
-        inside: hist.total(),
-        warmup,
-    };
-    Ok((image, stats))
+    )
 }

@@ -13,8 +13,8 @@ pub use chaos::{
     run_chaos,
 };
 pub use frame::{
-    DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, check_memory, human_bytes, render_frame,
-    warmup_for,
+    DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, chaos_pass, check_memory, compose, human_bytes,
+    render_frame, warmup_for,
 };
 pub use image::{Image, Indexed, Rgb, ramp};
 pub use layout::{Canvas, Layout, cloud_panel, curves_panel};
