@@ -11,6 +11,9 @@ use nimbus::pipeline::{
     FrameSelection, OutputOptions, Overrides, Silent, frame_settings, render_animation,
 };
 
+/// One benchmark case: name, size, points, frames, write PNGs, write a GIF.
+type Case = (&'static str, (u32, u32), u64, FrameSelection, bool, bool);
+
 fn main() {
     let scene = nimbus::scene::load_scene(Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -26,7 +29,7 @@ fn main() {
         "{:<34} {:>7} {:>8} {:>9} {:>8} {:>9} {:>8}",
         "case", "threads", "wall s", "chaos s", "tone s", "encode s", "wall/chaos"
     );
-    let cases: [(&str, (u32, u32), u64, FrameSelection, bool, bool); 2] = [
+    let cases: [Case; 2] = [
         (
             "GIF 512x512, 2e6 points/frame",
             (512, 512),
