@@ -23,3 +23,4 @@ pub mod scene;
 pub use error::{Error, Result};
 pub mod pipeline;
 pub mod timeline;
+pub mod watch;

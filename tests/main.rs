@@ -6,3 +6,4 @@ mod cloud_core;
 mod mesh;
 mod render;
 mod util;
+mod watch;

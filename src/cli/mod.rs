@@ -2,6 +2,7 @@
 
 mod check;
 mod render;
+mod watch;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -22,6 +23,7 @@ pub(crate) struct Cli {
 enum Command {
     Render(render::RenderArgs),
     Check(check::CheckArgs),
+    Watch(watch::WatchArgs),
     /// Print counts and properties of a mesh.
     Info(info::InfoArgs),
     /// Render a mesh, plain or coloured by a segmentation, to PNG (or a GIF turntable).
@@ -36,13 +38,13 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Render(args) => render::run(args, &INTERRUPTED),
         Command::Check(args) => check::run(args),
+        Command::Watch(args) => watch::run(args, &INTERRUPTED),
         Command::Info(args) => info::run(&args),
         Command::View(args) => view::run(&args),
     }
 }
 
 /// Marks the process as interrupted (called from the Ctrl-C handler).
-#[allow(dead_code)]
 pub(crate) fn interrupt() {
     INTERRUPTED.store(true, Ordering::Relaxed);
 }

@@ -71,6 +71,7 @@ pub(crate) struct CommonArgs {
 }
 
 impl CommonArgs {
+    /// The overrides these flags make.
     pub(crate) fn overrides(&self) -> Overrides {
         Overrides {
             seed: self.seed,

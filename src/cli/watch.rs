@@ -1,0 +1,96 @@
+//! `nimbus watch`: re-render a preview on every save.
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+use clap::Args;
+
+use super::render::CommonArgs;
+use nimbus::watch::{DEFAULT_DEBOUNCE, WatchOptions, WatchReporter, preview_path, run_watch};
+
+/// Watch a scene and re-render `DIR/preview.png` whenever it changes (Ctrl-C stops).
+#[derive(Debug, Args)]
+pub(crate) struct WatchArgs {
+    /// The scene file (.ron or .toml).
+    scene: PathBuf,
+    /// Output directory (created if missing).
+    #[arg(short, long)]
+    output: PathBuf,
+    #[command(flatten)]
+    common: CommonArgs,
+    /// Preview the frame nearest to time T (default: the last frame).
+    #[arg(long)]
+    time: Option<f64>,
+    /// After each refined preview, re-render the whole animation into DIR.
+    #[arg(long)]
+    all: bool,
+    /// Poll the file system instead of native events (network file systems).
+    #[arg(long)]
+    poll: bool,
+    /// Debounce in milliseconds.
+    #[arg(long, default_value_t = DEFAULT_DEBOUNCE.as_millis() as u64)]
+    debounce_ms: u64,
+}
+
+/// Status lines on stderr, stamped with the wall-clock time; scene errors as snippets.
+struct Terminal;
+
+impl WatchReporter for Terminal {
+    fn status(&self, line: &str) {
+        eprintln!("[{}] {line}", clock());
+    }
+    fn error(&self, err: &nimbus::Error) {
+        super::report(&anyhow::Error::new(clone_error(err)));
+    }
+    fn warn(&self, message: &str) {
+        eprintln!("warning: {message}");
+    }
+}
+
+/// A printable copy of the error (scene diagnostics keep their snippet).
+fn clone_error(err: &nimbus::Error) -> nimbus::Error {
+    match err {
+        nimbus::Error::Scene(s) => nimbus::Error::Scene(s.clone()),
+        other => nimbus::Error::Usage(other.to_string()),
+    }
+}
+
+/// HH:MM:SS (UTC).
+fn clock() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    format!(
+        "{:02}:{:02}:{:02}",
+        secs / 3600 % 24,
+        secs / 60 % 60,
+        secs % 60
+    )
+}
+
+pub(crate) fn run(args: WatchArgs, stop: &'static AtomicBool) -> anyhow::Result<()> {
+    if let Some(t) = args.time.filter(|t| !(t.is_finite() && *t >= 0.0)) {
+        return Err(nimbus::Error::Usage(format!(
+            "--time must be a time in seconds >= 0, got {t}"
+        ))
+        .into());
+    }
+    let opts = WatchOptions {
+        scene: args.scene.clone(),
+        out_dir: args.output.clone(),
+        overrides: args.common.overrides(),
+        time: args.time,
+        all: args.all,
+        poll: args.poll,
+        debounce: Duration::from_millis(args.debounce_ms.max(1)),
+    };
+    eprintln!(
+        "watching {} -> {} (Ctrl-C stops)",
+        args.scene.display(),
+        preview_path(&args.output).display()
+    );
+    run_watch(&opts, &Terminal, stop)?;
+    eprintln!("stopped");
+    Ok(())
+}

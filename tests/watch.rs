@@ -1,0 +1,229 @@
+//! `nimbus watch` against real file-system events: in-place saves, rename-over saves, delete and
+//! recreate, broken then fixed scenes, bursts of saves, and no render loop when the output
+//! directory sits inside the watched one. Every wait is bounded.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use crate::util::*;
+
+/// A running `nimbus watch` with its stderr collected line by line.
+struct Watch {
+    child: Child,
+    lines: Arc<Mutex<Vec<String>>>,
+    out: PathBuf,
+}
+
+impl Watch {
+    fn start(scene: &Path, out: &Path, extra: &[&str]) -> Watch {
+        let mut cmd = nimbus();
+        cmd.args([
+            "watch",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .args(extra);
+        let mut child = cmd
+            .stderr(Stdio::piped())
+            .stdout(Stdio::null())
+            .spawn()
+            .expect("start nimbus watch");
+        let lines = Arc::new(Mutex::new(Vec::new()));
+        let sink = lines.clone();
+        let stderr = child.stderr.take().unwrap();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                sink.lock().unwrap().push(line);
+            }
+        });
+        Watch {
+            child,
+            lines,
+            out: out.to_path_buf(),
+        }
+    }
+
+    /// Status lines that report a finished preview.
+    fn renders(&self) -> usize {
+        self.lines
+            .lock()
+            .unwrap()
+            .iter()
+            .filter(|l| l.contains("preview of frame"))
+            .count()
+    }
+
+    fn log(&self) -> String {
+        self.lines.lock().unwrap().join("\n")
+    }
+
+    /// Waits (at most 10 s) until `cond` holds; panics with the log otherwise.
+    fn wait(&self, what: &str, cond: impl Fn(&Watch) -> bool) {
+        let start = Instant::now();
+        while !cond(self) {
+            assert!(
+                start.elapsed() < Duration::from_secs(10),
+                "timed out waiting for {what}; log:\n{}",
+                self.log()
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    fn preview(&self) -> Option<Vec<u8>> {
+        let p = self.out.join("preview.png");
+        image::open(&p).ok().map(|i| i.into_bytes())
+    }
+
+    fn alive(&mut self) -> bool {
+        self.child.try_wait().unwrap().is_none()
+    }
+
+    /// Ctrl-C: the watch must end with exit code 0.
+    fn interrupt(mut self) -> String {
+        let pid = self.child.id().to_string();
+        let ok = std::process::Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .unwrap()
+            .success();
+        assert!(ok);
+        let start = Instant::now();
+        let status = loop {
+            if let Some(s) = self.child.try_wait().unwrap() {
+                break s;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(10),
+                "watch did not stop on Ctrl-C"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        assert_eq!(status.code(), Some(0), "log:\n{}", self.log());
+        self.log()
+    }
+}
+
+fn scene_text(seed: u32, points: u32) -> String {
+    format!(
+        "Scene(\n    canvas: (size: (64, 32), supersample: 1),\n    render: (points: {points}, seed: {seed}),\n    curves: [\n        (name: \"a\", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),\n        (name: \"b\", keyframes: [(time: 0, p0: (0, 0), p1: (1, -1), p2: (2, 0.5))]),\n    ],\n)\n"
+    )
+}
+
+/// Saves like vim or VS Code: a temporary file renamed over the scene.
+fn save_by_rename(path: &Path, text: &str) {
+    let tmp = path.with_file_name(".scene.ron.swp");
+    std::fs::write(&tmp, text).unwrap();
+    std::fs::rename(&tmp, path).unwrap();
+}
+
+fn no_temp_files(dir: &Path) {
+    for f in entries(dir) {
+        assert!(
+            !f.starts_with(".nimbus-"),
+            "temporary file {f} left in {}",
+            dir.display()
+        );
+    }
+}
+
+#[test]
+fn every_kind_of_save_rerenders_and_errors_do_not_stop_the_watch() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "scene.ron", &scene_text(1, 20_000));
+    // The output directory inside the watched directory must not cause a render loop.
+    let mut w = Watch::start(&scene, &dir.path().join("out"), &[]);
+    w.wait("the first preview", |w| {
+        w.renders() >= 1 && w.preview().is_some()
+    });
+    let mut last = w.preview().unwrap();
+    let mut expect_change = |w: &Watch, what: &str, n: usize, last: &mut Vec<u8>| {
+        w.wait(what, |w| {
+            w.renders() >= n && w.preview().is_some_and(|p| p != *last)
+        });
+        *last = w.preview().unwrap();
+    };
+
+    // In place.
+    std::fs::write(&scene, scene_text(2, 20_000)).unwrap();
+    expect_change(&w, "an in-place save", 2, &mut last);
+    // Rename over, several times in a row.
+    for (k, seed) in [3, 4, 5].into_iter().enumerate() {
+        save_by_rename(&scene, &scene_text(seed, 20_000));
+        expect_change(&w, "a rename-over save", 3 + k, &mut last);
+    }
+    // Delete, then recreate.
+    std::fs::remove_file(&scene).unwrap();
+    w.wait("the missing-file status", |w| {
+        w.log().contains("waiting for it to reappear")
+    });
+    assert!(w.alive());
+    std::fs::write(&scene, scene_text(6, 20_000)).unwrap();
+    expect_change(&w, "the recreated scene", 6, &mut last);
+    // A broken save: a diagnostic, the watch lives on, the preview stays.
+    std::fs::write(
+        &scene,
+        scene_text(7, 20_000).replace("p1: (1, 2)", "p1: (1, 2) oops"),
+    )
+    .unwrap();
+    w.wait("the diagnostic", |w| w.log().contains("scene has errors"));
+    assert!(w.log().contains("scene.ron:"), "{}", w.log());
+    assert!(w.alive());
+    assert_eq!(
+        w.preview().unwrap(),
+        last,
+        "a broken save replaced the preview"
+    );
+    // Fixed again.
+    std::fs::write(&scene, scene_text(8, 20_000)).unwrap();
+    expect_change(&w, "the fixed scene", 7, &mut last);
+    // Idle: no render loop from the outputs written inside the watched directory.
+    let settled = w.renders();
+    std::thread::sleep(Duration::from_millis(700));
+    assert_eq!(
+        w.renders(),
+        settled,
+        "renders went on without saves:\n{}",
+        w.log()
+    );
+    w.interrupt();
+    no_temp_files(dir.path());
+    no_temp_files(&dir.path().join("out"));
+}
+
+#[test]
+fn a_burst_of_saves_ends_on_the_last_state_and_matches_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "burst.ron", &scene_text(1, 300_000));
+    let out = dir.path().join("out");
+    let w = Watch::start(&scene, &out, &["--threads", "2"]);
+    w.wait("the first preview", |w| w.log().contains("refined"));
+    for seed in [11, 12, 13] {
+        save_by_rename(&scene, &scene_text(seed, 300_000));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // What `nimbus render --time` gives for the third save, with the same flags.
+    let expected_dir = tempfile::tempdir().unwrap();
+    let third = write(expected_dir.path(), "burst.ron", &scene_text(13, 300_000));
+    let r = run(&[
+        "render",
+        third.to_str().unwrap(),
+        "-o",
+        expected_dir.path().to_str().unwrap(),
+        "--time",
+        "0",
+        "--threads",
+        "1",
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let expected = decode_png(&expected_dir.path().join("burst_00000.png")).3;
+    w.wait("the refined preview of the third save", |w| {
+        w.preview().is_some_and(|p| p == expected)
+    });
+    w.interrupt();
+    no_temp_files(&out);
+}
