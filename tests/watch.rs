@@ -141,7 +141,7 @@ fn every_kind_of_save_rerenders_and_errors_do_not_stop_the_watch() {
         w.renders() >= 1 && w.preview().is_some()
     });
     let mut last = w.preview().unwrap();
-    let mut expect_change = |w: &Watch, what: &str, n: usize, last: &mut Vec<u8>| {
+    let expect_change = |w: &Watch, what: &str, n: usize, last: &mut Vec<u8>| {
         w.wait(what, |w| {
             w.renders() >= n && w.preview().is_some_and(|p| p != *last)
         });
