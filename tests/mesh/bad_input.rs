@@ -174,6 +174,14 @@ fn truncated_binary_stl_and_off() {
         s.contains("facet 1") && s.contains("byte offset 134"),
         "{s}"
     );
+    let ascii =
+        b"solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n\
+        endloop\nendfacet\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0\n";
+    let (e, ..) = fails("cut_ascii.stl", ascii);
+    assert!(
+        e.to_string().contains("line 9") && e.to_string().contains("facet 1"),
+        "{e}"
+    );
     let (e, ..) = fails("cut.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n");
     assert!(e.to_string().contains("vertex 2"), "{e}");
 }

@@ -25,7 +25,7 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<MeshBuilder, MeshError> 
             .any(|w| w == b"facet");
     let position = |facet: usize| {
         if ascii {
-            Position::File
+            facet_line(bytes, facet)
         } else {
             Position::Byte(BINARY_HEADER + BINARY_FACET * facet as u64)
         }
@@ -79,6 +79,23 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<MeshBuilder, MeshError> 
         builder.push_triangle_unchecked(corners);
     }
     Ok(builder)
+}
+
+/// The line where ascii facet `facet` starts (the `facet`-th line beginning with "facet"), or
+/// the line after the last one when the file ends before it. Only used on error paths.
+fn facet_line(bytes: &[u8], facet: usize) -> Position {
+    let mut seen = 0;
+    let mut lines = 0;
+    for (i, line) in bytes.split(|&b| b == b'\n').enumerate() {
+        lines = i + 1;
+        if line.trim_ascii_start().starts_with(b"facet") {
+            if seen == facet {
+                return Position::Line(i + 1);
+            }
+            seen += 1;
+        }
+    }
+    Position::Line(lines)
 }
 
 /// The facet count a binary header announces (garbage for ascii files).
