@@ -1,20 +1,24 @@
 //! `nimbus view MESH -o OUT [--labels SEG] [--views top,iso] [--size WxH] [--turntable N]
-//! [--highlight S] [--up AXIS]`: a picture of a mesh, plain or coloured by a segmentation.
+//! [--highlight S] [--up AXIS]`: a picture of a mesh, plain or coloured by a segmentation, or
+//! (with a `.ply` output) the mesh itself with the picture's per-face colours.
 
 use std::path::PathBuf;
 
 use clap::Args;
-use nimbus::mesh::{Topology, load_mesh, read_seg};
+use nimbus::mesh::{PlyWriteOptions, Topology, load_mesh, read_seg, write_ply};
 use nimbus::output::gif::{GifFrame, GifPixels, GifSpec, write_gif};
 use nimbus::output::{PngCompression, write_png};
-use nimbus::render::mesh::{Framing, MeshScene, MeshStyle, RenderSettings, UpAxis, View};
+use nimbus::render::mesh::{
+    Framing, MeshScene, MeshStyle, RenderSettings, UpAxis, View, face_colors,
+};
 
 /// Arguments of `nimbus view`.
 #[derive(Debug, Args)]
 pub(crate) struct ViewArgs {
     /// The mesh file (.ply, .obj, .stl, .off).
     mesh: PathBuf,
-    /// Output image: .png, or .gif with --turntable.
+    /// Output: .png; .gif with --turntable; or .ply, the mesh with the segment colours
+    /// (face colours for MeshLab, or vertex colours with --unwelded for Blender).
     #[arg(short, long)]
     output: PathBuf,
     /// A segmentation to colour by (.seg: one label per face per line).
@@ -36,6 +40,9 @@ pub(crate) struct ViewArgs {
     /// The up axis (x, y, z, -x, -y, -z); by default z, flipped for caps stored upside down.
     #[arg(long)]
     up: Option<UpAxis>,
+    /// With a .ply output: give each face its own vertices and store colours per vertex.
+    #[arg(long)]
+    unwelded: bool,
     /// Samples per pixel along each axis.
     #[arg(long, default_value_t = 2)]
     supersample: u32,
@@ -64,7 +71,7 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     match (ext.as_deref(), args.turntable) {
-        (Some("png"), None) | (Some("gif"), Some(_)) => {}
+        (Some("png"), None) | (Some("gif"), Some(_)) | (Some("ply"), None) => {}
         (Some("gif"), None) => return Err(usage("a .gif output needs --turntable N".into()).into()),
         (_, Some(_)) => {
             return Err(usage("--turntable writes a .gif; name the output *.gif".into()).into());
@@ -83,6 +90,22 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
         Some(p) => Some(read_seg(p, file.mesh.face_count()).map_err(nimbus::Error::from)?),
         None => None,
     };
+    if ext.as_deref() == Some("ply") {
+        let colors = match &labels {
+            Some(l) => {
+                Some(face_colors(&topology, l, args.highlight).map_err(nimbus::Error::from)?)
+            }
+            None => None,
+        };
+        let opts = PlyWriteOptions {
+            face_colors: colors.as_deref(),
+            unwelded: args.unwelded,
+            ..Default::default()
+        };
+        write_ply(&args.output, &file.mesh, &opts)?;
+        eprintln!("wrote {}", args.output.display());
+        return Ok(());
+    }
     let style = MeshStyle {
         labels: labels.as_deref(),
         highlight: args.highlight,

@@ -144,3 +144,31 @@ fn turntable_gif_has_n_frames() {
     }
     assert_eq!(frames, 5);
 }
+
+#[test]
+fn view_to_ply_exports_the_segment_colours() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_sphere(dir.path());
+    let seg = dir.path().join("s.seg");
+    let labels: Vec<u32> = (0..320).map(|f| f / 40).collect();
+    write_seg(&seg, &labels).unwrap();
+    for (flag, vertices) in [(None, 162), (Some("--unwelded"), 960)] {
+        let out_ply = dir.path().join("c.ply");
+        let mut args = vec![
+            "view",
+            &p,
+            "-o",
+            out_ply.to_str().unwrap(),
+            "--labels",
+            seg.to_str().unwrap(),
+        ];
+        args.extend(flag);
+        let out = nimbus(&args);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let back = nimbus::mesh::load_mesh(&out_ply).unwrap().mesh;
+        assert_eq!(back.vertex_count(), vertices);
+        let bytes = std::fs::read(&out_ply).unwrap();
+        let header = text(&bytes[..bytes.windows(10).position(|w| w == b"end_header").unwrap()]);
+        assert!(header.contains("property uchar red"), "{header}");
+    }
+}

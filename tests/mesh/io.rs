@@ -220,3 +220,34 @@ fn seg_round_trips() {
     );
     assert!(Path::new(&path).exists());
 }
+
+#[test]
+fn face_colours_are_written_after_each_face() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = shapes::tetrahedron();
+    let colors = [[1u8, 2, 3], [4, 5, 6], [7, 8, 9], [10, 11, 12]];
+    let path = tmp(&dir, "c.ply");
+    let opts = PlyWriteOptions {
+        encoding: PlyEncoding::Ascii,
+        face_colors: Some(&colors),
+        unwelded: false,
+    };
+    write_ply(&path, &m, &opts).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let body = &text[text.find("end_header\n").unwrap() + 11..];
+    let faces: Vec<Vec<u32>> = body
+        .lines()
+        .skip(4)
+        .map(|l| l.split_whitespace().map(|w| w.parse().unwrap()).collect())
+        .collect();
+    for (f, line) in faces.iter().enumerate() {
+        let t = m.faces()[f];
+        assert_eq!(line[..4], [3, t[0], t[1], t[2]]);
+        assert_eq!(line[4..], colors[f].map(u32::from));
+    }
+    let wrong = PlyWriteOptions {
+        face_colors: Some(&colors[..2]),
+        ..opts
+    };
+    assert_eq!(write_ply(&path, &m, &wrong).unwrap_err().exit_code(), 2);
+}

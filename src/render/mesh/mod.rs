@@ -254,6 +254,31 @@ impl MeshScene {
     }
 }
 
+/// The colour each face gets in a segmentation render, as 8-bit RGB: the colours a coloured
+/// PLY export should carry so that it matches the picture.
+///
+/// # Errors
+/// [`MeshError::Invalid`] when the labels do not match the face count or `highlight` names a
+/// segment that does not exist.
+pub fn face_colors(
+    topology: &Topology,
+    labels: &[u32],
+    highlight: Option<u32>,
+) -> Result<Vec<[u8; 3]>, MeshError> {
+    if labels.len() != topology.face_count() {
+        return Err(MeshError::Invalid(format!(
+            "{} labels for a mesh of {} faces",
+            labels.len(),
+            topology.face_count()
+        )));
+    }
+    let colors = segment_colors(topology, labels, highlight)?;
+    Ok(colors
+        .iter()
+        .map(|c| c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8))
+        .collect())
+}
+
 /// Per-face colours for a segmentation (see [`MeshStyle`]).
 fn segment_colors(
     topology: &Topology,
