@@ -1,7 +1,9 @@
 //! The shared real meshes, checked against the facts their READMEs state
 //! (`$NIMBUS_DATA/teeth/README.md`, `$NIMBUS_DATA/psb/README.md`).
 
-use nimbus::mesh::{MeshInfo, Orientation, Topology, load_mesh, read_seg};
+use nimbus::mesh::{
+    MeshInfo, Orientation, Topology, face_areas, face_centroids, face_normals, load_mesh, read_seg,
+};
 
 use super::data_dir;
 
