@@ -110,6 +110,21 @@ fn teeth_match_their_readme() {
             i.faces_to_flip, 0,
             "{name}: already consistent, nothing to flip"
         );
+        // Winding: the caps' normals point outward, away from the box centre on average;
+        // the README says hills' point to −z.
+        let (n, c, a) = (
+            face_normals(&f.mesh),
+            face_centroids(&f.mesh),
+            face_areas(&f.mesh),
+        );
+        let center = f.mesh.bounds().center();
+        let outward: f64 = (0..n.len()).map(|k| n[k].dot(c[k] - center) * a[k]).sum();
+        let mean_z: f64 = (0..n.len()).map(|k| n[k].z * a[k]).sum();
+        if name == "hills.ply" {
+            assert!(mean_z < 0.0, "{name}: normals should point -z");
+        } else {
+            assert!(outward > 0.0, "{name}: normals should point outward");
+        }
     }
 }
 
