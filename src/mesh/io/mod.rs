@@ -11,12 +11,13 @@
 mod obj;
 mod off;
 mod ply;
+mod ply_write;
 mod seg;
 mod stl;
 
 use std::path::Path;
 
-pub use ply::{PlyEncoding, PlyWriteOptions, encode_ply, write_ply};
+pub use ply_write::{PlyEncoding, PlyWriteOptions, encode_ply, write_ply};
 pub use seg::{parse_seg, read_seg, write_seg};
 
 use super::{Mesh, MeshError};

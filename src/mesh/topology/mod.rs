@@ -5,7 +5,12 @@
 //! Nothing here assumes a closed or manifold mesh: an edge may have one face (boundary), two
 //! (manifold) or more (non-manifold), and every count is reported rather than rejected.
 
+mod boundary;
+mod defects;
+
 use super::Mesh;
+use boundary::boundary_loops;
+use defects::{components, degenerate_faces, duplicate_faces, non_manifold_vertices};
 
 /// Marks a face corner whose edge joins a vertex to itself (a degenerate face): no edge.
 pub const NO_EDGE: u32 = u32::MAX;
@@ -287,7 +292,7 @@ impl Topology {
 }
 
 /// Offsets for CSR rows of the given lengths (one more entry than rows).
-fn exclusive_prefix(counts: &[u32]) -> Vec<u32> {
+pub(super) fn exclusive_prefix(counts: &[u32]) -> Vec<u32> {
     let mut out = Vec::with_capacity(counts.len() + 1);
     let mut acc = 0u32;
     out.push(0);
@@ -367,187 +372,4 @@ fn build_edges(nv: usize, faces: &[[u32; 3]]) -> EdgeTables {
         edge_face_forward,
         face_edges,
     )
-}
-
-/// Walks the boundary edges into chains: from a vertex, leave by any unused boundary edge
-/// until the chain returns to its start or runs out.
-fn boundary_loops(t: &Topology) -> Vec<Vec<u32>> {
-    let boundary: Vec<usize> = t.boundary_edges().collect();
-    if boundary.is_empty() {
-        return Vec::new();
-    }
-    let nv = t.vertex_count;
-    let mut degree = vec![0u32; nv];
-    for &e in &boundary {
-        let [a, b] = t.edges[e];
-        degree[a as usize] += 1;
-        degree[b as usize] += 1;
-    }
-    let offsets = exclusive_prefix(&degree);
-    let mut cursor = offsets.clone();
-    let mut incident = vec![0u32; offsets[nv] as usize];
-    for (k, &e) in boundary.iter().enumerate() {
-        for v in t.edges[e] {
-            incident[cursor[v as usize] as usize] = k as u32;
-            cursor[v as usize] += 1;
-        }
-    }
-    let mut used = vec![false; boundary.len()];
-    // Per vertex, how far its incident list has been consumed, so the walk stays linear.
-    let mut next = offsets.clone();
-    let mut loops = Vec::new();
-    for start_k in 0..boundary.len() {
-        if used[start_k] {
-            continue;
-        }
-        used[start_k] = true;
-        let [start, mut at] = t.edges[boundary[start_k]];
-        let mut chain = vec![start];
-        while at != start {
-            chain.push(at);
-            let a = at as usize;
-            let mut found = None;
-            while next[a] < offsets[a + 1] {
-                let k = incident[next[a] as usize] as usize;
-                next[a] += 1;
-                if !used[k] {
-                    found = Some(k);
-                    break;
-                }
-            }
-            let Some(k) = found else { break };
-            used[k] = true;
-            let [x, y] = t.edges[boundary[k]];
-            at = if x == at { y } else { x };
-        }
-        loops.push(chain);
-    }
-    loops
-}
-
-/// Edge-connected components by breadth-first search over face adjacency.
-fn components(t: &Topology, nf: usize) -> (Vec<u32>, usize) {
-    let mut comp = vec![u32::MAX; nf];
-    let mut count = 0u32;
-    let mut queue = Vec::new();
-    for seed in 0..nf {
-        if comp[seed] != u32::MAX {
-            continue;
-        }
-        comp[seed] = count;
-        queue.push(seed as u32);
-        while let Some(f) = queue.pop() {
-            for &g in t.face_neighbors(f as usize) {
-                if comp[g as usize] == u32::MAX {
-                    comp[g as usize] = count;
-                    queue.push(g);
-                }
-            }
-        }
-        count += 1;
-    }
-    (comp, count as usize)
-}
-
-/// Faces with a repeated index, or whose corners are collinear to about 1e-12 relative (the
-/// sine of the largest angle's supplement), so scale does not matter.
-fn degenerate_faces(mesh: &Mesh) -> Vec<u32> {
-    (0..mesh.face_count())
-        .filter(|&f| {
-            let [a, b, c] = mesh.faces()[f];
-            if a == b || b == c || a == c {
-                return true;
-            }
-            let [p, q, r] = mesh.triangle(f);
-            let longest = (q - p)
-                .length_squared()
-                .max((r - q).length_squared())
-                .max((p - r).length_squared());
-            let cross = (q - p).cross(r - p).length_squared();
-            cross <= 1e-24 * longest * longest
-        })
-        .map(|f| f as u32)
-        .collect()
-}
-
-/// Duplicates share every edge, so it is enough to compare each face with the earlier faces
-/// on one of its edges.
-fn duplicate_faces(t: &Topology, faces: &[[u32; 3]]) -> Vec<u32> {
-    let key = |f: &[u32; 3]| {
-        let mut k = *f;
-        k.sort_unstable();
-        k
-    };
-    let mut out = Vec::new();
-    for (f, face) in faces.iter().enumerate() {
-        let Some(&e) = t.face_edges[f].iter().find(|&&e| e != NO_EDGE) else {
-            continue;
-        };
-        let k = key(face);
-        let dup = t
-            .edge_faces(e as usize)
-            .iter()
-            .any(|&g| (g as usize) < f && key(&faces[g as usize]) == k);
-        if dup {
-            out.push(f as u32);
-        }
-    }
-    out
-}
-
-/// A vertex is non-manifold when the faces around it fall into more than one fan. Corners
-/// (face, vertex) are joined when their faces share an edge at that vertex; a vertex whose
-/// corners end in more than one set is non-manifold.
-fn non_manifold_vertices(t: &Topology, faces: &[[u32; 3]]) -> Vec<u32> {
-    let mut parent: Vec<u32> = (0..faces.len() as u32 * 3).collect();
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            let p = parent[parent[x as usize] as usize];
-            parent[x as usize] = p;
-            x = p;
-        }
-        x
-    }
-    let corner_of = |f: u32, v: u32| -> Option<u32> {
-        faces[f as usize]
-            .iter()
-            .position(|&w| w == v)
-            .map(|i| f * 3 + i as u32)
-    };
-    for e in 0..t.edges.len() {
-        let fs = t.edge_faces(e);
-        for v in t.edges[e] {
-            let Some(first) = corner_of(fs[0], v) else {
-                continue;
-            };
-            for &g in &fs[1..] {
-                if let Some(c) = corner_of(g, v) {
-                    let (ra, rb) = (find(&mut parent, first), find(&mut parent, c));
-                    if ra != rb {
-                        parent[ra as usize] = rb;
-                    }
-                }
-            }
-        }
-    }
-    let mut first_root = vec![u32::MAX; t.vertex_count];
-    let mut bad = vec![false; t.vertex_count];
-    for (f, face) in faces.iter().enumerate() {
-        for (i, &v) in face.iter().enumerate() {
-            // A degenerate face visits a vertex twice; its first corner stands for it.
-            if face[..i].contains(&v) {
-                continue;
-            }
-            let r = find(&mut parent, (f * 3 + i) as u32);
-            let slot = &mut first_root[v as usize];
-            if *slot == u32::MAX {
-                *slot = r;
-            } else if *slot != r {
-                bad[v as usize] = true;
-            }
-        }
-    }
-    (0..t.vertex_count as u32)
-        .filter(|&v| bad[v as usize])
-        .collect()
 }
