@@ -23,7 +23,7 @@ pub use info::{MeshInfo, Orientation};
 pub use io::{
     MeshFile, MeshFormat, PlyEncoding, PlyWriteOptions, load_mesh, read_seg, write_ply, write_seg,
 };
-pub use topology::Topology;
+pub use topology::{NO_EDGE, Topology};
 
 use glam::DVec3;
 

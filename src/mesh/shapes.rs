@@ -18,7 +18,7 @@ pub fn tetrahedron() -> Mesh {
     Mesh::from_valid(p, f)
 }
 
-/// The unit cube [0,1]³ as 12 outward-wound triangles: 8 vertices, 18 edges, area 6.
+/// The unit cube \[0, 1\]³ as 12 outward-wound triangles: 8 vertices, 18 edges, area 6.
 pub fn cube() -> Mesh {
     let p = (0..8)
         .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
