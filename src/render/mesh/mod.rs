@@ -286,6 +286,15 @@ fn segment_colors(
     highlight: Option<u32>,
 ) -> Result<Vec<[f32; 3]>, MeshError> {
     let k = labels.iter().max().map_or(0, |&m| m + 1);
+    // Labels index per-segment tables; one past the face count cannot be a dense numbering
+    // and would make those tables huge.
+    if k as usize > labels.len() {
+        return Err(MeshError::Invalid(format!(
+            "segment label {} is not below the face count {}: number segments 0..k-1 (read_seg does)",
+            k - 1,
+            labels.len()
+        )));
+    }
     if let Some(h) = highlight {
         if h >= k {
             return Err(MeshError::Invalid(format!(

@@ -30,10 +30,12 @@ pub const HIGHLIGHT: [f32; 3] = [0.12, 0.33, 0.86];
 /// are taken by neighbours.
 ///
 /// # Panics
-/// When `labels` does not have one entry per face of `topology`.
+/// When `labels` does not have one entry per face of `topology`, or a label is not below the
+/// face count (labels must be a dense numbering 0..k-1).
 pub fn segment_coloring(topology: &Topology, labels: &[u32], available: u32) -> Vec<u32> {
     assert_eq!(labels.len(), topology.face_count(), "one label per face");
     let k = labels.iter().max().map_or(0, |&m| m as usize + 1);
+    assert!(k <= labels.len(), "labels must be numbered 0..k-1");
     let mut adj: Vec<Vec<u32>> = vec![Vec::new(); k];
     for (a, b) in topology.adjacent_face_pairs() {
         let (la, lb) = (labels[a as usize], labels[b as usize]);
