@@ -2,7 +2,11 @@
 
 use std::fmt;
 
+use super::quality::{EdgeLengths, duplicate_vertices, edge_lengths, min_angles};
 use super::{Aabb, Mesh, Topology, face_areas, orient};
+
+/// Faces with a smaller angle than this (degrees) count as slivers.
+pub const SLIVER_DEGREES: f64 = 1.0;
 
 /// How consistently a mesh's faces are wound.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -57,6 +61,14 @@ pub struct MeshInfo {
     pub duplicate_faces: usize,
     /// Vertices no face uses.
     pub unreferenced_vertices: usize,
+    /// Vertices at exactly the position of an earlier vertex (unwelded corners).
+    pub duplicate_vertices: usize,
+    /// Faces whose smallest angle is below [`SLIVER_DEGREES`].
+    pub sliver_faces: usize,
+    /// The smallest angle of any face, in degrees.
+    pub min_angle: f64,
+    /// Edge length statistics.
+    pub edge_length: EdgeLengths,
     /// Winding consistency.
     pub orientation: Orientation,
     /// Manifold edges whose faces wind the same way.
@@ -83,6 +95,7 @@ impl MeshInfo {
         } else {
             Orientation::Inconsistent
         };
+        let angles = min_angles(mesh);
         MeshInfo {
             vertices: mesh.vertex_count(),
             faces: mesh.face_count(),
@@ -98,6 +111,10 @@ impl MeshInfo {
             degenerate_faces: topology.degenerate_faces().len(),
             duplicate_faces: topology.duplicate_faces().len(),
             unreferenced_vertices: topology.unreferenced_vertices(),
+            duplicate_vertices: duplicate_vertices(mesh),
+            sliver_faces: angles.iter().filter(|&&a| a < SLIVER_DEGREES).count(),
+            min_angle: angles.iter().copied().fold(f64::INFINITY, f64::min),
+            edge_length: edge_lengths(mesh, topology),
             orientation,
             inconsistent_edges: report.inconsistent_edges,
             faces_to_flip: report.flipped_faces(),
@@ -140,6 +157,20 @@ impl fmt::Display for MeshInfo {
         if self.unreferenced_vertices > 0 {
             writeln!(f, "unreferenced vertices  {}", self.unreferenced_vertices)?;
         }
+        if self.duplicate_vertices > 0 {
+            writeln!(f, "duplicate vertices     {}", self.duplicate_vertices)?;
+        }
+        writeln!(
+            f,
+            "slivers (angle < {SLIVER_DEGREES}°)  {} (smallest angle {:.3}°)",
+            self.sliver_faces, self.min_angle
+        )?;
+        let e = &self.edge_length;
+        writeln!(
+            f,
+            "edge length            min {:.4}, mean {:.4}, max {:.4}",
+            e.min, e.mean, e.max
+        )?;
         write!(f, "orientation            {}", self.orientation)?;
         if self.orientation != Orientation::Consistent {
             write!(

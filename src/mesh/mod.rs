@@ -13,6 +13,7 @@ mod geometry;
 mod info;
 pub mod io;
 pub mod orient;
+pub mod quality;
 pub mod shapes;
 mod topology;
 

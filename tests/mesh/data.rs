@@ -17,6 +17,9 @@ struct Tooth {
     area: f64,
     bbox_min: [f64; 3],
     bbox_max: [f64; 3],
+    slivers: usize,
+    /// Edge length min / mean / max.
+    edge: [f64; 3],
 }
 
 // hills spans x up to 2π; the README prints it rounded, which clippy mistakes for a bad TAU.
@@ -31,6 +34,8 @@ const TEETH: [Tooth; 3] = [
         area: 69.54,
         bbox_min: [0.117, 0.131, 0.095],
         bbox_max: [5.952, 4.641, 4.566],
+        slivers: 0,
+        edge: [0.073, 0.128, 0.267],
     },
     Tooth {
         file: "ex_tooth1.ply",
@@ -41,6 +46,8 @@ const TEETH: [Tooth; 3] = [
         area: 118.68,
         bbox_min: [4.837, 2.750, 85.404],
         bbox_max: [11.395, 11.271, 89.858],
+        slivers: 13,
+        edge: [0.0011, 0.175, 0.518],
     },
     Tooth {
         file: "hills.ply",
@@ -51,6 +58,8 @@ const TEETH: [Tooth; 3] = [
         area: 1002.6,
         bbox_min: [-18.85, -1.571, -6.004],
         bbox_max: [6.283, 20.420, 5.992],
+        slivers: 0,
+        edge: [0.175, 0.328, 0.664],
     },
 ];
 
@@ -87,6 +96,20 @@ fn teeth_match_their_readme() {
         assert_eq!(i.components, 1, "{name}");
         assert_eq!((i.duplicate_faces, i.degenerate_faces), (0, 0), "{name}");
         assert_eq!(i.unreferenced_vertices, 0, "{name}");
+        assert_eq!(i.duplicate_vertices, 0, "{name}");
+        assert_eq!(i.sliver_faces, t.slivers, "{name}");
+        if name == "molar-chlorocebus.ply" {
+            assert!(i.min_angle >= 23.0, "remeshed: every angle is at least 23°");
+        }
+        let got = [i.edge_length.min, i.edge_length.mean, i.edge_length.max];
+        for k in 0..3 {
+            // The README gives 2 to 3 significant figures.
+            let tol = if t.edge[k] < 0.01 { 1e-4 } else { 1e-3 };
+            assert!(
+                (got[k] - t.edge[k]).abs() <= tol,
+                "{name}: edge lengths {got:?}"
+            );
+        }
         assert_eq!(i.euler_characteristic, 1, "{name}: a disc");
         // The README rounds areas to 4 significant figures and the box to 3 decimals.
         assert!(
