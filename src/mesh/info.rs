@@ -160,9 +160,10 @@ impl fmt::Display for MeshInfo {
         if self.duplicate_vertices > 0 {
             writeln!(f, "duplicate vertices     {}", self.duplicate_vertices)?;
         }
+        let label = format!("slivers (< {SLIVER_DEGREES}°)");
         writeln!(
             f,
-            "slivers (angle < {SLIVER_DEGREES}°)  {} (smallest angle {:.3}°)",
+            "{label:<23}{} (smallest angle {:.3}°)",
             self.sliver_faces, self.min_angle
         )?;
         let e = &self.edge_length;
