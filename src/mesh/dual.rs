@@ -32,13 +32,21 @@ impl DualGraph {
         let mut neighbors = Vec::new();
         let mut weights = Vec::new();
         offsets.push(0);
+        neighbors.reserve(nf * 3);
         for f in 0..nf {
-            let mut row: Vec<u32> = topology.face_neighbors(f).to_vec();
+            let start = neighbors.len();
+            neighbors.extend_from_slice(topology.face_neighbors(f));
             // Two faces can share two edges (a fold); one dual edge is enough.
-            row.sort_unstable();
-            row.dedup();
-            for g in row {
-                neighbors.push(g);
+            neighbors[start..].sort_unstable();
+            let mut kept = start;
+            for i in start..neighbors.len() {
+                if i == start || neighbors[i] != neighbors[kept - 1] {
+                    neighbors[kept] = neighbors[i];
+                    kept += 1;
+                }
+            }
+            neighbors.truncate(kept);
+            for &g in &neighbors[start..] {
                 weights.push(centroids[f].distance(centroids[g as usize]));
             }
             offsets.push(neighbors.len() as u32);

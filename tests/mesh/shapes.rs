@@ -247,3 +247,18 @@ fn dual_graph_distances_are_centroid_distances() {
         assert!(dist[f] >= c[0].distance(c[f]) - 1e-12 && dist[f].is_finite());
     }
 }
+
+#[test]
+fn faces_sharing_several_edges_get_one_dual_edge() {
+    // The same triangle twice, wound both ways: they share all three edges.
+    let m = Mesh::new(
+        vec![DVec3::ZERO, DVec3::X, DVec3::Y],
+        vec![[0, 1, 2], [0, 2, 1]],
+    )
+    .unwrap();
+    let t = Topology::new(&m);
+    assert_eq!(t.face_neighbors(0), &[1, 1, 1]);
+    let d = DualGraph::new(&m, &t);
+    assert_eq!(d.edge_count(), 1);
+    assert_eq!(d.neighbors(0).collect::<Vec<_>>(), vec![(1, 0.0)]);
+}
