@@ -6,10 +6,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 use nimbus::mesh::{PlyWriteOptions, Topology, load_mesh, read_seg, write_ply};
-use nimbus::output::gif::{GifFrame, GifPixels, GifSpec, write_gif};
 use nimbus::output::{PngCompression, write_png};
 use nimbus::render::mesh::{
-    Framing, MeshScene, MeshStyle, RenderSettings, UpAxis, View, face_colors,
+    MeshScene, MeshStyle, RenderSettings, UpAxis, View, face_colors, write_turntable,
 };
 
 /// Arguments of `nimbus view`.
@@ -130,40 +129,8 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
             )?;
         }
         Some(n) => {
-            if n == 0 || n > 720 {
-                return Err(usage(format!("--turntable {n}: expected 1..=720 frames")).into());
-            }
-            let first = args.views.first().copied().unwrap_or(View::ISO);
-            // Straight down, an orbit would only spin the image; tilt it so it shows sides.
-            let elevation = if first.elevation.abs() > 80.0 {
-                30.0
-            } else {
-                first.elevation
-            };
-            let orbit = RenderSettings {
-                framing: Framing::Sphere,
-                ..settings
-            };
-            // About four seconds per turn, at least 2/100 s per frame (browsers' floor).
-            let delay = (400 / n).max(2) as u16;
-            let frames = (0..n).map(|i| {
-                let view = View {
-                    azimuth: first.azimuth + 360.0 * i as f32 / n as f32,
-                    elevation,
-                };
-                let img = scene.render(view, w, h, &orbit);
-                Ok(GifFrame {
-                    pixels: GifPixels::Rgb(img.pixels),
-                    delay,
-                })
-            });
-            let spec = GifSpec {
-                width: w,
-                height: h,
-                palette: None,
-                rgb_speed: 10,
-            };
-            write_gif(&args.output, &spec, frames)?;
+            let start = args.views.first().copied().unwrap_or(View::ISO);
+            write_turntable(&args.output, &scene, start, n, (w, h), &settings)?;
         }
     }
     eprintln!("wrote {} (up {})", args.output.display(), scene.up());

@@ -1,0 +1,64 @@
+//! Turntables: frames orbiting the up axis, written as a looping GIF.
+
+use std::path::Path;
+
+use super::{Framing, MeshScene, RenderSettings, View};
+use crate::output::gif::{GifFrame, GifPixels, GifSpec, write_gif};
+
+/// Most frames a turntable may have.
+pub const MAX_TURNTABLE_FRAMES: u32 = 720;
+
+/// The view of frame `i` of `n` on an orbit starting at `start`. A start looking (nearly)
+/// straight down or up is tilted to 30°, since orbiting there would only spin the picture.
+pub fn turntable_view(start: View, i: u32, n: u32) -> View {
+    let elevation = if start.elevation.abs() > 80.0 {
+        30.0
+    } else {
+        start.elevation
+    };
+    View {
+        azimuth: start.azimuth + 360.0 * i as f32 / n.max(1) as f32,
+        elevation,
+    }
+}
+
+/// Renders an `n`-frame orbit of `scene` from `start` and writes it as a looping GIF. The
+/// camera frames the bounding sphere so the scale holds still; a turn takes about 4 s.
+///
+/// # Errors
+/// [`crate::Error::Usage`] when `n` is 0 or above [`MAX_TURNTABLE_FRAMES`]; the errors of
+/// [`write_gif`].
+pub fn write_turntable(
+    path: &Path,
+    scene: &MeshScene,
+    start: View,
+    n: u32,
+    (width, height): (u32, u32),
+    settings: &RenderSettings,
+) -> crate::Result<()> {
+    if n == 0 || n > MAX_TURNTABLE_FRAMES {
+        return Err(crate::Error::Usage(format!(
+            "a turntable needs 1..={MAX_TURNTABLE_FRAMES} frames, not {n}"
+        )));
+    }
+    let orbit = RenderSettings {
+        framing: Framing::Sphere,
+        ..*settings
+    };
+    // At least 2/100 s per frame: browsers slow down anything faster.
+    let delay = (400 / n).max(2) as u16;
+    let frames = (0..n).map(|i| {
+        let img = scene.render(turntable_view(start, i, n), width, height, &orbit);
+        Ok(GifFrame {
+            pixels: GifPixels::Rgb(img.pixels),
+            delay,
+        })
+    });
+    let spec = GifSpec {
+        width,
+        height,
+        palette: None,
+        rgb_speed: 10,
+    };
+    write_gif(path, &spec, frames).map(|_| ())
+}
