@@ -27,9 +27,10 @@ pub(crate) struct ViewArgs {
     /// AZIMUTH:ELEVATION in degrees.
     #[arg(long, value_delimiter = ',', default_value = "top")]
     views: Vec<View>,
-    /// Size of the whole image, WIDTHxHEIGHT (views share the width).
-    #[arg(long, default_value = "800x800", value_parser = parse_size)]
-    size: (u32, u32),
+    /// Size of the whole image, WIDTHxHEIGHT; views share the width. By default each view is
+    /// 800x800.
+    #[arg(long, value_parser = parse_size)]
+    size: Option<(u32, u32)>,
     /// Write a GIF of N frames orbiting the mesh (at the first view's elevation).
     #[arg(long, value_name = "N")]
     turntable: Option<u32>,
@@ -111,7 +112,12 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
         up: args.up,
     };
     let scene = MeshScene::new(&file.mesh, &topology, &style).map_err(nimbus::Error::from)?;
-    let (w, h) = args.size;
+    let tiles = if args.turntable.is_some() {
+        1
+    } else {
+        args.views.len().max(1) as u32
+    };
+    let (w, h) = args.size.unwrap_or((800 * tiles, 800));
     let settings = RenderSettings {
         supersample: args.supersample,
         ..Default::default()
