@@ -25,7 +25,12 @@ pub(crate) struct ViewArgs {
     labels: Option<PathBuf>,
     /// Comma-separated views side by side: top, bottom, front, back, left, right, iso, or
     /// AZIMUTH:ELEVATION in degrees.
-    #[arg(long, value_delimiter = ',', default_value = "top")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "top",
+        allow_hyphen_values = true
+    )]
     views: Vec<View>,
     /// Size of the whole image, WIDTHxHEIGHT; views share the width. By default each view is
     /// 800x800.
@@ -38,7 +43,7 @@ pub(crate) struct ViewArgs {
     #[arg(long, value_name = "S")]
     highlight: Option<u32>,
     /// The up axis (x, y, z, -x, -y, -z); by default z, flipped for caps stored upside down.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     up: Option<UpAxis>,
     /// With a .ply output: give each face its own vertices and store colours per vertex.
     #[arg(long)]

@@ -107,6 +107,19 @@ fn view_writes_a_png_of_the_requested_size() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     let img = image::open(&out_png).unwrap();
     assert_eq!((img.width(), img.height()), (150, 40));
+    // Negative values read as values, not flags.
+    let out = nimbus(&[
+        "view",
+        &p,
+        "-o",
+        out_png.to_str().unwrap(),
+        "--up",
+        "-y",
+        "--views",
+        "-30:-10",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("up -y"), "{}", text(&out.stderr));
     // Usage errors are exit code 2 too.
     for bad in [
         vec!["view", &p, "-o", "x.gif"],
