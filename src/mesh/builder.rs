@@ -51,6 +51,14 @@ impl MeshBuilder {
                 value,
             });
         }
+        // Faces store u32 indices.
+        if self.positions.len() > u32::MAX as usize {
+            return Err(MeshError::malformed(
+                &self.path,
+                at,
+                "more than 2^32 vertices; nimbus indexes vertices with 32 bits",
+            ));
+        }
         self.positions.push(DVec3::from_array(p));
         Ok(())
     }
@@ -75,7 +83,7 @@ impl MeshBuilder {
         let mut first = 0u32;
         let mut prev = 0u32;
         for index in indices {
-            if index < 0 || index as u64 >= vertex_limit as u64 {
+            if index < 0 || index as u64 >= vertex_limit as u64 || index > i64::from(u32::MAX) {
                 self.faces.truncate(start);
                 return Err(MeshError::IndexOutOfRange {
                     path: self.path.clone(),
