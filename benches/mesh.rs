@@ -3,14 +3,44 @@
 //! - a 1024×1024 render of a 100k-face mesh (target < 100 ms).
 //!
 //! Run with `cargo bench --bench mesh`. Meshes are generated into a temporary directory.
+//! Each figure is the median wall time and the mean process CPU time (both threads) per call;
+//! on a shared machine the CPU figure is the steadier one.
 
 use std::time::{Duration, Instant};
 
 use nimbus::mesh::{DualGraph, PlyWriteOptions, Topology, load_mesh, orient, shapes, write_ply};
 use nimbus::render::mesh::{MeshScene, MeshStyle, RenderSettings, View};
 
-/// Median wall time of `runs` calls.
-fn median<T>(runs: usize, mut f: impl FnMut() -> T) -> Duration {
+/// CPU time of the whole process (all threads) so far, from `/proc/self/stat` (Linux; in
+/// clock ticks of 1/100 s, the kernel's `USER_HZ` on every mainstream build). `None`
+/// elsewhere. Unlike wall time, it does not grow when other processes share the cores.
+fn cpu_time() -> Option<Duration> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: u64 = f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?;
+    Some(Duration::from_millis(ticks * 10))
+}
+
+/// Timing of `runs` calls: the median wall time and the mean CPU time per call.
+struct Timing {
+    wall: Duration,
+    cpu: Option<Duration>,
+}
+
+impl std::fmt::Display for Timing {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:7.1} ms wall", self.wall.as_secs_f64() * 1e3)?;
+        if let Some(c) = self.cpu {
+            write!(f, ", {:7.1} ms CPU", c.as_secs_f64() * 1e3)?;
+        }
+        Ok(())
+    }
+}
+
+fn median<T>(runs: usize, mut f: impl FnMut() -> T) -> Timing {
+    let cpu0 = cpu_time();
     let mut times: Vec<Duration> = (0..runs)
         .map(|_| {
             let t = Instant::now();
@@ -18,12 +48,16 @@ fn median<T>(runs: usize, mut f: impl FnMut() -> T) -> Duration {
             t.elapsed()
         })
         .collect();
+    let cpu = cpu_time().zip(cpu0).map(|(b, a)| (b - a) / runs as u32);
     times.sort();
-    times[runs / 2]
+    Timing {
+        wall: times[runs / 2],
+        cpu,
+    }
 }
 
-fn ms(d: Duration) -> String {
-    format!("{:.1} ms", d.as_secs_f64() * 1e3)
+fn ms(t: Timing) -> String {
+    t.to_string()
 }
 
 fn main() {

@@ -72,40 +72,37 @@ pub(super) fn render(surface: &Surface<'_>, proj: &Projection, target: &Target) 
         })
         .collect();
     let (depth, ids) = rasterize(&screen, surface.faces, ws, hs);
-    let eye = -proj.forward;
-    let light = proj.light;
-    let radius = (ss / 2).max(1);
+    drop(depth);
+    // Segment of each sample, so boundary tests read one buffer in order instead of
+    // chasing face ids into the label table.
+    let seg_buf: Option<Vec<u32>> = surface.segments.map(|seg| {
+        ids.par_iter()
+            .map(|&f| if f == EMPTY { EMPTY } else { seg[f as usize] })
+            .collect()
+    });
+    let resolver = Resolver {
+        surface,
+        screen: &screen,
+        ids: &ids,
+        segs: seg_buf.as_deref(),
+        ws,
+        hs,
+        eye: -proj.forward,
+        light: proj.light,
+        radius: (ss / 2).max(1),
+        background: target.background,
+    };
     let mut out = vec![0u8; target.width * target.height * 3];
     out.par_chunks_mut(target.width * 3)
         .enumerate()
         .for_each(|(py, row)| {
             for px in 0..target.width {
-                let mut acc = [0.0f32; 3];
-                for sy in py * ss..(py + 1) * ss {
-                    for sx in px * ss..(px + 1) * ss {
-                        let c = shade(
-                            surface,
-                            &screen,
-                            &ids,
-                            (ws, hs),
-                            (sx, sy),
-                            eye,
-                            light,
-                            radius,
-                            target,
-                        );
-                        for k in 0..3 {
-                            acc[k] += c[k];
-                        }
-                    }
-                }
-                let n = (ss * ss) as f32;
+                let c = resolver.pixel(px, py, ss);
                 for k in 0..3 {
-                    row[px * 3 + k] = ((acc[k] / n).clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+                    row[px * 3 + k] = (c[k].clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
                 }
             }
         });
-    drop(depth);
     out
 }
 
@@ -206,64 +203,102 @@ fn raster_triangle(
     }
 }
 
-/// The colour of one sample.
-#[allow(clippy::too_many_arguments)]
-fn shade(
-    s: &Surface<'_>,
-    screen: &[Vec3],
-    ids: &[u32],
-    (ws, hs): (usize, usize),
-    (sx, sy): (usize, usize),
+/// Shades samples and averages them into pixels.
+struct Resolver<'a> {
+    surface: &'a Surface<'a>,
+    screen: &'a [Vec3],
+    ids: &'a [u32],
+    /// Segment per sample, when boundaries are drawn.
+    segs: Option<&'a [u32]>,
+    ws: usize,
+    hs: usize,
     eye: Vec3,
     light: Vec3,
+    /// Distance (in samples) at which a different segment makes a boundary sample.
     radius: usize,
-    target: &Target,
-) -> [f32; 3] {
-    let f = ids[sy * ws + sx];
-    if f == EMPTY {
-        return target.background;
-    }
-    let fi = f as usize;
-    let face_n = s.face_normals[fi];
-    let front = face_n.dot(eye) >= 0.0;
-    // Smooth normal from the corners' normals at this sample's barycentric position.
-    let [ia, ib, ic] = s.faces[fi];
-    let [a, b, c] = [ia, ib, ic].map(|v| screen[v as usize]);
-    let (px, py) = (sx as f32 + 0.5, sy as f32 + 0.5);
-    let area = edge(a, b, c.x, c.y);
-    let mut n = face_n;
-    if area.abs() > 1e-9 {
-        let w0 = edge(b, c, px, py) / area;
-        let w1 = edge(c, a, px, py) / area;
-        let w2 = 1.0 - w0 - w1;
-        let vn = s.vertex_normals[ia as usize] * w0
-            + s.vertex_normals[ib as usize] * w1
-            + s.vertex_normals[ic as usize] * w2;
-        // Where corner normals disagree with the face (creases, bad winding), stay flat.
-        if vn.dot(face_n) > 0.2 {
-            n = vn.normalize_or_zero();
+    background: [f32; 3],
+}
+
+impl Resolver<'_> {
+    /// The average colour of pixel (px, py)'s `ss × ss` samples. When one face covers them
+    /// all (the usual case inside a triangle) it is shaded once, at the pixel centre.
+    fn pixel(&self, px: usize, py: usize, ss: usize) -> [f32; 3] {
+        let (x0, y0) = (px * ss, py * ss);
+        let first = self.ids[y0 * self.ws + x0];
+        let uniform = (y0..y0 + ss).all(|y| {
+            self.ids[y * self.ws + x0..y * self.ws + x0 + ss]
+                .iter()
+                .all(|&f| f == first)
+        });
+        let mut acc = [0.0f32; 3];
+        let shared = (uniform && first != EMPTY).then(|| {
+            let centre = ((x0 as f32) + ss as f32 * 0.5, (y0 as f32) + ss as f32 * 0.5);
+            self.surface_color(first as usize, centre)
+        });
+        for sy in y0..y0 + ss {
+            for sx in x0..x0 + ss {
+                let f = self.ids[sy * self.ws + sx];
+                let mut c = if f == EMPTY {
+                    self.background
+                } else if let Some(c) = shared {
+                    c
+                } else {
+                    self.surface_color(f as usize, (sx as f32 + 0.5, sy as f32 + 0.5))
+                };
+                if f != EMPTY && self.on_boundary(sx, sy) {
+                    c = c.map(|v| v * LINE);
+                }
+                for k in 0..3 {
+                    acc[k] += c[k];
+                }
+            }
         }
+        let n = (ss * ss) as f32;
+        acc.map(|v| v / n)
     }
-    if !front {
-        n = -n;
-    }
-    let light = AMBIENT + DIFFUSE * n.dot(light).max(0.0);
-    let base = if front { s.front[fi] } else { s.back[fi] };
-    let mut color = base.map(|c| c * light);
-    if let Some(seg) = s.segments {
-        let mine = seg[fi];
+
+    /// Whether a sample lies next to a sample of another segment.
+    fn on_boundary(&self, sx: usize, sy: usize) -> bool {
+        let Some(segs) = self.segs else { return false };
+        let (ws, hs, r) = (self.ws, self.hs, self.radius);
+        let mine = segs[sy * ws + sx];
         let differs = |x: usize, y: usize| {
-            let g = ids[y * ws + x];
-            g != EMPTY && seg[g as usize] != mine
+            let g = segs[y * ws + x];
+            g != EMPTY && g != mine
         };
-        let r = radius;
-        let boundary = (sx >= r && differs(sx - r, sy))
+        (sx >= r && differs(sx - r, sy))
             || (sx + r < ws && differs(sx + r, sy))
             || (sy >= r && differs(sx, sy - r))
-            || (sy + r < hs && differs(sx, sy + r));
-        if boundary {
-            color = color.map(|c| c * LINE);
-        }
+            || (sy + r < hs && differs(sx, sy + r))
     }
-    color
+
+    /// The shaded colour of face `fi` at sample position `(px, py)`.
+    fn surface_color(&self, fi: usize, (px, py): (f32, f32)) -> [f32; 3] {
+        let s = self.surface;
+        let face_n = s.face_normals[fi];
+        let front = face_n.dot(self.eye) >= 0.0;
+        // Smooth normal from the corners' normals at this point's barycentric position.
+        let [ia, ib, ic] = s.faces[fi];
+        let [a, b, c] = [ia, ib, ic].map(|v| self.screen[v as usize]);
+        let area = edge(a, b, c.x, c.y);
+        let mut n = face_n;
+        if area.abs() > 1e-9 {
+            let w0 = edge(b, c, px, py) / area;
+            let w1 = edge(c, a, px, py) / area;
+            let w2 = 1.0 - w0 - w1;
+            let vn = s.vertex_normals[ia as usize] * w0
+                + s.vertex_normals[ib as usize] * w1
+                + s.vertex_normals[ic as usize] * w2;
+            // Where corner normals disagree with the face (creases, bad winding), stay flat.
+            if vn.dot(face_n) > 0.2 {
+                n = vn.normalize_or_zero();
+            }
+        }
+        if !front {
+            n = -n;
+        }
+        let light = AMBIENT + DIFFUSE * n.dot(self.light).max(0.0);
+        let base = if front { s.front[fi] } else { s.back[fi] };
+        base.map(|c| c * light)
+    }
 }
