@@ -1,20 +1,23 @@
 //! `nimbus view MESH -o OUT [--labels SEG] [--views top,iso] [--size WxH] [--turntable N]
-//! [--highlight S] [--up AXIS]`: a picture of a mesh, plain or coloured by a segmentation.
+//! [--highlight S] [--up AXIS]`: a picture of a mesh, plain or coloured by a segmentation, or
+//! (with a `.ply` output) the mesh itself with the picture's per-face colours.
 
 use std::path::PathBuf;
 
 use clap::Args;
-use nimbus::mesh::{Topology, load_mesh, read_seg};
-use nimbus::output::gif::{GifFrame, GifPixels, GifSpec, write_gif};
+use nimbus::mesh::{PlyWriteOptions, Topology, load_mesh, read_seg, write_ply};
 use nimbus::output::{PngCompression, write_png};
-use nimbus::render::mesh::{Framing, MeshScene, MeshStyle, RenderSettings, UpAxis, View};
+use nimbus::render::mesh::{
+    MeshScene, MeshStyle, RenderSettings, UpAxis, View, face_colors, write_turntable,
+};
 
 /// Arguments of `nimbus view`.
 #[derive(Debug, Args)]
 pub(crate) struct ViewArgs {
     /// The mesh file (.ply, .obj, .stl, .off).
     mesh: PathBuf,
-    /// Output image: .png, or .gif with --turntable.
+    /// Output: .png; .gif with --turntable; or .ply, the mesh with the segment colours
+    /// (face colours for MeshLab, or vertex colours with --unwelded for Blender).
     #[arg(short, long)]
     output: PathBuf,
     /// A segmentation to colour by (.seg: one label per face per line).
@@ -22,11 +25,17 @@ pub(crate) struct ViewArgs {
     labels: Option<PathBuf>,
     /// Comma-separated views side by side: top, bottom, front, back, left, right, iso, or
     /// AZIMUTH:ELEVATION in degrees.
-    #[arg(long, value_delimiter = ',', default_value = "top")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "top",
+        allow_hyphen_values = true
+    )]
     views: Vec<View>,
-    /// Size of the whole image, WIDTHxHEIGHT (views share the width).
-    #[arg(long, default_value = "800x800", value_parser = parse_size)]
-    size: (u32, u32),
+    /// Size of the whole image, WIDTHxHEIGHT; views share the width. By default each view is
+    /// 800x800.
+    #[arg(long, value_parser = parse_size)]
+    size: Option<(u32, u32)>,
     /// Write a GIF of N frames orbiting the mesh (at the first view's elevation).
     #[arg(long, value_name = "N")]
     turntable: Option<u32>,
@@ -34,8 +43,11 @@ pub(crate) struct ViewArgs {
     #[arg(long, value_name = "S")]
     highlight: Option<u32>,
     /// The up axis (x, y, z, -x, -y, -z); by default z, flipped for caps stored upside down.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     up: Option<UpAxis>,
+    /// With a .ply output: give each face its own vertices and store colours per vertex.
+    #[arg(long)]
+    unwelded: bool,
     /// Samples per pixel along each axis.
     #[arg(long, default_value_t = 2)]
     supersample: u32,
@@ -64,7 +76,7 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     match (ext.as_deref(), args.turntable) {
-        (Some("png"), None) | (Some("gif"), Some(_)) => {}
+        (Some("png"), None) | (Some("gif"), Some(_)) | (Some("ply"), None) => {}
         (Some("gif"), None) => return Err(usage("a .gif output needs --turntable N".into()).into()),
         (_, Some(_)) => {
             return Err(usage("--turntable writes a .gif; name the output *.gif".into()).into());
@@ -83,13 +95,34 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
         Some(p) => Some(read_seg(p, file.mesh.face_count()).map_err(nimbus::Error::from)?),
         None => None,
     };
+    if ext.as_deref() == Some("ply") {
+        let colors = match &labels {
+            Some(l) => {
+                Some(face_colors(&topology, l, args.highlight).map_err(nimbus::Error::from)?)
+            }
+            None => None,
+        };
+        let opts = PlyWriteOptions {
+            face_colors: colors.as_deref(),
+            unwelded: args.unwelded,
+            ..Default::default()
+        };
+        write_ply(&args.output, &file.mesh, &opts)?;
+        eprintln!("wrote {}", args.output.display());
+        return Ok(());
+    }
     let style = MeshStyle {
         labels: labels.as_deref(),
         highlight: args.highlight,
         up: args.up,
     };
     let scene = MeshScene::new(&file.mesh, &topology, &style).map_err(nimbus::Error::from)?;
-    let (w, h) = args.size;
+    let tiles = if args.turntable.is_some() {
+        1
+    } else {
+        args.views.len().max(1) as u32
+    };
+    let (w, h) = args.size.unwrap_or((800 * tiles, 800));
     let settings = RenderSettings {
         supersample: args.supersample,
         ..Default::default()
@@ -107,40 +140,8 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
             )?;
         }
         Some(n) => {
-            if n == 0 || n > 720 {
-                return Err(usage(format!("--turntable {n}: expected 1..=720 frames")).into());
-            }
-            let first = args.views.first().copied().unwrap_or(View::ISO);
-            // Straight down, an orbit would only spin the image; tilt it so it shows sides.
-            let elevation = if first.elevation.abs() > 80.0 {
-                30.0
-            } else {
-                first.elevation
-            };
-            let orbit = RenderSettings {
-                framing: Framing::Sphere,
-                ..settings
-            };
-            // About four seconds per turn, at least 2/100 s per frame (browsers' floor).
-            let delay = (400 / n).max(2) as u16;
-            let frames = (0..n).map(|i| {
-                let view = View {
-                    azimuth: first.azimuth + 360.0 * i as f32 / n as f32,
-                    elevation,
-                };
-                let img = scene.render(view, w, h, &orbit);
-                Ok(GifFrame {
-                    pixels: GifPixels::Rgb(img.pixels),
-                    delay,
-                })
-            });
-            let spec = GifSpec {
-                width: w,
-                height: h,
-                palette: None,
-                rgb_speed: 10,
-            };
-            write_gif(&args.output, &spec, frames)?;
+            let start = args.views.first().copied().unwrap_or(View::ISO);
+            write_turntable(&args.output, &scene, start, n, (w, h), &settings)?;
         }
     }
     eprintln!("wrote {} (up {})", args.output.display(), scene.up());

@@ -13,6 +13,7 @@ mod geometry;
 mod info;
 pub mod io;
 pub mod orient;
+pub mod quality;
 pub mod shapes;
 mod topology;
 
@@ -23,7 +24,7 @@ pub use info::{MeshInfo, Orientation};
 pub use io::{
     MeshFile, MeshFormat, PlyEncoding, PlyWriteOptions, load_mesh, read_seg, write_ply, write_seg,
 };
-pub use topology::Topology;
+pub use topology::{NO_EDGE, Topology};
 
 use glam::DVec3;
 

@@ -9,10 +9,12 @@
 mod camera;
 pub mod palette;
 mod raster;
+mod turntable;
 
 use glam::Vec3;
 
 pub use camera::{Framing, UpAxis, View};
+pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
 
 use crate::mesh::{
     Mesh, MeshError, Topology, face_areas, face_centroids, face_normals, vertex_normals,
@@ -254,6 +256,31 @@ impl MeshScene {
     }
 }
 
+/// The colour each face gets in a segmentation render, as 8-bit RGB: the colours a coloured
+/// PLY export should carry so that it matches the picture.
+///
+/// # Errors
+/// [`MeshError::Invalid`] when the labels do not match the face count or `highlight` names a
+/// segment that does not exist.
+pub fn face_colors(
+    topology: &Topology,
+    labels: &[u32],
+    highlight: Option<u32>,
+) -> Result<Vec<[u8; 3]>, MeshError> {
+    if labels.len() != topology.face_count() {
+        return Err(MeshError::Invalid(format!(
+            "{} labels for a mesh of {} faces",
+            labels.len(),
+            topology.face_count()
+        )));
+    }
+    let colors = segment_colors(topology, labels, highlight)?;
+    Ok(colors
+        .iter()
+        .map(|c| c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8))
+        .collect())
+}
+
 /// Per-face colours for a segmentation (see [`MeshStyle`]).
 fn segment_colors(
     topology: &Topology,
@@ -261,6 +288,15 @@ fn segment_colors(
     highlight: Option<u32>,
 ) -> Result<Vec<[f32; 3]>, MeshError> {
     let k = labels.iter().max().map_or(0, |&m| m + 1);
+    // Labels index per-segment tables; one past the face count cannot be a dense numbering
+    // and would make those tables huge.
+    if k as usize > labels.len() {
+        return Err(MeshError::Invalid(format!(
+            "segment label {} is not below the face count {}: number segments 0..k-1 (read_seg does)",
+            k - 1,
+            labels.len()
+        )));
+    }
     if let Some(h) = highlight {
         if h >= k {
             return Err(MeshError::Invalid(format!(
