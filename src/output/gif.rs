@@ -5,6 +5,7 @@
 use std::io::Write;
 use std::path::Path;
 
+use crate::render::{Image, Rgb};
 use crate::{Error, Result};
 
 /// The pixels of one frame, rows top to bottom.
@@ -38,6 +39,119 @@ pub struct GifSpec<'a> {
     pub rgb_speed: i32,
 }
 
+/// A looping GIF encoder that checks each frame against the animation's size and palette.
+struct FrameWriter<W: Write> {
+    enc: gif::Encoder<W>,
+    path: std::path::PathBuf,
+    width: u16,
+    height: u16,
+    colors: usize,
+    rgb_speed: i32,
+    count: usize,
+}
+
+impl<W: Write> FrameWriter<W> {
+    fn new(w: W, path: &Path, spec: &GifSpec<'_>) -> Result<Self> {
+        let fail = |message: String| Error::Encode {
+            path: path.to_path_buf(),
+            message,
+        };
+        let (Ok(width), Ok(height)) = (u16::try_from(spec.width), u16::try_from(spec.height))
+        else {
+            return Err(fail(format!(
+                "{}x{} is larger than GIF allows (65535)",
+                spec.width, spec.height
+            )));
+        };
+        if width == 0 || height == 0 {
+            return Err(fail("a GIF needs at least one pixel".into()));
+        }
+        let palette: Vec<u8> = spec
+            .palette
+            .unwrap_or(&[])
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
+        if palette.len() > 256 * 3 {
+            return Err(fail(format!(
+                "{} palette colours; GIF allows 256",
+                palette.len() / 3
+            )));
+        }
+        let mut enc =
+            gif::Encoder::new(w, width, height, &palette).map_err(|e| fail(e.to_string()))?;
+        enc.set_repeat(gif::Repeat::Infinite)
+            .map_err(|e| fail(e.to_string()))?;
+        Ok(Self {
+            enc,
+            path: path.to_path_buf(),
+            width,
+            height,
+            colors: palette.len() / 3,
+            rgb_speed: spec.rgb_speed,
+            count: 0,
+        })
+    }
+
+    fn fail(&self, message: String) -> Error {
+        Error::Encode {
+            path: self.path.clone(),
+            message,
+        }
+    }
+
+    fn push(&mut self, frame: &GifFrame) -> Result<()> {
+        let (width, height, count) = (self.width, self.height, self.count);
+        let n_pixels = usize::from(width) * usize::from(height);
+        let mut out = match &frame.pixels {
+            GifPixels::Indexed(px) => {
+                if px.len() != n_pixels {
+                    return Err(self.fail(format!(
+                        "frame {count} has {} pixels, expected {n_pixels}",
+                        px.len()
+                    )));
+                }
+                if let Some(bad) = px.iter().find(|&&i| usize::from(i) >= self.colors) {
+                    return Err(self.fail(format!(
+                        "frame {count} uses index {bad}, the palette has {} colours",
+                        self.colors
+                    )));
+                }
+                gif::Frame::from_indexed_pixels(width, height, px.as_slice(), None)
+            }
+            GifPixels::Rgb(px) => {
+                if px.len() != n_pixels * 3 {
+                    return Err(self.fail(format!(
+                        "frame {count} has {} bytes, expected {}",
+                        px.len(),
+                        n_pixels * 3
+                    )));
+                }
+                gif::Frame::from_rgb_speed(width, height, px, self.rgb_speed.clamp(1, 30))
+            }
+        };
+        out.delay = frame.delay;
+        self.enc
+            .write_frame(&out)
+            .map_err(|e| self.fail(e.to_string()))?;
+        self.count += 1;
+        Ok(())
+    }
+
+    /// Writes the trailer and returns the writer.
+    fn finish(self) -> Result<W> {
+        if self.count == 0 {
+            return Err(self.fail("an animation needs at least one frame".into()));
+        }
+        let path = self.path.clone();
+        self.enc.into_inner().map_err(|e| Error::Encode {
+            path,
+            message: e.to_string(),
+        })
+    }
+}
+
 /// Encodes a looping GIF into `w`; `path` names the output in errors. Frames are pulled one
 /// at a time, so a caller can render each frame as it is needed.
 ///
@@ -49,73 +163,12 @@ pub fn encode_gif<I>(w: &mut dyn Write, path: &Path, spec: &GifSpec<'_>, frames:
 where
     I: IntoIterator<Item = Result<GifFrame>>,
 {
-    let fail = |message: String| Error::Encode {
-        path: path.to_path_buf(),
-        message,
-    };
-    let (Ok(width), Ok(height)) = (u16::try_from(spec.width), u16::try_from(spec.height)) else {
-        return Err(fail(format!(
-            "{}x{} is larger than GIF allows (65535)",
-            spec.width, spec.height
-        )));
-    };
-    if width == 0 || height == 0 {
-        return Err(fail("a GIF needs at least one pixel".into()));
-    }
-    let palette: Vec<u8> = spec
-        .palette
-        .unwrap_or(&[])
-        .iter()
-        .flatten()
-        .copied()
-        .collect();
-    if palette.len() > 256 * 3 {
-        return Err(fail(format!(
-            "{} palette colours; GIF allows 256",
-            palette.len() / 3
-        )));
-    }
-    let mut enc = gif::Encoder::new(w, width, height, &palette).map_err(|e| fail(e.to_string()))?;
-    enc.set_repeat(gif::Repeat::Infinite)
-        .map_err(|e| fail(e.to_string()))?;
-    let n_pixels = usize::from(width) * usize::from(height);
-    let mut count = 0;
+    let mut writer = FrameWriter::new(w, path, spec)?;
     for frame in frames {
-        let frame = frame?;
-        let mut out = match &frame.pixels {
-            GifPixels::Indexed(px) => {
-                if px.len() != n_pixels {
-                    return Err(fail(format!(
-                        "frame {count} has {} pixels, expected {n_pixels}",
-                        px.len()
-                    )));
-                }
-                let colors = palette.len() / 3;
-                if let Some(bad) = px.iter().find(|&&i| usize::from(i) >= colors) {
-                    return Err(fail(format!(
-                        "frame {count} uses index {bad}, the palette has {colors} colours"
-                    )));
-                }
-                gif::Frame::from_indexed_pixels(width, height, px.as_slice(), None)
-            }
-            GifPixels::Rgb(px) => {
-                if px.len() != n_pixels * 3 {
-                    return Err(fail(format!(
-                        "frame {count} has {} bytes, expected {}",
-                        px.len(),
-                        n_pixels * 3
-                    )));
-                }
-                gif::Frame::from_rgb_speed(width, height, px, spec.rgb_speed.clamp(1, 30))
-            }
-        };
-        out.delay = frame.delay;
-        enc.write_frame(&out).map_err(|e| fail(e.to_string()))?;
-        count += 1;
+        writer.push(&frame?)?;
     }
-    if count == 0 {
-        return Err(fail("an animation needs at least one frame".into()));
-    }
+    let count = writer.count;
+    writer.finish()?;
     Ok(count)
 }
 
@@ -135,9 +188,126 @@ where
     Ok(count)
 }
 
+/// The GIF delays of `frames` frames at `fps`, in hundredths of a second.
+///
+/// GIF delays are whole centiseconds, so the rounding error is carried from frame to frame
+/// (30 fps gives 3, 3, 4, 3, 3, 4, ...: the animation keeps its length), and no delay is below
+/// 2 because browsers play 0 and 1 as 10. Above 50 fps the animation therefore plays slower
+/// than real time.
+pub fn gif_delays(fps: f64, frames: usize) -> Vec<u16> {
+    let per_frame = 100.0 / fps;
+    let mut elapsed = 0.0f64;
+    let mut shown: u64 = 0;
+    (0..frames)
+        .map(|_| {
+            elapsed += per_frame;
+            // Whole centiseconds reached so far (the epsilon absorbs 3 x 33.33... = 99.99...).
+            let target = (elapsed + 1e-9).floor().max(0.0) as u64;
+            let d = target.saturating_sub(shown).max(2).min(u64::from(u16::MAX));
+            shown += d;
+            d as u16
+        })
+        .collect()
+}
+
+/// A looping GIF of cloud frames being written frame by frame into an atomically replaced file.
+/// Frames are indexed into one global palette: the background-to-foreground ramp that the
+/// frames' levels already index, so no quantizer runs (exact, fast, deterministic).
+pub struct GifSequence {
+    writer: FrameWriter<std::io::BufWriter<std::fs::File>>,
+    file: super::AtomicFile,
+    palette: Vec<Rgb>,
+}
+
+impl std::fmt::Debug for GifSequence {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GifSequence")
+            .field("path", &self.file.path())
+            .field("frames", &self.writer.count)
+            .finish()
+    }
+}
+
+impl GifSequence {
+    /// Starts a looping GIF of `width` x `height` frames with the given palette.
+    ///
+    /// # Errors
+    /// [`Error::Encode`] for sizes GIF cannot hold; the errors of [`super::AtomicFile::create`].
+    pub fn create(path: &Path, width: u32, height: u32, palette: &[Rgb]) -> Result<GifSequence> {
+        let mut file = super::AtomicFile::create(path)?;
+        let handle = file.file().try_clone().map_err(|source| Error::Write {
+            path: path.to_path_buf(),
+            source,
+            user_fixable: false,
+        })?;
+        let colours: Vec<[u8; 3]> = palette.iter().map(|c| c.0).collect();
+        let spec = GifSpec {
+            width,
+            height,
+            palette: Some(&colours),
+            rgb_speed: 10,
+        };
+        let writer = FrameWriter::new(
+            std::io::BufWriter::with_capacity(1 << 16, handle),
+            path,
+            &spec,
+        )?;
+        Ok(GifSequence {
+            writer,
+            file,
+            palette: palette.to_vec(),
+        })
+    }
+
+    /// Appends an indexed image shown for `delay` hundredths of a second.
+    ///
+    /// # Errors
+    /// [`Error::Usage`] when the image is not indexed with the animation's palette;
+    /// [`Error::Encode`] when its size differs or the write fails.
+    pub fn add(&mut self, image: &Image, delay: u16) -> Result<()> {
+        let indexed = image
+            .indexed
+            .as_ref()
+            .filter(|ix| ix.palette == self.palette)
+            .ok_or_else(|| Error::Usage("GIF frames must share the animation's palette".into()))?;
+        if (image.width, image.height)
+            != (u32::from(self.writer.width), u32::from(self.writer.height))
+        {
+            return Err(self.writer.fail(format!(
+                "frame is {}x{}, the animation {}x{}",
+                image.width, image.height, self.writer.width, self.writer.height
+            )));
+        }
+        self.writer.push(&GifFrame {
+            pixels: GifPixels::Indexed(indexed.levels.clone()),
+            delay,
+        })
+    }
+
+    /// Frames written so far.
+    pub fn frames(&self) -> usize {
+        self.writer.count
+    }
+
+    /// Writes the trailer and renames the file into place.
+    ///
+    /// # Errors
+    /// When there is no frame, or flushing or renaming fails.
+    pub fn finish(self) -> Result<()> {
+        let path = self.file.path().to_path_buf();
+        let buffered = self.writer.finish()?;
+        buffered.into_inner().map_err(|e| Error::Encode {
+            path,
+            message: e.error().to_string(),
+        })?;
+        self.file.commit()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::ramp;
 
     fn decode(bytes: &[u8]) -> Vec<(Vec<u8>, u16)> {
         let mut opts = gif::DecodeOptions::new();
@@ -206,5 +376,53 @@ mod tests {
         assert!(encode_gif(&mut Vec::new(), Path::new("t.gif"), &spec, no_palette).is_err());
         let none: [Result<GifFrame>; 0] = [];
         assert!(encode_gif(&mut Vec::new(), Path::new("t.gif"), &spec, none).is_err());
+    }
+
+    #[test]
+    fn delays_carry_rounding_and_never_drop_below_two() {
+        assert_eq!(gif_delays(30.0, 6), vec![3, 3, 4, 3, 3, 4]);
+        assert_eq!(
+            gif_delays(30.0, 30)
+                .iter()
+                .map(|&d| u32::from(d))
+                .sum::<u32>(),
+            100
+        );
+        assert_eq!(
+            gif_delays(24.0, 24)
+                .iter()
+                .map(|&d| u32::from(d))
+                .sum::<u32>(),
+            100
+        );
+        assert!(gif_delays(100.0, 10).iter().all(|&d| d == 2));
+        assert_eq!(gif_delays(10.0, 3), vec![10, 10, 10]);
+    }
+
+    #[test]
+    fn gif_round_trips_frames_and_delays() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.gif");
+        let pal = ramp(Rgb::BLACK, Rgb::WHITE);
+        let mut g = GifSequence::create(&path, 4, 2, &pal).unwrap();
+        for (i, d) in [3u16, 4].iter().enumerate() {
+            let img = Image::from_levels(vec![i as u8 * 100; 8], 4, 2, pal.clone());
+            g.add(&img, *d).unwrap();
+        }
+        // Nothing at the destination until the GIF is finished.
+        assert!(!path.exists());
+        g.finish().unwrap();
+        let mut opts = gif::DecodeOptions::new();
+        opts.set_color_output(gif::ColorOutput::Indexed);
+        let mut dec = opts.read_info(std::fs::File::open(&path).unwrap()).unwrap();
+        let mut delays = Vec::new();
+        let mut first = Vec::new();
+        while let Some(f) = dec.read_next_frame().unwrap() {
+            delays.push(f.delay);
+            first.push(f.buffer[0]);
+        }
+        assert_eq!(delays, vec![3, 4]);
+        assert_eq!(first, vec![0, 100]);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 }

@@ -2,11 +2,10 @@
 
 mod atomic;
 pub mod gif;
-mod gif_sequence;
 mod png;
 
 pub use atomic::{AtomicFile, is_temp_file, write_atomic};
-pub use gif_sequence::{GifSequence, gif_delays};
+pub use gif::{GifSequence, gif_delays};
 pub use png::{PngCompression, encode_png, write_png};
 
 use std::path::{Path, PathBuf};
