@@ -58,12 +58,7 @@ fn main() {
             let t = Instant::now();
             let settings = frame_settings(&scene, &overrides).expect("settings");
             let fit = t.elapsed().as_secs_f64();
-            let out = OutputOptions {
-                dir: dir.path().to_path_buf(),
-                png,
-                gif,
-                compression: PngCompression::Small,
-            };
+            let out = OutputOptions::new(dir.path(), png, gif, PngCompression::Small);
             let r = render_animation(&scene, &settings, selection, &out, &Silent).expect("render");
             let wall = r.wall.as_secs_f64();
             let chaos = r.chaos.as_secs_f64();

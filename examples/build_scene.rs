@@ -87,12 +87,7 @@ fn main() -> Result<(), nimbus::Error> {
         &scene,
         &settings,
         FrameSelection::single(middle),
-        &OutputOptions {
-            dir: out,
-            png: true,
-            gif: false,
-            compression: PngCompression::Fast,
-        },
+        &OutputOptions::new(out, true, false, PngCompression::Fast),
         &Silent,
     )?;
     for f in &report.frames {

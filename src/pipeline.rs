@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use crate::geom::CurveSpec;
-use crate::output::{PngCompression, frame_path, write_png};
+use crate::output::PngCompression;
 use crate::render::{
     FrameSettings, FrameStats, Histogram, Image, Layout, Progress, chaos_pass, compose,
     render_frame,
@@ -191,6 +191,8 @@ pub struct RenderReport {
     pub encode: Duration,
     /// Wall time of the whole render.
     pub wall: Duration,
+    /// Frames skipped because the manifest showed them complete (`resume`).
+    pub skipped: usize,
     /// Whether frames were rendered in parallel (one thread each) rather than one at a time
     /// with every thread on the frame.
     pub frames_in_parallel: bool,
@@ -207,6 +209,100 @@ pub struct OutputOptions {
     pub gif: bool,
     /// PNG compression.
     pub compression: PngCompression,
+    /// Skip frames the manifest records as complete for the same scene content and settings.
+    pub resume: bool,
+    /// Render only block `i` of `n` (1-based) of the selected frames.
+    pub shard: Option<(usize, usize)>,
+    /// Disk budget for the outputs, in bytes.
+    pub max_disk: u64,
+}
+
+impl OutputOptions {
+    /// PNG frames (and optionally a GIF) in `dir`, no resume, no shard, the default disk budget.
+    pub fn new(dir: impl Into<PathBuf>, png: bool, gif: bool, compression: PngCompression) -> Self {
+        Self {
+            dir: dir.into(),
+            png,
+            gif,
+            compression,
+            resume: false,
+            shard: None,
+            max_disk: DEFAULT_MAX_DISK,
+        }
+    }
+}
+
+/// The default disk budget for a render's outputs: 64 GiB.
+pub const DEFAULT_MAX_DISK: u64 = 64 << 30;
+
+/// Parses `I/N` with 1 <= I <= N.
+///
+/// # Errors
+/// [`Error::Usage`] for anything else.
+pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    let bad = || Error::Usage(format!("--shard expects I/N with 1 <= I <= N, got `{s}`"));
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if i == 0 || n == 0 || i > n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+/// Block `i` of `n` (1-based, contiguous, sizes differing by at most one) of `range`.
+pub fn shard_range(
+    range: std::ops::Range<usize>,
+    (i, n): (usize, usize),
+) -> std::ops::Range<usize> {
+    let len = range.len();
+    range.start + len * (i - 1) / n..range.start + len * i / n
+}
+
+/// The resume key of frame `i`: what its pixels depend on (the scene's content, wherever the
+/// file lives, the settings but not the thread count, the frame index, the compression and the
+/// nimbus version).
+pub fn frame_key(
+    scene: &Scene,
+    settings: &FrameSettings,
+    i: usize,
+    compression: PngCompression,
+) -> String {
+    let mut scene = scene.clone();
+    scene.path = PathBuf::new();
+    let settings = FrameSettings {
+        threads: 1,
+        ..settings.clone()
+    };
+    let text = format!(
+        "{scene:?}|{settings:?}|{i}|{compression:?}|{}",
+        env!("CARGO_PKG_VERSION")
+    );
+    crate::output::manifest::sha256_hex(text.as_bytes())
+}
+
+/// Refuses outputs that would exceed the disk budget (uncompressed size as the upper bound).
+///
+/// # Errors
+/// [`Error::Budget`] with the estimate and the flag that raises the limit.
+pub fn check_disk(settings: &FrameSettings, frames: usize, out: &OutputOptions) -> Result<()> {
+    let frame_bytes = u64::from(settings.width) * u64::from(settings.height) * 3;
+    let per_frame = frame_bytes * (u64::from(out.png) + u64::from(out.gif));
+    let total = per_frame.saturating_mul(frames as u64);
+    if total > out.max_disk {
+        return Err(Error::Budget {
+            what: format!(
+                "{frames} frames of {}x{} pixels",
+                settings.width, settings.height
+            ),
+            estimate: crate::render::human_bytes(total),
+            limit: crate::render::human_bytes(out.max_disk),
+            flag: "--max-disk".into(),
+        });
+    }
+    Ok(())
 }
 
 /// Whether frames of `points` each should render in parallel, one thread per frame: when a frame
@@ -233,25 +329,65 @@ pub fn render_animation(
     reporter: &dyn Reporter,
 ) -> Result<RenderReport> {
     let start = Instant::now();
-    let indices = selection.indices(scene.frame_count())?;
+    let mut indices = selection.indices(scene.frame_count())?;
+    if let Some(shard) = out.shard {
+        if out.gif {
+            return Err(Error::Usage(
+                "--shard renders part of the frames: build the GIF with `nimbus assemble`".into(),
+            ));
+        }
+        indices = shard_range(indices, shard);
+    }
+    if out.resume && out.gif {
+        return Err(Error::Usage(
+            "--resume skips frames a GIF would need: build the GIF with `nimbus assemble`".into(),
+        ));
+    }
     crate::render::check_memory(settings)?;
+    check_disk(settings, indices.len(), out)?;
     prepare_dir(&out.dir)?;
+    if out.resume {
+        remove_stale_temp_files(&out.dir);
+    }
     let stem = scene.stem();
-    let parallel = frames_in_parallel(settings.points, settings.threads, indices.len());
-    let delays = crate::output::gif_delays(scene.fps, indices.len());
+    let manifest_path = crate::output::manifest::Manifest::path(&out.dir, &stem, out.shard);
+    let manifest = crate::output::manifest::Manifest::load(&manifest_path);
+    let keys: std::collections::HashMap<usize, String> = indices
+        .clone()
+        .map(|i| (i, frame_key(scene, settings, i, out.compression)))
+        .collect();
+    let todo: Vec<usize> = indices
+        .clone()
+        .filter(|i| {
+            !(out.resume
+                && manifest.is_complete(
+                    &out.dir,
+                    &crate::output::frame_file_name(&stem, *i),
+                    &keys[i],
+                ))
+        })
+        .collect();
+    let skipped = indices.len() - todo.len();
+    let parallel = frames_in_parallel(settings.points, settings.threads, todo.len());
+    let delays = crate::output::gif_delays(scene.fps, todo.len());
     let gif_path = out.dir.join(format!("{stem}.gif"));
     let (tx, rx) = std::sync::mpsc::sync_channel::<Chaosed>(4);
     std::thread::scope(|scope| {
-        let encoder =
-            scope.spawn(|| encode_frames(rx, settings, out, &stem, &gif_path, &delays, reporter));
-        let rendered = render_in_order(
-            scene,
-            settings,
-            indices.clone(),
-            parallel,
-            reporter,
-            |frame| tx.send(frame).is_ok(),
-        );
+        let encoder = scope.spawn(|| {
+            let sink = FrameSink {
+                out,
+                stem: &stem,
+                gif_path: &gif_path,
+                delays: &delays,
+                keys: &keys,
+                manifest,
+                manifest_path: &manifest_path,
+            };
+            encode_frames(rx, settings, sink, reporter)
+        });
+        let rendered = render_in_order(scene, settings, todo, parallel, reporter, |frame| {
+            tx.send(frame).is_ok()
+        });
         drop(tx);
         let encoded = encoder
             .join()
@@ -259,6 +395,7 @@ pub fn render_animation(
         let chaos = rendered?;
         let mut report = encoded?;
         report.chaos = chaos;
+        report.skipped = skipped;
         report.wall = start.elapsed();
         report.frames_in_parallel = parallel;
         Ok(report)
@@ -298,7 +435,7 @@ fn chaos_frame(
 fn render_in_order(
     scene: &Scene,
     settings: &FrameSettings,
-    indices: std::ops::Range<usize>,
+    indices: Vec<usize>,
     parallel: bool,
     reporter: &dyn Reporter,
     mut sink: impl FnMut(Chaosed) -> bool,
@@ -322,8 +459,7 @@ fn render_in_order(
         .num_threads(settings.threads)
         .build()
         .map_err(|e| Error::Usage(format!("cannot start {} threads: {e}", settings.threads)))?;
-    let all: Vec<usize> = indices.collect();
-    for group in all.chunks(settings.threads) {
+    for group in indices.chunks(settings.threads) {
         use rayon::prelude::*;
         let frames: Vec<Result<Chaosed>> = pool.install(|| {
             group
@@ -342,18 +478,32 @@ fn render_in_order(
     Ok(chaos)
 }
 
-/// The encoder thread: tone map and layout, then PNG frames and the GIF, in frame order.
+/// Where the encoder thread puts frames, and the manifest it keeps up to date.
+struct FrameSink<'a> {
+    out: &'a OutputOptions,
+    stem: &'a str,
+    gif_path: &'a Path,
+    delays: &'a [u16],
+    keys: &'a std::collections::HashMap<usize, String>,
+    manifest: crate::output::manifest::Manifest,
+    manifest_path: &'a Path,
+}
+
+/// The encoder thread: tone map and layout, then PNG frames (recorded in the manifest) and the
+/// GIF, in frame order.
 fn encode_frames(
     rx: std::sync::mpsc::Receiver<Chaosed>,
     settings: &FrameSettings,
-    out: &OutputOptions,
-    stem: &str,
-    gif_path: &Path,
-    delays: &[u16],
+    mut sink: FrameSink<'_>,
     reporter: &dyn Reporter,
 ) -> Result<RenderReport> {
+    use crate::output::manifest::sha256_hex;
+    let out = sink.out;
     let mut report = RenderReport::default();
     let mut gif: Option<crate::output::GifSequence> = None;
+    let mut last_save = Instant::now();
+    let mut save_cost = Duration::ZERO;
+    let mut unsaved = false;
     for (n, frame) in rx.into_iter().enumerate() {
         let Chaosed {
             index: i,
@@ -368,9 +518,12 @@ fn encode_frames(
         stats.lit_pixels = lit;
         report.tone += stats.tone;
         let t = Instant::now();
-        let path = frame_path(&out.dir, stem, i);
+        let name = crate::output::frame_file_name(sink.stem, i);
+        let path = out.dir.join(&name);
         if out.png {
-            write_png(
+            let mut bytes = Vec::new();
+            crate::output::encode_png(
+                &mut bytes,
                 &path,
                 &image.data,
                 image.width,
@@ -378,6 +531,25 @@ fn encode_frames(
                 image.channels,
                 out.compression,
             )?;
+            crate::output::write_atomic(&path, |w| {
+                w.write_all(&bytes).map_err(|source| Error::Write {
+                    path: path.clone(),
+                    source,
+                    user_fixable: false,
+                })
+            })?;
+            sink.manifest
+                .record(&name, sink.keys[&i].clone(), sha256_hex(&bytes));
+            unsaved = true;
+            // Saving costs at most about 5 % of the time between saves, so a killed render
+            // loses the records of only its last few frames, however long the manifest grows.
+            if last_save.elapsed() > save_cost * 20 {
+                let t = Instant::now();
+                sink.manifest.save(sink.manifest_path)?;
+                save_cost = t.elapsed();
+                last_save = Instant::now();
+                unsaved = false;
+            }
         }
         if out.gif {
             if gif.is_none() {
@@ -387,14 +559,14 @@ fn encode_frames(
                     .map(|ix| ix.palette.clone())
                     .unwrap_or_default();
                 gif = Some(crate::output::GifSequence::create(
-                    gif_path,
+                    sink.gif_path,
                     image.width,
                     image.height,
                     &palette,
                 )?);
             }
             if let Some(g) = gif.as_mut() {
-                g.add(&image, delays.get(n).copied().unwrap_or(2))?;
+                g.add(&image, sink.delays.get(n).copied().unwrap_or(2))?;
             }
         }
         report.encode += t.elapsed();
@@ -403,11 +575,14 @@ fn encode_frames(
             report.frames.push(path);
         }
     }
+    if unsaved {
+        sink.manifest.save(sink.manifest_path)?;
+    }
     if let Some(g) = gif {
         let t = Instant::now();
         g.finish()?;
         report.encode += t.elapsed();
-        report.gif = Some(gif_path.to_path_buf());
+        report.gif = Some(sink.gif_path.to_path_buf());
     }
     Ok(report)
 }
@@ -451,6 +626,19 @@ pub fn render_storyboard(
     Ok(Image::from_levels(levels, settings.width, height, palette))
 }
 
+/// Removes nimbus temporary files that a killed render left in `dir` (a process killed with
+/// SIGKILL cannot clean up after itself). Only `--resume` does this: it must not run while
+/// another render writes into the same directory.
+fn remove_stale_temp_files(dir: &Path) {
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            if crate::output::is_temp_file(&e.path()) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
+
 /// Creates the output directory (and parents) when missing.
 ///
 /// # Errors
@@ -480,6 +668,23 @@ mod tests {
         assert!(!frames_in_parallel(200_000, 2, 1));
         assert!(!frames_in_parallel(200_000, 1, 10));
         assert!(!frames_in_parallel(20_000_000, 2, 10));
+    }
+
+    #[test]
+    fn shards_are_contiguous_and_cover_everything() {
+        for n in 1..6 {
+            let mut next = 3;
+            for i in 1..=n {
+                let r = shard_range(3..20, (i, n));
+                assert_eq!(r.start, next);
+                next = r.end;
+            }
+            assert_eq!(next, 20);
+        }
+        assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
+        for bad in ["0/3", "4/3", "1/0", "x", "1-2"] {
+            assert!(parse_shard(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]

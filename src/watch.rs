@@ -342,12 +342,7 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>) {
             line += &format!(", refined in {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
         }
         if opts.all {
-            let out = OutputOptions {
-                dir: opts.out_dir.clone(),
-                png: true,
-                gif: false,
-                compression: PngCompression::Small,
-            };
+            let out = OutputOptions::new(opts.out_dir.clone(), true, false, PngCompression::Small);
             let r = render_animation(&scene, &settings, FrameSelection::All, &out, g)?;
             line += &format!(
                 ", {} frames in {:.2} s",

@@ -1,5 +1,6 @@
 //! Subcommands, one module each, and the mapping from errors to messages and exit codes.
 
+mod assemble;
 mod check;
 mod render;
 mod watch;
@@ -24,6 +25,7 @@ enum Command {
     Render(render::RenderArgs),
     Check(check::CheckArgs),
     Watch(watch::WatchArgs),
+    Assemble(assemble::AssembleArgs),
     /// Print counts and properties of a mesh.
     Info(info::InfoArgs),
     /// Render a mesh, plain or coloured by a segmentation, to PNG (or a GIF turntable).
@@ -39,6 +41,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Render(args) => render::run(args, &INTERRUPTED),
         Command::Check(args) => check::run(args),
         Command::Watch(args) => watch::run(args, &INTERRUPTED),
+        Command::Assemble(args) => assemble::run(args),
         Command::Info(args) => info::run(&args),
         Command::View(args) => view::run(&args),
     }

@@ -41,6 +41,13 @@ pub(crate) struct RenderArgs {
     /// Also write `<scene-stem>.gif`, looping at the scene's frame rate.
     #[arg(long)]
     gif: bool,
+    /// Skip frames already complete for the same scene content and settings (recorded in
+    /// `DIR/<scene-stem>.manifest.json`), so a killed render continues where it stopped.
+    #[arg(long)]
+    resume: bool,
+    /// Render only block I of N (1-based, contiguous) of the frames, for render farms.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
     /// Skip the PNG frames (with --gif).
     #[arg(long, requires = "gif")]
     no_png: bool,
@@ -68,6 +75,9 @@ pub(crate) struct CommonArgs {
     /// Histogram memory budget (e.g. 8G, 512M).
     #[arg(long, value_parser = parse_bytes)]
     max_memory: Option<u64>,
+    /// Disk budget for the outputs (e.g. 64G).
+    #[arg(long, value_parser = parse_bytes)]
+    max_disk: Option<u64>,
 }
 
 impl CommonArgs {
@@ -216,12 +226,21 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         FrameSelection::All
     };
     let count = selection.indices(scene.frame_count())?.len() as u64;
-    let out = OutputOptions {
-        dir: args.output.clone(),
-        png: !args.no_png,
-        gif: args.gif,
-        compression: args.compression,
-    };
+    let mut out = OutputOptions::new(
+        args.output.clone(),
+        !args.no_png,
+        args.gif,
+        args.compression,
+    );
+    out.resume = args.resume;
+    out.shard = args
+        .shard
+        .as_deref()
+        .map(nimbus::pipeline::parse_shard)
+        .transpose()?;
+    if let Some(d) = args.common.max_disk {
+        out.max_disk = d;
+    }
     let bar = Bar::new(count * settings.points, interrupted);
     let report = render_animation(&scene, &settings, selection, &out, &bar)
         .with_context(|| format!("rendering {}", args.scene.display()));
@@ -240,6 +259,12 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     }
     if let Some(gif) = &report.gif {
         println!("wrote {}", gif.display());
+    }
+    if report.skipped > 0 {
+        println!(
+            "skipped {} frames already complete (--resume)",
+            report.skipped
+        );
     }
     eprintln!(
         "{:.2} s wall{}: chaos game {:.2} s, tone map {:.2} s, encoding {:.2} s (overlapped)",
