@@ -101,6 +101,7 @@ fn same_seed_same_bytes_and_other_seed_other_pixels() {
         entries(&a),
         vec![
             "lenticular.gif",
+            "lenticular.manifest.json",
             "lenticular_00060.png",
             "lenticular_00061.png",
             "lenticular_00062.png"
@@ -139,7 +140,10 @@ fn frame_and_time_select_one_frame_and_no_png_skips_pngs() {
     ]);
     assert!(r.status.success(), "{}", stderr(&r));
     // 1.01 s at 24 fps snaps to frame 24.
-    assert_eq!(entries(dir.path()), vec!["stratus_00024.png"]);
+    assert_eq!(
+        entries(dir.path()),
+        vec!["stratus.manifest.json", "stratus_00024.png"]
+    );
     let r = run(&[
         "render",
         s,
@@ -157,7 +161,7 @@ fn frame_and_time_select_one_frame_and_no_png_skips_pngs() {
     assert!(r.status.success(), "{}", stderr(&r));
     assert_eq!(
         entries(dir.path()),
-        vec!["stratus.gif", "stratus_00024.png"]
+        vec!["stratus.gif", "stratus.manifest.json", "stratus_00024.png"]
     );
     assert_eq!(gif_frames(&dir.path().join("stratus.gif")).2.len(), 2);
     let r = run(&["render", s, "-o", d, "--frame", "97"]);

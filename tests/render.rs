@@ -41,8 +41,11 @@ fn renders_the_bundled_stratus_reproducibly() {
         decode_png(&c).3,
         "a different seed gave the same pixels"
     );
-    // Only the frame, no temporary files.
-    assert_eq!(entries(&dir.path().join("a")), vec!["stratus_00000.png"]);
+    // Only the frame and its manifest, no temporary files.
+    assert_eq!(
+        entries(&dir.path().join("a")),
+        vec!["stratus.manifest.json", "stratus_00000.png"]
+    );
 }
 
 #[test]
