@@ -6,5 +6,6 @@ mod cloud_core;
 mod farm;
 mod mesh;
 mod render;
+mod robustness;
 mod util;
 mod watch;
