@@ -227,3 +227,79 @@ fn a_burst_of_saves_ends_on_the_last_state_and_matches_render() {
     w.interrupt();
     no_temp_files(&out);
 }
+
+/// Resident memory of a process in KiB, from /proc.
+fn rss_kib(pid: u32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+}
+
+#[test]
+fn soak_of_200_random_valid_and_invalid_saves() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "soak.ron", &scene_text(1, 20_000));
+    let out = dir.path().join("out");
+    let mut w = Watch::start(&scene, &out, &[]);
+    w.wait("the first preview", |w| w.renders() >= 1);
+    let pid = w.child.id();
+    let mut state = 0x5eed_u64;
+    let mut last_valid = 1u32;
+    let mut rss_early = None;
+    for i in 0..200u32 {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let seed = 100 + i;
+        let text = match (state >> 33) % 4 {
+            // Broken syntax, a value out of range, an unknown field: the watch must survive.
+            0 => scene_text(seed, 20_000).replace("keyframes", "keyfra mes"),
+            1 => scene_text(seed, 20_000).replace("p1: (1, 2)", "p1: (1, 2), u: 7"),
+            _ => {
+                last_valid = seed;
+                scene_text(seed, 20_000)
+            }
+        };
+        if (state >> 40) % 2 == 0 {
+            save_by_rename(&scene, &text);
+        } else {
+            std::fs::write(&scene, &text).unwrap();
+        }
+        std::thread::sleep(Duration::from_millis(120));
+        assert!(w.alive(), "the watch died at save {i}:\n{}", w.log());
+        if i == 50 {
+            rss_early = rss_kib(pid);
+        }
+    }
+    // The final preview is the last valid scene.
+    let expected_dir = tempfile::tempdir().unwrap();
+    let last = write(
+        expected_dir.path(),
+        "soak.ron",
+        &scene_text(last_valid, 20_000),
+    );
+    let r = run(&[
+        "render",
+        last.to_str().unwrap(),
+        "-o",
+        expected_dir.path().to_str().unwrap(),
+        "--time",
+        "0",
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let expected = decode_png(&expected_dir.path().join("soak_00000.png")).3;
+    w.wait("the preview of the last valid save", |w| {
+        w.preview().is_some_and(|p| p == expected)
+    });
+    // Memory stays flat: no growth with the number of saves beyond a small allowance.
+    if let (Some(early), Some(late)) = (rss_early, rss_kib(pid)) {
+        assert!(
+            late < early + 16 * 1024,
+            "resident memory grew from {early} KiB to {late} KiB"
+        );
+    }
+    w.interrupt();
+    no_temp_files(&out);
+}
