@@ -3,6 +3,7 @@
 mod animation;
 mod bad_input;
 mod cloud_core;
+mod errors;
 mod farm;
 mod mesh;
 mod render;

@@ -71,5 +71,14 @@ pub(crate) fn report(err: &anyhow::Error) {
         eprint!("{}", scene.render(colour));
         return;
     }
-    eprintln!("error: {err:#}");
+    // The chain of causes, leaving out a cause whose text its parent already quotes (an OS
+    // error named in the message and also kept as its source).
+    let mut text = err.to_string();
+    for cause in err.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text = format!("{text}: {c}");
+        }
+    }
+    eprintln!("error: {text}");
 }
