@@ -97,11 +97,15 @@ impl Image {
     pub fn from_levels(levels: Vec<u8>, width: u32, height: u32, palette: Vec<Rgb>) -> Image {
         let grey = palette.iter().all(Rgb::is_grey);
         let channels = if grey { 1 } else { 3 };
-        let mut data = Vec::with_capacity(levels.len() * channels);
-        for &l in &levels {
-            let c = palette[usize::from(l)].0;
-            data.extend_from_slice(&c[..channels]);
-        }
+        let data = if grey {
+            let lut: Vec<u8> = palette.iter().map(|c| c.0[0]).collect();
+            levels.iter().map(|&l| lut[usize::from(l)]).collect()
+        } else {
+            levels
+                .iter()
+                .flat_map(|&l| palette[usize::from(l)].0)
+                .collect()
+        };
         Image {
             width,
             height,

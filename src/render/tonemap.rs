@@ -45,14 +45,34 @@ const WHITE_PERCENTILE: f64 = 0.995;
 const MAX_LUT: usize = 1 << 20;
 
 /// The count at the white-point percentile among hit pixels (1 when nothing was hit).
+///
+/// A counting pass (a table of how many pixels have each count, with the rare counts beyond the
+/// table kept aside) finds it in one linear scan without copying or sorting the histogram.
 pub fn white_point(hist: &Histogram) -> u32 {
-    let mut hits: Vec<u32> = hist.counts.iter().copied().filter(|&c| c > 0).collect();
-    if hits.is_empty() {
+    const TABLE: usize = 1 << 16;
+    let mut freq = vec![0u64; TABLE];
+    let mut beyond: Vec<u32> = Vec::new();
+    for &c in &hist.counts {
+        match freq.get_mut(c as usize) {
+            Some(f) => *f += 1,
+            None => beyond.push(c),
+        }
+    }
+    let hits = hist.counts.len() as u64 - freq[0];
+    if hits == 0 {
         return 1;
     }
-    let k = ((hits.len() - 1) as f64 * WHITE_PERCENTILE) as usize;
-    let (_, v, _) = hits.select_nth_unstable(k);
-    (*v).max(1)
+    let k = ((hits - 1) as f64 * WHITE_PERCENTILE) as u64;
+    let mut seen = 0u64;
+    for (c, &f) in freq.iter().enumerate().skip(1) {
+        seen += f;
+        if seen > k {
+            return c as u32;
+        }
+    }
+    let rank = ((k - seen) as usize).min(beyond.len() - 1);
+    let (_, v, _) = beyond.select_nth_unstable(rank);
+    *v
 }
 
 /// Brightness of a pixel hit `c` times.
@@ -85,21 +105,24 @@ pub fn tone_map(hist: &Histogram, ss: u32, tone: &ToneMap) -> Vec<f32> {
     let ss = ss.max(1) as usize;
     let (w, h) = (hist.width as usize / ss, hist.height as usize / ss);
     let stride = hist.width as usize;
+    let tone_of = |c: u32| match lut.get(c as usize) {
+        Some(&v) => v,
+        None => brightness(tone, white, c),
+    };
+    if ss == 1 {
+        return hist.counts.iter().map(|&c| tone_of(c)).collect();
+    }
     let norm = 1.0 / (ss * ss) as f32;
     let mut out = vec![0f32; w * h];
-    for y in 0..h {
-        for x in 0..w {
-            let mut sum = 0f32;
-            for sy in 0..ss {
-                let row = &hist.counts[(y * ss + sy) * stride + x * ss..][..ss];
-                for &c in row {
-                    sum += match lut.get(c as usize) {
-                        Some(&v) => v,
-                        None => brightness(tone, white, c),
-                    };
-                }
+    for (y, out_row) in out.chunks_exact_mut(w).enumerate() {
+        for sy in 0..ss {
+            let row = &hist.counts[(y * ss + sy) * stride..][..w * ss];
+            for (o, cell) in out_row.iter_mut().zip(row.chunks_exact(ss)) {
+                *o += cell.iter().map(|&c| tone_of(c)).sum::<f32>();
             }
-            out[y * w + x] = sum * norm;
+        }
+        for o in out_row.iter_mut() {
+            *o *= norm;
         }
     }
     out
@@ -157,6 +180,15 @@ mod tests {
         let mut counts = vec![0u32; 1000];
         counts[0] = 7;
         assert_eq!(white_point(&hist(counts, 1000, 1)), 7);
+        // Counts beyond the counting table are ranked too.
+        let mut counts: Vec<u32> = (1..=1000).collect();
+        counts[999] = 5_000_000;
+        counts[998] = 4_000_000;
+        assert_eq!(white_point(&hist(counts.clone(), 1000, 1)), 995);
+        for c in counts.iter_mut() {
+            *c += 100_000;
+        }
+        assert_eq!(white_point(&hist(counts, 1000, 1)), 100_995);
         assert_eq!(white_point(&hist(vec![0; 4], 2, 2)), 1);
     }
 }
