@@ -21,6 +21,9 @@ pub enum Error {
     /// A mesh or segmentation file is unreadable or invalid.
     #[error(transparent)]
     Mesh(#[from] crate::mesh::MeshError),
+    /// Segmentation parameters the mesh cannot satisfy (k out of range, bad threshold).
+    #[error(transparent)]
+    Segment(#[from] crate::segment::SegmentError),
     /// A requested resource exceeds a configured budget.
     #[error("{what} needs about {estimate}, over the limit of {limit}; raise it with {flag}")]
     Budget {
@@ -75,6 +78,7 @@ impl Error {
             Error::Scene(_) | Error::Geom(_) | Error::Budget { .. } | Error::Usage(_) => 2,
             Error::Read { .. } => 2,
             Error::Mesh(_) => 2,
+            Error::Segment(_) => 2,
             Error::Write { user_fixable, .. } => {
                 if *user_fixable {
                     2

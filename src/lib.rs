@@ -19,6 +19,7 @@ pub mod mesh;
 pub mod output;
 pub mod render;
 pub mod scene;
+pub mod segment;
 
 pub use error::{Error, Result};
 pub mod pipeline;

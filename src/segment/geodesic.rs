@@ -1,0 +1,173 @@
+//! Shortest paths on the dual graph (faces as nodes, centroid distances as edge weights): the
+//! paper's "geodesic distance" between faces (Section III-B), with the multi-source and
+//! pruned variants the top-down and Lloyd algorithms need.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use glam::DVec3;
+
+use crate::mesh::Topology;
+
+/// Face adjacency with centroid-distance weights, in compressed sparse rows.
+#[derive(Debug, Clone)]
+pub struct FaceGraph {
+    offsets: Vec<u32>,
+    targets: Vec<u32>,
+    weights: Vec<f64>,
+}
+
+/// A heap key: the bits of a non-negative f64 order like the number.
+type Key = Reverse<(u64, u32)>;
+
+impl FaceGraph {
+    /// Builds the graph from the face adjacency of `topology` and the face `centroids`.
+    pub fn new(topology: &Topology, centroids: &[DVec3]) -> Self {
+        let nf = topology.face_count();
+        let mut offsets = Vec::with_capacity(nf + 1);
+        let mut targets = Vec::with_capacity(3 * nf);
+        let mut weights = Vec::with_capacity(3 * nf);
+        offsets.push(0);
+        let mut row: Vec<u32> = Vec::with_capacity(8);
+        for f in 0..nf {
+            row.clear();
+            row.extend_from_slice(topology.face_neighbors(f));
+            if row.len() > 1 {
+                // Two faces sharing two edges (a fold) need one graph edge.
+                row.sort_unstable();
+                row.dedup();
+            }
+            for &g in &row {
+                targets.push(g);
+                weights.push(centroids[f].distance(centroids[g as usize]));
+            }
+            offsets.push(targets.len() as u32);
+        }
+        FaceGraph {
+            offsets,
+            targets,
+            weights,
+        }
+    }
+
+    /// The number of nodes (faces).
+    pub fn node_count(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// The neighbours of face `f` and the distance to each.
+    #[inline]
+    pub fn neighbors(&self, f: usize) -> impl Iterator<Item = (u32, f64)> + '_ {
+        let r = self.offsets[f] as usize..self.offsets[f + 1] as usize;
+        self.targets[r.clone()]
+            .iter()
+            .copied()
+            .zip(self.weights[r].iter().copied())
+    }
+
+    /// Distances from the nearest of `sources` to every face; infinite in components without a
+    /// source.
+    pub fn distances_from(&self, sources: &[u32]) -> Vec<f64> {
+        let mut dist = vec![f64::INFINITY; self.node_count()];
+        let mut heap = BinaryHeap::new();
+        for &s in sources {
+            dist[s as usize] = 0.0;
+            heap.push(Reverse((0f64.to_bits(), s)));
+        }
+        self.run(&mut dist, None, &mut heap);
+        dist
+    }
+
+    /// Multi-source Dijkstra: for every face, the distance to and the index (into `sources`) of
+    /// its nearest source; ties go to the earlier source. Unreached faces get `u32::MAX`.
+    pub fn nearest_sources(&self, sources: &[u32]) -> (Vec<f64>, Vec<u32>) {
+        let mut dist = vec![f64::INFINITY; self.node_count()];
+        let mut label = vec![u32::MAX; self.node_count()];
+        let mut heap = BinaryHeap::new();
+        for (i, &s) in sources.iter().enumerate() {
+            if dist[s as usize] > 0.0 {
+                dist[s as usize] = 0.0;
+                label[s as usize] = i as u32;
+                heap.push(Reverse((0f64.to_bits(), s)));
+            }
+        }
+        self.run(&mut dist, Some(&mut label), &mut heap);
+        (dist, label)
+    }
+
+    /// Adds `source` (with label `id`) to an existing multi-source result: relaxes only faces
+    /// that get strictly closer, so the cost is proportional to the region that changes hands.
+    pub fn add_source(&self, source: u32, id: u32, dist: &mut [f64], label: &mut [u32]) {
+        let mut heap = BinaryHeap::new();
+        if dist[source as usize] > 0.0 || label[source as usize] == u32::MAX {
+            dist[source as usize] = 0.0;
+            label[source as usize] = id;
+            heap.push(Reverse((0f64.to_bits(), source)));
+        }
+        self.run(dist, Some(label), &mut heap);
+    }
+
+    /// The sum of distances from `source` to every face it reaches, and how many it reaches.
+    pub fn distance_sum(&self, source: u32, dist: &mut Vec<f64>) -> (f64, usize) {
+        dist.clear();
+        dist.resize(self.node_count(), f64::INFINITY);
+        let mut heap = BinaryHeap::new();
+        dist[source as usize] = 0.0;
+        heap.push(Reverse((0f64.to_bits(), source)));
+        self.run(dist, None, &mut heap);
+        dist.iter()
+            .filter(|d| d.is_finite())
+            .fold((0.0, 0), |(s, n), &d| (s + d, n + 1))
+    }
+
+    /// The Dijkstra loop over a seeded heap.
+    fn run(&self, dist: &mut [f64], mut label: Option<&mut [u32]>, heap: &mut BinaryHeap<Key>) {
+        while let Some(Reverse((bits, f))) = heap.pop() {
+            let d = f64::from_bits(bits);
+            let fu = f as usize;
+            if d > dist[fu] {
+                continue;
+            }
+            let l = label.as_ref().map(|l| l[fu]);
+            let (a, b) = (self.offsets[fu] as usize, self.offsets[fu + 1] as usize);
+            for (&g, &w) in self.targets[a..b].iter().zip(&self.weights[a..b]) {
+                let nd = d + w;
+                let gu = g as usize;
+                if nd < dist[gu] {
+                    dist[gu] = nd;
+                    if let (Some(lab), Some(l)) = (label.as_deref_mut(), l) {
+                        lab[gu] = l;
+                    }
+                    heap.push(Reverse((nd.to_bits(), g)));
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{face_centroids, shapes};
+
+    #[test]
+    fn strip_distances_add_up() {
+        // A 4x1 grid: 8 faces in a strip.
+        let m = shapes::grid(4, 1, |_, _| 0.0);
+        let t = Topology::new(&m);
+        let g = FaceGraph::new(&t, &face_centroids(&m));
+        let d = g.distances_from(&[0]);
+        assert_eq!(d[0], 0.0);
+        assert!(d.iter().all(|x| x.is_finite()));
+        // Distances grow along the strip.
+        assert!(d[7] > d[4] && d[4] > d[1]);
+        let (dist, lab) = g.nearest_sources(&[0, 7]);
+        assert_eq!(lab[0], 0);
+        assert_eq!(lab[7], 1);
+        assert!(dist[3] <= d[3]);
+        let mut buf = Vec::new();
+        let (sum, n) = g.distance_sum(0, &mut buf);
+        assert_eq!(n, 8);
+        assert!((sum - d.iter().sum::<f64>()).abs() < 1e-12);
+    }
+}

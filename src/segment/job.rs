@@ -1,0 +1,1 @@
+//! Segmentation jobs: the outputs of `nimbus segment` and the `jobs` of scene files.

@@ -1,0 +1,269 @@
+//! Lloyd's algorithm (paper Section III-D): k faces picked at random (or by k-means++), every
+//! face joins the nearest centre, then `iterations` rounds of (move each centre to its
+//! cluster's centroid, reassign), stopping early when no face changes segment.
+//!
+//! - [`Distance::Geometric`]: k-means on face centroids weighted by face area. Each round
+//!   cannot increase the energy Σ area·|centroid − centre|² (an empty cluster keeps its
+//!   centre; a face moves only to a strictly nearer centre).
+//! - [`Distance::Geodesic`]: centres are faces. Each round moves a centre to the face of its
+//!   cluster nearest (in space) to the cluster's area-weighted centroid ("snapped"), and faces
+//!   are assigned by a multi-source Dijkstra on the dual graph, so every segment is connected.
+//!   Faces in components that hold no centre join the geometrically nearest one.
+//!
+//! The paper's N is `iterations`: N = 0 is the assignment to the initial faces alone.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::top_down::{fill_unreached, sample_distinct};
+use super::{Distance, Result, SegmentMesh, Segmentation};
+use crate::render::WyRand;
+
+/// How the initial faces are chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Init {
+    /// k distinct faces uniformly at random (the paper).
+    #[default]
+    Random,
+    /// k-means++: each next face with probability proportional to area × squared distance to
+    /// the nearest chosen centre.
+    PlusPlus,
+}
+
+impl std::str::FromStr for Init {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "random" => Ok(Init::Random),
+            "kmeans++" | "plus-plus" => Ok(Init::PlusPlus),
+            _ => Err(format!("unknown init {s:?} (expected random or kmeans++)")),
+        }
+    }
+}
+
+/// Parameters of [`segment`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LloydParams {
+    /// The number of clusters.
+    pub k: usize,
+    /// Refinement rounds after the initial assignment (the paper's N).
+    pub iterations: usize,
+    /// Geometric or geodesic.
+    pub distance: Distance,
+    /// Initialisation.
+    pub init: Init,
+    /// Random seed.
+    pub seed: u64,
+}
+
+impl LloydParams {
+    /// Defaults: random init, seed 0, N = 10.
+    pub fn new(k: usize, distance: Distance) -> Self {
+        LloydParams {
+            k,
+            iterations: 10,
+            distance,
+            init: Init::Random,
+            seed: 0,
+        }
+    }
+}
+
+/// A Lloyd run: the labels plus the energy after each assignment (geometric only).
+#[derive(Debug, Clone)]
+pub struct LloydResult {
+    /// The labelling.
+    pub segmentation: Segmentation,
+    /// Energy Σ area·|c − centre|² after the initial assignment and after each round
+    /// (geometric distance; empty for geodesic).
+    pub energies: Vec<f64>,
+    /// Rounds actually run (fewer than asked when the assignment stopped changing).
+    pub rounds: usize,
+}
+
+/// Segments `sm` with Lloyd's algorithm.
+///
+/// # Errors
+/// [`super::SegmentError::BadK`] for k outside 1..=faces.
+pub fn segment(sm: &SegmentMesh<'_>, p: &LloydParams) -> Result<Segmentation> {
+    run(sm, p).map(|r| r.segmentation)
+}
+
+/// Like [`segment`], with the energy trace.
+///
+/// # Errors
+/// As [`segment`].
+pub fn run(sm: &SegmentMesh<'_>, p: &LloydParams) -> Result<LloydResult> {
+    sm.check_k(p.k)?;
+    let seeds = initial_faces(sm, p.k, p.init, p.seed);
+    Ok(match p.distance {
+        Distance::Geometric => geometric(sm, &seeds, p.iterations),
+        Distance::Geodesic => geodesic(sm, seeds, p.iterations),
+    })
+}
+
+/// The initial faces.
+pub fn initial_faces(sm: &SegmentMesh<'_>, k: usize, init: Init, seed: u64) -> Vec<u32> {
+    let nf = sm.face_count();
+    let mut rng = WyRand::new(seed ^ 0x1170_7d00);
+    match init {
+        Init::Random => {
+            let pool: Vec<u32> = (0..nf as u32).collect();
+            sample_distinct(&pool, k, &mut rng)
+        }
+        Init::PlusPlus => {
+            let c = sm.centroids();
+            let a = sm.areas();
+            let mut chosen = vec![(rng.next_u64() % nf as u64) as u32];
+            let mut d2: Vec<f64> = c
+                .iter()
+                .map(|x| x.distance_squared(c[chosen[0] as usize]))
+                .collect();
+            while chosen.len() < k {
+                let total: f64 = d2.iter().zip(a).map(|(d, a)| d * a).sum();
+                let next = if total > 0.0 {
+                    let u = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * total;
+                    let mut acc = 0.0;
+                    let mut pick = None;
+                    for f in 0..nf {
+                        acc += d2[f] * a[f];
+                        if acc > u && d2[f] > 0.0 {
+                            pick = Some(f as u32);
+                            break;
+                        }
+                    }
+                    pick.unwrap_or_else(|| first_unchosen(nf, &chosen))
+                } else {
+                    first_unchosen(nf, &chosen)
+                };
+                chosen.push(next);
+                let cn = c[next as usize];
+                for (d, x) in d2.iter_mut().zip(c) {
+                    *d = d.min(x.distance_squared(cn));
+                }
+            }
+            chosen
+        }
+    }
+}
+
+fn first_unchosen(nf: usize, chosen: &[u32]) -> u32 {
+    (0..nf as u32).find(|f| !chosen.contains(f)).unwrap_or(0)
+}
+
+/// Nearest centre of each face (ties to the lower index), in parallel.
+fn assign(c: &[DVec3], centres: &[DVec3], label: &mut [u32]) -> bool {
+    label
+        .par_iter_mut()
+        .zip(c.par_iter())
+        .map(|(l, &x)| {
+            let mut best = (f64::INFINITY, 0u32);
+            for (i, &m) in centres.iter().enumerate() {
+                let d = x.distance_squared(m);
+                if d < best.0 {
+                    best = (d, i as u32);
+                }
+            }
+            // Keep the current centre on a tie, so the energy cannot go up.
+            let cur = *l as usize;
+            if cur < centres.len() && x.distance_squared(centres[cur]) <= best.0 {
+                return false;
+            }
+            let changed = *l != best.1;
+            *l = best.1;
+            changed
+        })
+        .reduce(|| false, |a, b| a || b)
+}
+
+fn energy(sm: &SegmentMesh<'_>, centres: &[DVec3], label: &[u32]) -> f64 {
+    sm.centroids()
+        .iter()
+        .zip(sm.areas())
+        .zip(label)
+        .map(|((x, a), &l)| a * x.distance_squared(centres[l as usize]))
+        .sum()
+}
+
+/// Area-weighted centroid of each cluster (`None` for an empty or zero-area cluster).
+fn cluster_means(sm: &SegmentMesh<'_>, k: usize, label: &[u32]) -> Vec<Option<DVec3>> {
+    let mut sum = vec![DVec3::ZERO; k];
+    let mut w = vec![0.0; k];
+    for ((x, a), &l) in sm.centroids().iter().zip(sm.areas()).zip(label) {
+        sum[l as usize] += *x * *a;
+        w[l as usize] += a;
+    }
+    sum.iter()
+        .zip(&w)
+        .map(|(s, &w)| (w > 0.0).then(|| *s / w))
+        .collect()
+}
+
+fn geometric(sm: &SegmentMesh<'_>, seeds: &[u32], iterations: usize) -> LloydResult {
+    let c = sm.centroids();
+    let k = seeds.len();
+    let mut centres: Vec<DVec3> = seeds.iter().map(|&f| c[f as usize]).collect();
+    let mut label = vec![u32::MAX; c.len()];
+    assign(c, &centres, &mut label);
+    let mut energies = vec![energy(sm, &centres, &label)];
+    let mut rounds = 0;
+    for _ in 0..iterations {
+        for (m, new) in centres.iter_mut().zip(cluster_means(sm, k, &label)) {
+            if let Some(n) = new {
+                *m = n;
+            }
+        }
+        rounds += 1;
+        let changed = assign(c, &centres, &mut label);
+        energies.push(energy(sm, &centres, &label));
+        if !changed {
+            break;
+        }
+    }
+    LloydResult {
+        segmentation: Segmentation::from_labels(label),
+        energies,
+        rounds,
+    }
+}
+
+fn geodesic(sm: &SegmentMesh<'_>, mut centres: Vec<u32>, iterations: usize) -> LloydResult {
+    let g = sm.graph();
+    let c = sm.centroids();
+    let k = centres.len();
+    let (_, mut label) = g.nearest_sources(&centres);
+    fill_unreached(sm, &centres, &mut label);
+    let mut rounds = 0;
+    for _ in 0..iterations {
+        let means = cluster_means(sm, k, &label);
+        // Snap each centre to its cluster's face nearest the cluster centroid.
+        let mut best = vec![(f64::INFINITY, u32::MAX); k];
+        for (f, &l) in label.iter().enumerate() {
+            if let Some(m) = means[l as usize] {
+                let d = c[f].distance_squared(m);
+                if d < best[l as usize].0 {
+                    best[l as usize] = (d, f as u32);
+                }
+            }
+        }
+        for (centre, (_, f)) in centres.iter_mut().zip(&best) {
+            if *f != u32::MAX {
+                *centre = *f;
+            }
+        }
+        rounds += 1;
+        let (_, mut next) = g.nearest_sources(&centres);
+        fill_unreached(sm, &centres, &mut next);
+        let changed = next != label;
+        label = next;
+        if !changed {
+            break;
+        }
+    }
+    LloydResult {
+        segmentation: Segmentation::from_labels(label),
+        energies: Vec::new(),
+        rounds,
+    }
+}

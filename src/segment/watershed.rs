@@ -1,0 +1,337 @@
+//! Curvature watershed (paper Section III-C, after Page et al.).
+//!
+//! 1. Principal curvatures per vertex ([`super::curvature`]); the quantity thresholded is the
+//!    **mean curvature** H = (k1 + k2) / 2, positive where the surface is convex with respect to
+//!    the outward normal. It is made dimensionless as H·R, R = sqrt(area / 4π) (the radius of
+//!    a sphere with the mesh's area; a sphere has H·R = 1), so thresholds do not depend on the
+//!    mesh's units. Optionally smoothed first: `smoothing` rounds of replacing each vertex's
+//!    value by the mean over itself and its neighbours.
+//! 2. Markers: vertices with H·R > threshold.
+//! 3. Mathematical morphology on the vertex graph: an opening (erode, dilate) removes thin
+//!    spurs and isolated vertices, a closing (dilate, erode) fills pinholes; marker
+//!    components smaller than `min_marker` (a fraction of the total area) are dropped.
+//! 4. A priority flood: basins grow from the markers, the most convex unlabelled vertex next
+//!    (highest H first), until every vertex is labelled; each face takes the majority label of
+//!    its corners (ties to the lowest label).
+//!
+//! With `k` and no threshold, the threshold is chosen among quantiles of H: the lowest whose
+//! cleaned marker set has at least k components (or the one with most components when none
+//! reaches k), and then only the k largest marker components (by area) seed basins.
+//! Without either, the threshold is 0 (the paper's "regions of positive curvature").
+//!
+//! A component of the mesh with no marker gets one basin, seeded at its most convex vertex;
+//! a mesh with no marker at all is one segment per component.
+
+use std::collections::BinaryHeap;
+
+use super::curvature::{Curvature, principal_curvatures};
+use super::{Result, SegmentMesh, Segmentation, check_range};
+
+/// Parameters of [`segment`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct WatershedParams {
+    /// Target number of basins (picks the threshold when `threshold` is `None`).
+    pub k: Option<usize>,
+    /// Markers are vertices with H·R above this (dimensionless; see the module docs).
+    pub threshold: Option<f64>,
+    /// Rounds of neighbour averaging of H before thresholding.
+    pub smoothing: usize,
+    /// Opening and closing radius in vertex rings (0 disables the morphology).
+    pub morphology: usize,
+    /// Marker components with less than this fraction of the total area are dropped.
+    pub min_marker: f64,
+}
+
+impl Default for WatershedParams {
+    fn default() -> Self {
+        WatershedParams {
+            k: None,
+            threshold: None,
+            smoothing: 2,
+            morphology: 1,
+            min_marker: 0.001,
+        }
+    }
+}
+
+/// A watershed run: the basins, the markers and the curvature behind them.
+#[derive(Debug, Clone)]
+pub struct WatershedResult {
+    /// Face labels (the catchment basins).
+    pub segmentation: Segmentation,
+    /// Per vertex: the marker component (0..m-1) or `u32::MAX` when not a marker.
+    pub vertex_markers: Vec<u32>,
+    /// Per face: 0 when not a marker face, else 1 + marker component of its corners' majority;
+    /// canonical. For drawing the paper's Figure 6.
+    pub face_markers: Segmentation,
+    /// The threshold used (on H·R).
+    pub threshold: f64,
+    /// The number of markers that seeded basins.
+    pub markers: usize,
+    /// The (smoothed, dimensionless) mean curvature per vertex.
+    pub mean_curvature: Vec<f64>,
+}
+
+/// Segments `sm` by a curvature watershed.
+///
+/// # Errors
+/// [`super::SegmentError::BadK`] for k outside 1..=faces; [`super::SegmentError::OutOfRange`]
+/// for a non-finite threshold or `min_marker` outside 0..1.
+pub fn segment(sm: &SegmentMesh<'_>, p: &WatershedParams) -> Result<WatershedResult> {
+    if let Some(k) = p.k {
+        sm.check_k(k)?;
+    }
+    if let Some(t) = p.threshold {
+        check_range("threshold", t, -1e12, 1e12, "a finite value of H·R")?;
+    }
+    check_range("min-marker", p.min_marker, 0.0, 1.0, "a fraction in 0..1")?;
+    let curv = principal_curvatures(sm.mesh());
+    Ok(segment_with(sm, &curv, p))
+}
+
+/// [`segment`] with the curvature already computed (parameters already checked).
+pub fn segment_with(
+    sm: &SegmentMesh<'_>,
+    curv: &Curvature,
+    p: &WatershedParams,
+) -> WatershedResult {
+    let t = sm.topology();
+    let nv = sm.mesh().vertex_count();
+    let total_area: f64 = sm.areas().iter().sum();
+    let r = (total_area / (4.0 * std::f64::consts::PI)).sqrt();
+    let mut h: Vec<f64> = curv.mean().iter().map(|x| x * r).collect();
+    let used = used_vertices(sm);
+    for _ in 0..p.smoothing {
+        h = (0..nv)
+            .map(|v| {
+                let nb = t.vertex_neighbors(v);
+                (h[v] + nb.iter().map(|&u| h[u as usize]).sum::<f64>()) / (1 + nb.len()) as f64
+            })
+            .collect();
+    }
+    let area = &curv.point_areas;
+    let min_area = p.min_marker * total_area;
+    let clean = |th: f64| -> (Vec<u32>, Vec<f64>) {
+        let mut m: Vec<bool> = (0..nv).map(|v| used[v] && h[v] > th).collect();
+        for _ in 0..p.morphology {
+            m = erode(t, &m);
+        }
+        for _ in 0..p.morphology {
+            m = dilate(t, &m, &used);
+        }
+        for _ in 0..p.morphology {
+            m = dilate(t, &m, &used);
+        }
+        for _ in 0..p.morphology {
+            m = erode(t, &m);
+        }
+        components(t, &m, area, min_area)
+    };
+    let (threshold, (mut comp, comp_area)) = match (p.threshold, p.k) {
+        (Some(th), _) => (th, clean(th)),
+        (None, None) => (0.0, clean(0.0)),
+        (None, Some(k)) => {
+            let mut sorted: Vec<f64> = (0..nv).filter(|&v| used[v]).map(|v| h[v]).collect();
+            sorted.sort_unstable_by(f64::total_cmp);
+            let mut best: Option<(f64, (Vec<u32>, Vec<f64>))> = None;
+            let steps = 40;
+            for i in 0..steps {
+                let q = 0.02 + 0.96 * i as f64 / (steps - 1) as f64;
+                let th = sorted[((sorted.len() - 1) as f64 * q) as usize];
+                let res = clean(th);
+                let n = res.1.len();
+                if n >= k {
+                    best = Some((th, res));
+                    break;
+                }
+                if best.as_ref().is_none_or(|b| n > b.1.1.len()) {
+                    best = Some((th, res));
+                }
+            }
+            best.unwrap_or_else(|| (0.0, clean(0.0)))
+        }
+    };
+    // Keep the k largest markers.
+    let mut marker_ids: Vec<u32> = (0..comp_area.len() as u32).collect();
+    if let Some(k) = p.k {
+        if marker_ids.len() > k {
+            marker_ids.sort_by(|&a, &b| {
+                comp_area[b as usize]
+                    .total_cmp(&comp_area[a as usize])
+                    .then(a.cmp(&b))
+            });
+            marker_ids.truncate(k);
+            marker_ids.sort_unstable();
+            let mut remap = vec![u32::MAX; comp_area.len()];
+            for (i, &m) in marker_ids.iter().enumerate() {
+                remap[m as usize] = i as u32;
+            }
+            for c in comp.iter_mut() {
+                if *c != u32::MAX {
+                    *c = remap[*c as usize];
+                }
+            }
+        }
+    }
+    let markers = marker_ids.len();
+    let vertex_label = flood(t, &h, &comp, &used, markers as u32);
+    let faces = sm.mesh().faces();
+    let majority = |l: [u32; 3]| -> u32 {
+        if l[0] == l[1] || l[0] == l[2] {
+            l[0]
+        } else if l[1] == l[2] {
+            l[1]
+        } else {
+            l[0].min(l[1]).min(l[2])
+        }
+    };
+    let labels: Vec<u32> = faces
+        .iter()
+        .map(|f| majority(f.map(|v| vertex_label[v as usize])))
+        .collect();
+    let face_markers: Vec<u32> = faces
+        .iter()
+        .map(|f| {
+            let m = majority(f.map(|v| comp[v as usize]));
+            if m == u32::MAX { 0 } else { m + 1 }
+        })
+        .collect();
+    WatershedResult {
+        segmentation: Segmentation::from_labels(labels),
+        vertex_markers: comp,
+        face_markers: Segmentation::from_labels(face_markers),
+        threshold,
+        markers,
+        mean_curvature: h,
+    }
+}
+
+fn used_vertices(sm: &SegmentMesh<'_>) -> Vec<bool> {
+    let mut used = vec![false; sm.mesh().vertex_count()];
+    for f in sm.mesh().faces() {
+        for &v in f {
+            used[v as usize] = true;
+        }
+    }
+    used
+}
+
+fn erode(t: &crate::mesh::Topology, m: &[bool]) -> Vec<bool> {
+    (0..m.len())
+        .map(|v| m[v] && t.vertex_neighbors(v).iter().all(|&u| m[u as usize]))
+        .collect()
+}
+
+fn dilate(t: &crate::mesh::Topology, m: &[bool], used: &[bool]) -> Vec<bool> {
+    (0..m.len())
+        .map(|v| used[v] && (m[v] || t.vertex_neighbors(v).iter().any(|&u| m[u as usize])))
+        .collect()
+}
+
+/// Connected components of the marked vertices, numbered in order of their first vertex,
+/// dropping those with less than `min_area`; returns per-vertex component (`u32::MAX` when
+/// unmarked) and each kept component's area.
+fn components(
+    t: &crate::mesh::Topology,
+    m: &[bool],
+    area: &[f64],
+    min_area: f64,
+) -> (Vec<u32>, Vec<f64>) {
+    let n = m.len();
+    let mut comp = vec![u32::MAX; n];
+    let mut areas = Vec::new();
+    let mut stack = Vec::new();
+    let mut members = Vec::new();
+    for s in 0..n {
+        if !m[s] || comp[s] != u32::MAX {
+            continue;
+        }
+        let id = areas.len() as u32;
+        members.clear();
+        comp[s] = id;
+        stack.push(s as u32);
+        let mut a = 0.0;
+        while let Some(v) = stack.pop() {
+            members.push(v);
+            a += area[v as usize];
+            for &u in t.vertex_neighbors(v as usize) {
+                if m[u as usize] && comp[u as usize] == u32::MAX {
+                    comp[u as usize] = id;
+                    stack.push(u);
+                }
+            }
+        }
+        if a < min_area || a <= 0.0 {
+            for &v in &members {
+                comp[v as usize] = DROPPED;
+            }
+        } else {
+            areas.push(a);
+        }
+    }
+    for c in comp.iter_mut() {
+        if *c == DROPPED {
+            *c = u32::MAX;
+        }
+    }
+    (comp, areas)
+}
+
+/// Sentinel for "visited, dropped" during [`components`].
+const DROPPED: u32 = u32::MAX - 1;
+
+/// Priority flood from the markers, highest H first; components without a marker get a basin
+/// from their highest vertex. Returns a label per vertex (`u32::MAX` for unused vertices).
+fn flood(
+    t: &crate::mesh::Topology,
+    h: &[f64],
+    markers: &[u32],
+    used: &[bool],
+    count: u32,
+) -> Vec<u32> {
+    let n = h.len();
+    let mut label: Vec<u32> = markers.to_vec();
+    // Max-heap on H (order-preserving integer key), ties to the lower vertex.
+    let key = |x: f64| -> u64 {
+        let b = x.to_bits();
+        if b >> 63 == 1 { !b } else { b | (1 << 63) }
+    };
+    let mut heap: BinaryHeap<(u64, std::cmp::Reverse<u32>, u32)> = BinaryHeap::new();
+    let push_neighbors = |v: usize, label: &[u32], heap: &mut BinaryHeap<_>| {
+        for &u in t.vertex_neighbors(v) {
+            if label[u as usize] == u32::MAX {
+                heap.push((key(h[u as usize]), std::cmp::Reverse(u), label[v]));
+            }
+        }
+    };
+    for v in 0..n {
+        if label[v] != u32::MAX {
+            push_neighbors(v, &label, &mut heap);
+        }
+    }
+    let mut next = count;
+    // Vertices by decreasing H, to seed components the markers never reach.
+    let mut order: Vec<u32> = (0..n as u32).filter(|&v| used[v as usize]).collect();
+    order.sort_unstable_by(|&a, &b| h[b as usize].total_cmp(&h[a as usize]).then(a.cmp(&b)));
+    let mut cursor = 0;
+    loop {
+        while let Some((_, std::cmp::Reverse(v), l)) = heap.pop() {
+            if label[v as usize] != u32::MAX {
+                continue;
+            }
+            label[v as usize] = l;
+            push_neighbors(v as usize, &label, &mut heap);
+        }
+        while cursor < order.len() && label[order[cursor] as usize] != u32::MAX {
+            cursor += 1;
+        }
+        if cursor == order.len() {
+            break;
+        }
+        let s = order[cursor] as usize;
+        label[s] = next;
+        next += 1;
+        push_neighbors(s, &label, &mut heap);
+    }
+    label
+}
