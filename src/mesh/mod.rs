@@ -14,6 +14,7 @@ mod info;
 pub mod io;
 pub mod orient;
 pub mod shapes;
+pub mod synthetic;
 mod topology;
 
 pub use dual::DualGraph;

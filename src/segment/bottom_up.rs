@@ -336,7 +336,7 @@ fn plane_fit(sm: &SegmentMesh<'_>, k: usize, threshold: Option<f64>, alpha: f64)
     };
     let mut stamp = vec![0u32; nf];
     let mut alive = vec![true; nf];
-    let mut heap: BinaryHeap<Reverse<(u64, u32, u32, u32, u32)>> = BinaryHeap::new();
+    let mut heap: BinaryHeap<Reverse<PairEntry>> = BinaryHeap::new();
     for a in 0..nf {
         for &(b, shared) in &adj[a] {
             if (b as usize) > a {
@@ -389,6 +389,9 @@ fn plane_fit(sm: &SegmentMesh<'_>, k: usize, threshold: Option<f64>, alpha: f64)
     }
     Segmentation::from_labels(uf.labels())
 }
+
+/// A queued merge: (cost bits, cluster a, cluster b, a's stamp, b's stamp).
+type PairEntry = (u64, u32, u32, u32, u32);
 
 /// Sorts a neighbour row by neighbour and sums the shared lengths of repeated neighbours.
 fn merge_row(row: &mut Vec<(u32, f64)>) {

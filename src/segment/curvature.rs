@@ -146,7 +146,9 @@ fn solve3(w: [[f64; 3]; 3], m: [f64; 3]) -> Option<[f64; 3]> {
         - w[0][1] * (w[1][0] * w[2][2] - w[1][2] * w[2][0])
         + w[0][2] * (w[1][0] * w[2][1] - w[1][1] * w[2][0]);
     let scale = w[0][0].abs() + w[1][1].abs() + w[2][2].abs();
-    if !(det.abs() > 1e-14 * scale * scale * scale) {
+    // Also rejects a NaN determinant.
+    if det.abs().partial_cmp(&(1e-14 * scale * scale * scale)) != Some(std::cmp::Ordering::Greater)
+    {
         return None;
     }
     let mut x = [0.0; 3];

@@ -14,9 +14,11 @@
 //!    (highest H first), until every vertex is labelled; each face takes the majority label of
 //!    its corners (ties to the lowest label).
 //!
-//! With `k` and no threshold, the threshold is chosen among quantiles of H: the lowest whose
-//! cleaned marker set has at least k components (or the one with most components when none
-//! reaches k), and then only the k largest marker components (by area) seed basins.
+//! With `k` and no threshold, the threshold is chosen among 40 quantiles of H: the one whose
+//! k-th largest cleaned marker component is largest (k substantial convex regions rather
+//! than k specks; when no quantile gives k, the one with most markers), and then only the k
+//! largest marker components (by area) seed basins. With [`WatershedParams::merge`], the
+//! finest marker set floods instead and basins are merged down to k (see `merge_basins`).
 //! Without either, the threshold is 0 (the paper's "regions of positive curvature").
 //!
 //! A component of the mesh with no marker gets one basin, seeded at its most convex vertex;
@@ -34,12 +36,17 @@ pub struct WatershedParams {
     pub k: Option<usize>,
     /// Markers are vertices with H·R above this (dimensionless; see the module docs).
     pub threshold: Option<f64>,
-    /// Rounds of neighbour averaging of H before thresholding.
+    /// Rounds of neighbour averaging of H before thresholding (default 0: on the benchmark
+    /// meshes the raw Rusinkiewicz estimate scores best).
     pub smoothing: usize,
     /// Opening and closing radius in vertex rings (0 disables the morphology).
     pub morphology: usize,
     /// Marker components with less than this fraction of the total area are dropped.
     pub min_marker: f64,
+    /// With `k`: flood from the finest marker set, then merge adjacent basins across their
+    /// weakest (least concave) boundary until k remain, instead of keeping the k largest
+    /// markers.
+    pub merge: bool,
 }
 
 impl Default for WatershedParams {
@@ -47,9 +54,10 @@ impl Default for WatershedParams {
         WatershedParams {
             k: None,
             threshold: None,
-            smoothing: 2,
+            smoothing: 0,
             morphology: 1,
             min_marker: 0.001,
+            merge: false,
         }
     }
 }
@@ -133,27 +141,38 @@ pub fn segment_with(
         (None, Some(k)) => {
             let mut sorted: Vec<f64> = (0..nv).filter(|&v| used[v]).map(|v| h[v]).collect();
             sorted.sort_unstable_by(f64::total_cmp);
-            let mut best: Option<(f64, (Vec<u32>, Vec<f64>))> = None;
+            // The threshold whose k-th largest marker is largest: k substantial convex
+            // regions rather than k specks (fewer than k: the one with the most area in
+            // its markers).
+            let mut best: Option<((usize, f64), f64, Markers)> = None;
             let steps = 40;
             for i in 0..steps {
                 let q = 0.02 + 0.96 * i as f64 / (steps - 1) as f64;
                 let th = sorted[((sorted.len() - 1) as f64 * q) as usize];
                 let res = clean(th);
-                let n = res.1.len();
-                if n >= k {
-                    best = Some((th, res));
-                    break;
-                }
-                if best.as_ref().is_none_or(|b| n > b.1.1.len()) {
-                    best = Some((th, res));
+                let mut areas = res.1.clone();
+                areas.sort_unstable_by(|a, b| b.total_cmp(a));
+                let score = if p.merge {
+                    (1, areas.len() as f64)
+                } else if areas.len() >= k {
+                    (1, areas[k - 1])
+                } else {
+                    (0, areas.len() as f64)
+                };
+                if best
+                    .as_ref()
+                    .is_none_or(|b| score.0 > b.0.0 || (score.0 == b.0.0 && score.1 > b.0.1))
+                {
+                    best = Some((score, th, res));
                 }
             }
+            let best = best.map(|(_, th, res)| (th, res));
             best.unwrap_or_else(|| (0.0, clean(0.0)))
         }
     };
     // Keep the k largest markers.
     let mut marker_ids: Vec<u32> = (0..comp_area.len() as u32).collect();
-    if let Some(k) = p.k {
+    if let Some(k) = p.k.filter(|_| !p.merge) {
         if marker_ids.len() > k {
             marker_ids.sort_by(|&a, &b| {
                 comp_area[b as usize]
@@ -174,7 +193,10 @@ pub fn segment_with(
         }
     }
     let markers = marker_ids.len();
-    let vertex_label = flood(t, &h, &comp, &used, markers as u32);
+    let mut vertex_label = flood(t, &h, &comp, &used, markers as u32);
+    if let Some(k) = p.k.filter(|_| p.merge) {
+        merge_basins(t, &h, area, &mut vertex_label, k);
+    }
     let faces = sm.mesh().faces();
     let majority = |l: [u32; 3]| -> u32 {
         if l[0] == l[1] || l[0] == l[2] {
@@ -203,6 +225,121 @@ pub fn segment_with(
         threshold,
         markers,
         mean_curvature: h,
+    }
+}
+
+/// Merges adjacent basins until `k` remain (or none are adjacent), cheapest first: the cost
+/// of a pair is (max(0, −mean H on their boundary) + 0.05) × sqrt(smaller area / total area),
+/// so shallow boundaries and small basins go first.
+fn merge_basins(t: &crate::mesh::Topology, h: &[f64], area: &[f64], label: &mut [u32], k: usize) {
+    use std::collections::HashMap;
+    let n = label
+        .iter()
+        .filter(|&&l| l != u32::MAX)
+        .max()
+        .map_or(0, |&m| m as usize + 1);
+    if n <= k {
+        return;
+    }
+    // Boundary statistics per basin pair: sum of min(H_u, H_v) over edges, edge count.
+    let mut adj: Vec<HashMap<u32, (f64, f64)>> = vec![HashMap::new(); n];
+    for &[u, v] in t.edges() {
+        let (a, b) = (label[u as usize], label[v as usize]);
+        if a == b || a == u32::MAX || b == u32::MAX {
+            continue;
+        }
+        let pass = h[u as usize].min(h[v as usize]);
+        for (x, y) in [(a, b), (b, a)] {
+            let e = adj[x as usize].entry(y).or_insert((0.0, 0.0));
+            e.0 += pass;
+            e.1 += 1.0;
+        }
+    }
+    let mut basin_area = vec![0.0; n];
+    for (v, &l) in label.iter().enumerate() {
+        if l != u32::MAX {
+            basin_area[l as usize] += area[v];
+        }
+    }
+    let total: f64 = basin_area.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+    let (expo, delta) = (0.5, 0.05);
+    // The lower the cost, the sooner the merge: shallow boundaries between small basins.
+    let cost = |mean_pass: f64, a: f64, b: f64| -> f64 {
+        ((-mean_pass).max(0.0) + delta) * (a.min(b) / total).powf(expo)
+    };
+    let key = |x: f64| -> u64 {
+        // Max-heap on the negated cost.
+        let x = -x;
+        let b = x.to_bits();
+        if b >> 63 == 1 { !b } else { b | (1 << 63) }
+    };
+    let mut stamp = vec![0u32; n];
+    let mut heap = BinaryHeap::new();
+    for a in 0..n {
+        for (&b, &(s, c)) in &adj[a] {
+            if (b as usize) > a {
+                let c = cost(s / c, basin_area[a], basin_area[b as usize]);
+                heap.push((key(c), std::cmp::Reverse((a as u32, b)), 0u32, 0u32));
+            }
+        }
+    }
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    let mut alive = n;
+    while alive > k {
+        let Some((_, std::cmp::Reverse((a, b)), sa, sb)) = heap.pop() else {
+            break;
+        };
+        if parent[a as usize] != a || parent[b as usize] != b {
+            continue;
+        }
+        if stamp[a as usize] != sa || stamp[b as usize] != sb {
+            continue;
+        }
+        // Merge b into a.
+        parent[b as usize] = a;
+        alive -= 1;
+        basin_area[a as usize] += basin_area[b as usize];
+        let nb = std::mem::take(&mut adj[b as usize]);
+        adj[a as usize].remove(&b);
+        for (c, (s, cnt)) in nb {
+            if c == a {
+                continue;
+            }
+            let e = adj[a as usize].entry(c).or_insert((0.0, 0.0));
+            e.0 += s;
+            e.1 += cnt;
+            let row = &mut adj[c as usize];
+            row.remove(&b);
+            let e2 = row.entry(a).or_insert((0.0, 0.0));
+            e2.0 += s;
+            e2.1 += cnt;
+        }
+        stamp[a as usize] += 1;
+        let mut row: Vec<(u32, f64)> = adj[a as usize]
+            .iter()
+            .map(|(&c, &(s, cnt))| (c, s / cnt))
+            .collect();
+        row.sort_unstable_by_key(|r| r.0);
+        for (c, m) in row {
+            let (lo, hi) = if a < c { (a, c) } else { (c, a) };
+            heap.push((
+                key(cost(m, basin_area[a as usize], basin_area[c as usize])),
+                std::cmp::Reverse((lo, hi)),
+                stamp[lo as usize],
+                stamp[hi as usize],
+            ));
+        }
+    }
+    let find = |mut x: u32| {
+        while parent[x as usize] != x {
+            x = parent[x as usize];
+        }
+        x
+    };
+    for l in label.iter_mut() {
+        if *l != u32::MAX {
+            *l = find(*l);
+        }
     }
 }
 
@@ -276,6 +413,9 @@ fn components(
     }
     (comp, areas)
 }
+
+/// Per-vertex marker component and the area of each component.
+type Markers = (Vec<u32>, Vec<f64>);
 
 /// Sentinel for "visited, dropped" during [`components`].
 const DROPPED: u32 = u32::MAX - 1;
