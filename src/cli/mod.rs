@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::{Parser, Subcommand};
 
 mod info;
+mod segment;
 mod view;
 
 /// nimbus: self-affine clouds from quadratic Bézier curves, and mesh segmentation.
@@ -26,6 +27,10 @@ enum Command {
     Info(info::InfoArgs),
     /// Render a mesh, plain or coloured by a segmentation, to PNG (or a GIF turntable).
     View(view::ViewArgs),
+    /// Segment a mesh with one of the paper's four algorithms; writes .seg, .ply, .png, .json.
+    Segment(segment::SegmentArgs),
+    /// Score a segmentation against references with the Princeton benchmark's metrics.
+    Eval(segment::EvalArgs),
 }
 
 /// Set by Ctrl-C; long renders poll it between chunks.
@@ -38,6 +43,8 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Check(args) => check::run(args),
         Command::Info(args) => info::run(&args),
         Command::View(args) => view::run(&args),
+        Command::Segment(args) => segment::run(&args),
+        Command::Eval(args) => segment::run_eval(&args),
     }
 }
 

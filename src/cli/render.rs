@@ -252,6 +252,14 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         report.tone.as_secs_f64(),
         report.encode.as_secs_f64()
     );
+    for job in nimbus::segment::run_jobs(&scene, &args.output)? {
+        let dir = job.outputs[0].parent().unwrap_or(&args.output).display();
+        let n = job.outputs.len();
+        println!(
+            "segmentation {}: {} segments, {n} files in {dir}",
+            job.tag, job.segments
+        );
+    }
     Ok(())
 }
 

@@ -315,22 +315,5 @@ pub struct RawKeyframe {
     pub ease: Option<EaseName>,
 }
 
-/// A mesh segmentation job (the segmentation feature fills in its meaning).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawJob {
-    /// Mesh file, relative to the scene file.
-    pub mesh: String,
-    /// Algorithm name.
-    pub method: String,
-    /// Target segment count.
-    pub k: Option<u32>,
-    /// Distance for top-down: geometric or geodesic.
-    pub distance: Option<String>,
-    /// Lloyd iterations.
-    pub iterations: Option<u32>,
-    /// Bottom-up threshold.
-    pub threshold: Option<f64>,
-    /// Seed.
-    pub seed: Option<u64>,
-}
+/// A mesh segmentation job: see [`crate::segment::job`].
+pub use crate::segment::JobSpec as RawJob;

@@ -132,13 +132,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
             format!("{duration} s at {fps} fps is over a million frames"),
         ));
     }
-    if !raw.jobs.is_empty() {
-        return Err(cx.err(
-            cx.key("jobs", 0),
-            "segmentation jobs are not supported by this version of nimbus yet; \
-             run `nimbus segment` on the mesh instead",
-        ));
-    }
+    jobs(&cx, path, &raw.jobs)?;
     Ok(Scene {
         path: path.to_path_buf(),
         canvas,
@@ -149,6 +143,41 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         curves,
         jobs: raw.jobs,
     })
+}
+
+/// Checks each segmentation job: its parameters fit its method, its mesh file exists
+/// (relative to the scene file) unless it is the synthetic molar.
+fn jobs(cx: &Ctx<'_>, path: &Path, jobs: &[crate::segment::JobSpec]) -> Result<(), SceneError> {
+    let base = path.parent().unwrap_or(Path::new("."));
+    for (i, job) in jobs.iter().enumerate() {
+        let nth_mesh = jobs[..i].iter().filter(|j| j.mesh == job.mesh).count();
+        let mesh_span = || {
+            cx.value_of("mesh", &job.mesh, nth_mesh)
+                .or_else(|| cx.key("jobs", 0))
+        };
+        if let Err(e) = job.method() {
+            let nth = jobs[..i].iter().filter(|j| j.method == job.method).count();
+            let span = cx
+                .value_of("method", job.method.as_str(), nth)
+                .or_else(mesh_span);
+            return Err(cx.err(span, format!("job {}: {e}", i + 1)));
+        }
+        if let Some(p) = job.mesh_path(base) {
+            if !p.is_file() {
+                return Err(cx.err(
+                    mesh_span(),
+                    format!(
+                        "job {}: mesh {} not found (paths are relative to the scene file; \
+                         `{}` generates a molar)",
+                        i + 1,
+                        p.display(),
+                        crate::segment::job::SYNTHETIC_MOLAR
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn view(cx: &Ctx<'_>, v: &RawView) -> Result<ViewSpec, SceneError> {

@@ -359,32 +359,42 @@ fn plane_fit(sm: &SegmentMesh<'_>, k: usize, threshold: Option<f64>, alpha: f64)
         if limit.is_some_and(|l| c > l) {
             break;
         }
-        // Merge b into a.
-        let shared = adj[au]
+        // Merge b into a. Neighbour rows may name clusters that have since been merged
+        // away; they are resolved through the union-find when read.
+        let mut row = std::mem::take(&mut adj[au]);
+        row.extend(std::mem::take(&mut adj[bu]));
+        for r in row.iter_mut() {
+            r.0 = uf.find(r.0);
+        }
+        let (ra, rb) = (uf.find(a), uf.find(b));
+        let shared: f64 = row
             .iter()
-            .find(|&&(n, _)| n == b)
-            .map_or(0.0, |&(_, s)| s);
+            .filter(|&&(n, _)| n == rb || n == ra)
+            .map(|&(_, s)| s)
+            .sum::<f64>()
+            * 0.5;
         clusters[au] = clusters[au].merge(&clusters[bu], shared);
         alive[bu] = false;
         uf.union(a, b);
-        let mut row = std::mem::take(&mut adj[au]);
-        row.extend(std::mem::take(&mut adj[bu]));
-        row.retain(|&(n, _)| n != a && n != b);
+        // Keep the merged cluster's data under the union-find root.
+        let root = uf.find(a) as usize;
+        if root != au {
+            clusters[root] = clusters[au];
+            alive[au] = false;
+            alive[root] = true;
+        }
+        row.retain(|&(n, _)| n != ra && n != rb);
         merge_row(&mut row);
-        stamp[au] += 1;
+        stamp[root] += 1;
         for &(n, s) in &row {
             let nu = n as usize;
-            // Rename b to a in the neighbour's list.
-            let nrow = &mut adj[nu];
-            nrow.retain(|&(m, _)| m != a && m != b);
-            nrow.push((a, s));
-            nrow.sort_unstable_by_key(|&(m, _)| m);
-            let c = cost(&clusters[au].merge(&clusters[nu], s));
-            let (lo, hi) = if a < n { (a, n) } else { (n, a) };
+            let c = cost(&clusters[root].merge(&clusters[nu], s));
+            let r = root as u32;
+            let (lo, hi) = if r < n { (r, n) } else { (n, r) };
             let (slo, shi) = (stamp[lo as usize], stamp[hi as usize]);
             heap.push(Reverse((c.to_bits(), lo, hi, slo, shi)));
         }
-        adj[au] = row;
+        adj[root] = row;
         segments -= 1;
     }
     Segmentation::from_labels(uf.labels())

@@ -35,7 +35,7 @@ use glam::DVec3;
 use crate::mesh::{Mesh, Topology, face_areas, face_centroids, face_normals};
 
 pub use geodesic::FaceGraph;
-// pub use job::{JobSpec, run_jobs};
+pub use job::{JobSpec, run_jobs};
 
 /// A segmentation request that cannot be carried out; always the caller's input at fault.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
