@@ -4,4 +4,5 @@ mod bad_input;
 mod cloud_core;
 mod mesh;
 mod render;
+mod segment;
 mod util;

@@ -9,10 +9,11 @@
 //!
 //! **The first pick.** Done exactly it is quadratic (F distance sums; for geodesic F Dijkstra
 //! runs). Meshes with at most [`TopDownParams::exact_max_faces`] faces get the exact pick.
-//! Larger ones get an estimate: every face's sum is estimated from `samples` target faces drawn
-//! with the seed (one Dijkstra per target, by symmetry of the distance), and the `candidates`
-//! faces with the best estimates are evaluated exactly; the best of those wins. The bench
-//! reports how far this lands from the exact pick.
+//! Larger ones get an estimate: every face's sum is estimated by a quadrature over `samples`
+//! well-spread target faces (farthest-point samples from a seeded start, each weighted by
+//! the number of faces nearest to it; one Dijkstra per target, by symmetry of the distance),
+//! and the `candidates` faces with the best estimates are evaluated exactly; the best of
+//! those wins. The bench reports how far this lands from the exact pick.
 //!
 //! **Several components.** Geometric distance spans components. Geodesic distance is
 //! infinite between them: the first pick is made in the largest component (sums over the
@@ -132,26 +133,73 @@ pub fn first_pick(
     if exact || scope.len() <= samples.max(candidates) {
         return best(&scope);
     }
-    // Estimate: sums of distances to sampled targets.
+    // Estimate: a quadrature of the distance sum over well-spread targets. The targets are
+    // farthest-point samples (the first drawn with the seed) and each is weighted by the
+    // number of faces nearest to it, so the estimate is Σ_s |cell(s)|·d(f, s).
     let mut rng = WyRand::new(seed ^ 0x7d0f_5eed);
-    let targets = sample_distinct(&scope, samples.max(1), &mut rng);
+    let first_target = scope[(rng.next_u64() % scope.len() as u64) as usize];
+    let (targets, weights) = spread_samples(sm, distance, first_target, samples.max(1), &scope);
     let est: Vec<f64> = match distance {
         Distance::Geometric => (0..nf)
             .into_par_iter()
-            .map(|f| targets.iter().map(|&t| c[f].distance(c[t as usize])).sum())
+            .map(|f| {
+                targets
+                    .iter()
+                    .zip(&weights)
+                    .map(|(&t, &w)| w * c[f].distance(c[t as usize]))
+                    .sum()
+            })
             .collect(),
         Distance::Geodesic => {
             let runs: Vec<Vec<f64>> = targets
                 .par_iter()
                 .map(|&t| sm.graph().distances_from(&[t]))
                 .collect();
-            (0..nf).map(|f| runs.iter().map(|d| d[f]).sum()).collect()
+            (0..nf)
+                .map(|f| runs.iter().zip(&weights).map(|(d, w)| w * d[f]).sum())
+                .collect()
         }
     };
     let mut order: Vec<u32> = scope.clone();
     order.sort_unstable_by(|&a, &b| est[a as usize].total_cmp(&est[b as usize]).then(a.cmp(&b)));
     order.truncate(candidates.max(1));
     best(&order)
+}
+
+/// `n` farthest-point samples of `scope` starting at `first`, and the number of faces of
+/// `scope` nearest to each (its quadrature weight).
+fn spread_samples(
+    sm: &SegmentMesh<'_>,
+    distance: Distance,
+    first: u32,
+    n: usize,
+    scope: &[u32],
+) -> (Vec<u32>, Vec<f64>) {
+    let (reps, label) = match distance {
+        Distance::Geometric => geometric(sm, first, n.min(sm.face_count())),
+        Distance::Geodesic => {
+            let g = sm.graph();
+            let (mut dist, mut label) = g.nearest_sources(&[first]);
+            let mut reps = vec![first];
+            while reps.len() < n.min(scope.len()) {
+                let next = argmax_unchosen(&dist, &reps);
+                if !dist[next as usize].is_finite() {
+                    break;
+                }
+                let id = reps.len() as u32;
+                reps.push(next);
+                g.add_source(next, id, &mut dist, &mut label);
+            }
+            (reps, label)
+        }
+    };
+    let mut w = vec![0.0; reps.len()];
+    for &f in scope {
+        if let Some(x) = w.get_mut(label[f as usize] as usize) {
+            *x += 1.0;
+        }
+    }
+    (reps, w)
 }
 
 fn largest_component(comp: &[u32], count: usize) -> u32 {

@@ -1,0 +1,276 @@
+//! `nimbus segment`, `nimbus eval` and scene jobs as a user runs them.
+
+use std::path::Path;
+
+use nimbus::mesh::{PlyWriteOptions, read_seg, shapes, synthetic, write_ply, write_seg};
+
+use crate::util::{run, stderr, write};
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn small_molar(dir: &Path) -> String {
+    let p = dir.join("tooth.ply");
+    let m = synthetic::molar(&synthetic::MolarShape {
+        rings: 12,
+        ..Default::default()
+    });
+    write_ply(&p, &m, &PlyWriteOptions::default()).unwrap();
+    p.display().to_string()
+}
+
+#[test]
+fn segment_writes_the_four_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = small_molar(dir.path());
+    let out = dir.path().join("out");
+    let o = run(&[
+        "segment",
+        &mesh,
+        "--method",
+        "top-down",
+        "--k",
+        "5",
+        "--distance",
+        "geodesic",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let file = |ext: &str| out.join(format!("tooth.top-down-geodesic-k5.{ext}"));
+    for ext in ["seg", "ply", "png", "json"] {
+        assert!(file(ext).is_file(), "missing .{ext}");
+    }
+    let labels = read_seg(&file("seg"), 864).unwrap();
+    assert_eq!(labels.iter().max(), Some(&4));
+    assert_eq!(labels[0], 0);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(file("json")).unwrap()).unwrap();
+    assert_eq!(v["segments"], 5);
+    assert_eq!(v["faces"], 864);
+    assert_eq!(v["parameters"]["k"], 5);
+    assert_eq!(v["parameters"]["distance"], "geodesic");
+    let per: Vec<serde_json::Value> = v["per_segment"].as_array().unwrap().clone();
+    assert_eq!(per.len(), 5);
+    let faces: u64 = per.iter().map(|s| s["faces"].as_u64().unwrap()).sum();
+    assert_eq!(faces, 864);
+    assert!(v["runtime_ms"].as_f64().unwrap() >= 0.0);
+    let (w, h, _, _) = crate::util::decode_png(&file("png"));
+    assert_eq!((w, h), (1200, 600));
+}
+
+#[test]
+fn output_names_follow_the_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = small_molar(dir.path());
+    let out = dir.path().join("o");
+    let o = out.to_str().unwrap();
+    for (args, name) in [
+        (
+            vec!["--method", "bottom-up", "--threshold", "0.2"],
+            "tooth.bottom-up.seg",
+        ),
+        (
+            vec!["--method", "bottom-up", "--k", "3", "--score", "plane-fit"],
+            "tooth.bottom-up-plane-fit-k3.seg",
+        ),
+        (
+            vec!["--method", "lloyd", "--k", "4", "--iterations", "1"],
+            "tooth.lloyd-geometric-k4-n1.seg",
+        ),
+        (
+            vec!["--method", "watershed", "--k", "4"],
+            "tooth.watershed-k4.seg",
+        ),
+    ] {
+        let mut a = vec!["segment", mesh.as_str()];
+        a.extend(args);
+        a.extend(["-o", o]);
+        let r = run(&a);
+        assert!(r.status.success(), "{}", stderr(&r));
+        assert!(out.join(name).is_file(), "{name}");
+    }
+    assert!(out.join("tooth.watershed-k4.markers.png").is_file());
+}
+
+#[test]
+fn bad_segment_requests_exit_2_with_a_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = small_molar(dir.path());
+    let o = dir.path().join("o").display().to_string();
+    for (args, msg) in [
+        (vec!["--method", "lloyd", "--k", "0"], "k = 0"),
+        (
+            vec!["--method", "top-down", "--k", "100000"],
+            "number of faces (864)",
+        ),
+        (vec!["--method", "lloyd"], "needs k"),
+        (
+            vec!["--method", "bottom-up", "--threshold", "3"],
+            "threshold = 3",
+        ),
+        (
+            vec!["--method", "bottom-up", "--iterations", "3"],
+            "iterations does not apply",
+        ),
+        (
+            vec!["--method", "watershed", "--threshold", "nan"],
+            "not a finite number",
+        ),
+    ] {
+        let mut a = vec!["segment", mesh.as_str()];
+        a.extend(args.iter().copied());
+        a.extend(["-o", o.as_str()]);
+        let r = run(&a);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
+        assert!(stderr(&r).contains(msg), "{args:?}: {}", stderr(&r));
+    }
+    let r = run(&[
+        "segment",
+        "missing.ply",
+        "--method",
+        "lloyd",
+        "--k",
+        "2",
+        "-o",
+        &o,
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+}
+
+#[test]
+fn eval_prints_the_metrics_as_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("g.ply");
+    write_ply(
+        &mesh,
+        &shapes::grid(2, 1, |_, _| 0.0),
+        &PlyWriteOptions::default(),
+    )
+    .unwrap();
+    let a = dir.path().join("a.seg");
+    let b = dir.path().join("b.seg");
+    write_seg(&a, &[0, 0, 1, 1]).unwrap();
+    write_seg(&b, &[0, 0, 0, 1]).unwrap();
+    let (m, a, b) = (
+        mesh.display().to_string(),
+        a.display().to_string(),
+        b.display().to_string(),
+    );
+    let o = run(&["eval", &m, &a, &b, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in ["RI", "CD", "HD", "Rm", "Rf", "GCE", "LCE"] {
+        assert!(v.get(key).is_some(), "{key} missing: {v}");
+    }
+    assert!((v["RI"].as_f64().unwrap() - 0.75).abs() < 1e-12);
+    let o = run(&["eval", &m, &a, &b, "--json", "--exact-ri"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((v["RI"].as_f64().unwrap() - 0.5).abs() < 1e-12);
+    // One segment: CD undefined, printed as null.
+    let one = dir.path().join("one.seg");
+    write_seg(&one, &[0; 4]).unwrap();
+    let o = run(&["eval", &m, one.to_str().unwrap(), &b, "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["CD"].is_null());
+    // A reference with the wrong face count is an error.
+    let short = dir.path().join("short.seg");
+    write_seg(&short, &[0, 1]).unwrap();
+    let o = run(&["eval", &m, &a, short.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+}
+
+const SCENE_HEAD: &str = r#"
+[canvas]
+size = [64, 32]
+
+[render]
+points = 2000
+
+[[curves]]
+name = "c"
+
+[[curves.keyframes]]
+time = 0.0
+p0 = [-1.0, 0.0]
+p1 = [0.0, 1.0]
+p2 = [1.0, 0.0]
+"#;
+
+#[test]
+fn scene_jobs_run_after_the_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    small_molar(dir.path());
+    let scene = format!(
+        "{SCENE_HEAD}
+[[jobs]]
+mesh = \"tooth.ply\"
+method = \"lloyd\"
+k = 3
+iterations = 1
+
+[[jobs]]
+mesh = \"tooth.ply\"
+method = \"watershed\"
+k = 3
+"
+    );
+    let p = write(dir.path(), "s.toml", &scene);
+    let out = dir.path().join("out");
+    let o = run(&["render", p.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("tooth.lloyd-geometric-k3-n1.seg").is_file());
+    assert!(out.join("tooth.watershed-k3.markers.png").is_file());
+    assert!(text(&o.stdout).contains("segmentation lloyd-geometric-k3-n1: 3 segments"));
+}
+
+#[test]
+fn bad_scene_jobs_point_at_the_value() {
+    let dir = tempfile::tempdir().unwrap();
+    for (job, msg, marked) in [
+        (
+            "mesh = \"synthetic:molar\"\nmethod = \"lloyd\"\nk = 0",
+            "at least 1",
+            "0",
+        ),
+        (
+            "mesh = \"synthetic:molar\"\nmethod = \"slic\"",
+            "unknown variant",
+            "slic",
+        ),
+        (
+            "mesh = \"nowhere.ply\"\nmethod = \"watershed\"",
+            "not found",
+            "nowhere.ply",
+        ),
+        (
+            "mesh = \"synthetic:molar\"\nmethod = \"top-down\"",
+            "needs k",
+            "top-down",
+        ),
+        (
+            "mesh = \"synthetic:molar\"\nmethod = \"lloyd\"\nk = 2\ncolour = 1",
+            "unknown field",
+            "colour",
+        ),
+    ] {
+        let p = write(
+            dir.path(),
+            "bad.toml",
+            &format!("{SCENE_HEAD}\n[[jobs]]\n{job}\n"),
+        );
+        let o = run(&["check", p.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{job}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(msg), "{job}: {e}");
+        assert!(e.contains(marked), "{job}: {e}");
+    }
+}
+
+#[test]
+fn bundled_tooth_scene_checks() {
+    let p = crate::util::root().join("scenes/tooth-segmentation.toml");
+    let o = run(&["check", p.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

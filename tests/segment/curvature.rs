@@ -1,0 +1,99 @@
+//! The Rusinkiewicz estimator against the analytic meshes of `$NIMBUS_DATA/curvature`, with
+//! the bar its README proposes (at or below the reference implementation's errors).
+
+use std::path::Path;
+
+use nimbus::mesh::load_mesh;
+use nimbus::segment::curvature::principal_curvatures;
+
+use crate::mesh::data_dir;
+
+/// The analytic (k1, k2) stored per vertex after x, y, z (binary little-endian floats).
+fn truth(path: &Path) -> Vec<(f64, f64)> {
+    let bytes = std::fs::read(path).unwrap();
+    let end = b"end_header\n";
+    let h = bytes.windows(end.len()).position(|w| w == end).unwrap() + end.len();
+    let header = std::str::from_utf8(&bytes[..h]).unwrap();
+    let nv: usize = header
+        .lines()
+        .find_map(|l| l.strip_prefix("element vertex "))
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap();
+    let f = |o: usize| f64::from(f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap()));
+    (0..nv)
+        .map(|i| (f(h + 20 * i + 12), f(h + 20 * i + 16)))
+        .collect()
+}
+
+/// (k1 RMS, k1 max, k2 RMS, k2 max) of the relative errors, as the README defines them.
+fn errors(name: &str) -> Option<[f64; 4]> {
+    let path = data_dir("curvature")?.join(name);
+    let mesh = load_mesh(&path).unwrap().mesh;
+    let t = truth(&path);
+    let c = principal_curvatures(&mesh);
+    let (mut s1, mut m1, mut s2, mut m2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (v, &(a, b)) in t.iter().enumerate() {
+        let scale = a.abs().max(b.abs());
+        let e1 = (c.k1[v] - a).abs() / scale;
+        let e2 = (c.k2[v] - b).abs() / scale;
+        s1 += e1 * e1;
+        s2 += e2 * e2;
+        m1 = m1.max(e1);
+        m2 = m2.max(e2);
+    }
+    let n = t.len() as f64;
+    let e = [(s1 / n).sqrt(), m1, (s2 / n).sqrt(), m2];
+    eprintln!(
+        "{name}: k1 RMS {:.3e} max {:.3e}, k2 RMS {:.3e} max {:.3e}",
+        e[0], e[1], e[2], e[3]
+    );
+    Some(e)
+}
+
+/// Checks `errors(name)` against the reference row (k1 RMS, k1 max, k2 RMS, k2 max), with 2 %
+/// slack for float rounding.
+fn at_or_below(name: &str, reference: [f64; 4]) {
+    let Some(e) = errors(name) else { return };
+    for (i, (&got, &bar)) in e.iter().zip(&reference).enumerate() {
+        assert!(
+            got <= bar * 1.02,
+            "{name}: error {i} is {got:.3e}, over the bar {bar:.3e}"
+        );
+    }
+}
+
+#[test]
+fn sphere_within_float_rounding() {
+    let Some(e) = errors("sphere_ico5.ply") else {
+        return;
+    };
+    assert!(e[0] <= 2e-5 && e[2] <= 2e-5, "{e:?}");
+    // The worst vertex at or below the reference implementation's.
+    assert!(e[1] <= 1.98e-5 * 1.02 && e[3] <= 2.21e-5 * 1.02, "{e:?}");
+}
+
+#[test]
+fn fine_torus_at_or_below_the_reference() {
+    at_or_below(
+        "torus_R2_r0.5_512x128.ply",
+        [2.96e-05, 7.82e-05, 9.25e-05, 2.11e-04],
+    );
+}
+
+#[test]
+fn ellipsoid_at_or_below_the_reference() {
+    at_or_below(
+        "ellipsoid_3_2_1.ply",
+        [9.30e-03, 1.20e-01, 1.05e-03, 6.84e-03],
+    );
+}
+
+#[test]
+fn jittered_torus_at_or_below_the_reference() {
+    at_or_below(
+        "torus_R2_r0.5_128x32_jitter0.3.ply",
+        [2.42e-02, 1.14e-01, 2.96e-02, 1.73e-01],
+    );
+}
