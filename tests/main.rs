@@ -8,5 +8,6 @@ mod farm;
 mod mesh;
 mod render;
 mod robustness;
+mod segment;
 mod util;
 mod watch;

@@ -15,6 +15,7 @@ pub mod io;
 pub mod orient;
 pub mod quality;
 pub mod shapes;
+pub mod synthetic;
 mod topology;
 
 pub use dual::DualGraph;
