@@ -131,11 +131,65 @@ fn absolute(p: &Path) -> PathBuf {
     }
 }
 
-/// The files a scene depends on: the scene itself (and, once jobs name meshes, those meshes).
-pub fn dependencies(scene_path: &Path, _scene: Option<&Scene>) -> BTreeSet<PathBuf> {
+/// The files a scene depends on: the scene itself and the meshes its segmentation jobs read.
+pub fn dependencies(scene_path: &Path, scene: Option<&Scene>) -> BTreeSet<PathBuf> {
     let mut deps = BTreeSet::new();
     deps.insert(absolute(scene_path));
+    if let Some(scene) = scene {
+        let base = scene_path.parent().unwrap_or(Path::new("."));
+        deps.extend(
+            scene
+                .jobs
+                .iter()
+                .filter_map(|j| j.mesh_path(base))
+                .map(|p| absolute(&p)),
+        );
+    }
     deps
+}
+
+/// What each segmentation job was last run from (a hash of its parameters and its mesh's
+/// bytes), so a save re-runs only the jobs whose inputs changed.
+#[derive(Debug, Default)]
+pub struct JobCache {
+    keys: std::collections::HashMap<String, String>,
+}
+
+impl JobCache {
+    /// Runs the jobs of `scene` whose inputs changed since they last ran; returns (run, unchanged).
+    ///
+    /// # Errors
+    /// The first failing job's error (the others still count as changed next time).
+    pub fn run_changed(
+        &mut self,
+        scene: &Scene,
+        out_dir: &Path,
+        stale: &dyn Fn() -> bool,
+    ) -> Result<(usize, usize)> {
+        let base = scene.path.parent().unwrap_or(Path::new("."));
+        let (mut run, mut unchanged) = (0, 0);
+        for job in &scene.jobs {
+            if stale() {
+                return Err(Error::Interrupted);
+            }
+            let params = serde_json::to_string(job).unwrap_or_default();
+            let mesh = job
+                .mesh_path(base)
+                .map(|p| std::fs::read(p).unwrap_or_default())
+                .unwrap_or_default();
+            let key = crate::output::manifest::sha256_hex(&[params.as_bytes(), &mesh].concat());
+            let id = format!("{}|{}", job.mesh, job.tag());
+            if self.keys.get(&id) == Some(&key) {
+                unchanged += 1;
+                continue;
+            }
+            self.keys.remove(&id);
+            crate::segment::job::run_specs(std::slice::from_ref(job), base, out_dir)?;
+            self.keys.insert(id, key);
+            run += 1;
+        }
+        Ok((run, unchanged))
+    }
 }
 
 /// Cancels a render when a newer request arrives or the watch stops.
@@ -186,6 +240,7 @@ pub fn run_watch(
     std::thread::scope(|scope| -> Result<()> {
         let generation = &generation;
         scope.spawn(move || {
+            let mut jobs = JobCache::default();
             while let Ok(mut request) = work_rx.recv() {
                 // Only the newest request matters.
                 while let Ok(newer) = work_rx.try_recv() {
@@ -201,7 +256,7 @@ pub fn run_watch(
                     stop,
                     reporter,
                 };
-                rebuild(opts, &cause, &g);
+                rebuild(opts, &cause, &g, &mut jobs);
             }
         });
         let request = |cause: String| {
@@ -285,7 +340,7 @@ fn update_watches(
 }
 
 /// One rebuild: parse, quick preview, refined preview, and the whole animation with `all`.
-fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>) {
+fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobCache) {
     let start = Instant::now();
     let scene = match load_scene(&opts.scene) {
         Ok(s) => s,
@@ -340,6 +395,13 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>) {
         if preview.points < settings.points {
             write(&settings)?;
             line += &format!(", refined in {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
+        }
+        if !scene.jobs.is_empty() {
+            let (run, unchanged) = jobs.run_changed(&scene, &opts.out_dir, &|| g.stale())?;
+            line += &format!(
+                ", segmentation: {run} job{} re-run, {unchanged} unchanged",
+                if run == 1 { "" } else { "s" }
+            );
         }
         if opts.all {
             let out = OutputOptions::new(opts.out_dir.clone(), true, false, PngCompression::Small);

@@ -303,3 +303,32 @@ fn soak_of_200_random_valid_and_invalid_saves() {
     w.interrupt();
     no_temp_files(&out);
 }
+
+#[test]
+fn a_mesh_named_by_a_job_is_watched_and_jobs_rerun_only_when_their_inputs_change() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = "OFF\n8 12 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
+    let mesh = write(dir.path(), "cube.off", cube);
+    let job = "\n    jobs: [(mesh: \"cube.off\", method: \"bottom-up\", threshold: 0.01)],";
+    let text = |seed: u32| {
+        scene_text(seed, 20_000).replace("\n    curves:", &format!("{job}\n    curves:"))
+    };
+    let scene = write(dir.path(), "jobs.ron", &text(1));
+    let w = Watch::start(&scene, &dir.path().join("out"), &[]);
+    w.wait("the first run of the job", |w| {
+        w.log().contains("1 job re-run")
+    });
+    // A scene edit that leaves the job alone does not re-run it.
+    save_by_rename(&scene, &text(2));
+    w.wait("the unchanged job", |w| {
+        w.log().contains("0 jobs re-run, 1 unchanged")
+    });
+    // Editing the mesh (in another file than the scene) re-runs it.
+    let before = w.log().matches("1 job re-run").count();
+    std::fs::write(&mesh, cube.replace("1 1 1\n", "1 1 1.5\n")).unwrap();
+    w.wait("the job after the mesh changed", |w| {
+        w.log().matches("1 job re-run").count() > before
+    });
+    assert!(w.log().contains("cube.off changed"), "{}", w.log());
+    w.interrupt();
+}

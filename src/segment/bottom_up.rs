@@ -31,7 +31,7 @@ use super::{Result, SegmentError, SegmentMesh, Segmentation, check_range};
 
 /// How a merge is scored.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[serde(rename_all = "kebab-case", try_from = "String")]
 pub enum Score {
     /// The paper's 1 - n_i·n_j between adjacent faces.
     #[default]
@@ -414,6 +414,15 @@ fn merge_row(row: &mut Vec<(u32, f64)>) {
         }
     }
     *row = out;
+}
+
+/// Scene files write the choice as a string in both RON and TOML (RON would otherwise want a
+/// bare identifier, which cannot hold the `-` of the names).
+impl TryFrom<String> for Score {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
+    }
 }
 
 #[cfg(test)]

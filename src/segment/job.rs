@@ -34,7 +34,7 @@ pub const SYNTHETIC_MOLAR: &str = "synthetic:molar";
 
 /// The four algorithms, by their command-line names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[serde(rename_all = "kebab-case", try_from = "String")]
 pub enum MethodName {
     /// Bottom-up merging.
     BottomUp,
@@ -495,4 +495,13 @@ pub fn run_specs(jobs: &[JobSpec], base: &Path, out_dir: &Path) -> crate::Result
         reports.push(run_job(job, mesh, input.as_deref(), out_dir)?);
     }
     Ok(reports)
+}
+
+/// Scene files write the choice as a string in both RON and TOML (RON would otherwise want a
+/// bare identifier, which cannot hold the `-` of the names).
+impl TryFrom<String> for MethodName {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
+    }
 }

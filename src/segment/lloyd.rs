@@ -21,7 +21,7 @@ use crate::render::WyRand;
 
 /// How the initial faces are chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[serde(rename_all = "kebab-case", try_from = "String")]
 pub enum Init {
     /// k distinct faces uniformly at random (the paper).
     #[default]
@@ -265,5 +265,14 @@ fn geodesic(sm: &SegmentMesh<'_>, mut centres: Vec<u32>, iterations: usize) -> L
         segmentation: Segmentation::from_labels(label),
         energies: Vec::new(),
         rounds,
+    }
+}
+
+/// Scene files write the choice as a string in both RON and TOML (RON would otherwise want a
+/// bare identifier, which cannot hold the `-` of the names).
+impl TryFrom<String> for Init {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
     }
 }

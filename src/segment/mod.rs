@@ -87,7 +87,7 @@ impl Segmentation {
 
 /// How two faces' distance is measured (top-down and Lloyd).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[serde(rename_all = "kebab-case", try_from = "String")]
 pub enum Distance {
     /// Straight-line distance between face centroids.
     #[default]
@@ -270,5 +270,14 @@ pub(crate) fn check_range(
             value,
             expected,
         })
+    }
+}
+
+/// Scene files write the choice as a string in both RON and TOML (RON would otherwise want a
+/// bare identifier, which cannot hold the `-` of the names).
+impl TryFrom<String> for Distance {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
     }
 }
