@@ -236,7 +236,7 @@ fn bad_scene_jobs_point_at_the_value() {
         ),
         (
             "mesh = \"synthetic:molar\"\nmethod = \"slic\"",
-            "unknown variant",
+            "unknown method",
             "slic",
         ),
         (
