@@ -360,6 +360,8 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
         }
     };
     let result = (|| -> Result<String> {
+        // The output directory may have been removed since the last render.
+        prepare_dir(&opts.out_dir)?;
         let settings = frame_settings(&scene, &opts.overrides)?;
         let frame = opts
             .time
