@@ -455,10 +455,7 @@ fn render_in_order(
         threads: 1,
         ..settings.clone()
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(settings.threads)
-        .build()
-        .map_err(|e| Error::Usage(format!("cannot start {} threads: {e}", settings.threads)))?;
+    let pool = crate::render::thread_pool(settings.threads)?;
     for group in indices.chunks(settings.threads) {
         use rayon::prelude::*;
         let frames: Vec<Result<Chaosed>> = pool.install(|| {

@@ -308,16 +308,37 @@ fn run_with<S: Select>(
     if job.threads <= 1 {
         worker();
     } else {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(job.threads)
-            .build()
-            .map_err(|e| Error::Usage(format!("cannot start {} threads: {e}", job.threads)))?;
-        pool.broadcast(|_| worker());
+        thread_pool(job.threads)?.broadcast(|_| worker());
     }
     if interrupted.load(Ordering::Relaxed) {
         return Err(Error::Interrupted);
     }
     Ok(merged.into_inner().unwrap_or_else(|p| p.into_inner()))
+}
+
+/// A rayon pool of `threads` threads, built once per thread count and kept for the process:
+/// renders of many frames (and watch previews) would otherwise start threads every frame.
+///
+/// # Errors
+/// [`Error::Usage`] when the threads cannot be started.
+pub fn thread_pool(threads: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
+    use std::collections::HashMap;
+    use std::sync::{Arc, OnceLock};
+    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let mut pools = POOLS
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap_or_else(|p| p.into_inner());
+    if let Some(p) = pools.get(&threads) {
+        return Ok(p.clone());
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Usage(format!("cannot start {threads} threads: {e}")))?;
+    let pool = Arc::new(pool);
+    pools.insert(threads, pool.clone());
+    Ok(pool)
 }
 
 fn flush(merged: &Mutex<Histogram>, local: &mut [u32]) {

@@ -10,7 +10,7 @@ mod view;
 
 pub use chaos::{
     CHUNK_POINTS, ChaosJob, Histogram, LANES, NoProgress, PackedMap, Progress, histogram_bytes,
-    run_chaos,
+    run_chaos, thread_pool,
 };
 pub use frame::{
     DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, chaos_pass, check_memory, compose, human_bytes,
