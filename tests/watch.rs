@@ -332,3 +332,24 @@ fn a_mesh_named_by_a_job_is_watched_and_jobs_rerun_only_when_their_inputs_change
     assert!(w.log().contains("cube.off changed"), "{}", w.log());
     w.interrupt();
 }
+
+#[test]
+fn the_polling_watcher_sees_saves_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "poll.ron", &scene_text(1, 20_000));
+    let w = Watch::start(&scene, &dir.path().join("out"), &["--poll"]);
+    w.wait("the first preview", |w| {
+        w.renders() >= 1 && w.preview().is_some()
+    });
+    let first = w.preview().unwrap();
+    save_by_rename(&scene, &scene_text(2, 20_000));
+    w.wait("a polled rename-over save", |w| {
+        w.renders() >= 2 && w.preview().is_some_and(|p| p != first)
+    });
+    let second = w.preview().unwrap();
+    std::fs::write(&scene, scene_text(3, 20_000)).unwrap();
+    w.wait("a polled in-place save", |w| {
+        w.renders() >= 3 && w.preview().is_some_and(|p| p != second)
+    });
+    w.interrupt();
+}
