@@ -1,0 +1,256 @@
+//! Scene to files: which frames to render, with which settings, and where they go.
+//!
+//! This is the orchestration the `render` and `watch` subcommands share; it reports through a
+//! [`Reporter`] so the library never touches a terminal. `animation` renders frame sequences
+//! and GIFs, `farm` holds what render farms and resumed renders need, `storyboard` the paper's
+//! figure layout.
+
+use std::path::Path;
+
+use crate::render::{FrameSettings, FrameStats, Image, Layout, Progress, render_frame};
+use crate::scene::Scene;
+use crate::{Error, Result};
+
+mod animation;
+mod farm;
+mod storyboard;
+
+pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
+pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
+pub use storyboard::render_storyboard;
+
+/// Which frames of an animation to render.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FrameSelection {
+    /// Every frame.
+    #[default]
+    All,
+    /// Frames `start..end` (half-open, 0-based); `end` is clamped to the frame count.
+    Range {
+        /// First frame.
+        start: usize,
+        /// One past the last frame.
+        end: usize,
+    },
+}
+
+impl FrameSelection {
+    /// Parses `A..B` (half-open), `A..=B` (inclusive), `A..` (to the end) or a single `N`.
+    ///
+    /// # Errors
+    /// [`Error::Usage`] for anything else or an empty range.
+    pub fn parse(s: &str) -> Result<FrameSelection> {
+        let bad = || {
+            Error::Usage(format!(
+                "--frames expects A..B, A..=B, A.. or N (0-based frame indices), got `{s}`"
+            ))
+        };
+        let num = |t: &str| t.trim().parse::<usize>().map_err(|_| bad());
+        let (start, end) = if let Some((a, b)) = s.split_once("..=") {
+            (num(a)?, num(b)?.checked_add(1).ok_or_else(bad)?)
+        } else if let Some((a, b)) = s.split_once("..") {
+            (
+                num(a)?,
+                if b.trim().is_empty() {
+                    usize::MAX
+                } else {
+                    num(b)?
+                },
+            )
+        } else {
+            let n = num(s)?;
+            (n, n + 1)
+        };
+        if start >= end {
+            return Err(Error::Usage(format!("--frames {s} selects no frame")));
+        }
+        Ok(FrameSelection::Range { start, end })
+    }
+
+    /// A single frame.
+    pub fn single(i: usize) -> FrameSelection {
+        FrameSelection::Range {
+            start: i,
+            end: i + 1,
+        }
+    }
+
+    /// The selected frame indices of an animation of `count` frames.
+    ///
+    /// # Errors
+    /// [`Error::Usage`] when the selection starts past the last frame.
+    pub fn indices(&self, count: usize) -> Result<std::ops::Range<usize>> {
+        match *self {
+            FrameSelection::All => Ok(0..count),
+            FrameSelection::Range { start, end } => {
+                if start >= count {
+                    Err(Error::Usage(format!(
+                        "frame {start} does not exist: the animation has {count} frame{} (0..{count})",
+                        if count == 1 { "" } else { "s" }
+                    )))
+                } else {
+                    Ok(start..end.min(count))
+                }
+            }
+        }
+    }
+}
+
+/// Overrides of scene settings from the command line.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overrides {
+    /// Seed.
+    pub seed: Option<u64>,
+    /// Points per frame.
+    pub points: Option<u64>,
+    /// Output size.
+    pub size: Option<(u32, u32)>,
+    /// Worker threads.
+    pub threads: Option<usize>,
+    /// Histogram memory budget in bytes.
+    pub max_memory: Option<u64>,
+    /// Layout (the storyboard forces side-by-side).
+    pub layout: Option<Layout>,
+}
+
+/// The number of threads to use when none is given: the machine's parallelism.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Resolves a scene and overrides into frame settings (the view fitted once for the whole
+/// animation).
+///
+/// # Errors
+/// [`Error::Geom`] when a sampled frame's IFS diverges while fitting the view.
+pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
+    let (width, height) = o.size.unwrap_or((scene.canvas.width, scene.canvas.height));
+    if width == 0 || height == 0 {
+        return Err(Error::Usage(format!("--size {width}x{height} is empty")));
+    }
+    let layout = o.layout.unwrap_or(scene.canvas.layout);
+    let view = scene.resolve_view(width, height, layout)?;
+    Ok(FrameSettings {
+        width,
+        height,
+        supersample: scene.canvas.supersample,
+        points: o.points.unwrap_or(scene.render.points),
+        seed: o.seed.unwrap_or(scene.render.seed),
+        threads: o.threads.unwrap_or_else(default_threads).max(1),
+        warmup: scene.render.warmup,
+        tone: scene.render.tone,
+        layout,
+        view,
+        background: scene.canvas.background,
+        foreground: scene.canvas.foreground,
+        max_memory: o.max_memory.unwrap_or(crate::render::DEFAULT_MAX_MEMORY),
+    })
+}
+
+/// Receives what a render does, for a progress bar or a log.
+pub trait Reporter: Progress {
+    /// A warning about the scene (printed once per distinct text by the caller's choice).
+    fn warn(&self, _message: &str) {}
+    /// A frame was written.
+    fn frame_done(&self, _index: usize, _path: &Path, _stats: &FrameStats) {}
+}
+
+/// A reporter that reports nothing and never cancels.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Silent;
+impl Progress for Silent {}
+impl Reporter for Silent {}
+
+/// Renders frame `i` of `scene` into an image.
+///
+/// # Errors
+/// [`Error::Geom`] when the frame's IFS diverges; the errors of [`render_frame`].
+pub fn render_scene_frame(
+    scene: &Scene,
+    settings: &FrameSettings,
+    i: usize,
+    reporter: &dyn Reporter,
+) -> Result<(Image, FrameStats)> {
+    let (curves, ifs, warnings) = scene.frame_ifs(i)?;
+    for w in &warnings {
+        reporter.warn(w);
+    }
+    render_frame(&curves, &ifs, settings, i as u64, reporter)
+}
+
+/// Creates the output directory (and parents) when missing.
+///
+/// # Errors
+/// [`Error::Write`] (user-fixable) when it cannot be created or is not a directory.
+pub fn prepare_dir(dir: &Path) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::Write {
+            path: dir.to_path_buf(),
+            source: std::io::Error::other("exists and is not a directory"),
+            user_fixable: true,
+        });
+    }
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
+        path: dir.to_path_buf(),
+        source,
+        user_fixable: true,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parallel_frames_only_when_chunks_are_few() {
+        assert!(frames_in_parallel(200_000, 2, 10));
+        assert!(!frames_in_parallel(200_000, 2, 1));
+        assert!(!frames_in_parallel(200_000, 1, 10));
+        assert!(!frames_in_parallel(20_000_000, 2, 10));
+    }
+
+    #[test]
+    fn shards_are_contiguous_and_cover_everything() {
+        for n in 1..6 {
+            let mut next = 3;
+            for i in 1..=n {
+                let r = shard_range(3..20, (i, n));
+                assert_eq!(r.start, next);
+                next = r.end;
+            }
+            assert_eq!(next, 20);
+        }
+        assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
+        for bad in ["0/3", "4/3", "1/0", "x", "1-2"] {
+            assert!(parse_shard(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn frame_ranges_parse_like_rust() {
+        assert_eq!(
+            FrameSelection::parse("2..5").unwrap(),
+            FrameSelection::Range { start: 2, end: 5 }
+        );
+        assert_eq!(
+            FrameSelection::parse("2..=5").unwrap(),
+            FrameSelection::Range { start: 2, end: 6 }
+        );
+        assert_eq!(
+            FrameSelection::parse("7").unwrap(),
+            FrameSelection::single(7)
+        );
+        assert_eq!(
+            FrameSelection::parse("3..").unwrap().indices(10).unwrap(),
+            3..10
+        );
+        for bad in ["5..2", "3..3", "a..b", "", "-1..2"] {
+            assert!(FrameSelection::parse(bad).is_err(), "{bad}");
+        }
+        assert!(FrameSelection::single(10).indices(10).is_err());
+        assert_eq!(
+            FrameSelection::parse("8..20").unwrap().indices(10).unwrap(),
+            8..10
+        );
+    }
+}
