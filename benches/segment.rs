@@ -257,6 +257,16 @@ fn speed() {
         ms(graph[1]),
         ms(graph[2])
     );
+    let curv: Vec<Duration> = meshes
+        .iter()
+        .map(|m| median(3, || nimbus::segment::curvature::principal_curvatures(m)))
+        .collect();
+    println!(
+        "| curvature alone (part of watershed) | {} | {} | {} |",
+        ms(curv[0]),
+        ms(curv[1]),
+        ms(curv[2])
+    );
     let cases: Vec<(&str, Method)> = vec![
         (
             "bottom-up normal, k=10",

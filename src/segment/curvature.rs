@@ -15,6 +15,7 @@
 //! zero curvature.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::mesh::Mesh;
 
@@ -184,45 +185,61 @@ pub fn principal_curvatures(mesh: &Mesh) -> Curvature {
         pdir1[v] = pdir1[v].cross(normals[v]).normalize_or_zero();
         pdir2[v] = normals[v].cross(pdir1[v]);
     }
-    let mut tensor = vec![[0.0f64; 3]; nv];
-    for (fi, f) in mesh.faces().iter().enumerate() {
-        let vi = f.map(|i| i as usize);
-        let v = vi.map(|i| p[i]);
-        let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
-        let t = e[0].normalize_or_zero();
-        let n = e[0].cross(e[1]);
-        let b = n.cross(t).normalize_or_zero();
-        if t == DVec3::ZERO || b == DVec3::ZERO {
-            continue;
-        }
-        let mut m = [0.0; 3];
-        let mut w = [[0.0; 3]; 3];
-        for j in 0..3 {
-            let u = e[j].dot(t);
-            let vv = e[j].dot(b);
-            w[0][0] += u * u;
-            w[0][1] += u * vv;
-            w[2][2] += vv * vv;
-            let dn = normals[vi[(j + 2) % 3]] - normals[vi[(j + 1) % 3]];
-            let (dnu, dnv) = (dn.dot(t), dn.dot(b));
-            m[0] += dnu * u;
-            m[1] += dnu * vv + dnv * u;
-            m[2] += dnv * vv;
-        }
-        w[1][1] = w[0][0] + w[2][2];
-        w[1][2] = w[0][1];
-        w[1][0] = w[0][1];
-        w[2][1] = w[1][2];
-        let Some(sff) = solve3(w, m) else { continue };
-        for j in 0..3 {
-            let vj = vi[j];
-            if point_areas[vj] <= 0.0 {
-                continue;
+    // Per face (in parallel): the tensor fitted in the face's frame, re-expressed in each
+    // corner vertex's frame and weighted by the corner's share of the vertex's area.
+    let contributions: Vec<Option<[[f64; 3]; 3]>> = mesh
+        .faces()
+        .par_iter()
+        .enumerate()
+        .map(|(fi, f)| {
+            let vi = f.map(|i| i as usize);
+            let v = vi.map(|i| p[i]);
+            let e = [v[2] - v[1], v[0] - v[2], v[1] - v[0]];
+            let t = e[0].normalize_or_zero();
+            let n = e[0].cross(e[1]);
+            let b = n.cross(t).normalize_or_zero();
+            if t == DVec3::ZERO || b == DVec3::ZERO {
+                return None;
             }
-            let c = project(t, b, sff, pdir1[vj], pdir2[vj]);
-            let wt = corners[fi][j] / point_areas[vj];
-            for q in 0..3 {
-                tensor[vj][q] += wt * c[q];
+            let mut m = [0.0; 3];
+            let mut w = [[0.0; 3]; 3];
+            for j in 0..3 {
+                let u = e[j].dot(t);
+                let vv = e[j].dot(b);
+                w[0][0] += u * u;
+                w[0][1] += u * vv;
+                w[2][2] += vv * vv;
+                let dn = normals[vi[(j + 2) % 3]] - normals[vi[(j + 1) % 3]];
+                let (dnu, dnv) = (dn.dot(t), dn.dot(b));
+                m[0] += dnu * u;
+                m[1] += dnu * vv + dnv * u;
+                m[2] += dnv * vv;
+            }
+            w[1][1] = w[0][0] + w[2][2];
+            w[1][2] = w[0][1];
+            w[1][0] = w[0][1];
+            w[2][1] = w[1][2];
+            let sff = solve3(w, m)?;
+            let mut out = [[0.0; 3]; 3];
+            for j in 0..3 {
+                let vj = vi[j];
+                if point_areas[vj] <= 0.0 {
+                    continue;
+                }
+                let c = project(t, b, sff, pdir1[vj], pdir2[vj]);
+                let wt = corners[fi][j] / point_areas[vj];
+                out[j] = c.map(|x| wt * x);
+            }
+            Some(out)
+        })
+        .collect();
+    let mut tensor = vec![[0.0f64; 3]; nv];
+    for (f, c) in mesh.faces().iter().zip(&contributions) {
+        if let Some(c) = c {
+            for j in 0..3 {
+                for q in 0..3 {
+                    tensor[f[j] as usize][q] += c[j][q];
+                }
             }
         }
     }

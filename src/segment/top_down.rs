@@ -10,8 +10,9 @@
 //! **The first pick.** Done exactly it is quadratic (F distance sums; for geodesic F Dijkstra
 //! runs). Meshes with at most [`TopDownParams::exact_max_faces`] faces get the exact pick.
 //! Larger ones get an estimate: every face's sum is estimated by a quadrature over `samples`
-//! well-spread target faces (farthest-point samples from a seeded start, each weighted by
-//! the number of faces nearest to it; one Dijkstra per target, by symmetry of the distance),
+//! well-spread target faces (farthest-point samples by centroid distance from a seeded
+//! start, each weighted by the number of faces nearest to it; for geodesic distance one
+//! Dijkstra per target, by symmetry of the distance),
 //! and the `candidates` faces with the best estimates are evaluated exactly; the best of
 //! those wins. The bench reports how far this lands from the exact pick.
 //!
@@ -50,8 +51,8 @@ impl TopDownParams {
             k,
             distance,
             exact_max_faces: 2000,
-            samples: 24,
-            candidates: 6,
+            samples: 16,
+            candidates: 4,
             seed: 0,
         }
     }
@@ -138,7 +139,7 @@ pub fn first_pick(
     // number of faces nearest to it, so the estimate is Σ_s |cell(s)|·d(f, s).
     let mut rng = WyRand::new(seed ^ 0x7d0f_5eed);
     let first_target = scope[(rng.next_u64() % scope.len() as u64) as usize];
-    let (targets, weights) = spread_samples(sm, distance, first_target, samples.max(1), &scope);
+    let (targets, weights) = spread_samples(sm, first_target, samples.max(1), &scope);
     let est: Vec<f64> = match distance {
         Distance::Geometric => (0..nf)
             .into_par_iter()
@@ -166,38 +167,44 @@ pub fn first_pick(
     best(&order)
 }
 
-/// `n` farthest-point samples of `scope` starting at `first`, and the number of faces of
-/// `scope` nearest to each (its quadrature weight).
+/// `n` farthest-point samples of `scope` (by centroid distance, which is cheap and spreads
+/// samples as well on the surface), starting at `first`, and the number of faces of `scope`
+/// nearest to each (its quadrature weight).
 fn spread_samples(
     sm: &SegmentMesh<'_>,
-    distance: Distance,
     first: u32,
     n: usize,
     scope: &[u32],
 ) -> (Vec<u32>, Vec<f64>) {
-    let (reps, label) = match distance {
-        Distance::Geometric => geometric(sm, first, n.min(sm.face_count())),
-        Distance::Geodesic => {
-            let g = sm.graph();
-            let (mut dist, mut label) = g.nearest_sources(&[first]);
-            let mut reps = vec![first];
-            while reps.len() < n.min(scope.len()) {
-                let next = argmax_unchosen(&dist, &reps);
-                if !dist[next as usize].is_finite() {
-                    break;
-                }
-                let id = reps.len() as u32;
-                reps.push(next);
-                g.add_source(next, id, &mut dist, &mut label);
+    let c = sm.centroids();
+    let pts: Vec<glam::DVec3> = scope.iter().map(|&f| c[f as usize]).collect();
+    let mut reps = vec![first];
+    let mut label = vec![0u32; pts.len()];
+    let cf = c[first as usize];
+    let mut mind: Vec<f64> = pts.iter().map(|p| p.distance_squared(cf)).collect();
+    while reps.len() < n.min(pts.len()) {
+        let (i, &d) = mind
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)))
+            .expect("scope is not empty");
+        if d <= 0.0 {
+            break;
+        }
+        let id = reps.len() as u32;
+        reps.push(scope[i]);
+        let ci = pts[i];
+        for ((m, l), p) in mind.iter_mut().zip(label.iter_mut()).zip(&pts) {
+            let d = p.distance_squared(ci);
+            if d < *m {
+                *m = d;
+                *l = id;
             }
-            (reps, label)
         }
-    };
+    }
     let mut w = vec![0.0; reps.len()];
-    for &f in scope {
-        if let Some(x) = w.get_mut(label[f as usize] as usize) {
-            *x += 1.0;
-        }
+    for &l in &label {
+        w[l as usize] += 1.0;
     }
     (reps, w)
 }

@@ -14,7 +14,7 @@
 //!    (highest H first), until every vertex is labelled; each face takes the majority label of
 //!    its corners (ties to the lowest label).
 //!
-//! With `k` and no threshold, the threshold is chosen among 40 quantiles of H: the one whose
+//! With `k` and no threshold, the threshold is chosen among 24 quantiles of H: the one whose
 //! k-th largest cleaned marker component is largest (k substantial convex regions rather
 //! than k specks; when no quantile gives k, the one with most markers), and then only the k
 //! largest marker components (by area) seed basins. With [`WatershedParams::merge`], the
@@ -25,6 +25,8 @@
 //! a mesh with no marker at all is one segment per component.
 
 use std::collections::BinaryHeap;
+
+use rayon::prelude::*;
 
 use super::curvature::{Curvature, principal_curvatures};
 use super::{Result, SegmentMesh, Segmentation, check_range};
@@ -142,14 +144,19 @@ pub fn segment_with(
             let mut sorted: Vec<f64> = (0..nv).filter(|&v| used[v]).map(|v| h[v]).collect();
             sorted.sort_unstable_by(f64::total_cmp);
             // The threshold whose k-th largest marker is largest: k substantial convex
-            // regions rather than k specks (fewer than k: the one with the most area in
-            // its markers).
+            // regions rather than k specks (when no quantile gives k: the one with the most
+            // markers). The quantiles are tried in parallel.
+            let steps = 24;
+            let candidates: Vec<(f64, Markers)> = (0..steps)
+                .into_par_iter()
+                .map(|i| {
+                    let q = 0.02 + 0.96 * i as f64 / (steps - 1) as f64;
+                    let th = sorted[((sorted.len() - 1) as f64 * q) as usize];
+                    (th, clean(th))
+                })
+                .collect();
             let mut best: Option<((usize, f64), f64, Markers)> = None;
-            let steps = 40;
-            for i in 0..steps {
-                let q = 0.02 + 0.96 * i as f64 / (steps - 1) as f64;
-                let th = sorted[((sorted.len() - 1) as f64 * q) as usize];
-                let res = clean(th);
+            for (th, res) in candidates {
                 let mut areas = res.1.clone();
                 areas.sort_unstable_by(|a, b| b.total_cmp(a));
                 let score = if p.merge {
