@@ -1,6 +1,7 @@
 //! `nimbus segment MESH --method M [...] -o DIR` (one segmentation job and its outputs) and
 //! `nimbus eval MESH COMPUTED.seg REFERENCE.seg...` (the benchmark's metrics).
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
@@ -67,15 +68,18 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         ..JobSpec::new(args.mesh.clone(), args.method)
     };
     let reports = run_specs(&[spec], Path::new(""), &args.output)?;
+    // A closed pipe (`| head`) is not an error worth a panic.
+    let mut out = std::io::stdout().lock();
     for r in reports {
-        println!(
+        let _ = writeln!(
+            out,
             "{}: {} segments in {:.1} ms",
             r.tag,
             r.segments,
             r.runtime.as_secs_f64() * 1e3
         );
         for o in &r.outputs {
-            println!("wrote {}", o.display());
+            let _ = writeln!(out, "wrote {}", o.display());
         }
     }
     Ok(())
