@@ -231,7 +231,7 @@ const GOLDEN: [(&str, usize, &str); 3] = [
     (
         "lenticular.toml",
         72,
-        "1d9b3a06d79245915b6c364012d3c7f11290dbe735d8efd7fb171c37ac4ac795",
+        "dfedeed43e33ab3d9c2259391601fb5e9da20974d081dfa1248a4160e3711a7a",
     ),
 ];
 
