@@ -17,8 +17,16 @@ pub struct FaceGraph {
     weights: Vec<f64>,
 }
 
-/// A heap key: the bits of a non-negative f64 order like the number.
-type Key = Reverse<(u64, u32)>;
+/// A heap entry packed in one word: the f32 bits of the distance (non-negative floats order
+/// like their bits) above the face index. The f32 key only orders the queue; distances stay
+/// f64, and a face whose distance improves is pushed again, so the result is exact even when
+/// rounding pops two nearly equal entries out of order.
+type Key = Reverse<u64>;
+
+#[inline]
+fn key(d: f64, f: u32) -> Key {
+    Reverse(((d as f32).to_bits() as u64) << 32 | u64::from(f))
+}
 
 impl FaceGraph {
     /// Builds the graph from the face adjacency of `topology` and the face `centroids`.
@@ -72,7 +80,7 @@ impl FaceGraph {
         let mut heap = BinaryHeap::new();
         for &s in sources {
             dist[s as usize] = 0.0;
-            heap.push(Reverse((0f64.to_bits(), s)));
+            heap.push(key(0.0, s));
         }
         self.run(&mut dist, None, &mut heap);
         dist
@@ -88,7 +96,7 @@ impl FaceGraph {
             if dist[s as usize] > 0.0 {
                 dist[s as usize] = 0.0;
                 label[s as usize] = i as u32;
-                heap.push(Reverse((0f64.to_bits(), s)));
+                heap.push(key(0.0, s));
             }
         }
         self.run(&mut dist, Some(&mut label), &mut heap);
@@ -102,7 +110,7 @@ impl FaceGraph {
         if dist[source as usize] > 0.0 || label[source as usize] == u32::MAX {
             dist[source as usize] = 0.0;
             label[source as usize] = id;
-            heap.push(Reverse((0f64.to_bits(), source)));
+            heap.push(key(0.0, source));
         }
         self.run(dist, Some(label), &mut heap);
     }
@@ -113,7 +121,7 @@ impl FaceGraph {
         dist.resize(self.node_count(), f64::INFINITY);
         let mut heap = BinaryHeap::new();
         dist[source as usize] = 0.0;
-        heap.push(Reverse((0f64.to_bits(), source)));
+        heap.push(key(0.0, source));
         self.run(dist, None, &mut heap);
         dist.iter()
             .filter(|d| d.is_finite())
@@ -122,10 +130,12 @@ impl FaceGraph {
 
     /// The Dijkstra loop over a seeded heap.
     fn run(&self, dist: &mut [f64], mut label: Option<&mut [u32]>, heap: &mut BinaryHeap<Key>) {
-        while let Some(Reverse((bits, f))) = heap.pop() {
-            let d = f64::from_bits(bits);
+        while let Some(Reverse(packed)) = heap.pop() {
+            let f = packed as u32;
             let fu = f as usize;
-            if d > dist[fu] {
+            let d = dist[fu];
+            if ((d as f32).to_bits() as u64) != packed >> 32 {
+                // Stale: the face has been pushed again with a smaller distance.
                 continue;
             }
             let l = label.as_ref().map(|l| l[fu]);
@@ -138,7 +148,7 @@ impl FaceGraph {
                     if let (Some(lab), Some(l)) = (label.as_deref_mut(), l) {
                         lab[gu] = l;
                     }
-                    heap.push(Reverse((nd.to_bits(), g)));
+                    heap.push(key(nd, g));
                 }
             }
         }

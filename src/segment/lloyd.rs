@@ -76,7 +76,7 @@ pub struct LloydResult {
     /// The labelling.
     pub segmentation: Segmentation,
     /// Energy Σ area·|c − centre|² after the initial assignment and after each round
-    /// (geometric distance; empty for geodesic).
+    /// (geometric distance via [`run`]; empty for geodesic and from [`segment`]).
     pub energies: Vec<f64>,
     /// Rounds actually run (fewer than asked when the assignment stopped changing).
     pub rounds: usize,
@@ -87,7 +87,7 @@ pub struct LloydResult {
 /// # Errors
 /// [`super::SegmentError::BadK`] for k outside 1..=faces.
 pub fn segment(sm: &SegmentMesh<'_>, p: &LloydParams) -> Result<Segmentation> {
-    run(sm, p).map(|r| r.segmentation)
+    run_traced(sm, p, false).map(|r| r.segmentation)
 }
 
 /// Like [`segment`], with the energy trace.
@@ -95,10 +95,15 @@ pub fn segment(sm: &SegmentMesh<'_>, p: &LloydParams) -> Result<Segmentation> {
 /// # Errors
 /// As [`segment`].
 pub fn run(sm: &SegmentMesh<'_>, p: &LloydParams) -> Result<LloydResult> {
+    run_traced(sm, p, true)
+}
+
+/// [`run`], with the energy trace only when `trace` (it costs a pass per round).
+fn run_traced(sm: &SegmentMesh<'_>, p: &LloydParams, trace: bool) -> Result<LloydResult> {
     sm.check_k(p.k)?;
     let seeds = initial_faces(sm, p.k, p.init, p.seed);
     Ok(match p.distance {
-        Distance::Geometric => geometric(sm, &seeds, p.iterations),
+        Distance::Geometric => geometric(sm, &seeds, p.iterations, trace),
         Distance::Geodesic => geodesic(sm, seeds, p.iterations),
     })
 }
@@ -200,13 +205,16 @@ fn cluster_means(sm: &SegmentMesh<'_>, k: usize, label: &[u32]) -> Vec<Option<DV
         .collect()
 }
 
-fn geometric(sm: &SegmentMesh<'_>, seeds: &[u32], iterations: usize) -> LloydResult {
+fn geometric(sm: &SegmentMesh<'_>, seeds: &[u32], iterations: usize, trace: bool) -> LloydResult {
     let c = sm.centroids();
     let k = seeds.len();
     let mut centres: Vec<DVec3> = seeds.iter().map(|&f| c[f as usize]).collect();
     let mut label = vec![u32::MAX; c.len()];
     assign(c, &centres, &mut label);
-    let mut energies = vec![energy(sm, &centres, &label)];
+    let mut energies = Vec::new();
+    if trace {
+        energies.push(energy(sm, &centres, &label));
+    }
     let mut rounds = 0;
     for _ in 0..iterations {
         for (m, new) in centres.iter_mut().zip(cluster_means(sm, k, &label)) {
@@ -216,7 +224,9 @@ fn geometric(sm: &SegmentMesh<'_>, seeds: &[u32], iterations: usize) -> LloydRes
         }
         rounds += 1;
         let changed = assign(c, &centres, &mut label);
-        energies.push(energy(sm, &centres, &label));
+        if trace {
+            energies.push(energy(sm, &centres, &label));
+        }
         if !changed {
             break;
         }

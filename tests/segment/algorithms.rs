@@ -369,3 +369,19 @@ fn k_equal_to_the_face_count_gives_one_face_per_segment() {
         }
     }
 }
+
+#[test]
+fn face_graph_distances_match_the_mesh_dual_graph() {
+    // The segmentation's Dijkstra orders its queue by f32 keys; distances must still be exact.
+    let m = synthetic::molar(&synthetic::MolarShape {
+        rings: 20,
+        ..Default::default()
+    });
+    let sm = SegmentMesh::new(&m);
+    let t = nimbus::mesh::Topology::new(&m);
+    let reference = nimbus::mesh::DualGraph::new(&m, &t).distances_from(&[0, 1234]);
+    let ours = sm.graph().distances_from(&[0, 1234]);
+    for (a, b) in ours.iter().zip(&reference) {
+        assert!((a - b).abs() <= 1e-12 * b.max(1.0), "{a} vs {b}");
+    }
+}
