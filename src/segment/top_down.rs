@@ -51,8 +51,8 @@ impl TopDownParams {
             k,
             distance,
             exact_max_faces: 2000,
-            samples: 16,
-            candidates: 4,
+            samples: 32,
+            candidates: 8,
             seed: 0,
         }
     }
