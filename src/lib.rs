@@ -7,7 +7,9 @@
 //! - [`scene`]: scene files (RON/TOML), parsed and validated with diagnostics;
 //! - [`geom`]: quadratic Bézier curves, the QBCIFS maps, pooled IFSs and their convergence check;
 //! - [`render`]: the chaos game into a density histogram, tone mapping, figure layout;
-//! - [`output`]: PNG/GIF encoding, frame naming and atomic writes.
+//! - [`output`]: PNG/GIF encoding, frame naming and atomic writes;
+//! - [`segment`]: the paper's four mesh segmentation algorithms, the Princeton benchmark's
+//!   metrics and segmentation jobs (on the meshes of [`mesh`]).
 //!
 //! The binary (`src/main.rs`) is a thin command-line front over these modules.
 #![forbid(unsafe_code)]
