@@ -164,6 +164,35 @@ fn psb(filter: Option<&str>) {
         }
         println!();
     }
+    // The other metrics per category (the RI table above is the headline).
+    type Metric = (&'static str, fn(&Scores) -> Option<f64>);
+    let metrics: [Metric; 6] = [
+        ("CD", |s| s.cd),
+        ("HD", |s| Some(s.hd)),
+        ("Rm", |s| Some(s.rm)),
+        ("Rf", |s| Some(s.rf)),
+        ("GCE", |s| Some(s.gce)),
+        ("LCE", |s| Some(s.lce)),
+    ];
+    for (metric, get) in metrics {
+        println!("\n## PSB {metric} per category\n");
+        print!("| category |");
+        for n in &names {
+            print!(" {n} |");
+        }
+        println!();
+        println!("|---|{}", "---:|".repeat(names.len()));
+        for (row, &(_, cat)) in CATEGORIES.iter().enumerate() {
+            print!("| {cat} |");
+            for scores in &per_method {
+                match scores.get(row).and_then(get) {
+                    Some(v) => print!(" {v:.3} |"),
+                    None => print!(" - |"),
+                }
+            }
+            println!();
+        }
+    }
     println!("\n## PSB overall means (errors; lower is better)\n");
     println!("| method | RI | CD | HD | Rm | Rf | GCE | LCE | time (19 meshes) |");
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
