@@ -225,8 +225,8 @@ fn sampled_first_pick_is_close_to_the_exact_one() {
     });
     let sm = SegmentMesh::new(&m);
     for d in [Distance::Geometric, Distance::Geodesic] {
-        let exact = top_down::first_pick(&sm, d, true, 16, 4, 0);
-        let approx = top_down::first_pick(&sm, d, false, 16, 4, 0);
+        let exact = top_down::first_pick(&sm, d, true, 32, 8, 0);
+        let approx = top_down::first_pick(&sm, d, false, 32, 8, 0);
         let sum = |f: u32| -> f64 {
             match d {
                 Distance::Geometric => {
@@ -367,5 +367,21 @@ fn k_equal_to_the_face_count_gives_one_face_per_segment() {
         if !matches!(method, Method::Watershed(_)) {
             assert_eq!(s.labels, vec![0, 1, 2, 3], "{method:?}");
         }
+    }
+}
+
+#[test]
+fn face_graph_distances_match_the_mesh_dual_graph() {
+    // The segmentation's Dijkstra orders its queue by f32 keys; distances must still be exact.
+    let m = synthetic::molar(&synthetic::MolarShape {
+        rings: 20,
+        ..Default::default()
+    });
+    let sm = SegmentMesh::new(&m);
+    let t = nimbus::mesh::Topology::new(&m);
+    let reference = nimbus::mesh::DualGraph::new(&m, &t).distances_from(&[0, 1234]);
+    let ours = sm.graph().distances_from(&[0, 1234]);
+    for (a, b) in ours.iter().zip(&reference) {
+        assert!((a - b).abs() <= 1e-12 * b.max(1.0), "{a} vs {b}");
     }
 }
