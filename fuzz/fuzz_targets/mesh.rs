@@ -1,8 +1,7 @@
-//! Fuzz target: every mesh reader (the first byte picks the format: PLY, OBJ, STL, OFF), then
-//! the topology pass on whatever parses.
+//! Fuzz target: every mesh reader at once; the first byte picks PLY, OBJ, STL or OFF.
 #![no_main]
 
-use nimbus::mesh::io::{MeshFormat, parse_mesh};
+use nimbus::mesh::io::MeshFormat;
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     let Some((&pick, rest)) = data.split_first() else { return };
@@ -12,7 +11,5 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
         2 => ("f.stl", MeshFormat::Stl),
         _ => ("f.off", MeshFormat::Off),
     };
-    if let Ok(file) = parse_mesh(std::path::Path::new(name), rest, format) {
-        let _ = nimbus::mesh::Topology::new(&file.mesh);
-    }
+    nimbus_fuzz::mesh(rest, name, format);
 });
