@@ -2,7 +2,8 @@
 //!
 //! 1. Principal curvatures per vertex ([`super::curvature`]); the quantity thresholded is the
 //!    **mean curvature** H = (k1 + k2) / 2, positive where the surface is convex with respect to
-//!    the outward normal. It is made dimensionless as H·R, R = sqrt(area / 4π) (the radius of
+//!    the outward normal (on a closed mesh wound inward, the sign is corrected per component;
+//!    an open mesh such as a tooth cap keeps its winding's sign). It is made dimensionless as H·R, R = sqrt(area / 4π) (the radius of
 //!    a sphere with the mesh's area; a sphere has H·R = 1), so thresholds do not depend on the
 //!    mesh's units. Optionally smoothed first: `smoothing` rounds of replacing each vertex's
 //!    value by the mean over itself and its neighbours.
@@ -110,6 +111,7 @@ pub fn segment_with(
     let total_area: f64 = sm.areas().iter().sum();
     let r = (total_area / (4.0 * std::f64::consts::PI)).sqrt();
     let mut h: Vec<f64> = curv.mean().iter().map(|x| x * r).collect();
+    orient_outward(sm, &mut h);
     let used = used_vertices(sm);
     for _ in 0..p.smoothing {
         h = (0..nv)
@@ -346,6 +348,36 @@ fn merge_basins(t: &crate::mesh::Topology, h: &[f64], area: &[f64], label: &mut 
     for l in label.iter_mut() {
         if *l != u32::MAX {
             *l = find(*l);
+        }
+    }
+}
+
+/// On a closed mesh, the winding decides the sign of the curvature. A closed component whose
+/// faces wind inward (negative enclosed volume) has its curvature negated, so "convex" always
+/// means convex with respect to the outward normal. Open meshes keep their winding's sign.
+fn orient_outward(sm: &SegmentMesh<'_>, h: &mut [f64]) {
+    let t = sm.topology();
+    if !t.is_closed() {
+        return;
+    }
+    let mesh = sm.mesh();
+    let comp = t.face_components();
+    let mut volume = vec![0.0f64; t.component_count()];
+    for (f, &c) in comp.iter().enumerate() {
+        let [a, b, d] = mesh.triangle(f);
+        volume[c as usize] += a.dot(b.cross(d)) / 6.0;
+    }
+    let mut flip = vec![false; h.len()];
+    for (f, tri) in mesh.faces().iter().enumerate() {
+        if volume[comp[f] as usize] < 0.0 {
+            for &v in tri {
+                flip[v as usize] = true;
+            }
+        }
+    }
+    for (x, &fl) in h.iter_mut().zip(&flip) {
+        if fl {
+            *x = -*x;
         }
     }
 }

@@ -385,3 +385,19 @@ fn face_graph_distances_match_the_mesh_dual_graph() {
         assert!((a - b).abs() <= 1e-12 * b.max(1.0), "{a} vs {b}");
     }
 }
+
+#[test]
+fn watershed_curvature_is_convex_positive_whatever_the_winding() {
+    let sphere = shapes::icosphere(3);
+    let inward = sphere.with_flipped(&vec![true; sphere.face_count()]);
+    for m in [&sphere, &inward] {
+        let sm = SegmentMesh::new(m);
+        let r = watershed::segment(&sm, &WatershedParams::default()).unwrap();
+        // The unit sphere has H·R = 1 everywhere.
+        assert!(
+            r.mean_curvature.iter().all(|&h| (h - 1.0).abs() < 0.05),
+            "{:?}",
+            &r.mean_curvature[..3]
+        );
+    }
+}
