@@ -51,8 +51,8 @@ impl TopDownParams {
             k,
             distance,
             exact_max_faces: 2000,
-            samples: 32,
-            candidates: 8,
+            samples: 24,
+            candidates: 6,
             seed: 0,
         }
     }

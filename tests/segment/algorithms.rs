@@ -225,8 +225,8 @@ fn sampled_first_pick_is_close_to_the_exact_one() {
     });
     let sm = SegmentMesh::new(&m);
     for d in [Distance::Geometric, Distance::Geodesic] {
-        let exact = top_down::first_pick(&sm, d, true, 32, 8, 0);
-        let approx = top_down::first_pick(&sm, d, false, 32, 8, 0);
+        let exact = top_down::first_pick(&sm, d, true, 24, 6, 0);
+        let approx = top_down::first_pick(&sm, d, false, 24, 6, 0);
         let sum = |f: u32| -> f64 {
             match d {
                 Distance::Geometric => {
