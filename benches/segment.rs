@@ -250,7 +250,7 @@ fn speed() {
     let m90 = synthetic::sqrt3_subdivide(&synthetic::sqrt3_subdivide(&base));
     let m810 = synthetic::sqrt3_subdivide(&synthetic::sqrt3_subdivide(&m90));
     println!(
-        "\n## Speed (median of 3 runs; topology and per-face data excluded, reported first)\n"
+        "\n## Speed (segmentation best of 5 runs, preparation median of 3; topology and per-face data excluded, reported first)\n"
     );
     println!(
         "| step | {} faces | {} faces | {} faces |",
