@@ -225,8 +225,8 @@ fn sampled_first_pick_is_close_to_the_exact_one() {
     });
     let sm = SegmentMesh::new(&m);
     for d in [Distance::Geometric, Distance::Geodesic] {
-        let exact = top_down::first_pick(&sm, d, true, 32, 8, 0);
-        let approx = top_down::first_pick(&sm, d, false, 32, 8, 0);
+        let exact = top_down::first_pick(&sm, d, true, 24, 6, 0);
+        let approx = top_down::first_pick(&sm, d, false, 24, 6, 0);
         let sum = |f: u32| -> f64 {
             match d {
                 Distance::Geometric => {
@@ -383,5 +383,21 @@ fn face_graph_distances_match_the_mesh_dual_graph() {
     let ours = sm.graph().distances_from(&[0, 1234]);
     for (a, b) in ours.iter().zip(&reference) {
         assert!((a - b).abs() <= 1e-12 * b.max(1.0), "{a} vs {b}");
+    }
+}
+
+#[test]
+fn watershed_curvature_is_convex_positive_whatever_the_winding() {
+    let sphere = shapes::icosphere(3);
+    let inward = sphere.with_flipped(&vec![true; sphere.face_count()]);
+    for m in [&sphere, &inward] {
+        let sm = SegmentMesh::new(m);
+        let r = watershed::segment(&sm, &WatershedParams::default()).unwrap();
+        // The unit sphere has H·R = 1 everywhere.
+        assert!(
+            r.mean_curvature.iter().all(|&h| (h - 1.0).abs() < 0.05),
+            "{:?}",
+            &r.mean_curvature[..3]
+        );
     }
 }
