@@ -276,7 +276,7 @@ fn speed() {
         .zip(&sms)
         .map(|(_, sm)| {
             median(3, || {
-                nimbus::segment::FaceGraph::new(sm.topology(), sm.centroids())
+                nimbus::mesh::DualGraph::from_centroids(sm.topology(), sm.centroids())
             })
         })
         .collect();

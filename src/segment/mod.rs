@@ -18,7 +18,6 @@
 
 pub mod bottom_up;
 pub mod curvature;
-pub mod geodesic;
 pub mod job;
 pub mod labels;
 pub mod lloyd;
@@ -32,9 +31,8 @@ use std::sync::OnceLock;
 
 use glam::DVec3;
 
-use crate::mesh::{Mesh, Topology, face_areas, face_centroids, face_normals};
+use crate::mesh::{DualGraph, Mesh, Topology, face_areas, face_centroids, face_normals};
 
-pub use geodesic::FaceGraph;
 pub use job::{JobSpec, run_jobs};
 
 /// A segmentation request that cannot be carried out; always the caller's input at fault.
@@ -127,7 +125,7 @@ impl FromStr for Distance {
 
 /// A mesh with the per-face quantities the algorithms share, computed once.
 ///
-/// The dual graph ([`FaceGraph`]) is built on first use, so algorithms that do not walk it do
+/// The dual graph ([`DualGraph`]) is built on first use, so algorithms that do not walk it do
 /// not pay for it.
 #[derive(Debug)]
 pub struct SegmentMesh<'a> {
@@ -136,7 +134,7 @@ pub struct SegmentMesh<'a> {
     normals: Vec<DVec3>,
     areas: Vec<f64>,
     centroids: Vec<DVec3>,
-    graph: OnceLock<FaceGraph>,
+    graph: OnceLock<DualGraph>,
 }
 
 impl<'a> SegmentMesh<'a> {
@@ -196,9 +194,9 @@ impl<'a> SegmentMesh<'a> {
     }
 
     /// The dual graph with centroid-distance weights (built on first call).
-    pub fn graph(&self) -> &FaceGraph {
+    pub fn graph(&self) -> &DualGraph {
         self.graph
-            .get_or_init(|| FaceGraph::new(&self.topology, &self.centroids))
+            .get_or_init(|| DualGraph::from_centroids(&self.topology, &self.centroids))
     }
 
     /// Checks a segment count against the face count.
