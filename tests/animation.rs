@@ -39,20 +39,13 @@ fn every_bundled_scene_renders_all_frames_and_a_gif() {
         let frames = checked_frames(&scene);
         assert!(frames > 1, "{name} is not animated");
         let dir = tempfile::tempdir().unwrap();
-        let r = run(&[
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            dir.path().to_str().unwrap(),
-            "--size",
+        render_ok(
+            &scene,
+            dir.path(),
             "64x24",
-            "--iterations",
             "4000",
-            "--gif",
-            "--compression",
-            "fast",
-        ]);
-        assert!(r.status.success(), "{name}: {}", stderr(&r));
+            &["--gif", "--compression", "fast"],
+        );
         let stem = name.split('.').next().unwrap();
         let pngs: Vec<String> = entries(dir.path())
             .into_iter()
@@ -78,22 +71,13 @@ fn same_seed_same_bytes_and_other_seed_other_pixels() {
     let dir = tempfile::tempdir().unwrap();
     let render = |sub: &str, seed: &str| {
         let out = dir.path().join(sub);
-        let r = run(&[
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--size",
+        render_ok(
+            &scene,
+            &out,
             "48x24",
-            "--iterations",
             "3000",
-            "--frames",
-            "60..=62",
-            "--gif",
-            "--seed",
-            seed,
-        ]);
-        assert!(r.status.success(), "{}", stderr(&r));
+            &["--frames", "60..=62", "--gif", "--seed", seed],
+        );
         out
     };
     let (a, b, c) = (render("a", "5"), render("b", "5"), render("c", "6"));
@@ -173,19 +157,7 @@ fn frame_and_time_select_one_frame_and_no_png_skips_pngs() {
 fn storyboard_stacks_rows_of_side_by_side_panels() {
     let scene = root().join("scenes/cumulonimbus.ron");
     let dir = tempfile::tempdir().unwrap();
-    let r = run(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        dir.path().to_str().unwrap(),
-        "--size",
-        "80x30",
-        "--iterations",
-        "3000",
-        "--storyboard",
-        "3",
-    ]);
-    assert!(r.status.success(), "{}", stderr(&r));
+    render_ok(&scene, dir.path(), "80x30", "3000", &["--storyboard", "3"]);
     let (w, h, _, px) = decode_png(&dir.path().join("cumulonimbus_storyboard.png"));
     // Three rows of 30 pixels and two one-pixel dividers.
     assert_eq!((w, h), (80, 92));

@@ -242,21 +242,14 @@ fn golden_frames_are_the_same_for_any_thread_count() {
         let stem = name.split('.').next().unwrap();
         for threads in ["1", "2"] {
             let dir = tempfile::tempdir().unwrap();
-            let r = run(&[
-                "render",
-                scene.to_str().unwrap(),
-                "-o",
-                dir.path().to_str().unwrap(),
-                "--size",
+            let frame_arg = frame.to_string();
+            render_ok(
+                &scene,
+                dir.path(),
                 "96x40",
-                "--iterations",
                 "600000",
-                "--frame",
-                &frame.to_string(),
-                "--threads",
-                threads,
-            ]);
-            assert!(r.status.success(), "{}", stderr(&r));
+                &["--frame", &frame_arg, "--threads", threads],
+            );
             let hash = pixels_sha256(&dir.path().join(format!("{stem}_{frame:05}.png")));
             assert_eq!(hash, golden, "{name} frame {frame} with {threads} threads");
         }

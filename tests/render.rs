@@ -8,21 +8,8 @@ fn renders_the_bundled_stratus_reproducibly() {
     let scene = root().join("scenes/stratus.ron");
     let out = |name: &str, extra: &[&str]| {
         let o = dir.path().join(name);
-        let mut args = vec![
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            o.to_str().unwrap(),
-            "--size",
-            "96x48",
-            "--iterations",
-            "30000",
-            "--frame",
-            "0",
-        ];
-        args.extend_from_slice(extra);
-        let r = run(&args);
-        assert!(r.status.success(), "{}", stderr(&r));
+        let extra = [&["--frame", "0"][..], extra].concat();
+        render_ok(&scene, &o, "96x48", "30000", &extra);
         o.join("stratus_00000.png")
     };
     let a = out("a", &["--threads", "1"]);

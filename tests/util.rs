@@ -59,3 +59,22 @@ pub fn ron_scene(extra: &str, curves: &str) -> String {
         "Scene(\n    canvas: (size: (64, 32), supersample: 1),\n    render: (points: 20000, seed: 3),\n{extra}\n    curves: [\n{curves}\n    ],\n)\n"
     )
 }
+
+/// Runs `nimbus render SCENE -o OUT --size SIZE --iterations POINTS EXTRA...` and asserts it
+/// succeeded (showing stderr otherwise).
+pub fn render_ok(scene: &Path, out: &Path, size: &str, points: &str, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        size,
+        "--iterations",
+        points,
+    ];
+    args.extend_from_slice(extra);
+    let r = run(&args);
+    assert!(r.status.success(), "{args:?}: {}", stderr(&r));
+    r
+}
