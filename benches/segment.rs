@@ -5,7 +5,9 @@
 //!   humans with the benchmark's metrics; mean per category and overall, plus runtime;
 //! - `speed`: segmentation times on the shared molar (10k faces) and its √3-subdivisions
 //!   (90k, 810k faces), loading and topology reported separately;
-//! - `pick`: the top-down first pick, sampled estimate against the exact minimiser.
+//! - `pick`: the top-down first pick, sampled estimate against the exact minimiser;
+//! - `seeds`: the seeded methods (Lloyd, random and k-means++ starts) over `SEEDS` seeds
+//!   (default 10): the spread of their PSB Rand index error (not run by default).
 //!
 //! Run `cargo bench --bench segment [-- psb|speed|pick ...]` (all three by default).
 
@@ -14,8 +16,8 @@ use std::time::{Duration, Instant};
 
 use nimbus::mesh::{Mesh, Topology, load_mesh, read_seg, synthetic};
 use nimbus::segment::bottom_up::{BottomUpParams, Score};
-use nimbus::segment::lloyd::LloydParams;
-use nimbus::segment::metrics::{EvalMesh, RandIndex, Scores, mean_scores};
+use nimbus::segment::lloyd::{Init, LloydParams};
+use nimbus::segment::metrics::{EvalMesh, RandIndex, Scores, mean_scores, rand_error};
 use nimbus::segment::top_down::{self, TopDownParams};
 use nimbus::segment::watershed::WatershedParams;
 use nimbus::segment::{Distance, Method, SegmentMesh};
@@ -211,6 +213,61 @@ fn psb(filter: Option<&str>) {
             m.gce,
             m.lce,
             time[i].as_secs_f64()
+        );
+    }
+}
+
+/// The spread over seeds of the PSB Rand index error of the seeded methods: a single seed's
+/// score differs from the next by more than the gaps between methods.
+fn seeds() {
+    let dir = data_dir().join("psb");
+    if !dir.is_dir() {
+        println!("seeds: {} not found, skipped", dir.display());
+        return;
+    }
+    let n_seeds: u64 = std::env::var("SEEDS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(10);
+    let variants: [(&str, Distance, Init); 4] = [
+        ("lloyd geometric, random", Distance::Geometric, Init::Random),
+        ("lloyd geometric, kmeans++", Distance::Geometric, Init::PlusPlus),
+        ("lloyd geodesic, random", Distance::Geodesic, Init::Random),
+        ("lloyd geodesic, kmeans++", Distance::Geodesic, Init::PlusPlus),
+    ];
+    let meshes: Vec<_> = CATEGORIES
+        .iter()
+        .map(|&(id, _)| load_psb(&dir, id))
+        .collect();
+    println!("\n## PSB 1 - RI over seeds 0..{n_seeds} (mean of the 19 meshes per seed)\n");
+    println!("| method | seed 0 | mean | min | max |");
+    println!("|---|---:|---:|---:|---:|");
+    for (name, distance, init) in variants {
+        let mut per_seed = Vec::new();
+        for seed in 0..n_seeds {
+            let mut total = 0.0;
+            for (mesh, humans) in &meshes {
+                let sm = SegmentMesh::new(mesh);
+                let p = LloydParams {
+                    init,
+                    seed,
+                    ..LloydParams::new(mode_k(humans), distance)
+                };
+                let seg = Method::Lloyd(p).run(&sm).expect("segmentation");
+                let ri: f64 = humans
+                    .iter()
+                    .map(|h| rand_error(&seg.labels, h, RandIndex::Benchmark))
+                    .sum();
+                total += ri / humans.len() as f64;
+            }
+            per_seed.push(total / meshes.len() as f64);
+        }
+        let mean = per_seed.iter().sum::<f64>() / per_seed.len() as f64;
+        let min = per_seed.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = per_seed.iter().copied().fold(0.0, f64::max);
+        println!(
+            "| {name} | {:.3} | {mean:.3} | {min:.3} | {max:.3} |",
+            per_seed[0]
         );
     }
 }
@@ -425,5 +482,8 @@ fn main() {
     }
     if want("pick") {
         pick();
+    }
+    if args.iter().any(|a| a == "seeds") {
+        seeds();
     }
 }

@@ -215,17 +215,13 @@ impl EvalMesh {
             c2[s2[f] as usize].0 += 1;
             c2[s2[f] as usize].1 += a;
         }
-        let pairs = |x: u64| -> u128 { u128::from(x) * u128::from(x.saturating_sub(1)) / 2 };
-        let sum1: u128 = c1.iter().map(|c| pairs(c.0)).sum();
-        let sum2: u128 = c2.iter().map(|c| pairs(c.0)).sum();
-        let sum12: u128 = joint.values().map(|c| pairs(c.0)).sum();
-        let disagree = (sum1 + sum2 - 2 * sum12) as f64;
-        let nn = n as u64;
-        let denom = match ri {
-            RandIndex::Benchmark => (nn as f64) * ((nn.saturating_sub(1)) / 2) as f64,
-            RandIndex::Exact => (nn as f64) * (nn.saturating_sub(1)) as f64 / 2.0,
-        };
-        let ri_err = if denom > 0.0 { disagree / denom } else { 0.0 };
+        let ri_err = rand_from_counts(
+            n,
+            c1.iter().map(|c| c.0),
+            c2.iter().map(|c| c.0),
+            joint.values().map(|c| c.0),
+            ri,
+        );
         // Hamming.
         let total: f64 = self.areas.iter().sum();
         let mut best_for_2 = vec![0.0f64; k2];
@@ -289,6 +285,20 @@ impl EvalMesh {
         }
     }
 
+    /// The Rand index error alone of `computed` against each of `references`, averaged: the
+    /// headline metric without the cost of the cut discrepancy (for parameter sweeps).
+    ///
+    /// # Panics
+    /// When `references` is empty or a labelling has the wrong length.
+    pub fn rand_error_all(&self, computed: &[u32], references: &[Vec<u32>], ri: RandIndex) -> f64 {
+        assert!(!references.is_empty(), "at least one reference");
+        let total: f64 = references
+            .iter()
+            .map(|r| rand_error(computed, r, ri))
+            .sum();
+        total / references.len() as f64
+    }
+
     /// Scores against several references, averaged (cut discrepancy over the references where
     /// it is defined; `None` when it is defined for none).
     ///
@@ -302,6 +312,52 @@ impl EvalMesh {
             .collect();
         mean_scores(&all)
     }
+}
+
+/// The Rand index error of `computed` against `reference` (labels may be any integers).
+///
+/// # Panics
+/// When the two labellings differ in length.
+pub fn rand_error(computed: &[u32], reference: &[u32], ri: RandIndex) -> f64 {
+    assert_eq!(computed.len(), reference.len(), "one label per face");
+    let (mut s1, mut s2) = (computed.to_vec(), reference.to_vec());
+    let k1 = canonicalize(&mut s1);
+    let k2 = canonicalize(&mut s2);
+    let (mut c1, mut c2) = (vec![0u64; k1], vec![0u64; k2]);
+    let mut joint: HashMap<(u32, u32), u64> = HashMap::new();
+    for (&a, &b) in s1.iter().zip(&s2) {
+        c1[a as usize] += 1;
+        c2[b as usize] += 1;
+        *joint.entry((a, b)).or_insert(0) += 1;
+    }
+    rand_from_counts(
+        s1.len(),
+        c1.into_iter(),
+        c2.into_iter(),
+        joint.into_values(),
+        ri,
+    )
+}
+
+/// D / normaliser from the segment sizes of both sides and their intersections.
+fn rand_from_counts(
+    n: usize,
+    c1: impl Iterator<Item = u64>,
+    c2: impl Iterator<Item = u64>,
+    joint: impl Iterator<Item = u64>,
+    ri: RandIndex,
+) -> f64 {
+    let pairs = |x: u64| -> u128 { u128::from(x) * u128::from(x.saturating_sub(1)) / 2 };
+    let sum1: u128 = c1.map(pairs).sum();
+    let sum2: u128 = c2.map(pairs).sum();
+    let sum12: u128 = joint.map(pairs).sum();
+    let disagree = (sum1 + sum2 - 2 * sum12) as f64;
+    let nn = n as u64;
+    let denom = match ri {
+        RandIndex::Benchmark => (nn as f64) * ((nn.saturating_sub(1)) / 2) as f64,
+        RandIndex::Exact => (nn as f64) * (nn.saturating_sub(1)) as f64 / 2.0,
+    };
+    if denom > 0.0 { disagree / denom } else { 0.0 }
 }
 
 /// The mean of several score sets (cut discrepancy over those where it is defined).

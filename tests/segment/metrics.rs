@@ -1,7 +1,7 @@
 //! Every metric on a four-face case computed by hand, and the benchmark's identities.
 
 use nimbus::mesh::shapes;
-use nimbus::segment::metrics::{EvalMesh, RandIndex};
+use nimbus::segment::metrics::{EvalMesh, RandIndex, rand_error};
 
 /// A 2×1 grid: four triangles of area 1/2. Faces 0, 1 are the left square, 2, 3 the right.
 fn four() -> EvalMesh {
@@ -23,6 +23,12 @@ fn rand_index_with_the_benchmark_quirk_and_exact() {
     // Label values do not matter.
     let s = e.score(&[7, 7, 3, 3], &[9, 9, 9, 2], RandIndex::Exact);
     assert!((s.ri - 0.5).abs() < 1e-12);
+    // The Rand-only path used by parameter sweeps gives the same numbers.
+    assert!((rand_error(&S1, &S2, RandIndex::Benchmark) - 0.75).abs() < 1e-12);
+    assert!((rand_error(&[7, 7, 3, 3], &[9, 9, 9, 2], RandIndex::Exact) - 0.5).abs() < 1e-12);
+    let two = [S2.to_vec(), S1.to_vec()];
+    let mean = e.rand_error_all(&S1, &two, RandIndex::Benchmark);
+    assert!((mean - 0.375).abs() < 1e-12, "{mean}");
 }
 
 #[test]
