@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use nimbus::mesh::{Mesh, Topology, load_mesh, read_seg, synthetic};
+use nimbus::segment::angular::AngularWeights;
 use nimbus::segment::bottom_up::{BottomUpParams, Score};
 use nimbus::segment::lloyd::{Init, LloydParams};
 use nimbus::segment::metrics::{EvalMesh, RandIndex, Scores, mean_scores, rand_error};
@@ -38,6 +39,16 @@ fn watershed_params(k: usize) -> WatershedParams {
         morphology: env("WS_MORPH").map_or(d.morphology, |v| v as usize),
         min_marker: env("WS_MIN").unwrap_or(d.min_marker),
         ..d
+    }
+}
+
+/// Angular-distance defaults, with `ANG_DELTA`, `ANG_CONVEX` overrides for experiments.
+fn angular_weights() -> AngularWeights {
+    let env = |n: &str| std::env::var(n).ok().and_then(|v| v.parse::<f64>().ok());
+    let d = AngularWeights::default();
+    AngularWeights {
+        delta: env("ANG_DELTA").unwrap_or(d.delta),
+        convex: env("ANG_CONVEX").unwrap_or(d.convex),
     }
 }
 
@@ -67,6 +78,10 @@ fn methods(k: usize) -> Vec<(&'static str, Method)> {
             "top-down geodesic",
             Method::TopDown(TopDownParams::new(k, Distance::Geodesic)),
         ),
+        (
+            "top-down angular",
+            Method::TopDown(TopDownParams::new(k, Distance::Angular)),
+        ),
         ("watershed", Method::Watershed(watershed_params(k))),
         (
             "lloyd geometric",
@@ -75,6 +90,10 @@ fn methods(k: usize) -> Vec<(&'static str, Method)> {
         (
             "lloyd geodesic",
             Method::Lloyd(LloydParams::new(k, Distance::Geodesic)),
+        ),
+        (
+            "lloyd angular",
+            Method::Lloyd(LloydParams::new(k, Distance::Angular)),
         ),
     ]
 }
@@ -149,7 +168,7 @@ fn psb(filter: Option<&str>) {
     for &(id, cat) in &CATEGORIES {
         let (mesh, humans) = load_psb(&dir, id);
         let k = mode_k(&humans);
-        let sm = SegmentMesh::new(&mesh);
+        let sm = SegmentMesh::new(&mesh).with_angular_weights(angular_weights());
         let eval = EvalMesh::new(&mesh);
         print!("| {cat} | {k} |");
         for (i, (name, m)) in methods(k).into_iter().enumerate() {
@@ -231,9 +250,17 @@ fn seeds() {
         .unwrap_or(10);
     let variants: [(&str, Distance, Init); 4] = [
         ("lloyd geometric, random", Distance::Geometric, Init::Random),
-        ("lloyd geometric, kmeans++", Distance::Geometric, Init::PlusPlus),
+        (
+            "lloyd geometric, kmeans++",
+            Distance::Geometric,
+            Init::PlusPlus,
+        ),
         ("lloyd geodesic, random", Distance::Geodesic, Init::Random),
-        ("lloyd geodesic, kmeans++", Distance::Geodesic, Init::PlusPlus),
+        (
+            "lloyd geodesic, kmeans++",
+            Distance::Geodesic,
+            Init::PlusPlus,
+        ),
     ];
     let meshes: Vec<_> = CATEGORIES
         .iter()
@@ -438,7 +465,7 @@ fn pick() {
     }
     for (name, mesh) in &meshes {
         let sm = SegmentMesh::new(mesh);
-        for d in [Distance::Geometric, Distance::Geodesic] {
+        for d in [Distance::Geometric, Distance::Geodesic, Distance::Angular] {
             let p = TopDownParams::new(1, d);
             let t = Instant::now();
             let exact = top_down::first_pick(&sm, d, true, p.samples, p.candidates, 0);
@@ -452,7 +479,10 @@ fn pick() {
                         let c = sm.centroids();
                         c.iter().map(|x| x.distance(c[f as usize])).sum()
                     }
-                    Distance::Geodesic => sm.graph().distance_sum(f, &mut Vec::new()).0,
+                    graph => {
+                        let g = sm.graph_for(graph).expect("a graph distance");
+                        g.distance_sum(f, &mut Vec::new()).0
+                    }
                 }
             };
             let (se, sa) = (sum(exact), sum(approx));

@@ -23,7 +23,7 @@ pub(crate) struct SegmentArgs {
     /// Number of segments (required by top-down and lloyd).
     #[arg(long)]
     k: Option<usize>,
-    /// geometric or geodesic (top-down, lloyd).
+    /// geometric, geodesic or angular (Katz and Tal's concavity-weighted geodesic; top-down, lloyd).
     #[arg(long)]
     distance: Option<Distance>,
     /// Lloyd refinement rounds N (default 10).

@@ -73,6 +73,24 @@ impl DualGraph {
         }
     }
 
+    /// The same adjacency with every edge weight replaced by `weight(from, to, distance)`
+    /// (`distance` = the centroid distance). `weight` must be symmetric and non-negative for
+    /// the result to be a distance; other measures (such as Katz and Tal's angular distance)
+    /// are built this way on the same rows.
+    pub fn reweighted(&self, weight: impl Fn(u32, u32, f64) -> f64) -> DualGraph {
+        let mut weights = Vec::with_capacity(self.weights.len());
+        for f in 0..self.node_count() {
+            for (g, w) in self.neighbors(f) {
+                weights.push(weight(f as u32, g, w));
+            }
+        }
+        DualGraph {
+            offsets: self.offsets.clone(),
+            targets: self.targets.clone(),
+            weights,
+        }
+    }
+
     /// The number of nodes (faces).
     pub fn node_count(&self) -> usize {
         self.offsets.len() - 1

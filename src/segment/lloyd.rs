@@ -104,7 +104,7 @@ fn run_traced(sm: &SegmentMesh<'_>, p: &LloydParams, trace: bool) -> Result<Lloy
     let seeds = initial_faces(sm, p.k, p.init, p.seed);
     Ok(match p.distance {
         Distance::Geometric => geometric(sm, &seeds, p.iterations, trace),
-        Distance::Geodesic => geodesic(sm, seeds, p.iterations),
+        graph => geodesic(sm, graph, seeds, p.iterations),
     })
 }
 
@@ -238,8 +238,13 @@ fn geometric(sm: &SegmentMesh<'_>, seeds: &[u32], iterations: usize, trace: bool
     }
 }
 
-fn geodesic(sm: &SegmentMesh<'_>, mut centres: Vec<u32>, iterations: usize) -> LloydResult {
-    let g = sm.graph();
+fn geodesic(
+    sm: &SegmentMesh<'_>,
+    distance: Distance,
+    mut centres: Vec<u32>,
+    iterations: usize,
+) -> LloydResult {
+    let g = sm.graph_for(distance).expect("a graph distance");
     let c = sm.centroids();
     let k = centres.len();
     let (_, mut label) = g.nearest_sources(&centres);

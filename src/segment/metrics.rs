@@ -292,10 +292,7 @@ impl EvalMesh {
     /// When `references` is empty or a labelling has the wrong length.
     pub fn rand_error_all(&self, computed: &[u32], references: &[Vec<u32>], ri: RandIndex) -> f64 {
         assert!(!references.is_empty(), "at least one reference");
-        let total: f64 = references
-            .iter()
-            .map(|r| rand_error(computed, r, ri))
-            .sum();
+        let total: f64 = references.iter().map(|r| rand_error(computed, r, ri)).sum();
         total / references.len() as f64
     }
 

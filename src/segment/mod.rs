@@ -8,14 +8,16 @@
 //!
 //! - [`bottom_up`]: merging adjacent faces, flattest pairs first (after Garland et al.), with
 //!   the paper's normal score or Garland's plane-fit-plus-compactness cost;
-//! - [`top_down`]: k representatives (after Katz and Tal), geometric or geodesic distance;
+//! - [`top_down`]: k representatives (after Katz and Tal), geometric, geodesic or Katz and
+//!   Tal's angular distance ([`angular`]);
 //! - [`watershed`]: curvature markers and a priority flood (after Page et al.), on the
 //!   per-vertex curvature of [`curvature`];
-//! - [`lloyd`]: Lloyd's k-means, geometric or geodesic;
+//! - [`lloyd`]: Lloyd's k-means, geometric, geodesic or angular;
 //! - [`metrics`]: Rand index, cut discrepancy, Hamming distance and consistency errors, as
 //!   the benchmark's `segEval` computes them;
 //! - [`job`]: `nimbus segment`'s outputs and the `jobs` of scene files.
 
+pub mod angular;
 pub mod bottom_up;
 pub mod curvature;
 pub mod job;
@@ -92,6 +94,9 @@ pub enum Distance {
     Geometric,
     /// Shortest paths on the dual graph (centroid to centroid across shared edges).
     Geodesic,
+    /// Shortest paths on the dual graph with Katz and Tal's weights: geodesic steps blended
+    /// with an angular term that makes concave creases expensive to cross ([`angular`]).
+    Angular,
 }
 
 impl Distance {
@@ -100,6 +105,7 @@ impl Distance {
         match self {
             Distance::Geometric => "geometric",
             Distance::Geodesic => "geodesic",
+            Distance::Angular => "angular",
         }
     }
 }
@@ -116,8 +122,9 @@ impl FromStr for Distance {
         match s {
             "geometric" => Ok(Distance::Geometric),
             "geodesic" => Ok(Distance::Geodesic),
+            "angular" => Ok(Distance::Angular),
             _ => Err(format!(
-                "unknown distance {s:?} (expected geometric or geodesic)"
+                "unknown distance {s:?} (expected geometric, geodesic or angular)"
             )),
         }
     }
@@ -135,6 +142,8 @@ pub struct SegmentMesh<'a> {
     areas: Vec<f64>,
     centroids: Vec<DVec3>,
     graph: OnceLock<DualGraph>,
+    angular_weights: angular::AngularWeights,
+    angular_graph: OnceLock<DualGraph>,
 }
 
 impl<'a> SegmentMesh<'a> {
@@ -160,6 +169,8 @@ impl<'a> SegmentMesh<'a> {
             areas: face_areas(mesh),
             centroids: face_centroids(mesh),
             graph: OnceLock::new(),
+            angular_weights: angular::AngularWeights::default(),
+            angular_graph: OnceLock::new(),
         }
     }
 
@@ -197,6 +208,26 @@ impl<'a> SegmentMesh<'a> {
     pub fn graph(&self) -> &DualGraph {
         self.graph
             .get_or_init(|| DualGraph::from_centroids(&self.topology, &self.centroids))
+    }
+
+    /// Uses `w` instead of the default constants for [`Distance::Angular`].
+    pub fn with_angular_weights(mut self, w: angular::AngularWeights) -> Self {
+        self.angular_weights = w;
+        self.angular_graph = OnceLock::new();
+        self
+    }
+
+    /// The dual graph whose shortest paths are `distance`: centroid steps for geodesic, Katz
+    /// and Tal's weights for angular (each built on first call); `None` for geometric.
+    pub fn graph_for(&self, distance: Distance) -> Option<&DualGraph> {
+        match distance {
+            Distance::Geometric => None,
+            Distance::Geodesic => Some(self.graph()),
+            Distance::Angular => Some(
+                self.angular_graph
+                    .get_or_init(|| angular::angular_graph(self, self.angular_weights)),
+            ),
+        }
     }
 
     /// Checks a segment count against the face count.

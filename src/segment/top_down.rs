@@ -87,7 +87,7 @@ pub fn run(sm: &SegmentMesh<'_>, p: &TopDownParams) -> Result<TopDownResult> {
     let first = first_pick(sm, p.distance, exact, p.samples, p.candidates, p.seed);
     let (reps, labels) = match p.distance {
         Distance::Geometric => geometric(sm, first, p.k),
-        Distance::Geodesic => geodesic(sm, first, p.k),
+        graph => geodesic(sm, graph, first, p.k),
     };
     Ok(TopDownResult {
         representatives: reps,
@@ -119,7 +119,12 @@ pub fn first_pick(
                 let cf = c[f as usize];
                 c.iter().map(|&g| cf.distance(g)).sum()
             }
-            Distance::Geodesic => sm.graph().distance_sum(f, buf).0,
+            graph => {
+                sm.graph_for(graph)
+                    .expect("a graph distance")
+                    .distance_sum(f, buf)
+                    .0
+            }
         }
     };
     let best = |cands: &[u32]| -> u32 {
@@ -151,10 +156,11 @@ pub fn first_pick(
                     .sum()
             })
             .collect(),
-        Distance::Geodesic => {
+        graph => {
+            let g = sm.graph_for(graph).expect("a graph distance");
             let runs: Vec<Vec<f64>> = targets
                 .par_iter()
-                .map(|&t| sm.graph().distances_from(&[t]))
+                .map(|&t| g.distances_from(&[t]))
                 .collect();
             (0..nf)
                 .map(|f| runs.iter().zip(&weights).map(|(d, w)| w * d[f]).sum())
@@ -283,9 +289,15 @@ fn argmax_unchosen(mind: &[f64], reps: &[u32]) -> u32 {
     best.map_or(0, |(_, f)| f)
 }
 
-/// Farthest-point picks and nearest assignment with dual-graph distances.
-fn geodesic(sm: &SegmentMesh<'_>, first: u32, k: usize) -> (Vec<u32>, Vec<u32>) {
-    let g = sm.graph();
+/// Farthest-point picks and nearest assignment with dual-graph distances (geodesic or
+/// angular).
+fn geodesic(
+    sm: &SegmentMesh<'_>,
+    distance: Distance,
+    first: u32,
+    k: usize,
+) -> (Vec<u32>, Vec<u32>) {
+    let g = sm.graph_for(distance).expect("a graph distance");
     let (mut dist, mut label) = g.nearest_sources(&[first]);
     let mut reps = vec![first];
     while reps.len() < k {

@@ -28,7 +28,7 @@ fn all_methods(k: usize) -> Vec<Method> {
             ..Default::default()
         }),
     ];
-    for d in [Distance::Geometric, Distance::Geodesic] {
+    for d in [Distance::Geometric, Distance::Geodesic, Distance::Angular] {
         v.push(Method::TopDown(TopDownParams::new(k, d)));
         v.push(Method::Lloyd(LloydParams::new(k, d)));
     }
@@ -195,10 +195,61 @@ fn geodesic_segments_are_connected() {
     for method in [
         Method::Lloyd(LloydParams::new(6, Distance::Geodesic)),
         Method::TopDown(TopDownParams::new(6, Distance::Geodesic)),
+        Method::Lloyd(LloydParams::new(6, Distance::Angular)),
+        Method::TopDown(TopDownParams::new(6, Distance::Angular)),
     ] {
         let s = method.run(&sm).unwrap();
         assert!(segments_connected(&m, &s.labels), "{method:?}");
     }
+}
+
+/// A strip, flat for x < 20, rising at slope 1.5 beyond: the grid is wound towards +z, so the
+/// crease at x = 20 is concave (the surface turns towards its normal).
+fn strip_with_a_concave_crease() -> Mesh {
+    shapes::grid(30, 4, |x, _| if x > 20.0 { 1.5 * (x - 20.0) } else { 0.0 })
+}
+
+#[test]
+fn angular_distance_cuts_at_the_concave_crease() {
+    let m = strip_with_a_concave_crease();
+    let sm = SegmentMesh::new(&m);
+    let c = sm.centroids();
+    let cut_at_crease = |labels: &[u32]| {
+        let flat = labels[c.iter().position(|p| p.x < 20.0).unwrap()];
+        c.iter()
+            .zip(labels)
+            .all(|(p, &l)| (p.x < 20.0) == (l == flat))
+    };
+    for method in [
+        Method::TopDown(TopDownParams::new(2, Distance::Angular)),
+        Method::Lloyd(LloydParams {
+            init: Init::PlusPlus,
+            ..LloydParams::new(2, Distance::Angular)
+        }),
+    ] {
+        let s = method.run(&sm).unwrap();
+        assert_eq!(s.count, 2);
+        assert!(cut_at_crease(&s.labels), "{method:?}: {:?}", s.labels);
+    }
+    // The plain geodesic distance ignores the crease: its cut falls where the path lengths
+    // balance, so the test above is not passed by any two-way split.
+    let s = top_down::segment(&sm, &TopDownParams::new(2, Distance::Geodesic)).unwrap();
+    assert!(!cut_at_crease(&s.labels));
+}
+
+#[test]
+fn angular_distance_is_not_fooled_by_a_few_flipped_faces() {
+    // Every 7th face wound the other way: the orientation repair flips them back (the fewest
+    // flips), so the crease still reads concave and the cut is the same.
+    let m = strip_with_a_concave_crease();
+    let faces: Vec<[u32; 3]> = (m.faces().iter().enumerate())
+        .map(|(f, &[a, b, c])| if f % 7 == 3 { [a, c, b] } else { [a, b, c] })
+        .collect();
+    let flipped = Mesh::new(m.positions().to_vec(), faces).unwrap();
+    let p = TopDownParams::new(2, Distance::Angular);
+    let a = top_down::segment(&SegmentMesh::new(&m), &p).unwrap();
+    let b = top_down::segment(&SegmentMesh::new(&flipped), &p).unwrap();
+    assert_eq!(a.labels, b.labels);
 }
 
 #[test]
@@ -224,7 +275,7 @@ fn sampled_first_pick_is_close_to_the_exact_one() {
         ..Default::default()
     });
     let sm = SegmentMesh::new(&m);
-    for d in [Distance::Geometric, Distance::Geodesic] {
+    for d in [Distance::Geometric, Distance::Geodesic, Distance::Angular] {
         let exact = top_down::first_pick(&sm, d, true, 24, 6, 0);
         let approx = top_down::first_pick(&sm, d, false, 24, 6, 0);
         let sum = |f: u32| -> f64 {
@@ -233,7 +284,10 @@ fn sampled_first_pick_is_close_to_the_exact_one() {
                     let c = sm.centroids();
                     c.iter().map(|x| x.distance(c[f as usize])).sum()
                 }
-                Distance::Geodesic => sm.graph().distance_sum(f, &mut Vec::new()).0,
+                graph => {
+                    let g = sm.graph_for(graph).unwrap();
+                    g.distance_sum(f, &mut Vec::new()).0
+                }
             }
         };
         let (se, sa) = (sum(exact), sum(approx));

@@ -1,0 +1,82 @@
+//! Katz and Tal's distance between adjacent faces: a blend of the geodesic step and an angular
+//! term that makes crossing a concave crease expensive and a convex one nearly free.
+//!
+//! For adjacent faces f, g with outward unit normals n_f, n_g and dihedral angle α:
+//!
+//! ```text
+//! Ang(f, g) = η (1 − cos α),   η = 1 on a concave edge, `convex` (≪ 1) on a convex one
+//! w(f, g)   = δ · Geod(f, g) / mean(Geod) + (1 − δ) · Ang(f, g) / mean(Ang)
+//! ```
+//!
+//! (means over all adjacent pairs). Shortest paths in this graph stay inside a part and pay
+//! to cross the concave seam where parts meet: the minima rule of part perception, which is
+//! how people cut shapes into parts. Used by top-down and Lloyd through
+//! [`super::Distance::Angular`].
+//!
+//! The normals are made consistent and outward first ([`crate::mesh::orient::analyze`]'s
+//! repair), so a mesh with flipped faces or wound inward reads convex and concave the right
+//! way round; an open mesh takes the orientation that flips the fewest faces. An edge is
+//! convex when the normals diverge along the step between the centroids:
+//! (c_g − c_f)·(n_g − n_f) > 0.
+
+use glam::DVec3;
+
+use super::SegmentMesh;
+use crate::mesh::{DualGraph, orient};
+
+/// The two constants of the distance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AngularWeights {
+    /// δ: the share of the geodesic term (0..=1; 1 is the plain geodesic distance).
+    pub delta: f64,
+    /// η on convex edges (0..=1; concave edges have η = 1).
+    pub convex: f64,
+}
+
+impl Default for AngularWeights {
+    /// δ = 0.5, η_convex = 0.1 (Katz and Tal suggest η between 0.1 and 0.2 for convex
+    /// edges; the δ sweep is in `docs/segmentation.md`).
+    fn default() -> Self {
+        AngularWeights {
+            delta: 0.5,
+            convex: 0.1,
+        }
+    }
+}
+
+/// The dual graph of `sm` with Katz and Tal's weights.
+pub fn angular_graph(sm: &SegmentMesh<'_>, w: AngularWeights) -> DualGraph {
+    let geo = sm.graph();
+    let flip = orient::analyze(sm.mesh(), sm.topology()).flip;
+    let normals: Vec<DVec3> = sm
+        .normals()
+        .iter()
+        .zip(&flip)
+        .map(|(&n, &fl)| if fl { -n } else { n })
+        .collect();
+    let c = sm.centroids();
+    let ang = |f: u32, g: u32| -> f64 {
+        let (nf, ng) = (normals[f as usize], normals[g as usize]);
+        let bend = (1.0 - nf.dot(ng)).clamp(0.0, 2.0);
+        let convex = (c[g as usize] - c[f as usize]).dot(ng - nf) > 0.0;
+        if convex { w.convex * bend } else { bend }
+    };
+    let (mut sum_geo, mut sum_ang, mut n) = (0.0, 0.0, 0usize);
+    for f in 0..geo.node_count() {
+        for (g, d) in geo.neighbors(f) {
+            sum_geo += d;
+            sum_ang += ang(f as u32, g);
+            n += 1;
+        }
+    }
+    let mean_geo = if n > 0 { sum_geo / n as f64 } else { 0.0 };
+    let mean_ang = if n > 0 { sum_ang / n as f64 } else { 0.0 };
+    // A flat mesh (no bend anywhere) or one with no length leaves only the other term.
+    let (a, b) = match (mean_geo > 0.0, mean_ang > 0.0) {
+        (true, true) => (w.delta / mean_geo, (1.0 - w.delta) / mean_ang),
+        (true, false) => (1.0 / mean_geo, 0.0),
+        (false, true) => (0.0, 1.0 / mean_ang),
+        (false, false) => (0.0, 0.0),
+    };
+    geo.reweighted(|f, g, d| a * d + b * ang(f, g))
+}
