@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use nimbus::mesh::{Mesh, Topology, load_mesh, read_seg, synthetic};
 use nimbus::segment::angular::AngularWeights;
 use nimbus::segment::bottom_up::{BottomUpParams, Score};
-use nimbus::segment::lloyd::{Init, LloydParams};
+use nimbus::segment::lloyd::{Centre, Init, LloydParams};
 use nimbus::segment::metrics::{EvalMesh, RandIndex, Scores, mean_scores, rand_error};
 use nimbus::segment::top_down::{self, TopDownParams};
 use nimbus::segment::watershed::WatershedParams;
@@ -52,6 +52,41 @@ fn angular_weights() -> AngularWeights {
     }
 }
 
+/// Top-down defaults, with `TD_EXACT` (exact first pick up to this many faces), `TD_SAMPLES`
+/// and `TD_CANDIDATES` overrides for experiments.
+fn top_down_params(k: usize, distance: Distance) -> TopDownParams {
+    let env = |n: &str| std::env::var(n).ok().and_then(|v| v.parse::<usize>().ok());
+    let d = TopDownParams::new(k, distance);
+    TopDownParams {
+        exact_max_faces: env("TD_EXACT").unwrap_or(d.exact_max_faces),
+        samples: env("TD_SAMPLES").unwrap_or(d.samples),
+        candidates: env("TD_CANDIDATES").unwrap_or(d.candidates),
+        ..d
+    }
+}
+
+/// Lloyd's initialisation, with an `LL_INIT` override for experiments.
+fn lloyd_params(k: usize, distance: Distance) -> LloydParams {
+    let init = std::env::var("LL_INIT")
+        .ok()
+        .and_then(|v| v.parse::<Init>().ok())
+        .unwrap_or_default();
+    let centre = match std::env::var("LL_CENTRE").as_deref() {
+        Ok("inner") => Centre::Inner,
+        _ => Centre::Snap,
+    };
+    let d = LloydParams::new(k, distance);
+    LloydParams {
+        init,
+        centre,
+        iterations: std::env::var("LL_N")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(d.iterations),
+        ..d
+    }
+}
+
 /// The algorithms compared, by name, for a target k.
 fn methods(k: usize) -> Vec<(&'static str, Method)> {
     vec![
@@ -72,28 +107,28 @@ fn methods(k: usize) -> Vec<(&'static str, Method)> {
         ),
         (
             "top-down geometric",
-            Method::TopDown(TopDownParams::new(k, Distance::Geometric)),
+            Method::TopDown(top_down_params(k, Distance::Geometric)),
         ),
         (
             "top-down geodesic",
-            Method::TopDown(TopDownParams::new(k, Distance::Geodesic)),
+            Method::TopDown(top_down_params(k, Distance::Geodesic)),
         ),
         (
             "top-down angular",
-            Method::TopDown(TopDownParams::new(k, Distance::Angular)),
+            Method::TopDown(top_down_params(k, Distance::Angular)),
         ),
         ("watershed", Method::Watershed(watershed_params(k))),
         (
             "lloyd geometric",
-            Method::Lloyd(LloydParams::new(k, Distance::Geometric)),
+            Method::Lloyd(lloyd_params(k, Distance::Geometric)),
         ),
         (
             "lloyd geodesic",
-            Method::Lloyd(LloydParams::new(k, Distance::Geodesic)),
+            Method::Lloyd(lloyd_params(k, Distance::Geodesic)),
         ),
         (
             "lloyd angular",
-            Method::Lloyd(LloydParams::new(k, Distance::Angular)),
+            Method::Lloyd(lloyd_params(k, Distance::Angular)),
         ),
     ]
 }

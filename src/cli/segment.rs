@@ -9,7 +9,7 @@ use nimbus::mesh::{load_mesh, read_seg};
 use nimbus::segment::Distance;
 use nimbus::segment::bottom_up::Score;
 use nimbus::segment::job::{Finite, JobSpec, MethodName, SegmentCount, run_specs};
-use nimbus::segment::lloyd::Init;
+use nimbus::segment::lloyd::{Centre, Init};
 use nimbus::segment::metrics::{EvalMesh, RandIndex};
 
 /// Arguments of `nimbus segment`.
@@ -41,9 +41,13 @@ pub(crate) struct SegmentArgs {
     /// Watershed: rounds of curvature smoothing.
     #[arg(long)]
     smoothing: Option<u32>,
-    /// Lloyd initialisation: random or kmeans++.
+    /// Lloyd initialisation: random, kmeans++ or farthest (the top-down representatives).
     #[arg(long)]
     init: Option<Init>,
+    /// Lloyd with a graph distance: move centres to the innermost face (inner, default) or
+    /// to the face nearest the centroid (snap).
+    #[arg(long)]
+    centre: Option<Centre>,
     /// Output directory (created if missing).
     #[arg(short, long)]
     output: PathBuf,
@@ -65,6 +69,7 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         score: args.score,
         smoothing: args.smoothing,
         init: args.init,
+        centre: args.centre,
         ..JobSpec::new(args.mesh.clone(), args.method)
     };
     let reports = run_specs(&[spec], Path::new(""), &args.output)?;

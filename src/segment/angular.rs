@@ -44,21 +44,42 @@ impl Default for AngularWeights {
     }
 }
 
+/// How adjacent faces bend against each other, from consistent outward normals.
+#[derive(Debug, Clone)]
+pub struct Bends<'s, 'm> {
+    sm: &'s SegmentMesh<'m>,
+    normals: Vec<DVec3>,
+}
+
+impl<'s, 'm> Bends<'s, 'm> {
+    /// Orients the normals of `sm` (see the module docs).
+    pub fn new(sm: &'s SegmentMesh<'m>) -> Self {
+        let flip = orient::analyze(sm.mesh(), sm.topology()).flip;
+        let normals = sm
+            .normals()
+            .iter()
+            .zip(&flip)
+            .map(|(&n, &fl)| if fl { -n } else { n })
+            .collect();
+        Bends { sm, normals }
+    }
+
+    /// 1 − cos α of adjacent faces `f`, `g` (0 flat, 2 folded back), and whether the edge is
+    /// convex.
+    pub fn bend(&self, f: u32, g: u32) -> (f64, bool) {
+        let (nf, ng) = (self.normals[f as usize], self.normals[g as usize]);
+        let c = self.sm.centroids();
+        let bend = (1.0 - nf.dot(ng)).clamp(0.0, 2.0);
+        (bend, (c[g as usize] - c[f as usize]).dot(ng - nf) > 0.0)
+    }
+}
+
 /// The dual graph of `sm` with Katz and Tal's weights.
 pub fn angular_graph(sm: &SegmentMesh<'_>, w: AngularWeights) -> DualGraph {
     let geo = sm.graph();
-    let flip = orient::analyze(sm.mesh(), sm.topology()).flip;
-    let normals: Vec<DVec3> = sm
-        .normals()
-        .iter()
-        .zip(&flip)
-        .map(|(&n, &fl)| if fl { -n } else { n })
-        .collect();
-    let c = sm.centroids();
+    let bends = Bends::new(sm);
     let ang = |f: u32, g: u32| -> f64 {
-        let (nf, ng) = (normals[f as usize], normals[g as usize]);
-        let bend = (1.0 - nf.dot(ng)).clamp(0.0, 2.0);
-        let convex = (c[g as usize] - c[f as usize]).dot(ng - nf) > 0.0;
+        let (bend, convex) = bends.bend(f, g);
         if convex { w.convex * bend } else { bend }
     };
     let (mut sum_geo, mut sum_ang, mut n) = (0.0, 0.0, 0usize);

@@ -4,7 +4,9 @@
 //!
 //! Outputs, in the output directory, named `<mesh-stem>.<tag>` where the tag is the method,
 //! then `-<distance>` (top-down, Lloyd), `-plane-fit` (bottom-up with that score), `-k<K>` when
-//! k is given, and `-n<N>` for Lloyd (so the paper's N = 1 and N = 4 runs do not collide):
+//! k is given, and `-n<N>` for Lloyd (so the paper's N = 1 and N = 4 runs do not collide),
+//! followed for Lloyd by `-kmeans++` / `-farthest` for a non-random start and `-snap` for
+//! snapped centres:
 //!
 //! - `.seg`: the labels, one per face per line (canonical: 0..k-1 by first face);
 //! - `.ply`: the mesh with per-face colours (`red green blue`);
@@ -21,7 +23,7 @@ use std::time::{Duration, Instant};
 use serde::{Deserialize, Serialize};
 
 use super::bottom_up::{BottomUpParams, DEFAULT_COMPACTNESS, Score};
-use super::lloyd::{Init, LloydParams};
+use super::lloyd::{Centre, Init, LloydParams};
 use super::top_down::TopDownParams;
 use super::watershed::{self, WatershedParams};
 use super::{Distance, Method, SegmentError, SegmentMesh, Segmentation};
@@ -140,8 +142,10 @@ pub struct JobSpec {
     pub score: Option<Score>,
     /// Watershed: rounds of curvature smoothing.
     pub smoothing: Option<u32>,
-    /// Lloyd initialisation: `random` (default) or `plus-plus`.
+    /// Lloyd initialisation: `random` (default), `kmeans++` or `farthest`.
     pub init: Option<Init>,
+    /// Lloyd centre update with a graph distance: `inner` (default) or `snap`.
+    pub centre: Option<Centre>,
 }
 
 impl JobSpec {
@@ -158,6 +162,7 @@ impl JobSpec {
             score: None,
             smoothing: None,
             init: None,
+            centre: None,
         }
     }
 
@@ -184,6 +189,9 @@ impl JobSpec {
             }
             if self.init.is_some() {
                 return Err(unused("init"));
+            }
+            if self.centre.is_some() {
+                return Err(unused("centre"));
             }
         }
         if self.method != MethodName::BottomUp && self.score.is_some() {
@@ -224,6 +232,7 @@ impl JobSpec {
             MethodName::Lloyd => Method::Lloyd(LloydParams {
                 iterations: self.iterations.unwrap_or(10) as usize,
                 init: self.init.unwrap_or_default(),
+                centre: self.centre.unwrap_or_default(),
                 seed,
                 ..LloydParams::new(need_k()?, self.distance.unwrap_or_default())
             }),
@@ -245,6 +254,14 @@ impl JobSpec {
         }
         if self.method == MethodName::Lloyd {
             t.push_str(&format!("-n{}", self.iterations.unwrap_or(10)));
+            match self.init {
+                Some(Init::PlusPlus) => t.push_str("-kmeans++"),
+                Some(Init::Farthest) => t.push_str("-farthest"),
+                Some(Init::Random) | None => {}
+            }
+            if self.centre == Some(Centre::Snap) {
+                t.push_str("-snap");
+            }
         }
         t
     }

@@ -15,7 +15,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::top_down::{fill_unreached, sample_distinct};
+use super::top_down::{self, TopDownParams, fill_unreached, sample_distinct};
 use super::{Distance, Result, SegmentMesh, Segmentation};
 use crate::render::WyRand;
 
@@ -29,6 +29,10 @@ pub enum Init {
     /// k-means++: each next face with probability proportional to area × squared distance to
     /// the nearest chosen centre.
     PlusPlus,
+    /// The top-down representatives with the same distance (the face of least total
+    /// distance, then farthest points): deterministic, and it starts a centre at the tip of
+    /// every protruding part (Katz and Tal's initialisation).
+    Farthest,
 }
 
 impl std::str::FromStr for Init {
@@ -37,8 +41,42 @@ impl std::str::FromStr for Init {
         match s {
             "random" => Ok(Init::Random),
             "kmeans++" | "plus-plus" => Ok(Init::PlusPlus),
-            _ => Err(format!("unknown init {s:?} (expected random or kmeans++)")),
+            "farthest" => Ok(Init::Farthest),
+            _ => Err(format!(
+                "unknown init {s:?} (expected random, kmeans++ or farthest)"
+            )),
         }
+    }
+}
+
+/// Where a graph-distance (geodesic, angular) round moves each centre.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case", try_from = "String")]
+pub enum Centre {
+    /// The cluster's face farthest (in the same distance) from the cluster's boundary: its
+    /// innermost face, which stays inside a curved or thin part where the centroid may lie
+    /// off the surface or in another part.
+    #[default]
+    Inner,
+    /// The cluster's face nearest (in space) to its area-weighted centroid.
+    Snap,
+}
+
+impl std::str::FromStr for Centre {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "inner" => Ok(Centre::Inner),
+            "snap" => Ok(Centre::Snap),
+            _ => Err(format!("unknown centre {s:?} (expected inner or snap)")),
+        }
+    }
+}
+
+impl TryFrom<String> for Centre {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
     }
 }
 
@@ -55,10 +93,12 @@ pub struct LloydParams {
     pub init: Init,
     /// Random seed.
     pub seed: u64,
+    /// Centre update for graph distances.
+    pub centre: Centre,
 }
 
 impl LloydParams {
-    /// Defaults: random init, seed 0, N = 10.
+    /// Defaults: random init, seed 0, N = 10, innermost centres.
     pub fn new(k: usize, distance: Distance) -> Self {
         LloydParams {
             k,
@@ -66,6 +106,7 @@ impl LloydParams {
             distance,
             init: Init::Random,
             seed: 0,
+            centre: Centre::Inner,
         }
     }
 }
@@ -101,21 +142,38 @@ pub fn run(sm: &SegmentMesh<'_>, p: &LloydParams) -> Result<LloydResult> {
 /// [`run`], with the energy trace only when `trace` (it costs a pass per round).
 fn run_traced(sm: &SegmentMesh<'_>, p: &LloydParams, trace: bool) -> Result<LloydResult> {
     sm.check_k(p.k)?;
-    let seeds = initial_faces(sm, p.k, p.init, p.seed);
+    let seeds = initial_faces(sm, p.k, p.init, p.distance, p.seed)?;
     Ok(match p.distance {
         Distance::Geometric => geometric(sm, &seeds, p.iterations, trace),
-        graph => geodesic(sm, graph, seeds, p.iterations),
+        graph => geodesic(sm, graph, seeds, p.iterations, p.centre),
     })
 }
 
-/// The initial faces.
-pub fn initial_faces(sm: &SegmentMesh<'_>, k: usize, init: Init, seed: u64) -> Vec<u32> {
+/// The initial faces (`distance` matters only to [`Init::Farthest`]).
+///
+/// # Errors
+/// [`super::SegmentError::BadK`] for k outside 1..=faces.
+pub fn initial_faces(
+    sm: &SegmentMesh<'_>,
+    k: usize,
+    init: Init,
+    distance: Distance,
+    seed: u64,
+) -> Result<Vec<u32>> {
+    sm.check_k(k)?;
     let nf = sm.face_count();
     let mut rng = WyRand::new(seed ^ 0x1170_7d00);
-    match init {
+    Ok(match init {
         Init::Random => {
             let pool: Vec<u32> = (0..nf as u32).collect();
             sample_distinct(&pool, k, &mut rng)
+        }
+        Init::Farthest => {
+            let td = TopDownParams {
+                seed,
+                ..TopDownParams::new(k, distance)
+            };
+            top_down::run(sm, &td)?.representatives
         }
         Init::PlusPlus => {
             let c = sm.centroids();
@@ -150,7 +208,7 @@ pub fn initial_faces(sm: &SegmentMesh<'_>, k: usize, init: Init, seed: u64) -> V
             }
             chosen
         }
-    }
+    })
 }
 
 fn first_unchosen(nf: usize, chosen: &[u32]) -> u32 {
@@ -243,6 +301,7 @@ fn geodesic(
     distance: Distance,
     mut centres: Vec<u32>,
     iterations: usize,
+    centre: Centre,
 ) -> LloydResult {
     let g = sm.graph_for(distance).expect("a graph distance");
     let c = sm.centroids();
@@ -262,9 +321,16 @@ fn geodesic(
                 }
             }
         }
-        for (centre, (_, f)) in centres.iter_mut().zip(&best) {
+        for (c, (_, f)) in centres.iter_mut().zip(&best) {
             if *f != u32::MAX {
-                *centre = *f;
+                *c = *f;
+            }
+        }
+        if centre == Centre::Inner {
+            for (c, inner) in centres.iter_mut().zip(innermost(g, &label, k)) {
+                if let Some(f) = inner {
+                    *c = f;
+                }
             }
         }
         rounds += 1;
@@ -281,6 +347,44 @@ fn geodesic(
         energies: Vec::new(),
         rounds,
     }
+}
+
+/// Per cluster, the face farthest from the cluster's boundary (faces with a neighbour in
+/// another cluster), measured along `g` without leaving the cluster; `None` for a cluster
+/// with no boundary (a whole component). Ties go to the lowest face index.
+fn innermost(g: &crate::mesh::DualGraph, label: &[u32], k: usize) -> Vec<Option<u32>> {
+    use std::cmp::Reverse;
+    let nf = label.len();
+    let mut dist = vec![f64::INFINITY; nf];
+    let mut heap = std::collections::BinaryHeap::new();
+    for f in 0..nf {
+        if g.neighbors(f).any(|(h, _)| label[h as usize] != label[f]) {
+            dist[f] = 0.0;
+            heap.push(Reverse((0u64, f as u32)));
+        }
+    }
+    while let Some(Reverse((bits, f))) = heap.pop() {
+        let fu = f as usize;
+        if f64::from_bits(bits) > dist[fu] {
+            continue;
+        }
+        for (h, w) in g.neighbors(fu) {
+            let hu = h as usize;
+            let nd = dist[fu] + w;
+            if label[hu] == label[fu] && nd < dist[hu] {
+                dist[hu] = nd;
+                heap.push(Reverse((nd.to_bits(), h)));
+            }
+        }
+    }
+    let mut best: Vec<Option<(f64, u32)>> = vec![None; k];
+    for f in 0..nf {
+        let d = dist[f];
+        if d.is_finite() && best[label[f] as usize].is_none_or(|(bd, _)| d > bd) {
+            best[label[f] as usize] = Some((d, f as u32));
+        }
+    }
+    best.into_iter().map(|b| b.map(|(_, f)| f)).collect()
 }
 
 /// Scene files write the choice as a string in both RON and TOML (RON would otherwise want a

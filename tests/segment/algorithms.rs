@@ -4,7 +4,7 @@ use glam::DVec3;
 use nimbus::mesh::{Mesh, shapes, synthetic};
 use nimbus::segment::bottom_up::{self, BottomUpParams, Score};
 use nimbus::segment::labels::is_canonical;
-use nimbus::segment::lloyd::{self, Init, LloydParams};
+use nimbus::segment::lloyd::{self, Centre, Init, LloydParams};
 use nimbus::segment::top_down::{self, TopDownParams};
 use nimbus::segment::watershed::{self, WatershedParams};
 use nimbus::segment::{Distance, Method, SegmentError, SegmentMesh};
@@ -156,15 +156,19 @@ fn labels_are_canonical_and_runs_deterministic() {
 fn lloyd_energy_never_increases() {
     let m = shapes::grid(30, 20, |x, y| (x * 0.3).sin() + (y * 0.2).cos());
     let sm = SegmentMesh::new(&m);
-    for (seed, init) in [(0, Init::Random), (1, Init::PlusPlus), (7, Init::Random)] {
+    for (seed, init) in [
+        (0, Init::Random),
+        (1, Init::PlusPlus),
+        (7, Init::Random),
+        (0, Init::Farthest),
+    ] {
         let r = lloyd::run(
             &sm,
             &LloydParams {
-                k: 7,
                 iterations: 50,
-                distance: Distance::Geometric,
                 init,
                 seed,
+                ..LloydParams::new(7, Distance::Geometric)
             },
         )
         .unwrap();
@@ -185,6 +189,33 @@ fn lloyd_energy_never_increases() {
     )
     .unwrap();
     assert_eq!((r0.rounds, r0.energies.len()), (0, 1));
+}
+
+#[test]
+fn innermost_centres_split_a_strip_into_equal_halves() {
+    // Centres move to the face farthest from their cluster's boundary, the middle of each
+    // run of the strip, so from any start two clusters settle on the two halves.
+    let m = shapes::grid(40, 2, |_, _| 0.0);
+    let sm = SegmentMesh::new(&m);
+    for seed in 0..5 {
+        let p = LloydParams {
+            iterations: 100,
+            seed,
+            centre: Centre::Inner,
+            ..LloydParams::new(2, Distance::Geodesic)
+        };
+        let s = lloyd::segment(&sm, &p).unwrap();
+        let c = sm.centroids();
+        let left = s.labels[0];
+        for (x, &l) in c.iter().zip(&s.labels) {
+            // One cell of slack either side of x = 20.
+            if x.x < 19.0 {
+                assert_eq!(l, left, "seed {seed}");
+            } else if x.x > 21.0 {
+                assert_ne!(l, left, "seed {seed}");
+            }
+        }
+    }
 }
 
 #[test]

@@ -83,6 +83,25 @@ fn output_names_follow_the_parameters() {
             vec!["--method", "watershed", "--k", "4"],
             "tooth.watershed-k4.seg",
         ),
+        (
+            vec!["--method", "top-down", "--k", "3", "--distance", "angular"],
+            "tooth.top-down-angular-k3.seg",
+        ),
+        (
+            vec![
+                "--method",
+                "lloyd",
+                "--k",
+                "3",
+                "--distance",
+                "angular",
+                "--init",
+                "farthest",
+                "--centre",
+                "snap",
+            ],
+            "tooth.lloyd-angular-k3-n10-farthest-snap.seg",
+        ),
     ] {
         let mut a = vec!["segment", mesh.as_str()];
         a.extend(args);
@@ -117,6 +136,14 @@ fn bad_segment_requests_exit_2_with_a_message() {
         (
             vec!["--method", "watershed", "--threshold", "nan"],
             "not a finite number",
+        ),
+        (
+            vec!["--method", "top-down", "--k", "3", "--centre", "snap"],
+            "centre does not apply",
+        ),
+        (
+            vec!["--method", "lloyd", "--k", "3", "--distance", "angle"],
+            "expected geometric, geodesic or angular",
         ),
     ] {
         let mut a = vec!["segment", mesh.as_str()];
