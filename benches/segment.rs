@@ -405,6 +405,20 @@ fn speed() {
         ms(graph[1]),
         ms(graph[2])
     );
+    let angular: Vec<Duration> = sms
+        .iter()
+        .map(|sm| {
+            median(3, || {
+                nimbus::segment::angular::angular_graph(sm, Default::default())
+            })
+        })
+        .collect();
+    println!(
+        "| angular graph (orientation + weights, over the dual graph) | {} | {} | {} |",
+        ms(angular[0]),
+        ms(angular[1]),
+        ms(angular[2])
+    );
     let curv: Vec<Duration> = meshes
         .iter()
         .map(|m| median(3, || nimbus::segment::curvature::principal_curvatures(m)))
@@ -453,6 +467,28 @@ fn speed() {
         (
             "lloyd geodesic, k=10, N=10",
             Method::Lloyd(LloydParams::new(10, Distance::Geodesic)),
+        ),
+        (
+            "lloyd geodesic snapped centres, k=10, N=10",
+            Method::Lloyd(LloydParams {
+                centre: Centre::Snap,
+                ..LloydParams::new(10, Distance::Geodesic)
+            }),
+        ),
+        (
+            "top-down angular, k=20",
+            Method::TopDown(TopDownParams::new(20, Distance::Angular)),
+        ),
+        (
+            "lloyd angular, k=10, N=10",
+            Method::Lloyd(LloydParams::new(10, Distance::Angular)),
+        ),
+        (
+            "lloyd angular farthest start, k=10, N=10",
+            Method::Lloyd(LloydParams {
+                init: Init::Farthest,
+                ..LloydParams::new(10, Distance::Angular)
+            }),
         ),
     ];
     for (name, method) in &cases {

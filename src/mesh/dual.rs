@@ -153,6 +153,35 @@ impl DualGraph {
         self.run(dist, Some(label), &mut heap);
     }
 
+    /// Distances from the nearest of `sources` along paths that never leave the source's
+    /// region (`region[f]` labels every face; an edge between two regions is not used).
+    /// Infinite for faces whose region holds no source.
+    pub fn distances_within(&self, sources: &[u32], region: &[u32]) -> Vec<f64> {
+        let mut dist = vec![f64::INFINITY; self.node_count()];
+        let mut heap = BinaryHeap::new();
+        for &s in sources {
+            dist[s as usize] = 0.0;
+            heap.push(key(0.0, s));
+        }
+        while let Some(Reverse(packed)) = heap.pop() {
+            let fu = packed as u32 as usize;
+            let d = dist[fu];
+            if ((d as f32).to_bits() as u64) != packed >> 32 {
+                continue;
+            }
+            let (a, b) = (self.offsets[fu] as usize, self.offsets[fu + 1] as usize);
+            for (&g, &w) in self.targets[a..b].iter().zip(&self.weights[a..b]) {
+                let gu = g as usize;
+                let nd = d + w;
+                if region[gu] == region[fu] && nd < dist[gu] {
+                    dist[gu] = nd;
+                    heap.push(key(nd, g));
+                }
+            }
+        }
+        dist
+    }
+
     /// The sum of distances from `source` to every face it reaches, and how many it reaches.
     pub fn distance_sum(&self, source: u32, dist: &mut Vec<f64>) -> (f64, usize) {
         dist.clear();

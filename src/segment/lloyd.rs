@@ -353,35 +353,15 @@ fn geodesic(
 /// another cluster), measured along `g` without leaving the cluster; `None` for a cluster
 /// with no boundary (a whole component). Ties go to the lowest face index.
 fn innermost(g: &crate::mesh::DualGraph, label: &[u32], k: usize) -> Vec<Option<u32>> {
-    use std::cmp::Reverse;
-    let nf = label.len();
-    let mut dist = vec![f64::INFINITY; nf];
-    let mut heap = std::collections::BinaryHeap::new();
-    for f in 0..nf {
-        if g.neighbors(f).any(|(h, _)| label[h as usize] != label[f]) {
-            dist[f] = 0.0;
-            heap.push(Reverse((0u64, f as u32)));
-        }
-    }
-    while let Some(Reverse((bits, f))) = heap.pop() {
-        let fu = f as usize;
-        if f64::from_bits(bits) > dist[fu] {
-            continue;
-        }
-        for (h, w) in g.neighbors(fu) {
-            let hu = h as usize;
-            let nd = dist[fu] + w;
-            if label[hu] == label[fu] && nd < dist[hu] {
-                dist[hu] = nd;
-                heap.push(Reverse((nd.to_bits(), h)));
-            }
-        }
-    }
+    let boundary: Vec<u32> = (0..label.len())
+        .filter(|&f| g.neighbors(f).any(|(h, _)| label[h as usize] != label[f]))
+        .map(|f| f as u32)
+        .collect();
+    let dist = g.distances_within(&boundary, label);
     let mut best: Vec<Option<(f64, u32)>> = vec![None; k];
-    for f in 0..nf {
-        let d = dist[f];
-        if d.is_finite() && best[label[f] as usize].is_none_or(|(bd, _)| d > bd) {
-            best[label[f] as usize] = Some((d, f as u32));
+    for (f, (&d, &l)) in dist.iter().zip(label).enumerate() {
+        if d.is_finite() && best[l as usize].is_none_or(|(bd, _)| d > bd) {
+            best[l as usize] = Some((d, f as u32));
         }
     }
     best.into_iter().map(|b| b.map(|(_, f)| f)).collect()
