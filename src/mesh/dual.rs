@@ -247,4 +247,22 @@ mod tests {
         assert_eq!(n, 8);
         assert!((sum - d.iter().sum::<f64>()).abs() < 1e-12);
     }
+
+    #[test]
+    fn region_restricted_distances_do_not_cross_regions() {
+        // An 8-face strip split into faces 0..4 and 4..8; a source in the left region only.
+        let m = shapes::grid(4, 1, |_, _| 0.0);
+        let t = Topology::new(&m);
+        let g = DualGraph::new(&m, &t);
+        let region = [0, 0, 0, 0, 1, 1, 1, 1];
+        let within = g.distances_within(&[0], &region);
+        let free = g.distances_from(&[0]);
+        assert_eq!(&within[..4], &free[..4]);
+        assert!(within[4..].iter().all(|d| d.is_infinite()));
+        // Reweighting by a constant scales every distance.
+        let doubled = g.reweighted(|_, _, w| 2.0 * w).distances_from(&[0]);
+        for (a, b) in doubled.iter().zip(&free) {
+            assert!((a - 2.0 * b).abs() < 1e-12);
+        }
+    }
 }
