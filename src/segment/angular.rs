@@ -74,8 +74,14 @@ impl<'s, 'm> Bends<'s, 'm> {
     }
 }
 
-/// The dual graph of `sm` with Katz and Tal's weights.
+/// The dual graph of `sm` with Katz and Tal's weights. Both constants are clamped into 0..=1
+/// (NaN counts as 0), so every weight is a finite non-negative distance.
 pub fn angular_graph(sm: &SegmentMesh<'_>, w: AngularWeights) -> DualGraph {
+    let unit = |x: f64| if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
+    let w = AngularWeights {
+        delta: unit(w.delta),
+        convex: unit(w.convex),
+    };
     let geo = sm.graph();
     let bends = Bends::new(sm);
     let ang = |f: u32, g: u32| -> f64 {
@@ -100,4 +106,44 @@ pub fn angular_graph(sm: &SegmentMesh<'_>, w: AngularWeights) -> DualGraph {
         (false, false) => (0.0, 0.0),
     };
     geo.reweighted(|f, g, d| a * d + b * ang(f, g))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+
+    #[test]
+    fn concave_edges_cost_more_than_convex_ones_of_the_same_angle() {
+        // Flat, then up at slope 1 from x = 6 (a concave valley), then level again from
+        // x = 12 (a convex ridge of the same 45° bend). The grid is wound towards +z.
+        let m = shapes::grid(18, 2, |x, _| (x - 6.0).clamp(0.0, 6.0));
+        let sm = SegmentMesh::new(&m);
+        let g = angular_graph(&sm, AngularWeights::default());
+        let c = sm.centroids();
+        // The heaviest edge whose two centroids straddle x = `at`.
+        let crossing = |at: f64| -> f64 {
+            (0..g.node_count())
+                .flat_map(|f| g.neighbors(f).map(move |(h, w)| (f, h as usize, w)))
+                .filter(|&(f, h, _)| (c[f].x - at) * (c[h].x - at) < 0.0)
+                .map(|(_, _, w)| w)
+                .fold(0.0, f64::max)
+        };
+        let (valley, ridge, flat) = (crossing(6.0), crossing(12.0), crossing(3.0));
+        assert!(valley > 2.0 * ridge, "valley {valley}, ridge {ridge}");
+        assert!(ridge > flat, "ridge {ridge}, flat {flat}");
+        // With δ = 1 the distance is the plain geodesic one.
+        let geo = angular_graph(
+            &sm,
+            AngularWeights {
+                delta: 1.0,
+                convex: 0.1,
+            },
+        );
+        let (a, b) = (geo.distances_from(&[0]), sm.graph().distances_from(&[0]));
+        let scale = b[1] / a[1];
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x * scale - y).abs() < 1e-9 * y.max(1.0));
+        }
+    }
 }
