@@ -71,10 +71,10 @@ fn lloyd_params(k: usize, distance: Distance) -> LloydParams {
         .ok()
         .and_then(|v| v.parse::<Init>().ok())
         .unwrap_or_default();
-    let centre = match std::env::var("LL_CENTRE").as_deref() {
-        Ok("inner") => Centre::Inner,
-        _ => Centre::Snap,
-    };
+    let centre = std::env::var("LL_CENTRE")
+        .ok()
+        .and_then(|v| v.parse::<Centre>().ok())
+        .unwrap_or_default();
     let d = LloydParams::new(k, distance);
     LloydParams {
         init,
