@@ -283,7 +283,7 @@ fn seeds() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(10);
-    let variants: [(&str, Distance, Init); 4] = [
+    let variants: [(&str, Distance, Init); 6] = [
         ("lloyd geometric, random", Distance::Geometric, Init::Random),
         (
             "lloyd geometric, kmeans++",
@@ -296,6 +296,8 @@ fn seeds() {
             Distance::Geodesic,
             Init::PlusPlus,
         ),
+        ("lloyd angular, random", Distance::Angular, Init::Random),
+        ("lloyd angular, kmeans++", Distance::Angular, Init::PlusPlus),
     ];
     let meshes: Vec<_> = CATEGORIES
         .iter()
