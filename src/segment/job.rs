@@ -6,7 +6,7 @@
 //! then `-<distance>` (top-down, Lloyd), `-plane-fit` (bottom-up with that score), `-k<K>` when
 //! k is given, and `-n<N>` for Lloyd (so the paper's N = 1 and N = 4 runs do not collide),
 //! followed for Lloyd by `-kmeans++` / `-farthest` for a non-random start and `-snap` for
-//! snapped centres:
+//! snapped centres; a watershed with smoothing gets `-s<N>` after k:
 //!
 //! - `.seg`: the labels, one per face per line (canonical: 0..k-1 by first face);
 //! - `.ply`: the mesh with per-face colours (`red green blue`);
@@ -251,6 +251,9 @@ impl JobSpec {
         }
         if let Some(k) = self.k {
             t.push_str(&format!("-k{}", k.0));
+        }
+        if let Some(n) = self.smoothing.filter(|&n| n > 0) {
+            t.push_str(&format!("-s{n}"));
         }
         if self.method == MethodName::Lloyd {
             t.push_str(&format!("-n{}", self.iterations.unwrap_or(10)));

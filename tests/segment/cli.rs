@@ -84,6 +84,10 @@ fn output_names_follow_the_parameters() {
             "tooth.watershed-k4.seg",
         ),
         (
+            vec!["--method", "watershed", "--k", "4", "--smoothing", "3"],
+            "tooth.watershed-k4-s3.seg",
+        ),
+        (
             vec!["--method", "top-down", "--k", "3", "--distance", "angular"],
             "tooth.top-down-angular-k3.seg",
         ),
