@@ -17,7 +17,7 @@ use nimbus::segment::bottom_up::{BottomUpParams, Score};
 use nimbus::segment::lloyd::LloydParams;
 use nimbus::segment::metrics::{EvalMesh, RandIndex, Scores, mean_scores};
 use nimbus::segment::top_down::{self, TopDownParams};
-use nimbus::segment::watershed::WatershedParams;
+use nimbus::segment::watershed::{CurvatureEstimate, MarkerRule, WatershedParams};
 use nimbus::segment::{Distance, Method, SegmentMesh};
 
 fn data_dir() -> PathBuf {
@@ -26,15 +26,32 @@ fn data_dir() -> PathBuf {
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"))
 }
 
-/// Watershed defaults, with `WS_SMOOTH`, `WS_MORPH`, `WS_MIN` overrides for experiments.
+/// Watershed defaults, with `WS_SMOOTH`, `WS_MORPH`, `WS_MIN` overrides for experiments,
+/// `WS_CURV` / `WS_FLOOD` for the markers' / the flood's curvature (`tensor`, or the number of
+/// rings of the quadric fit), `WS_PERSIST` (the persistence rule's smallest part; 0: the
+/// threshold rule) and `WS_MERGE=1`.
 fn watershed_params(k: usize) -> WatershedParams {
     let env = |n: &str| std::env::var(n).ok().and_then(|v| v.parse::<f64>().ok());
+    let curv = |n: &str| {
+        std::env::var(n).ok().map(|v| match v.parse::<usize>() {
+            Ok(r) => CurvatureEstimate::Quadric(r),
+            Err(_) => CurvatureEstimate::Tensor,
+        })
+    };
     let d = WatershedParams::default();
     WatershedParams {
+        curvature: curv("WS_CURV").unwrap_or(d.curvature),
+        flood_curvature: curv("WS_FLOOD").or(d.flood_curvature),
         k: Some(k),
         smoothing: env("WS_SMOOTH").map_or(d.smoothing, |v| v as usize),
         morphology: env("WS_MORPH").map_or(d.morphology, |v| v as usize),
         min_marker: env("WS_MIN").unwrap_or(d.min_marker),
+        merge: env("WS_MERGE").map_or(d.merge, |v| v != 0.0),
+        markers: match (env("WS_PERSIST"), d.markers) {
+            (Some(v), _) if v <= 0.0 => MarkerRule::Threshold,
+            (Some(v), _) => MarkerRule::Persistence { min_area: v },
+            (None, m) => m,
+        },
         ..d
     }
 }

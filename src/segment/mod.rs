@@ -10,7 +10,7 @@
 //!   the paper's normal score or Garland's plane-fit-plus-compactness cost;
 //! - [`top_down`]: k representatives (after Katz and Tal), geometric or geodesic distance;
 //! - [`watershed`]: curvature markers and a priority flood (after Page et al.), on the
-//!   per-vertex curvature of [`curvature`];
+//!   per-vertex curvature of [`curvature`] or the larger-scale [`curvature_fit`];
 //! - [`lloyd`]: Lloyd's k-means, geometric or geodesic;
 //! - [`metrics`]: Rand index, cut discrepancy, Hamming distance and consistency errors, as
 //!   the benchmark's `segEval` computes them;
@@ -18,10 +18,12 @@
 
 pub mod bottom_up;
 pub mod curvature;
+pub mod curvature_fit;
 pub mod job;
 pub mod labels;
 pub mod lloyd;
 pub mod metrics;
+pub mod peaks;
 pub mod top_down;
 pub mod watershed;
 

@@ -15,12 +15,21 @@
 //!    (highest H first), until every vertex is labelled; each face takes the majority label of
 //!    its corners (ties to the lowest label).
 //!
-//! With `k` and no threshold, the threshold is chosen among 24 quantiles of H: the one whose
+//! With `k` and no threshold, by default ([`MarkerRule::Persistence`]) the k most persistent
+//! maxima of H seed the flood ([`super::peaks`]): the convex regions that stand highest above
+//! the concave valleys separating them from more convex ones, among those reaching a minimum
+//! area; each marker is then the peak's region above its saddle. With
+//! [`MarkerRule::Threshold`], the threshold is chosen among 24 quantiles of H: the one whose
 //! k-th largest cleaned marker component is largest (k substantial convex regions rather
 //! than k specks; when no quantile gives k, the one with most markers), and then only the k
 //! largest marker components (by area) seed basins. With [`WatershedParams::merge`], the
 //! finest marker set floods instead and basins are merged down to k (see `merge_basins`).
-//! Without either, the threshold is 0 (the paper's "regions of positive curvature").
+//! Without k or a threshold, the threshold is 0 (the paper's "regions of positive
+//! curvature").
+//!
+//! The curvature is Rusinkiewicz's 1-ring estimate by default; [`CurvatureEstimate::Quadric`]
+//! uses the k-ring quadric fit of [`super::curvature_fit`] instead (for the markers, the flood
+//! or both).
 //!
 //! A component of the mesh with no marker gets one basin, seeded at its most convex vertex;
 //! a mesh with no marker at all is one segment per component.
@@ -30,6 +39,7 @@ use std::collections::BinaryHeap;
 use rayon::prelude::*;
 
 use super::curvature::{Curvature, principal_curvatures};
+use super::curvature_fit::quadric_curvatures;
 use super::{Result, SegmentMesh, Segmentation, check_range};
 
 /// Parameters of [`segment`].
@@ -50,6 +60,48 @@ pub struct WatershedParams {
     /// weakest (least concave) boundary until k remain, instead of keeping the k largest
     /// markers.
     pub merge: bool,
+    /// The curvature estimate behind the markers.
+    pub curvature: CurvatureEstimate,
+    /// The curvature estimate the flood follows (`None`: the markers' one).
+    pub flood_curvature: Option<CurvatureEstimate>,
+    /// How markers are chosen for a given k (ignored with a threshold or without k).
+    pub markers: MarkerRule,
+}
+
+/// Which per-vertex curvature the watershed uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CurvatureEstimate {
+    /// Rusinkiewicz's 1-ring tensor ([`super::curvature`]).
+    Tensor,
+    /// A quadric fitted over the given number of vertex rings ([`super::curvature_fit`]).
+    Quadric(usize),
+}
+
+impl CurvatureEstimate {
+    /// This estimate on `sm`.
+    pub fn compute(self, sm: &SegmentMesh<'_>) -> Curvature {
+        match self {
+            CurvatureEstimate::Tensor => principal_curvatures(sm.mesh()),
+            CurvatureEstimate::Quadric(rings) => {
+                quadric_curvatures(sm.mesh(), sm.topology(), rings)
+            }
+        }
+    }
+}
+
+/// How the watershed picks its markers for a target k.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MarkerRule {
+    /// The threshold (of 24 quantiles) whose k-th largest cleaned marker is largest, then
+    /// the k largest markers.
+    Threshold,
+    /// The k most persistent maxima of H, each a one-vertex marker ([`super::peaks`]);
+    /// maxima whose region, where it merges with a more convex one, has less than
+    /// `min_area` (a fraction of the total area) come last.
+    Persistence {
+        /// The smallest part, as a fraction of the area.
+        min_area: f64,
+    },
 }
 
 impl Default for WatershedParams {
@@ -61,6 +113,9 @@ impl Default for WatershedParams {
             morphology: 1,
             min_marker: 0.001,
             merge: false,
+            curvature: CurvatureEstimate::Tensor,
+            flood_curvature: None,
+            markers: MarkerRule::Persistence { min_area: 0.02 },
         }
     }
 }
@@ -96,14 +151,20 @@ pub fn segment(sm: &SegmentMesh<'_>, p: &WatershedParams) -> Result<WatershedRes
         check_range("threshold", t, -1e12, 1e12, "a finite value of H·R")?;
     }
     check_range("min-marker", p.min_marker, 0.0, 1.0, "a fraction in 0..1")?;
-    let curv = principal_curvatures(sm.mesh());
-    Ok(segment_with(sm, &curv, p))
+    let curv = p.curvature.compute(sm);
+    let flood_curv = p
+        .flood_curvature
+        .filter(|&c| c != p.curvature)
+        .map(|c| c.compute(sm));
+    Ok(segment_with(sm, &curv, flood_curv.as_ref(), p))
 }
 
-/// [`segment`] with the curvature already computed (parameters already checked).
+/// [`segment`] with the curvature already computed (parameters already checked): `curv` for
+/// the markers, `flood_curv` (default `curv`) for the flood order.
 pub fn segment_with(
     sm: &SegmentMesh<'_>,
     curv: &Curvature,
+    flood_curv: Option<&Curvature>,
     p: &WatershedParams,
 ) -> WatershedResult {
     let t = sm.topology();
@@ -139,7 +200,29 @@ pub fn segment_with(
         }
         components(t, &m, area, min_area)
     };
+    let peaks = match (p.threshold, p.k, p.markers) {
+        (None, Some(k), MarkerRule::Persistence { min_area: part }) if !p.merge => {
+            Some(super::peaks::persistent_peaks(
+                &h,
+                area,
+                &used,
+                |v| t.vertex_neighbors(v),
+                k,
+                part * total_area,
+            ))
+        }
+        _ => None,
+    };
     let (threshold, (mut comp, comp_area)) = match (p.threshold, p.k) {
+        _ if peaks.is_some() => {
+            // The flood starts from the peak vertices; the markers are filled in after it.
+            let peaks = peaks.as_deref().unwrap_or_default();
+            let mut comp = vec![u32::MAX; nv];
+            for (i, pk) in peaks.iter().enumerate() {
+                comp[pk.vertex as usize] = i as u32;
+            }
+            (lowest_saddle(peaks, &h), (comp, vec![0.0; peaks.len()]))
+        }
         (Some(th), _) => (th, clean(th)),
         (None, None) => (0.0, clean(0.0)),
         (None, Some(k)) => {
@@ -202,9 +285,38 @@ pub fn segment_with(
         }
     }
     let markers = marker_ids.len();
-    let mut vertex_label = flood(t, &h, &comp, &used, markers as u32);
+    let hf = flood_curv.map(|c| {
+        let mut x: Vec<f64> = c.mean().iter().map(|x| x * r).collect();
+        orient_outward(sm, &mut x);
+        x
+    });
+    let hf = hf.as_ref().unwrap_or(&h);
+    let mut vertex_label = flood(t, hf, &comp, &used, markers as u32);
+    if let Some(peaks) = &peaks {
+        // Each peak's marker is its region above its saddle, which is exactly what its basin
+        // floods before meeting another; a survivor's, above the highest saddle of the others.
+        let high = peaks
+            .iter()
+            .map(|p| p.saddle)
+            .filter(|s| s.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
+        comp.fill(u32::MAX);
+        for v in 0..nv {
+            let l = vertex_label[v];
+            if let Some(pk) = peaks.get(l as usize) {
+                let level = if pk.saddle.is_finite() {
+                    pk.saddle
+                } else {
+                    high
+                };
+                if h[v] > level || v == pk.vertex as usize {
+                    comp[v] = l;
+                }
+            }
+        }
+    }
     if let Some(k) = p.k.filter(|_| p.merge) {
-        merge_basins(t, &h, area, &mut vertex_label, k);
+        merge_basins(t, hf, area, &mut vertex_label, k);
     }
     let faces = sm.mesh().faces();
     let majority = |l: [u32; 3]| -> u32 {
@@ -234,6 +346,21 @@ pub fn segment_with(
         threshold,
         markers,
         mean_curvature: h,
+    }
+}
+
+/// The lowest finite saddle of `peaks` (the threshold reported for the persistence rule), or
+/// the highest peak's H when none is finite.
+fn lowest_saddle(peaks: &[super::peaks::Peak], h: &[f64]) -> f64 {
+    let finite = peaks.iter().map(|p| p.saddle).filter(|s| s.is_finite());
+    let low = finite.fold(f64::INFINITY, f64::min);
+    if low.is_finite() {
+        low
+    } else {
+        peaks
+            .iter()
+            .map(|p| h[p.vertex as usize])
+            .fold(0.0, f64::max)
     }
 }
 
@@ -470,16 +597,19 @@ fn flood(
 ) -> Vec<u32> {
     let n = h.len();
     let mut label: Vec<u32> = markers.to_vec();
-    // Max-heap on H (order-preserving integer key), ties to the lower vertex.
+    // Max-heap on H (order-preserving integer key); among equal H the earliest push wins, so
+    // a vertex goes to the basin that reached it first (a seed's neighbours to the seed).
     let key = |x: f64| -> u64 {
         let b = x.to_bits();
         if b >> 63 == 1 { !b } else { b | (1 << 63) }
     };
-    let mut heap: BinaryHeap<(u64, std::cmp::Reverse<u32>, u32)> = BinaryHeap::new();
-    let push_neighbors = |v: usize, label: &[u32], heap: &mut BinaryHeap<_>| {
+    let mut heap: BinaryHeap<(u64, std::cmp::Reverse<u64>, u32, u32)> = BinaryHeap::new();
+    let mut seq = 0u64;
+    let mut push_neighbors = |v: usize, label: &[u32], heap: &mut BinaryHeap<_>| {
         for &u in t.vertex_neighbors(v) {
             if label[u as usize] == u32::MAX {
-                heap.push((key(h[u as usize]), std::cmp::Reverse(u), label[v]));
+                heap.push((key(h[u as usize]), std::cmp::Reverse(seq), u, label[v]));
+                seq += 1;
             }
         }
     };
@@ -494,7 +624,7 @@ fn flood(
     order.sort_unstable_by(|&a, &b| h[b as usize].total_cmp(&h[a as usize]).then(a.cmp(&b)));
     let mut cursor = 0;
     loop {
-        while let Some((_, std::cmp::Reverse(v), l)) = heap.pop() {
+        while let Some((_, _, v, l)) = heap.pop() {
             if label[v as usize] != u32::MAX {
                 continue;
             }

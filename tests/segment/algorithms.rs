@@ -6,7 +6,7 @@ use nimbus::segment::bottom_up::{self, BottomUpParams, Score};
 use nimbus::segment::labels::is_canonical;
 use nimbus::segment::lloyd::{self, Init, LloydParams};
 use nimbus::segment::top_down::{self, TopDownParams};
-use nimbus::segment::watershed::{self, WatershedParams};
+use nimbus::segment::watershed::{self, MarkerRule, WatershedParams};
 use nimbus::segment::{Distance, Method, SegmentError, SegmentMesh};
 
 use super::{segments_connected, two_blobs};
@@ -243,16 +243,22 @@ fn sampled_first_pick_is_close_to_the_exact_one() {
     }
 }
 
+fn l_of(r: &watershed::WatershedResult, f: usize) -> u32 {
+    r.segmentation.labels[f]
+}
+
 #[test]
 fn watershed_separates_two_bumps() {
     let bump =
         |x: f64, y: f64, cx: f64| 4.0 * (-((x - cx).powi(2) + (y - 8.0).powi(2)) / 6.0).exp();
     let m = shapes::grid(32, 16, |x, y| bump(x, y, 8.0) + bump(x, y, 24.0));
     let sm = SegmentMesh::new(&m);
+    // The threshold rule: markers are the convex caps above one threshold.
     let r = watershed::segment(
         &sm,
         &WatershedParams {
             k: Some(2),
+            markers: MarkerRule::Threshold,
             ..Default::default()
         },
     )
@@ -269,6 +275,29 @@ fn watershed_separates_two_bumps() {
     // The markers sit on the bumps, not in the valley.
     assert_ne!(r.face_markers.labels[face_at(8, 8)], 0);
     assert_eq!(r.face_markers.labels[face_at(16, 8)], 0);
+    // The default persistence rule: the two peaks seed the basins, and each peak's marker is
+    // its region above the saddle between them (the other's, here the whole rest of the grid
+    // above that level, includes the valley).
+    let r = watershed::segment(
+        &sm,
+        &WatershedParams {
+            k: Some(2),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(r.markers, 2);
+    assert_eq!(r.segmentation.count, 2);
+    assert_ne!(l_of(&r, face_at(8, 8)), l_of(&r, face_at(24, 8)));
+    assert_eq!(l_of(&r, face_at(7, 8)), l_of(&r, face_at(8, 8)));
+    assert_eq!(l_of(&r, face_at(25, 8)), l_of(&r, face_at(24, 8)));
+    let fm = &r.face_markers.labels;
+    assert_ne!(fm[face_at(8, 8)], fm[face_at(24, 8)]);
+    assert!(
+        r.threshold < 0.0,
+        "the saddle is in the concave ring: {}",
+        r.threshold
+    );
     // The same with basin merging from the finest markers.
     let merged = watershed::segment(
         &sm,

@@ -1,10 +1,12 @@
-//! The Rusinkiewicz estimator against the analytic meshes of `$NIMBUS_DATA/curvature`, with
-//! the bar its README proposes (at or below the reference implementation's errors).
+//! The curvature estimators against the analytic meshes of `$NIMBUS_DATA/curvature`:
+//! Rusinkiewicz with the bar its README proposes (at or below the reference implementation's
+//! errors), and the k-ring quadric fit against the README's libigl quadric rows.
 
 use std::path::Path;
 
-use nimbus::mesh::load_mesh;
-use nimbus::segment::curvature::principal_curvatures;
+use nimbus::mesh::{Topology, load_mesh};
+use nimbus::segment::curvature::{Curvature, principal_curvatures};
+use nimbus::segment::curvature_fit::quadric_curvatures;
 
 use crate::mesh::data_dir;
 
@@ -29,10 +31,25 @@ fn truth(path: &Path) -> Vec<(f64, f64)> {
 
 /// (k1 RMS, k1 max, k2 RMS, k2 max) of the relative errors, as the README defines them.
 fn errors(name: &str) -> Option<[f64; 4]> {
+    errors_of(name, "rusinkiewicz", principal_curvatures)
+}
+
+/// [`errors`] of the quadric fit over `rings` rings.
+fn quadric_errors(name: &str, rings: usize) -> Option<[f64; 4]> {
+    errors_of(name, &format!("quadric r{rings}"), |m| {
+        quadric_curvatures(m, &Topology::new(m), rings)
+    })
+}
+
+fn errors_of(
+    name: &str,
+    method: &str,
+    estimate: impl Fn(&nimbus::mesh::Mesh) -> Curvature,
+) -> Option<[f64; 4]> {
     let path = data_dir("curvature")?.join(name);
     let mesh = load_mesh(&path).unwrap().mesh;
     let t = truth(&path);
-    let c = principal_curvatures(&mesh);
+    let c = estimate(&mesh);
     let (mut s1, mut m1, mut s2, mut m2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for (v, &(a, b)) in t.iter().enumerate() {
         let scale = a.abs().max(b.abs());
@@ -46,7 +63,7 @@ fn errors(name: &str) -> Option<[f64; 4]> {
     let n = t.len() as f64;
     let e = [(s1 / n).sqrt(), m1, (s2 / n).sqrt(), m2];
     eprintln!(
-        "{name}: k1 RMS {:.3e} max {:.3e}, k2 RMS {:.3e} max {:.3e}",
+        "{name} {method}: k1 RMS {:.3e} max {:.3e}, k2 RMS {:.3e} max {:.3e}",
         e[0], e[1], e[2], e[3]
     );
     Some(e)
@@ -95,5 +112,61 @@ fn jittered_torus_at_or_below_the_reference() {
     at_or_below(
         "torus_R2_r0.5_128x32_jitter0.3.ply",
         [2.42e-02, 1.14e-01, 2.96e-02, 1.73e-01],
+    );
+}
+
+/// Checks `quadric_errors(name, rings)` against the README's libigl row for the same ring
+/// count, within `slack` (a fraction).
+fn quadric_near(name: &str, rings: usize, reference: [f64; 4], slack: f64) {
+    let Some(e) = quadric_errors(name, rings) else {
+        return;
+    };
+    for (i, (&got, &bar)) in e.iter().zip(&reference).enumerate() {
+        assert!(
+            got <= bar * (1.0 + slack),
+            "{name} r{rings}: error {i} is {got:.3e}, over libigl's {bar:.3e}"
+        );
+    }
+}
+
+// The quadric fit is a different estimator from libigl's (its own frame and neighbour
+// filter), but it fits the same surface over the same rings, so its errors should match the
+// README's libigl rows: within 2 % on the regular meshes (float rounding), 10 % on the
+// jittered torus.
+#[test]
+fn quadric_fit_on_the_sphere_matches_libigl() {
+    quadric_near(
+        "sphere_ico5.ply",
+        5,
+        [7.25e-03, 7.76e-03, 6.23e-03, 7.70e-03],
+        0.02,
+    );
+    quadric_near(
+        "sphere_ico5.ply",
+        2,
+        [1.40e-03, 1.51e-03, 1.13e-03, 1.51e-03],
+        0.02,
+    );
+}
+
+#[test]
+fn quadric_fit_on_the_ellipsoid_and_tori_matches_libigl() {
+    quadric_near(
+        "ellipsoid_3_2_1.ply",
+        5,
+        [1.10e-02, 3.25e-02, 4.87e-03, 2.13e-02],
+        0.02,
+    );
+    quadric_near(
+        "torus_R2_r0.5_512x128.ply",
+        5,
+        [1.18e-02, 1.24e-02, 1.51e-03, 3.32e-03],
+        0.02,
+    );
+    quadric_near(
+        "torus_R2_r0.5_128x32_jitter0.3.ply",
+        5,
+        [2.03e-01, 2.35e-01, 2.28e-02, 6.18e-02],
+        0.10,
     );
 }
