@@ -17,7 +17,7 @@ use nimbus::segment::bottom_up::{BottomUpParams, Score};
 use nimbus::segment::lloyd::LloydParams;
 use nimbus::segment::metrics::{EvalMesh, RandIndex, Scores, mean_scores};
 use nimbus::segment::top_down::{self, TopDownParams};
-use nimbus::segment::watershed::{CurvatureEstimate, MarkerRule, WatershedParams};
+use nimbus::segment::watershed::{CurvatureEstimate, Height, MarkerRule, WatershedParams};
 use nimbus::segment::{Distance, Method, SegmentMesh};
 
 fn data_dir() -> PathBuf {
@@ -29,7 +29,7 @@ fn data_dir() -> PathBuf {
 /// Watershed defaults, with `WS_SMOOTH`, `WS_MORPH`, `WS_MIN` overrides for experiments,
 /// `WS_CURV` / `WS_FLOOD` for the markers' / the flood's curvature (`tensor`, or the number of
 /// rings of the quadric fit), `WS_PERSIST` (the persistence rule's smallest part; 0: the
-/// threshold rule) and `WS_MERGE=1`.
+/// threshold rule), `WS_HEIGHT` (`mean` or `k2`) and `WS_MERGE=1`.
 fn watershed_params(k: usize) -> WatershedParams {
     let env = |n: &str| std::env::var(n).ok().and_then(|v| v.parse::<f64>().ok());
     let curv = |n: &str| {
@@ -47,6 +47,11 @@ fn watershed_params(k: usize) -> WatershedParams {
         morphology: env("WS_MORPH").map_or(d.morphology, |v| v as usize),
         min_marker: env("WS_MIN").unwrap_or(d.min_marker),
         merge: env("WS_MERGE").map_or(d.merge, |v| v != 0.0),
+        height: match std::env::var("WS_HEIGHT").as_deref() {
+            Ok("mean") => Height::Mean,
+            Ok("k2") => Height::MinCurvature,
+            _ => d.height,
+        },
         markers: match (env("WS_PERSIST"), d.markers) {
             (Some(v), _) if v <= 0.0 => MarkerRule::Threshold,
             (Some(v), _) => MarkerRule::Persistence { min_area: v },

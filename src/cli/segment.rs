@@ -29,7 +29,7 @@ pub(crate) struct SegmentArgs {
     /// Lloyd refinement rounds N (default 10).
     #[arg(long)]
     iterations: Option<u32>,
-    /// Bottom-up: stop when the next score exceeds S; watershed: marker threshold on H·R.
+    /// Bottom-up: stop when the next score exceeds S; watershed: marker threshold on k2·R.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     threshold: Option<f64>,
     /// Random seed (default 0).

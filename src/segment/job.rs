@@ -132,7 +132,7 @@ pub struct JobSpec {
     pub distance: Option<Distance>,
     /// Lloyd refinement rounds N (default 10).
     pub iterations: Option<u32>,
-    /// Bottom-up: stop above this score; watershed: the marker threshold on H·R.
+    /// Bottom-up: stop above this score; watershed: the marker threshold on k2·R.
     pub threshold: Option<Finite>,
     /// Random seed (top-down sampling, Lloyd init; default 0).
     pub seed: Option<u64>,

@@ -1,13 +1,15 @@
 //! Curvature watershed (paper Section III-C, after Page et al.).
 //!
-//! 1. Principal curvatures per vertex ([`super::curvature`]); the quantity thresholded is the
-//!    **mean curvature** H = (k1 + k2) / 2, positive where the surface is convex with respect to
-//!    the outward normal (on a closed mesh wound inward, the sign is corrected per component;
-//!    an open mesh such as a tooth cap keeps its winding's sign). It is made dimensionless as H·R, R = sqrt(area / 4π) (the radius of
-//!    a sphere with the mesh's area; a sphere has H·R = 1), so thresholds do not depend on the
-//!    mesh's units. Optionally smoothed first: `smoothing` rounds of replacing each vertex's
-//!    value by the mean over itself and its neighbours.
-//! 2. Markers: vertices with H·R > threshold.
+//! 1. Principal curvatures per vertex ([`super::curvature`]); the height thresholded and
+//!    flooded is by default the **minimum principal curvature** k2 ([`Height`]; the mean
+//!    curvature H = (k1 + k2) / 2 is the alternative), positive where the surface is convex
+//!    with respect to the outward normal (on a closed mesh wound inward, the sign is corrected
+//!    per component; an open mesh such as a tooth cap keeps its winding's sign). It is made
+//!    dimensionless as k2·R, R = sqrt(area / 4π) (the radius of a sphere with the mesh's
+//!    area; a sphere has k2·R = H·R = 1), so thresholds do not depend on the mesh's units.
+//!    Optionally smoothed first: `smoothing` rounds of replacing each vertex's value by the
+//!    mean over itself and its neighbours.
+//! 2. Markers: vertices with a height above the threshold.
 //! 3. Mathematical morphology on the vertex graph: an opening (erode, dilate) removes thin
 //!    spurs and isolated vertices, a closing (dilate, erode) fills pinholes; marker
 //!    components smaller than `min_marker` (a fraction of the total area) are dropped.
@@ -47,7 +49,7 @@ use super::{Result, SegmentMesh, Segmentation, check_range};
 pub struct WatershedParams {
     /// Target number of basins (picks the threshold when `threshold` is `None`).
     pub k: Option<usize>,
-    /// Markers are vertices with H·R above this (dimensionless; see the module docs).
+    /// Markers are vertices with a height (k2·R or H·R) above this (see the module docs).
     pub threshold: Option<f64>,
     /// Rounds of neighbour averaging of H before thresholding (default 0: on the benchmark
     /// meshes the raw Rusinkiewicz estimate scores best).
@@ -66,6 +68,8 @@ pub struct WatershedParams {
     pub flood_curvature: Option<CurvatureEstimate>,
     /// How markers are chosen for a given k (ignored with a threshold or without k).
     pub markers: MarkerRule,
+    /// The height: mean or minimum principal curvature.
+    pub height: Height,
 }
 
 /// Which per-vertex curvature the watershed uses.
@@ -86,6 +90,38 @@ impl CurvatureEstimate {
                 quadric_curvatures(sm.mesh(), sm.topology(), rings)
             }
         }
+    }
+}
+
+/// The per-vertex height the watershed thresholds and floods (dimensionless, times R).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Height {
+    /// The mean curvature H = (k1 + k2) / 2.
+    Mean,
+    /// The minimum principal curvature k2: the minima rule (Hoffman and Richards) puts part
+    /// boundaries along lines of negative minimum curvature, and k2 is near 0 along a limb
+    /// (a cylinder) but strongly negative at the crease where it joins the body, so basins
+    /// stop at creases rather than in the shallow valleys of H on a body's flank.
+    MinCurvature,
+}
+
+impl Height {
+    /// This height of `c` times `r`, with the curvature of the vertices in `flip` negated
+    /// (negating swaps the principal curvatures: the minimum becomes −k1).
+    fn of(self, c: &Curvature, flip: &[bool], r: f64) -> Vec<f64> {
+        (0..c.k1.len())
+            .map(|v| {
+                let (k1, k2) = if flip[v] {
+                    (-c.k2[v], -c.k1[v])
+                } else {
+                    (c.k1[v], c.k2[v])
+                };
+                r * match self {
+                    Height::Mean => 0.5 * (k1 + k2),
+                    Height::MinCurvature => k2,
+                }
+            })
+            .collect()
     }
 }
 
@@ -116,6 +152,7 @@ impl Default for WatershedParams {
             curvature: CurvatureEstimate::Tensor,
             flood_curvature: None,
             markers: MarkerRule::Persistence { min_area: 0.02 },
+            height: Height::MinCurvature,
         }
     }
 }
@@ -130,11 +167,12 @@ pub struct WatershedResult {
     /// Per face: 0 when not a marker face, else 1 + marker component of its corners' majority;
     /// canonical. For drawing the paper's Figure 6.
     pub face_markers: Segmentation,
-    /// The threshold used (on H·R).
+    /// The threshold used (on the height; with the persistence rule, the lowest saddle).
     pub threshold: f64,
     /// The number of markers that seeded basins.
     pub markers: usize,
-    /// The (smoothed, dimensionless) mean curvature per vertex.
+    /// The (smoothed, dimensionless) height per vertex: k2·R by default, H·R with
+    /// [`Height::Mean`].
     pub mean_curvature: Vec<f64>,
 }
 
@@ -148,7 +186,7 @@ pub fn segment(sm: &SegmentMesh<'_>, p: &WatershedParams) -> Result<WatershedRes
         sm.check_k(k)?;
     }
     if let Some(t) = p.threshold {
-        check_range("threshold", t, -1e12, 1e12, "a finite value of H·R")?;
+        check_range("threshold", t, -1e12, 1e12, "a finite value of k2·R or H·R")?;
     }
     check_range("min-marker", p.min_marker, 0.0, 1.0, "a fraction in 0..1")?;
     let curv = p.curvature.compute(sm);
@@ -171,8 +209,8 @@ pub fn segment_with(
     let nv = sm.mesh().vertex_count();
     let total_area: f64 = sm.areas().iter().sum();
     let r = (total_area / (4.0 * std::f64::consts::PI)).sqrt();
-    let mut h: Vec<f64> = curv.mean().iter().map(|x| x * r).collect();
-    orient_outward(sm, &mut h);
+    let flip = inward_vertices(sm);
+    let mut h = p.height.of(curv, &flip, r);
     let used = used_vertices(sm);
     for _ in 0..p.smoothing {
         h = (0..nv)
@@ -285,11 +323,7 @@ pub fn segment_with(
         }
     }
     let markers = marker_ids.len();
-    let hf = flood_curv.map(|c| {
-        let mut x: Vec<f64> = c.mean().iter().map(|x| x * r).collect();
-        orient_outward(sm, &mut x);
-        x
-    });
+    let hf = flood_curv.map(|c| p.height.of(c, &flip, r));
     let hf = hf.as_ref().unwrap_or(&h);
     let mut vertex_label = flood(t, hf, &comp, &used, markers as u32);
     if let Some(peaks) = &peaks {
@@ -479,13 +513,15 @@ fn merge_basins(t: &crate::mesh::Topology, h: &[f64], area: &[f64], label: &mut 
     }
 }
 
-/// On a closed mesh, the winding decides the sign of the curvature. A closed component whose
-/// faces wind inward (negative enclosed volume) has its curvature negated, so "convex" always
-/// means convex with respect to the outward normal. Open meshes keep their winding's sign.
-fn orient_outward(sm: &SegmentMesh<'_>, h: &mut [f64]) {
+/// On a closed mesh, the winding decides the sign of the curvature. The vertices of a closed
+/// component whose faces wind inward (negative enclosed volume) are marked, so that their
+/// curvature is negated and "convex" always means convex with respect to the outward normal.
+/// Open meshes keep their winding's sign.
+fn inward_vertices(sm: &SegmentMesh<'_>) -> Vec<bool> {
     let t = sm.topology();
+    let mut flip = vec![false; sm.mesh().vertex_count()];
     if !t.is_closed() {
-        return;
+        return flip;
     }
     let mesh = sm.mesh();
     let comp = t.face_components();
@@ -494,7 +530,6 @@ fn orient_outward(sm: &SegmentMesh<'_>, h: &mut [f64]) {
         let [a, b, d] = mesh.triangle(f);
         volume[c as usize] += a.dot(b.cross(d)) / 6.0;
     }
-    let mut flip = vec![false; h.len()];
     for (f, tri) in mesh.faces().iter().enumerate() {
         if volume[comp[f] as usize] < 0.0 {
             for &v in tri {
@@ -502,11 +537,7 @@ fn orient_outward(sm: &SegmentMesh<'_>, h: &mut [f64]) {
             }
         }
     }
-    for (x, &fl) in h.iter_mut().zip(&flip) {
-        if fl {
-            *x = -*x;
-        }
-    }
+    flip
 }
 
 fn used_vertices(sm: &SegmentMesh<'_>) -> Vec<bool> {

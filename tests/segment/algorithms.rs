@@ -6,7 +6,7 @@ use nimbus::segment::bottom_up::{self, BottomUpParams, Score};
 use nimbus::segment::labels::is_canonical;
 use nimbus::segment::lloyd::{self, Init, LloydParams};
 use nimbus::segment::top_down::{self, TopDownParams};
-use nimbus::segment::watershed::{self, MarkerRule, WatershedParams};
+use nimbus::segment::watershed::{self, Height, MarkerRule, WatershedParams};
 use nimbus::segment::{Distance, Method, SegmentError, SegmentMesh};
 
 use super::{segments_connected, two_blobs};
@@ -253,12 +253,13 @@ fn watershed_separates_two_bumps() {
         |x: f64, y: f64, cx: f64| 4.0 * (-((x - cx).powi(2) + (y - 8.0).powi(2)) / 6.0).exp();
     let m = shapes::grid(32, 16, |x, y| bump(x, y, 8.0) + bump(x, y, 24.0));
     let sm = SegmentMesh::new(&m);
-    // The threshold rule: markers are the convex caps above one threshold.
+    // The threshold rule on H: markers are the convex caps above one threshold.
     let r = watershed::segment(
         &sm,
         &WatershedParams {
             k: Some(2),
             markers: MarkerRule::Threshold,
+            height: Height::Mean,
             ..Default::default()
         },
     )
@@ -422,7 +423,7 @@ fn watershed_curvature_is_convex_positive_whatever_the_winding() {
     for m in [&sphere, &inward] {
         let sm = SegmentMesh::new(m);
         let r = watershed::segment(&sm, &WatershedParams::default()).unwrap();
-        // The unit sphere has H·R = 1 everywhere.
+        // The unit sphere has k2·R = H·R = 1 everywhere.
         assert!(
             r.mean_curvature.iter().all(|&h| (h - 1.0).abs() < 0.05),
             "{:?}",

@@ -170,3 +170,31 @@ fn quadric_fit_on_the_ellipsoid_and_tori_matches_libigl() {
         0.10,
     );
 }
+
+/// The watershed's height is the same whichever way a closed mesh is wound: on the torus
+/// (where k1 and k2 differ) the inward copy's k2·R must equal the outward one's, not −k1·R.
+/// (The labels are not compared: the torus is symmetric, so float noise decides ties.)
+#[test]
+fn watershed_height_ignores_the_winding() {
+    use nimbus::segment::SegmentMesh;
+    use nimbus::segment::watershed::{self, Height, WatershedParams};
+    let Some(dir) = data_dir("curvature") else {
+        return;
+    };
+    let torus = load_mesh(&dir.join("torus_R2_r0.5_128x32.ply"))
+        .unwrap()
+        .mesh;
+    let inward = torus.with_flipped(&vec![true; torus.face_count()]);
+    for height in [Height::MinCurvature, Height::Mean] {
+        let p = WatershedParams {
+            k: Some(4),
+            height,
+            ..Default::default()
+        };
+        let a = watershed::segment(&SegmentMesh::new(&torus), &p).unwrap();
+        let b = watershed::segment(&SegmentMesh::new(&inward), &p).unwrap();
+        for (x, y) in a.mean_curvature.iter().zip(&b.mean_curvature) {
+            assert!((x - y).abs() < 1e-9, "{height:?}: {x} vs {y}");
+        }
+    }
+}
