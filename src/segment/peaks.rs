@@ -1,15 +1,16 @@
-//! Watershed markers by persistence: the k maxima of H whose convex regions survive longest.
+//! Watershed markers by persistence: the k maxima of the height h (the watershed's k2·R or
+//! H·R) whose convex regions survive longest.
 //!
-//! Sweep a level down from the highest H: the vertices above it form regions (superlevel
+//! Sweep a level down from the highest h: the vertices above it form regions (superlevel
 //! sets) that are born at local maxima and merge at saddles. When two regions meet, the one
-//! with the lower peak dies there (the elder rule), and its **persistence** is its peak's H
-//! minus the saddle's H: how far it stands above the valley separating it from a more convex
+//! with the lower peak dies there (the elder rule), and its **persistence** is its peak's h
+//! minus the saddle's h: how far it stands above the valley separating it from a more convex
 //! region. A limb or handle rises from its body across a concave neck, so it persists; a
 //! bump on a flank or faceting noise merges almost at once. The peaks that never die (one per
 //! mesh component) persist forever. The k most persistent peaks seed the flood, so the
 //! flood's basins are the k regions that stay separate for the largest range of levels.
 //!
-//! One union-find sweep over the vertices sorted by H: O(n log n).
+//! One union-find sweep over the vertices sorted by h: O(n log n).
 
 /// A selected maximum: its vertex and the level of the saddle where its region merged with
 /// a more convex one (`-inf` for the highest peak of a mesh component).
@@ -17,7 +18,7 @@
 pub struct Peak {
     /// The vertex at the top.
     pub vertex: u32,
-    /// H at the saddle where it dies.
+    /// The height at the saddle where it dies.
     pub saddle: f64,
 }
 

@@ -18,10 +18,10 @@
 //!    its corners (ties to the lowest label).
 //!
 //! With `k` and no threshold, by default ([`MarkerRule::Persistence`]) the k most persistent
-//! maxima of H seed the flood ([`super::peaks`]): the convex regions that stand highest above
+//! maxima of the height seed the flood ([`super::peaks`]): the convex regions that stand highest above
 //! the concave valleys separating them from more convex ones, among those reaching a minimum
 //! area; each marker is then the peak's region above its saddle. With
-//! [`MarkerRule::Threshold`], the threshold is chosen among 24 quantiles of H: the one whose
+//! [`MarkerRule::Threshold`], the threshold is chosen among 24 quantiles of the height: the one whose
 //! k-th largest cleaned marker component is largest (k substantial convex regions rather
 //! than k specks; when no quantile gives k, the one with most markers), and then only the k
 //! largest marker components (by area) seed basins. With [`WatershedParams::merge`], the
@@ -51,7 +51,7 @@ pub struct WatershedParams {
     pub k: Option<usize>,
     /// Markers are vertices with a height (k2·R or H·R) above this (see the module docs).
     pub threshold: Option<f64>,
-    /// Rounds of neighbour averaging of H before thresholding (default 0: on the benchmark
+    /// Rounds of neighbour averaging of the height before thresholding (default 0: on the benchmark
     /// meshes the raw Rusinkiewicz estimate scores best).
     pub smoothing: usize,
     /// Opening and closing radius in vertex rings (0 disables the morphology).
@@ -131,7 +131,7 @@ pub enum MarkerRule {
     /// The threshold (of 24 quantiles) whose k-th largest cleaned marker is largest, then
     /// the k largest markers.
     Threshold,
-    /// The k most persistent maxima of H, each a one-vertex marker ([`super::peaks`]);
+    /// The k most persistent maxima of the height, each a one-vertex marker ([`super::peaks`]);
     /// maxima whose region, where it merges with a more convex one, has less than
     /// `min_area` (a fraction of the total area) come last.
     Persistence {

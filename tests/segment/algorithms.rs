@@ -431,3 +431,44 @@ fn watershed_curvature_is_convex_positive_whatever_the_winding() {
         );
     }
 }
+
+#[test]
+fn watershed_and_quadric_fit_ignore_the_thread_count() {
+    use nimbus::segment::curvature_fit::quadric_curvatures;
+    use nimbus::segment::watershed::CurvatureEstimate;
+    let m = synthetic::molar(&synthetic::MolarShape::default());
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let sm = SegmentMesh::new(&m);
+            let c = quadric_curvatures(&m, sm.topology(), 3);
+            let labels: Vec<Vec<u32>> = [CurvatureEstimate::Tensor, CurvatureEstimate::Quadric(3)]
+                .into_iter()
+                .map(|curvature| {
+                    let p = WatershedParams {
+                        k: Some(6),
+                        curvature,
+                        ..Default::default()
+                    };
+                    watershed::segment(&sm, &p).unwrap().segmentation.labels
+                })
+                .collect();
+            (c.k1, c.k2, labels)
+        })
+    };
+    let (a, b) = (run(1), run(3));
+    assert!(
+        a.0.iter()
+            .zip(&b.0)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    );
+    assert!(
+        a.1.iter()
+            .zip(&b.1)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    );
+    assert_eq!(a.2, b.2);
+}
