@@ -11,7 +11,7 @@
 //! - [`top_down`]: k representatives (after Katz and Tal), geometric, geodesic or Katz and
 //!   Tal's angular distance ([`angular`]);
 //! - [`watershed`]: curvature markers and a priority flood (after Page et al.), on the
-//!   per-vertex curvature of [`curvature`];
+//!   per-vertex curvature of [`curvature`] or the larger-scale [`curvature_fit`];
 //! - [`lloyd`]: Lloyd's k-means, geometric, geodesic or angular;
 //! - [`metrics`]: Rand index, cut discrepancy, Hamming distance and consistency errors, as
 //!   the benchmark's `segEval` computes them;
@@ -20,10 +20,12 @@
 pub mod angular;
 pub mod bottom_up;
 pub mod curvature;
+pub mod curvature_fit;
 pub mod job;
 pub mod labels;
 pub mod lloyd;
 pub mod metrics;
+pub mod peaks;
 pub mod top_down;
 pub mod watershed;
 
