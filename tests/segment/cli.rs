@@ -305,3 +305,49 @@ fn bundled_tooth_scene_checks() {
     let o = run(&["check", p.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn bundled_tooth_scene_renders_the_papers_figures() {
+    // The whole comparison on a fresh clone: every job's four files (and the watershed's
+    // marker figure), with the segment counts the jobs ask for.
+    let dir = tempfile::tempdir().unwrap();
+    let p = crate::util::root().join("scenes/tooth-segmentation.toml");
+    let o = run(&[
+        "render",
+        p.to_str().unwrap(),
+        "-o",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let jobs = [
+        ("bottom-up", None),
+        ("bottom-up-plane-fit-k10", Some(10)),
+        ("top-down-geometric-k20", Some(20)),
+        ("top-down-geodesic-k20", Some(20)),
+        ("top-down-geometric-k10", Some(10)),
+        ("top-down-geodesic-k10", Some(10)),
+        ("watershed-k4", Some(4)),
+        ("lloyd-geometric-k10-n1", Some(10)),
+        ("lloyd-geometric-k10-n4", Some(10)),
+    ];
+    for (tag, k) in jobs {
+        for ext in ["seg", "ply", "png", "json"] {
+            let f = dir.path().join(format!("synthetic-molar.{tag}.{ext}"));
+            assert!(f.is_file(), "{}", f.display());
+        }
+        let json = std::fs::read_to_string(dir.path().join(format!("synthetic-molar.{tag}.json")));
+        let v: serde_json::Value = serde_json::from_str(&json.unwrap()).unwrap();
+        let segments = v["segments"].as_u64().unwrap();
+        match k {
+            Some(k) => assert_eq!(segments, k, "{tag}"),
+            // The paper's threshold run gives many small segments.
+            None => assert!(segments > 20, "{tag}: {segments}"),
+        }
+    }
+    assert!(
+        dir.path()
+            .join("synthetic-molar.watershed-k4.markers.png")
+            .is_file()
+    );
+    assert!(dir.path().join("tooth-segmentation_00000.png").is_file());
+}
