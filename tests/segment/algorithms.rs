@@ -31,6 +31,11 @@ fn all_methods(k: usize) -> Vec<Method> {
     for d in [Distance::Geometric, Distance::Geodesic, Distance::Angular] {
         v.push(Method::TopDown(TopDownParams::new(k, d)));
         v.push(Method::Lloyd(LloydParams::new(k, d)));
+        v.push(Method::Lloyd(LloydParams {
+            init: Init::Farthest,
+            centre: Centre::Snap,
+            ..LloydParams::new(k, d)
+        }));
     }
     v
 }
