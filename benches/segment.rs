@@ -568,18 +568,7 @@ fn pick() {
             let t = Instant::now();
             let approx = top_down::first_pick(&sm, d, false, p.samples, p.candidates, 0);
             let ta = t.elapsed();
-            let sum = |f: u32| -> f64 {
-                match d {
-                    Distance::Geometric => {
-                        let c = sm.centroids();
-                        c.iter().map(|x| x.distance(c[f as usize])).sum()
-                    }
-                    graph => {
-                        let g = sm.graph_for(graph).expect("a graph distance");
-                        g.distance_sum(f, &mut Vec::new()).0
-                    }
-                }
-            };
+            let sum = |f: u32| top_down::distance_sum(&sm, d, f, &mut Vec::new());
             let (se, sa) = (sum(exact), sum(approx));
             println!(
                 "| {name} | {} | {d} | {exact} | {se:.1} | {approx} | {sa:.1} | {:.4} % | {} | {} |",

@@ -96,6 +96,19 @@ pub fn run(sm: &SegmentMesh<'_>, p: &TopDownParams) -> Result<TopDownResult> {
     })
 }
 
+/// The sum of `distance` from face `f` to every face it reaches (the quantity the first pick
+/// minimises); `buf` is scratch space for the shortest-path distances.
+pub fn distance_sum(sm: &SegmentMesh<'_>, distance: Distance, f: u32, buf: &mut Vec<f64>) -> f64 {
+    match sm.graph_for(distance) {
+        None => {
+            let c = sm.centroids();
+            let cf = c[f as usize];
+            c.iter().map(|&g| cf.distance(g)).sum()
+        }
+        Some(g) => g.distance_sum(f, buf).0,
+    }
+}
+
 /// The face minimising the sum of distances to all faces: exactly, or estimated from samples
 /// then refined over the best candidates (see the module docs). Ties go to the lowest index.
 pub fn first_pick(
@@ -113,20 +126,7 @@ pub fn first_pick(
     let largest = largest_component(comp, sm.topology().component_count());
     let in_scope = |f: usize| distance == Distance::Geometric || comp[f] == largest;
     let scope: Vec<u32> = (0..nf as u32).filter(|&f| in_scope(f as usize)).collect();
-    let exact_sum = |f: u32, buf: &mut Vec<f64>| -> f64 {
-        match distance {
-            Distance::Geometric => {
-                let cf = c[f as usize];
-                c.iter().map(|&g| cf.distance(g)).sum()
-            }
-            graph => {
-                sm.graph_for(graph)
-                    .expect("a graph distance")
-                    .distance_sum(f, buf)
-                    .0
-            }
-        }
-    };
+    let exact_sum = |f: u32, buf: &mut Vec<f64>| distance_sum(sm, distance, f, buf);
     let best = |cands: &[u32]| -> u32 {
         let sums: Vec<(f64, u32)> = cands
             .par_iter()

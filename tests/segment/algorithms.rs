@@ -314,18 +314,7 @@ fn sampled_first_pick_is_close_to_the_exact_one() {
     for d in [Distance::Geometric, Distance::Geodesic, Distance::Angular] {
         let exact = top_down::first_pick(&sm, d, true, 24, 6, 0);
         let approx = top_down::first_pick(&sm, d, false, 24, 6, 0);
-        let sum = |f: u32| -> f64 {
-            match d {
-                Distance::Geometric => {
-                    let c = sm.centroids();
-                    c.iter().map(|x| x.distance(c[f as usize])).sum()
-                }
-                graph => {
-                    let g = sm.graph_for(graph).unwrap();
-                    g.distance_sum(f, &mut Vec::new()).0
-                }
-            }
-        };
+        let sum = |f: u32| top_down::distance_sum(&sm, d, f, &mut Vec::new());
         let (se, sa) = (sum(exact), sum(approx));
         assert!(sa >= se - 1e-9);
         // The bench measures under 1 % on the real meshes; this small coarse cap is harder.
