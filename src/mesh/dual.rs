@@ -73,17 +73,15 @@ impl DualGraph {
         }
     }
 
-    /// The same adjacency with every edge weight replaced by `weight(from, to, distance)`
-    /// (`distance` = the centroid distance). `weight` must be symmetric and non-negative for
-    /// the result to be a distance; other measures (such as Katz and Tal's angular distance)
-    /// are built this way on the same rows.
-    pub fn reweighted(&self, weight: impl Fn(u32, u32, f64) -> f64) -> DualGraph {
-        let mut weights = Vec::with_capacity(self.weights.len());
-        for f in 0..self.node_count() {
-            for (g, w) in self.neighbors(f) {
-                weights.push(weight(f as u32, g, w));
-            }
-        }
+    /// The same adjacency with `weights` in the order [`DualGraph::neighbors`] lists the
+    /// entries, face by face (one per directed entry; both directions of an edge must agree,
+    /// and weights must be non-negative, for shortest paths to be a distance). Other measures
+    /// on the same rows, such as Katz and Tal's angular distance, are built this way.
+    ///
+    /// # Panics
+    /// When `weights` does not hold one weight per entry.
+    pub fn with_weights(&self, weights: Vec<f64>) -> DualGraph {
+        assert_eq!(weights.len(), self.weights.len(), "one weight per entry");
         DualGraph {
             offsets: self.offsets.clone(),
             targets: self.targets.clone(),
@@ -259,8 +257,11 @@ mod tests {
         let free = g.distances_from(&[0]);
         assert_eq!(&within[..4], &free[..4]);
         assert!(within[4..].iter().all(|d| d.is_infinite()));
-        // Reweighting by a constant scales every distance.
-        let doubled = g.reweighted(|_, _, w| 2.0 * w).distances_from(&[0]);
+        // Weights scaled by a constant scale every distance.
+        let twice: Vec<f64> = (0..g.node_count())
+            .flat_map(|f| g.neighbors(f).map(|(_, w)| 2.0 * w).collect::<Vec<_>>())
+            .collect();
+        let doubled = g.with_weights(twice).distances_from(&[0]);
         for (a, b) in doubled.iter().zip(&free) {
             assert!((a - 2.0 * b).abs() < 1e-12);
         }

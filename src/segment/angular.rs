@@ -84,20 +84,19 @@ pub fn angular_graph(sm: &SegmentMesh<'_>, w: AngularWeights) -> DualGraph {
     };
     let geo = sm.graph();
     let bends = Bends::new(sm);
-    let ang = |f: u32, g: u32| -> f64 {
-        let (bend, convex) = bends.bend(f, g);
-        if convex { w.convex * bend } else { bend }
-    };
-    let (mut sum_geo, mut sum_ang, mut n) = (0.0, 0.0, 0usize);
+    // Both terms per directed entry, in the graph's row order.
+    let mut steps = Vec::new();
+    let mut angles = Vec::new();
     for f in 0..geo.node_count() {
         for (g, d) in geo.neighbors(f) {
-            sum_geo += d;
-            sum_ang += ang(f as u32, g);
-            n += 1;
+            let (bend, convex) = bends.bend(f as u32, g);
+            steps.push(d);
+            angles.push(if convex { w.convex * bend } else { bend });
         }
     }
-    let mean_geo = if n > 0 { sum_geo / n as f64 } else { 0.0 };
-    let mean_ang = if n > 0 { sum_ang / n as f64 } else { 0.0 };
+    let n = steps.len().max(1) as f64;
+    let mean_geo = steps.iter().sum::<f64>() / n;
+    let mean_ang = angles.iter().sum::<f64>() / n;
     // A flat mesh (no bend anywhere) or one with no length leaves only the other term.
     let (a, b) = match (mean_geo > 0.0, mean_ang > 0.0) {
         (true, true) => (w.delta / mean_geo, (1.0 - w.delta) / mean_ang),
@@ -105,7 +104,12 @@ pub fn angular_graph(sm: &SegmentMesh<'_>, w: AngularWeights) -> DualGraph {
         (false, true) => (0.0, 1.0 / mean_ang),
         (false, false) => (0.0, 0.0),
     };
-    geo.reweighted(|f, g, d| a * d + b * ang(f, g))
+    let weights = steps
+        .iter()
+        .zip(&angles)
+        .map(|(d, t)| a * d + b * t)
+        .collect();
+    geo.with_weights(weights)
 }
 
 #[cfg(test)]
