@@ -310,10 +310,18 @@ fn geodesic(
     fill_unreached(sm, &centres, &mut label);
     let mut rounds = 0;
     for _ in 0..iterations {
+        // Innermost faces first; snapping serves the clusters that have none (no boundary)
+        // and every cluster with `Centre::Snap`.
+        let inner = match centre {
+            Centre::Inner => innermost(g, &label, k),
+            Centre::Snap => vec![None; k],
+        };
         let means = cluster_means(sm, k, &label);
-        // Snap each centre to its cluster's face nearest the cluster centroid.
         let mut best = vec![(f64::INFINITY, u32::MAX); k];
         for (f, &l) in label.iter().enumerate() {
+            if inner[l as usize].is_some() {
+                continue;
+            }
             if let Some(m) = means[l as usize] {
                 let d = c[f].distance_squared(m);
                 if d < best[l as usize].0 {
@@ -321,16 +329,11 @@ fn geodesic(
                 }
             }
         }
-        for (c, (_, f)) in centres.iter_mut().zip(&best) {
-            if *f != u32::MAX {
-                *c = *f;
-            }
-        }
-        if centre == Centre::Inner {
-            for (c, inner) in centres.iter_mut().zip(innermost(g, &label, k)) {
-                if let Some(f) = inner {
-                    *c = f;
-                }
+        for ((c, inner), (_, snapped)) in centres.iter_mut().zip(inner).zip(&best) {
+            if let Some(f) = inner {
+                *c = f;
+            } else if *snapped != u32::MAX {
+                *c = *snapped;
             }
         }
         rounds += 1;
