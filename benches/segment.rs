@@ -29,12 +29,18 @@ fn data_dir() -> PathBuf {
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"))
 }
 
+/// An experiment override: environment variable `name` parsed as `T` (absent or unparsable:
+/// `None`, so the library default applies).
+fn env<T: std::str::FromStr>(name: &str) -> Option<T> {
+    std::env::var(name).ok().and_then(|v| v.parse().ok())
+}
+
 /// Watershed defaults, with `WS_SMOOTH`, `WS_MORPH`, `WS_MIN` overrides for experiments,
 /// `WS_CURV` / `WS_FLOOD` for the markers' / the flood's curvature (`tensor`, or the number of
 /// rings of the quadric fit), `WS_PERSIST` (the persistence rule's smallest part; 0: the
 /// threshold rule), `WS_HEIGHT` (`mean` or `k2`) and `WS_MERGE=1`.
 fn watershed_params(k: usize) -> WatershedParams {
-    let env = |n: &str| std::env::var(n).ok().and_then(|v| v.parse::<f64>().ok());
+    let num = env::<f64>;
     let curv = |n: &str| {
         std::env::var(n).ok().map(|v| match v.parse::<usize>() {
             Ok(r) => CurvatureEstimate::Quadric(r),
@@ -46,16 +52,16 @@ fn watershed_params(k: usize) -> WatershedParams {
         curvature: curv("WS_CURV").unwrap_or(d.curvature),
         flood_curvature: curv("WS_FLOOD").or(d.flood_curvature),
         k: Some(k),
-        smoothing: env("WS_SMOOTH").map_or(d.smoothing, |v| v as usize),
-        morphology: env("WS_MORPH").map_or(d.morphology, |v| v as usize),
-        min_marker: env("WS_MIN").unwrap_or(d.min_marker),
-        merge: env("WS_MERGE").map_or(d.merge, |v| v != 0.0),
+        smoothing: num("WS_SMOOTH").map_or(d.smoothing, |v| v as usize),
+        morphology: num("WS_MORPH").map_or(d.morphology, |v| v as usize),
+        min_marker: num("WS_MIN").unwrap_or(d.min_marker),
+        merge: num("WS_MERGE").map_or(d.merge, |v| v != 0.0),
         height: match std::env::var("WS_HEIGHT").as_deref() {
             Ok("mean") => Height::Mean,
             Ok("k2") => Height::MinCurvature,
             _ => d.height,
         },
-        markers: match (env("WS_PERSIST"), d.markers) {
+        markers: match (num("WS_PERSIST"), d.markers) {
             (Some(v), _) if v <= 0.0 => MarkerRule::Threshold,
             (Some(v), _) => MarkerRule::Persistence { min_area: v },
             (None, m) => m,
@@ -66,7 +72,6 @@ fn watershed_params(k: usize) -> WatershedParams {
 
 /// Angular-distance defaults, with `ANG_DELTA`, `ANG_CONVEX` overrides for experiments.
 fn angular_weights() -> AngularWeights {
-    let env = |n: &str| std::env::var(n).ok().and_then(|v| v.parse::<f64>().ok());
     let d = AngularWeights::default();
     AngularWeights {
         delta: env("ANG_DELTA").unwrap_or(d.delta),
@@ -77,7 +82,6 @@ fn angular_weights() -> AngularWeights {
 /// Top-down defaults, with `TD_EXACT` (exact first pick up to this many faces), `TD_SAMPLES`
 /// and `TD_CANDIDATES` overrides for experiments.
 fn top_down_params(k: usize, distance: Distance) -> TopDownParams {
-    let env = |n: &str| std::env::var(n).ok().and_then(|v| v.parse::<usize>().ok());
     let d = TopDownParams::new(k, distance);
     TopDownParams {
         exact_max_faces: env("TD_EXACT").unwrap_or(d.exact_max_faces),
@@ -87,24 +91,14 @@ fn top_down_params(k: usize, distance: Distance) -> TopDownParams {
     }
 }
 
-/// Lloyd's initialisation, with an `LL_INIT` override for experiments.
+/// Lloyd defaults, with `LL_INIT` (random, kmeans++, farthest), `LL_CENTRE` (inner, snap) and
+/// `LL_N` (rounds) overrides for experiments.
 fn lloyd_params(k: usize, distance: Distance) -> LloydParams {
-    let init = std::env::var("LL_INIT")
-        .ok()
-        .and_then(|v| v.parse::<Init>().ok())
-        .unwrap_or_default();
-    let centre = std::env::var("LL_CENTRE")
-        .ok()
-        .and_then(|v| v.parse::<Centre>().ok())
-        .unwrap_or_default();
     let d = LloydParams::new(k, distance);
     LloydParams {
-        init,
-        centre,
-        iterations: std::env::var("LL_N")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(d.iterations),
+        init: env("LL_INIT").unwrap_or(d.init),
+        centre: env("LL_CENTRE").unwrap_or(d.centre),
+        iterations: env("LL_N").unwrap_or(d.iterations),
         ..d
     }
 }
@@ -301,10 +295,7 @@ fn seeds() {
         println!("seeds: {} not found, skipped", dir.display());
         return;
     }
-    let n_seeds: u64 = std::env::var("SEEDS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(10);
+    let n_seeds: u64 = env("SEEDS").unwrap_or(10);
     let variants: [(&str, Distance, Init); 6] = [
         ("lloyd geometric, random", Distance::Geometric, Init::Random),
         (
