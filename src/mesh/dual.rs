@@ -161,22 +161,7 @@ impl DualGraph {
             dist[s as usize] = 0.0;
             heap.push(key(0.0, s));
         }
-        while let Some(Reverse(packed)) = heap.pop() {
-            let fu = packed as u32 as usize;
-            let d = dist[fu];
-            if ((d as f32).to_bits() as u64) != packed >> 32 {
-                continue;
-            }
-            let (a, b) = (self.offsets[fu] as usize, self.offsets[fu + 1] as usize);
-            for (&g, &w) in self.targets[a..b].iter().zip(&self.weights[a..b]) {
-                let gu = g as usize;
-                let nd = d + w;
-                if region[gu] == region[fu] && nd < dist[gu] {
-                    dist[gu] = nd;
-                    heap.push(key(nd, g));
-                }
-            }
-        }
+        self.run_where(&mut dist, None, &mut heap, |f, g| region[f] == region[g]);
         dist
     }
 
@@ -194,7 +179,19 @@ impl DualGraph {
     }
 
     /// The Dijkstra loop over a seeded heap.
-    fn run(&self, dist: &mut [f64], mut label: Option<&mut [u32]>, heap: &mut BinaryHeap<Key>) {
+    fn run(&self, dist: &mut [f64], label: Option<&mut [u32]>, heap: &mut BinaryHeap<Key>) {
+        self.run_where(dist, label, heap, |_, _| true);
+    }
+
+    /// [`DualGraph::run`] using only the edges (f, g) that `usable` allows (monomorphised, so
+    /// the unrestricted loop pays nothing for it).
+    fn run_where(
+        &self,
+        dist: &mut [f64],
+        mut label: Option<&mut [u32]>,
+        heap: &mut BinaryHeap<Key>,
+        usable: impl Fn(usize, usize) -> bool,
+    ) {
         while let Some(Reverse(packed)) = heap.pop() {
             let f = packed as u32;
             let fu = f as usize;
@@ -208,7 +205,7 @@ impl DualGraph {
             for (&g, &w) in self.targets[a..b].iter().zip(&self.weights[a..b]) {
                 let nd = d + w;
                 let gu = g as usize;
-                if nd < dist[gu] {
+                if nd < dist[gu] && usable(fu, gu) {
                     dist[gu] = nd;
                     if let (Some(lab), Some(l)) = (label.as_deref_mut(), l) {
                         lab[gu] = l;
