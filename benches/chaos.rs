@@ -8,7 +8,8 @@
 use std::time::Instant;
 
 use glam::{DAffine2, DMat2, DVec2};
-use nimbus::render::{ChaosJob, NoProgress, ViewWindow, WyRand, run_chaos};
+use nimbus::render::{ChaosJob, NoProgress, ViewWindow, run_chaos};
+use nimbus::rng::WyRand;
 
 /// User + system CPU seconds of this process, all threads.
 fn cpu_seconds() -> f64 {

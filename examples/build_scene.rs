@@ -11,8 +11,8 @@ use nimbus::output::PngCompression;
 use nimbus::pipeline::{
     FrameSelection, OutputOptions, Overrides, Silent, frame_settings, render_animation,
 };
-use nimbus::render::{Layout, Rgb, ToneMap};
 use nimbus::scene::{CanvasSpec, CurveTrack, RenderSpec, Scene, ViewSpec};
+use nimbus::style::{Layout, Rgb, ToneMap};
 use nimbus::timeline::{CurveState, Ease, Track};
 
 fn state(p0: (f64, f64), p1: (f64, f64), p2: (f64, f64)) -> CurveState {

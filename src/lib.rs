@@ -16,12 +16,16 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod files;
 pub mod geom;
 pub mod mesh;
 pub mod output;
+pub mod pixmap;
 pub mod render;
+pub mod rng;
 pub mod scene;
 pub mod segment;
+pub mod style;
 
 pub use error::{Error, Result};
 pub mod pipeline;

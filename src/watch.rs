@@ -20,10 +20,11 @@ use std::time::{Duration, Instant};
 use notify::{PollWatcher, RecommendedWatcher, RecursiveMode};
 use notify_debouncer_full::{DebounceEventResult, Debouncer, NoCache, RecommendedCache};
 
+use crate::files::prepare_dir;
 use crate::output::{PngCompression, write_png};
 use crate::pipeline::{
-    FrameSelection, OutputOptions, Overrides, Reporter, frame_settings, prepare_dir,
-    render_animation, render_scene_frame,
+    FrameSelection, OutputOptions, Overrides, Reporter, frame_settings, render_animation,
+    render_scene_frame,
 };
 use crate::render::{FrameSettings, Progress};
 use crate::scene::{Scene, load_scene};
@@ -281,7 +282,7 @@ pub fn run_watch(
                             continue;
                         }
                         for p in &ev.paths {
-                            if !crate::output::is_temp_file(p) && deps.contains(&absolute(p)) {
+                            if !crate::files::is_temp_file(p) && deps.contains(&absolute(p)) {
                                 let name = p
                                     .file_name()
                                     .map_or_else(String::new, |n| n.to_string_lossy().into_owned());

@@ -2,7 +2,8 @@
 
 use glam::DVec2;
 use nimbus::geom::{CurveSpec, Ifs, QuadBezier};
-use nimbus::render::{FrameSettings, Layout, NoProgress, Rgb, ToneMap, ViewWindow, render_frame};
+use nimbus::render::{FrameSettings, NoProgress, ViewWindow, render_frame};
+use nimbus::style::{Layout, Rgb, ToneMap};
 
 fn settings(view: ViewWindow, w: u32, h: u32, threads: usize) -> FrameSettings {
     FrameSettings {

@@ -151,7 +151,7 @@ fn a_write_failing_midway_is_an_internal_error_and_leaves_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let target = dir.path().join("frame.png");
     let pixels = vec![128u8; 64 * 64];
-    let err = nimbus::output::write_atomic(&target, |w| {
+    let err = nimbus::files::write_atomic(&target, |w| {
         // Copy through a writer that fails after 100 bytes, as a full disk would.
         let mut failing = FailAfter { left: 100 };
         nimbus::output::encode_png(

@@ -13,8 +13,8 @@ use nimbus::pipeline::{
     FrameSelection, OutputOptions, Overrides, Reporter, frame_settings, render_animation,
     render_storyboard,
 };
-use nimbus::render::Layout;
 use nimbus::render::{FrameStats, Progress};
+use nimbus::style::Layout;
 
 /// Render a scene's frames to PNG files named `<scene-stem>_NNNNN.png`.
 #[derive(Debug, Args)]
@@ -302,7 +302,7 @@ fn storyboard(
     let image = render_storyboard(scene, &settings, rows, &bar);
     bar.finish();
     let image = image?;
-    nimbus::pipeline::prepare_dir(&args.output)?;
+    nimbus::files::prepare_dir(&args.output)?;
     let path = args.output.join(format!("{}_storyboard.png", scene.stem()));
     nimbus::output::write_png(
         &path,

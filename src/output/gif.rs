@@ -5,7 +5,8 @@
 use std::io::Write;
 use std::path::Path;
 
-use crate::render::{Image, Rgb};
+use crate::pixmap::Image;
+use crate::style::Rgb;
 use crate::{Error, Result};
 
 /// The pixels of one frame, rows top to bottom.
@@ -175,13 +176,13 @@ where
 /// Writes a looping GIF to `path` atomically (see [`encode_gif`]); returns the frame count.
 ///
 /// # Errors
-/// As [`encode_gif`] and [`super::write_atomic`].
+/// As [`encode_gif`] and [`crate::files::write_atomic`].
 pub fn write_gif<I>(path: &Path, spec: &GifSpec<'_>, frames: I) -> Result<usize>
 where
     I: IntoIterator<Item = Result<GifFrame>>,
 {
     let mut count = 0;
-    super::write_atomic(path, |w| {
+    crate::files::write_atomic(path, |w| {
         count = encode_gif(w, path, spec, frames)?;
         Ok(())
     })?;
@@ -215,7 +216,7 @@ pub fn gif_delays(fps: f64, frames: usize) -> Vec<u16> {
 /// frames' levels already index, so no quantizer runs (exact, fast, deterministic).
 pub struct GifSequence {
     writer: FrameWriter<std::io::BufWriter<std::fs::File>>,
-    file: super::AtomicFile,
+    file: crate::files::AtomicFile,
     palette: Vec<Rgb>,
 }
 
@@ -232,9 +233,9 @@ impl GifSequence {
     /// Starts a looping GIF of `width` x `height` frames with the given palette.
     ///
     /// # Errors
-    /// [`Error::Encode`] for sizes GIF cannot hold; the errors of [`super::AtomicFile::create`].
+    /// [`Error::Encode`] for sizes GIF cannot hold; the errors of [`crate::files::AtomicFile::create`].
     pub fn create(path: &Path, width: u32, height: u32, palette: &[Rgb]) -> Result<GifSequence> {
-        let mut file = super::AtomicFile::create(path)?;
+        let mut file = crate::files::AtomicFile::create(path)?;
         let handle = file.file().try_clone().map_err(|source| Error::Write {
             path: path.to_path_buf(),
             source,
@@ -307,7 +308,7 @@ impl GifSequence {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::ramp;
+    use crate::pixmap::ramp;
 
     fn decode(bytes: &[u8]) -> Vec<(Vec<u8>, u16)> {
         let mut opts = gif::DecodeOptions::new();

@@ -82,9 +82,9 @@ impl Manifest {
     /// Writes the manifest atomically.
     ///
     /// # Errors
-    /// As [`super::write_atomic`].
+    /// As [`crate::files::write_atomic`].
     pub fn save(&self, path: &Path) -> Result<()> {
-        super::write_atomic(path, |w| {
+        crate::files::write_atomic(path, |w| {
             serde_json::to_writer_pretty(&mut *w, self).map_err(|e| crate::Error::Encode {
                 path: path.to_path_buf(),
                 message: e.to_string(),

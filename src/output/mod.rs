@@ -1,13 +1,11 @@
-//! Output: atomic file writes, frame naming, PNG and GIF encoding.
+//! Output: frame naming, PNG and GIF encoding (written atomically through [`crate::files`]).
 
 mod assemble;
-mod atomic;
 pub mod gif;
 pub mod manifest;
 mod png;
 
 pub use assemble::assemble_gif;
-pub use atomic::{AtomicFile, is_temp_file, write_atomic};
 pub use gif::{GifSequence, gif_delays};
 pub use png::{PngCompression, encode_png, write_png};
 

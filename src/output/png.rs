@@ -64,7 +64,7 @@ pub fn encode_png(
 /// Writes an 8-bit image to `path` atomically.
 ///
 /// # Errors
-/// As [`encode_png`] and [`super::write_atomic`].
+/// As [`encode_png`] and [`crate::files::write_atomic`].
 pub fn write_png(
     path: &Path,
     pixels: &[u8],
@@ -73,7 +73,7 @@ pub fn write_png(
     channels: usize,
     compression: PngCompression,
 ) -> Result<()> {
-    super::write_atomic(path, |w| {
+    crate::files::write_atomic(path, |w| {
         encode_png(w, path, pixels, width, height, channels, compression)
     })
 }

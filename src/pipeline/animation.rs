@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use super::farm::{DEFAULT_MAX_DISK, check_disk, frame_key, shard_range};
-use super::{FrameSelection, Reporter, prepare_dir};
+use super::{FrameSelection, Reporter};
+use crate::files::prepare_dir;
 use crate::geom::CurveSpec;
 use crate::output::PngCompression;
 use crate::render::{FrameSettings, FrameStats, Histogram, chaos_pass, compose};
@@ -294,7 +295,7 @@ fn encode_frames(
                 image.channels,
                 out.compression,
             )?;
-            crate::output::write_atomic(&path, |w| {
+            crate::files::write_atomic(&path, |w| {
                 w.write_all(&bytes).map_err(|source| Error::Write {
                     path: path.clone(),
                     source,
@@ -356,7 +357,7 @@ fn encode_frames(
 fn remove_stale_temp_files(dir: &Path) {
     if let Ok(entries) = std::fs::read_dir(dir) {
         for e in entries.flatten() {
-            if crate::output::is_temp_file(&e.path()) {
+            if crate::files::is_temp_file(&e.path()) {
                 let _ = std::fs::remove_file(e.path());
             }
         }

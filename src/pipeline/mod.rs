@@ -7,8 +7,10 @@
 
 use std::path::Path;
 
-use crate::render::{FrameSettings, FrameStats, Image, Layout, Progress, render_frame};
+use crate::pixmap::Image;
+use crate::render::{FrameSettings, FrameStats, Progress, render_frame};
 use crate::scene::Scene;
+use crate::style::Layout;
 use crate::{Error, Result};
 
 mod animation;
@@ -176,25 +178,6 @@ pub fn render_scene_frame(
         reporter.warn(w);
     }
     render_frame(&curves, &ifs, settings, i as u64, reporter)
-}
-
-/// Creates the output directory (and parents) when missing.
-///
-/// # Errors
-/// [`Error::Write`] (user-fixable) when it cannot be created or is not a directory.
-pub fn prepare_dir(dir: &Path) -> Result<()> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(Error::Write {
-            path: dir.to_path_buf(),
-            source: std::io::Error::other("exists and is not a directory"),
-            user_fixable: true,
-        });
-    }
-    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
-        path: dir.to_path_buf(),
-        source,
-        user_fixable: true,
-    })
 }
 
 #[cfg(test)]

@@ -2,7 +2,8 @@
 //! layout of the paper's Figures 1 and 2).
 
 use super::{Reporter, render_scene_frame};
-use crate::render::{FrameSettings, Image};
+use crate::pixmap::Image;
+use crate::render::FrameSettings;
 use crate::scene::Scene;
 use crate::{Error, Result};
 

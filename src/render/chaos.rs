@@ -15,8 +15,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use glam::DAffine2;
 
-use super::rng::WyRand;
 use crate::geom::fixed_point;
+use crate::rng::WyRand;
 use crate::{Error, Result};
 
 /// Points per chunk (each chunk has its own random stream and warm-up).

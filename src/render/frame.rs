@@ -3,10 +3,12 @@
 use std::time::{Duration, Instant};
 
 use super::{
-    ChaosJob, Histogram, Image, Layout, Progress, Rgb, ToneMap, ViewWindow, cloud_panel,
-    curves_panel, histogram_bytes, layout::Canvas, run_chaos, tone_map,
+    ChaosJob, Histogram, Progress, ViewWindow, cloud_panel, curves_panel, histogram_bytes,
+    layout::Canvas, run_chaos, tone_map,
 };
 use crate::geom::{CurveSpec, Ifs};
+use crate::pixmap::Image;
+use crate::style::{Layout, Rgb, ToneMap};
 use crate::{Error, Result};
 
 /// Settings of one frame, resolved from the scene and the command line.

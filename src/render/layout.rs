@@ -4,16 +4,7 @@
 use glam::{DAffine2, DVec2};
 
 use crate::geom::QuadBezier;
-
-/// How a frame is laid out.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Layout {
-    /// The cloud fills the image.
-    #[default]
-    Cloud,
-    /// Curves panel on the left half, cloud on the right half.
-    SideBySide,
-}
+use crate::style::Layout;
 
 /// Brightness of the control polygons' lines in the curves panel.
 const POLYGON_LEVEL: f32 = 0.4;

@@ -2,9 +2,7 @@
 
 mod chaos;
 mod frame;
-mod image;
 mod layout;
-mod rng;
 mod tonemap;
 mod view;
 
@@ -16,10 +14,8 @@ pub use frame::{
     DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, chaos_pass, check_memory, compose, human_bytes,
     render_frame, warmup_for,
 };
-pub use image::{Image, Indexed, Rgb, ramp};
-pub use layout::{Canvas, Layout, cloud_panel, curves_panel};
-pub use rng::{WyRand, mix};
-pub use tonemap::{ToneMap, tone_map, white_point};
+pub use layout::{Canvas, cloud_panel, curves_panel};
+pub use tonemap::{tone_map, white_point};
 pub use view::ViewWindow;
 
 pub mod mesh;

@@ -4,40 +4,7 @@
 //! count into a lookup table, so the same histogram gives the same bytes on every platform.
 
 use super::Histogram;
-
-/// How hit counts become brightness.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ToneMap {
-    /// Every hit pixel at full brightness on the background: the paper's pictures.
-    Points,
-    /// The shading the paper proposes: a hit pixel starts dim (`floor`) and brightens linearly
-    /// with each further hit up to full brightness at `saturation` hits (default: the white
-    /// point, the 99.5th percentile of the counts of hit pixels).
-    Density {
-        /// Brightness of a pixel hit once, in [0, 1].
-        floor: f64,
-        /// Count at which brightness reaches 1; `None` picks the white point.
-        saturation: Option<u32>,
-    },
-    /// Log density, the fractal-flame convention:
-    /// `(exposure * ln(1 + c) / ln(1 + white)) ^ (1 / gamma)`, clamped to [0, 1], where `white`
-    /// is the white point.
-    Log {
-        /// Brightness multiplier before the gamma.
-        exposure: f64,
-        /// Display gamma (> 0).
-        gamma: f64,
-    },
-}
-
-impl Default for ToneMap {
-    fn default() -> Self {
-        ToneMap::Log {
-            exposure: 1.0,
-            gamma: 2.2,
-        }
-    }
-}
+use crate::style::ToneMap;
 
 /// Percentile of hit-pixel counts used as the white point.
 const WHITE_PERCENTILE: f64 = 0.995;

@@ -17,7 +17,8 @@ use std::sync::Arc;
 use glam::DVec2;
 
 use crate::geom::{CurveSpec, GeomError, Ifs, QuadBezier};
-use crate::render::{Layout, Rgb, ToneMap, ViewWindow, cloud_panel};
+use crate::render::{ViewWindow, cloud_panel};
+use crate::style::{Layout, Rgb, ToneMap};
 use crate::timeline::Track;
 use crate::{Error, Result};
 

@@ -5,7 +5,7 @@ use glam::DVec2;
 use serde::Deserialize;
 
 use super::diagnostic::{suggest, with_hint};
-use crate::render::{Layout, Rgb};
+use crate::style::{Layout, Rgb};
 use crate::timeline::Ease;
 
 /// A finite point: `(x, y)` in RON, `[x, y]` in TOML.

@@ -10,7 +10,7 @@ use glam::DVec2;
 
 use super::raw::{RawCurve, RawKeyframe, RawScene, RawView, ToneKind};
 use super::{CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec, suggest};
-use crate::render::{Layout, Rgb, ToneMap};
+use crate::style::{Layout, Rgb, ToneMap};
 use crate::timeline::{CurveState, Ease, Track};
 
 /// Default output size.

@@ -27,8 +27,9 @@ use super::lloyd::{Centre, Init, LloydParams};
 use super::top_down::TopDownParams;
 use super::watershed::{self, WatershedParams};
 use super::{Distance, Method, SegmentError, SegmentMesh, Segmentation};
+use crate::files::write_atomic;
 use crate::mesh::{Mesh, PlyWriteOptions, Topology, load_mesh, synthetic, write_ply, write_seg};
-use crate::output::{PngCompression, write_atomic, write_png};
+use crate::output::{PngCompression, write_png};
 use crate::render::mesh::{MeshScene, MeshStyle, RenderSettings, View, palette};
 
 /// The mesh name that selects the generated molar instead of a file.
@@ -503,7 +504,7 @@ pub fn run_specs(jobs: &[JobSpec], base: &Path, out_dir: &Path) -> crate::Result
     if jobs.is_empty() {
         return Ok(Vec::new());
     }
-    crate::pipeline::prepare_dir(out_dir)?;
+    crate::files::prepare_dir(out_dir)?;
     let mut cache: Option<(String, Mesh)> = None;
     let mut reports = Vec::with_capacity(jobs.len());
     for job in jobs {

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 
 use super::top_down::{self, TopDownParams, fill_unreached, sample_distinct};
 use super::{Distance, Result, SegmentMesh, Segmentation};
-use crate::render::WyRand;
+use crate::rng::WyRand;
 
 /// How the initial faces are chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]

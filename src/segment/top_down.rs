@@ -25,7 +25,7 @@
 use rayon::prelude::*;
 
 use super::{Distance, Result, SegmentMesh, Segmentation};
-use crate::render::WyRand;
+use crate::rng::WyRand;
 
 /// Parameters of [`segment`].
 #[derive(Debug, Clone, PartialEq)]

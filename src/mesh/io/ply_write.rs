@@ -172,7 +172,7 @@ pub fn encode_ply(
 /// [`crate::Error::Write`] when the file cannot be written or `face_colors` has the wrong
 /// length.
 pub fn write_ply(path: &Path, mesh: &Mesh, opts: &PlyWriteOptions<'_>) -> crate::Result<()> {
-    crate::output::write_atomic(path, |w| {
+    crate::files::write_atomic(path, |w| {
         encode_ply(w, mesh, opts).map_err(|source| crate::Error::Write {
             path: path.to_path_buf(),
             user_fixable: source.kind() == std::io::ErrorKind::InvalidInput,

@@ -80,7 +80,7 @@ pub fn read_seg(path: &Path, faces: usize) -> Result<Vec<u32>, MeshError> {
 /// # Errors
 /// [`crate::Error::Write`] when the file cannot be written.
 pub fn write_seg(path: &Path, labels: &[u32]) -> crate::Result<()> {
-    crate::output::write_atomic(path, |w| {
+    crate::files::write_atomic(path, |w| {
         let mut text = String::with_capacity(labels.len() * 3);
         for l in labels {
             text.push_str(&l.to_string());

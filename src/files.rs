@@ -1,5 +1,6 @@
-//! Atomic writes: a temporary file in the destination's directory, renamed over the target, so
-//! that a reader (an image viewer, a CI job, a resumed render) never sees half a file.
+//! Output files: atomic writes (a temporary file in the destination's directory, renamed over
+//! the target, so that a reader (an image viewer, a CI job, a resumed render) never sees half a
+//! file) and the output directory they go into.
 
 use std::io::Write;
 use std::path::Path;
@@ -115,6 +116,25 @@ where
         })?;
     }
     file.commit()
+}
+
+/// Creates the output directory (and parents) when missing.
+///
+/// # Errors
+/// [`Error::Write`] (user-fixable) when it cannot be created or is not a directory.
+pub fn prepare_dir(dir: &Path) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::Write {
+            path: dir.to_path_buf(),
+            source: std::io::Error::other("exists and is not a directory"),
+            user_fixable: true,
+        });
+    }
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
+        path: dir.to_path_buf(),
+        source,
+        user_fixable: true,
+    })
 }
 
 #[cfg(test)]

@@ -1,39 +1,6 @@
-//! Colours and the 8-bit images the renderers produce.
+//! The 8-bit images the renderers produce and the encoders write.
 
-/// An sRGB colour with 8 bits per channel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Rgb(pub [u8; 3]);
-
-impl Rgb {
-    /// Black.
-    pub const BLACK: Rgb = Rgb([0, 0, 0]);
-    /// White.
-    pub const WHITE: Rgb = Rgb([255, 255, 255]);
-
-    /// Parses `#rrggbb` or `#rgb`.
-    pub fn parse_hex(s: &str) -> Option<Rgb> {
-        let hex = s.strip_prefix('#')?;
-        let digit = |i: usize, len: usize| u8::from_str_radix(hex.get(i..i + len)?, 16).ok();
-        match hex.len() {
-            6 => Some(Rgb([digit(0, 2)?, digit(2, 2)?, digit(4, 2)?])),
-            3 => {
-                let d = |i| digit(i, 1).map(|v| v * 17);
-                Some(Rgb([d(0)?, d(1)?, d(2)?]))
-            }
-            _ => None,
-        }
-    }
-
-    /// Whether all three channels are equal.
-    pub fn is_grey(&self) -> bool {
-        self.0[0] == self.0[1] && self.0[1] == self.0[2]
-    }
-
-    /// `#rrggbb`.
-    pub fn to_hex(&self) -> String {
-        format!("#{:02x}{:02x}{:02x}", self.0[0], self.0[1], self.0[2])
-    }
-}
+use crate::style::Rgb;
 
 /// An 8-bit image, grey (1 channel) or RGB (3 channels), row-major, top row first.
 ///
@@ -119,15 +86,6 @@ impl Image {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn hex_colours_parse() {
-        assert_eq!(Rgb::parse_hex("#ff8000"), Some(Rgb([255, 128, 0])));
-        assert_eq!(Rgb::parse_hex("#fff"), Some(Rgb::WHITE));
-        assert_eq!(Rgb::parse_hex("ff8000"), None);
-        assert_eq!(Rgb::parse_hex("#ggg"), None);
-        assert_eq!(Rgb([1, 2, 255]).to_hex(), "#0102ff");
-    }
 
     #[test]
     fn values_become_grey_or_rgb() {

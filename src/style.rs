@@ -1,0 +1,95 @@
+//! Style types shared by the scene, the renderers and the encoders: colours, the frame layout
+//! and the tone map. Plain data; the renderers give them meaning.
+
+/// An sRGB colour with 8 bits per channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Rgb(pub [u8; 3]);
+
+impl Rgb {
+    /// Black.
+    pub const BLACK: Rgb = Rgb([0, 0, 0]);
+    /// White.
+    pub const WHITE: Rgb = Rgb([255, 255, 255]);
+
+    /// Parses `#rrggbb` or `#rgb`.
+    pub fn parse_hex(s: &str) -> Option<Rgb> {
+        let hex = s.strip_prefix('#')?;
+        let digit = |i: usize, len: usize| u8::from_str_radix(hex.get(i..i + len)?, 16).ok();
+        match hex.len() {
+            6 => Some(Rgb([digit(0, 2)?, digit(2, 2)?, digit(4, 2)?])),
+            3 => {
+                let d = |i| digit(i, 1).map(|v| v * 17);
+                Some(Rgb([d(0)?, d(1)?, d(2)?]))
+            }
+            _ => None,
+        }
+    }
+
+    /// Whether all three channels are equal.
+    pub fn is_grey(&self) -> bool {
+        self.0[0] == self.0[1] && self.0[1] == self.0[2]
+    }
+
+    /// `#rrggbb`.
+    pub fn to_hex(&self) -> String {
+        format!("#{:02x}{:02x}{:02x}", self.0[0], self.0[1], self.0[2])
+    }
+}
+
+/// How a frame is laid out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Layout {
+    /// The cloud fills the image.
+    #[default]
+    Cloud,
+    /// Curves panel on the left half, cloud on the right half.
+    SideBySide,
+}
+
+/// How hit counts become brightness.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ToneMap {
+    /// Every hit pixel at full brightness on the background: the paper's pictures.
+    Points,
+    /// The shading the paper proposes: a hit pixel starts dim (`floor`) and brightens linearly
+    /// with each further hit up to full brightness at `saturation` hits (default: the white
+    /// point, the 99.5th percentile of the counts of hit pixels).
+    Density {
+        /// Brightness of a pixel hit once, in [0, 1].
+        floor: f64,
+        /// Count at which brightness reaches 1; `None` picks the white point.
+        saturation: Option<u32>,
+    },
+    /// Log density, the fractal-flame convention:
+    /// `(exposure * ln(1 + c) / ln(1 + white)) ^ (1 / gamma)`, clamped to [0, 1], where `white`
+    /// is the white point.
+    Log {
+        /// Brightness multiplier before the gamma.
+        exposure: f64,
+        /// Display gamma (> 0).
+        gamma: f64,
+    },
+}
+
+impl Default for ToneMap {
+    fn default() -> Self {
+        ToneMap::Log {
+            exposure: 1.0,
+            gamma: 2.2,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hex_colours_parse() {
+        assert_eq!(Rgb::parse_hex("#ff8000"), Some(Rgb([255, 128, 0])));
+        assert_eq!(Rgb::parse_hex("#fff"), Some(Rgb::WHITE));
+        assert_eq!(Rgb::parse_hex("ff8000"), None);
+        assert_eq!(Rgb::parse_hex("#ggg"), None);
+        assert_eq!(Rgb([1, 2, 255]).to_hex(), "#0102ff");
+    }
+}
