@@ -436,7 +436,7 @@ fn speed() {
     );
     let curv: Vec<Duration> = meshes
         .iter()
-        .map(|m| median(3, || nimbus::segment::curvature::principal_curvatures(m)))
+        .map(|m| median(3, || nimbus::mesh::curvature::principal_curvatures(m)))
         .collect();
     println!(
         "| curvature alone (part of watershed) | {} | {} | {} |",

@@ -7,6 +7,7 @@
 //! [`MeshInfo`] is what `nimbus info` prints.
 
 mod builder;
+pub mod curvature;
 mod dual;
 mod error;
 mod geometry;

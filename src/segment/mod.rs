@@ -11,7 +11,7 @@
 //! - [`top_down`]: k representatives (after Katz and Tal), geometric, geodesic or Katz and
 //!   Tal's angular distance ([`angular`]);
 //! - [`watershed`]: curvature markers and a priority flood (after Page et al.), on the
-//!   per-vertex curvature of [`curvature`] or the larger-scale [`curvature_fit`];
+//!   per-vertex curvature of [`crate::mesh::curvature`] (1-ring tensor or k-ring fit);
 //! - [`lloyd`]: Lloyd's k-means, geometric, geodesic or angular;
 //! - [`metrics`]: Rand index, cut discrepancy, Hamming distance and consistency errors, as
 //!   the benchmark's `segEval` computes them;
@@ -19,8 +19,6 @@
 
 pub mod angular;
 pub mod bottom_up;
-pub mod curvature;
-pub mod curvature_fit;
 pub mod job;
 pub mod labels;
 pub mod lloyd;

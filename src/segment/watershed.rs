@@ -1,6 +1,6 @@
 //! Curvature watershed (paper Section III-C, after Page et al.).
 //!
-//! 1. Principal curvatures per vertex ([`super::curvature`]); the height thresholded and
+//! 1. Principal curvatures per vertex ([`crate::mesh::curvature::tensor`]); the height thresholded and
 //!    flooded is by default the **minimum principal curvature** k2 ([`Height`]; the mean
 //!    curvature H = (k1 + k2) / 2 is the alternative), positive where the surface is convex
 //!    with respect to the outward normal (on a closed mesh wound inward, the sign is corrected
@@ -30,7 +30,7 @@
 //! curvature").
 //!
 //! The curvature is Rusinkiewicz's 1-ring estimate by default; [`CurvatureEstimate::Quadric`]
-//! uses the k-ring quadric fit of [`super::curvature_fit`] instead (for the markers, the flood
+//! uses the k-ring quadric fit of [`crate::mesh::curvature::fit`] instead (for the markers, the flood
 //! or both).
 //!
 //! A component of the mesh with no marker gets one basin, seeded at its most convex vertex;
@@ -40,9 +40,8 @@ use std::collections::BinaryHeap;
 
 use rayon::prelude::*;
 
-use super::curvature::{Curvature, principal_curvatures};
-use super::curvature_fit::quadric_curvatures;
 use super::{Result, SegmentMesh, Segmentation, check_range};
+use crate::mesh::curvature::{Curvature, principal_curvatures, quadric_curvatures};
 
 /// Parameters of [`segment`].
 #[derive(Debug, Clone, PartialEq)]
@@ -75,9 +74,9 @@ pub struct WatershedParams {
 /// Which per-vertex curvature the watershed uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CurvatureEstimate {
-    /// Rusinkiewicz's 1-ring tensor ([`super::curvature`]).
+    /// Rusinkiewicz's 1-ring tensor ([`crate::mesh::curvature::tensor`]).
     Tensor,
-    /// A quadric fitted over the given number of vertex rings ([`super::curvature_fit`]).
+    /// A quadric fitted over the given number of vertex rings ([`crate::mesh::curvature::fit`]).
     Quadric(usize),
 }
 

@@ -513,7 +513,7 @@ fn watershed_curvature_is_convex_positive_whatever_the_winding() {
 
 #[test]
 fn watershed_and_quadric_fit_ignore_the_thread_count() {
-    use nimbus::segment::curvature_fit::quadric_curvatures;
+    use nimbus::mesh::curvature::quadric_curvatures;
     use nimbus::segment::watershed::CurvatureEstimate;
     let m = synthetic::molar(&synthetic::MolarShape::default());
     let run = |threads: usize| {

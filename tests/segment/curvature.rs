@@ -4,9 +4,8 @@
 
 use std::path::Path;
 
+use nimbus::mesh::curvature::{Curvature, principal_curvatures, quadric_curvatures};
 use nimbus::mesh::{Topology, load_mesh};
-use nimbus::segment::curvature::{Curvature, principal_curvatures};
-use nimbus::segment::curvature_fit::quadric_curvatures;
 
 use crate::mesh::data_dir;
 

@@ -1,6 +1,6 @@
 //! Large-scale principal curvatures: a least-squares quadric fitted per vertex over its k-ring.
 //!
-//! [`super::curvature`] (Rusinkiewicz) measures curvature at the scale of one ring of
+//! [`super::tensor`] (Rusinkiewicz) measures curvature at the scale of one ring of
 //! triangles, which on a detailed mesh is the curvature of small bumps and faceting. The
 //! watershed wants the curvature of parts (a handle, a limb, a cusp), so this estimator looks
 //! at a larger neighbourhood. At each vertex p with normal n and tangents t1, t2:
@@ -14,7 +14,7 @@
 //!    F = de, G = 1 + e² and L, M, N = 2a, b, 2c over sqrt(1 + d² + e²); the principal
 //!    curvatures are the eigenvalues of the shape operator I⁻¹ II.
 //!
-//! Sign as in [`super::curvature`]: positive where the surface bends away from the normal
+//! Sign as in [`super::tensor`]: positive where the surface bends away from the normal
 //! (the unit sphere has k1 = k2 = +1). A vertex whose fit is singular (fewer than 5 usable
 //! neighbours, or collinear ones) gets zero curvature. Each vertex is independent, so the
 //! result does not depend on the thread count.
@@ -22,7 +22,7 @@
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
-use super::curvature::{Curvature, corner_areas, max_weighted_normals};
+use super::tensor::{Curvature, corner_areas, max_weighted_normals};
 use crate::mesh::{Mesh, Topology};
 
 /// Principal curvatures from a quadric fitted over the `rings`-ring of each vertex.
