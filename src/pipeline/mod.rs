@@ -16,10 +16,12 @@ use crate::{Error, Result};
 mod animation;
 mod farm;
 mod storyboard;
+mod turntable;
 
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
 pub use storyboard::render_storyboard;
+pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
 
 /// Which frames of an animation to render.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -9,12 +9,10 @@
 mod camera;
 pub mod palette;
 mod raster;
-mod turntable;
 
 use glam::Vec3;
 
 pub use camera::{Framing, UpAxis, View};
-pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
 
 use crate::mesh::{
     Mesh, MeshError, Topology, face_areas, face_centroids, face_normals, vertex_normals,

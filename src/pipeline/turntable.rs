@@ -2,8 +2,8 @@
 
 use std::path::Path;
 
-use super::{Framing, MeshScene, RenderSettings, View};
 use crate::output::gif::{GifFrame, GifPixels, GifSpec, write_gif};
+use crate::render::mesh::{Framing, MeshScene, RenderSettings, View};
 
 /// Most frames a turntable may have.
 pub const MAX_TURNTABLE_FRAMES: u32 = 720;
