@@ -104,8 +104,8 @@ fn check_scene(name: &str, bytes: &[u8]) {
             Ok(scene) => {
                 // Valid after mutation: building the first and last frame must not panic either.
                 if scene.frame_count() <= 10_000 {
-                    let _ = scene.frame_ifs(0);
-                    let _ = scene.frame_ifs(scene.frame_count() - 1);
+                    let _ = nimbus::pipeline::frame_ifs(&scene, 0);
+                    let _ = nimbus::pipeline::frame_ifs(&scene, scene.frame_count() - 1);
                 }
             }
             Err(e) => {

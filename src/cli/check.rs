@@ -16,7 +16,7 @@ pub(crate) struct CheckArgs {
 
 pub(crate) fn run(args: CheckArgs) -> anyhow::Result<()> {
     let scene = nimbus::scene::load_scene(&args.scene)?;
-    let s = nimbus::scene::summarize(&scene)?;
+    let s = nimbus::pipeline::summarize(&scene)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&s)?);
         return Ok(());

@@ -8,9 +8,7 @@ use clap::Args;
 use nimbus::mesh::{PlyWriteOptions, Topology, load_mesh, read_seg, write_ply};
 use nimbus::output::{PngCompression, write_png};
 use nimbus::pipeline::write_turntable;
-use nimbus::render::mesh::{
-    MeshScene, MeshStyle, RenderSettings, UpAxis, View, face_colors,
-};
+use nimbus::render::mesh::{MeshScene, MeshStyle, RenderSettings, UpAxis, View, face_colors};
 
 /// Arguments of `nimbus view`.
 #[derive(Debug, Args)]

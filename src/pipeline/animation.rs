@@ -184,7 +184,7 @@ fn chaos_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<Chaosed> {
-    let (curves, ifs, warnings) = scene.frame_ifs(i)?;
+    let (curves, ifs, warnings) = super::frame_ifs(scene, i)?;
     for w in &warnings {
         reporter.warn(w);
     }

@@ -14,12 +14,16 @@ use crate::style::Layout;
 use crate::{Error, Result};
 
 mod animation;
+mod check;
 mod farm;
+mod frames;
 mod storyboard;
 mod turntable;
 
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
+pub use check::{CurveSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
+pub use frames::{curves_at, frame_ifs, resolve_view};
 pub use storyboard::render_storyboard;
 pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
 
@@ -133,7 +137,7 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         return Err(Error::Usage(format!("--size {width}x{height} is empty")));
     }
     let layout = o.layout.unwrap_or(scene.canvas.layout);
-    let view = scene.resolve_view(width, height, layout)?;
+    let view = resolve_view(scene, width, height, layout)?;
     Ok(FrameSettings {
         width,
         height,
@@ -175,7 +179,7 @@ pub fn render_scene_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<(Image, FrameStats)> {
-    let (curves, ifs, warnings) = scene.frame_ifs(i)?;
+    let (curves, ifs, warnings) = frame_ifs(scene, i)?;
     for w in &warnings {
         reporter.warn(w);
     }

@@ -2,9 +2,10 @@
 
 use serde::Serialize;
 
-use super::Scene;
+use super::frames::frame_ifs;
 use crate::Result;
 use crate::render::human_bytes;
+use crate::scene::Scene;
 
 /// A validated scene's vital numbers.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -55,7 +56,7 @@ pub struct CurveSummary {
 pub fn summarize(scene: &Scene) -> Result<Summary> {
     let mut warnings: Vec<String> = Vec::new();
     for i in 0..scene.frame_count() {
-        let (_, _, w) = scene.frame_ifs(i)?;
+        let (_, _, w) = frame_ifs(scene, i)?;
         for w in w {
             if !warnings.contains(&w) {
                 warnings.push(w);
@@ -65,7 +66,7 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
     let frames = scene.frame_count();
     let c = &scene.canvas;
     let ss = u64::from(c.supersample);
-    let threads = crate::pipeline::default_threads() as u64;
+    let threads = super::default_threads() as u64;
     let px = u64::from(c.width) * u64::from(c.height) * ss * ss;
     Ok(Summary {
         path: scene.path.display().to_string(),
