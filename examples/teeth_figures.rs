@@ -9,9 +9,10 @@
 
 use std::path::{Path, PathBuf};
 
+use nimbus::pipeline::run_specs;
+use nimbus::scene::{Finite, JobSpec, MethodName, SegmentCount};
 use nimbus::segment::Distance;
 use nimbus::segment::bottom_up::Score;
-use nimbus::segment::job::{Finite, JobSpec, MethodName, SegmentCount, run_specs};
 use nimbus::segment::lloyd::Init;
 
 fn jobs(mesh: &str) -> Vec<JobSpec> {

@@ -185,7 +185,7 @@ impl JobCache {
                 continue;
             }
             self.keys.remove(&id);
-            crate::segment::job::run_specs(std::slice::from_ref(job), base, out_dir)?;
+            crate::pipeline::run_specs(std::slice::from_ref(job), base, out_dir)?;
             self.keys.insert(id, key);
             run += 1;
         }

@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use nimbus::mesh::{load_mesh, read_seg};
+use nimbus::pipeline::run_specs;
+use nimbus::scene::{Finite, JobSpec, MethodName, SegmentCount};
 use nimbus::segment::Distance;
 use nimbus::segment::bottom_up::Score;
-use nimbus::segment::job::{Finite, JobSpec, MethodName, SegmentCount, run_specs};
 use nimbus::segment::lloyd::{Centre, Init};
 use nimbus::segment::metrics::{EvalMesh, RandIndex};
 

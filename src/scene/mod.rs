@@ -3,10 +3,12 @@
 //! hint. The schema is documented in `docs/scene-format.md`.
 
 mod diagnostic;
+pub mod job;
 mod raw;
 mod validate;
 
 pub use diagnostic::{SceneError, line_col, suggest};
+pub use job::{Finite, JobSpec, MethodName, SYNTHETIC_MOLAR, SegmentCount};
 pub use raw::{RawJob, ToneKind};
 
 use std::path::{Path, PathBuf};

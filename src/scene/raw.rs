@@ -315,5 +315,5 @@ pub struct RawKeyframe {
     pub ease: Option<EaseName>,
 }
 
-/// A mesh segmentation job: see [`crate::segment::job`].
-pub use crate::segment::JobSpec as RawJob;
+/// A mesh segmentation job: see [`super::job`].
+pub use super::job::JobSpec as RawJob;

@@ -147,7 +147,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
 
 /// Checks each segmentation job: its parameters fit its method, its mesh file exists
 /// (relative to the scene file) unless it is the synthetic molar.
-fn jobs(cx: &Ctx<'_>, path: &Path, jobs: &[crate::segment::JobSpec]) -> Result<(), SceneError> {
+fn jobs(cx: &Ctx<'_>, path: &Path, jobs: &[super::JobSpec]) -> Result<(), SceneError> {
     let base = path.parent().unwrap_or(Path::new("."));
     for (i, job) in jobs.iter().enumerate() {
         let nth_mesh = jobs[..i].iter().filter(|j| j.mesh == job.mesh).count();
@@ -171,7 +171,7 @@ fn jobs(cx: &Ctx<'_>, path: &Path, jobs: &[crate::segment::JobSpec]) -> Result<(
                          `{}` generates a molar)",
                         i + 1,
                         p.display(),
-                        crate::segment::job::SYNTHETIC_MOLAR
+                        super::job::SYNTHETIC_MOLAR
                     ),
                 ));
             }

@@ -1,5 +1,6 @@
-//! Mesh segmentation: the paper's four algorithms (Section III), the Princeton Segmentation
-//! Benchmark's metrics, and segmentation jobs in scene files.
+//! Mesh segmentation: the paper's four algorithms (Section III) and the Princeton Segmentation
+//! Benchmark's metrics. (Jobs in scene files are [`crate::scene::job`]; running them is
+//! [`crate::pipeline`]'s.)
 //!
 //! Every algorithm takes a [`SegmentMesh`] (a mesh with the per-face data the algorithms share:
 //! topology, normals, areas, centroids, and on demand the dual graph) and plain parameters, and
@@ -14,12 +15,10 @@
 //!   per-vertex curvature of [`crate::mesh::curvature`] (1-ring tensor or k-ring fit);
 //! - [`lloyd`]: Lloyd's k-means, geometric, geodesic or angular;
 //! - [`metrics`]: Rand index, cut discrepancy, Hamming distance and consistency errors, as
-//!   the benchmark's `segEval` computes them;
-//! - [`job`]: `nimbus segment`'s outputs and the `jobs` of scene files.
+//!   the benchmark's `segEval` computes them.
 
 pub mod angular;
 pub mod bottom_up;
-pub mod job;
 pub mod labels;
 pub mod lloyd;
 pub mod metrics;
@@ -34,8 +33,6 @@ use std::sync::OnceLock;
 use glam::DVec3;
 
 use crate::mesh::{DualGraph, Mesh, Topology, face_areas, face_centroids, face_normals};
-
-pub use job::{JobSpec, run_jobs};
 
 /// A segmentation request that cannot be carried out; always the caller's input at fault.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
