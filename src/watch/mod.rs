@@ -11,14 +11,21 @@
 //! chunks and stops, and the worker always takes the newest request: after a burst of saves the
 //! last state is rendered and intermediate ones may be skipped.
 
+mod jobs;
+mod watcher;
+
+pub use jobs::JobCache;
+pub use watcher::dependencies;
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use notify::{PollWatcher, RecommendedWatcher, RecursiveMode};
-use notify_debouncer_full::{DebounceEventResult, Debouncer, NoCache, RecommendedCache};
+use notify_debouncer_full::DebounceEventResult;
+
+use watcher::{AnyDebouncer, changed_files, update_watches};
 
 use crate::files::prepare_dir;
 use crate::output::{PngCompression, write_png};
@@ -27,7 +34,7 @@ use crate::pipeline::{
     render_scene_frame,
 };
 use crate::render::{FrameSettings, Progress};
-use crate::scene::{Scene, load_scene};
+use crate::scene::load_scene;
 use crate::{Error, Result};
 
 /// Fewest points of the quick preview.
@@ -67,130 +74,6 @@ pub trait WatchReporter: Sync {
 /// The preview file in the output directory.
 pub fn preview_path(out_dir: &Path) -> PathBuf {
     out_dir.join("preview.png")
-}
-
-/// Either kind of debounced watcher.
-enum AnyDebouncer {
-    Native(Debouncer<RecommendedWatcher, RecommendedCache>),
-    Poll(Debouncer<PollWatcher, NoCache>),
-}
-
-impl AnyDebouncer {
-    fn new(
-        poll: bool,
-        debounce: Duration,
-        tx: mpsc::Sender<DebounceEventResult>,
-    ) -> Result<AnyDebouncer> {
-        let setup = |e: notify::Error| Error::Usage(format!("cannot set up the file watcher: {e}"));
-        if poll {
-            let config = notify_debouncer_full::Config::default()
-                .with_timeout(debounce)
-                .with_notify_config(
-                    notify::Config::default()
-                        .with_poll_interval(Duration::from_millis(100))
-                        .with_compare_contents(true),
-                );
-            notify_debouncer_full::new_debouncer_opt::<_, PollWatcher, NoCache>(config, tx, NoCache)
-                .map(AnyDebouncer::Poll)
-                .map_err(setup)
-        } else {
-            notify_debouncer_full::new_debouncer(debounce, None, tx)
-                .map(AnyDebouncer::Native)
-                .map_err(setup)
-        }
-    }
-
-    fn watch(&mut self, dir: &Path) -> notify::Result<()> {
-        match self {
-            AnyDebouncer::Native(d) => d.watch(dir, RecursiveMode::NonRecursive),
-            AnyDebouncer::Poll(d) => d.watch(dir, RecursiveMode::NonRecursive),
-        }
-    }
-
-    fn unwatch(&mut self, dir: &Path) -> notify::Result<()> {
-        match self {
-            AnyDebouncer::Native(d) => d.unwatch(dir),
-            AnyDebouncer::Poll(d) => d.unwatch(dir),
-        }
-    }
-}
-
-/// An absolute, normalised form of `p` (its directory canonicalised, so it compares with the
-/// paths notify reports even while the file itself does not exist).
-fn absolute(p: &Path) -> PathBuf {
-    let abs = if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        std::env::current_dir().unwrap_or_default().join(p)
-    };
-    match (abs.parent(), abs.file_name()) {
-        (Some(dir), Some(name)) => dir
-            .canonicalize()
-            .unwrap_or_else(|_| dir.to_path_buf())
-            .join(name),
-        _ => abs,
-    }
-}
-
-/// The files a scene depends on: the scene itself and the meshes its segmentation jobs read.
-pub fn dependencies(scene_path: &Path, scene: Option<&Scene>) -> BTreeSet<PathBuf> {
-    let mut deps = BTreeSet::new();
-    deps.insert(absolute(scene_path));
-    if let Some(scene) = scene {
-        let base = scene_path.parent().unwrap_or(Path::new("."));
-        deps.extend(
-            scene
-                .jobs
-                .iter()
-                .filter_map(|j| j.mesh_path(base))
-                .map(|p| absolute(&p)),
-        );
-    }
-    deps
-}
-
-/// What each segmentation job was last run from (a hash of its parameters and its mesh's
-/// bytes), so a save re-runs only the jobs whose inputs changed.
-#[derive(Debug, Default)]
-pub struct JobCache {
-    keys: std::collections::HashMap<String, String>,
-}
-
-impl JobCache {
-    /// Runs the jobs of `scene` whose inputs changed since they last ran; returns (run, unchanged).
-    ///
-    /// # Errors
-    /// The first failing job's error (the others still count as changed next time).
-    pub fn run_changed(
-        &mut self,
-        scene: &Scene,
-        out_dir: &Path,
-        stale: &dyn Fn() -> bool,
-    ) -> Result<(usize, usize)> {
-        let base = scene.path.parent().unwrap_or(Path::new("."));
-        let (mut run, mut unchanged) = (0, 0);
-        for job in &scene.jobs {
-            if stale() {
-                return Err(Error::Interrupted);
-            }
-            let params = serde_json::to_string(job).unwrap_or_default();
-            let mesh = job
-                .mesh_path(base)
-                .map(|p| std::fs::read(p).unwrap_or_default())
-                .unwrap_or_default();
-            let key = crate::output::manifest::sha256_hex(&[params.as_bytes(), &mesh].concat());
-            let id = format!("{}|{}", job.mesh, job.tag());
-            if self.keys.get(&id) == Some(&key) {
-                unchanged += 1;
-                continue;
-            }
-            self.keys.remove(&id);
-            crate::pipeline::run_specs(std::slice::from_ref(job), base, out_dir)?;
-            self.keys.insert(id, key);
-            run += 1;
-        }
-        Ok((run, unchanged))
-    }
 }
 
 /// Cancels a render when a newer request arrives or the watch stops.
@@ -271,34 +154,7 @@ pub fn run_watch(
                 Err(mpsc::RecvTimeoutError::Timeout) => continue,
                 Err(mpsc::RecvTimeoutError::Disconnected) => break,
             };
-            let mut changed: Vec<String> = Vec::new();
-            match batch {
-                Ok(events) => {
-                    for ev in events {
-                        if ev.need_rescan() {
-                            changed.push("events were lost (rescan)".into());
-                        }
-                        if matches!(ev.kind, notify::EventKind::Access(_)) {
-                            continue;
-                        }
-                        for p in &ev.paths {
-                            if !crate::files::is_temp_file(p) && deps.contains(&absolute(p)) {
-                                let name = p
-                                    .file_name()
-                                    .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-                                if !changed.contains(&name) {
-                                    changed.push(name);
-                                }
-                            }
-                        }
-                    }
-                }
-                Err(errors) => {
-                    for e in errors {
-                        reporter.error(&Error::Usage(format!("file watcher: {e}")));
-                    }
-                }
-            }
+            let changed = changed_files(batch, &deps, reporter);
             if changed.is_empty() {
                 continue;
             }
@@ -315,29 +171,6 @@ pub fn run_watch(
         drop(work_tx);
         Ok(())
     })
-}
-
-/// Watches the parent directory of every dependency, and only those.
-fn update_watches(
-    debouncer: &mut AnyDebouncer,
-    deps: &BTreeSet<PathBuf>,
-    watched: &mut BTreeSet<PathBuf>,
-) -> Result<()> {
-    let dirs: BTreeSet<PathBuf> = deps
-        .iter()
-        .filter_map(|p| p.parent().map(Path::to_path_buf))
-        .collect();
-    for gone in watched.difference(&dirs).cloned().collect::<Vec<_>>() {
-        let _ = debouncer.unwatch(&gone);
-        watched.remove(&gone);
-    }
-    for dir in dirs.difference(watched).cloned().collect::<Vec<_>>() {
-        debouncer
-            .watch(&dir)
-            .map_err(|e| Error::Usage(format!("cannot watch {}: {e}", dir.display())))?;
-        watched.insert(dir);
-    }
-    Ok(())
 }
 
 /// One rebuild: parse, quick preview, refined preview, and the whole animation with `all`.
