@@ -2,6 +2,8 @@
 
 mod assemble;
 mod check;
+mod common;
+mod eval;
 mod render;
 mod watch;
 
@@ -34,7 +36,7 @@ enum Command {
     /// Segment a mesh with one of the paper's four algorithms; writes .seg, .ply, .png, .json.
     Segment(segment::SegmentArgs),
     /// Score a segmentation against references with the Princeton benchmark's metrics.
-    Eval(segment::EvalArgs),
+    Eval(eval::EvalArgs),
 }
 
 /// Set by Ctrl-C; long renders poll it between chunks.
@@ -50,7 +52,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Info(args) => info::run(&args),
         Command::View(args) => view::run(&args),
         Command::Segment(args) => segment::run(&args),
-        Command::Eval(args) => segment::run_eval(&args),
+        Command::Eval(args) => eval::run(&args),
     }
 }
 

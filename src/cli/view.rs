@@ -33,7 +33,7 @@ pub(crate) struct ViewArgs {
     views: Vec<View>,
     /// Size of the whole image, WIDTHxHEIGHT; views share the width. By default each view is
     /// 800x800.
-    #[arg(long, value_parser = parse_size)]
+    #[arg(long, value_parser = parse_view_size)]
     size: Option<(u32, u32)>,
     /// Write a GIF of N frames orbiting the mesh (at the first view's elevation).
     #[arg(long, value_name = "N")]
@@ -52,18 +52,12 @@ pub(crate) struct ViewArgs {
     supersample: u32,
 }
 
-/// Parses `WIDTHxHEIGHT`.
-fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let bad = || format!("size {s:?}: expected WIDTHxHEIGHT, e.g. 800x600, each 1..=8192");
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let (w, h): (u32, u32) = (
-        w.trim().parse().map_err(|_| bad())?,
-        h.trim().parse().map_err(|_| bad())?,
-    );
-    if !(1..=8192).contains(&w) || !(1..=8192).contains(&h) {
-        return Err(bad());
-    }
-    Ok((w, h))
+/// The largest side of a mesh picture.
+const MAX_VIEW_SIDE: u32 = 8192;
+
+/// Parses `WIDTHxHEIGHT` for a mesh picture.
+fn parse_view_size(s: &str) -> Result<(u32, u32), String> {
+    super::common::parse_size(s, MAX_VIEW_SIDE)
 }
 
 /// Renders the picture or animation.

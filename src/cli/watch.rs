@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use clap::Args;
 
-use super::render::CommonArgs;
+use super::common::{CommonArgs, check_time};
 use nimbus::watch::{DEFAULT_DEBOUNCE, WatchOptions, WatchReporter, preview_path, run_watch};
 
 /// Watch a scene and re-render `DIR/preview.png` whenever it changes (Ctrl-C stops).
@@ -70,11 +70,8 @@ fn clock() -> String {
 }
 
 pub(crate) fn run(args: WatchArgs, stop: &'static AtomicBool) -> anyhow::Result<()> {
-    if let Some(t) = args.time.filter(|t| !(t.is_finite() && *t >= 0.0)) {
-        return Err(nimbus::Error::Usage(format!(
-            "--time must be a time in seconds >= 0, got {t}"
-        ))
-        .into());
+    if let Some(t) = args.time {
+        check_time(t)?;
     }
     let opts = WatchOptions {
         scene: args.scene.clone(),
