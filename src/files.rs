@@ -118,6 +118,20 @@ where
     file.commit()
 }
 
+/// Writes `bytes` to `path` atomically (see [`write_atomic`]).
+///
+/// # Errors
+/// As [`write_atomic`].
+pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic(path, |w| {
+        w.write_all(bytes).map_err(|source| Error::Write {
+            path: path.to_path_buf(),
+            source,
+            user_fixable: false,
+        })
+    })
+}
+
 /// Creates the output directory (and parents) when missing.
 ///
 /// # Errors
@@ -158,14 +172,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let target = dir.path().join("a.txt");
         std::fs::write(&target, b"old").unwrap();
-        write_atomic(&target, |w| {
-            w.write_all(b"new").map_err(|e| Error::Write {
-                path: target.clone(),
-                source: e,
-                user_fixable: false,
-            })
-        })
-        .unwrap();
+        write_file_atomic(&target, b"new").unwrap();
         assert_eq!(std::fs::read(&target).unwrap(), b"new");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }

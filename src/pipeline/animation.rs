@@ -295,13 +295,7 @@ fn encode_frames(
                 image.channels,
                 out.compression,
             )?;
-            crate::files::write_atomic(&path, |w| {
-                w.write_all(&bytes).map_err(|source| Error::Write {
-                    path: path.clone(),
-                    source,
-                    user_fixable: false,
-                })
-            })?;
+            crate::files::write_file_atomic(&path, &bytes)?;
             sink.manifest
                 .record(&name, sink.keys[&i].clone(), sha256_hex(&bytes));
             unsaved = true;

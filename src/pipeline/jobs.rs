@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
-use crate::files::write_atomic;
+use crate::files::write_file_atomic;
 use crate::mesh::{Mesh, PlyWriteOptions, Topology, load_mesh, synthetic, write_ply, write_seg};
 use crate::output::{PngCompression, write_png};
 use crate::render::mesh::{MeshScene, MeshStyle, RenderSettings, View, palette};
@@ -138,16 +138,8 @@ pub fn run_job(
         }),
         per_segment: segment_summaries(&sm, &seg),
     };
-    let json = serde_json::to_string_pretty(&summary).expect("summary serializes");
-    write_atomic(&outputs[3], |w| {
-        w.write_all(json.as_bytes())
-            .and_then(|()| w.write_all(b"\n"))
-            .map_err(|source| crate::Error::Write {
-                path: outputs[3].clone(),
-                source,
-                user_fixable: false,
-            })
-    })?;
+    let json = serde_json::to_string_pretty(&summary).expect("summary serializes") + "\n";
+    write_file_atomic(&outputs[3], json.as_bytes())?;
     Ok(JobReport {
         tag,
         outputs,

@@ -80,19 +80,12 @@ pub fn read_seg(path: &Path, faces: usize) -> Result<Vec<u32>, MeshError> {
 /// # Errors
 /// [`crate::Error::Write`] when the file cannot be written.
 pub fn write_seg(path: &Path, labels: &[u32]) -> crate::Result<()> {
-    crate::files::write_atomic(path, |w| {
-        let mut text = String::with_capacity(labels.len() * 3);
-        for l in labels {
-            text.push_str(&l.to_string());
-            text.push('\n');
-        }
-        w.write_all(text.as_bytes())
-            .map_err(|source| crate::Error::Write {
-                path: path.to_path_buf(),
-                source,
-                user_fixable: false,
-            })
-    })
+    let mut text = String::with_capacity(labels.len() * 3);
+    for l in labels {
+        text.push_str(&l.to_string());
+        text.push('\n');
+    }
+    crate::files::write_file_atomic(path, text.as_bytes())
 }
 
 #[cfg(test)]
