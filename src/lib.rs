@@ -2,32 +2,50 @@
 //!
 //! # Overview
 //!
-//! The crate is laid out as a pipeline, one module per stage:
+//! Data flows `scene -> timeline -> geom -> render -> output` and `mesh -> segment ->
+//! render/output`; only [`pipeline`] wires one stage's result into the next. The modules, by
+//! layer, lowest first (a module imports only modules of lower layers; `tests/layering.rs`
+//! checks it):
 //!
-//! - [`scene`]: scene files (RON/TOML), parsed and validated with diagnostics;
-//! - [`geom`]: quadratic Bézier curves, the QBCIFS maps, pooled IFSs and their convergence check;
-//! - [`render`]: the chaos game into a density histogram, tone mapping, figure layout;
-//! - [`output`]: PNG/GIF encoding, frame naming and atomic writes;
-//! - [`segment`]: the paper's four mesh segmentation algorithms, the Princeton benchmark's
-//!   metrics and segmentation jobs (on the meshes of [`mesh`]).
+//! - L0 leaves: [`error`] (the crate's error type, the one hub that aggregates the stages'
+//!   errors), [`files`] (atomic writes, output directories), [`rng`] (the seeded random
+//!   streams), [`style`] (colours, layout, tone map), [`pixmap`] (the 8-bit image type);
+//! - L1 maths and data: [`timeline`] (keyframes and easing), [`geom`] (quadratic Bézier
+//!   curves, the QBCIFS maps, pooled IFSs and their convergence check), [`mesh`] (triangle
+//!   meshes: reading, writing, topology, curvature);
+//! - L2 algorithms, siblings that never import each other: [`render`] (the chaos game into a
+//!   density histogram, tone mapping, figure layout, the mesh rasterizer), [`segment`] (the
+//!   paper's four mesh segmentation algorithms and the Princeton benchmark's metrics);
+//! - L3 encoders: [`output`] (PNG and GIF encoding, frame naming, the resume manifest);
+//! - L4 the document: [`scene`] (scene files in RON/TOML, parsed and validated with
+//!   diagnostics, segmentation jobs included);
+//! - L5 wiring: [`pipeline`] (a scene's frames, animations, storyboards, render farms,
+//!   `check`'s summary, segmentation jobs, turntables);
+//! - L6 live: [`watch`] (re-render on every save).
 //!
-//! The binary (`src/main.rs`) is a thin command-line front over these modules.
+//! The binary (`src/main.rs`, `src/cli/`) is a thin command-line front over these modules.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod error;
 pub mod files;
-pub mod geom;
-pub mod mesh;
-pub mod output;
 pub mod pixmap;
-pub mod render;
 pub mod rng;
-pub mod scene;
-pub mod segment;
 pub mod style;
 
-pub use error::{Error, Result};
-pub mod pipeline;
+pub mod geom;
+pub mod mesh;
 pub mod timeline;
+
+pub mod render;
+pub mod segment;
+
+pub mod output;
+
+pub mod scene;
+
+pub mod pipeline;
+
 pub mod watch;
+
+pub use error::{Error, Result};
