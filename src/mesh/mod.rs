@@ -18,6 +18,7 @@ pub mod quality;
 pub mod shapes;
 pub mod synthetic;
 mod topology;
+mod union_find;
 
 pub use dual::DualGraph;
 pub use error::{MeshError, Position};
@@ -27,6 +28,7 @@ pub use io::{
     MeshFile, MeshFormat, PlyEncoding, PlyWriteOptions, load_mesh, read_seg, write_ply, write_seg,
 };
 pub use topology::{NO_EDGE, Topology};
+pub use union_find::UnionFind;
 
 use glam::DVec3;
 

@@ -28,6 +28,7 @@ use std::collections::BinaryHeap;
 use glam::{DMat3, DVec3};
 
 use super::{Result, SegmentError, SegmentMesh, Segmentation, check_range};
+use crate::mesh::UnionFind;
 
 /// How a merge is scored.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -128,54 +129,6 @@ pub fn segment(sm: &SegmentMesh<'_>, p: &BottomUpParams) -> Result<Segmentation>
             }
             Ok(plane_fit(sm, p.k.unwrap_or(1), p.threshold, p.compactness))
         }
-    }
-}
-
-/// Union-find with path halving and union by size.
-#[derive(Debug, Clone)]
-pub struct UnionFind {
-    parent: Vec<u32>,
-    size: Vec<u32>,
-}
-
-impl UnionFind {
-    /// `n` singletons.
-    pub fn new(n: usize) -> Self {
-        UnionFind {
-            parent: (0..n as u32).collect(),
-            size: vec![1; n],
-        }
-    }
-
-    /// The representative of `x`'s set.
-    pub fn find(&mut self, mut x: u32) -> u32 {
-        while self.parent[x as usize] != x {
-            let gp = self.parent[self.parent[x as usize] as usize];
-            self.parent[x as usize] = gp;
-            x = gp;
-        }
-        x
-    }
-
-    /// Joins the sets of `a` and `b`; false when they were already one.
-    pub fn union(&mut self, a: u32, b: u32) -> bool {
-        let (mut a, mut b) = (self.find(a), self.find(b));
-        if a == b {
-            return false;
-        }
-        if self.size[a as usize] < self.size[b as usize] {
-            std::mem::swap(&mut a, &mut b);
-        }
-        self.parent[b as usize] = a;
-        self.size[a as usize] += self.size[b as usize];
-        true
-    }
-
-    /// The labels: each element's representative.
-    pub fn labels(mut self) -> Vec<u32> {
-        (0..self.parent.len() as u32)
-            .map(|x| self.find(x))
-            .collect()
     }
 }
 
@@ -436,16 +389,5 @@ mod tests {
         let r = DMat3::from_rotation_y(0.3) * DMat3::from_rotation_x(0.7);
         let m2 = r * m * r.transpose();
         assert!((smallest_eigenvalue(m2) - 1.0).abs() < 1e-9);
-    }
-
-    #[test]
-    fn union_find_joins() {
-        let mut u = UnionFind::new(4);
-        assert!(u.union(0, 1));
-        assert!(!u.union(1, 0));
-        assert!(u.union(2, 3));
-        let l = u.labels();
-        assert_eq!(l[0], l[1]);
-        assert_ne!(l[1], l[2]);
     }
 }

@@ -12,6 +12,8 @@
 //!
 //! One union-find sweep over the vertices sorted by h: O(n log n).
 
+use crate::mesh::UnionFind;
+
 /// A selected maximum: its vertex and the level of the saddle where its region merged with
 /// a more convex one (`-inf` for the highest peak of a mesh component).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,20 +43,12 @@ pub fn persistent_peaks<'a>(
     order.sort_unstable_by(|&a, &b| h[b as usize].total_cmp(&h[a as usize]).then(a.cmp(&b)));
     // Union-find over the swept vertices. The younger root always joins the elder, so a root
     // is its region's peak (the region's first vertex in the sweep). Per root: the area.
-    let mut parent: Vec<u32> = (0..n as u32).collect();
+    let mut regions = UnionFind::new(n);
     let mut active = vec![false; n];
     let mut region_area = vec![0.0f64; n];
     // (large enough, persistence or for small ones area, peak, saddle) of every peak that
     // died, and the survivors.
     let mut candidates: Vec<(bool, f64, u32, f64)> = Vec::new();
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            let g = parent[parent[x as usize] as usize];
-            parent[x as usize] = g;
-            x = g;
-        }
-        x
-    }
     // The elder of two peaks: the higher, ties to the lower vertex (the sweep's order).
     let elder = |a: u32, b: u32| -> bool {
         h[a as usize] > h[b as usize] || (h[a as usize] == h[b as usize] && a < b)
@@ -67,7 +61,7 @@ pub fn persistent_peaks<'a>(
             if !active[u as usize] {
                 continue;
             }
-            let (ru, rv) = (find(&mut parent, u), find(&mut parent, v));
+            let (ru, rv) = (regions.find(u), regions.find(v));
             if ru == rv {
                 continue;
             }
@@ -82,12 +76,12 @@ pub fn persistent_peaks<'a>(
                 };
                 candidates.push((a >= min_area, rank, young, level));
             }
-            parent[young as usize] = old;
+            regions.attach(young, old);
             region_area[old as usize] += region_area[young as usize];
         }
     }
     for &v in &order {
-        if find(&mut parent, v) == v {
+        if regions.find(v) == v {
             candidates.push((true, f64::INFINITY, v, f64::NEG_INFINITY));
         }
     }

@@ -78,15 +78,7 @@ pub(super) fn duplicate_faces(t: &Topology, faces: &[[u32; 3]]) -> Vec<u32> {
 /// (face, vertex) are joined when their faces share an edge at that vertex; a vertex whose
 /// corners end in more than one set is non-manifold.
 pub(super) fn non_manifold_vertices(t: &Topology, faces: &[[u32; 3]]) -> Vec<u32> {
-    let mut parent: Vec<u32> = (0..faces.len() as u32 * 3).collect();
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            let p = parent[parent[x as usize] as usize];
-            parent[x as usize] = p;
-            x = p;
-        }
-        x
-    }
+    let mut corners = crate::mesh::UnionFind::new(faces.len() * 3);
     let corner_of = |f: u32, v: u32| -> Option<u32> {
         faces[f as usize]
             .iter()
@@ -101,10 +93,7 @@ pub(super) fn non_manifold_vertices(t: &Topology, faces: &[[u32; 3]]) -> Vec<u32
             };
             for &g in &fs[1..] {
                 if let Some(c) = corner_of(g, v) {
-                    let (ra, rb) = (find(&mut parent, first), find(&mut parent, c));
-                    if ra != rb {
-                        parent[ra as usize] = rb;
-                    }
+                    corners.union(first, c);
                 }
             }
         }
@@ -117,7 +106,7 @@ pub(super) fn non_manifold_vertices(t: &Topology, faces: &[[u32; 3]]) -> Vec<u32
             if face[..i].contains(&v) {
                 continue;
             }
-            let r = find(&mut parent, (f * 3 + i) as u32);
+            let r = corners.find((f * 3 + i) as u32);
             let slot = &mut first_root[v as usize];
             if *slot == u32::MAX {
                 *slot = r;

@@ -2,7 +2,7 @@
 
 use std::collections::BinaryHeap;
 
-use crate::mesh::Topology;
+use crate::mesh::{Topology, UnionFind};
 
 /// Merges adjacent basins until `k` remain (or none are adjacent), cheapest first: the cost
 /// of a pair is (max(0, −mean H on their boundary) + 0.05) × sqrt(smaller area / total area),
@@ -59,20 +59,20 @@ pub(super) fn merge_basins(t: &Topology, h: &[f64], area: &[f64], label: &mut [u
             }
         }
     }
-    let mut parent: Vec<u32> = (0..n as u32).collect();
+    let mut basins = UnionFind::new(n);
     let mut alive = n;
     while alive > k {
         let Some((_, std::cmp::Reverse((a, b)), sa, sb)) = heap.pop() else {
             break;
         };
-        if parent[a as usize] != a || parent[b as usize] != b {
+        if basins.find(a) != a || basins.find(b) != b {
             continue;
         }
         if stamp[a as usize] != sa || stamp[b as usize] != sb {
             continue;
         }
         // Merge b into a.
-        parent[b as usize] = a;
+        basins.attach(b, a);
         alive -= 1;
         basin_area[a as usize] += basin_area[b as usize];
         let nb = std::mem::take(&mut adj[b as usize]);
@@ -106,15 +106,9 @@ pub(super) fn merge_basins(t: &Topology, h: &[f64], area: &[f64], label: &mut [u
             ));
         }
     }
-    let find = |mut x: u32| {
-        while parent[x as usize] != x {
-            x = parent[x as usize];
-        }
-        x
-    };
     for l in label.iter_mut() {
         if *l != u32::MAX {
-            *l = find(*l);
+            *l = basins.find(*l);
         }
     }
 }
