@@ -11,7 +11,7 @@ use nimbus::output::PngCompression;
 use nimbus::pipeline::{
     FrameSelection, OutputOptions, Overrides, Silent, frame_settings, render_animation,
 };
-use nimbus::scene::{CanvasSpec, CurveTrack, RenderSpec, Scene, ViewSpec};
+use nimbus::scene::{CanvasSpec, CurveTrack, RenderSpec, Scene, Timing, ViewSpec};
 use nimbus::style::{Layout, Rgb, ToneMap};
 use nimbus::timeline::{CurveState, Ease, Track};
 
@@ -54,9 +54,9 @@ fn main() -> Result<(), nimbus::Error> {
         weight: 1.0,
         track,
     };
-    let scene = Scene {
-        path: PathBuf::from("example.ron"),
-        canvas: CanvasSpec {
+    let scene = Scene::new(
+        PathBuf::from("example.ron"),
+        CanvasSpec {
             width: 800,
             height: 300,
             background: Rgb([8, 16, 40]),
@@ -64,23 +64,24 @@ fn main() -> Result<(), nimbus::Error> {
             supersample: 2,
             layout: Layout::SideBySide,
         },
-        view: ViewSpec::Auto { margin: 0.05 },
-        render: RenderSpec {
+        ViewSpec::Auto { margin: 0.05 },
+        RenderSpec {
             points: 1_000_000,
             seed: 7,
             tone: ToneMap::default(),
             warmup: None,
         },
-        fps: 12.0,
-        duration: 2.0,
-        curves: vec![
+        Timing {
+            fps: 12.0,
+            duration: 2.0,
+        },
+        vec![
             curve("dome", arch(4.0)),
             curve("base", arch(-0.8)),
             curve("cross-a", cross(1.0)),
             curve("cross-b", cross(-1.0)),
         ],
-        jobs: Vec::new(),
-    };
+    )?;
     let settings = frame_settings(&scene, &Overrides::default())?;
     let middle = scene.frame_count() / 2;
     let report = render_animation(

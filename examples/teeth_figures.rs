@@ -9,7 +9,7 @@
 
 use std::path::{Path, PathBuf};
 
-use nimbus::pipeline::run_specs;
+use nimbus::pipeline::run_jobs;
 use nimbus::scene::{Finite, JobSpec, MethodName, SegmentCount};
 use nimbus::segment::Distance;
 use nimbus::segment::bottom_up::Score;
@@ -77,7 +77,12 @@ fn main() {
             std::process::exit(2);
         }
         let dir = out.join(scan.trim_end_matches(".ply"));
-        match run_specs(&jobs(scan), &teeth, &dir) {
+        let checked: Result<Vec<_>, _> =
+            jobs(scan).into_iter().map(|j| j.resolve(&teeth)).collect();
+        let run = checked
+            .map_err(nimbus::Error::from)
+            .and_then(|jobs| run_jobs(&jobs, &dir));
+        match run {
             Ok(reports) => {
                 for r in reports {
                     println!(

@@ -123,7 +123,7 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         report.tone.as_secs_f64(),
         report.encode.as_secs_f64()
     );
-    for job in nimbus::pipeline::run_jobs(&scene, &args.output)? {
+    for job in nimbus::pipeline::run_jobs(scene.jobs(), &args.output)? {
         let dir = job.outputs[0].parent().unwrap_or(&args.output).display();
         let n = job.outputs.len();
         println!(

@@ -4,7 +4,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use nimbus::pipeline::run_specs;
+use nimbus::pipeline::run_jobs;
 use nimbus::scene::{Finite, JobSpec, MethodName, SegmentCount};
 use nimbus::segment::Distance;
 use nimbus::segment::bottom_up::Score;
@@ -70,7 +70,8 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         centre: args.centre,
         ..JobSpec::new(args.mesh.clone(), args.method)
     };
-    let reports = run_specs(&[spec], Path::new(""), &args.output)?;
+    let job = spec.resolve(Path::new("")).map_err(nimbus::Error::from)?;
+    let reports = run_jobs(&[job], &args.output)?;
     // A closed pipe (`| head`) is not an error worth a panic.
     let mut out = std::io::stdout().lock();
     for r in reports {

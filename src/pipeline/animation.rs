@@ -136,7 +136,7 @@ pub fn render_animation(
         .collect();
     let skipped = indices.len() - todo.len();
     let parallel = frames_in_parallel(settings.points, settings.threads, todo.len());
-    let delays = crate::output::gif_delays(scene.fps, todo.len());
+    let delays = crate::output::gif_delays(scene.fps(), todo.len());
     let gif_path = out.dir.join(format!("{stem}.gif"));
     let (tx, rx) = std::sync::mpsc::sync_channel::<Chaosed>(4);
     std::thread::scope(|scope| {

@@ -64,19 +64,19 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
         }
     }
     let frames = scene.frame_count();
-    let c = &scene.canvas;
+    let c = &scene.canvas();
     let ss = u64::from(c.supersample);
     let threads = super::default_threads() as u64;
     let px = u64::from(c.width) * u64::from(c.height) * ss * ss;
     Ok(Summary {
-        path: scene.path.display().to_string(),
+        path: scene.path().display().to_string(),
         frames,
-        duration: scene.duration,
-        fps: scene.fps,
-        curves: scene.curves.len(),
-        maps: 2 * scene.curves.len(),
+        duration: scene.duration(),
+        fps: scene.fps(),
+        curves: scene.curves().len(),
+        maps: 2 * scene.curves().len(),
         curve_details: scene
-            .curves
+            .curves()
             .iter()
             .map(|c| CurveSummary {
                 name: c.name.clone(),
@@ -86,8 +86,8 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
             .collect(),
         size: [c.width, c.height],
         supersample: c.supersample,
-        points_per_frame: scene.render.points,
-        total_points: scene.render.points.saturating_mul(frames as u64),
+        points_per_frame: scene.render().points,
+        total_points: scene.render().points.saturating_mul(frames as u64),
         histogram_memory: human_bytes(px * 4 * (threads + 1)),
         warnings,
     })

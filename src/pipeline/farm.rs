@@ -1,12 +1,11 @@
 //! What render farms and resumed renders need: shards of the frame range, the resume key of a
 //! frame, and the disk budget.
 
-use std::path::PathBuf;
-
 use super::OutputOptions;
 use crate::output::PngCompression;
 use crate::render::FrameSettings;
 use crate::scene::Scene;
+use crate::style::{Layout, ToneMap};
 use crate::{Error, Result};
 
 /// The default disk budget for a render's outputs: 64 GiB.
@@ -38,26 +37,86 @@ pub fn shard_range(
     range.start + len * (i - 1) / n..range.start + len * i / n
 }
 
-/// The resume key of frame `i`: what its pixels depend on (the scene's content, wherever the
-/// file lives, the settings but not the thread count, the frame index, the compression and the
-/// nimbus version).
+/// The resume key of frame `i`: a hash of an explicit serialisation of what its pixels depend
+/// on, and nothing else: the frame's curves in pool order (control points, u, weight; not
+/// their names), the frame index (it picks the random streams), the settings that shape the
+/// image (not the thread count or the memory budget), the PNG compression and the nimbus
+/// version. Editing a keyframe invalidates only the frames whose curves it changes; editing a
+/// segmentation job, a curve's name or where the scene file lives invalidates none.
 pub fn frame_key(
     scene: &Scene,
     settings: &FrameSettings,
     i: usize,
     compression: PngCompression,
 ) -> String {
-    let mut scene = scene.clone();
-    scene.path = PathBuf::new();
-    let settings = FrameSettings {
-        threads: 1,
-        ..settings.clone()
-    };
-    let text = format!(
-        "{scene:?}|{settings:?}|{i}|{compression:?}|{}",
-        env!("CARGO_PKG_VERSION")
-    );
-    crate::output::manifest::sha256_hex(text.as_bytes())
+    let mut key = KeyBytes::default();
+    key.text(env!("CARGO_PKG_VERSION"));
+    key.u64(i as u64);
+    let (curves, _) = super::curves_at(scene, scene.frame_time(i));
+    key.u64(curves.len() as u64);
+    for c in &curves {
+        for p in c.curve.points() {
+            key.f64(p.x);
+            key.f64(p.y);
+        }
+        key.f64(c.u);
+        key.f64(c.weight);
+    }
+    let s = settings;
+    for v in [s.width, s.height, s.supersample] {
+        key.u64(u64::from(v));
+    }
+    key.u64(s.points);
+    key.u64(s.seed);
+    key.u64(s.warmup.map_or(u64::MAX, u64::from));
+    match s.tone {
+        ToneMap::Points => key.u64(0),
+        ToneMap::Density { floor, saturation } => {
+            key.u64(1);
+            key.f64(floor);
+            key.u64(saturation.map_or(u64::MAX, u64::from));
+        }
+        ToneMap::Log { exposure, gamma } => {
+            key.u64(2);
+            key.f64(exposure);
+            key.f64(gamma);
+        }
+    }
+    key.u64(match s.layout {
+        Layout::Cloud => 0,
+        Layout::SideBySide => 1,
+    });
+    for v in [s.view.min.x, s.view.min.y, s.view.max.x, s.view.max.y] {
+        key.f64(v);
+    }
+    key.bytes(&s.background.0);
+    key.bytes(&s.foreground.0);
+    key.u64(match compression {
+        PngCompression::Fast => 0,
+        PngCompression::Small => 1,
+    });
+    crate::output::manifest::sha256_hex(&key.0)
+}
+
+/// The bytes a resume key hashes: fixed-width little-endian numbers, length-prefixed text.
+#[derive(Default)]
+struct KeyBytes(Vec<u8>);
+
+impl KeyBytes {
+    fn u64(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    /// The exact bits: a key must change with any change of the value.
+    fn f64(&mut self, v: f64) {
+        self.u64(v.to_bits());
+    }
+    fn bytes(&mut self, b: &[u8]) {
+        self.u64(b.len() as u64);
+        self.0.extend_from_slice(b);
+    }
+    fn text(&mut self, t: &str) {
+        self.bytes(t.as_bytes());
+    }
 }
 
 /// Refuses outputs that would exceed the disk budget (uncompressed size as the upper bound).

@@ -12,7 +12,7 @@ use crate::style::Layout;
 pub fn curves_at(scene: &Scene, t: f64) -> (Vec<CurveSpec>, Vec<String>) {
     let mut warnings = Vec::new();
     let curves = scene
-        .curves
+        .curves()
         .iter()
         .map(|c| {
             let s = c.track.sample(t);
@@ -72,7 +72,7 @@ pub fn resolve_view(
 ) -> Result<ViewWindow, GeomError> {
     let (pw, ph, _) = cloud_panel(layout, width, height);
     let (pw, ph) = (pw.max(1), ph.max(1));
-    match scene.view {
+    match scene.view() {
         ViewSpec::Window { centre, width } => {
             Ok(ViewWindow::from_centre_width(centre, width, pw, ph))
         }
@@ -89,7 +89,7 @@ pub fn resolve_view(
                     j * (n - 1) / (picks - 1)
                 };
                 let (curves, ifs, _) = frame_ifs(scene, i)?;
-                for p in ifs.sample_points(4000, scene.render.seed) {
+                for p in ifs.sample_points(4000, scene.render().seed) {
                     lo = lo.min(p);
                     hi = hi.max(p);
                 }

@@ -10,8 +10,8 @@ use serde::Serialize;
 use crate::files::write_file_atomic;
 use crate::mesh::{Mesh, PlyWriteOptions, Topology, load_mesh, synthetic, write_ply, write_seg};
 use crate::output::{PngCompression, write_png};
-use crate::render::mesh::{MeshScene, MeshStyle, RenderSettings, View, palette};
-use crate::scene::{JobSpec, MethodName};
+use crate::render::mesh::{MeshScene, MeshStyle, RenderSettings, View, face_colors};
+use crate::scene::{Job, JobSpec, MeshSource, MethodName};
 use crate::segment::watershed;
 use crate::segment::{Method, SegmentMesh, Segmentation};
 
@@ -62,26 +62,22 @@ struct WatershedSummary {
 ///
 /// # Errors
 /// [`crate::Error::Mesh`] when the file cannot be read.
-pub fn load_job_mesh(spec: &JobSpec, base: &Path) -> crate::Result<Mesh> {
-    match spec.mesh_path(base) {
-        None => Ok(synthetic::molar(&Default::default())),
-        Some(p) => Ok(load_mesh(&p)?.mesh),
+pub fn load_job_mesh(job: &Job) -> crate::Result<Mesh> {
+    match job.mesh() {
+        MeshSource::Molar => Ok(synthetic::molar(&Default::default())),
+        MeshSource::File(p) => Ok(load_mesh(p)?.mesh),
     }
 }
 
-/// Runs one job on an already loaded mesh and writes its outputs into `out_dir` (which must
-/// exist). `input` is the mesh file, never overwritten.
+/// Runs one job on its already loaded mesh and writes its outputs into `out_dir` (which must
+/// exist). The job's mesh file is never overwritten.
 ///
 /// # Errors
 /// [`crate::Error::Segment`] for parameters the mesh cannot satisfy, [`crate::Error::Usage`]
 /// when an output would overwrite the input, write errors.
-pub fn run_job(
-    spec: &JobSpec,
-    mesh: &Mesh,
-    input: Option<&Path>,
-    out_dir: &Path,
-) -> crate::Result<JobReport> {
-    let method = spec.method()?;
+pub fn run_job(job: &Job, mesh: &Mesh, out_dir: &Path) -> crate::Result<JobReport> {
+    let spec = job.spec();
+    let method = job.method();
     let tag = spec.tag();
     let stem = format!("{}.{tag}", spec.mesh_stem());
     let path = |ext: &str| out_dir.join(format!("{stem}.{ext}"));
@@ -89,7 +85,7 @@ pub fn run_job(
     if spec.method == MethodName::Watershed {
         outputs.push(path("markers.png"));
     }
-    if let Some(input) = input {
+    if let Some(input) = job.mesh_path() {
         let canon = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
         let inp = canon(input);
         if let Some(o) = outputs.iter().find(|o| canon(o) == inp) {
@@ -102,7 +98,7 @@ pub fn run_job(
     let topology = Topology::new(mesh);
     let sm = SegmentMesh::with_topology(mesh, topology);
     let start = Instant::now();
-    let (seg, ws): (Segmentation, Option<watershed::WatershedResult>) = match &method {
+    let (seg, ws): (Segmentation, Option<watershed::WatershedResult>) = match method {
         Method::Watershed(p) => {
             let r = watershed::segment(&sm, p)?;
             (r.segmentation.clone(), Some(r))
@@ -111,7 +107,7 @@ pub fn run_job(
     };
     let runtime = start.elapsed();
     write_seg(&outputs[0], &seg.labels)?;
-    let colors = face_colors(sm.topology(), &seg.labels);
+    let colors = face_colors(sm.topology(), &seg.labels, None)?;
     write_ply(
         &outputs[1],
         mesh,
@@ -171,15 +167,6 @@ fn segment_summaries(sm: &SegmentMesh<'_>, seg: &Segmentation) -> Vec<SegmentSum
     out
 }
 
-/// Per-face colours matching the PNG (adjacent segments differ).
-fn face_colors(topology: &Topology, labels: &[u32]) -> Vec<[u8; 3]> {
-    let coloring = palette::segment_coloring(topology, labels, 12);
-    labels
-        .iter()
-        .map(|&l| palette::qualitative(coloring[l as usize]).map(|c| (c * 255.0).round() as u8))
-        .collect()
-}
-
 /// Two views side by side: the occlusal view and an oblique one.
 fn render_png(path: &Path, mesh: &Mesh, topology: &Topology, labels: &[u32]) -> crate::Result<()> {
     let scene = MeshScene::new(
@@ -206,34 +193,25 @@ fn render_png(path: &Path, mesh: &Mesh, topology: &Topology, labels: &[u32]) -> 
     )
 }
 
-/// Runs every job of `scene`, meshes resolved against the scene file's folder, writing into
-/// `out_dir` (created if missing). Jobs on the same mesh share one load.
+/// Runs `jobs` (a scene's, whose meshes are resolved against the scene file's folder),
+/// writing into `out_dir` (created if missing). Consecutive jobs on the same mesh share one
+/// load.
 ///
 /// # Errors
 /// The first job's failure (reading its mesh, its parameters, writing).
-pub fn run_jobs(scene: &crate::scene::Scene, out_dir: &Path) -> crate::Result<Vec<JobReport>> {
-    let base = scene.path.parent().unwrap_or(Path::new("."));
-    run_specs(&scene.jobs, base, out_dir)
-}
-
-/// [`run_jobs`] for a list of job specs.
-///
-/// # Errors
-/// As [`run_jobs`].
-pub fn run_specs(jobs: &[JobSpec], base: &Path, out_dir: &Path) -> crate::Result<Vec<JobReport>> {
+pub fn run_jobs(jobs: &[Job], out_dir: &Path) -> crate::Result<Vec<JobReport>> {
     if jobs.is_empty() {
         return Ok(Vec::new());
     }
     crate::files::prepare_dir(out_dir)?;
-    let mut cache: Option<(String, Mesh)> = None;
+    let mut cache: Option<(&MeshSource, Mesh)> = None;
     let mut reports = Vec::with_capacity(jobs.len());
     for job in jobs {
-        if cache.as_ref().is_none_or(|(m, _)| *m != job.mesh) {
-            cache = Some((job.mesh.clone(), load_job_mesh(job, base)?));
+        if cache.as_ref().is_none_or(|(m, _)| *m != job.mesh()) {
+            cache = Some((job.mesh(), load_job_mesh(job)?));
         }
         let (_, mesh) = cache.as_ref().expect("loaded above");
-        let input = job.mesh_path(base);
-        reports.push(run_job(job, mesh, input.as_deref(), out_dir)?);
+        reports.push(run_job(job, mesh, out_dir)?);
     }
     Ok(reports)
 }

@@ -25,7 +25,7 @@ pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_anim
 pub use check::{CurveSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
 pub use frames::{curves_at, frame_ifs, resolve_view};
-pub use jobs::{JobReport, load_job_mesh, run_job, run_jobs, run_specs};
+pub use jobs::{JobReport, load_job_mesh, run_job, run_jobs};
 pub use storyboard::render_storyboard;
 pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
 
@@ -134,25 +134,27 @@ pub fn default_threads() -> usize {
 /// # Errors
 /// [`Error::Geom`] when a sampled frame's IFS diverges while fitting the view.
 pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
-    let (width, height) = o.size.unwrap_or((scene.canvas.width, scene.canvas.height));
+    let (width, height) = o
+        .size
+        .unwrap_or((scene.canvas().width, scene.canvas().height));
     if width == 0 || height == 0 {
         return Err(Error::Usage(format!("--size {width}x{height} is empty")));
     }
-    let layout = o.layout.unwrap_or(scene.canvas.layout);
+    let layout = o.layout.unwrap_or(scene.canvas().layout);
     let view = resolve_view(scene, width, height, layout)?;
     Ok(FrameSettings {
         width,
         height,
-        supersample: scene.canvas.supersample,
-        points: o.points.unwrap_or(scene.render.points),
-        seed: o.seed.unwrap_or(scene.render.seed),
+        supersample: scene.canvas().supersample,
+        points: o.points.unwrap_or(scene.render().points),
+        seed: o.seed.unwrap_or(scene.render().seed),
         threads: o.threads.unwrap_or_else(default_threads).max(1),
-        warmup: scene.render.warmup,
-        tone: scene.render.tone,
+        warmup: scene.render().warmup,
+        tone: scene.render().tone,
         layout,
         view,
-        background: scene.canvas.background,
-        foreground: scene.canvas.foreground,
+        background: scene.canvas().background,
+        foreground: scene.canvas().foreground,
         max_memory: o.max_memory.unwrap_or(crate::render::DEFAULT_MAX_MEMORY),
     })
 }

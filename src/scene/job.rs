@@ -265,10 +265,24 @@ impl JobSpec {
         t
     }
 
-    /// The mesh file this job reads, resolved against `base` (the scene's folder); `None` for
-    /// the synthetic molar.
-    pub fn mesh_path(&self, base: &Path) -> Option<PathBuf> {
-        (self.mesh != SYNTHETIC_MOLAR).then(|| base.join(&self.mesh))
+    /// Checks the job (which fields apply to its method, the method's parameter ranges) and
+    /// resolves its mesh against `base` (the scene's folder).
+    ///
+    /// # Errors
+    /// As [`JobSpec::method`] and [`Method::validate`].
+    pub fn resolve(self, base: &Path) -> Result<Job, SegmentError> {
+        let method = self.method()?;
+        method.validate()?;
+        let mesh = if self.mesh == SYNTHETIC_MOLAR {
+            MeshSource::Molar
+        } else {
+            MeshSource::File(base.join(&self.mesh))
+        };
+        Ok(Job {
+            spec: self,
+            method,
+            mesh,
+        })
     }
 
     /// The stem output files are named after.
@@ -279,6 +293,53 @@ impl JobSpec {
         Path::new(&self.mesh)
             .file_stem()
             .map_or_else(|| "mesh".into(), |s| s.to_string_lossy().into_owned())
+    }
+}
+
+/// Where a job's mesh comes from.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum MeshSource {
+    /// The generated crown of [`crate::mesh::synthetic::molar`].
+    Molar,
+    /// A mesh file (resolved against the scene's folder).
+    File(PathBuf),
+}
+
+/// A checked job: its spec as written, the method built from it, and its mesh.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Job {
+    spec: JobSpec,
+    method: Method,
+    mesh: MeshSource,
+}
+
+impl Job {
+    /// The job as written.
+    pub fn spec(&self) -> &JobSpec {
+        &self.spec
+    }
+
+    /// The algorithm with its parameters.
+    pub fn method(&self) -> &Method {
+        &self.method
+    }
+
+    /// The mesh it reads.
+    pub fn mesh(&self) -> &MeshSource {
+        &self.mesh
+    }
+
+    /// The mesh file, `None` for the synthetic molar.
+    pub fn mesh_path(&self) -> Option<&Path> {
+        match &self.mesh {
+            MeshSource::Molar => None,
+            MeshSource::File(p) => Some(p),
+        }
+    }
+
+    /// The output tag (see the module docs).
+    pub fn tag(&self) -> String {
+        self.spec.tag()
     }
 }
 

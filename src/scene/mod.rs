@@ -8,8 +8,8 @@ mod raw;
 mod validate;
 
 pub use diagnostic::{SceneError, line_col, suggest};
-pub use job::{Finite, JobSpec, MethodName, SYNTHETIC_MOLAR, SegmentCount};
-pub use raw::{MAX_SIDE, RawJob, ToneKind};
+pub use job::{Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR, SegmentCount};
+pub use raw::{MAX_SIDE, ToneKind};
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -105,25 +105,27 @@ pub struct CurveTrack {
     pub track: Track,
 }
 
-/// A validated scene.
+/// A validated scene: every frame can be rendered. Read one with [`load_scene`] or
+/// [`parse_scene`], or assemble one with [`Scene::new`].
 #[derive(Debug, Clone)]
 pub struct Scene {
-    /// Where it was read from (names outputs and diagnostics).
-    pub path: PathBuf,
-    /// Output image.
-    pub canvas: CanvasSpec,
-    /// World window.
-    pub view: ViewSpec,
-    /// Rendering.
-    pub render: RenderSpec,
-    /// Frames per second.
+    path: PathBuf,
+    canvas: CanvasSpec,
+    view: ViewSpec,
+    render: RenderSpec,
+    fps: f64,
+    duration: f64,
+    curves: Vec<CurveTrack>,
+    jobs: Vec<Job>,
+}
+
+/// A scene's timing: frames per second and duration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Frames per second (> 0).
     pub fps: f64,
-    /// Duration in seconds.
+    /// Duration in seconds (>= 0).
     pub duration: f64,
-    /// The curves.
-    pub curves: Vec<CurveTrack>,
-    /// Segmentation jobs (reserved).
-    pub jobs: Vec<RawJob>,
 }
 
 /// Reads and validates a scene file.
@@ -164,6 +166,82 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
 }
 
 impl Scene {
+    /// A scene from parts already checked by the caller (no jobs).
+    ///
+    /// # Errors
+    /// [`Error::Usage`] when the timing is not positive and finite, there are no curves, or
+    /// the canvas is empty.
+    pub fn new(
+        path: PathBuf,
+        canvas: CanvasSpec,
+        view: ViewSpec,
+        render: RenderSpec,
+        timing: Timing,
+        curves: Vec<CurveTrack>,
+    ) -> Result<Scene> {
+        let Timing { fps, duration } = timing;
+        if !(fps.is_finite() && fps > 0.0 && duration.is_finite() && duration >= 0.0) {
+            return Err(Error::Usage(format!(
+                "a scene needs fps > 0 and a duration >= 0, got {fps} fps over {duration} s"
+            )));
+        }
+        if curves.is_empty() || canvas.width == 0 || canvas.height == 0 {
+            return Err(Error::Usage(
+                "a scene needs at least one curve and a canvas of at least 1x1".into(),
+            ));
+        }
+        Ok(Scene {
+            path,
+            canvas,
+            view,
+            render,
+            fps,
+            duration,
+            curves,
+            jobs: Vec::new(),
+        })
+    }
+
+    /// Where it was read from (names outputs and diagnostics).
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The output image.
+    pub fn canvas(&self) -> CanvasSpec {
+        self.canvas
+    }
+
+    /// How the world window is chosen.
+    pub fn view(&self) -> ViewSpec {
+        self.view
+    }
+
+    /// Chaos game and tone map settings.
+    pub fn render(&self) -> RenderSpec {
+        self.render
+    }
+
+    /// Frames per second.
+    pub fn fps(&self) -> f64 {
+        self.fps
+    }
+
+    /// Duration in seconds.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// The curves, in the order their maps are pooled.
+    pub fn curves(&self) -> &[CurveTrack] {
+        &self.curves
+    }
+
+    /// The segmentation jobs, checked.
+    pub fn jobs(&self) -> &[Job] {
+        &self.jobs
+    }
+
     /// The scene file's stem, which names its outputs.
     pub fn stem(&self) -> String {
         self.path

@@ -209,9 +209,9 @@ pub struct RawScene {
     /// The curves.
     #[serde(default)]
     pub curves: Vec<RawCurve>,
-    /// Mesh segmentation jobs (reserved; see the segmentation docs).
+    /// Mesh segmentation jobs (see [`super::job`]).
     #[serde(default)]
-    pub jobs: Vec<RawJob>,
+    pub jobs: Vec<super::job::JobSpec>,
 }
 
 /// `canvas`.
@@ -314,6 +314,3 @@ pub struct RawKeyframe {
     /// Interpolation from the previous keyframe into this one.
     pub ease: Option<EaseName>,
 }
-
-/// A mesh segmentation job: see [`super::job`].
-pub use super::job::JobSpec as RawJob;

@@ -8,8 +8,10 @@ use std::sync::Arc;
 
 use glam::DVec2;
 
+use super::job::{Job, JobSpec, SYNTHETIC_MOLAR};
 use super::raw::{RawCurve, RawKeyframe, RawScene, RawView, ToneKind};
 use super::{CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec, suggest};
+use crate::segment::SegmentError;
 use crate::style::{Layout, Rgb, ToneMap};
 use crate::timeline::{CurveState, Ease, Track};
 
@@ -62,6 +64,22 @@ impl Ctx<'_> {
         }
         found.sort_by_key(|r| r.start);
         found.into_iter().nth(nth)
+    }
+
+    /// The occurrence of a bare key nearest to byte `pos` (before or after it).
+    fn key_near(&self, key: &str, pos: usize) -> Option<Range<usize>> {
+        let mut from = 0;
+        let mut best: Option<Range<usize>> = None;
+        while let Some(r) = self.key(key, from) {
+            from = r.end;
+            if best
+                .as_ref()
+                .is_none_or(|b| r.start.abs_diff(pos) < b.start.abs_diff(pos))
+            {
+                best = Some(r);
+            }
+        }
+        best
     }
 
     /// The first occurrence of a bare key (`key:` in RON, `key =` in TOML) after `from`.
@@ -132,7 +150,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
             format!("{duration} s at {fps} fps is over a million frames"),
         ));
     }
-    jobs(&cx, path, &raw.jobs)?;
+    let jobs = jobs(&cx, path, raw.jobs)?;
     Ok(Scene {
         path: path.to_path_buf(),
         canvas,
@@ -141,28 +159,37 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         fps,
         duration,
         curves,
-        jobs: raw.jobs,
+        jobs,
     })
 }
 
-/// Checks each segmentation job: its parameters fit its method, its mesh file exists
-/// (relative to the scene file) unless it is the synthetic molar.
-fn jobs(cx: &Ctx<'_>, path: &Path, jobs: &[super::JobSpec]) -> Result<(), SceneError> {
+/// Checks each segmentation job: its parameters fit its method and their ranges, its mesh
+/// file exists (relative to the scene file) unless it is the synthetic molar.
+fn jobs(cx: &Ctx<'_>, path: &Path, jobs: Vec<JobSpec>) -> Result<Vec<Job>, SceneError> {
     let base = path.parent().unwrap_or(Path::new("."));
+    let mut checked = Vec::with_capacity(jobs.len());
     for (i, job) in jobs.iter().enumerate() {
         let nth_mesh = jobs[..i].iter().filter(|j| j.mesh == job.mesh).count();
         let mesh_span = || {
             cx.value_of("mesh", &job.mesh, nth_mesh)
                 .or_else(|| cx.key("jobs", 0))
         };
-        if let Err(e) = job.method() {
-            let nth = jobs[..i].iter().filter(|j| j.method == job.method).count();
-            let span = cx
-                .value_of("method", job.method.as_str(), nth)
-                .or_else(mesh_span);
-            return Err(cx.err(span, format!("job {}: {e}", i + 1)));
-        }
-        if let Some(p) = job.mesh_path(base) {
+        let nth_method = jobs[..i].iter().filter(|j| j.method == job.method).count();
+        let method_span = || {
+            cx.value_of("method", job.method.as_str(), nth_method)
+                .or_else(mesh_span)
+        };
+        let resolved = job.clone().resolve(base).map_err(|e| {
+            // A parameter out of range points at the parameter nearest to the job's method.
+            let span = match &e {
+                SegmentError::OutOfRange { name, .. } => method_span()
+                    .and_then(|m| cx.key_near(name, m.start))
+                    .or_else(method_span),
+                _ => method_span(),
+            };
+            cx.err(span, format!("job {}: {e}", i + 1))
+        })?;
+        if let Some(p) = resolved.mesh_path() {
             if !p.is_file() {
                 return Err(cx.err(
                     mesh_span(),
@@ -171,13 +198,14 @@ fn jobs(cx: &Ctx<'_>, path: &Path, jobs: &[super::JobSpec]) -> Result<(), SceneE
                          `{}` generates a molar)",
                         i + 1,
                         p.display(),
-                        super::job::SYNTHETIC_MOLAR
+                        SYNTHETIC_MOLAR
                     ),
                 ));
             }
         }
+        checked.push(resolved);
     }
-    Ok(())
+    Ok(checked)
 }
 
 fn view(cx: &Ctx<'_>, v: &RawView) -> Result<ViewSpec, SceneError> {

@@ -100,36 +100,58 @@ pub fn segment(sm: &SegmentMesh<'_>, p: &BottomUpParams) -> Result<Segmentation>
     if let Some(k) = p.k {
         sm.check_k(k)?;
     }
+    p.validate()?;
     match p.score {
         Score::Normal => {
-            if let Some(t) = p.threshold {
-                check_range("threshold", t, 0.0, 2.0, "0..=2 (a bound on 1 - n_i·n_j)")?;
-            }
             let threshold = match (p.k, p.threshold) {
                 (None, None) => Some(DEFAULT_NORMAL_THRESHOLD),
                 (_, t) => t,
             };
             Ok(normal_score(sm, p.k.unwrap_or(1), threshold))
         }
-        Score::PlaneFit => {
-            if let Some(t) = p.threshold {
-                check_range("threshold", t, 0.0, f64::MAX, "a non-negative merge cost")?;
-            }
-            check_range(
-                "compactness",
-                p.compactness,
-                0.0,
-                1e6,
-                "a non-negative weight",
-            )?;
-            if p.k.is_none() && p.threshold.is_none() {
-                return Err(SegmentError::Invalid(
-                    "the plane-fit score needs k or a threshold".into(),
-                ));
-            }
-            Ok(plane_fit(sm, p.k.unwrap_or(1), p.threshold, p.compactness))
-        }
+        Score::PlaneFit => Ok(plane_fit(sm, p.k.unwrap_or(1), p.threshold, p.compactness)),
     }
+}
+
+impl BottomUpParams {
+    /// Checks what does not depend on the mesh: the threshold's and the compactness's ranges,
+    /// and that the plane-fit score has a stopping rule.
+    ///
+    /// # Errors
+    /// [`SegmentError::OutOfRange`] or [`SegmentError::Invalid`], as [`segment`].
+    pub fn validate(&self) -> Result<()> {
+        match self.score {
+            Score::Normal => {
+                if let Some(t) = self.threshold {
+                    check_range("threshold", t, 0.0, 2.0, "0..=2 (a bound on 1 - n_i·n_j)")?;
+                }
+            }
+            Score::PlaneFit => {
+                if let Some(t) = self.threshold {
+                    check_range("threshold", t, 0.0, f64::MAX, "a non-negative merge cost")?;
+                }
+                check_range(
+                    "compactness",
+                    self.compactness,
+                    0.0,
+                    1e6,
+                    "a non-negative weight",
+                )?;
+                if self.k.is_none() && self.threshold.is_none() {
+                    return Err(SegmentError::Invalid(
+                        "the plane-fit score needs k or a threshold".into(),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The bits of a non-negative score or threshold, which order like the numbers. A threshold of
+/// −0 is 0: its sign bit would otherwise make it the largest of all and merge everything.
+fn score_bits(t: f64) -> u64 {
+    if t == 0.0 { 0 } else { t.to_bits() }
 }
 
 /// The paper's scores: one per adjacent face pair (each pair of faces on an edge).
@@ -163,7 +185,7 @@ fn normal_score(sm: &SegmentMesh<'_>, k: usize, threshold: Option<f64>) -> Segme
         .collect();
     // Non-negative f64 bits sort like the numbers; face indices break ties deterministically.
     pairs.sort_unstable();
-    let limit = threshold.map(f64::to_bits);
+    let limit = threshold.map(score_bits);
     let mut uf = UnionFind::new(sm.face_count());
     let mut segments = sm.face_count();
     for (s, a, b) in pairs {
@@ -298,7 +320,7 @@ fn plane_fit(sm: &SegmentMesh<'_>, k: usize, threshold: Option<f64>, alpha: f64)
             }
         }
     }
-    let limit = threshold.map(f64::to_bits);
+    let limit = threshold.map(score_bits);
     let mut segments = nf;
     let mut uf = UnionFind::new(nf);
     while segments > k {

@@ -266,6 +266,19 @@ impl Method {
         }
     }
 
+    /// Checks the parameters that do not depend on the mesh (ranges, stopping rules), so a
+    /// scene file can be rejected before any mesh is read. A mesh may still reject k.
+    ///
+    /// # Errors
+    /// The method's [`SegmentError`].
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            Method::BottomUp(p) => p.validate(),
+            Method::Watershed(p) => p.validate(),
+            Method::TopDown(_) | Method::Lloyd(_) => Ok(()),
+        }
+    }
+
     /// Runs the method on `sm`.
     ///
     /// # Errors

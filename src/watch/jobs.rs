@@ -23,25 +23,24 @@ impl JobCache {
         out_dir: &Path,
         stale: &dyn Fn() -> bool,
     ) -> Result<(usize, usize)> {
-        let base = scene.path.parent().unwrap_or(Path::new("."));
         let (mut run, mut unchanged) = (0, 0);
-        for job in &scene.jobs {
+        for job in scene.jobs() {
             if stale() {
                 return Err(Error::Interrupted);
             }
-            let params = serde_json::to_string(job).unwrap_or_default();
+            let params = serde_json::to_string(job.spec()).unwrap_or_default();
             let mesh = job
-                .mesh_path(base)
+                .mesh_path()
                 .map(|p| std::fs::read(p).unwrap_or_default())
                 .unwrap_or_default();
             let key = crate::output::manifest::sha256_hex(&[params.as_bytes(), &mesh].concat());
-            let id = format!("{}|{}", job.mesh, job.tag());
+            let id = format!("{}|{}", job.spec().mesh, job.tag());
             if self.keys.get(&id) == Some(&key) {
                 unchanged += 1;
                 continue;
             }
             self.keys.remove(&id);
-            crate::pipeline::run_specs(std::slice::from_ref(job), base, out_dir)?;
+            crate::pipeline::run_jobs(std::slice::from_ref(job), out_dir)?;
             self.keys.insert(id, key);
             run += 1;
         }

@@ -81,13 +81,12 @@ pub fn dependencies(scene_path: &Path, scene: Option<&Scene>) -> BTreeSet<PathBu
     let mut deps = BTreeSet::new();
     deps.insert(absolute(scene_path));
     if let Some(scene) = scene {
-        let base = scene_path.parent().unwrap_or(Path::new("."));
         deps.extend(
             scene
-                .jobs
+                .jobs()
                 .iter()
-                .filter_map(|j| j.mesh_path(base))
-                .map(|p| absolute(&p)),
+                .filter_map(|j| j.mesh_path())
+                .map(absolute),
         );
     }
     deps

@@ -300,6 +300,40 @@ fn bad_scene_jobs_point_at_the_value() {
 }
 
 #[test]
+fn job_parameters_out_of_range_fail_check_at_the_parameter() {
+    let dir = tempfile::tempdir().unwrap();
+    for (job, key) in [
+        (
+            "mesh = \"synthetic:molar\"\nmethod = \"bottom-up\"\nthreshold = 5",
+            "threshold = 5",
+        ),
+        (
+            "mesh = \"synthetic:molar\"\nthreshold = -1\nscore = \"plane-fit\"\nmethod = \"bottom-up\"",
+            "threshold = -1",
+        ),
+    ] {
+        let scene = format!(
+            "{SCENE_HEAD}\n[[jobs]]\nmesh = \"synthetic:molar\"\nmethod = \"lloyd\"\nk = 2\n\n[[jobs]]\n{job}\n"
+        );
+        let line = scene
+            .lines()
+            .position(|l| l == key)
+            .expect("the parameter's line")
+            + 1;
+        let p = write(dir.path(), "range.toml", &scene);
+        let o = run(&["check", p.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{job}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("job 2: threshold") && e.contains("out of range"),
+            "{e}"
+        );
+        assert!(e.contains(&format!("range.toml:{line}:1")), "{job}: {e}");
+        assert!(o.stdout.is_empty(), "nothing checked or rendered");
+    }
+}
+
+#[test]
 fn bundled_tooth_scene_checks() {
     let p = crate::util::root().join("scenes/tooth-segmentation.toml");
     let o = run(&["check", p.to_str().unwrap()]);

@@ -120,6 +120,25 @@ pub enum MarkerRule {
     },
 }
 
+impl WatershedParams {
+    /// Checks what does not depend on the mesh: a finite threshold, `min_marker` in 0..1.
+    ///
+    /// # Errors
+    /// [`super::SegmentError::OutOfRange`], as [`segment`].
+    pub fn validate(&self) -> Result<()> {
+        if let Some(t) = self.threshold {
+            check_range("threshold", t, -1e12, 1e12, "a finite value of k2·R or H·R")?;
+        }
+        check_range(
+            "min-marker",
+            self.min_marker,
+            0.0,
+            1.0,
+            "a fraction in 0..1",
+        )
+    }
+}
+
 impl Default for WatershedParams {
     fn default() -> Self {
         WatershedParams {
@@ -165,10 +184,7 @@ pub fn segment(sm: &SegmentMesh<'_>, p: &WatershedParams) -> Result<WatershedRes
     if let Some(k) = p.k {
         sm.check_k(k)?;
     }
-    if let Some(t) = p.threshold {
-        check_range("threshold", t, -1e12, 1e12, "a finite value of k2·R or H·R")?;
-    }
-    check_range("min-marker", p.min_marker, 0.0, 1.0, "a fraction in 0..1")?;
+    p.validate()?;
     let curv = p.curvature.compute(sm);
     let flood_curv = p
         .flood_curvature
