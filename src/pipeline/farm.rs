@@ -140,3 +140,48 @@ pub fn check_disk(settings: &FrameSettings, frames: usize, out: &OutputOptions) 
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::parse_scene;
+
+    const SCENE: &str = r#"
+[timeline]
+fps = 2
+duration = 1
+[[curves]]
+name = "a"
+[[curves.keyframes]]
+time = 0
+control = [[-1, 0], [0, 1], [1, 0]]
+[[curves.keyframes]]
+time = 1
+control = [[-1, 0], [0, 2], [1, 0]]
+"#;
+
+    fn keys(text: &str, path: &str) -> Vec<String> {
+        let scene = parse_scene(text, std::path::Path::new(path)).unwrap();
+        let settings = super::super::frame_settings(&scene, &Default::default()).unwrap();
+        (0..scene.frame_count())
+            .map(|i| frame_key(&scene, &settings, i, PngCompression::Fast))
+            .collect()
+    }
+
+    #[test]
+    fn keys_follow_the_pixels_not_the_file() {
+        let base = keys(SCENE, "a.toml");
+        assert_eq!(base.len(), 3);
+        assert!(base[0] != base[1] && base[1] != base[2]);
+        // Another folder, a renamed curve, a segmentation job: the same pixels, the same keys.
+        assert_eq!(keys(SCENE, "/elsewhere/a.toml"), base);
+        assert_eq!(keys(&SCENE.replace("\"a\"", "\"b\""), "a.toml"), base);
+        let with_job =
+            format!("{SCENE}[[jobs]]\nmesh = \"synthetic:molar\"\nmethod = \"bottom-up\"\n");
+        assert_eq!(keys(&with_job, "a.toml"), base);
+        // Moving the last keyframe changes the last frame (and, through the fitted view, the
+        // others), so its key changes.
+        let moved = keys(&SCENE.replace("[0, 2]", "[0, 3]"), "a.toml");
+        assert_ne!(moved[2], base[2]);
+    }
+}

@@ -551,3 +551,27 @@ fn watershed_and_quadric_fit_ignore_the_thread_count() {
     );
     assert_eq!(a.2, b.2);
 }
+
+#[test]
+fn bottom_up_threshold_of_negative_zero_is_zero() {
+    // A threshold of 0 merges only exactly coplanar neighbours: a cube keeps its six sides.
+    // −0 used to compare by its bits as the largest threshold of all and merge everything.
+    let cube = shapes::cube();
+    let sm = SegmentMesh::new(&cube);
+    for score in [Score::Normal, Score::PlaneFit] {
+        let at = |t: f64| {
+            bottom_up::segment(
+                &sm,
+                &BottomUpParams {
+                    threshold: Some(t),
+                    score,
+                    ..Default::default()
+                },
+            )
+            .unwrap()
+        };
+        let zero = at(0.0);
+        assert_eq!(at(-0.0), zero, "{score:?}");
+        assert!(zero.count > 1, "{score:?}: {}", zero.count);
+    }
+}
