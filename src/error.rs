@@ -25,7 +25,7 @@ pub enum Error {
     #[error(transparent)]
     Segment(#[from] crate::segment::SegmentError),
     /// A requested resource exceeds a configured budget.
-    #[error("{what} needs about {estimate}, over the limit of {limit}; raise it with {flag}")]
+    #[error("{what} needs about {estimate}, over the {budget} budget of {limit}")]
     Budget {
         /// What would be allocated or written.
         what: String,
@@ -33,12 +33,25 @@ pub enum Error {
         estimate: String,
         /// Human-readable limit.
         limit: String,
-        /// The command-line flag that raises the limit.
-        flag: String,
+        /// Which budget (the command line names the flag that raises it).
+        budget: Budget,
+    },
+    /// A run option (a command-line flag, or a caller's setting) has an unusable value. The
+    /// message follows the option's name; the command line puts its flag there.
+    #[error("{option} {message}")]
+    Option {
+        /// The option.
+        option: Setting,
+        /// What is wrong with its value.
+        message: String,
     },
     /// Invalid arguments or options that do not come from a file.
     #[error("{0}")]
     Usage(String),
+    /// A failure that is not the input's fault: a bug, a panicked thread, the system refusing
+    /// threads or a file watcher.
+    #[error("internal error: {0}")]
+    Internal(String),
     /// An input file could not be read.
     #[error("cannot read {}: {source}", path.display())]
     Read {
@@ -76,6 +89,8 @@ impl Error {
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Scene(_) | Error::Geom(_) | Error::Budget { .. } | Error::Usage(_) => 2,
+            Error::Option { .. } => 2,
+            Error::Internal(_) => 1,
             Error::Read { .. } => 2,
             Error::Mesh(_) => 2,
             Error::Segment(_) => 2,
@@ -89,5 +104,63 @@ impl Error {
             Error::Encode { .. } => 1,
             Error::Interrupted => 130,
         }
+    }
+}
+
+/// A resource budget a run is held to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Budget {
+    /// Histogram memory.
+    Memory,
+    /// Disk space of the outputs.
+    Disk,
+}
+
+impl std::fmt::Display for Budget {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Budget::Memory => "memory",
+            Budget::Disk => "disk",
+        })
+    }
+}
+
+/// A run option that can be given a bad value (see [`Error::Option`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Setting {
+    /// The frames to render.
+    Frames,
+    /// The output size.
+    Size,
+    /// The block of frames of a render farm.
+    Shard,
+    /// Skipping frames already rendered.
+    Resume,
+    /// The rows of a storyboard.
+    Storyboard,
+    /// The frame rate of an assembled GIF.
+    Fps,
+    /// Which scene's frames to assemble.
+    Stem,
+}
+
+impl Setting {
+    /// The option's name, as it appears in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Setting::Frames => "frames",
+            Setting::Size => "size",
+            Setting::Shard => "shard",
+            Setting::Resume => "resume",
+            Setting::Storyboard => "storyboard",
+            Setting::Fps => "fps",
+            Setting::Stem => "stem",
+        }
+    }
+}
+
+impl std::fmt::Display for Setting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }

@@ -48,4 +48,4 @@ pub mod pipeline;
 
 pub mod watch;
 
-pub use error::{Error, Result};
+pub use error::{Budget, Error, Result, Setting};

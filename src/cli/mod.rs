@@ -82,12 +82,52 @@ pub(crate) fn report(err: &anyhow::Error) {
     }
     // The chain of causes, leaving out a cause whose text its parent already quotes (an OS
     // error named in the message and also kept as its source).
-    let mut text = err.to_string();
-    for cause in err.chain().skip(1) {
-        let c = cause.to_string();
-        if !text.contains(&c) {
+    let mut text = String::new();
+    for cause in err.chain() {
+        let c = match cause.downcast_ref::<nimbus::Error>() {
+            Some(e) => message(e),
+            None => cause.to_string(),
+        };
+        if text.is_empty() {
+            text = c;
+        } else if !text.contains(&c) {
             text = format!("{text}: {c}");
         }
     }
     eprintln!("error: {text}");
+}
+
+/// A library error in the command line's words: options and budgets are named by their flags.
+pub(crate) fn message(err: &nimbus::Error) -> String {
+    match err {
+        nimbus::Error::Option { option, message } => format!("{} {message}", flag(*option)),
+        nimbus::Error::Budget {
+            what,
+            estimate,
+            limit,
+            budget,
+        } => {
+            let flag = match budget {
+                nimbus::Budget::Memory => "--max-memory",
+                nimbus::Budget::Disk => "--max-disk",
+            };
+            format!(
+                "{what} needs about {estimate}, over the limit of {limit}; raise it with {flag}"
+            )
+        }
+        other => other.to_string(),
+    }
+}
+
+/// The flag that sets `option`.
+fn flag(option: nimbus::Setting) -> &'static str {
+    match option {
+        nimbus::Setting::Frames => "--frames",
+        nimbus::Setting::Size => "--size",
+        nimbus::Setting::Shard => "--shard",
+        nimbus::Setting::Resume => "--resume",
+        nimbus::Setting::Storyboard => "--storyboard",
+        nimbus::Setting::Fps => "--fps",
+        nimbus::Setting::Stem => "--stem",
+    }
 }

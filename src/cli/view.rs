@@ -82,6 +82,9 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
             .into());
         }
     }
+    if args.highlight.is_some() && args.labels.is_none() {
+        return Err(usage("--highlight needs a segmentation (--labels)".into()).into());
+    }
     let file = load_mesh(&args.mesh).map_err(nimbus::Error::from)?;
     let topology = Topology::new(&file.mesh);
     let labels = match &args.labels {

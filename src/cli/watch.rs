@@ -52,7 +52,7 @@ impl WatchReporter for Terminal {
 fn clone_error(err: &nimbus::Error) -> nimbus::Error {
     match err {
         nimbus::Error::Scene(s) => nimbus::Error::Scene(s.clone()),
-        other => nimbus::Error::Usage(other.to_string()),
+        other => nimbus::Error::Usage(super::message(other)),
     }
 }
 

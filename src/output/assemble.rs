@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use super::gif::{GifFrame, GifPixels, GifSpec, gif_delays, write_gif};
-use crate::{Error, Result};
+use crate::{Error, Result, Setting};
 
 /// Frame files found in a directory: stem -> (index -> path).
 fn frame_files(dir: &Path) -> Result<BTreeMap<String, BTreeMap<usize, PathBuf>>> {
@@ -46,7 +46,10 @@ fn frame_files(dir: &Path) -> Result<BTreeMap<String, BTreeMap<usize, PathBuf>>>
 /// indices, or frames of different sizes; [`Error::Read`] for unreadable files.
 pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Result<usize> {
     if !(fps.is_finite() && fps > 0.0) {
-        return Err(Error::Usage(format!("--fps must be positive, got {fps}")));
+        return Err(Error::Option {
+            option: Setting::Fps,
+            message: format!("must be positive, got {fps}"),
+        });
     }
     let mut found = frame_files(dir)?;
     let (stem, frames) = match stem {
@@ -55,11 +58,14 @@ pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Res
         None if found.is_empty() => (String::new(), BTreeMap::new()),
         None => {
             let stems: Vec<&str> = found.keys().map(String::as_str).collect();
-            return Err(Error::Usage(format!(
-                "{} holds frames of several scenes ({}); choose one with --stem",
-                dir.display(),
-                stems.join(", ")
-            )));
+            return Err(Error::Option {
+                option: Setting::Stem,
+                message: format!(
+                    "is needed: {} holds frames of several scenes ({})",
+                    dir.display(),
+                    stems.join(", ")
+                ),
+            });
         }
     };
     if frames.is_empty() {

@@ -263,14 +263,16 @@ impl GifSequence {
     /// Appends an indexed image shown for `delay` hundredths of a second.
     ///
     /// # Errors
-    /// [`Error::Usage`] when the image is not indexed with the animation's palette;
+    /// [`Error::Internal`] when the image is not indexed with the animation's palette;
     /// [`Error::Encode`] when its size differs or the write fails.
     pub fn add(&mut self, image: &Image, delay: u16) -> Result<()> {
         let indexed = image
             .indexed
             .as_ref()
             .filter(|ix| ix.palette == self.palette)
-            .ok_or_else(|| Error::Usage("GIF frames must share the animation's palette".into()))?;
+            .ok_or_else(|| {
+                Error::Internal("GIF frames must share the animation's palette".into())
+            })?;
         if (image.width, image.height)
             != (u32::from(self.writer.width), u32::from(self.writer.height))
         {

@@ -12,7 +12,7 @@ use crate::geom::CurveSpec;
 use crate::output::PngCompression;
 use crate::render::{FrameSettings, FrameStats, Histogram, chaos_pass, compose};
 use crate::scene::Scene;
-use crate::{Error, Result};
+use crate::{Error, Result, Setting};
 
 /// What a render wrote and what it cost.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -99,16 +99,18 @@ pub fn render_animation(
     let mut indices = selection.indices(scene.frame_count())?;
     if let Some(shard) = out.shard {
         if out.gif {
-            return Err(Error::Usage(
-                "--shard renders part of the frames: build the GIF with `nimbus assemble`".into(),
-            ));
+            return Err(Error::Option {
+                option: Setting::Shard,
+                message: "renders part of the frames: build the GIF with `nimbus assemble`".into(),
+            });
         }
         indices = shard_range(indices, shard);
     }
     if out.resume && out.gif {
-        return Err(Error::Usage(
-            "--resume skips frames a GIF would need: build the GIF with `nimbus assemble`".into(),
-        ));
+        return Err(Error::Option {
+            option: Setting::Resume,
+            message: "skips frames a GIF would need: build the GIF with `nimbus assemble`".into(),
+        });
     }
     crate::render::check_memory(settings)?;
     check_disk(settings, indices.len(), out)?;
@@ -158,7 +160,7 @@ pub fn render_animation(
         drop(tx);
         let encoded = encoder
             .join()
-            .unwrap_or_else(|_| Err(Error::Usage("the encoder thread panicked".into())));
+            .unwrap_or_else(|_| Err(Error::Internal("the encoder thread panicked".into())));
         let chaos = rendered?;
         let mut report = encoded?;
         report.chaos = chaos;

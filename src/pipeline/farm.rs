@@ -6,7 +6,7 @@ use crate::output::PngCompression;
 use crate::render::FrameSettings;
 use crate::scene::Scene;
 use crate::style::{Layout, ToneMap};
-use crate::{Error, Result};
+use crate::{Budget, Error, Result, Setting};
 
 /// The default disk budget for a render's outputs: 64 GiB.
 pub const DEFAULT_MAX_DISK: u64 = 64 << 30;
@@ -16,7 +16,10 @@ pub const DEFAULT_MAX_DISK: u64 = 64 << 30;
 /// # Errors
 /// [`Error::Usage`] for anything else.
 pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
-    let bad = || Error::Usage(format!("--shard expects I/N with 1 <= I <= N, got `{s}`"));
+    let bad = || Error::Option {
+        option: Setting::Shard,
+        message: format!("expects I/N with 1 <= I <= N, got `{s}`"),
+    };
     let (i, n) = s.split_once('/').ok_or_else(bad)?;
     let (i, n): (usize, usize) = (
         i.trim().parse().map_err(|_| bad())?,
@@ -135,7 +138,7 @@ pub fn check_disk(settings: &FrameSettings, frames: usize, out: &OutputOptions) 
             ),
             estimate: crate::render::human_bytes(total),
             limit: crate::render::human_bytes(out.max_disk),
-            flag: "--max-disk".into(),
+            budget: Budget::Disk,
         });
     }
     Ok(())

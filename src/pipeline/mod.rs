@@ -11,7 +11,7 @@ use crate::pixmap::Image;
 use crate::render::{FrameSettings, FrameStats, Progress, render_frame};
 use crate::scene::Scene;
 use crate::style::Layout;
-use crate::{Error, Result};
+use crate::{Error, Result, Setting};
 
 mod animation;
 mod check;
@@ -50,10 +50,9 @@ impl FrameSelection {
     /// # Errors
     /// [`Error::Usage`] for anything else or an empty range.
     pub fn parse(s: &str) -> Result<FrameSelection> {
-        let bad = || {
-            Error::Usage(format!(
-                "--frames expects A..B, A..=B, A.. or N (0-based frame indices), got `{s}`"
-            ))
+        let bad = || Error::Option {
+            option: Setting::Frames,
+            message: format!("expects A..B, A..=B, A.. or N (0-based frame indices), got `{s}`"),
         };
         let num = |t: &str| t.trim().parse::<usize>().map_err(|_| bad());
         let (start, end) = if let Some((a, b)) = s.split_once("..=") {
@@ -72,7 +71,10 @@ impl FrameSelection {
             (n, n + 1)
         };
         if start >= end {
-            return Err(Error::Usage(format!("--frames {s} selects no frame")));
+            return Err(Error::Option {
+                option: Setting::Frames,
+                message: format!("{s} selects no frame"),
+            });
         }
         Ok(FrameSelection::Range { start, end })
     }
@@ -138,7 +140,10 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         .size
         .unwrap_or((scene.canvas().width, scene.canvas().height));
     if width == 0 || height == 0 {
-        return Err(Error::Usage(format!("--size {width}x{height} is empty")));
+        return Err(Error::Option {
+            option: Setting::Size,
+            message: format!("{width}x{height} is empty"),
+        });
     }
     let layout = o.layout.unwrap_or(scene.canvas().layout);
     let view = resolve_view(scene, width, height, layout)?;
@@ -217,6 +222,23 @@ mod tests {
         for bad in ["0/3", "4/3", "1/0", "x", "1-2"] {
             assert!(parse_shard(bad).is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn option_errors_name_the_option_not_a_flag() {
+        let e = FrameSelection::parse("5..2").unwrap_err();
+        assert!(matches!(
+            e,
+            Error::Option {
+                option: crate::Setting::Frames,
+                ..
+            }
+        ));
+        assert_eq!(e.to_string(), "frames 5..2 selects no frame");
+        assert_eq!(e.exit_code(), 2);
+        let e = parse_shard("4/3").unwrap_err();
+        assert!(!e.to_string().contains("--"), "{e}");
+        assert_eq!(Error::Internal("x".into()).exit_code(), 1);
     }
 
     #[test]

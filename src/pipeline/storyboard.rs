@@ -5,7 +5,7 @@ use super::{Reporter, render_scene_frame};
 use crate::pixmap::Image;
 use crate::render::FrameSettings;
 use crate::scene::Scene;
-use crate::{Error, Result};
+use crate::{Error, Result, Setting};
 
 /// Renders `rows` frames spread evenly over the animation (first and last included), each as
 /// a side-by-side row of `settings`' size, stacked into one image: the layout of the paper's
@@ -20,7 +20,10 @@ pub fn render_storyboard(
     reporter: &dyn Reporter,
 ) -> Result<Image> {
     if rows == 0 {
-        return Err(Error::Usage("--storyboard needs at least 1 row".into()));
+        return Err(Error::Option {
+            option: Setting::Storyboard,
+            message: "needs at least 1 row".into(),
+        });
     }
     let count = scene.frame_count();
     let mut levels = Vec::new();
@@ -34,7 +37,7 @@ pub fn render_storyboard(
         let (image, _) = render_scene_frame(scene, settings, i, reporter)?;
         let ix = image
             .indexed
-            .ok_or_else(|| Error::Usage("storyboard rows must be indexed".into()))?;
+            .ok_or_else(|| Error::Internal("storyboard rows must be indexed".into()))?;
         if r > 0 {
             // A dim line between rows.
             levels.extend(std::iter::repeat_n(64u8, settings.width as usize));

@@ -227,11 +227,11 @@ pub fn histogram_bytes(width: u32, height: u32, threads: usize) -> u64 {
 /// Runs the chaos game and returns the merged histogram.
 ///
 /// # Errors
-/// [`Error::Interrupted`] when `progress` reports cancellation; [`Error::Usage`] when the raster
+/// [`Error::Interrupted`] when `progress` reports cancellation; [`Error::Internal`] when the raster
 /// is empty or there are no maps.
 pub fn run_chaos(job: &ChaosJob<'_>, progress: &dyn Progress) -> Result<Histogram> {
     if job.width == 0 || job.height == 0 || job.maps.is_empty() {
-        return Err(Error::Usage("empty raster or no maps".into()));
+        return Err(Error::Internal("empty raster or no maps".into()));
     }
     let to_px = job.world_to_pixel;
     let from_px = to_px.inverse();
@@ -320,7 +320,7 @@ fn run_with<S: Select>(
 /// renders of many frames (and watch previews) would otherwise start threads every frame.
 ///
 /// # Errors
-/// [`Error::Usage`] when the threads cannot be started.
+/// [`Error::Internal`] when the threads cannot be started.
 pub fn thread_pool(threads: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
     use std::collections::HashMap;
     use std::sync::{Arc, OnceLock};
@@ -335,7 +335,7 @@ pub fn thread_pool(threads: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> 
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| Error::Usage(format!("cannot start {threads} threads: {e}")))?;
+        .map_err(|e| Error::Internal(format!("cannot start {threads} threads: {e}")))?;
     let pool = Arc::new(pool);
     pools.insert(threads, pool.clone());
     Ok(pool)

@@ -98,7 +98,7 @@ pub fn check_memory(s: &FrameSettings) -> Result<()> {
             ),
             estimate: human_bytes(bytes),
             limit: human_bytes(s.max_memory),
-            flag: "--max-memory".into(),
+            budget: crate::Budget::Memory,
         });
     }
     Ok(())

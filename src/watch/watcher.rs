@@ -25,7 +25,8 @@ impl AnyDebouncer {
         debounce: Duration,
         tx: mpsc::Sender<DebounceEventResult>,
     ) -> Result<AnyDebouncer> {
-        let setup = |e: notify::Error| Error::Usage(format!("cannot set up the file watcher: {e}"));
+        let setup =
+            |e: notify::Error| Error::Internal(format!("cannot set up the file watcher: {e}"));
         if poll {
             let config = notify_debouncer_full::Config::default()
                 .with_timeout(debounce)
@@ -109,7 +110,7 @@ pub(super) fn update_watches(
     for dir in dirs.difference(watched).cloned().collect::<Vec<_>>() {
         debouncer
             .watch(&dir)
-            .map_err(|e| Error::Usage(format!("cannot watch {}: {e}", dir.display())))?;
+            .map_err(|e| Error::Internal(format!("cannot watch {}: {e}", dir.display())))?;
         watched.insert(dir);
     }
     Ok(())
@@ -146,7 +147,7 @@ pub(super) fn changed_files(
         }
         Err(errors) => {
             for e in errors {
-                reporter.error(&Error::Usage(format!("file watcher: {e}")));
+                reporter.error(&Error::Internal(format!("file watcher: {e}")));
             }
         }
     }

@@ -110,7 +110,7 @@ impl MeshScene {
             None => {
                 if style.highlight.is_some() {
                     return Err(MeshError::Invalid(
-                        "--highlight needs a segmentation (--labels)".into(),
+                        "a highlighted segment needs a segmentation (labels)".into(),
                     ));
                 }
                 (vec![IVORY; nf], vec![SLATE; nf], None)
