@@ -165,3 +165,38 @@ fn storyboard_stacks_rows_of_side_by_side_panels() {
     let last_row_left_lit = (62..92).any(|y| (0..40).any(|x| px[y * 80 + x] > 100));
     assert!(last_row_left_lit);
 }
+
+#[test]
+fn a_warning_of_every_frame_is_printed_once_with_its_time_range() {
+    let dir = tempfile::tempdir().unwrap();
+    // P1 beyond P2 on the line P0P2: a least-squares fit in each of the 25 frames.
+    let scene = write(
+        dir.path(),
+        "line.toml",
+        "[canvas]\nsize = [32, 16]\n[render]\npoints = 5000\n[timeline]\nfps = 8\nduration = 3\n\
+         [[curves]]\nname = \"line\"\n[[curves.keyframes]]\ntime = 0\n\
+         control = [[-1, -1], [3, -1], [1, -1]]\n",
+    );
+    for args in [
+        vec!["render", scene.to_str().unwrap(), "-o"],
+        vec!["check", scene.to_str().unwrap()],
+    ] {
+        let out = dir.path().join("out");
+        let mut args = args;
+        if args[0] == "render" {
+            args.push(out.to_str().unwrap());
+        }
+        let o = run(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+        let lines: Vec<&str> = all
+            .lines()
+            .filter(|l| l.contains("least-squares"))
+            .collect();
+        assert_eq!(lines.len(), 1, "{all}");
+        assert!(
+            lines[0].contains("curve 'line' from t = 0.000 s to 3.000 s (25 frames)"),
+            "{all}"
+        );
+    }
+}

@@ -7,7 +7,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use nimbus::output::PngCompression;
-use nimbus::pipeline::{Overrides, Reporter};
+use nimbus::pipeline::{Overrides, Reporter, Warning, WarningLog};
 use nimbus::render::{FrameStats, Progress};
 
 /// Rendering flags shared by `render` and `watch`; they override the scene's values.
@@ -121,10 +121,10 @@ pub(crate) fn parse_bytes(s: &str) -> Result<u64, String> {
 }
 
 /// A progress bar over points, hidden when stderr is not a terminal or CI is set; warnings are
-/// printed once each.
+/// collected and printed when it finishes, once per (kind, curve) with their time range.
 pub(crate) struct Bar {
     bar: ProgressBar,
-    warned: Mutex<Vec<String>>,
+    warned: Mutex<WarningLog>,
     interrupted: &'static AtomicBool,
 }
 
@@ -145,13 +145,18 @@ impl Bar {
         );
         Bar {
             bar,
-            warned: Mutex::new(Vec::new()),
+            warned: Mutex::new(WarningLog::default()),
             interrupted,
         }
     }
 
+    /// Clears the bar and prints the warnings, each (kind, curve) once with its time range.
     pub(crate) fn finish(&self) {
         self.bar.finish_and_clear();
+        let log = self.warned.lock().unwrap_or_else(|p| p.into_inner());
+        for line in log.lines() {
+            eprintln!("warning: {line}");
+        }
     }
 }
 
@@ -165,12 +170,9 @@ impl Progress for Bar {
 }
 
 impl Reporter for Bar {
-    fn warn(&self, message: &str) {
-        let mut seen = self.warned.lock().unwrap_or_else(|p| p.into_inner());
-        if !seen.iter().any(|m| m == message) {
-            self.bar.suspend(|| eprintln!("warning: {message}"));
-            seen.push(message.to_string());
-        }
+    fn warn(&self, warning: &Warning) {
+        let mut log = self.warned.lock().unwrap_or_else(|p| p.into_inner());
+        log.add(warning);
     }
     fn frame_done(&self, index: usize, _path: &std::path::Path, stats: &FrameStats) {
         self.bar.set_message(format!(

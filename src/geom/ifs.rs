@@ -21,6 +21,36 @@ pub struct CurveSpec {
     pub weight: f64,
 }
 
+/// Why a curve's maps are a least-squares fit whose attractor is not the curve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LeastSquaresFit {
+    /// P0 and P2 coincide, so no affine map splits the curve exactly.
+    CoincidentEnds,
+    /// The control points are collinear with P1 outside the segment P0P2, at
+    /// P1 = P0 + lambda (P2 - P0).
+    CollinearOutside {
+        /// Where P1 lies along P0P2.
+        lambda: f64,
+    },
+}
+
+impl std::fmt::Display for LeastSquaresFit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LeastSquaresFit::CoincidentEnds => f.write_str(
+                "P0 and P2 coincide, so no affine map splits it exactly; using a least-squares \
+                 fit whose attractor is not the curve",
+            ),
+            LeastSquaresFit::CollinearOutside { lambda } => write!(
+                f,
+                "control points are collinear with P1 outside the segment P0P2 \
+                 (P1 = P0 + {lambda:.3} (P2 - P0)); using a least-squares fit whose attractor \
+                 is not the curve"
+            ),
+        }
+    }
+}
+
 /// A pooled IFS: affine maps with selection probabilities, each remembering its curve.
 #[derive(Debug, Clone)]
 pub struct Ifs {
@@ -123,20 +153,19 @@ impl Ifs {
         &self.names
     }
 
-    /// Warnings for curves whose maps do not have the curve as attractor (least-squares fits).
-    pub fn warnings(&self) -> Vec<String> {
+    /// The curves whose maps do not have the curve as attractor (least-squares fits), with
+    /// why.
+    pub fn warnings(&self) -> Vec<(String, LeastSquaresFit)> {
         self.names
             .iter()
             .zip(&self.kinds)
             .filter_map(|(name, kind)| match kind {
-                MapKind::LeastSquares { lambda } if lambda.is_nan() => Some(format!(
-                    "curve '{name}': P0 and P2 coincide, so no affine map splits it exactly; \
-                     using a least-squares fit whose attractor is not the curve"
-                )),
-                MapKind::LeastSquares { lambda } => Some(format!(
-                    "curve '{name}': control points are collinear with P1 outside the segment \
-                     P0P2 (P1 = P0 + {lambda:.3} (P2 - P0)); using a least-squares fit whose \
-                     attractor is not the curve"
+                MapKind::LeastSquares { lambda } if lambda.is_nan() => {
+                    Some((name.clone(), LeastSquaresFit::CoincidentEnds))
+                }
+                MapKind::LeastSquares { lambda } => Some((
+                    name.clone(),
+                    LeastSquaresFit::CollinearOutside { lambda: *lambda },
                 )),
                 _ => None,
             })
@@ -365,7 +394,8 @@ mod tests {
         let curves = vec![spec("odd", [(0.0, 0.0), (6.0, 0.0), (4.0, 0.0)], 0.5)];
         let w = Ifs::pool(&curves).unwrap().warnings();
         assert_eq!(w.len(), 1);
-        assert!(w[0].contains("'odd'"));
+        assert_eq!(w[0].0, "odd");
+        assert!(matches!(w[0].1, LeastSquaresFit::CollinearOutside { lambda } if lambda > 1.0));
     }
 
     #[test]

@@ -5,7 +5,7 @@ mod ifs;
 mod qbcifs;
 
 pub use bezier::{DeCasteljau, QuadBezier};
-pub use ifs::{CurveSpec, DIVERGENCE_THRESHOLD, Ifs, fixed_point, operator_norm};
+pub use ifs::{CurveSpec, DIVERGENCE_THRESHOLD, Ifs, LeastSquaresFit, fixed_point, operator_norm};
 pub use qbcifs::{CurveMaps, MapKind, qbcifs_maps};
 
 use thiserror::Error;

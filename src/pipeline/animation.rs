@@ -186,15 +186,12 @@ fn chaos_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<Chaosed> {
-    let (curves, ifs, warnings) = super::frame_ifs(scene, i)?;
-    for w in &warnings {
-        reporter.warn(w);
-    }
-    let (hist, stats) = chaos_pass(&ifs, settings, i as u64, reporter)?;
+    let g = super::reported_frame_ifs(scene, i, reporter)?;
+    let (hist, stats) = chaos_pass(&g.ifs, settings, i as u64, reporter)?;
     Ok(Chaosed {
         index: i,
         hist,
-        curves,
+        curves: g.curves,
         stats,
     })
 }

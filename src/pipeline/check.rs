@@ -3,6 +3,7 @@
 use serde::Serialize;
 
 use super::frames::frame_ifs;
+use super::warnings::WarningLog;
 use crate::Result;
 use crate::render::human_bytes;
 use crate::scene::Scene;
@@ -34,7 +35,8 @@ pub struct Summary {
     pub total_points: u64,
     /// Histogram memory per frame at the machine's thread count.
     pub histogram_memory: String,
-    /// Warnings collected over every frame (clamped u, least-squares maps).
+    /// Warnings over every frame (clamped u, least-squares maps), one per kind and curve with
+    /// the time range it covers.
     pub warnings: Vec<String>,
 }
 
@@ -54,13 +56,10 @@ pub struct CurveSummary {
 /// # Errors
 /// The first frame whose IFS cannot be built or diverges, naming its time and curves.
 pub fn summarize(scene: &Scene) -> Result<Summary> {
-    let mut warnings: Vec<String> = Vec::new();
+    let mut warnings = WarningLog::default();
     for i in 0..scene.frame_count() {
-        let (_, _, w) = frame_ifs(scene, i)?;
-        for w in w {
-            if !warnings.contains(&w) {
-                warnings.push(w);
-            }
+        for w in frame_ifs(scene, i)?.warnings {
+            warnings.add(&w);
         }
     }
     let frames = scene.frame_count();
@@ -89,6 +88,6 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
         points_per_frame: scene.render().points,
         total_points: scene.render().points.saturating_mul(frames as u64),
         histogram_memory: human_bytes(px * 4 * (threads + 1)),
-        warnings,
+        warnings: warnings.lines(),
     })
 }

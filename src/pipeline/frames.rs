@@ -8,8 +8,22 @@ use crate::render::{ViewWindow, cloud_panel};
 use crate::scene::{Scene, ViewSpec};
 use crate::style::Layout;
 
+use super::warnings::{Warning, WarningKind};
+
+/// A frame's geometry: the curves at its time, their pooled and convergence-checked IFS, and
+/// the warnings about them.
+#[derive(Debug, Clone)]
+pub struct FrameGeometry {
+    /// The curves, in pool order.
+    pub curves: Vec<CurveSpec>,
+    /// Their pooled IFS.
+    pub ifs: Ifs,
+    /// Clamped u values and least-squares maps.
+    pub warnings: Vec<Warning>,
+}
+
 /// The curves at time `t`, with warnings for clamped u values.
-pub fn curves_at(scene: &Scene, t: f64) -> (Vec<CurveSpec>, Vec<String>) {
+pub fn curves_at(scene: &Scene, t: f64) -> (Vec<CurveSpec>, Vec<Warning>) {
     let mut warnings = Vec::new();
     let curves = scene
         .curves()
@@ -17,11 +31,11 @@ pub fn curves_at(scene: &Scene, t: f64) -> (Vec<CurveSpec>, Vec<String>) {
         .map(|c| {
             let s = c.track.sample(t);
             if s.u_clamped {
-                warnings.push(format!(
-                    "curve '{}' at t = {t:.3} s: the smooth spline carries u out of (0, 1); \
-                     clamped to {:.3}",
-                    c.name, s.state.u
-                ));
+                warnings.push(Warning {
+                    curve: c.name.clone(),
+                    time: t,
+                    kind: WarningKind::UClamped { u: s.state.u },
+                });
             }
             let [p0, p1, p2] = s.state.points;
             CurveSpec {
@@ -40,7 +54,7 @@ pub fn curves_at(scene: &Scene, t: f64) -> (Vec<CurveSpec>, Vec<String>) {
 /// # Errors
 /// [`GeomError::AtFrame`] naming the frame and its time when the IFS cannot be built or
 /// diverges.
-pub fn frame_ifs(scene: &Scene, i: usize) -> Result<(Vec<CurveSpec>, Ifs, Vec<String>), GeomError> {
+pub fn frame_ifs(scene: &Scene, i: usize) -> Result<FrameGeometry, GeomError> {
     let time = scene.frame_time(i);
     let at = |e: GeomError| GeomError::AtFrame {
         frame: i,
@@ -50,12 +64,16 @@ pub fn frame_ifs(scene: &Scene, i: usize) -> Result<(Vec<CurveSpec>, Ifs, Vec<St
     let (curves, mut warnings) = curves_at(scene, time);
     let ifs = Ifs::pool(&curves).map_err(at)?;
     ifs.check_convergence().map_err(at)?;
-    warnings.extend(
-        ifs.warnings()
-            .into_iter()
-            .map(|w| format!("t = {time:.3} s: {w}")),
-    );
-    Ok((curves, ifs, warnings))
+    warnings.extend(ifs.warnings().into_iter().map(|(curve, fit)| Warning {
+        curve,
+        time,
+        kind: WarningKind::LeastSquares(fit),
+    }));
+    Ok(FrameGeometry {
+        curves,
+        ifs,
+        warnings,
+    })
 }
 
 /// The world window for a `width` x `height` image in `layout`, fixed over the
@@ -88,7 +106,7 @@ pub fn resolve_view(
                 } else {
                     j * (n - 1) / (picks - 1)
                 };
-                let (curves, ifs, _) = frame_ifs(scene, i)?;
+                let FrameGeometry { curves, ifs, .. } = frame_ifs(scene, i)?;
                 for p in ifs.sample_points(4000, scene.render().seed) {
                     lo = lo.min(p);
                     hi = hi.max(p);

@@ -20,14 +20,16 @@ mod frames;
 mod jobs;
 mod storyboard;
 mod turntable;
+mod warnings;
 
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
 pub use check::{CurveSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
-pub use frames::{curves_at, frame_ifs, resolve_view};
+pub use frames::{FrameGeometry, curves_at, frame_ifs, resolve_view};
 pub use jobs::{JobReport, load_job_mesh, run_job, run_jobs};
 pub use storyboard::render_storyboard;
 pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
+pub use warnings::{Warning, WarningKind, WarningLog};
 
 /// Which frames of an animation to render.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -166,8 +168,9 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
 
 /// Receives what a render does, for a progress bar or a log.
 pub trait Reporter: Progress {
-    /// A warning about the scene (printed once per distinct text by the caller's choice).
-    fn warn(&self, _message: &str) {}
+    /// A warning about a frame (a long render repeats it for many frames: see
+    /// [`WarningLog`] to report each (kind, curve) once).
+    fn warn(&self, _warning: &Warning) {}
     /// A frame was written.
     fn frame_done(&self, _index: usize, _path: &Path, _stats: &FrameStats) {}
 }
@@ -188,11 +191,17 @@ pub fn render_scene_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<(Image, FrameStats)> {
-    let (curves, ifs, warnings) = frame_ifs(scene, i)?;
-    for w in &warnings {
+    let g = reported_frame_ifs(scene, i, reporter)?;
+    render_frame(&g.curves, &g.ifs, settings, i as u64, reporter)
+}
+
+/// [`frame_ifs`], its warnings handed to `reporter`.
+fn reported_frame_ifs(scene: &Scene, i: usize, reporter: &dyn Reporter) -> Result<FrameGeometry> {
+    let g = frame_ifs(scene, i)?;
+    for w in &g.warnings {
         reporter.warn(w);
     }
-    render_frame(&curves, &ifs, settings, i as u64, reporter)
+    Ok(g)
 }
 
 #[cfg(test)]

@@ -30,7 +30,7 @@ use watcher::{AnyDebouncer, changed_files, update_watches};
 use crate::files::prepare_dir;
 use crate::output::{PngCompression, write_png};
 use crate::pipeline::{
-    FrameSelection, OutputOptions, Overrides, Reporter, frame_settings, render_animation,
+    FrameSelection, OutputOptions, Overrides, Reporter, Warning, frame_settings, render_animation,
     render_scene_frame,
 };
 use crate::render::{FrameSettings, Progress};
@@ -97,8 +97,8 @@ impl Progress for Generation<'_> {
 }
 
 impl Reporter for Generation<'_> {
-    fn warn(&self, message: &str) {
-        self.reporter.warn(message);
+    fn warn(&self, warning: &Warning) {
+        self.reporter.warn(&warning.to_string());
     }
 }
 
