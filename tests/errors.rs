@@ -179,3 +179,31 @@ fn a_write_failing_midway_is_an_internal_error_and_leaves_nothing() {
         entries(dir.path())
     );
 }
+
+#[test]
+fn check_reports_the_histogram_memory_the_budget_checks() {
+    // Side by side, the histograms cover the cloud panel only: check used to report the whole
+    // canvas, twice the figure the budget refuses.
+    let scene = crate::util::root().join("scenes/stratus.ron");
+    let o = crate::util::run(&["check", "--json", scene.to_str().unwrap()]);
+    assert!(o.status.success());
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let reported = summary["histogram_memory"].as_str().unwrap().to_string();
+    let dir = tempfile::tempdir().unwrap();
+    let o = crate::util::run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        dir.path().to_str().unwrap(),
+        "--frame",
+        "0",
+        "--max-memory",
+        "1K",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = crate::util::stderr(&o);
+    assert!(
+        e.contains(&format!("needs about {reported},")),
+        "{reported}: {e}"
+    );
+}

@@ -5,7 +5,7 @@ use serde::Serialize;
 use super::frames::frame_ifs;
 use super::warnings::WarningLog;
 use crate::Result;
-use crate::render::human_bytes;
+use crate::render::{histogram_memory, human_bytes};
 use crate::scene::Scene;
 
 /// A validated scene's vital numbers.
@@ -64,9 +64,8 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
     }
     let frames = scene.frame_count();
     let c = &scene.canvas();
-    let ss = u64::from(c.supersample);
-    let threads = super::default_threads() as u64;
-    let px = u64::from(c.width) * u64::from(c.height) * ss * ss;
+    // The figure the memory budget checks: the cloud panel only, at this machine's threads.
+    let settings = super::frame_settings(scene, &super::Overrides::default())?;
     Ok(Summary {
         path: scene.path().display().to_string(),
         frames,
@@ -87,7 +86,7 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
         supersample: c.supersample,
         points_per_frame: scene.render().points,
         total_points: scene.render().points.saturating_mul(frames as u64),
-        histogram_memory: human_bytes(px * 4 * (threads + 1)),
+        histogram_memory: human_bytes(histogram_memory(&settings)),
         warnings: warnings.lines(),
     })
 }

@@ -125,7 +125,7 @@ impl KeyBytes {
 /// Refuses outputs that would exceed the disk budget (uncompressed size as the upper bound).
 ///
 /// # Errors
-/// [`Error::Budget`] with the estimate and the flag that raises the limit.
+/// [`Error::Budget`] with the estimate and the budget it exceeds.
 pub fn check_disk(settings: &FrameSettings, frames: usize, out: &OutputOptions) -> Result<()> {
     let frame_bytes = u64::from(settings.width) * u64::from(settings.height) * 3;
     let per_frame = frame_bytes * (u64::from(out.png) + u64::from(out.gif));

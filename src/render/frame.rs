@@ -70,10 +70,25 @@ pub fn warmup_for(ifs: &Ifs) -> u32 {
     ((-16.2 / lyap).ceil() as u32).clamp(16, 100_000)
 }
 
+/// The histogram memory a frame with these settings allocates: the supersampled cloud panel,
+/// once per thread and once merged (`u64::MAX` for rasters too large to address). The budget
+/// of [`check_memory`] and `nimbus check`'s report both use it.
+pub fn histogram_memory(s: &FrameSettings) -> u64 {
+    let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
+    let ss = u64::from(s.supersample.max(1));
+    let (rw, rh) = (u64::from(cw) * ss, u64::from(ch) * ss);
+    let too_big = rw > u64::from(u32::MAX) / 2 || rh > u64::from(u32::MAX) / 2;
+    if too_big {
+        u64::MAX
+    } else {
+        histogram_bytes(rw as u32, rh as u32, s.threads)
+    }
+}
+
 /// Checks the histogram memory of these settings against their budget.
 ///
 /// # Errors
-/// [`Error::Budget`] with the estimate and the flag that raises the limit.
+/// [`Error::Budget`] with the estimate and the budget it exceeds.
 pub fn check_memory(s: &FrameSettings) -> Result<()> {
     if s.width == 0 || s.height == 0 {
         return Err(Error::Usage(format!(
@@ -81,15 +96,8 @@ pub fn check_memory(s: &FrameSettings) -> Result<()> {
             s.width, s.height
         )));
     }
-    let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
-    let ss = u64::from(s.supersample.max(1));
-    let (rw, rh) = (u64::from(cw) * ss, u64::from(ch) * ss);
-    let too_big = rw > u64::from(u32::MAX) / 2 || rh > u64::from(u32::MAX) / 2;
-    let bytes = if too_big {
-        u64::MAX
-    } else {
-        histogram_bytes(rw as u32, rh as u32, s.threads)
-    };
+    let bytes = histogram_memory(s);
+    let ss = s.supersample.max(1);
     if bytes > s.max_memory {
         return Err(Error::Budget {
             what: format!(
