@@ -36,15 +36,17 @@ impl Rgb {
     }
 }
 
-/// How a frame is laid out.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Layout {
-    /// The cloud fills the image.
-    #[default]
-    Cloud,
-    /// Curves panel on the left half, cloud on the right half.
-    SideBySide,
-}
+crate::names::named_enum!(
+    /// How a frame is laid out.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum Layout("layout") {
+        /// The cloud fills the image.
+        #[default]
+        Cloud = "cloud",
+        /// Curves panel on the left half, cloud on the right half.
+        SideBySide = "side-by-side",
+    }
+);
 
 /// How hit counts become brightness.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -13,19 +13,21 @@
 
 use glam::DVec2;
 
-/// Interpolation mode of a keyframe.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Ease {
-    /// Hold, then jump.
-    Step,
-    /// Constant speed.
-    #[default]
-    Linear,
-    /// Cosine ease in and out.
-    EaseInOut,
-    /// C1 spline.
-    Smooth,
-}
+crate::names::named_enum!(
+    /// Interpolation mode of a keyframe.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum Ease("interpolation") {
+        /// Hold, then jump.
+        Step = "step",
+        /// Constant speed.
+        #[default]
+        Linear = "linear",
+        /// Cosine ease in and out.
+        EaseInOut = "ease-in-out",
+        /// C1 spline.
+        Smooth = "smooth",
+    }
+);
 
 /// The animated properties of one curve.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[(&str, u8)] = &[
     // L0 leaves: atomic files, the RNG, style types, the image type, and the error hub.
     ("error", 0),
+    ("names", 0),
     ("files", 0),
     ("rng", 0),
     ("style", 0),
@@ -34,6 +35,8 @@ const LAYERS: &[(&str, u8)] = &[
 const SAME_LAYER: &[(&str, &str)] = &[
     // An image is pixels of the style's colours.
     ("pixmap", "style"),
+    // Colours and layouts are chosen by name.
+    ("style", "names"),
     // A mesh's geometry may use the plane geometry helpers.
     ("mesh", "geom"),
 ];
@@ -41,11 +44,11 @@ const SAME_LAYER: &[(&str, &str)] = &[
 /// Modules that may import less than their layer allows: (module, the only modules it may
 /// import besides `error`).
 const RESTRICTED: &[(&str, &[&str])] = &[
-    ("output", &["files", "rng", "style", "pixmap"]),
+    ("output", &["names", "files", "rng", "style", "pixmap"]),
     (
         "scene",
         &[
-            "files", "rng", "style", "pixmap", "timeline", "geom", "segment",
+            "names", "files", "rng", "style", "pixmap", "timeline", "geom", "segment",
         ],
     ),
 ];

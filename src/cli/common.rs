@@ -6,7 +6,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use nimbus::output::PngCompression;
 use nimbus::pipeline::{Overrides, Reporter, Warning, WarningLog};
 use nimbus::render::{FrameStats, Progress};
 
@@ -44,14 +43,6 @@ impl CommonArgs {
             max_memory: self.max_memory,
             layout: None,
         }
-    }
-}
-
-pub(crate) fn parse_compression(s: &str) -> Result<PngCompression, String> {
-    match s {
-        "fast" => Ok(PngCompression::Fast),
-        "small" => Ok(PngCompression::Small),
-        _ => Err(format!("expected `fast` or `small`, got `{s}`")),
     }
 }
 

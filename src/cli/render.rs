@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use anyhow::Context;
 use clap::Args;
 
-use super::common::{Bar, CommonArgs, check_time, parse_compression};
+use super::common::{Bar, CommonArgs, check_time};
 use nimbus::output::PngCompression;
 use nimbus::pipeline::{
     FrameSelection, OutputOptions, frame_settings, render_animation, render_storyboard,
@@ -33,7 +33,7 @@ pub(crate) struct RenderArgs {
     #[arg(long)]
     frames: Option<String>,
     /// PNG compression: `fast` (quick, large) or `small` (slower, about half the size).
-    #[arg(long, default_value = "small", value_parser = parse_compression)]
+    #[arg(long, default_value = "small")]
     compression: PngCompression,
     /// Also write `<scene-stem>.gif`, looping at the scene's frame rate.
     #[arg(long)]

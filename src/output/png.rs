@@ -8,19 +8,21 @@ use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 
 use crate::{Error, Result};
 
-/// PNG compression preset.
-///
-/// `Fast` (about 6 ms for a 1024x1024 grey frame here, barely compressed) suits previews; `Small`
-/// (png's Balanced level with no filter, about 190 ms and half the size for noisy density
-/// images) suits final frames.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum PngCompression {
-    /// Fast deflate, adaptive filter.
-    #[default]
-    Fast,
-    /// Balanced deflate, no filter: about 2x smaller on density images.
-    Small,
-}
+crate::names::named_enum!(
+    /// PNG compression preset.
+    ///
+    /// `Fast` (about 6 ms for a 1024x1024 grey frame here, barely compressed) suits previews; `Small`
+    /// (png's Balanced level with no filter, about 190 ms and half the size for noisy density
+    /// images) suits final frames.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum PngCompression("compression") {
+        /// Fast deflate, adaptive filter.
+        #[default]
+        Fast = "fast",
+        /// Balanced deflate, no filter: about 2x smaller on density images.
+        Small = "small",
+    }
+);
 
 /// Pixel layout of a buffer handed to [`encode_png`].
 fn color_type(channels: usize) -> Option<image::ExtendedColorType> {

@@ -1,6 +1,7 @@
 //! Scene diagnostics: an error with the file, a byte span into its text and an optional hint,
 //! built from the spans ron and toml report, and rendered as a snippet with ariadne.
 
+use crate::names::{HINT_MARK, suggest};
 use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -137,44 +138,6 @@ pub fn byte_offset(text: &str, line: usize, col: usize) -> usize {
     text.len()
 }
 
-/// The candidate closest to `found` by edit distance, when it is close enough to be a typo.
-pub fn suggest<'a>(found: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
-    let found_lower = found.to_lowercase();
-    candidates
-        .into_iter()
-        .map(|c| (edit_distance(&found_lower, &c.to_lowercase()), c))
-        .filter(|(d, c)| *d <= (c.chars().count().max(2) / 2).max(1))
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, c)| format!("did you mean `{c}`?"))
-}
-
-/// Edit distance counting an adjacent transposition as one edit (optimal string alignment), so
-/// `fsp` is one edit from `fps`.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[0] = i;
-    }
-    for (j, cell) in d[0].iter_mut().enumerate() {
-        *cell = j;
-    }
-    for i in 1..=a.len() {
-        for j in 1..=b.len() {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut v = (d[i - 1][j] + 1)
-                .min(d[i][j - 1] + 1)
-                .min(d[i - 1][j - 1] + cost);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                v = v.min(d[i - 2][j - 2] + 1);
-            }
-            d[i][j] = v;
-        }
-    }
-    d[a.len()][b.len()]
-}
-
 /// Converts a ron error, with its structured variants giving the "did you mean".
 pub fn from_ron(path: &Path, text: Arc<str>, err: &ron::error::SpannedError) -> SceneError {
     let start = byte_offset(&text, err.span.start.line, err.span.start.col);
@@ -207,17 +170,6 @@ pub fn from_toml(path: &Path, text: Arc<str>, err: &toml::de::Error) -> SceneErr
 fn one_of(expected: &[&str]) -> String {
     let list: Vec<String> = expected.iter().map(|e| format!("`{e}`")).collect();
     format!("expected one of {}", list.join(", "))
-}
-
-/// Our own validation messages carry a hint after " | hint: " so it survives serde's plumbing.
-const HINT_MARK: &str = " | hint: ";
-
-/// Joins a message and a hint for transport through a serde custom error.
-pub fn with_hint(message: impl fmt::Display, hint: Option<String>) -> String {
-    match hint {
-        Some(h) => format!("{message}{HINT_MARK}{h}"),
-        None => message.to_string(),
-    }
 }
 
 fn hint_in_message(m: &str) -> Option<String> {

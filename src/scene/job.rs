@@ -30,46 +30,20 @@ use crate::segment::{Distance, Method, SegmentError};
 /// The mesh name that selects the generated molar instead of a file.
 pub const SYNTHETIC_MOLAR: &str = "synthetic:molar";
 
-/// The four algorithms, by their command-line names.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", try_from = "String")]
-pub enum MethodName {
-    /// Bottom-up merging.
-    BottomUp,
-    /// Top-down k representatives.
-    TopDown,
-    /// Curvature watershed.
-    Watershed,
-    /// Lloyd's k-means.
-    Lloyd,
-}
-
-impl MethodName {
-    /// The command-line name.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            MethodName::BottomUp => "bottom-up",
-            MethodName::TopDown => "top-down",
-            MethodName::Watershed => "watershed",
-            MethodName::Lloyd => "lloyd",
-        }
+crate::names::named_enum!(
+    /// The four algorithms, by their command-line names.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum MethodName("method") {
+        /// Bottom-up merging.
+        BottomUp = "bottom-up",
+        /// Top-down k representatives.
+        TopDown = "top-down",
+        /// Curvature watershed.
+        Watershed = "watershed",
+        /// Lloyd's k-means.
+        Lloyd = "lloyd",
     }
-}
-
-impl std::str::FromStr for MethodName {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "bottom-up" => Ok(MethodName::BottomUp),
-            "top-down" => Ok(MethodName::TopDown),
-            "watershed" => Ok(MethodName::Watershed),
-            "lloyd" => Ok(MethodName::Lloyd),
-            _ => Err(format!(
-                "unknown method {s:?} (expected bottom-up, top-down, watershed or lloyd)"
-            )),
-        }
-    }
-}
+);
 
 /// A segment count of at least 1 (checked when a scene file is read).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -240,7 +214,7 @@ impl JobSpec {
         let mut t = self.method.as_str().to_string();
         if matches!(self.method, MethodName::TopDown | MethodName::Lloyd) {
             t.push('-');
-            t.push_str(self.distance.unwrap_or_default().name());
+            t.push_str(self.distance.unwrap_or_default().as_str());
         }
         if self.score == Some(Score::PlaneFit) {
             t.push_str("-plane-fit");
@@ -340,14 +314,5 @@ impl Job {
     /// The output tag (see the module docs).
     pub fn tag(&self) -> String {
         self.spec.tag()
-    }
-}
-
-/// Scene files write the choice as a string in both RON and TOML (RON would otherwise want a
-/// bare identifier, which cannot hold the `-` of the names).
-impl TryFrom<String> for MethodName {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        s.parse()
     }
 }

@@ -7,7 +7,7 @@ pub mod job;
 mod raw;
 mod validate;
 
-pub use diagnostic::{SceneError, line_col, suggest};
+pub use diagnostic::{SceneError, line_col};
 pub use job::{Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR, SegmentCount};
 pub use raw::{MAX_SIDE, ToneKind};
 

@@ -4,7 +4,6 @@
 use glam::DVec2;
 use serde::Deserialize;
 
-use super::diagnostic::{suggest, with_hint};
 use crate::style::{Layout, Rgb};
 use crate::timeline::Ease;
 
@@ -83,61 +82,18 @@ checked_f64!(
     Unit, |v| (0.0..=1.0).contains(&v), "must lie in [0, 1]"
 );
 
-/// Defines a string-valued enum parsed case-sensitively from a fixed list of names, with a
-/// "did you mean" for typos.
-macro_rules! named {
-    ($(#[$doc:meta])* $name:ident => $target:ty, $what:literal, { $($text:literal => $value:expr),+ $(,)? }) => {
-        $(#[$doc])*
-        #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-        #[serde(try_from = "String")]
-        pub struct $name(pub $target);
-
-        impl $name {
-            /// The accepted names.
-            pub const NAMES: &'static [&'static str] = &[$($text),+];
-        }
-
-        impl TryFrom<String> for $name {
-            type Error = String;
-            fn try_from(s: String) -> Result<Self, String> {
-                match s.as_str() {
-                    $($text => Ok($name($value)),)+
-                    _ => Err(with_hint(
-                        format!(concat!("unknown ", $what, " `{}`, expected one of {}"), s,
-                            Self::NAMES.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")),
-                        suggest(&s, Self::NAMES.iter().copied()),
-                    )),
-                }
-            }
-        }
-    };
-}
-
-named!(
-    /// `"cloud"` or `"side-by-side"`.
-    LayoutName => Layout, "layout", { "cloud" => Layout::Cloud, "side-by-side" => Layout::SideBySide }
-);
-named!(
-    /// `"points"`, `"density"` or `"log"`.
-    ToneName => ToneKind, "tone map", { "points" => ToneKind::Points, "density" => ToneKind::Density, "log" => ToneKind::Log }
-);
-named!(
-    /// An interpolation mode name.
-    EaseName => Ease, "interpolation", {
-        "step" => Ease::Step, "linear" => Ease::Linear, "ease-in-out" => Ease::EaseInOut, "smooth" => Ease::Smooth
+crate::names::named_enum!(
+    /// Which tone map a scene names (its parameters are separate fields).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum ToneKind("tone map") {
+        /// Every hit pixel lit.
+        Points = "points",
+        /// Linear brightening from a dim floor.
+        Density = "density",
+        /// Log density.
+        Log = "log",
     }
 );
-
-/// Which tone map a scene names (its parameters are separate fields).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ToneKind {
-    /// Every hit pixel lit.
-    Points,
-    /// Linear brightening from a dim floor.
-    Density,
-    /// Log density.
-    Log,
-}
 
 /// `#rrggbb` or `#rgb`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -227,7 +183,7 @@ pub struct RawCanvas {
     /// Supersampling factor.
     pub supersample: Option<Supersample>,
     /// Layout.
-    pub layout: Option<LayoutName>,
+    pub layout: Option<Layout>,
 }
 
 /// `view`: give `centre` + `width`, or `min` + `max`, or neither for a window fitted to the
@@ -257,7 +213,7 @@ pub struct RawRender {
     /// Random seed.
     pub seed: Option<u64>,
     /// Tone map name.
-    pub tone: Option<ToneName>,
+    pub tone: Option<ToneKind>,
     /// Log tone map: exposure.
     pub exposure: Option<Positive>,
     /// Log tone map: gamma.
@@ -312,5 +268,5 @@ pub struct RawKeyframe {
     /// Split parameter.
     pub u: Option<Split>,
     /// Interpolation from the previous keyframe into this one.
-    pub ease: Option<EaseName>,
+    pub ease: Option<Ease>,
 }

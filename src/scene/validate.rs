@@ -10,9 +10,10 @@ use glam::DVec2;
 
 use super::job::{Job, JobSpec, SYNTHETIC_MOLAR};
 use super::raw::{RawCurve, RawKeyframe, RawScene, RawView, ToneKind};
-use super::{CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec, suggest};
+use super::{CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec};
+use crate::names::suggest;
 use crate::segment::SegmentError;
-use crate::style::{Layout, Rgb, ToneMap};
+use crate::style::{Rgb, ToneMap};
 use crate::timeline::{CurveState, Ease, Track};
 
 /// Default output size.
@@ -106,7 +107,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         background: raw.canvas.background.map_or(Rgb::BLACK, |c| c.0),
         foreground: raw.canvas.foreground.map_or(Rgb::WHITE, |c| c.0),
         supersample: raw.canvas.supersample.map_or(2, |s| s.0),
-        layout: raw.canvas.layout.map_or(Layout::Cloud, |l| l.0),
+        layout: raw.canvas.layout.unwrap_or_default(),
     };
     let view = view(&cx, &raw.view)?;
     let r = &raw.render;
@@ -114,7 +115,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
     if points == 0 {
         return Err(cx.err(cx.key("points", 0), "render.points must be at least 1"));
     }
-    let tone = match r.tone.map_or(ToneKind::Log, |t| t.0) {
+    let tone = match r.tone.unwrap_or(ToneKind::Log) {
         ToneKind::Points => ToneMap::Points,
         ToneKind::Density => ToneMap::Density {
             floor: r.floor.map_or(0.2, |f| f.0),
@@ -283,7 +284,7 @@ fn partial(
         time: k.time.0,
         points,
         u: k.u.map(|u| u.0),
-        ease: k.ease.map_or(Ease::Linear, |e| e.0),
+        ease: k.ease.unwrap_or_default(),
     })
 }
 

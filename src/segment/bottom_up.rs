@@ -30,29 +30,17 @@ use glam::{DMat3, DVec3};
 use super::{Result, SegmentError, SegmentMesh, Segmentation, check_range};
 use crate::mesh::UnionFind;
 
-/// How a merge is scored.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case", try_from = "String")]
-pub enum Score {
-    /// The paper's 1 - n_i·n_j between adjacent faces.
-    #[default]
-    Normal,
-    /// Garland's plane-fit error of the merged cluster plus a compactness term.
-    PlaneFit,
-}
-
-impl std::str::FromStr for Score {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "normal" => Ok(Score::Normal),
-            "plane-fit" => Ok(Score::PlaneFit),
-            _ => Err(format!(
-                "unknown score {s:?} (expected normal or plane-fit)"
-            )),
-        }
+crate::names::named_enum!(
+    /// How a merge is scored.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum Score("score") {
+        /// The paper's 1 - n_i·n_j between adjacent faces.
+        #[default]
+        Normal = "normal",
+        /// Garland's plane-fit error of the merged cluster plus a compactness term.
+        PlaneFit = "plane-fit",
     }
-}
+);
 
 /// Parameters of [`segment`].
 #[derive(Debug, Clone, PartialEq)]
@@ -389,15 +377,6 @@ fn merge_row(row: &mut Vec<(u32, f64)>) {
         }
     }
     *row = out;
-}
-
-/// Scene files write the choice as a string in both RON and TOML (RON would otherwise want a
-/// bare identifier, which cannot hold the `-` of the names).
-impl TryFrom<String> for Score {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        s.parse()
-    }
 }
 
 #[cfg(test)]

@@ -19,66 +19,36 @@ use super::top_down::{self, TopDownParams, fill_unreached, sample_distinct};
 use super::{Distance, Result, SegmentMesh, Segmentation};
 use crate::rng::WyRand;
 
-/// How the initial faces are chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case", try_from = "String")]
-pub enum Init {
-    /// k distinct faces uniformly at random (the paper).
-    #[default]
-    Random,
-    /// k-means++: each next face with probability proportional to area × squared distance to
-    /// the nearest chosen centre.
-    PlusPlus,
-    /// The top-down representatives with the same distance (the face of least total
-    /// distance, then farthest points): deterministic, and it starts a centre at the tip of
-    /// every protruding part (Katz and Tal's initialisation).
-    Farthest,
-}
-
-impl std::str::FromStr for Init {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "random" => Ok(Init::Random),
-            "kmeans++" | "plus-plus" => Ok(Init::PlusPlus),
-            "farthest" => Ok(Init::Farthest),
-            _ => Err(format!(
-                "unknown init {s:?} (expected random, kmeans++ or farthest)"
-            )),
-        }
+crate::names::named_enum!(
+    /// How the initial faces are chosen.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum Init("init") {
+        /// k distinct faces uniformly at random (the paper).
+        #[default]
+        Random = "random",
+        /// k-means++: each next face with probability proportional to area × squared distance
+        /// to the nearest chosen centre.
+        PlusPlus = "kmeans++" | "plus-plus",
+        /// The top-down representatives with the same distance (the face of least total
+        /// distance, then farthest points): deterministic, and it starts a centre at the tip of
+        /// every protruding part (Katz and Tal's initialisation).
+        Farthest = "farthest",
     }
-}
+);
 
-/// Where a graph-distance (geodesic, angular) round moves each centre.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case", try_from = "String")]
-pub enum Centre {
-    /// The cluster's face farthest (in the same distance) from the cluster's boundary: its
-    /// innermost face, which stays inside a curved or thin part where the centroid may lie
-    /// off the surface or in another part.
-    #[default]
-    Inner,
-    /// The cluster's face nearest (in space) to its area-weighted centroid.
-    Snap,
-}
-
-impl std::str::FromStr for Centre {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "inner" => Ok(Centre::Inner),
-            "snap" => Ok(Centre::Snap),
-            _ => Err(format!("unknown centre {s:?} (expected inner or snap)")),
-        }
+crate::names::named_enum!(
+    /// Where a graph-distance (geodesic, angular) round moves each centre.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum Centre("centre") {
+        /// The cluster's face farthest (in the same distance) from the cluster's boundary: its
+        /// innermost face, which stays inside a curved or thin part where the centroid may lie
+        /// off the surface or in another part.
+        #[default]
+        Inner = "inner",
+        /// The cluster's face nearest (in space) to its area-weighted centroid.
+        Snap = "snap",
     }
-}
-
-impl TryFrom<String> for Centre {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        s.parse()
-    }
-}
+);
 
 /// Parameters of [`segment`].
 #[derive(Debug, Clone, PartialEq)]
@@ -368,13 +338,4 @@ fn innermost(g: &crate::mesh::DualGraph, label: &[u32], k: usize) -> Vec<Option<
         }
     }
     best.into_iter().map(|b| b.map(|(_, f)| f)).collect()
-}
-
-/// Scene files write the choice as a string in both RON and TOML (RON would otherwise want a
-/// bare identifier, which cannot hold the `-` of the names).
-impl TryFrom<String> for Init {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        s.parse()
-    }
 }

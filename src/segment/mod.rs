@@ -26,8 +26,6 @@ pub mod peaks;
 pub mod top_down;
 pub mod watershed;
 
-use std::fmt;
-use std::str::FromStr;
 use std::sync::OnceLock;
 
 use glam::DVec3;
@@ -82,50 +80,20 @@ impl Segmentation {
     }
 }
 
-/// How two faces' distance is measured (top-down and Lloyd).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case", try_from = "String")]
-pub enum Distance {
-    /// Straight-line distance between face centroids.
-    #[default]
-    Geometric,
-    /// Shortest paths on the dual graph (centroid to centroid across shared edges).
-    Geodesic,
-    /// Shortest paths on the dual graph with Katz and Tal's weights: geodesic steps blended
-    /// with an angular term that makes concave creases expensive to cross ([`angular`]).
-    Angular,
-}
-
-impl Distance {
-    /// The name used on the command line and in file names.
-    pub fn name(self) -> &'static str {
-        match self {
-            Distance::Geometric => "geometric",
-            Distance::Geodesic => "geodesic",
-            Distance::Angular => "angular",
-        }
+crate::names::named_enum!(
+    /// How two faces' distance is measured (top-down and Lloyd).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum Distance("distance") {
+        /// Straight-line distance between face centroids.
+        #[default]
+        Geometric = "geometric",
+        /// Shortest paths on the dual graph (centroid to centroid across shared edges).
+        Geodesic = "geodesic",
+        /// Shortest paths on the dual graph with Katz and Tal's weights: geodesic steps blended
+        /// with an angular term that makes concave creases expensive to cross ([`angular`]).
+        Angular = "angular",
     }
-}
-
-impl fmt::Display for Distance {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Distance {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "geometric" => Ok(Distance::Geometric),
-            "geodesic" => Ok(Distance::Geodesic),
-            "angular" => Ok(Distance::Angular),
-            _ => Err(format!(
-                "unknown distance {s:?} (expected geometric, geodesic or angular)"
-            )),
-        }
-    }
-}
+);
 
 /// A mesh with the per-face quantities the algorithms share, computed once.
 ///
@@ -309,14 +277,5 @@ pub(crate) fn check_range(
             value,
             expected,
         })
-    }
-}
-
-/// Scene files write the choice as a string in both RON and TOML (RON would otherwise want a
-/// bare identifier, which cannot hold the `-` of the names).
-impl TryFrom<String> for Distance {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        s.parse()
     }
 }

@@ -147,7 +147,7 @@ fn bad_segment_requests_exit_2_with_a_message() {
         ),
         (
             vec!["--method", "lloyd", "--k", "3", "--distance", "angle"],
-            "expected geometric, geodesic or angular",
+            "expected one of `geometric`, `geodesic`, `angular`",
         ),
     ] {
         let mut a = vec!["segment", mesh.as_str()];
