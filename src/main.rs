@@ -1,5 +1,7 @@
 //! The `nimbus` command line: a thin clap front over the library.
 
+#![warn(unreachable_pub)]
+
 mod cli;
 
 use std::process::ExitCode;

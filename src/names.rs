@@ -167,6 +167,8 @@ macro_rules! named_enum {
 pub(crate) use named_enum;
 
 #[cfg(test)]
+// The macro makes `NAMES` and `as_str` public, which a test-only enum cannot export.
+#[allow(unreachable_pub)]
 mod tests {
     use super::*;
 

@@ -89,7 +89,7 @@ pub fn vertex_normals(mesh: &Mesh) -> Vec<DVec3> {
 }
 
 /// The signed volume enclosed by the faces (positive when a closed mesh's normals point out).
-pub fn signed_volume(mesh: &Mesh, faces: impl Iterator<Item = usize>) -> f64 {
+pub(super) fn signed_volume(mesh: &Mesh, faces: impl Iterator<Item = usize>) -> f64 {
     faces
         .map(|f| {
             let [a, b, c] = mesh.triangle(f);

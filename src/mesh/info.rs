@@ -6,7 +6,7 @@ use super::quality::{EdgeLengths, duplicate_vertices, edge_lengths, min_angles};
 use super::{Aabb, Mesh, Topology, face_areas, orient};
 
 /// Faces with a smaller angle than this (degrees) count as slivers.
-pub const SLIVER_DEGREES: f64 = 1.0;
+pub(super) const SLIVER_DEGREES: f64 = 1.0;
 
 /// How consistently a mesh's faces are wound.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]

@@ -124,7 +124,7 @@ pub fn line_col(text: &str, at: usize) -> (usize, usize) {
 }
 
 /// Byte offset of a 1-based line and character column (as ron reports them).
-pub fn byte_offset(text: &str, line: usize, col: usize) -> usize {
+pub(super) fn byte_offset(text: &str, line: usize, col: usize) -> usize {
     let mut offset = 0;
     for (i, l) in text.split_inclusive('\n').enumerate() {
         if i + 1 == line {
@@ -139,7 +139,7 @@ pub fn byte_offset(text: &str, line: usize, col: usize) -> usize {
 }
 
 /// Converts a ron error, with its structured variants giving the "did you mean".
-pub fn from_ron(path: &Path, text: Arc<str>, err: &ron::error::SpannedError) -> SceneError {
+pub(super) fn from_ron(path: &Path, text: Arc<str>, err: &ron::error::SpannedError) -> SceneError {
     let start = byte_offset(&text, err.span.start.line, err.span.start.col);
     let end = byte_offset(&text, err.span.end.line, err.span.end.col);
     let help = match &err.code {
@@ -161,7 +161,7 @@ pub fn from_ron(path: &Path, text: Arc<str>, err: &ron::error::SpannedError) -> 
 
 /// Converts a toml error; serde's fixed "unknown field `x`, expected one of ..." message gives
 /// the "did you mean".
-pub fn from_toml(path: &Path, text: Arc<str>, err: &toml::de::Error) -> SceneError {
+pub(super) fn from_toml(path: &Path, text: Arc<str>, err: &toml::de::Error) -> SceneError {
     let raw = err.message().trim().to_string();
     let help = unknown_field_hint(&raw).or_else(|| hint_in_message(&raw));
     SceneError::new(path, text, err.span(), strip_hint(&raw).to_string()).with_help(help)

@@ -10,7 +10,7 @@ use crate::timeline::Ease;
 /// A finite point: `(x, y)` in RON, `[x, y]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "(f64, f64)")]
-pub struct Point(pub DVec2);
+pub(super) struct Point(pub DVec2);
 
 impl TryFrom<(f64, f64)> for Point {
     type Error = String;
@@ -28,7 +28,7 @@ impl TryFrom<(f64, f64)> for Point {
 /// Three control points: `[(x, y), (x, y), (x, y)]` in RON, `[[x, y], ...]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "Vec<Point>")]
-pub struct Control(pub [DVec2; 3]);
+pub(super) struct Control(pub [DVec2; 3]);
 
 impl TryFrom<Vec<Point>> for Control {
     type Error = String;
@@ -49,7 +49,7 @@ macro_rules! checked_f64 {
         $(#[$doc])*
         #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
         #[serde(try_from = "f64")]
-        pub struct $name(pub f64);
+        pub(super) struct $name(pub(super) f64);
 
         impl TryFrom<f64> for $name {
             type Error = String;
@@ -98,7 +98,7 @@ crate::names::named_enum!(
 /// `#rrggbb` or `#rgb`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "String")]
-pub struct Colour(pub Rgb);
+pub(super) struct Colour(pub Rgb);
 
 impl TryFrom<String> for Colour {
     type Error = String;
@@ -112,7 +112,7 @@ impl TryFrom<String> for Colour {
 /// Output size in pixels, each side 1..=16384: `(w, h)` in RON, `[w, h]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "(u32, u32)")]
-pub struct Size(pub u32, pub u32);
+pub(super) struct Size(pub u32, pub u32);
 
 /// Largest accepted side of a canvas.
 pub const MAX_SIDE: u32 = 16_384;
@@ -133,7 +133,7 @@ impl TryFrom<(u32, u32)> for Size {
 /// Supersampling factor per axis, 1..=8.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "u32")]
-pub struct Supersample(pub u32);
+pub(super) struct Supersample(pub u32);
 
 impl TryFrom<u32> for Supersample {
     type Error = String;
@@ -149,7 +149,7 @@ impl TryFrom<u32> for Supersample {
 /// The whole scene file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(rename = "Scene", deny_unknown_fields)]
-pub struct RawScene {
+pub(super) struct RawScene {
     /// Output image.
     #[serde(default)]
     pub canvas: RawCanvas,
@@ -173,7 +173,7 @@ pub struct RawScene {
 /// `canvas`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCanvas {
+pub(super) struct RawCanvas {
     /// Output size in pixels.
     pub size: Option<Size>,
     /// Background colour.
@@ -190,7 +190,7 @@ pub struct RawCanvas {
 /// attractor (`margin` applies to that fit).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawView {
+pub(super) struct RawView {
     /// Window centre.
     #[serde(alias = "center")]
     pub centre: Option<Point>,
@@ -207,7 +207,7 @@ pub struct RawView {
 /// `render`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawRender {
+pub(super) struct RawRender {
     /// Chaos-game points per frame.
     pub points: Option<u64>,
     /// Random seed.
@@ -229,7 +229,7 @@ pub struct RawRender {
 /// `timeline`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawTimeline {
+pub(super) struct RawTimeline {
     /// Frames per second.
     pub fps: Option<Positive>,
     /// Duration in seconds (default: the last keyframe's time).
@@ -239,7 +239,7 @@ pub struct RawTimeline {
 /// One curve.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCurve {
+pub(super) struct RawCurve {
     /// Unique name.
     pub name: String,
     /// Start as a copy of this curve (its state at its first keyframe).
@@ -254,7 +254,7 @@ pub struct RawCurve {
 /// One keyframe: a time and any of the curve's properties.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawKeyframe {
+pub(super) struct RawKeyframe {
     /// Time in seconds.
     pub time: NonNegative,
     /// P0.

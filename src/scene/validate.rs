@@ -17,15 +17,15 @@ use crate::style::{Rgb, ToneMap};
 use crate::timeline::{CurveState, Ease, Track};
 
 /// Default output size.
-pub const DEFAULT_SIZE: (u32, u32) = (800, 600);
+pub(super) const DEFAULT_SIZE: (u32, u32) = (800, 600);
 /// Default points per frame.
-pub const DEFAULT_POINTS: u64 = 1_000_000;
+pub(super) const DEFAULT_POINTS: u64 = 1_000_000;
 /// Default frames per second.
-pub const DEFAULT_FPS: f64 = 24.0;
+pub(super) const DEFAULT_FPS: f64 = 24.0;
 /// Default split parameter (the paper gives none).
-pub const DEFAULT_U: f64 = 0.5;
+pub(super) const DEFAULT_U: f64 = 0.5;
 /// Default margin of the automatic view.
-pub const DEFAULT_MARGIN: f64 = 0.05;
+pub(super) const DEFAULT_MARGIN: f64 = 0.05;
 
 struct Ctx<'a> {
     path: &'a Path,
