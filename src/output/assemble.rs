@@ -84,33 +84,10 @@ pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Res
             )));
         }
     }
-    let decode = |p: &Path| {
-        image::open(p).map_err(|e| Error::Read {
-            path: p.to_path_buf(),
-            source: std::io::Error::other(e.to_string()),
-        })
-    };
     let probe = decode(frames.values().next().expect("non-empty"))?;
     let (w, h) = (probe.width(), probe.height());
     let grey = probe.color().channel_count() < 3;
-    // One palette for every frame when the colours allow it.
-    let mut colours: Vec<[u8; 3]> = Vec::new();
-    if grey {
-        colours = (0..=255u8).map(|v| [v, v, v]).collect();
-    } else {
-        let mut seen = std::collections::BTreeSet::new();
-        'all: for p in frames.values() {
-            for px in decode(p)?.into_rgb8().pixels() {
-                seen.insert(px.0);
-                if seen.len() > 256 {
-                    break 'all;
-                }
-            }
-        }
-        if seen.len() <= 256 {
-            colours = seen.into_iter().collect();
-        }
-    }
+    let colours = shared_palette(&frames, grey)?;
     let index: std::collections::HashMap<[u8; 3], u8> = colours
         .iter()
         .enumerate()
@@ -148,4 +125,30 @@ pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Res
         rgb_speed: 10,
     };
     write_gif(out, &spec, pixels)
+}
+
+/// An image file, decoded.
+fn decode(p: &Path) -> Result<image::DynamicImage> {
+    image::open(p).map_err(|e| Error::Read {
+        path: p.to_path_buf(),
+        source: std::io::Error::other(e.to_string()),
+    })
+}
+
+/// One palette for every frame when the colours allow it: the 256 greys for grey frames, the
+/// colours of all frames when there are at most 256; empty otherwise (each frame quantized).
+fn shared_palette(frames: &BTreeMap<usize, PathBuf>, grey: bool) -> Result<Vec<[u8; 3]>> {
+    if grey {
+        return Ok((0..=255u8).map(|v| [v, v, v]).collect());
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for p in frames.values() {
+        for px in decode(p)?.into_rgb8().pixels() {
+            seen.insert(px.0);
+            if seen.len() > 256 {
+                return Ok(Vec::new());
+            }
+        }
+    }
+    Ok(seen.into_iter().collect())
 }

@@ -260,13 +260,10 @@ fn encode_frames(
     mut sink: FrameSink<'_>,
     reporter: &dyn Reporter,
 ) -> Result<RenderReport> {
-    use crate::output::manifest::sha256_hex;
     let out = sink.out;
     let mut report = RenderReport::default();
     let mut gif: Option<crate::output::GifSequence> = None;
-    let mut last_save = Instant::now();
-    let mut save_cost = Duration::ZERO;
-    let mut unsaved = false;
+    let mut pacer = SavePacer::new();
     for (n, frame) in rx.into_iter().enumerate() {
         let Chaosed {
             index: i,
@@ -284,47 +281,11 @@ fn encode_frames(
         let name = crate::output::frame_file_name(sink.stem, i);
         let path = out.dir.join(&name);
         if out.png {
-            let mut bytes = Vec::new();
-            crate::output::encode_png(
-                &mut bytes,
-                &path,
-                &image.data,
-                image.width,
-                image.height,
-                image.channels,
-                out.compression,
-            )?;
-            crate::files::write_file_atomic(&path, &bytes)?;
-            sink.manifest
-                .record(&name, sink.keys[&i].clone(), sha256_hex(&bytes));
-            unsaved = true;
-            // Saving costs at most about 5 % of the time between saves, so a killed render
-            // loses the records of only its last few frames, however long the manifest grows.
-            if last_save.elapsed() > save_cost * 20 {
-                let t = Instant::now();
-                sink.manifest.save(sink.manifest_path)?;
-                save_cost = t.elapsed();
-                last_save = Instant::now();
-                unsaved = false;
-            }
+            write_png_frame(&mut sink, &mut pacer, &name, &path, &image, i)?;
         }
         if out.gif {
-            if gif.is_none() {
-                let palette = image
-                    .indexed
-                    .as_ref()
-                    .map(|ix| ix.palette.clone())
-                    .unwrap_or_default();
-                gif = Some(crate::output::GifSequence::create(
-                    sink.gif_path,
-                    image.width,
-                    image.height,
-                    &palette,
-                )?);
-            }
-            if let Some(g) = gif.as_mut() {
-                g.add(&image, sink.delays.get(n).copied().unwrap_or(2))?;
-            }
+            let delay = sink.delays.get(n).copied().unwrap_or(2);
+            add_gif_frame(&mut gif, sink.gif_path, &image, delay)?;
         }
         report.encode += t.elapsed();
         reporter.frame_done(i, &path, &stats);
@@ -332,7 +293,7 @@ fn encode_frames(
             report.frames.push(path);
         }
     }
-    if unsaved {
+    if pacer.unsaved {
         sink.manifest.save(sink.manifest_path)?;
     }
     if let Some(g) = gif {
@@ -342,6 +303,84 @@ fn encode_frames(
         report.gif = Some(sink.gif_path.to_path_buf());
     }
     Ok(report)
+}
+
+/// When to save the manifest: saving costs at most about 5 % of the time between saves, so a
+/// killed render loses the records of only its last few frames, however long the manifest
+/// grows.
+struct SavePacer {
+    last_save: Instant,
+    save_cost: Duration,
+    unsaved: bool,
+}
+
+impl SavePacer {
+    fn new() -> Self {
+        SavePacer {
+            last_save: Instant::now(),
+            save_cost: Duration::ZERO,
+            unsaved: false,
+        }
+    }
+}
+
+/// Writes frame `i`'s PNG, records it in the manifest and saves the manifest when it is due.
+fn write_png_frame(
+    sink: &mut FrameSink<'_>,
+    pacer: &mut SavePacer,
+    name: &str,
+    path: &Path,
+    image: &crate::pixmap::Image,
+    i: usize,
+) -> Result<()> {
+    let mut bytes = Vec::new();
+    crate::output::encode_png(
+        &mut bytes,
+        path,
+        &image.data,
+        image.width,
+        image.height,
+        image.channels,
+        sink.out.compression,
+    )?;
+    crate::files::write_file_atomic(path, &bytes)?;
+    let hash = crate::output::manifest::sha256_hex(&bytes);
+    sink.manifest.record(name, sink.keys[&i].clone(), hash);
+    pacer.unsaved = true;
+    if pacer.last_save.elapsed() > pacer.save_cost * 20 {
+        let t = Instant::now();
+        sink.manifest.save(sink.manifest_path)?;
+        pacer.save_cost = t.elapsed();
+        pacer.last_save = Instant::now();
+        pacer.unsaved = false;
+    }
+    Ok(())
+}
+
+/// Adds a frame to the GIF, creating it (with the first frame's palette) on the first frame.
+fn add_gif_frame(
+    gif: &mut Option<crate::output::GifSequence>,
+    gif_path: &Path,
+    image: &crate::pixmap::Image,
+    delay: u16,
+) -> Result<()> {
+    if gif.is_none() {
+        let palette = image
+            .indexed
+            .as_ref()
+            .map(|ix| ix.palette.clone())
+            .unwrap_or_default();
+        *gif = Some(crate::output::GifSequence::create(
+            gif_path,
+            image.width,
+            image.height,
+            &palette,
+        )?);
+    }
+    if let Some(g) = gif.as_mut() {
+        g.add(image, delay)?;
+    }
+    Ok(())
 }
 
 /// Removes nimbus temporary files that a killed render left in `dir` (a process killed with

@@ -407,13 +407,22 @@ fn resolve(
             _ => keys.push(p),
         }
     }
+    done[i] = Some(fill_track(cx, &spans[i], &c.name, keys)?);
+    Ok(())
+}
+
+/// The track of resolved keyframes `keys`: the first must give every control point; a property
+/// a later keyframe leaves out holds its previous value.
+fn fill_track(
+    cx: &Ctx<'_>,
+    span: &Option<Range<usize>>,
+    name: &str,
+    keys: Vec<Partial>,
+) -> Result<Track, SceneError> {
     let Some(first) = keys.first() else {
         return Err(cx.err(
-            spans[i].clone(),
-            format!(
-                "curve '{}' has no keyframes (and copies no other curve)",
-                c.name
-            ),
+            span.clone(),
+            format!("curve '{name}' has no keyframes (and copies no other curve)"),
         ));
     };
     let missing: Vec<&str> = ["p0", "p1", "p2"]
@@ -424,15 +433,13 @@ fn resolve(
         .collect();
     if !missing.is_empty() {
         return Err(cx.err(
-            spans[i].clone(),
+            span.clone(),
             format!(
-                "curve '{}': its first keyframe must give every control point; missing {}",
-                c.name,
+                "curve '{name}': its first keyframe must give every control point; missing {}",
                 missing.join(", ")
             ),
         ));
     }
-    // Properties a keyframe leaves out hold their previous value.
     let mut state = CurveState {
         points: first.points.map(|p| p.unwrap_or_default()),
         u: first.u.unwrap_or(DEFAULT_U),
@@ -449,6 +456,5 @@ fn resolve(
         }
         track.push((k.time, state, k.ease));
     }
-    done[i] = Some(Track::new(track));
-    Ok(())
+    Ok(Track::new(track))
 }

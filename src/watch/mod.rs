@@ -34,7 +34,7 @@ use crate::pipeline::{
     render_scene_frame,
 };
 use crate::render::{FrameSettings, Progress};
-use crate::scene::load_scene;
+use crate::scene::{Scene, load_scene};
 use crate::{Error, Result};
 
 /// Fewest points of the quick preview.
@@ -193,63 +193,7 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
             return;
         }
     };
-    let result = (|| -> Result<String> {
-        // The output directory may have been removed since the last render.
-        prepare_dir(&opts.out_dir)?;
-        let settings = frame_settings(&scene, &opts.overrides)?;
-        let frame = opts
-            .time
-            .map_or(scene.frame_count() - 1, |t| scene.nearest_frame(t));
-        let preview = FrameSettings {
-            points: (settings.points / 10)
-                .max(MIN_PREVIEW_POINTS)
-                .min(settings.points),
-            ..settings.clone()
-        };
-        let path = preview_path(&opts.out_dir);
-        let write = |s: &FrameSettings| -> Result<()> {
-            let (image, _) = render_scene_frame(&scene, s, frame, g)?;
-            if g.stale() {
-                return Err(Error::Interrupted);
-            }
-            write_png(
-                &path,
-                &image.data,
-                image.width,
-                image.height,
-                image.channels,
-                PngCompression::Fast,
-            )
-        };
-        write(&preview)?;
-        let quick = start.elapsed();
-        let mut line = format!(
-            "{cause}: preview of frame {frame} (t = {:.2} s) in {:.0} ms",
-            scene.frame_time(frame),
-            quick.as_secs_f64() * 1e3
-        );
-        if preview.points < settings.points {
-            write(&settings)?;
-            line += &format!(", refined in {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
-        }
-        if !scene.jobs().is_empty() {
-            let (run, unchanged) = jobs.run_changed(&scene, &opts.out_dir, &|| g.stale())?;
-            line += &format!(
-                ", segmentation: {run} job{} re-run, {unchanged} unchanged",
-                if run == 1 { "" } else { "s" }
-            );
-        }
-        if opts.all {
-            let out = OutputOptions::new(opts.out_dir.clone(), true, false, PngCompression::Small);
-            let r = render_animation(&scene, &settings, FrameSelection::All, &out, g)?;
-            line += &format!(
-                ", {} frames in {:.2} s",
-                r.frames.len(),
-                start.elapsed().as_secs_f64()
-            );
-        }
-        Ok(line)
-    })();
+    let result = refresh(opts, &scene, cause, start, g, jobs);
     match result {
         Ok(line) => g.reporter.status(&line),
         Err(Error::Interrupted) => g
@@ -262,4 +206,71 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
             ));
         }
     }
+}
+
+/// The renders of one rebuild of a valid scene: the quick preview, the refined one, the
+/// changed segmentation jobs and, with `all`, the whole animation; returns the status line.
+fn refresh(
+    opts: &WatchOptions,
+    scene: &Scene,
+    cause: &str,
+    start: Instant,
+    g: &Generation<'_>,
+    jobs: &mut JobCache,
+) -> Result<String> {
+    // The output directory may have been removed since the last render.
+    prepare_dir(&opts.out_dir)?;
+    let settings = frame_settings(scene, &opts.overrides)?;
+    let frame = opts
+        .time
+        .map_or(scene.frame_count() - 1, |t| scene.nearest_frame(t));
+    let preview = FrameSettings {
+        points: (settings.points / 10)
+            .max(MIN_PREVIEW_POINTS)
+            .min(settings.points),
+        ..settings.clone()
+    };
+    let path = preview_path(&opts.out_dir);
+    let write = |s: &FrameSettings| -> Result<()> {
+        let (image, _) = render_scene_frame(scene, s, frame, g)?;
+        if g.stale() {
+            return Err(Error::Interrupted);
+        }
+        write_png(
+            &path,
+            &image.data,
+            image.width,
+            image.height,
+            image.channels,
+            PngCompression::Fast,
+        )
+    };
+    write(&preview)?;
+    let quick = start.elapsed();
+    let mut line = format!(
+        "{cause}: preview of frame {frame} (t = {:.2} s) in {:.0} ms",
+        scene.frame_time(frame),
+        quick.as_secs_f64() * 1e3
+    );
+    if preview.points < settings.points {
+        write(&settings)?;
+        line += &format!(", refined in {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
+    }
+    if !scene.jobs().is_empty() {
+        let (run, unchanged) = jobs.run_changed(scene, &opts.out_dir, &|| g.stale())?;
+        line += &format!(
+            ", segmentation: {run} job{} re-run, {unchanged} unchanged",
+            if run == 1 { "" } else { "s" }
+        );
+    }
+    if opts.all {
+        let out = OutputOptions::new(opts.out_dir.clone(), true, false, PngCompression::Small);
+        let r = render_animation(scene, &settings, FrameSelection::All, &out, g)?;
+        line += &format!(
+            ", {} frames in {:.2} s",
+            r.frames.len(),
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(line)
 }

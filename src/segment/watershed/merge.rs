@@ -1,6 +1,6 @@
 //! Merging adjacent watershed basins down to k, across their weakest boundaries first.
 
-use std::collections::BinaryHeap;
+use std::collections::{BinaryHeap, HashMap};
 
 use crate::mesh::{Topology, UnionFind};
 
@@ -8,7 +8,6 @@ use crate::mesh::{Topology, UnionFind};
 /// of a pair is (max(0, −mean H on their boundary) + 0.05) × sqrt(smaller area / total area),
 /// so shallow boundaries and small basins go first.
 pub(super) fn merge_basins(t: &Topology, h: &[f64], area: &[f64], label: &mut [u32], k: usize) {
-    use std::collections::HashMap;
     let n = label
         .iter()
         .filter(|&&l| l != u32::MAX)
@@ -17,20 +16,7 @@ pub(super) fn merge_basins(t: &Topology, h: &[f64], area: &[f64], label: &mut [u
     if n <= k {
         return;
     }
-    // Boundary statistics per basin pair: sum of min(H_u, H_v) over edges, edge count.
-    let mut adj: Vec<HashMap<u32, (f64, f64)>> = vec![HashMap::new(); n];
-    for &[u, v] in t.edges() {
-        let (a, b) = (label[u as usize], label[v as usize]);
-        if a == b || a == u32::MAX || b == u32::MAX {
-            continue;
-        }
-        let pass = h[u as usize].min(h[v as usize]);
-        for (x, y) in [(a, b), (b, a)] {
-            let e = adj[x as usize].entry(y).or_insert((0.0, 0.0));
-            e.0 += pass;
-            e.1 += 1.0;
-        }
-    }
+    let mut adj = boundaries(t, h, label, n);
     let mut basin_area = vec![0.0; n];
     for (v, &l) in label.iter().enumerate() {
         if l != u32::MAX {
@@ -49,6 +35,7 @@ pub(super) fn merge_basins(t: &Topology, h: &[f64], area: &[f64], label: &mut [u
         let b = x.to_bits();
         if b >> 63 == 1 { !b } else { b | (1 << 63) }
     };
+    // Each basin's stamp counts its merges: a heap entry made before a merge is stale.
     let mut stamp = vec![0u32; n];
     let mut heap = BinaryHeap::new();
     for a in 0..n {
@@ -65,6 +52,7 @@ pub(super) fn merge_basins(t: &Topology, h: &[f64], area: &[f64], label: &mut [u
         let Some((_, std::cmp::Reverse((a, b)), sa, sb)) = heap.pop() else {
             break;
         };
+        // Skip pairs one of which was merged away, or costed before a later merge.
         if basins.find(a) != a || basins.find(b) != b {
             continue;
         }
@@ -75,6 +63,7 @@ pub(super) fn merge_basins(t: &Topology, h: &[f64], area: &[f64], label: &mut [u
         basins.attach(b, a);
         alive -= 1;
         basin_area[a as usize] += basin_area[b as usize];
+        // a inherits b's boundaries: their sums and counts add up.
         let nb = std::mem::take(&mut adj[b as usize]);
         adj[a as usize].remove(&b);
         for (c, (s, cnt)) in nb {
@@ -90,6 +79,7 @@ pub(super) fn merge_basins(t: &Topology, h: &[f64], area: &[f64], label: &mut [u
             e2.0 += s;
             e2.1 += cnt;
         }
+        // Re-cost a's boundaries, in neighbour order so the heap sees the same pushes always.
         stamp[a as usize] += 1;
         let mut row: Vec<(u32, f64)> = adj[a as usize]
             .iter()
@@ -106,9 +96,29 @@ pub(super) fn merge_basins(t: &Topology, h: &[f64], area: &[f64], label: &mut [u
             ));
         }
     }
+    // Every vertex takes its basin's surviving representative.
     for l in label.iter_mut() {
         if *l != u32::MAX {
             *l = basins.find(*l);
         }
     }
+}
+
+/// Boundary statistics per pair of adjacent basins, both ways round: the sum of
+/// min(H_u, H_v) over their shared edges (the pass height) and the edge count.
+fn boundaries(t: &Topology, h: &[f64], label: &[u32], n: usize) -> Vec<HashMap<u32, (f64, f64)>> {
+    let mut adj: Vec<HashMap<u32, (f64, f64)>> = vec![HashMap::new(); n];
+    for &[u, v] in t.edges() {
+        let (a, b) = (label[u as usize], label[v as usize]);
+        if a == b || a == u32::MAX || b == u32::MAX {
+            continue;
+        }
+        let pass = h[u as usize].min(h[v as usize]);
+        for (x, y) in [(a, b), (b, a)] {
+            let e = adj[x as usize].entry(y).or_insert((0.0, 0.0));
+            e.0 += pass;
+            e.1 += 1.0;
+        }
+    }
+    adj
 }
