@@ -5,6 +5,7 @@
 mod diagnostic;
 pub mod job;
 mod raw;
+mod tracks;
 mod validate;
 
 pub use diagnostic::{SceneError, line_col};

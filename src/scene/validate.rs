@@ -1,20 +1,15 @@
 //! Cross-field validation: what serde cannot check value by value (names, references, keyframe
 //! order, which view fields go together), turning a raw scene into a [`Scene`].
 
-use std::collections::HashMap;
 use std::ops::Range;
 use std::path::Path;
 use std::sync::Arc;
 
-use glam::DVec2;
-
 use super::job::{Job, JobSpec, SYNTHETIC_MOLAR};
-use super::raw::{RawCurve, RawKeyframe, RawScene, RawView, ToneKind};
-use super::{CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec};
-use crate::names::suggest;
+use super::raw::{RawScene, RawView, ToneKind};
+use super::{CanvasSpec, RenderSpec, Scene, SceneError, ViewSpec};
 use crate::segment::SegmentError;
 use crate::style::{Rgb, ToneMap};
-use crate::timeline::{CurveState, Ease, Track};
 
 /// Default output size.
 pub(super) const DEFAULT_SIZE: (u32, u32) = (800, 600);
@@ -27,19 +22,19 @@ pub(super) const DEFAULT_U: f64 = 0.5;
 /// Default margin of the automatic view.
 pub(super) const DEFAULT_MARGIN: f64 = 0.05;
 
-struct Ctx<'a> {
+pub(super) struct Ctx<'a> {
     path: &'a Path,
     text: Arc<str>,
 }
 
 impl Ctx<'_> {
-    fn err(&self, span: Option<Range<usize>>, msg: impl Into<String>) -> SceneError {
+    pub(super) fn err(&self, span: Option<Range<usize>>, msg: impl Into<String>) -> SceneError {
         SceneError::new(self.path, self.text.clone(), span, msg)
     }
 
     /// The `nth` (0-based) occurrence of `"word"` (or `'word'`) given as the value of `key`
     /// (`key: "word"` in RON, `key = "word"` in TOML).
-    fn value_of(&self, key: &str, word: &str, nth: usize) -> Option<Range<usize>> {
+    pub(super) fn value_of(&self, key: &str, word: &str, nth: usize) -> Option<Range<usize>> {
         let mut found = Vec::new();
         for q in ['"', '\''] {
             let needle = format!("{q}{word}{q}");
@@ -68,7 +63,7 @@ impl Ctx<'_> {
     }
 
     /// The occurrence of a bare key nearest to byte `pos` (before or after it).
-    fn key_near(&self, key: &str, pos: usize) -> Option<Range<usize>> {
+    pub(super) fn key_near(&self, key: &str, pos: usize) -> Option<Range<usize>> {
         let mut from = 0;
         let mut best: Option<Range<usize>> = None;
         while let Some(r) = self.key(key, from) {
@@ -84,7 +79,7 @@ impl Ctx<'_> {
     }
 
     /// The first occurrence of a bare key (`key:` in RON, `key =` in TOML) after `from`.
-    fn key(&self, key: &str, from: usize) -> Option<Range<usize>> {
+    pub(super) fn key(&self, key: &str, from: usize) -> Option<Range<usize>> {
         let text = &self.text[from.min(self.text.len())..];
         text.match_indices(key)
             .find(|(i, _)| {
@@ -138,7 +133,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
             "the scene has no curves: a cloud needs at least one curve",
         ));
     }
-    let curves = curves(&cx, &raw.curves)?;
+    let curves = super::tracks::curves(&cx, &raw.curves)?;
     let last_key = curves
         .iter()
         .filter_map(|c| c.track.times().last().copied())
@@ -250,211 +245,4 @@ fn view(cx: &Ctx<'_>, v: &RawView) -> Result<ViewSpec, SceneError> {
             margin: v.margin.map_or(DEFAULT_MARGIN, |m| m.0),
         }),
     }
-}
-
-/// A keyframe with every property known or not yet.
-#[derive(Clone, Copy)]
-struct Partial {
-    time: f64,
-    points: [Option<DVec2>; 3],
-    u: Option<f64>,
-    ease: Ease,
-}
-
-fn partial(
-    cx: &Ctx<'_>,
-    name_span: &Option<Range<usize>>,
-    curve: &str,
-    i: usize,
-    k: &RawKeyframe,
-) -> Result<Partial, SceneError> {
-    let mut points = [k.p0.map(|p| p.0), k.p1.map(|p| p.0), k.p2.map(|p| p.0)];
-    if let Some(c) = k.control {
-        if points.iter().any(Option::is_some) {
-            return Err(cx.err(
-                name_span.clone(),
-                format!(
-                    "curve '{curve}', keyframe {i}: give `control` or `p0`/`p1`/`p2`, not both"
-                ),
-            ));
-        }
-        points = c.0.map(Some);
-    }
-    Ok(Partial {
-        time: k.time.0,
-        points,
-        u: k.u.map(|u| u.0),
-        ease: k.ease.unwrap_or_default(),
-    })
-}
-
-fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError> {
-    let mut seen: HashMap<&str, usize> = HashMap::new();
-    let mut name_spans = Vec::with_capacity(raw.len());
-    for (i, c) in raw.iter().enumerate() {
-        let nth = raw[..i].iter().filter(|r| r.name == c.name).count();
-        let span = cx.value_of("name", &c.name, nth);
-        if c.name.trim().is_empty() {
-            return Err(cx.err(span, format!("curve {i} has an empty name")));
-        }
-        if let Some(&first) = seen.get(c.name.as_str()) {
-            return Err(cx.err(
-                span,
-                format!(
-                    "curve name '{}' is used twice (curves {first} and {i})",
-                    c.name
-                ),
-            ));
-        }
-        seen.insert(&c.name, i);
-        name_spans.push(span);
-    }
-    for c in raw {
-        if let Some(src) = &c.copy {
-            if !seen.contains_key(src.as_str()) {
-                return Err(cx
-                    .err(
-                        cx.value_of("copy", src, 0),
-                        format!("curve '{}' copies '{src}', which does not exist", c.name),
-                    )
-                    .with_help(suggest(src, raw.iter().map(|r| r.name.as_str()))));
-            }
-        }
-    }
-    let mut resolved: Vec<Option<Track>> = vec![None; raw.len()];
-    for i in 0..raw.len() {
-        resolve(
-            cx,
-            raw,
-            &seen,
-            &name_spans,
-            i,
-            &mut resolved,
-            &mut Vec::new(),
-        )?;
-    }
-    Ok(raw
-        .iter()
-        .zip(resolved)
-        .map(|(c, t)| CurveTrack {
-            name: c.name.clone(),
-            weight: c.weight.map_or(1.0, |w| w.0),
-            track: t.expect("every curve resolved"),
-        })
-        .collect())
-}
-
-/// Resolves curve `i`'s track, resolving the curve it copies first (with cycle detection).
-fn resolve(
-    cx: &Ctx<'_>,
-    raw: &[RawCurve],
-    index: &HashMap<&str, usize>,
-    spans: &[Option<Range<usize>>],
-    i: usize,
-    done: &mut Vec<Option<Track>>,
-    stack: &mut Vec<usize>,
-) -> Result<(), SceneError> {
-    if done[i].is_some() {
-        return Ok(());
-    }
-    let c = &raw[i];
-    if stack.contains(&i) {
-        let names: Vec<&str> = stack.iter().map(|&j| raw[j].name.as_str()).collect();
-        return Err(cx.err(
-            spans[i].clone(),
-            format!(
-                "curves copy each other in a cycle: {} -> {}",
-                names.join(" -> "),
-                c.name
-            ),
-        ));
-    }
-    let mut keys: Vec<Partial> = Vec::new();
-    if let Some(src) = &c.copy {
-        let j = index[src.as_str()];
-        stack.push(i);
-        resolve(cx, raw, index, spans, j, done, stack)?;
-        stack.pop();
-        let src_track = done[j].as_ref().expect("resolved above");
-        let t0 = src_track.times()[0];
-        let s = src_track.states()[0];
-        keys.push(Partial {
-            time: t0,
-            points: s.points.map(Some),
-            u: Some(s.u),
-            ease: Ease::Linear,
-        });
-    }
-    for (k, key) in c.keyframes.iter().enumerate() {
-        let p = partial(cx, &spans[i], &c.name, k, key)?;
-        match keys.last_mut() {
-            // A keyframe at the copy's start time overrides the copied state there.
-            Some(last) if last.time == p.time && k == 0 && c.copy.is_some() => {
-                for (a, b) in last.points.iter_mut().zip(p.points) {
-                    *a = b.or(*a);
-                }
-                last.u = p.u.or(last.u);
-            }
-            Some(last) if p.time <= last.time => {
-                return Err(cx.err(
-                    spans[i].clone(),
-                    format!(
-                        "curve '{}': keyframe {k} at t = {} s does not come after the previous one at t = {} s; keyframe times must increase",
-                        c.name, p.time, last.time
-                    ),
-                ));
-            }
-            _ => keys.push(p),
-        }
-    }
-    done[i] = Some(fill_track(cx, &spans[i], &c.name, keys)?);
-    Ok(())
-}
-
-/// The track of resolved keyframes `keys`: the first must give every control point; a property
-/// a later keyframe leaves out holds its previous value.
-fn fill_track(
-    cx: &Ctx<'_>,
-    span: &Option<Range<usize>>,
-    name: &str,
-    keys: Vec<Partial>,
-) -> Result<Track, SceneError> {
-    let Some(first) = keys.first() else {
-        return Err(cx.err(
-            span.clone(),
-            format!("curve '{name}' has no keyframes (and copies no other curve)"),
-        ));
-    };
-    let missing: Vec<&str> = ["p0", "p1", "p2"]
-        .iter()
-        .zip(first.points)
-        .filter(|(_, p)| p.is_none())
-        .map(|(n, _)| *n)
-        .collect();
-    if !missing.is_empty() {
-        return Err(cx.err(
-            span.clone(),
-            format!(
-                "curve '{name}': its first keyframe must give every control point; missing {}",
-                missing.join(", ")
-            ),
-        ));
-    }
-    let mut state = CurveState {
-        points: first.points.map(|p| p.unwrap_or_default()),
-        u: first.u.unwrap_or(DEFAULT_U),
-    };
-    let mut track = Vec::with_capacity(keys.len());
-    for k in keys {
-        for (s, p) in state.points.iter_mut().zip(k.points) {
-            if let Some(p) = p {
-                *s = p;
-            }
-        }
-        if let Some(u) = k.u {
-            state.u = u;
-        }
-        track.push((k.time, state, k.ease));
-    }
-    Ok(Track::new(track))
 }
