@@ -44,6 +44,34 @@ pub fn ramp(bg: Rgb, fg: Rgb) -> Vec<Rgb> {
 }
 
 impl Image {
+    /// An RGB image from interleaved bytes (`width × height × 3`), not indexed.
+    ///
+    /// # Panics
+    /// In debug builds, when the byte count does not match the size.
+    pub fn rgb(width: u32, height: u32, data: Vec<u8>) -> Image {
+        debug_assert_eq!(data.len(), width as usize * height as usize * 3);
+        Image {
+            width,
+            height,
+            channels: 3,
+            data,
+            indexed: None,
+        }
+    }
+
+    /// The colour of pixel (x, y) (grey images give three equal channels).
+    ///
+    /// # Panics
+    /// When the pixel is outside the image.
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
+        let i = (y as usize * self.width as usize + x as usize) * self.channels;
+        if self.channels == 1 {
+            [self.data[i]; 3]
+        } else {
+            [self.data[i], self.data[i + 1], self.data[i + 2]]
+        }
+    }
+
     /// Colours a brightness map: 0 is `background`, 1 is `foreground`, linear in between
     /// (quantized to 256 levels). The image is grey when both colours are.
     pub fn from_values(

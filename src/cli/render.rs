@@ -149,14 +149,7 @@ fn storyboard(
     let image = image?;
     nimbus::files::prepare_dir(&args.output)?;
     let path = args.output.join(format!("{}_storyboard.png", scene.stem()));
-    nimbus::output::write_png(
-        &path,
-        &image.data,
-        image.width,
-        image.height,
-        image.channels,
-        args.compression,
-    )?;
+    nimbus::output::write_png(&path, &image, args.compression)?;
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -126,14 +126,7 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
     match args.turntable {
         None => {
             let img = scene.render_views(&args.views, w, h, &settings);
-            write_png(
-                &args.output,
-                &img.pixels,
-                img.width,
-                img.height,
-                3,
-                PngCompression::Small,
-            )?;
+            write_png(&args.output, &img, PngCompression::Small)?;
         }
         Some(n) => {
             let start = args.views.first().copied().unwrap_or(View::ISO);

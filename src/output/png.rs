@@ -6,6 +6,7 @@ use std::path::Path;
 use image::ImageEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 
+use crate::pixmap::Image;
 use crate::{Error, Result};
 
 crate::names::named_enum!(
@@ -63,19 +64,20 @@ pub fn encode_png(
         })
 }
 
-/// Writes an 8-bit image to `path` atomically.
+/// Writes an image to `path` atomically.
 ///
 /// # Errors
 /// As [`encode_png`] and [`crate::files::write_atomic`].
-pub fn write_png(
-    path: &Path,
-    pixels: &[u8],
-    width: u32,
-    height: u32,
-    channels: usize,
-    compression: PngCompression,
-) -> Result<()> {
+pub fn write_png(path: &Path, image: &Image, compression: PngCompression) -> Result<()> {
     crate::files::write_atomic(path, |w| {
-        encode_png(w, path, pixels, width, height, channels, compression)
+        encode_png(
+            w,
+            path,
+            &image.data,
+            image.width,
+            image.height,
+            image.channels,
+            compression,
+        )
     })
 }

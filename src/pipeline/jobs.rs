@@ -183,14 +183,7 @@ fn render_png(path: &Path, mesh: &Mesh, topology: &Topology, labels: &[u32]) -> 
         600,
         &RenderSettings::default(),
     );
-    write_png(
-        path,
-        &img.pixels,
-        img.width,
-        img.height,
-        3,
-        PngCompression::Small,
-    )
+    write_png(path, &img, PngCompression::Small)
 }
 
 /// Runs `jobs` (a scene's, whose meshes are resolved against the scene file's folder),

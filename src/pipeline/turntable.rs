@@ -50,7 +50,7 @@ pub fn write_turntable(
     let frames = (0..n).map(|i| {
         let img = scene.render(turntable_view(start, i, n), width, height, &orbit);
         Ok(GifFrame {
-            pixels: GifPixels::Rgb(img.pixels),
+            pixels: GifPixels::Rgb(img.data),
             delay,
         })
     });

@@ -236,14 +236,7 @@ fn refresh(
         if g.stale() {
             return Err(Error::Interrupted);
         }
-        write_png(
-            &path,
-            &image.data,
-            image.width,
-            image.height,
-            image.channels,
-            PngCompression::Fast,
-        )
+        write_png(&path, &image, PngCompression::Fast)
     };
     write(&preview)?;
     let quick = start.elapsed();

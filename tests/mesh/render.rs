@@ -4,12 +4,12 @@
 use glam::DVec3;
 use nimbus::mesh::{Mesh, Topology, load_mesh, read_seg, shapes};
 use nimbus::render::mesh::{
-    MeshScene, MeshStyle, RenderSettings, RgbImage, UpAxis, View, default_up, palette,
+    MeshScene, MeshStyle, RenderSettings, UpAxis, View, default_up, palette,
 };
 
 use super::data_dir;
 
-fn render(m: &Mesh, style: &MeshStyle<'_>, view: View, w: u32, h: u32) -> RgbImage {
+fn render(m: &Mesh, style: &MeshStyle<'_>, view: View, w: u32, h: u32) -> nimbus::pixmap::Image {
     let t = Topology::new(m);
     MeshScene::new(m, &t, style)
         .unwrap()
@@ -23,7 +23,7 @@ fn mesh_is_framed_and_background_shows_around_it() {
     let m = shapes::icosphere(2);
     let img = render(&m, &MeshStyle::default(), View::ISO, 64, 48);
     assert_eq!(
-        (img.width, img.height, img.pixels.len()),
+        (img.width, img.height, img.data.len()),
         (64, 48, 64 * 48 * 3)
     );
     assert_ne!(img.pixel(32, 24), BACKGROUND);

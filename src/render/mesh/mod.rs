@@ -12,33 +12,13 @@ mod raster;
 
 use glam::Vec3;
 
+use crate::pixmap::Image;
+
 pub use camera::{Framing, UpAxis, View};
 
 use crate::mesh::{
     Mesh, MeshError, Topology, face_areas, face_centroids, face_normals, vertex_normals,
 };
-
-/// An 8-bit RGB image, rows top to bottom.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct RgbImage {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// `width × height × 3` bytes.
-    pub pixels: Vec<u8>,
-}
-
-impl RgbImage {
-    /// The colour of pixel (x, y).
-    ///
-    /// # Panics
-    /// When the pixel is outside the image.
-    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
-        let i = ((y * self.width + x) * 3) as usize;
-        [self.pixels[i], self.pixels[i + 1], self.pixels[i + 2]]
-    }
-}
 
 /// How faces are coloured.
 #[derive(Debug, Clone, Copy, Default)]
@@ -159,13 +139,7 @@ impl MeshScene {
     }
 
     /// Renders one view into a `width × height` image.
-    pub fn render(
-        &self,
-        view: View,
-        width: u32,
-        height: u32,
-        settings: &RenderSettings,
-    ) -> RgbImage {
+    pub fn render(&self, view: View, width: u32, height: u32, settings: &RenderSettings) -> Image {
         let [right, up, forward] = view.basis(self.up);
         let (w, h) = (width.max(1) as f32, height.max(1) as f32);
         let avail = 1.0 - 2.0 * MARGIN;
@@ -215,11 +189,11 @@ impl MeshScene {
             supersample: settings.supersample.clamp(1, 8) as usize,
             background: settings.background.map(|c| f32::from(c) / 255.0),
         };
-        RgbImage {
-            width: width.max(1),
-            height: height.max(1),
-            pixels: raster::render(&surface, &proj, &target),
-        }
+        Image::rgb(
+            width.max(1),
+            height.max(1),
+            raster::render(&surface, &proj, &target),
+        )
     }
 
     /// Renders `views` side by side into one `width × height` image (each view gets an equal
@@ -230,14 +204,14 @@ impl MeshScene {
         width: u32,
         height: u32,
         settings: &RenderSettings,
-    ) -> RgbImage {
+    ) -> Image {
         let n = views.len().max(1) as u32;
         let width = width.max(n);
-        let mut out = RgbImage {
+        let mut out = Image::rgb(
             width,
-            height: height.max(1),
-            pixels: vec![0; (width * height.max(1) * 3) as usize],
-        };
+            height.max(1),
+            vec![0; (width * height.max(1) * 3) as usize],
+        );
         let mut x0 = 0;
         for (i, &view) in views.iter().enumerate() {
             let x1 = width * (i as u32 + 1) / n;
@@ -245,8 +219,8 @@ impl MeshScene {
             for y in 0..out.height {
                 let src = (y * tile.width * 3) as usize;
                 let dst = ((y * width + x0) * 3) as usize;
-                out.pixels[dst..dst + (tile.width * 3) as usize]
-                    .copy_from_slice(&tile.pixels[src..src + (tile.width * 3) as usize]);
+                out.data[dst..dst + (tile.width * 3) as usize]
+                    .copy_from_slice(&tile.data[src..src + (tile.width * 3) as usize]);
             }
             x0 = x1;
         }
