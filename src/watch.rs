@@ -11,10 +11,12 @@
 //! chunks and stops, and the worker always takes the newest request: after a burst of saves the
 //! last state is rendered and intermediate ones may be skipped.
 
+pub mod serve;
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::mpsc;
+use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
 
 use notify::{PollWatcher, RecommendedWatcher, RecursiveMode};
@@ -53,7 +55,19 @@ pub struct WatchOptions {
     pub debounce: Duration,
 }
 
+/// Which pass of a rebuild wrote the preview.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    /// The fast, noisier first pass.
+    Quick,
+    /// The refined pass at the scene's full point count.
+    Full,
+}
+
 /// Receives what the watch does: one status line per event, and errors that do not stop it.
+/// The hooks with a default let the preview server follow each rebuild; `version` numbers a
+/// rebuild and grows with every one.
 pub trait WatchReporter: Sync {
     /// A status line ("what changed, what was rendered, how long it took").
     fn status(&self, line: &str);
@@ -61,6 +75,12 @@ pub trait WatchReporter: Sync {
     fn error(&self, err: &Error);
     /// A warning about the scene.
     fn warn(&self, _message: &str) {}
+    /// A rebuild parsed and validated the scene; `preview` is its quick-preview quality.
+    fn scene(&self, _version: u64, _scene: &Arc<Scene>, _preview: &FrameSettings) {}
+    /// A rebuild wrote the preview file at `path`.
+    fn preview(&self, _stage: Stage, _frame: usize, _time: f64, _version: u64, _path: &Path) {}
+    /// A rebuild's segmentation jobs finished; `images` are the pictures of all of them.
+    fn jobs(&self, _version: u64, _images: &[PathBuf]) {}
 }
 
 /// The preview file in the output directory.
@@ -153,6 +173,8 @@ pub fn dependencies(scene_path: &Path, scene: Option<&Scene>) -> BTreeSet<PathBu
 #[derive(Debug, Default)]
 pub struct JobCache {
     keys: std::collections::HashMap<String, String>,
+    /// The picture each job wrote when it last ran.
+    images: std::collections::HashMap<String, PathBuf>,
 }
 
 impl JobCache {
@@ -184,11 +206,25 @@ impl JobCache {
                 continue;
             }
             self.keys.remove(&id);
-            crate::segment::job::run_specs(std::slice::from_ref(job), base, out_dir)?;
+            let reports = crate::segment::job::run_specs(std::slice::from_ref(job), base, out_dir)?;
+            let png = reports.iter().flat_map(|r| &r.outputs);
+            if let Some(png) = png
+                .filter(|p| p.extension().is_some_and(|e| e == "png"))
+                .next()
+            {
+                self.images.insert(id.clone(), png.clone());
+            }
             self.keys.insert(id, key);
             run += 1;
         }
         Ok((run, unchanged))
+    }
+
+    /// The pictures of `scene`'s jobs, as they were last written.
+    pub fn images(&self, scene: &Scene) -> Vec<PathBuf> {
+        let id = |j: &crate::segment::job::JobSpec| format!("{}|{}", j.mesh, j.tag());
+        let images = scene.jobs.iter().filter_map(|j| self.images.get(&id(j)));
+        images.cloned().collect()
     }
 }
 
@@ -343,7 +379,7 @@ fn update_watches(
 fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobCache) {
     let start = Instant::now();
     let scene = match load_scene(&opts.scene) {
-        Ok(s) => s,
+        Ok(s) => Arc::new(s),
         Err(Error::Read { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
             g.reporter.status(&format!(
                 "{cause}: {} is missing; waiting for it to reappear",
@@ -372,8 +408,9 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
                 .min(settings.points),
             ..settings.clone()
         };
+        g.reporter.scene(g.mine, &scene, &preview);
         let path = preview_path(&opts.out_dir);
-        let write = |s: &FrameSettings| -> Result<()> {
+        let write = |s: &FrameSettings, stage: Stage| -> Result<()> {
             let (image, _) = render_scene_frame(&scene, s, frame, g)?;
             if g.stale() {
                 return Err(Error::Interrupted);
@@ -385,9 +422,12 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
                 image.height,
                 image.channels,
                 PngCompression::Fast,
-            )
+            )?;
+            let time = scene.frame_time(frame);
+            g.reporter.preview(stage, frame, time, g.mine, &path);
+            Ok(())
         };
-        write(&preview)?;
+        write(&preview, Stage::Quick)?;
         let quick = start.elapsed();
         let mut line = format!(
             "{cause}: preview of frame {frame} (t = {:.2} s) in {:.0} ms",
@@ -395,11 +435,16 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
             quick.as_secs_f64() * 1e3
         );
         if preview.points < settings.points {
-            write(&settings)?;
+            write(&settings, Stage::Full)?;
             line += &format!(", refined in {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
+        } else {
+            // The quick preview was already at full quality: say so, for whoever waits for it.
+            let time = scene.frame_time(frame);
+            g.reporter.preview(Stage::Full, frame, time, g.mine, &path);
         }
         if !scene.jobs.is_empty() {
             let (run, unchanged) = jobs.run_changed(&scene, &opts.out_dir, &|| g.stale())?;
+            g.reporter.jobs(g.mine, &jobs.images(&scene));
             line += &format!(
                 ", segmentation: {run} job{} re-run, {unchanged} unchanged",
                 if run == 1 { "" } else { "s" }

@@ -7,6 +7,7 @@ use std::time::Duration;
 use clap::Args;
 
 use super::render::CommonArgs;
+use nimbus::watch::serve::{self, Server};
 use nimbus::watch::{DEFAULT_DEBOUNCE, WatchOptions, WatchReporter, preview_path, run_watch};
 
 /// Watch a scene and re-render `DIR/preview.png` whenever it changes (Ctrl-C stops).
@@ -31,6 +32,12 @@ pub(crate) struct WatchArgs {
     /// Debounce in milliseconds.
     #[arg(long, default_value_t = DEFAULT_DEBOUNCE.as_millis() as u64)]
     debounce_ms: u64,
+    /// Also serve a live preview page at ADDR (default: this machine only, a free port).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = serve::DEFAULT_ADDR)]
+    serve: Option<String>,
+    /// With --serve, open the page in the default browser.
+    #[arg(long, requires = "serve")]
+    open: bool,
 }
 
 /// Status lines on stderr, stamped with the wall-clock time; scene errors as snippets.
@@ -90,7 +97,21 @@ pub(crate) fn run(args: WatchArgs, stop: &'static AtomicBool) -> anyhow::Result<
         args.scene.display(),
         preview_path(&args.output).display()
     );
-    run_watch(&opts, &Terminal, stop)?;
+    match &args.serve {
+        None => run_watch(&opts, &Terminal, stop)?,
+        Some(addr) => {
+            let server = Server::bind(serve::parse_addr(addr)?)?;
+            if let Some(warning) = server.exposure_warning() {
+                eprintln!("warning: {warning}");
+            }
+            println!("serving {}", server.url());
+            std::io::Write::flush(&mut std::io::stdout())?;
+            if args.open {
+                serve::open_in_browser(&server.url());
+            }
+            serve::run_watch_serving(&opts, &Terminal, stop, &server)?;
+        }
+    }
     eprintln!("stopped");
     Ok(())
 }

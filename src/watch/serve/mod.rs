@@ -1,0 +1,377 @@
+//! `nimbus watch --serve`: a live preview page on this machine.
+//!
+//! A hand-rolled HTTP/1.1 server on `std::net` (the request head parsed by `httparse`): one
+//! thread per connection, at most [`MAX_CONNECTIONS`] of them (more get 503), a read and a write
+//! timeout on each so a silent or non-reading client only ever holds its own thread, and one
+//! request per connection. No path from a request reaches the file system: the server answers
+//! from what the watch handed it (the preview's bytes, the newest good scene) and from a table
+//! of the job images nimbus wrote, looked up by name.
+
+mod frames;
+mod http;
+mod live;
+
+use std::io::Write;
+use std::net::{IpAddr, Ipv4Addr, Ipv6Addr, SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+pub use live::Live;
+
+use self::frames::FrameCache;
+use self::http::{Refused, Request, respond, respond_text};
+use super::{Stage, WatchOptions, WatchReporter, run_watch};
+use crate::render::FrameSettings;
+use crate::scene::Scene;
+use crate::{Error, Result};
+
+/// Open connections beyond this get 503 Service Unavailable.
+pub const MAX_CONNECTIONS: usize = 64;
+/// Where `--serve` listens without an address: loopback, a free port.
+pub const DEFAULT_ADDR: &str = "127.0.0.1:0";
+/// An idle event stream sends a comment this often (and so finds tabs that were closed).
+const KEEP_ALIVE: Duration = Duration::from_secs(15);
+/// The page, with its script and style; the current state is put in for `__NIMBUS_STATE__`.
+const PAGE: &str = include_str!("page.html");
+
+/// What every connection thread shares.
+#[derive(Default)]
+struct Shared {
+    live: Live,
+    frames: Mutex<FrameCache>,
+    /// `/scene.json` of one version.
+    summary: Mutex<Option<(u64, std::result::Result<Arc<String>, String>)>>,
+}
+
+/// A listening preview server.
+pub struct Server {
+    listener: TcpListener,
+    addr: SocketAddr,
+    shared: Arc<Shared>,
+}
+
+/// Parses `--serve`'s ADDR: `HOST:PORT`, `[IPv6]:PORT`, or a bare port on loopback.
+///
+/// # Errors
+/// [`Error::Usage`] naming the address.
+pub fn parse_addr(text: &str) -> Result<SocketAddr> {
+    if let Ok(port) = text.parse::<u16>() {
+        return Ok(SocketAddr::from((Ipv4Addr::LOCALHOST, port)));
+    }
+    let bad = |why: String| Error::Usage(format!("--serve {text}: {why}"));
+    text.to_socket_addrs()
+        .map_err(|e| bad(format!("not an address to listen on (HOST:PORT): {e}")))?
+        .next()
+        .ok_or_else(|| bad("the host name has no address".into()))
+}
+
+impl Server {
+    /// Listens on `addr`.
+    ///
+    /// # Errors
+    /// [`Error::Usage`] when the address cannot be bound (in use, not this machine's).
+    pub fn bind(addr: SocketAddr) -> Result<Server> {
+        let listener = TcpListener::bind(addr)
+            .map_err(|e| Error::Usage(format!("cannot listen on {addr}: {e}")))?;
+        let addr = listener
+            .local_addr()
+            .map_err(|e| Error::Usage(format!("cannot listen on {addr}: {e}")))?;
+        Ok(Server {
+            listener,
+            addr,
+            shared: Arc::default(),
+        })
+    }
+
+    /// The address it listens on (the real port when 0 was asked for).
+    pub fn local_addr(&self) -> SocketAddr {
+        self.addr
+    }
+
+    /// The page's address.
+    pub fn url(&self) -> String {
+        format!("http://{}/", self.addr)
+    }
+
+    /// A warning when the page is visible to other machines, `None` on loopback.
+    pub fn exposure_warning(&self) -> Option<String> {
+        (!self.addr.ip().is_loopback()).then(|| {
+            format!(
+                "the preview at {} is visible to the network, not only to this machine",
+                self.url()
+            )
+        })
+    }
+
+    /// The state the page shows (for tests and benchmarks that drive the watch themselves).
+    pub fn live(&self) -> &Live {
+        &self.shared.live
+    }
+
+    /// Ends the event streams and the accept loop.
+    fn stop(&self) {
+        self.shared.live.shut_down();
+        // Wake the blocking accept with a connection of our own.
+        let ip = match self.addr.ip() {
+            IpAddr::V4(ip) if ip.is_unspecified() => IpAddr::V4(Ipv4Addr::LOCALHOST),
+            IpAddr::V6(ip) if ip.is_unspecified() => IpAddr::V6(Ipv6Addr::LOCALHOST),
+            ip => ip,
+        };
+        let wake = SocketAddr::new(ip, self.addr.port());
+        let _ = TcpStream::connect_timeout(&wake, Duration::from_secs(1));
+    }
+}
+
+/// Accepts connections until the server stops; each gets its own thread.
+fn accept_loop(listener: &TcpListener, shared: &Arc<Shared>) {
+    for stream in listener.incoming() {
+        if shared.live.is_shut_down() {
+            break;
+        }
+        let Ok(stream) = stream else {
+            // Out of file descriptors, most likely: give the open ones time to finish.
+            std::thread::sleep(Duration::from_millis(20));
+            continue;
+        };
+        let guard = ConnectionGuard::new(shared.clone());
+        let open = guard.open;
+        if open > 2 * MAX_CONNECTIONS {
+            continue; // a flood: close without a word
+        }
+        let spawned = std::thread::Builder::new()
+            .name("nimbus-serve".into())
+            .spawn(move || {
+                if open > MAX_CONNECTIONS {
+                    refuse_busy(stream);
+                } else {
+                    handle(&guard.shared, stream);
+                }
+                drop(guard);
+            });
+        if spawned.is_err() {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+}
+
+/// Counts a connection while it is open.
+struct ConnectionGuard {
+    shared: Arc<Shared>,
+    open: usize,
+}
+
+impl ConnectionGuard {
+    fn new(shared: Arc<Shared>) -> ConnectionGuard {
+        let open = shared.live.connections.fetch_add(1, Ordering::SeqCst) + 1;
+        ConnectionGuard { shared, open }
+    }
+}
+
+impl Drop for ConnectionGuard {
+    fn drop(&mut self) {
+        self.shared.live.connections.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+/// 503 for a connection over the limit, after reading what it sent so the close is clean.
+fn refuse_busy(mut stream: TcpStream) {
+    let _ = stream.set_read_timeout(Some(Duration::from_secs(1)));
+    let _ = stream.set_write_timeout(Some(Duration::from_secs(1)));
+    if http::read_request(&mut stream).is_ok() {
+        respond_text(
+            &mut stream,
+            503,
+            &format!("more than {MAX_CONNECTIONS} connections are open"),
+        );
+    }
+}
+
+/// Serves one request.
+fn handle(shared: &Shared, mut stream: TcpStream) {
+    let _ = stream.set_read_timeout(Some(http::READ_TIMEOUT));
+    let _ = stream.set_write_timeout(Some(http::WRITE_TIMEOUT));
+    let _ = stream.set_nodelay(true);
+    let req = match http::read_request(&mut stream) {
+        Ok(req) => req,
+        Err(Refused::Gone) => return,
+        Err(Refused::Status(status, message)) => {
+            return respond_text(&mut stream, status, &message);
+        }
+    };
+    let s = &mut stream;
+    match req.path.as_str() {
+        "/" | "/index.html" => respond(
+            s,
+            200,
+            "text/html; charset=utf-8",
+            page(&shared.live).as_bytes(),
+            req.head_only,
+        ),
+        "/events" => event_stream(&shared.live, s, req.head_only),
+        "/preview.png" => match shared.live.preview_png() {
+            Some(png) => respond(s, 200, "image/png", &png, req.head_only),
+            None => respond_text(s, 404, "no preview has been written yet"),
+        },
+        "/frame.png" => frame(shared, s, &req),
+        "/scene.json" => scene_json(shared, s, req.head_only),
+        path => match path
+            .strip_prefix("/jobs/")
+            .and_then(|name| shared.live.job_file(name))
+        {
+            Some(file) => match std::fs::read(&file) {
+                Ok(png) => respond(s, 200, "image/png", &png, req.head_only),
+                Err(_) => respond_text(s, 404, "that job image is gone"),
+            },
+            None => respond_text(s, 404, "no such page"),
+        },
+    }
+}
+
+/// The page with the current state in it, so the first paint needs no round trip.
+fn page(live: &Live) -> String {
+    let (events, _) = live.snapshot();
+    // `</` cannot end the script element early when written `<\/`.
+    let state = format!("[{}]", events.join(",")).replace("</", "<\\/");
+    PAGE.replace("\"__NIMBUS_STATE__\"", &state)
+}
+
+/// `/events`: the state first, then every event as it happens.
+fn event_stream(live: &Live, stream: &mut TcpStream, head_only: bool) {
+    if http::start_event_stream(stream).is_err() || head_only {
+        return;
+    }
+    let (events, mut seen) = live.snapshot();
+    for e in &events {
+        if http::write_event(stream, e).is_err() {
+            return;
+        }
+    }
+    loop {
+        let sent = match live.next(&mut seen, KEEP_ALIVE) {
+            live::Next::Events(events) => {
+                events.iter().try_for_each(|e| http::write_event(stream, e))
+            }
+            live::Next::Idle => http::write_keep_alive(stream),
+            live::Next::Shutdown => return,
+        };
+        if sent.is_err() {
+            return; // the tab was closed or stopped reading
+        }
+    }
+}
+
+/// `/frame.png?t=SECONDS` or `?frame=N`.
+fn frame(shared: &Shared, stream: &mut TcpStream, req: &Request) {
+    // A save during the render cancels it; the frame is then rendered from the newer scene.
+    for _ in 0..3 {
+        let Some(current) = shared.live.current_scene() else {
+            return respond_text(stream, 404, "the scene has not rendered yet");
+        };
+        let index = match frames::frame_index(&current.scene, req.param("t"), req.param("frame")) {
+            Ok(i) => i,
+            Err(message) => return respond_text(stream, 400, &message),
+        };
+        match frames::frame_png(&shared.live, &shared.frames, &current, index) {
+            Ok(png) => return respond(stream, 200, "image/png", &png, req.head_only),
+            Err(Error::Interrupted) if !shared.live.is_shut_down() => continue,
+            Err(e) => return respond_text(stream, 409, &e.to_string()),
+        }
+    }
+    respond_text(stream, 503, "the scene keeps changing; ask again")
+}
+
+/// `/scene.json`: what `nimbus check --json` prints for the newest good scene.
+fn scene_json(shared: &Shared, stream: &mut TcpStream, head_only: bool) {
+    let Some(current) = shared.live.current_scene() else {
+        return respond_text(stream, 404, "the scene has not parsed yet");
+    };
+    let mut cached = shared
+        .summary
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if cached.as_ref().is_none_or(|c| c.0 != current.version) {
+        let summary = crate::scene::summarize(&current.scene)
+            .map_err(|e| e.to_string())
+            .and_then(|s| serde_json::to_string_pretty(&s).map_err(|e| e.to_string()));
+        *cached = Some((current.version, summary.map(Arc::new)));
+    }
+    match cached.as_ref().map(|c| c.1.clone()) {
+        Some(Ok(json)) => respond(stream, 200, "application/json", json.as_bytes(), head_only),
+        Some(Err(message)) => respond_text(stream, 409, &message),
+        None => respond_text(stream, 404, "the scene has not parsed yet"),
+    }
+}
+
+/// Passes the watch's reports on to the terminal and to the page.
+struct Tee<'a> {
+    inner: &'a dyn WatchReporter,
+    live: &'a Live,
+}
+
+impl WatchReporter for Tee<'_> {
+    fn status(&self, line: &str) {
+        self.inner.status(line);
+    }
+    fn error(&self, err: &Error) {
+        self.inner.error(err);
+        if !matches!(err, Error::Interrupted) {
+            self.live.error(err);
+        }
+    }
+    fn warn(&self, message: &str) {
+        self.inner.warn(message);
+    }
+    fn scene(&self, version: u64, scene: &Arc<Scene>, preview: &FrameSettings) {
+        self.inner.scene(version, scene, preview);
+        self.live.scene(version, scene.clone(), preview.clone());
+    }
+    fn preview(&self, stage: Stage, frame: usize, time: f64, version: u64, path: &Path) {
+        self.inner.preview(stage, frame, time, version, path);
+        // The bytes nimbus just wrote: the watch writes nothing else until this returns.
+        if let Ok(png) = std::fs::read(path) {
+            self.live.preview(stage, frame, time, version, png);
+        }
+    }
+    fn jobs(&self, version: u64, images: &[PathBuf]) {
+        self.inner.jobs(version, images);
+        self.live.jobs(version, images);
+    }
+}
+
+/// [`run_watch`] with the preview server answering until `stop` is set.
+///
+/// # Errors
+/// As [`run_watch`].
+pub fn run_watch_serving(
+    opts: &WatchOptions,
+    reporter: &dyn WatchReporter,
+    stop: &AtomicBool,
+    server: &Server,
+) -> Result<()> {
+    let tee = Tee {
+        inner: reporter,
+        live: &server.shared.live,
+    };
+    let listener = server
+        .listener
+        .try_clone()
+        .map_err(|e| Error::Usage(format!("cannot serve on {}: {e}", server.addr)))?;
+    let shared = server.shared.clone();
+    // Not joined: a connection thread may still be writing to a slow client when the watch
+    // stops, and nothing it does touches the disk.
+    std::thread::Builder::new()
+        .name("nimbus-accept".into())
+        .spawn(move || accept_loop(&listener, &shared))
+        .map_err(|e| Error::Usage(format!("cannot start the preview server: {e}")))?;
+    let result = run_watch(opts, &tee, stop);
+    server.stop();
+    result
+}
+
+/// Opens `url` in the default browser, quietly doing nothing when there is none.
+pub fn open_in_browser(url: &str) {
+    let _ = open::that_detached(url);
+    let _ = std::io::stdout().flush();
+}
