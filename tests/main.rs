@@ -9,5 +9,6 @@ mod mesh;
 mod render;
 mod robustness;
 mod segment;
+mod serve;
 mod util;
 mod watch;

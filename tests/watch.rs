@@ -10,15 +10,15 @@ use std::time::{Duration, Instant};
 
 use crate::util::*;
 
-/// A running `nimbus watch` with its stderr collected line by line.
-struct Watch {
+/// A running `nimbus watch` with its stdout and stderr collected line by line.
+pub(crate) struct Watch {
     child: Child,
     lines: Arc<Mutex<Vec<String>>>,
     out: PathBuf,
 }
 
 impl Watch {
-    fn start(scene: &Path, out: &Path, extra: &[&str]) -> Watch {
+    pub(crate) fn start(scene: &Path, out: &Path, extra: &[&str]) -> Watch {
         let mut cmd = nimbus();
         cmd.args([
             "watch",
@@ -29,17 +29,21 @@ impl Watch {
         .args(extra);
         let mut child = cmd
             .stderr(Stdio::piped())
-            .stdout(Stdio::null())
+            .stdout(Stdio::piped())
             .spawn()
             .expect("start nimbus watch");
         let lines = Arc::new(Mutex::new(Vec::new()));
-        let sink = lines.clone();
         let stderr = child.stderr.take().unwrap();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-                sink.lock().unwrap().push(line);
-            }
-        });
+        let stdout = child.stdout.take().unwrap();
+        let readers: [Box<dyn std::io::Read + Send>; 2] = [Box::new(stderr), Box::new(stdout)];
+        for pipe in readers {
+            let sink = lines.clone();
+            std::thread::spawn(move || {
+                for line in BufReader::new(pipe).lines().map_while(Result::ok) {
+                    sink.lock().unwrap().push(line);
+                }
+            });
+        }
         Watch {
             child,
             lines,
@@ -57,12 +61,12 @@ impl Watch {
             .count()
     }
 
-    fn log(&self) -> String {
+    pub(crate) fn log(&self) -> String {
         self.lines.lock().unwrap().join("\n")
     }
 
     /// Waits (at most 10 s) until `cond` holds; panics with the log otherwise.
-    fn wait(&self, what: &str, cond: impl Fn(&Watch) -> bool) {
+    pub(crate) fn wait(&self, what: &str, cond: impl Fn(&Watch) -> bool) {
         let start = Instant::now();
         while !cond(self) {
             assert!(
@@ -79,12 +83,12 @@ impl Watch {
         image::open(&p).ok().map(|i| i.into_bytes())
     }
 
-    fn alive(&mut self) -> bool {
+    pub(crate) fn alive(&mut self) -> bool {
         self.child.try_wait().unwrap().is_none()
     }
 
     /// Ctrl-C: the watch must end with exit code 0.
-    fn interrupt(mut self) -> String {
+    pub(crate) fn interrupt(mut self) -> String {
         let pid = self.child.id().to_string();
         let ok = std::process::Command::new("kill")
             .args(["-INT", &pid])
@@ -108,20 +112,20 @@ impl Watch {
     }
 }
 
-fn scene_text(seed: u32, points: u32) -> String {
+pub(crate) fn scene_text(seed: u32, points: u32) -> String {
     format!(
         "Scene(\n    canvas: (size: (64, 32), supersample: 1),\n    render: (points: {points}, seed: {seed}),\n    curves: [\n        (name: \"a\", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),\n        (name: \"b\", keyframes: [(time: 0, p0: (0, 0), p1: (1, -1), p2: (2, 0.5))]),\n    ],\n)\n"
     )
 }
 
 /// Saves like vim or VS Code: a temporary file renamed over the scene.
-fn save_by_rename(path: &Path, text: &str) {
+pub(crate) fn save_by_rename(path: &Path, text: &str) {
     let tmp = path.with_file_name(".scene.ron.swp");
     std::fs::write(&tmp, text).unwrap();
     std::fs::rename(&tmp, path).unwrap();
 }
 
-fn no_temp_files(dir: &Path) {
+pub(crate) fn no_temp_files(dir: &Path) {
     for f in entries(dir) {
         assert!(
             !f.starts_with(".nimbus-"),

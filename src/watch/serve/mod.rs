@@ -97,12 +97,7 @@ impl Server {
 
     /// A warning when the page is visible to other machines, `None` on loopback.
     pub fn exposure_warning(&self) -> Option<String> {
-        (!self.addr.ip().is_loopback()).then(|| {
-            format!(
-                "the preview at {} is visible to the network, not only to this machine",
-                self.url()
-            )
-        })
+        exposure_warning(self.addr)
     }
 
     /// The state the page shows (for tests and benchmarks that drive the watch themselves).
@@ -122,6 +117,13 @@ impl Server {
         let wake = SocketAddr::new(ip, self.addr.port());
         let _ = TcpStream::connect_timeout(&wake, Duration::from_secs(1));
     }
+}
+
+/// A warning when `addr` is not a loopback address.
+fn exposure_warning(addr: SocketAddr) -> Option<String> {
+    (!addr.ip().is_loopback()).then(|| {
+        format!("the preview at http://{addr}/ is visible to the network, not only to this machine")
+    })
 }
 
 /// Accepts connections until the server stops; each gets its own thread.
@@ -374,4 +376,22 @@ pub fn run_watch_serving(
 pub fn open_in_browser(url: &str) {
     let _ = open::that_detached(url);
     let _ = std::io::stdout().flush();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn addresses_default_to_loopback_and_others_are_warned_about() {
+        let port_only = parse_addr("8080").unwrap();
+        assert_eq!(port_only, SocketAddr::from((Ipv4Addr::LOCALHOST, 8080)));
+        assert!(exposure_warning(port_only).is_none());
+        assert!(exposure_warning(parse_addr(DEFAULT_ADDR).unwrap()).is_none());
+        assert!(exposure_warning(parse_addr("[::1]:0").unwrap()).is_none());
+        let all = exposure_warning(parse_addr("0.0.0.0:9000").unwrap()).unwrap();
+        assert!(all.contains("visible to the network"), "{all}");
+        assert!(exposure_warning(parse_addr("192.168.1.20:80").unwrap()).is_some());
+        assert!(matches!(parse_addr("no port"), Err(Error::Usage(_))));
+    }
 }

@@ -1,0 +1,256 @@
+//! The pinned endpoints over loopback: the page, the event stream through edits, errors and
+//! fixes, the preview's bytes, frames and scene summary against `render` and `check`, and bad or
+//! many clients that must not stop the server or the watch.
+
+use std::net::{TcpListener, TcpStream};
+use std::time::{Duration, Instant};
+
+use super::*;
+use crate::util::*;
+use crate::watch::{no_temp_files, save_by_rename};
+
+#[test]
+fn the_event_stream_follows_edits_errors_and_fixes() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "live.ron", &animated_scene(1, (64, 32)));
+    let out = dir.path().join("out");
+    let (mut w, base) = serve(&scene, &out, &[]);
+
+    let (status, kind, page) = get(&format!("{base}/"));
+    assert_eq!((status, kind.as_str()), (200, "text/html; charset=utf-8"));
+    let page = String::from_utf8(page).unwrap();
+    assert!(page.contains("<script>") && page.contains("EventSource"));
+    assert!(
+        !page.contains("http://") && !page.contains("https://"),
+        "an external URL"
+    );
+
+    let events = Events::connect(&base);
+    let v1 = events.preview_after(0, "full");
+    // The preview's bytes are those of the file (nothing is written between two saves).
+    let (status, kind, png) = get(&format!("{base}/preview.png"));
+    assert_eq!((status, kind.as_str()), (200, "image/png"));
+    assert_eq!(png, std::fs::read(out.join("preview.png")).unwrap());
+
+    // An edit: a quick preview, then the full one, of a newer version.
+    save_by_rename(&scene, &animated_scene(2, (64, 32)));
+    let v2 = events.preview_after(v1, "quick");
+    assert_eq!(events.preview_after(v1, "full"), v2);
+    let edited = events.all();
+    let quick = edited
+        .iter()
+        .position(|e| e["version"] == v2 && e["stage"] == "quick");
+    let full = edited
+        .iter()
+        .position(|e| e["version"] == v2 && e["stage"] == "full");
+    assert!(quick < full, "{edited:?}");
+    let preview = edited[quick.unwrap()].clone();
+    assert_eq!(
+        preview["frame"], 4,
+        "the last frame is previewed: {preview}"
+    );
+    assert_eq!(preview["time"], 1.0);
+
+    // A broken save: an error event with the line and column, the terminal's diagnostic text.
+    let broken = animated_scene(3, (64, 32)).replace("p1: (1, 2)", "p1: (1, 2) oops");
+    std::fs::write(&scene, &broken).unwrap();
+    let error = events.wait_for("the error event", |e| e["kind"] == "error");
+    let (line, col) = line_col_of(&broken, "oops");
+    assert_eq!(
+        (error["line"].as_u64(), error["column"].as_u64()),
+        (Some(line), Some(col))
+    );
+    let message = error["message"].as_str().unwrap();
+    assert!(
+        message.contains(&format!("live.ron:{line}:{col}")),
+        "{message}"
+    );
+    w.wait("the diagnostic on the terminal", |w| {
+        w.log().contains("scene has errors")
+    });
+    assert!(
+        w.log().contains(message.trim_end()),
+        "{message}\nlog:\n{}",
+        w.log()
+    );
+
+    // A client that connects now gets the state first: the last good preview, then the error.
+    let late = Events::connect(&base);
+    late.wait_for("the state", |e| e["kind"] == "error");
+    let first: Vec<Value> = late.all().into_iter().take(2).collect();
+    assert_eq!(first[0]["kind"], "preview", "{first:?}");
+    assert_eq!(first[0]["version"], v2);
+    assert_eq!(first[1], error);
+    // The page carries it too, for the first paint.
+    let (_, _, page) = get(&format!("{base}/"));
+    assert!(String::from_utf8(page).unwrap().contains("Expected comma"));
+
+    // The fix: a new preview, to both clients.
+    std::fs::write(&scene, animated_scene(4, (64, 32))).unwrap();
+    let v3 = events.preview_after(v2, "full");
+    assert_eq!(late.preview_after(v2, "full"), v3);
+    assert!(w.alive());
+    w.interrupt();
+    no_temp_files(&out);
+    no_temp_files(dir.path());
+}
+
+#[test]
+fn frames_and_the_scene_summary_match_render_and_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "frames.ron", &animated_scene(5, (64, 32)));
+    let (w, base) = serve(&scene, &dir.path().join("out"), &[]);
+    Events::connect(&base).preview_after(0, "full");
+
+    // The preview quality of this scene is its full point count (20 000 < the preview minimum).
+    let expected = tempfile::tempdir().unwrap();
+    for (t, frame) in [("0", 0), ("0.5", 2), ("0.6", 2), ("1", 4), ("7", 4)] {
+        let (status, kind, png) = get(&format!("{base}/frame.png?t={t}"));
+        assert_eq!((status, kind.as_str()), (200, "image/png"), "t={t}");
+        let served = write_bytes(expected.path(), "served.png", &png);
+        let r = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            expected.path().to_str().unwrap(),
+            "--time",
+            t,
+        ]);
+        assert!(r.status.success(), "{}", stderr(&r));
+        let rendered = expected.path().join(format!("frames_{frame:05}.png"));
+        assert_eq!(decode_png(&served), decode_png(&rendered), "t={t}");
+        // By frame number, and from the cache the second time: the same bytes.
+        let (_, _, by_frame) = get(&format!("{base}/frame.png?frame={frame}"));
+        assert_eq!(by_frame, png, "frame={frame}");
+    }
+    for bad in [
+        "t=-1",
+        "t=abc",
+        "t=NaN",
+        "frame=5",
+        "frame=-1",
+        "t=0&frame=0",
+        "",
+        "v=3",
+    ] {
+        let (status, _, body) = get(&format!("{base}/frame.png?{bad}"));
+        assert_eq!(status, 400, "?{bad}: {}", String::from_utf8_lossy(&body));
+    }
+
+    let (status, kind, json) = get(&format!("{base}/scene.json"));
+    assert_eq!((status, kind.as_str()), (200, "application/json"));
+    let served: Value = serde_json::from_slice(&json).unwrap();
+    let check = run(&["check", scene.to_str().unwrap(), "--json"]);
+    assert!(check.status.success(), "{}", stderr(&check));
+    let checked: Value = serde_json::from_slice(&check.stdout).unwrap();
+    assert_eq!(served, checked);
+    assert_eq!(served["frames"], 5);
+    w.interrupt();
+}
+
+fn write_bytes(dir: &Path, name: &str, bytes: &[u8]) -> std::path::PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+#[test]
+fn bad_requests_and_crowds_of_clients_stop_neither_the_server_nor_the_watch() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "crowd.ron", &animated_scene(1, (64, 32)));
+    let (mut w, base) = serve(&scene, &dir.path().join("out"), &[]);
+    let events = Events::connect(&base);
+    let v1 = events.preview_after(0, "full");
+
+    // Nothing outside what nimbus wrote is reachable, however the path is spelled.
+    for path in [
+        "/../Cargo.toml",
+        "/%2e%2e/Cargo.toml",
+        "/%2e%2e%2fCargo.toml",
+        "/preview.png/../../Cargo.toml",
+        "/jobs/../../Cargo.toml",
+        "/jobs/",
+        "//etc/passwd",
+        "/crowd.ron",
+        "/out/preview.png",
+    ] {
+        let (status, answer) = raw(
+            &base,
+            format!("GET {path} HTTP/1.1\r\nHost: x\r\n\r\n").as_bytes(),
+        );
+        assert_eq!(status, 404, "{path}: {answer}");
+        assert!(
+            !answer.contains("[package]") && !answer.contains("root:"),
+            "{path}: {answer}"
+        );
+    }
+    assert_eq!(raw(&base, b"GARBAGE\r\n\r\n").0, 400);
+    assert_eq!(raw(&base, b"GET /\x01 HTTP/1.1\r\n\r\n").0, 400);
+    assert_eq!(raw(&base, b"GET * HTTP/1.1\r\n\r\n").0, 400);
+    assert_eq!(
+        raw(&base, b"POST / HTTP/1.1\r\nContent-Length: 0\r\n\r\n").0,
+        405
+    );
+    assert_eq!(get(&format!("{base}/nothing-here")).0, 404);
+
+    // 100 connections opened and dropped: some silent, some mid-request, some mid-stream.
+    let addr = base.trim_start_matches("http://").to_string();
+    for i in 0..100 {
+        let mut s = TcpStream::connect(&addr).unwrap();
+        match i % 3 {
+            0 => {}
+            1 => s.write_all(b"GET /prev").unwrap(),
+            _ => {
+                s.write_all(b"GET /events HTTP/1.1\r\n\r\n").unwrap();
+                let mut some = [0u8; 16];
+                let _ = s.read(&mut some);
+            }
+        }
+    }
+    // A client that asks for the stream and never reads it.
+    let mut deaf = TcpStream::connect(&addr).unwrap();
+    deaf.write_all(b"GET /events HTTP/1.1\r\n\r\n").unwrap();
+
+    // Beyond the connection limit: 503, and service again once they are gone.
+    let idle: Vec<TcpStream> = (0..64)
+        .map(|_| TcpStream::connect(&addr).unwrap())
+        .collect();
+    let (status, answer) = raw(&base, b"GET / HTTP/1.1\r\n\r\n");
+    assert_eq!(status, 503, "{answer}");
+    drop(idle);
+    let start = Instant::now();
+    while get(&format!("{base}/")).0 != 200 {
+        assert!(start.elapsed() < Duration::from_secs(10), "still refused");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+
+    // The watch and its stream go on.
+    save_by_rename(&scene, &animated_scene(2, (64, 32)));
+    events.preview_after(v1, "full");
+    assert!(w.alive());
+    w.interrupt();
+    drop(deaf);
+}
+
+#[test]
+fn an_address_in_use_is_a_usage_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "busy.ron", &animated_scene(1, (64, 32)));
+    let taken = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = taken.local_addr().unwrap().to_string();
+    let out = dir.path().join("out");
+    let r = run(&[
+        "watch",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--serve",
+        &addr,
+    ]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains(&format!("cannot listen on {addr}")),
+        "{}",
+        stderr(&r)
+    );
+}
