@@ -1,0 +1,159 @@
+//! Preview-server latency, for the bundled stratus at 512x512:
+//! - save (rename over the scene, as editors do) -> the quick `preview` event read by a
+//!   connected `/events` client, over 20 saves; median and worst (target: median <= 100 ms);
+//! - `/frame.png` for 20 uncached frames, request to last byte; median and worst (target:
+//!   <= 150 ms), and one cached frame for comparison.
+//!
+//! Run: `cargo bench --bench serve`.
+
+use std::io::{BufRead, BufReader};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use nimbus::pipeline::Overrides;
+use nimbus::watch::serve::{Server, parse_addr, run_watch_serving};
+use nimbus::watch::{DEFAULT_DEBOUNCE, WatchOptions, WatchReporter};
+
+struct Count {
+    done: AtomicUsize,
+}
+
+impl WatchReporter for Count {
+    fn status(&self, _line: &str) {
+        self.done.fetch_add(1, Ordering::SeqCst);
+    }
+    fn error(&self, err: &nimbus::Error) {
+        eprintln!("error: {err}");
+    }
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+fn summary(what: &str, mut v: Vec<Duration>) {
+    v.sort();
+    println!(
+        "{what}: {} samples, median {:.1} ms, best {:.1} ms, worst {:.1} ms",
+        v.len(),
+        ms(v[v.len() / 2]),
+        ms(v[0]),
+        ms(v[v.len() - 1])
+    );
+}
+
+/// Reads `/events` on a thread; sends (arrival, event) for each preview event.
+fn listen(base: &str) -> mpsc::Receiver<(Instant, serde_json::Value)> {
+    let agent: ureq::Agent = ureq::Agent::config_builder().build().into();
+    let r = agent
+        .get(&format!("{base}/events"))
+        .call()
+        .expect("GET /events");
+    let (tx, rx) = mpsc::channel();
+    let body = r.into_body().into_reader();
+    std::thread::spawn(move || {
+        for line in BufReader::new(body).lines().map_while(Result::ok) {
+            if let Some(json) = line.strip_prefix("data: ") {
+                let at = Instant::now();
+                let v: serde_json::Value = serde_json::from_str(json).expect("JSON");
+                if tx.send((at, v)).is_err() {
+                    break;
+                }
+            }
+        }
+    });
+    rx
+}
+
+/// Waits for the preview event of `stage` of a version newer than `after`.
+fn preview_after(
+    rx: &mpsc::Receiver<(Instant, serde_json::Value)>,
+    after: u64,
+    stage: &str,
+) -> (Instant, u64) {
+    loop {
+        let (at, v) = rx.recv_timeout(Duration::from_secs(30)).expect("an event");
+        let version = v["version"].as_u64().unwrap_or(0);
+        if v["kind"] == "preview" && v["stage"] == stage && version > after {
+            return (at, version);
+        }
+    }
+}
+
+fn main() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scene = dir.path().join("stratus.ron");
+    let original =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/stratus.ron"))
+            .expect("bundled scene");
+    std::fs::write(&scene, &original).expect("write scene");
+    let opts = WatchOptions {
+        scene: scene.clone(),
+        out_dir: dir.path().join("out"),
+        overrides: Overrides {
+            size: Some((512, 512)),
+            ..Overrides::default()
+        },
+        time: None,
+        all: false,
+        poll: false,
+        debounce: DEFAULT_DEBOUNCE,
+    };
+    let server = Server::bind(parse_addr("127.0.0.1:0").expect("addr")).expect("bind");
+    let base = server.url().trim_end_matches('/').to_string();
+    let count = Count {
+        done: AtomicUsize::new(0),
+    };
+    let stop = AtomicBool::new(false);
+    let (mut events, mut frames) = (Vec::new(), Vec::new());
+    let mut cached = Duration::ZERO;
+    std::thread::scope(|s| {
+        s.spawn(|| run_watch_serving(&opts, &count, &stop, &server).expect("watch"));
+        let rx = listen(&base);
+        let (_, mut version) = preview_after(&rx, 0, "full");
+        for i in 0..20 {
+            // Move the top curve's middle control point a little, as an author would.
+            let text = original.replace(
+                "p1: (0.0, 1.0)",
+                &format!("p1: (0.0, {:.2})", 1.0 + 0.05 * (i + 1) as f64),
+            );
+            let tmp = dir.path().join(".stratus.ron.swp");
+            std::fs::write(&tmp, text).expect("write");
+            let saved = Instant::now();
+            std::fs::rename(&tmp, &scene).expect("rename");
+            let (at, v) = preview_after(&rx, version, "quick");
+            events.push(at - saved);
+            // Let the refinement finish before the next save.
+            version = preview_after(&rx, v - 1, "full").1;
+        }
+        let agent: ureq::Agent = ureq::Agent::config_builder().build().into();
+        let mut fetch = |frame: usize| {
+            let t = Instant::now();
+            let mut r = agent
+                .get(&format!("{base}/frame.png?frame={frame}"))
+                .call()
+                .expect("GET /frame.png");
+            let png = r.body_mut().read_to_vec().expect("body");
+            assert!(png.starts_with(b"\x89PNG"));
+            t.elapsed()
+        };
+        for k in 0..20 {
+            frames.push(fetch(k * 5));
+        }
+        cached = fetch(0);
+        stop.store(true, Ordering::SeqCst);
+    });
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    println!(
+        "stratus 512x512, debounce {} ms, load average {}",
+        DEFAULT_DEBOUNCE.as_millis(),
+        load.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    summary("save -> quick preview event at an /events client", events);
+    summary("/frame.png, uncached frames", frames);
+    println!("/frame.png, cached: {:.1} ms", ms(cached));
+}
