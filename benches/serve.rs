@@ -128,7 +128,7 @@ fn main() {
             version = preview_after(&rx, v - 1, "full").1;
         }
         let agent: ureq::Agent = ureq::Agent::config_builder().build().into();
-        let mut fetch = |frame: usize| {
+        let fetch = |frame: usize| {
             let t = Instant::now();
             let mut r = agent
                 .get(&format!("{base}/frame.png?frame={frame}"))

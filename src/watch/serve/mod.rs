@@ -42,8 +42,11 @@ struct Shared {
     live: Live,
     frames: Mutex<FrameCache>,
     /// `/scene.json` of one version.
-    summary: Mutex<Option<(u64, std::result::Result<Arc<String>, String>)>>,
+    summary: Mutex<Option<(u64, SummaryJson)>>,
 }
+
+/// `check --json`'s text for a scene, or why it could not be made.
+type SummaryJson = std::result::Result<Arc<String>, String>;
 
 /// A listening preview server.
 pub struct Server {
@@ -294,7 +297,7 @@ fn scene_json(shared: &Shared, stream: &mut TcpStream, head_only: bool) {
         .lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
     if cached.as_ref().is_none_or(|c| c.0 != current.version) {
-        let summary = crate::scene::summarize(&current.scene)
+        let summary = crate::pipeline::summarize(&current.scene)
             .map_err(|e| e.to_string())
             .and_then(|s| serde_json::to_string_pretty(&s).map_err(|e| e.to_string()));
         *cached = Some((current.version, summary.map(Arc::new)));
