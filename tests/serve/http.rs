@@ -254,3 +254,33 @@ fn an_address_in_use_is_a_usage_error() {
         stderr(&r)
     );
 }
+
+#[test]
+fn segmentation_jobs_announce_their_images_and_only_those_are_served() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "tet.off",
+        "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+    );
+    let job = "\n    jobs: [(mesh: \"tet.off\", method: \"bottom-up\", threshold: 0.01)],";
+    let text = animated_scene(1, (64, 32)).replace("\n    curves:", &format!("{job}\n    curves:"));
+    let scene = write(dir.path(), "jobs.ron", &text);
+    let out = dir.path().join("out");
+    let (w, base) = serve(&scene, &out, &[]);
+    let events = Events::connect(&base);
+    let jobs = events.wait_for("the jobs event", |e| e["kind"] == "jobs");
+    let listed = jobs["jobs"].as_array().unwrap();
+    assert_eq!(listed.len(), 1, "{jobs}");
+    assert_eq!(listed[0]["name"], "tet.bottom-up");
+    let image = listed[0]["image"].as_str().unwrap();
+    assert_eq!(image, "/jobs/tet.bottom-up.png");
+    let (status, kind, png) = get(&format!("{base}{image}"));
+    assert_eq!((status, kind.as_str()), (200, "image/png"));
+    assert_eq!(png, std::fs::read(out.join("tet.bottom-up.png")).unwrap());
+    // Other files nimbus wrote beside it are not served: only the announced images are.
+    assert!(out.join("tet.bottom-up.json").is_file());
+    assert_eq!(get(&format!("{base}/jobs/tet.bottom-up.json")).0, 404);
+    assert_eq!(get(&format!("{base}/jobs/preview.png")).0, 404);
+    w.interrupt();
+}
