@@ -98,11 +98,12 @@ fn the_event_stream_follows_edits_errors_and_fixes() {
 #[test]
 fn frames_and_the_scene_summary_match_render_and_check() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = write(dir.path(), "frames.ron", &animated_scene(5, (64, 32)));
+    // 3e6 points: the quick preview (a tenth, 3e5) is what /frame.png renders.
+    let text = animated_scene(5, (64, 32)).replace("points: 20000", "points: 3000000");
+    let scene = write(dir.path(), "frames.ron", &text);
     let (w, base) = serve(&scene, &dir.path().join("out"), &[]);
     Events::connect(&base).preview_after(0, "full");
 
-    // The preview quality of this scene is its full point count (20 000 < the preview minimum).
     let expected = tempfile::tempdir().unwrap();
     for (t, frame) in [("0", 0), ("0.5", 2), ("0.6", 2), ("1", 4), ("7", 4)] {
         let (status, kind, png) = get(&format!("{base}/frame.png?t={t}"));
@@ -115,10 +116,16 @@ fn frames_and_the_scene_summary_match_render_and_check() {
             expected.path().to_str().unwrap(),
             "--time",
             t,
+            "--iterations",
+            "300000",
         ]);
         assert!(r.status.success(), "{}", stderr(&r));
         let rendered = expected.path().join(format!("frames_{frame:05}.png"));
-        assert_eq!(decode_png(&served), decode_png(&rendered), "t={t}");
+        let same = decode_png(&served) == decode_png(&rendered);
+        assert!(
+            same,
+            "t={t}: /frame.png differs from render --time {t} --iterations 300000"
+        );
         // By frame number, and from the cache the second time: the same bytes.
         let (_, _, by_frame) = get(&format!("{base}/frame.png?frame={frame}"));
         assert_eq!(by_frame, png, "frame={frame}");

@@ -211,7 +211,7 @@ fn handle(shared: &Shared, mut stream: TcpStream) {
             s,
             200,
             "text/html; charset=utf-8",
-            page(&shared.live).as_bytes(),
+            page(shared).as_bytes(),
             req.head_only,
         ),
         "/events" => event_stream(&shared.live, s, req.head_only),
@@ -234,12 +234,21 @@ fn handle(shared: &Shared, mut stream: TcpStream) {
     }
 }
 
-/// The page with the current state in it, so the first paint needs no round trip.
-fn page(live: &Live) -> String {
-    let (events, _) = live.snapshot();
+/// The page with the current state and scene summary in it, so the first paint needs no round
+/// trip.
+fn page(shared: &Shared) -> String {
+    let (events, _) = shared.live.snapshot();
+    let scene = match summary(shared) {
+        Some(Ok(json)) => json.to_string(),
+        _ => "null".into(),
+    };
     // `</` cannot end the script element early when written `<\/`.
-    let state = format!("[{}]", events.join(",")).replace("</", "<\\/");
-    PAGE.replace("\"__NIMBUS_STATE__\"", &state)
+    let script = |json: String| json.replace("</", "<\\/");
+    PAGE.replace(
+        "\"__NIMBUS_STATE__\"",
+        &script(format!("[{}]", events.join(","))),
+    )
+    .replace("\"__NIMBUS_SCENE__\"", &script(scene))
 }
 
 /// `/events`: the state first, then every event as it happens.
@@ -289,9 +298,16 @@ fn frame(shared: &Shared, stream: &mut TcpStream, req: &Request) {
 
 /// `/scene.json`: what `nimbus check --json` prints for the newest good scene.
 fn scene_json(shared: &Shared, stream: &mut TcpStream, head_only: bool) {
-    let Some(current) = shared.live.current_scene() else {
-        return respond_text(stream, 404, "the scene has not parsed yet");
-    };
+    match summary(shared) {
+        Some(Ok(json)) => respond(stream, 200, "application/json", json.as_bytes(), head_only),
+        Some(Err(message)) => respond_text(stream, 409, &message),
+        None => respond_text(stream, 404, "the scene has not parsed yet"),
+    }
+}
+
+/// The newest good scene's summary, made once per version.
+fn summary(shared: &Shared) -> Option<SummaryJson> {
+    let current = shared.live.current_scene()?;
     let mut cached = shared
         .summary
         .lock()
@@ -302,11 +318,7 @@ fn scene_json(shared: &Shared, stream: &mut TcpStream, head_only: bool) {
             .and_then(|s| serde_json::to_string_pretty(&s).map_err(|e| e.to_string()));
         *cached = Some((current.version, summary.map(Arc::new)));
     }
-    match cached.as_ref().map(|c| c.1.clone()) {
-        Some(Ok(json)) => respond(stream, 200, "application/json", json.as_bytes(), head_only),
-        Some(Err(message)) => respond_text(stream, 409, &message),
-        None => respond_text(stream, 404, "the scene has not parsed yet"),
-    }
+    cached.as_ref().map(|c| c.1.clone())
 }
 
 /// Passes the watch's reports on to the terminal and to the page.
