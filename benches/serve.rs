@@ -6,27 +6,17 @@
 //!
 //! Run: `cargo bench --bench serve`.
 
+#[path = "support/stratus_watch.rs"]
+mod stratus_watch;
+
 use std::io::{BufRead, BufReader};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use nimbus::pipeline::Overrides;
+use nimbus::watch::DEFAULT_DEBOUNCE;
 use nimbus::watch::serve::{Server, parse_addr, run_watch_serving};
-use nimbus::watch::{DEFAULT_DEBOUNCE, WatchOptions, WatchReporter};
-
-struct Count {
-    done: AtomicUsize,
-}
-
-impl WatchReporter for Count {
-    fn status(&self, _line: &str) {
-        self.done.fetch_add(1, Ordering::SeqCst);
-    }
-    fn error(&self, err: &nimbus::Error) {
-        eprintln!("error: {err}");
-    }
-}
+use stratus_watch::Count;
 
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
@@ -83,23 +73,7 @@ fn preview_after(
 
 fn main() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let scene = dir.path().join("stratus.ron");
-    let original =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/stratus.ron"))
-            .expect("bundled scene");
-    std::fs::write(&scene, &original).expect("write scene");
-    let opts = WatchOptions {
-        scene: scene.clone(),
-        out_dir: dir.path().join("out"),
-        overrides: Overrides {
-            size: Some((512, 512)),
-            ..Overrides::default()
-        },
-        time: None,
-        all: false,
-        poll: false,
-        debounce: DEFAULT_DEBOUNCE,
-    };
+    let (scene, original, opts) = stratus_watch::stratus(dir.path());
     let server = Server::bind(parse_addr("127.0.0.1:0").expect("addr")).expect("bind");
     let base = server.url().trim_end_matches('/').to_string();
     let count = Count {
@@ -113,11 +87,7 @@ fn main() {
         let rx = listen(&base);
         let (_, mut version) = preview_after(&rx, 0, "full");
         for i in 0..20 {
-            // Move the top curve's middle control point a little, as an author would.
-            let text = original.replace(
-                "p1: (0.0, 1.0)",
-                &format!("p1: (0.0, {:.2})", 1.0 + 0.05 * (i + 1) as f64),
-            );
+            let text = stratus_watch::edit(&original, i);
             let tmp = dir.path().join(".stratus.ron.swp");
             std::fs::write(&tmp, text).expect("write");
             let saved = Instant::now();

@@ -3,25 +3,15 @@
 //!
 //! Run: `cargo bench --bench watch`.
 
+#[path = "support/stratus_watch.rs"]
+mod stratus_watch;
+
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant, SystemTime};
 
-use nimbus::pipeline::Overrides;
-use nimbus::watch::{DEFAULT_DEBOUNCE, WatchOptions, WatchReporter, preview_path, run_watch};
-
-struct Count {
-    done: AtomicUsize,
-}
-
-impl WatchReporter for Count {
-    fn status(&self, _line: &str) {
-        self.done.fetch_add(1, Ordering::SeqCst);
-    }
-    fn error(&self, err: &nimbus::Error) {
-        eprintln!("error: {err}");
-    }
-}
+use nimbus::watch::{DEFAULT_DEBOUNCE, preview_path, run_watch};
+use stratus_watch::Count;
 
 fn modified(p: &Path) -> Option<SystemTime> {
     std::fs::metadata(p).and_then(|m| m.modified()).ok()
@@ -29,23 +19,7 @@ fn modified(p: &Path) -> Option<SystemTime> {
 
 fn main() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let scene = dir.path().join("stratus.ron");
-    let original =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/stratus.ron"))
-            .expect("bundled scene");
-    std::fs::write(&scene, &original).expect("write scene");
-    let opts = WatchOptions {
-        scene: scene.clone(),
-        out_dir: dir.path().join("out"),
-        overrides: Overrides {
-            size: Some((512, 512)),
-            ..Overrides::default()
-        },
-        time: None,
-        all: false,
-        poll: false,
-        debounce: DEFAULT_DEBOUNCE,
-    };
+    let (scene, original, opts) = stratus_watch::stratus(dir.path());
     let preview = preview_path(&opts.out_dir);
     let count = Count {
         done: AtomicUsize::new(0),
@@ -63,11 +37,7 @@ fn main() {
         wait(1);
         for i in 0..20 {
             let before = modified(&preview);
-            // Move the top curve's middle control point a little, as an author would.
-            let text = original.replace(
-                "p1: (0.0, 1.0)",
-                &format!("p1: (0.0, {:.2})", 1.0 + 0.05 * (i + 1) as f64),
-            );
+            let text = stratus_watch::edit(&original, i);
             let tmp = dir.path().join(".stratus.ron.swp");
             std::fs::write(&tmp, text).expect("write");
             let saved = Instant::now();

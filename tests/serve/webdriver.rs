@@ -51,18 +51,8 @@ impl Browser {
             std::thread::sleep(Duration::from_millis(50));
         }
         let profile = tempfile::tempdir().unwrap();
-        let args = [
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--window-size=900,600",
-        ];
-        let mut args: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+        let flags = super::browser::CHROMIUM_FLAGS;
+        let mut args: Vec<String> = flags.iter().map(|a| a.to_string()).collect();
         args.push(format!("--user-data-dir={}", profile.path().display()));
         let caps = serde_json::json!({"capabilities": {"alwaysMatch": {
             "goog:chromeOptions": {"binary": chromium.to_str().unwrap(), "args": args}
