@@ -19,7 +19,18 @@ pub(crate) struct Watch {
 
 impl Watch {
     pub(crate) fn start(scene: &Path, out: &Path, extra: &[&str]) -> Watch {
+        Watch::start_env(scene, out, extra, &[])
+    }
+
+    /// As [`Watch::start`], with these environment variables set.
+    pub(crate) fn start_env(
+        scene: &Path,
+        out: &Path,
+        extra: &[&str],
+        env: &[(&str, &Path)],
+    ) -> Watch {
         let mut cmd = nimbus();
+        cmd.envs(env.iter().copied());
         cmd.args([
             "watch",
             scene.to_str().unwrap(),

@@ -291,3 +291,53 @@ fn segmentation_jobs_announce_their_images_and_only_those_are_served() {
     assert_eq!(get(&format!("{base}/jobs/preview.png")).0, 404);
     w.interrupt();
 }
+
+#[test]
+fn open_hands_the_address_to_the_desktop_opener_and_its_absence_is_no_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "open.ron", &animated_scene(1, (64, 32)));
+    // A stand-in `xdg-open` that writes down what it was asked to open.
+    let bin = dir.path().join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    let asked = dir.path().join("asked.txt");
+    let opener = bin.join("xdg-open");
+    let script = format!("#!/bin/sh\necho \"$@\" > {}\n", asked.display());
+    std::fs::write(&opener, script).unwrap();
+    let mut perms = std::fs::metadata(&opener).unwrap().permissions();
+    std::os::unix::fs::PermissionsExt::set_mode(&mut perms, 0o755);
+    std::fs::set_permissions(&opener, perms).unwrap();
+    let extra = ["--serve", "--open"];
+    let w =
+        crate::watch::Watch::start_env(&scene, &dir.path().join("out"), &extra, &[("PATH", &bin)]);
+    w.wait("the serving line", |w| w.log().contains("serving http://"));
+    let url = w
+        .log()
+        .lines()
+        .find_map(|l| l.strip_prefix("serving ").map(str::to_string))
+        .unwrap();
+    let start = Instant::now();
+    while std::fs::read_to_string(&asked).map_or(true, |a| a.trim() != url) {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "the opener was not asked for {url}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    w.interrupt();
+
+    // No opener at all: the line, and the watch goes on.
+    let empty = dir.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    let w = crate::watch::Watch::start_env(
+        &scene,
+        &dir.path().join("out2"),
+        &extra,
+        &[("PATH", &empty)],
+    );
+    w.wait("the serving line", |w| w.log().contains("serving http://"));
+    w.wait("the first preview", |w| {
+        w.log().contains("preview of frame")
+    });
+    let log = w.interrupt();
+    assert!(!log.contains("error"), "{log}");
+}
