@@ -25,25 +25,24 @@ impl JobCache {
         out_dir: &Path,
         stale: &dyn Fn() -> bool,
     ) -> Result<(usize, usize)> {
-        let base = scene.path.parent().unwrap_or(Path::new("."));
         let (mut run, mut unchanged) = (0, 0);
-        for job in &scene.jobs {
+        for job in scene.jobs() {
             if stale() {
                 return Err(Error::Interrupted);
             }
-            let params = serde_json::to_string(job).unwrap_or_default();
+            let params = serde_json::to_string(job.spec()).unwrap_or_default();
             let mesh = job
-                .mesh_path(base)
+                .mesh_path()
                 .map(|p| std::fs::read(p).unwrap_or_default())
                 .unwrap_or_default();
             let key = crate::output::manifest::sha256_hex(&[params.as_bytes(), &mesh].concat());
-            let id = format!("{}|{}", job.mesh, job.tag());
+            let id = job_id(job);
             if self.keys.get(&id) == Some(&key) {
                 unchanged += 1;
                 continue;
             }
             self.keys.remove(&id);
-            let reports = crate::pipeline::run_specs(std::slice::from_ref(job), base, out_dir)?;
+            let reports = crate::pipeline::run_jobs(std::slice::from_ref(job), out_dir)?;
             let mut outputs = reports.iter().flat_map(|r| &r.outputs);
             if let Some(png) = outputs.find(|p| p.extension().is_some_and(|e| e == "png")) {
                 self.images.insert(id.clone(), png.clone());
@@ -56,8 +55,15 @@ impl JobCache {
 
     /// The pictures of `scene`'s jobs, as they were last written.
     pub fn images(&self, scene: &Scene) -> Vec<PathBuf> {
-        let id = |j: &crate::scene::JobSpec| format!("{}|{}", j.mesh, j.tag());
-        let images = scene.jobs.iter().filter_map(|j| self.images.get(&id(j)));
+        let images = scene
+            .jobs()
+            .iter()
+            .filter_map(|j| self.images.get(&job_id(j)));
         images.cloned().collect()
     }
+}
+
+/// A job's identity across saves: its mesh and its output tag.
+fn job_id(job: &crate::scene::Job) -> String {
+    format!("{}|{}", job.spec().mesh, job.tag())
 }

@@ -259,7 +259,7 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
             let time = scene.frame_time(frame);
             g.reporter.preview(Stage::Full, frame, time, g.mine, &path);
         }
-        if !scene.jobs.is_empty() {
+        if !scene.jobs().is_empty() {
             let (run, unchanged) = jobs.run_changed(&scene, &opts.out_dir, &|| g.stale())?;
             g.reporter.jobs(g.mine, &jobs.images(&scene));
             line += &format!(
