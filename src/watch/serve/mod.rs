@@ -240,14 +240,14 @@ pub fn run_watch_serving(
     let listener = server
         .listener
         .try_clone()
-        .map_err(|e| Error::Usage(format!("cannot serve on {}: {e}", server.addr)))?;
+        .map_err(|e| Error::Internal(format!("cannot serve on {}: {e}", server.addr)))?;
     let shared = server.shared.clone();
     // Not joined: a connection thread may still be writing to a slow client when the watch
     // stops, and nothing it does touches the disk.
     std::thread::Builder::new()
         .name("nimbus-accept".into())
         .spawn(move || accept_loop(&listener, &shared))
-        .map_err(|e| Error::Usage(format!("cannot start the preview server: {e}")))?;
+        .map_err(|e| Error::Internal(format!("cannot start the preview server: {e}")))?;
     let result = run_watch(opts, &tee, stop);
     server.stop();
     result
