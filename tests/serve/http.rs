@@ -274,8 +274,14 @@ fn segmentation_jobs_announce_their_images_and_only_those_are_served() {
     let text = animated_scene(1, (64, 32)).replace("\n    curves:", &format!("{job}\n    curves:"));
     let scene = write(dir.path(), "jobs.ron", &text);
     let out = dir.path().join("out");
-    let (w, base) = serve(&scene, &out, &[]);
+    // Other watch flags keep working with --serve: here the previewed time.
+    let (w, base) = serve(&scene, &out, &["--time", "0.5"]);
     let events = Events::connect(&base);
+    let preview = events.wait_for("a preview", |e| e["kind"] == "preview");
+    assert_eq!(
+        (preview["frame"].as_u64(), preview["time"].as_f64()),
+        (Some(2), Some(0.5))
+    );
     let jobs = events.wait_for("the jobs event", |e| e["kind"] == "jobs");
     let listed = jobs["jobs"].as_array().unwrap();
     assert_eq!(listed.len(), 1, "{jobs}");

@@ -72,23 +72,27 @@ pub(super) fn frame_png(
     current: &SceneVersion,
     index: usize,
 ) -> Result<Arc<Vec<u8>>> {
+    let stale = Stale {
+        live,
+        version: current.version,
+    };
+    // Checked first, so a late request for an old version cannot empty the newer cache.
+    if stale.cancelled() {
+        return Err(Error::Interrupted);
+    }
     // Holding the lock while rendering is the point: one render at a time.
     let mut cache = cache
         .lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if stale.cancelled() {
+        return Err(Error::Interrupted); // a save came while this request waited its turn
+    }
     if cache.version != current.version {
         cache.version = current.version;
         cache.pngs.clear();
     }
     if let Some(png) = cache.pngs.get(&index) {
         return Ok(png.clone());
-    }
-    let stale = Stale {
-        live,
-        version: current.version,
-    };
-    if stale.cancelled() {
-        return Err(Error::Interrupted);
     }
     let (image, _) = render_scene_frame(&current.scene, &current.settings, index, &stale)?;
     let mut png = Vec::new();
@@ -107,4 +111,80 @@ pub(super) fn frame_png(
     }
     cache.pngs.insert(index, png.clone());
     Ok(png)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+    use crate::pipeline::{Overrides, frame_settings};
+
+    fn scene_version(live: &Live, version: u64, seed: u32) -> SceneVersion {
+        let text = format!(
+            "Scene(canvas: (size: (32, 16), supersample: 1), render: (points: 5000, seed: {seed}),
+             timeline: (fps: 2, duration: 1.0),
+             curves: [(name: \"a\", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),
+                      (name: \"b\", keyframes: [(time: 0, p0: (0, 0), p1: (1, -1), p2: (2, 0.5))])])"
+        );
+        let scene = crate::scene::parse_scene(&text, Path::new("t.ron")).unwrap();
+        let settings = frame_settings(&scene, &Overrides::default()).unwrap();
+        live.scene(version, Arc::new(scene), settings);
+        live.current_scene().unwrap()
+    }
+
+    #[test]
+    fn frames_are_cached_per_version_and_a_newer_scene_cancels_older_work() {
+        let live = Live::default();
+        let cache = Mutex::new(FrameCache::default());
+        let v1 = scene_version(&live, 1, 1);
+        let first = frame_png(&live, &cache, &v1, 1).unwrap();
+        assert!(first.starts_with(b"\x89PNG"));
+        // The second request is the cached bytes, not a second render.
+        assert!(Arc::ptr_eq(
+            &first,
+            &frame_png(&live, &cache, &v1, 1).unwrap()
+        ));
+        // A newer save: work for the old version is refused, the new one renders afresh.
+        let v2 = scene_version(&live, 2, 2);
+        assert!(matches!(
+            frame_png(&live, &cache, &v1, 0),
+            Err(Error::Interrupted)
+        ));
+        let second = frame_png(&live, &cache, &v2, 1).unwrap();
+        assert!(!Arc::ptr_eq(&first, &second));
+        assert!(matches!(
+            frame_png(&live, &cache, &v1, 1),
+            Err(Error::Interrupted)
+        ));
+        assert!(Arc::ptr_eq(
+            &second,
+            &frame_png(&live, &cache, &v2, 1).unwrap()
+        ));
+        assert_ne!(*first, *second, "another seed, other pixels");
+        // A stop cancels too.
+        live.shut_down();
+        assert!(matches!(
+            frame_png(&live, &cache, &v2, 0),
+            Err(Error::Interrupted)
+        ));
+    }
+
+    #[test]
+    fn a_query_names_a_time_or_a_frame() {
+        let live = Live::default();
+        let scene = scene_version(&live, 1, 1).scene;
+        assert_eq!(frame_index(&scene, Some("0.4"), None), Ok(1));
+        assert_eq!(frame_index(&scene, Some("9"), None), Ok(2));
+        assert_eq!(frame_index(&scene, None, Some("2")), Ok(2));
+        for (t, f) in [
+            (Some("-1"), None),
+            (Some("inf"), None),
+            (None, Some("3")),
+            (None, None),
+        ] {
+            assert!(frame_index(&scene, t, f).is_err(), "{t:?} {f:?}");
+        }
+        assert!(frame_index(&scene, Some("0"), Some("0")).is_err());
+    }
 }
