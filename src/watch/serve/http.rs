@@ -16,16 +16,16 @@ pub(super) const WRITE_TIMEOUT: Duration = Duration::from_secs(10);
 #[derive(Debug, PartialEq)]
 pub(super) struct Request {
     /// `GET` or `HEAD`.
-    pub head_only: bool,
+    pub(super) head_only: bool,
     /// The path, without the query.
-    pub path: String,
+    pub(super) path: String,
     /// The query's `key=value` pairs, undecoded (no value the server takes needs decoding).
-    pub query: Vec<(String, String)>,
+    pub(super) query: Vec<(String, String)>,
 }
 
 impl Request {
     /// The value of query parameter `key`.
-    pub fn param(&self, key: &str) -> Option<&str> {
+    pub(super) fn param(&self, key: &str) -> Option<&str> {
         self.query
             .iter()
             .find(|(k, _)| k == key)

@@ -52,9 +52,9 @@ pub(super) struct JobImage {
 /// The last good scene with the settings `/frame.png` renders it at.
 #[derive(Clone)]
 pub(super) struct SceneVersion {
-    pub version: u64,
-    pub scene: Arc<Scene>,
-    pub settings: FrameSettings,
+    pub(super) version: u64,
+    pub(super) scene: Arc<Scene>,
+    pub(super) settings: FrameSettings,
 }
 
 #[derive(Default)]
