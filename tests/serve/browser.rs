@@ -12,7 +12,7 @@ use crate::util::*;
 use crate::watch::save_by_rename;
 
 /// The browser: `NIMBUS_CHROMIUM`, or `chromium` / `chromium-browser` on the PATH.
-fn chromium() -> Option<PathBuf> {
+pub(super) fn chromium() -> Option<PathBuf> {
     if let Some(p) = std::env::var_os("NIMBUS_CHROMIUM") {
         return Some(PathBuf::from(p));
     }

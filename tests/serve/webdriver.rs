@@ -117,7 +117,8 @@ const PICTURE: &str = "const p = document.getElementById('picture');";
 
 #[test]
 fn the_live_page_swaps_scrubs_shows_errors_and_reconnects() {
-    let (Some(chromium), Some(chromedriver)) = (find("chromium"), find("chromedriver")) else {
+    let (Some(chromium), Some(chromedriver)) = (super::browser::chromium(), find("chromedriver"))
+    else {
         assert!(
             !super::browser::in_ci(),
             "CI is set but chromium or chromedriver is missing"
