@@ -22,7 +22,7 @@
 //!   diagnostics, segmentation jobs included);
 //! - L5 wiring: [`pipeline`] (a scene's frames, animations, storyboards, render farms,
 //!   `check`'s summary, segmentation jobs, turntables);
-//! - L6 live: [`watch`] (re-render on every save).
+//! - L6 live: [`watch`] (re-render on every save; `watch --serve`'s preview page).
 //!
 //! The binary (`src/main.rs`, `src/cli/`) is a thin command-line front over these modules.
 #![forbid(unsafe_code)]
