@@ -123,6 +123,16 @@ impl Watch {
     }
 }
 
+/// A test that fails half-way must not leave its watch running.
+impl Drop for Watch {
+    fn drop(&mut self) {
+        if self.child.try_wait().ok().flatten().is_none() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}
+
 pub(crate) fn scene_text(seed: u32, points: u32) -> String {
     format!(
         "Scene(\n    canvas: (size: (64, 32), supersample: 1),\n    render: (points: {points}, seed: {seed}),\n    curves: [\n        (name: \"a\", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),\n        (name: \"b\", keyframes: [(time: 0, p0: (0, 0), p1: (1, -1), p2: (2, 0.5))]),\n    ],\n)\n"
