@@ -10,5 +10,6 @@ mod mesh;
 mod render;
 mod robustness;
 mod segment;
+mod serve;
 mod util;
 mod watch;

@@ -12,6 +12,7 @@
 //! last state is rendered and intermediate ones may be skipped.
 
 mod jobs;
+pub mod serve;
 mod watcher;
 
 pub use jobs::JobCache;
@@ -20,7 +21,7 @@ pub use watcher::dependencies;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::mpsc;
+use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
 
 use notify_debouncer_full::DebounceEventResult;
@@ -61,7 +62,19 @@ pub struct WatchOptions {
     pub debounce: Duration,
 }
 
+/// Which pass of a rebuild wrote the preview.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    /// The fast, noisier first pass.
+    Quick,
+    /// The refined pass at the scene's full point count.
+    Full,
+}
+
 /// Receives what the watch does: one status line per event, and errors that do not stop it.
+/// The hooks with a default let the preview server follow each rebuild; `version` numbers a
+/// rebuild and grows with every one.
 pub trait WatchReporter: Sync {
     /// A status line ("what changed, what was rendered, how long it took").
     fn status(&self, line: &str);
@@ -69,6 +82,12 @@ pub trait WatchReporter: Sync {
     fn error(&self, err: &Error);
     /// A warning about the scene.
     fn warn(&self, _message: &str) {}
+    /// A rebuild parsed and validated the scene; `preview` is its quick-preview quality.
+    fn scene(&self, _version: u64, _scene: &Arc<Scene>, _preview: &FrameSettings) {}
+    /// A rebuild wrote the preview file at `path`.
+    fn preview(&self, _stage: Stage, _frame: usize, _time: f64, _version: u64, _path: &Path) {}
+    /// A rebuild's segmentation jobs finished; `images` are the pictures of all of them.
+    fn jobs(&self, _version: u64, _images: &[PathBuf]) {}
 }
 
 /// The preview file in the output directory.
@@ -177,7 +196,7 @@ pub fn run_watch(
 fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobCache) {
     let start = Instant::now();
     let scene = match load_scene(&opts.scene) {
-        Ok(s) => s,
+        Ok(s) => Arc::new(s),
         Err(Error::Read { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
             g.reporter.status(&format!(
                 "{cause}: {} is missing; waiting for it to reappear",
@@ -212,7 +231,7 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
 /// changed segmentation jobs and, with `all`, the whole animation; returns the status line.
 fn refresh(
     opts: &WatchOptions,
-    scene: &Scene,
+    scene: &Arc<Scene>,
     cause: &str,
     start: Instant,
     g: &Generation<'_>,
@@ -230,15 +249,19 @@ fn refresh(
             .min(settings.points),
         ..settings.clone()
     };
+    g.reporter.scene(g.mine, scene, &preview);
     let path = preview_path(&opts.out_dir);
-    let write = |s: &FrameSettings| -> Result<()> {
+    let write = |s: &FrameSettings, stage: Stage| -> Result<()> {
         let (image, _) = render_scene_frame(scene, s, frame, g)?;
         if g.stale() {
             return Err(Error::Interrupted);
         }
-        write_png(&path, &image, PngCompression::Fast)
+        write_png(&path, &image, PngCompression::Fast)?;
+        g.reporter
+            .preview(stage, frame, scene.frame_time(frame), g.mine, &path);
+        Ok(())
     };
-    write(&preview)?;
+    write(&preview, Stage::Quick)?;
     let quick = start.elapsed();
     let mut line = format!(
         "{cause}: preview of frame {frame} (t = {:.2} s) in {:.0} ms",
@@ -246,11 +269,16 @@ fn refresh(
         quick.as_secs_f64() * 1e3
     );
     if preview.points < settings.points {
-        write(&settings)?;
+        write(&settings, Stage::Full)?;
         line += &format!(", refined in {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
+    } else {
+        // The quick preview was already at full quality: say so, for whoever waits for it.
+        let time = scene.frame_time(frame);
+        g.reporter.preview(Stage::Full, frame, time, g.mine, &path);
     }
     if !scene.jobs().is_empty() {
         let (run, unchanged) = jobs.run_changed(scene, &opts.out_dir, &|| g.stale())?;
+        g.reporter.jobs(g.mine, &jobs.images(scene));
         line += &format!(
             ", segmentation: {run} job{} re-run, {unchanged} unchanged",
             if run == 1 { "" } else { "s" }
