@@ -17,6 +17,7 @@
 
 pub mod error;
 pub mod geom;
+pub mod measure;
 pub mod mesh;
 pub mod output;
 pub mod render;

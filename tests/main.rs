@@ -5,6 +5,7 @@ mod bad_input;
 mod cloud_core;
 mod errors;
 mod farm;
+mod measure;
 mod mesh;
 mod render;
 mod robustness;
