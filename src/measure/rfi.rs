@@ -62,11 +62,12 @@ pub fn rfi(surface: &Surface<'_>, alpha: f64) -> Result<RfiFootprint, String> {
         .sum();
     let alpha_warning = alpha_warning(&q, &arcs)?;
     let area_3d = surface.area();
-    let origin = q.len() - 1;
+    // The appended centroid has index n (when the filter kept it).
+    let n = positions.len();
     let chords = arcs
         .iter()
-        .filter(|a| a.end1 != origin && a.end2 != origin)
         .map(|a| [kept[a.end1], kept[a.end2]])
+        .filter(|c| c[0] != n && c[1] != n)
         .collect();
     Ok(RfiFootprint {
         summary: Rfi {
@@ -103,7 +104,7 @@ fn molar_unique(points: &[DVec2]) -> Vec<usize> {
 /// # Errors
 /// When a fan triangle is degenerate: R's test meets a NaN there and stops.
 fn alpha_warning(q: &[DVec2], arcs: &[HullArc]) -> Result<bool, String> {
-    let origin = q[q.len() - 1];
+    let origin = DVec2::ZERO;
     let ends: Vec<DVec2> = arcs.iter().flat_map(|a| [q[a.end1], q[a.end2]]).collect();
     for a in arcs {
         let (b, c) = (q[a.end1] - origin, q[a.end2] - origin);

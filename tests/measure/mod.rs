@@ -2,3 +2,4 @@
 //! on its example tooth, and the command line.
 
 mod data;
+mod shapes;
