@@ -115,6 +115,7 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
         labels: labels.as_deref(),
         highlight: args.highlight,
         up: args.up,
+        ..MeshStyle::default()
     };
     let scene = MeshScene::new(&file.mesh, &topology, &style).map_err(nimbus::Error::from)?;
     let tiles = if args.turntable.is_some() {

@@ -124,6 +124,7 @@ fn highlight_is_blue_and_the_rest_pink() {
         labels: Some(&labels),
         highlight: Some(1),
         up: Some(UpAxis::PosZ),
+        ..MeshStyle::default()
     };
     let img = render(&m, &style, View::TOP, 100, 100);
     let strong = img.pixel(55, 50); // column 5: segment 1

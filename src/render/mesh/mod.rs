@@ -55,6 +55,9 @@ pub struct MeshStyle<'a> {
     /// Override the up axis; by default +z, or −z when the mesh is an open cap whose rim is
     /// above its surface (so "top" shows the side away from the rim).
     pub up: Option<UpAxis>,
+    /// Colours per face (linear RGB in 0..1), overriding the segment colours; with `labels`
+    /// the segment boundary lines are still drawn (e.g. patch outlines on a measure map).
+    pub colors: Option<&'a [[f32; 3]]>,
 }
 
 /// Image settings for [`MeshScene::render`].
@@ -131,6 +134,19 @@ impl MeshScene {
                     .map(|c| c.map(|v| 0.25 * v + 0.75 * 0.38))
                     .collect();
                 (front, back, Some(labels.to_vec()))
+            }
+        };
+        let (front, back) = match style.colors {
+            None => (front, back),
+            Some(colors) if colors.len() == nf => {
+                let back = colors.iter().map(|c| c.map(|v| 0.25 * v + 0.75 * 0.38)).collect();
+                (colors.to_vec(), back)
+            }
+            Some(colors) => {
+                return Err(MeshError::Invalid(format!(
+                    "{} face colours for a mesh of {nf} faces",
+                    colors.len()
+                )));
             }
         };
         let bounds = mesh.bounds();
