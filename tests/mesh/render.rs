@@ -136,6 +136,7 @@ fn highlight_is_blue_and_the_rest_pink() {
         labels: Some(&labels),
         highlight: Some(9),
         up: None,
+        ..MeshStyle::default()
     };
     let e = MeshScene::new(&m, &t, &bad).unwrap_err();
     assert!(e.to_string().contains("segment 9"), "{e}");
