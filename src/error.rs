@@ -66,6 +66,14 @@ pub enum Error {
         /// The encoder's message.
         message: String,
     },
+    /// Some meshes of a batch could not be read or measured (each is reported in its row).
+    #[error("{failed} of {total} meshes could not be measured")]
+    BatchFailed {
+        /// How many failed.
+        failed: usize,
+        /// How many there were.
+        total: usize,
+    },
     /// The operation was cancelled (Ctrl-C or a newer watch event).
     #[error("interrupted")]
     Interrupted,
@@ -79,6 +87,7 @@ impl Error {
             Error::Read { .. } => 2,
             Error::Mesh(_) => 2,
             Error::Segment(_) => 2,
+            Error::BatchFailed { .. } => 2,
             Error::Write { user_fixable, .. } => {
                 if *user_fixable {
                     2

@@ -10,6 +10,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::{Parser, Subcommand};
 
 mod info;
+mod measure;
 mod segment;
 mod view;
 
@@ -35,6 +36,8 @@ enum Command {
     Segment(segment::SegmentArgs),
     /// Score a segmentation against references with the Princeton benchmark's metrics.
     Eval(segment::EvalArgs),
+    /// Dental topography measures as molaR computes them (DNE, RFI, OPC, OPCR, slope, ARC).
+    Measure(measure::MeasureArgs),
 }
 
 /// Set by Ctrl-C; long renders poll it between chunks.
@@ -51,6 +54,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::View(args) => view::run(&args),
         Command::Segment(args) => segment::run(&args),
         Command::Eval(args) => segment::run_eval(&args),
+        Command::Measure(args) => measure::run(&args),
     }
 }
 

@@ -7,12 +7,13 @@ use super::surface::{BoundaryDiscard, Surface, quantile7};
 
 /// Which faces the outlier quantile is taken over (molaR's `oex`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
 pub enum OutlierScope {
     /// One quantile over all faces (`oex = 'c'`, the default).
     #[default]
+    #[serde(rename = "c")]
     Combined,
     /// A quantile within the convex and within the concave faces (`oex = 's'`).
+    #[serde(rename = "s")]
     Split,
 }
 

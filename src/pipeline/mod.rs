@@ -13,6 +13,7 @@ use crate::{Error, Result};
 
 mod animation;
 mod farm;
+pub mod measure;
 mod storyboard;
 
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};

@@ -7,6 +7,7 @@
 //! frame).
 
 mod camera;
+pub mod legend;
 pub mod palette;
 mod raster;
 mod turntable;
@@ -139,7 +140,10 @@ impl MeshScene {
         let (front, back) = match style.colors {
             None => (front, back),
             Some(colors) if colors.len() == nf => {
-                let back = colors.iter().map(|c| c.map(|v| 0.25 * v + 0.75 * 0.38)).collect();
+                let back = colors
+                    .iter()
+                    .map(|c| c.map(|v| 0.25 * v + 0.75 * 0.38))
+                    .collect();
                 (colors.to_vec(), back)
             }
             Some(colors) => {

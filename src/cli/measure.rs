@@ -1,0 +1,286 @@
+//! `nimbus measure MESH...`: molaR's dental topography measures, one row per mesh.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use nimbus::measure::{
+    BoundaryDiscard, Fixes, KappaRule, LoneVertexNormal, MeasureName, OutlierScope, Params,
+    PatchRule, SizeRule, SlopeRounding,
+};
+use nimbus::pipeline::measure::{
+    BatchRow, MapKind, collect_inputs, measure_batch, measure_errors, to_csv, write_map, write_text,
+};
+
+/// Arguments of `nimbus measure`.
+#[derive(Debug, Args)]
+pub(crate) struct MeasureArgs {
+    /// Mesh files (.ply, .obj, .stl, .off) or directories to walk for them.
+    #[arg(required = true)]
+    meshes: Vec<PathBuf>,
+    /// Print the rows as a JSON list on stdout.
+    #[arg(long, conflicts_with = "csv")]
+    json: bool,
+    /// Write the rows as CSV (one header row).
+    #[arg(long, value_name = "OUT.csv")]
+    csv: Option<PathBuf>,
+    /// The measures to compute (default: all six).
+    #[arg(long, value_delimiter = ',', value_name = "dne,rfi,opc,opcr,slope,arc")]
+    only: Vec<MeasureName>,
+    /// DNE: percentage of the highest energy densities dropped.
+    #[arg(long, default_value_t = 0.1)]
+    outliers: f64,
+    /// DNE: kappa threshold between concave (<=) and convex (>) faces.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    kappa: f64,
+    /// DNE and ARC: the faces zeroed at the boundary.
+    #[arg(long, value_enum, default_value = "vertex")]
+    boundary_discard: Discard,
+    /// DNE: outlier quantile over all faces (c) or within convex and concave (s).
+    #[arg(long, value_enum, default_value = "c")]
+    oex: Oex,
+    /// RFI: radius of the alpha hull's empty discs, in molaR's scaled units (molaR 6.0's code
+    /// default; its help says 0.06).
+    #[arg(long, default_value_t = 0.075)]
+    alpha: f64,
+    /// OPC/OPCR: a patch counts with at least this many faces (when --min-area is 0).
+    #[arg(long, default_value_t = 3)]
+    min_faces: usize,
+    /// OPC/OPCR: a patch counts when its area exceeds this fraction of the total (replaces
+    /// --min-faces when positive).
+    #[arg(long, default_value_t = 0.0)]
+    min_area: f64,
+    /// OPC: rotation of the normals about +z in degrees.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    rotation: f64,
+    /// OPCR: number of rotations.
+    #[arg(long, default_value_t = 8)]
+    steps: u32,
+    /// OPCR: degrees between rotations.
+    #[arg(long, default_value_t = 5.625)]
+    step_size: f64,
+    /// Corrected variants of molaR quirks: size (true centroid size), kappa (three edges),
+    /// lone-normal (a one-face vertex keeps its face's normal), slope (no rounding), or all.
+    #[arg(long, value_delimiter = ',', value_enum)]
+    fix: Vec<Fix>,
+    /// Render per-face values instead of printing rows (one mesh; needs -o).
+    #[arg(long, value_enum, requires = "output")]
+    map: Option<Map>,
+    /// The map's output: .png (two views and a legend) or .ply (coloured mesh).
+    #[arg(short, long, value_name = "OUT.png|OUT.ply", requires = "map")]
+    output: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Map {
+    Dne,
+    Opc,
+    Slope,
+    Arc,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Discard {
+    Vertex,
+    Leg,
+    None,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Oex {
+    C,
+    S,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Fix {
+    Size,
+    Kappa,
+    LoneNormal,
+    Slope,
+    All,
+}
+
+impl MeasureArgs {
+    fn params(&self) -> Params {
+        let fix = |f: Fix| self.fix.contains(&f) || self.fix.contains(&Fix::All);
+        Params {
+            outliers: self.outliers,
+            kappa: self.kappa,
+            boundary: match self.boundary_discard {
+                Discard::Vertex => BoundaryDiscard::Vertex,
+                Discard::Leg => BoundaryDiscard::Leg,
+                Discard::None => BoundaryDiscard::None,
+            },
+            scope: match self.oex {
+                Oex::C => OutlierScope::Combined,
+                Oex::S => OutlierScope::Split,
+            },
+            alpha: self.alpha,
+            patches: PatchRule {
+                min_faces: self.min_faces,
+                min_area: self.min_area,
+            },
+            rotation: self.rotation,
+            steps: self.steps,
+            step_size: self.step_size,
+            arc_range: (0.01, 0.99),
+            fixes: Fixes {
+                size: if fix(Fix::Size) {
+                    SizeRule::Centroid
+                } else {
+                    SizeRule::Molar
+                },
+                kappa: if fix(Fix::Kappa) {
+                    KappaRule::ThreeEdges
+                } else {
+                    KappaRule::Molar
+                },
+                lone_normal: if fix(Fix::LoneNormal) {
+                    LoneVertexNormal::Face
+                } else {
+                    LoneVertexNormal::Zero
+                },
+                slope: if fix(Fix::Slope) {
+                    SlopeRounding::Exact
+                } else {
+                    SlopeRounding::Degrees
+                },
+            },
+        }
+    }
+}
+
+/// Measures the meshes and prints or writes the rows; exit 2 when any mesh failed.
+pub(crate) fn run(args: &MeasureArgs) -> anyhow::Result<()> {
+    let params = args.params();
+    params
+        .validate()
+        .map_err(|e| nimbus::Error::Usage(format!("--{e}")))?;
+    let which: Vec<MeasureName> = if args.only.is_empty() {
+        MeasureName::ALL.to_vec()
+    } else {
+        MeasureName::ALL
+            .into_iter()
+            .filter(|m| args.only.contains(m))
+            .collect()
+    };
+    let files = collect_inputs(&args.meshes)?;
+    if let (Some(kind), Some(out)) = (args.map, &args.output) {
+        let [mesh] = files.as_slice() else {
+            return Err(nimbus::Error::Usage(format!(
+                "--map renders one mesh; got {} files",
+                files.len()
+            ))
+            .into());
+        };
+        let kind = match kind {
+            Map::Dne => MapKind::Dne,
+            Map::Opc => MapKind::Opc,
+            Map::Slope => MapKind::Slope,
+            Map::Arc => MapKind::Arc,
+        };
+        write_map(mesh, kind, out, &params)?;
+        eprintln!("wrote {}", out.display());
+        return Ok(());
+    }
+    if files.is_empty() {
+        return Err(nimbus::Error::Usage("no .ply, .obj, .stl or .off files found".into()).into());
+    }
+    let bar = progress_bar(files.len());
+    let failed = AtomicUsize::new(0);
+    let rows = measure_batch(&files, &params, &which, &|row| {
+        report_row(&bar, row, &failed);
+        bar.inc(1);
+    });
+    bar.finish_and_clear();
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        let _ = writeln!(out, "{}", serde_json::to_string_pretty(&rows)?);
+    } else if let Some(csv) = &args.csv {
+        write_text(csv, &to_csv(&rows, &params, &which))?;
+        eprintln!("wrote {} ({} rows)", csv.display(), rows.len());
+    } else {
+        print_table(&mut out, &rows);
+    }
+    let failed = failed.load(Ordering::Relaxed);
+    if failed > 0 {
+        return Err(nimbus::Error::BatchFailed {
+            failed,
+            total: rows.len(),
+        }
+        .into());
+    }
+    Ok(())
+}
+
+/// A bar for batches of more than one mesh, hidden off a terminal and in CI.
+fn progress_bar(n: usize) -> ProgressBar {
+    let hidden = n < 2
+        || std::env::var_os("CI").is_some()
+        || !std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let bar = if hidden {
+        ProgressBar::with_draw_target(Some(n as u64), ProgressDrawTarget::hidden())
+    } else {
+        ProgressBar::new(n as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} meshes")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// Prints a failed mesh's error, a failed measure's error and each warning to stderr.
+fn report_row(bar: &ProgressBar, row: &BatchRow, failed: &AtomicUsize) {
+    match row {
+        BatchRow::Failed { error, .. } => {
+            failed.fetch_add(1, Ordering::Relaxed);
+            bar.suspend(|| eprintln!("error: {error}"));
+        }
+        BatchRow::Measured(r) => bar.suspend(|| {
+            for w in &r.warnings {
+                eprintln!("warning: {}: {w}", r.mesh.display());
+            }
+            for e in measure_errors(&r.measures) {
+                eprintln!("warning: {}: {e}", r.mesh.display());
+            }
+        }),
+    }
+}
+
+/// A short human-readable summary per mesh.
+fn print_table(out: &mut dyn Write, rows: &[BatchRow]) {
+    for row in rows {
+        let BatchRow::Measured(r) = row else {
+            let _ = writeln!(out, "{}: failed", row.mesh().display());
+            continue;
+        };
+        let m = &r.measures;
+        let mut parts = Vec::new();
+        if let Some(d) = m.dne.as_ref().and_then(|o| o.value()) {
+            parts.push(format!(
+                "DNE {:.4} (convex {:.4}, concave {:.4})",
+                d.total, d.convex, d.concave
+            ));
+        }
+        if let Some(x) = m.rfi.as_ref().and_then(|o| o.value()) {
+            parts.push(format!("RFI {:.5}", x.rfi));
+        }
+        if let Some(x) = m.opc.as_ref().and_then(|o| o.value()) {
+            parts.push(format!("OPC {}", x.patches));
+        }
+        if let Some(x) = m.opcr.as_ref().and_then(|o| o.value()) {
+            parts.push(format!("OPCR {:.2}", x.mean));
+        }
+        if let Some(x) = m.slope.as_ref().and_then(|o| o.value()) {
+            parts.push(format!("slope {:.3}°", x.mean));
+        }
+        if let Some(x) = m.arc.as_ref().and_then(|o| o.value()) {
+            parts.push(format!("ARC {:.4}", x.mean));
+        }
+        let _ = writeln!(out, "{}: {}", r.mesh.display(), parts.join(", "));
+    }
+}
