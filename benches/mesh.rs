@@ -11,17 +11,9 @@ use std::time::{Duration, Instant};
 use nimbus::mesh::{DualGraph, PlyWriteOptions, Topology, load_mesh, orient, shapes, write_ply};
 use nimbus::render::mesh::{MeshScene, MeshStyle, RenderSettings, View};
 
-/// CPU time of the whole process (all threads) so far, from `/proc/self/stat` (Linux; in
-/// clock ticks of 1/100 s, the kernel's `USER_HZ` on every mainstream build). `None`
-/// elsewhere. Unlike wall time, it does not grow when other processes share the cores.
-fn cpu_time() -> Option<Duration> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
-    let rest = stat.rsplit_once(')')?.1;
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks: u64 = f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?;
-    Some(Duration::from_millis(ticks * 10))
-}
+#[path = "common/cpu.rs"]
+mod cpu;
+use cpu::cpu_time;
 
 /// Timing of `runs` calls: the median wall time and the mean CPU time per call.
 struct Timing {

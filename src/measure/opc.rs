@@ -142,7 +142,16 @@ fn bins(surface: &Surface<'_>, rotation: f64) -> Result<Vec<u8>, String> {
             if phi.is_nan() || phi <= breaks[0] {
                 return None;
             }
-            (1..=8).find(|&k| phi <= breaks[k]).map(|k| (k - 1) as u8)
+            // The first right-closed break at or above phi; the estimate from the angle is
+            // corrected against the breaks themselves so values on a break bin as R does.
+            let mut k = (((phi + PI) / (PI / 4.0)).ceil() as usize).clamp(1, 8);
+            while k > 1 && phi <= breaks[k - 1] {
+                k -= 1;
+            }
+            while k < 8 && phi > breaks[k] {
+                k += 1;
+            }
+            Some((k - 1) as u8)
         })
         .collect();
     let n = raw.len();
@@ -162,47 +171,58 @@ fn bins(surface: &Surface<'_>, rotation: f64) -> Result<Vec<u8>, String> {
         .collect())
 }
 
-/// Patches: faces of one bin joined across an edge that exactly two faces of that bin use.
+/// Patches: faces of one bin joined across an edge that exactly two faces of that bin use
+/// (a union-find over the edges' face pairs). Returns each face's patch, numbered in order of
+/// each patch's first face, and the patch count.
 fn patches(surface: &Surface<'_>, bin: &[u8]) -> (Vec<u32>, usize) {
     let t = surface.topology;
     let nf = bin.len();
-    // Links per face, from the edges where exactly two faces of one bin meet.
-    let mut links: Vec<Vec<u32>> = vec![Vec::new(); nf];
-    for e in 0..t.edge_count() {
-        let faces = t.edge_faces(e);
-        if let &[f, g] = faces {
-            if bin[f as usize] == bin[g as usize] {
-                links[f as usize].push(g);
-                links[g as usize].push(f);
-            }
-            continue;
+    let mut parent: Vec<u32> = (0..nf as u32).collect();
+    let mut join = |f: u32, g: u32| {
+        let (a, b) = (root(&mut parent, f), root(&mut parent, g));
+        if a != b {
+            parent[a.max(b) as usize] = a.min(b);
         }
-        for b in 0..8u8 {
-            let mut same = faces.iter().filter(|&&f| bin[f as usize] == b);
-            if let (Some(&f), Some(&g), None) = (same.next(), same.next(), same.next()) {
-                links[f as usize].push(g);
-                links[g as usize].push(f);
+    };
+    for e in 0..t.edge_count() {
+        match *t.edge_faces(e) {
+            [] | [_] => {}
+            [f, g] => {
+                if bin[f as usize] == bin[g as usize] {
+                    join(f, g);
+                }
+            }
+            ref faces => {
+                // A non-manifold edge links two faces only when no third face of their bin
+                // shares it.
+                for b in 0..8u8 {
+                    let mut same = faces.iter().filter(|&&f| bin[f as usize] == b);
+                    if let (Some(&f), Some(&g), None) = (same.next(), same.next(), same.next()) {
+                        join(f, g);
+                    }
+                }
             }
         }
     }
     let mut patch = vec![u32::MAX; nf];
     let mut count = 0u32;
-    let mut stack = Vec::new();
-    for start in 0..nf {
-        if patch[start] != u32::MAX {
-            continue;
+    for f in 0..nf {
+        let r = root(&mut parent, f as u32) as usize;
+        if patch[r] == u32::MAX {
+            patch[r] = count;
+            count += 1;
         }
-        patch[start] = count;
-        stack.push(start as u32);
-        while let Some(f) = stack.pop() {
-            for &g in &links[f as usize] {
-                if patch[g as usize] == u32::MAX {
-                    patch[g as usize] = count;
-                    stack.push(g);
-                }
-            }
-        }
-        count += 1;
+        patch[f] = patch[r];
     }
     (patch, count as usize)
+}
+
+/// The representative of `x`'s set, halving the path on the way.
+fn root(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let up = parent[parent[x as usize] as usize];
+        parent[x as usize] = up;
+        x = up;
+    }
+    x
 }
