@@ -11,7 +11,7 @@ use nimbus::measure::{
     PatchRule, SizeRule, SlopeRounding,
 };
 use nimbus::pipeline::measure::{
-    BatchRow, MapKind, collect_inputs, measure_batch, measure_errors, to_csv, write_map, write_text,
+    BatchRow, MapKind, collect_inputs, measure_batch, measure_errors, to_csv, write_map,
 };
 
 /// Arguments of `nimbus measure`.
@@ -200,7 +200,7 @@ pub(crate) fn run(args: &MeasureArgs) -> anyhow::Result<()> {
     if args.json {
         let _ = writeln!(out, "{}", serde_json::to_string_pretty(&rows)?);
     } else if let Some(csv) = &args.csv {
-        write_text(csv, &to_csv(&rows, &params, &which))?;
+        nimbus::files::write_file_atomic(csv, to_csv(&rows, &params, &which).as_bytes())?;
         eprintln!("wrote {} ({} rows)", csv.display(), rows.len());
     } else {
         print_table(&mut out, &rows);

@@ -2,6 +2,8 @@
 
 mod assemble;
 mod check;
+mod common;
+mod eval;
 mod render;
 mod watch;
 
@@ -35,7 +37,7 @@ enum Command {
     /// Segment a mesh with one of the paper's four algorithms; writes .seg, .ply, .png, .json.
     Segment(segment::SegmentArgs),
     /// Score a segmentation against references with the Princeton benchmark's metrics.
-    Eval(segment::EvalArgs),
+    Eval(eval::EvalArgs),
     /// Dental topography measures as molaR computes them (DNE, RFI, OPC, OPCR, slope, ARC).
     Measure(measure::MeasureArgs),
 }
@@ -53,7 +55,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Info(args) => info::run(&args),
         Command::View(args) => view::run(&args),
         Command::Segment(args) => segment::run(&args),
-        Command::Eval(args) => segment::run_eval(&args),
+        Command::Eval(args) => eval::run(&args),
         Command::Measure(args) => measure::run(&args),
     }
 }

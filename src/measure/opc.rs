@@ -5,6 +5,7 @@
 use std::f64::consts::PI;
 
 use super::surface::{Surface, round_half_even};
+use crate::mesh::UnionFind;
 
 /// When a patch counts.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -177,12 +178,9 @@ fn bins(surface: &Surface<'_>, rotation: f64) -> Result<Vec<u8>, String> {
 fn patches(surface: &Surface<'_>, bin: &[u8]) -> (Vec<u32>, usize) {
     let t = surface.topology;
     let nf = bin.len();
-    let mut parent: Vec<u32> = (0..nf as u32).collect();
+    let mut sets = UnionFind::new(nf);
     let mut join = |f: u32, g: u32| {
-        let (a, b) = (root(&mut parent, f), root(&mut parent, g));
-        if a != b {
-            parent[a.max(b) as usize] = a.min(b);
-        }
+        sets.union(f, g);
     };
     for e in 0..t.edge_count() {
         match *t.edge_faces(e) {
@@ -204,25 +202,18 @@ fn patches(surface: &Surface<'_>, bin: &[u8]) -> (Vec<u32>, usize) {
             }
         }
     }
-    let mut patch = vec![u32::MAX; nf];
+    let roots = sets.labels();
+    let mut number = vec![u32::MAX; nf];
     let mut count = 0u32;
-    for f in 0..nf {
-        let r = root(&mut parent, f as u32) as usize;
-        if patch[r] == u32::MAX {
-            patch[r] = count;
-            count += 1;
-        }
-        patch[f] = patch[r];
-    }
+    let patch = roots
+        .iter()
+        .map(|&r| {
+            if number[r as usize] == u32::MAX {
+                number[r as usize] = count;
+                count += 1;
+            }
+            number[r as usize]
+        })
+        .collect();
     (patch, count as usize)
-}
-
-/// The representative of `x`'s set, halving the path on the way.
-fn root(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        let up = parent[parent[x as usize] as usize];
-        parent[x as usize] = up;
-        x = up;
-    }
-    x
 }

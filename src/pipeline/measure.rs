@@ -373,17 +373,3 @@ fn failed<T>(o: Option<&measure::Outcome<T>>) -> Option<&str> {
         _ => None,
     }
 }
-
-/// Writes `text` to `path` atomically.
-///
-/// # Errors
-/// As [`crate::output::write_atomic`].
-pub fn write_text(path: &Path, text: &str) -> Result<()> {
-    crate::output::write_atomic(path, |w| {
-        w.write_all(text.as_bytes()).map_err(|source| Error::Write {
-            path: path.to_path_buf(),
-            source,
-            user_fixable: false,
-        })
-    })
-}

@@ -3,21 +3,20 @@
 //! hint. The schema is documented in `docs/scene-format.md`.
 
 mod diagnostic;
+pub mod job;
 mod raw;
-mod summary;
 mod validate;
 
 pub use diagnostic::{SceneError, line_col, suggest};
-pub use raw::{RawJob, ToneKind};
-pub use summary::{CurveSummary, Summary, summarize};
+pub use job::{Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR, SegmentCount};
+pub use raw::{MAX_SIDE, ToneKind};
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use glam::DVec2;
 
-use crate::geom::{CurveSpec, GeomError, Ifs, QuadBezier};
-use crate::render::{Layout, Rgb, ToneMap, ViewWindow, cloud_panel};
+use crate::style::{Layout, Rgb, ToneMap};
 use crate::timeline::Track;
 use crate::{Error, Result};
 
@@ -106,25 +105,27 @@ pub struct CurveTrack {
     pub track: Track,
 }
 
-/// A validated scene.
+/// A validated scene: every frame can be rendered. Read one with [`load_scene`] or
+/// [`parse_scene`], or assemble one with [`Scene::new`].
 #[derive(Debug, Clone)]
 pub struct Scene {
-    /// Where it was read from (names outputs and diagnostics).
-    pub path: PathBuf,
-    /// Output image.
-    pub canvas: CanvasSpec,
-    /// World window.
-    pub view: ViewSpec,
-    /// Rendering.
-    pub render: RenderSpec,
-    /// Frames per second.
+    path: PathBuf,
+    canvas: CanvasSpec,
+    view: ViewSpec,
+    render: RenderSpec,
+    fps: f64,
+    duration: f64,
+    curves: Vec<CurveTrack>,
+    jobs: Vec<Job>,
+}
+
+/// A scene's timing: frames per second and duration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Frames per second (> 0).
     pub fps: f64,
-    /// Duration in seconds.
+    /// Duration in seconds (>= 0).
     pub duration: f64,
-    /// The curves.
-    pub curves: Vec<CurveTrack>,
-    /// Segmentation jobs (reserved).
-    pub jobs: Vec<RawJob>,
 }
 
 /// Reads and validates a scene file.
@@ -165,6 +166,82 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
 }
 
 impl Scene {
+    /// A scene from parts already checked by the caller (no jobs).
+    ///
+    /// # Errors
+    /// [`Error::Usage`] when the timing is not positive and finite, there are no curves, or
+    /// the canvas is empty.
+    pub fn new(
+        path: PathBuf,
+        canvas: CanvasSpec,
+        view: ViewSpec,
+        render: RenderSpec,
+        timing: Timing,
+        curves: Vec<CurveTrack>,
+    ) -> Result<Scene> {
+        let Timing { fps, duration } = timing;
+        if !(fps.is_finite() && fps > 0.0 && duration.is_finite() && duration >= 0.0) {
+            return Err(Error::Usage(format!(
+                "a scene needs fps > 0 and a duration >= 0, got {fps} fps over {duration} s"
+            )));
+        }
+        if curves.is_empty() || canvas.width == 0 || canvas.height == 0 {
+            return Err(Error::Usage(
+                "a scene needs at least one curve and a canvas of at least 1x1".into(),
+            ));
+        }
+        Ok(Scene {
+            path,
+            canvas,
+            view,
+            render,
+            fps,
+            duration,
+            curves,
+            jobs: Vec::new(),
+        })
+    }
+
+    /// Where it was read from (names outputs and diagnostics).
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The output image.
+    pub fn canvas(&self) -> CanvasSpec {
+        self.canvas
+    }
+
+    /// How the world window is chosen.
+    pub fn view(&self) -> ViewSpec {
+        self.view
+    }
+
+    /// Chaos game and tone map settings.
+    pub fn render(&self) -> RenderSpec {
+        self.render
+    }
+
+    /// Frames per second.
+    pub fn fps(&self) -> f64 {
+        self.fps
+    }
+
+    /// Duration in seconds.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// The curves, in the order their maps are pooled.
+    pub fn curves(&self) -> &[CurveTrack] {
+        &self.curves
+    }
+
+    /// The segmentation jobs, checked.
+    pub fn jobs(&self) -> &[Job] {
+        &self.jobs
+    }
+
     /// The scene file's stem, which names its outputs.
     pub fn stem(&self) -> String {
         self.path
@@ -189,108 +266,5 @@ impl Scene {
     /// The frame nearest to time `t`.
     pub fn nearest_frame(&self, t: f64) -> usize {
         ((t * self.fps).round().max(0.0) as usize).min(self.frame_count() - 1)
-    }
-
-    /// The curves at time `t`, with warnings for clamped u values.
-    pub fn curves_at(&self, t: f64) -> (Vec<CurveSpec>, Vec<String>) {
-        let mut warnings = Vec::new();
-        let curves = self
-            .curves
-            .iter()
-            .map(|c| {
-                let s = c.track.sample(t);
-                if s.u_clamped {
-                    warnings.push(format!(
-                        "curve '{}' at t = {t:.3} s: the smooth spline carries u out of (0, 1); \
-                         clamped to {:.3}",
-                        c.name, s.state.u
-                    ));
-                }
-                let [p0, p1, p2] = s.state.points;
-                CurveSpec {
-                    name: c.name.clone(),
-                    curve: QuadBezier::new(p0, p1, p2),
-                    u: s.state.u,
-                    weight: c.weight,
-                }
-            })
-            .collect();
-        (curves, warnings)
-    }
-
-    /// The curves and their pooled, convergence-checked IFS at frame `i`, with warnings.
-    ///
-    /// # Errors
-    /// [`GeomError::AtFrame`] naming the frame and its time when the IFS cannot be built or
-    /// diverges.
-    pub fn frame_ifs(&self, i: usize) -> Result<(Vec<CurveSpec>, Ifs, Vec<String>), GeomError> {
-        let time = self.frame_time(i);
-        let at = |e: GeomError| GeomError::AtFrame {
-            frame: i,
-            time,
-            source: Box::new(e),
-        };
-        let (curves, mut warnings) = self.curves_at(time);
-        let ifs = Ifs::pool(&curves).map_err(at)?;
-        ifs.check_convergence().map_err(at)?;
-        warnings.extend(
-            ifs.warnings()
-                .into_iter()
-                .map(|w| format!("t = {time:.3} s: {w}")),
-        );
-        Ok((curves, ifs, warnings))
-    }
-
-    /// The world window for a `width` x `height` image in `layout`, fixed over the
-    /// whole animation. `Auto` samples the attractor of up to 64 frames spread over the
-    /// animation (and, side by side, the control polygons too, which the curves panel draws).
-    ///
-    /// # Errors
-    /// As [`Scene::frame_ifs`] for the sampled frames.
-    pub fn resolve_view(
-        &self,
-        width: u32,
-        height: u32,
-        layout: Layout,
-    ) -> Result<ViewWindow, GeomError> {
-        let (pw, ph, _) = cloud_panel(layout, width, height);
-        let (pw, ph) = (pw.max(1), ph.max(1));
-        match self.view {
-            ViewSpec::Window { centre, width } => {
-                Ok(ViewWindow::from_centre_width(centre, width, pw, ph))
-            }
-            ViewSpec::Bounds { min, max } => Ok(ViewWindow::fit(min, max, 0.0, pw, ph)),
-            ViewSpec::Auto { margin } => {
-                let n = self.frame_count();
-                let picks = n.min(64);
-                let mut lo = DVec2::splat(f64::INFINITY);
-                let mut hi = DVec2::splat(f64::NEG_INFINITY);
-                for j in 0..picks {
-                    let i = if picks == 1 {
-                        0
-                    } else {
-                        j * (n - 1) / (picks - 1)
-                    };
-                    let (curves, ifs, _) = self.frame_ifs(i)?;
-                    for p in ifs.sample_points(4000, self.render.seed) {
-                        lo = lo.min(p);
-                        hi = hi.max(p);
-                    }
-                    if layout == Layout::SideBySide {
-                        for c in &curves {
-                            for p in c.curve.points() {
-                                lo = lo.min(p);
-                                hi = hi.max(p);
-                            }
-                        }
-                    }
-                }
-                if !(lo.is_finite() && hi.is_finite()) {
-                    lo = DVec2::splat(-1.0);
-                    hi = DVec2::splat(1.0);
-                }
-                Ok(ViewWindow::fit(lo, hi, margin, pw, ph))
-            }
-        }
     }
 }

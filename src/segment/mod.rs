@@ -1,5 +1,6 @@
-//! Mesh segmentation: the paper's four algorithms (Section III), the Princeton Segmentation
-//! Benchmark's metrics, and segmentation jobs in scene files.
+//! Mesh segmentation: the paper's four algorithms (Section III) and the Princeton Segmentation
+//! Benchmark's metrics. (Jobs in scene files are [`crate::scene::job`]; running them is
+//! [`crate::pipeline`]'s.)
 //!
 //! Every algorithm takes a [`SegmentMesh`] (a mesh with the per-face data the algorithms share:
 //! topology, normals, areas, centroids, and on demand the dual graph) and plain parameters, and
@@ -11,17 +12,13 @@
 //! - [`top_down`]: k representatives (after Katz and Tal), geometric, geodesic or Katz and
 //!   Tal's angular distance ([`angular`]);
 //! - [`watershed`]: curvature markers and a priority flood (after Page et al.), on the
-//!   per-vertex curvature of [`curvature`] or the larger-scale [`curvature_fit`];
+//!   per-vertex curvature of [`crate::mesh::curvature`] (1-ring tensor or k-ring fit);
 //! - [`lloyd`]: Lloyd's k-means, geometric, geodesic or angular;
 //! - [`metrics`]: Rand index, cut discrepancy, Hamming distance and consistency errors, as
-//!   the benchmark's `segEval` computes them;
-//! - [`job`]: `nimbus segment`'s outputs and the `jobs` of scene files.
+//!   the benchmark's `segEval` computes them.
 
 pub mod angular;
 pub mod bottom_up;
-pub mod curvature;
-pub mod curvature_fit;
-pub mod job;
 pub mod labels;
 pub mod lloyd;
 pub mod metrics;
@@ -36,8 +33,6 @@ use std::sync::OnceLock;
 use glam::DVec3;
 
 use crate::mesh::{DualGraph, Mesh, Topology, face_areas, face_centroids, face_normals};
-
-pub use job::{JobSpec, run_jobs};
 
 /// A segmentation request that cannot be carried out; always the caller's input at fault.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -268,6 +263,19 @@ impl Method {
             Method::TopDown(_) => "top-down",
             Method::Watershed(_) => "watershed",
             Method::Lloyd(_) => "lloyd",
+        }
+    }
+
+    /// Checks the parameters that do not depend on the mesh (ranges, stopping rules), so a
+    /// scene file can be rejected before any mesh is read. A mesh may still reject k.
+    ///
+    /// # Errors
+    /// The method's [`SegmentError`].
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            Method::BottomUp(p) => p.validate(),
+            Method::Watershed(p) => p.validate(),
+            Method::TopDown(_) | Method::Lloyd(_) => Ok(()),
         }
     }
 

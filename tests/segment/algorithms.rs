@@ -513,7 +513,7 @@ fn watershed_curvature_is_convex_positive_whatever_the_winding() {
 
 #[test]
 fn watershed_and_quadric_fit_ignore_the_thread_count() {
-    use nimbus::segment::curvature_fit::quadric_curvatures;
+    use nimbus::mesh::curvature::quadric_curvatures;
     use nimbus::segment::watershed::CurvatureEstimate;
     let m = synthetic::molar(&synthetic::MolarShape::default());
     let run = |threads: usize| {
@@ -550,4 +550,28 @@ fn watershed_and_quadric_fit_ignore_the_thread_count() {
             .all(|(x, y)| x.to_bits() == y.to_bits())
     );
     assert_eq!(a.2, b.2);
+}
+
+#[test]
+fn bottom_up_threshold_of_negative_zero_is_zero() {
+    // A threshold of 0 merges only exactly coplanar neighbours: a cube keeps its six sides.
+    // −0 used to compare by its bits as the largest threshold of all and merge everything.
+    let cube = shapes::cube();
+    let sm = SegmentMesh::new(&cube);
+    for score in [Score::Normal, Score::PlaneFit] {
+        let at = |t: f64| {
+            bottom_up::segment(
+                &sm,
+                &BottomUpParams {
+                    threshold: Some(t),
+                    score,
+                    ..Default::default()
+                },
+            )
+            .unwrap()
+        };
+        let zero = at(0.0);
+        assert_eq!(at(-0.0), zero, "{score:?}");
+        assert!(zero.count > 1, "{score:?}: {}", zero.count);
+    }
 }

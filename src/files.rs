@@ -1,5 +1,6 @@
-//! Atomic writes: a temporary file in the destination's directory, renamed over the target, so
-//! that a reader (an image viewer, a CI job, a resumed render) never sees half a file.
+//! Output files: atomic writes (a temporary file in the destination's directory, renamed over
+//! the target, so that a reader (an image viewer, a CI job, a resumed render) never sees half a
+//! file) and the output directory they go into.
 
 use std::io::Write;
 use std::path::Path;
@@ -117,6 +118,39 @@ where
     file.commit()
 }
 
+/// Writes `bytes` to `path` atomically (see [`write_atomic`]).
+///
+/// # Errors
+/// As [`write_atomic`].
+pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic(path, |w| {
+        w.write_all(bytes).map_err(|source| Error::Write {
+            path: path.to_path_buf(),
+            source,
+            user_fixable: false,
+        })
+    })
+}
+
+/// Creates the output directory (and parents) when missing.
+///
+/// # Errors
+/// [`Error::Write`] (user-fixable) when it cannot be created or is not a directory.
+pub fn prepare_dir(dir: &Path) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::Write {
+            path: dir.to_path_buf(),
+            source: std::io::Error::other("exists and is not a directory"),
+            user_fixable: true,
+        });
+    }
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
+        path: dir.to_path_buf(),
+        source,
+        user_fixable: true,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -138,14 +172,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let target = dir.path().join("a.txt");
         std::fs::write(&target, b"old").unwrap();
-        write_atomic(&target, |w| {
-            w.write_all(b"new").map_err(|e| Error::Write {
-                path: target.clone(),
-                source: e,
-                user_fixable: false,
-            })
-        })
-        .unwrap();
+        write_file_atomic(&target, b"new").unwrap();
         assert_eq!(std::fs::read(&target).unwrap(), b"new");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
