@@ -131,6 +131,9 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
             job.tag, job.segments
         );
     }
+    for path in nimbus::pipeline::measure::run_measure_jobs(scene.measure_jobs(), &args.output)? {
+        println!("measures: wrote {}", path.display());
+    }
     Ok(())
 }
 

@@ -10,7 +10,8 @@ pub use map::{MapKind, write_map};
 use rayon::prelude::*;
 
 use crate::measure::{self, Fixes, MeasureName, Measures, Params, Surface};
-use crate::mesh::{Topology, load_mesh};
+use crate::mesh::{Mesh, MeshError, Topology, load_mesh, synthetic};
+use crate::scene::{MeasureJob, MeshSource, SYNTHETIC_MOLAR};
 use crate::{Error, Result};
 
 /// The parameters a row was computed with, in JSON.
@@ -103,9 +104,21 @@ impl BatchRow {
 /// [`Error::Mesh`] when the file cannot be read or holds no measurable mesh.
 pub fn measure_file(path: &Path, params: &Params, which: &[MeasureName]) -> Result<MeasureRow> {
     let file = load_mesh(path)?;
-    let bad =
-        |message: String| crate::mesh::MeshError::Invalid(format!("{}: {message}", path.display()));
-    let cleaned = measure::clean(&file.mesh).map_err(bad)?;
+    measure_mesh(path, &file.mesh, params, which)
+}
+
+/// Runs the measures in `which` on `mesh`; `label` names it in the row and in errors.
+///
+/// # Errors
+/// [`Error::Mesh`] when no face has area.
+pub fn measure_mesh(
+    label: &Path,
+    mesh: &Mesh,
+    params: &Params,
+    which: &[MeasureName],
+) -> Result<MeasureRow> {
+    let bad = |message: String| MeshError::Invalid(format!("{}: {message}", label.display()));
+    let cleaned = measure::clean(mesh).map_err(bad)?;
     let mesh = &cleaned.mesh;
     let topology = Topology::new(mesh);
     let surface = Surface::new(mesh, &topology, params.fixes.size);
@@ -118,7 +131,7 @@ pub fn measure_file(path: &Path, params: &Params, which: &[MeasureName]) -> Resu
     }
     if measure::faces_mostly_down(&surface) {
         warnings.push(
-            "most face normals point down (−z): molaR expects the occlusal surface towards +z \
+            "most face normals point down (-z): molaR expects the occlusal surface towards +z \
              and normals out of the enamel; RFI, OPC, slope and the DNE split assume it"
                 .into(),
         );
@@ -129,7 +142,7 @@ pub fn measure_file(path: &Path, params: &Params, which: &[MeasureName]) -> Resu
         );
     }
     Ok(MeasureRow {
-        mesh: path.to_path_buf(),
+        mesh: label.to_path_buf(),
         faces: mesh.face_count(),
         vertices: mesh.vertex_count(),
         mode: params.fixes,
@@ -137,6 +150,48 @@ pub fn measure_file(path: &Path, params: &Params, which: &[MeasureName]) -> Resu
         warnings,
         measures: measure::measure(&surface, params, which),
     })
+}
+
+/// Runs a scene's measure jobs, writing `out_dir/<mesh-stem>.measure.json` for each (the
+/// directory is created if missing); returns the files written.
+///
+/// # Errors
+/// The first job whose mesh cannot be read or measured, two jobs writing the same file, or a
+/// write error.
+pub fn run_measure_jobs(jobs: &[MeasureJob], out_dir: &Path) -> Result<Vec<PathBuf>> {
+    if jobs.is_empty() {
+        return Ok(Vec::new());
+    }
+    let outputs: Vec<PathBuf> = jobs
+        .iter()
+        .map(|j| out_dir.join(format!("{}.measure.json", j.mesh_stem())))
+        .collect();
+    for (i, o) in outputs.iter().enumerate() {
+        if outputs[..i].contains(o) {
+            return Err(Error::Usage(format!(
+                "two measure jobs would both write {}: measure one mesh once, or use \
+                 meshes with different names",
+                o.display()
+            )));
+        }
+    }
+    crate::files::prepare_dir(out_dir)?;
+    for (job, out) in jobs.iter().zip(&outputs) {
+        let (label, mesh) = match job.mesh() {
+            MeshSource::Molar => (
+                PathBuf::from(SYNTHETIC_MOLAR),
+                synthetic::molar(&Default::default()),
+            ),
+            MeshSource::File(p) => (p.clone(), load_mesh(p)?.mesh),
+        };
+        let row = measure_mesh(&label, &mesh, job.params(), job.which())?;
+        let json = serde_json::to_string_pretty(&row).map_err(|e| Error::Encode {
+            path: out.clone(),
+            message: e.to_string(),
+        })?;
+        crate::files::write_file_atomic(out, json.as_bytes())?;
+    }
+    Ok(outputs)
 }
 
 /// Measures every file, several at once (rayon's pool), in the order given; `done` is called

@@ -4,11 +4,13 @@
 
 mod diagnostic;
 pub mod job;
+pub mod measure_job;
 mod raw;
 mod validate;
 
 pub use diagnostic::{SceneError, line_col, suggest};
 pub use job::{Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR, SegmentCount};
+pub use measure_job::{JobEntry, MeasureJob, MeasureJobSpec};
 pub use raw::{MAX_SIDE, ToneKind};
 
 use std::path::{Path, PathBuf};
@@ -117,6 +119,7 @@ pub struct Scene {
     duration: f64,
     curves: Vec<CurveTrack>,
     jobs: Vec<Job>,
+    measure_jobs: Vec<MeasureJob>,
 }
 
 /// A scene's timing: frames per second and duration.
@@ -199,6 +202,7 @@ impl Scene {
             duration,
             curves,
             jobs: Vec::new(),
+            measure_jobs: Vec::new(),
         })
     }
 
@@ -240,6 +244,11 @@ impl Scene {
     /// The segmentation jobs, checked.
     pub fn jobs(&self) -> &[Job] {
         &self.jobs
+    }
+
+    /// The measure jobs, checked.
+    pub fn measure_jobs(&self) -> &[MeasureJob] {
+        &self.measure_jobs
     }
 
     /// The scene file's stem, which names its outputs.

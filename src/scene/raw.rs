@@ -209,9 +209,10 @@ pub struct RawScene {
     /// The curves.
     #[serde(default)]
     pub curves: Vec<RawCurve>,
-    /// Mesh segmentation jobs (see [`super::job`]).
+    /// Mesh segmentation jobs (see [`super::job`]) and measure jobs (see
+    /// [`super::measure_job`]).
     #[serde(default)]
-    pub jobs: Vec<super::job::JobSpec>,
+    pub jobs: Vec<super::measure_job::JobEntry>,
 }
 
 /// `canvas`.

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use glam::DVec2;
 
 use super::job::{Job, JobSpec, SYNTHETIC_MOLAR};
+use super::measure_job::{JobEntry, MeasureJob};
 use super::raw::{RawCurve, RawKeyframe, RawScene, RawView, ToneKind};
 use super::{CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec, suggest};
 use crate::segment::SegmentError;
@@ -150,7 +151,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
             format!("{duration} s at {fps} fps is over a million frames"),
         ));
     }
-    let jobs = jobs(&cx, path, raw.jobs)?;
+    let (jobs, measure_jobs) = jobs(&cx, path, raw.jobs)?;
     Ok(Scene {
         path: path.to_path_buf(),
         canvas,
@@ -160,36 +161,53 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         duration,
         curves,
         jobs,
+        measure_jobs,
     })
 }
 
-/// Checks each segmentation job: its parameters fit its method and their ranges, its mesh
-/// file exists (relative to the scene file) unless it is the synthetic molar.
-fn jobs(cx: &Ctx<'_>, path: &Path, jobs: Vec<JobSpec>) -> Result<Vec<Job>, SceneError> {
+/// Checks each job: a segmentation's parameters fit its method and their ranges, a measure
+/// job's parameters their ranges; its mesh file exists (relative to the scene file) unless it
+/// is the synthetic molar.
+fn jobs(
+    cx: &Ctx<'_>,
+    path: &Path,
+    entries: Vec<JobEntry>,
+) -> Result<(Vec<Job>, Vec<MeasureJob>), SceneError> {
     let base = path.parent().unwrap_or(Path::new("."));
-    let mut checked = Vec::with_capacity(jobs.len());
-    for (i, job) in jobs.iter().enumerate() {
-        let nth_mesh = jobs[..i].iter().filter(|j| j.mesh == job.mesh).count();
+    let mut checked = Vec::new();
+    let mut measures = Vec::new();
+    let mesh_of = |e: &JobEntry| match e {
+        JobEntry::Segment(j) => j.mesh.clone(),
+        JobEntry::Measure(m) => m.mesh.clone(),
+    };
+    for (i, entry) in entries.iter().enumerate() {
+        let mesh = mesh_of(entry);
+        let nth_mesh = entries[..i].iter().filter(|e| mesh_of(e) == mesh).count();
         let mesh_span = || {
-            cx.value_of("mesh", &job.mesh, nth_mesh)
+            cx.value_of("mesh", &mesh, nth_mesh)
                 .or_else(|| cx.key("jobs", 0))
         };
-        let nth_method = jobs[..i].iter().filter(|j| j.method == job.method).count();
-        let method_span = || {
-            cx.value_of("method", job.method.as_str(), nth_method)
-                .or_else(mesh_span)
+        let mesh_path = match entry {
+            JobEntry::Segment(job) => {
+                let resolved = segment_job(cx, &entries[..i], i, job, base, &mesh_span)?;
+                let p = resolved.mesh_path().map(Path::to_path_buf);
+                checked.push(resolved);
+                p
+            }
+            JobEntry::Measure(spec) => {
+                let resolved = spec.clone().resolve(base).map_err(|e| {
+                    let field = e.split([' ', ':']).next().unwrap_or_default();
+                    let span = mesh_span()
+                        .and_then(|m| cx.key_near(field, m.start))
+                        .or_else(mesh_span);
+                    cx.err(span, format!("job {}: {e}", i + 1))
+                })?;
+                let p = resolved.mesh_path().map(Path::to_path_buf);
+                measures.push(resolved);
+                p
+            }
         };
-        let resolved = job.clone().resolve(base).map_err(|e| {
-            // A parameter out of range points at the parameter nearest to the job's method.
-            let span = match &e {
-                SegmentError::OutOfRange { name, .. } => method_span()
-                    .and_then(|m| cx.key_near(name, m.start))
-                    .or_else(method_span),
-                _ => method_span(),
-            };
-            cx.err(span, format!("job {}: {e}", i + 1))
-        })?;
-        if let Some(p) = resolved.mesh_path() {
+        if let Some(p) = mesh_path {
             if !p.is_file() {
                 return Err(cx.err(
                     mesh_span(),
@@ -203,9 +221,37 @@ fn jobs(cx: &Ctx<'_>, path: &Path, jobs: Vec<JobSpec>) -> Result<Vec<Job>, Scene
                 ));
             }
         }
-        checked.push(resolved);
     }
-    Ok(checked)
+    Ok((checked, measures))
+}
+
+/// Checks one segmentation job (the `i`-th entry, after `before`).
+fn segment_job(
+    cx: &Ctx<'_>,
+    before: &[JobEntry],
+    i: usize,
+    job: &JobSpec,
+    base: &Path,
+    mesh_span: &dyn Fn() -> Option<Range<usize>>,
+) -> Result<Job, SceneError> {
+    let nth_method = before
+        .iter()
+        .filter(|e| matches!(e, JobEntry::Segment(j) if j.method == job.method))
+        .count();
+    let method_span = || {
+        cx.value_of("method", job.method.as_str(), nth_method)
+            .or_else(mesh_span)
+    };
+    job.clone().resolve(base).map_err(|e| {
+        // A parameter out of range points at the parameter nearest to the job's method.
+        let span = match &e {
+            SegmentError::OutOfRange { name, .. } => method_span()
+                .and_then(|m| cx.key_near(name, m.start))
+                .or_else(method_span),
+            _ => method_span(),
+        };
+        cx.err(span, format!("job {}: {e}", i + 1))
+    })
 }
 
 fn view(cx: &Ctx<'_>, v: &RawView) -> Result<ViewSpec, SceneError> {

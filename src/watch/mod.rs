@@ -232,10 +232,10 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
             write(&settings)?;
             line += &format!(", refined in {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
         }
-        if !scene.jobs().is_empty() {
+        if !scene.jobs().is_empty() || !scene.measure_jobs().is_empty() {
             let (run, unchanged) = jobs.run_changed(&scene, &opts.out_dir, &|| g.stale())?;
             line += &format!(
-                ", segmentation: {run} job{} re-run, {unchanged} unchanged",
+                ", jobs: {run} job{} re-run, {unchanged} unchanged",
                 if run == 1 { "" } else { "s" }
             );
         }

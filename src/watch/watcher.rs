@@ -86,6 +86,7 @@ pub fn dependencies(scene_path: &Path, scene: Option<&Scene>) -> BTreeSet<PathBu
                 .jobs()
                 .iter()
                 .filter_map(|j| j.mesh_path())
+                .chain(scene.measure_jobs().iter().filter_map(|j| j.mesh_path()))
                 .map(absolute),
         );
     }
