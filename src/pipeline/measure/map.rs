@@ -79,8 +79,11 @@ pub fn write_map(mesh_path: &Path, kind: MapKind, out: &Path, params: &Params) -
             .iter()
             .map(|c| c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8))
             .collect();
+        // Each face gets its own vertices carrying its colour: Blender reads only vertex
+        // colours, MeshLab reads both.
         let opts = PlyWriteOptions {
             face_colors: Some(&rgb),
+            unwelded: true,
             ..Default::default()
         };
         return write_ply(out, &mesh, &opts);
