@@ -42,10 +42,11 @@ const SAME_LAYER: &[(&str, &str)] = &[
 /// import besides `error`).
 const RESTRICTED: &[(&str, &[&str])] = &[
     ("output", &["files", "rng", "style", "pixmap"]),
+    // scene builds the parameters of segmentation and measure jobs when a scene is read.
     (
         "scene",
         &[
-            "files", "rng", "style", "pixmap", "timeline", "geom", "segment",
+            "files", "rng", "style", "pixmap", "timeline", "geom", "segment", "measure",
         ],
     ),
 ];
