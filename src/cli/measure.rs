@@ -6,10 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use nimbus::measure::{
-    BoundaryDiscard, Fixes, KappaRule, LoneVertexNormal, MeasureName, OutlierScope, Params,
-    PatchRule, SizeRule, SlopeRounding,
-};
+use nimbus::measure::{BoundaryDiscard, Fixes, MeasureName, OutlierScope, Params, PatchRule};
 use nimbus::pipeline::measure::{
     BatchRow, MapKind, collect_inputs, measure_batch, measure_errors, to_csv, write_map,
 };
@@ -35,12 +32,12 @@ pub(crate) struct MeasureArgs {
     /// DNE: kappa threshold between concave (<=) and convex (>) faces.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     kappa: f64,
-    /// DNE and ARC: the faces zeroed at the boundary.
-    #[arg(long, value_enum, default_value = "vertex")]
-    boundary_discard: Discard,
+    /// DNE and ARC: the faces zeroed at the boundary: vertex, leg or none.
+    #[arg(long, default_value = "vertex")]
+    boundary_discard: BoundaryDiscard,
     /// DNE: outlier quantile over all faces (c) or within convex and concave (s).
-    #[arg(long, value_enum, default_value = "c")]
-    oex: Oex,
+    #[arg(long, default_value = "c")]
+    oex: OutlierScope,
     /// RFI: radius of the alpha hull's empty discs, in molaR's scaled units (molaR 6.0's code
     /// default; its help says 0.06).
     #[arg(long, default_value_t = 0.075)]
@@ -63,8 +60,8 @@ pub(crate) struct MeasureArgs {
     step_size: f64,
     /// Corrected variants of molaR quirks: size (true centroid size), kappa (three edges),
     /// lone-normal (a one-face vertex keeps its face's normal), slope (no rounding), or all.
-    #[arg(long, value_delimiter = ',', value_enum)]
-    fix: Vec<Fix>,
+    #[arg(long, value_delimiter = ',', value_parser = clap::builder::PossibleValuesParser::new(Fixes::NAMES))]
+    fix: Vec<String>,
     /// Render per-face values instead of printing rows (one mesh; needs -o).
     #[arg(long, value_enum, requires = "output")]
     map: Option<Map>,
@@ -81,43 +78,13 @@ enum Map {
     Arc,
 }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum Discard {
-    Vertex,
-    Leg,
-    None,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum Oex {
-    C,
-    S,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum Fix {
-    Size,
-    Kappa,
-    LoneNormal,
-    Slope,
-    All,
-}
-
 impl MeasureArgs {
-    fn params(&self) -> Params {
-        let fix = |f: Fix| self.fix.contains(&f) || self.fix.contains(&Fix::All);
-        Params {
+    fn params(&self) -> Result<Params, String> {
+        Ok(Params {
             outliers: self.outliers,
             kappa: self.kappa,
-            boundary: match self.boundary_discard {
-                Discard::Vertex => BoundaryDiscard::Vertex,
-                Discard::Leg => BoundaryDiscard::Leg,
-                Discard::None => BoundaryDiscard::None,
-            },
-            scope: match self.oex {
-                Oex::C => OutlierScope::Combined,
-                Oex::S => OutlierScope::Split,
-            },
+            boundary: self.boundary_discard,
+            scope: self.oex,
             alpha: self.alpha,
             patches: PatchRule {
                 min_faces: self.min_faces,
@@ -126,38 +93,17 @@ impl MeasureArgs {
             rotation: self.rotation,
             steps: self.steps,
             step_size: self.step_size,
-            arc_range: (0.01, 0.99),
-            fixes: Fixes {
-                size: if fix(Fix::Size) {
-                    SizeRule::Centroid
-                } else {
-                    SizeRule::Molar
-                },
-                kappa: if fix(Fix::Kappa) {
-                    KappaRule::ThreeEdges
-                } else {
-                    KappaRule::Molar
-                },
-                lone_normal: if fix(Fix::LoneNormal) {
-                    LoneVertexNormal::Face
-                } else {
-                    LoneVertexNormal::Zero
-                },
-                slope: if fix(Fix::Slope) {
-                    SlopeRounding::Exact
-                } else {
-                    SlopeRounding::Degrees
-                },
-            },
-        }
+            fixes: Fixes::named(&self.fix)?,
+            ..Params::default()
+        })
     }
 }
 
 /// Measures the meshes and prints or writes the rows; exit 2 when any mesh failed.
 pub(crate) fn run(args: &MeasureArgs) -> anyhow::Result<()> {
-    let params = args.params();
-    params
-        .validate()
+    let params = args
+        .params()
+        .and_then(|p| p.validate().map(|()| p))
         .map_err(|e| nimbus::Error::Usage(format!("--{e}")))?;
     let which: Vec<MeasureName> = if args.only.is_empty() {
         MeasureName::ALL.to_vec()

@@ -91,6 +91,67 @@ pub struct Fixes {
     pub slope: SlopeRounding,
 }
 
+impl Fixes {
+    /// The names of the fixes: `size`, `kappa`, `lone-normal`, `slope`, or `all`.
+    pub const NAMES: [&'static str; 5] = ["size", "kappa", "lone-normal", "slope", "all"];
+
+    /// The fixes named in `names` (any of [`Fixes::NAMES`]); molaR's behaviour elsewhere.
+    ///
+    /// # Errors
+    /// A message for an unknown name.
+    pub fn named(names: &[String]) -> Result<Fixes, String> {
+        if let Some(bad) = names.iter().find(|n| !Self::NAMES.contains(&n.as_str())) {
+            return Err(format!("{bad:?}: expected {}", Self::NAMES.join(", ")));
+        }
+        let on = |name: &str| names.iter().any(|n| n == name || n == "all");
+        Ok(Fixes {
+            size: if on("size") {
+                SizeRule::Centroid
+            } else {
+                SizeRule::Molar
+            },
+            kappa: if on("kappa") {
+                KappaRule::ThreeEdges
+            } else {
+                KappaRule::Molar
+            },
+            lone_normal: if on("lone-normal") {
+                LoneVertexNormal::Face
+            } else {
+                LoneVertexNormal::Zero
+            },
+            slope: if on("slope") {
+                SlopeRounding::Exact
+            } else {
+                SlopeRounding::Degrees
+            },
+        })
+    }
+}
+
+impl std::str::FromStr for BoundaryDiscard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "vertex" => Ok(BoundaryDiscard::Vertex),
+            "leg" => Ok(BoundaryDiscard::Leg),
+            "none" => Ok(BoundaryDiscard::None),
+            _ => Err(format!("{s:?}: expected vertex, leg or none")),
+        }
+    }
+}
+
+impl std::str::FromStr for OutlierScope {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "c" => Ok(OutlierScope::Combined),
+            "s" => Ok(OutlierScope::Split),
+            _ => Err(format!("{s:?}: expected c or s")),
+        }
+    }
+}
+
 /// The parameters of every measure, defaulting as molaR 6.0's code does.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {

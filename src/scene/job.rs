@@ -273,11 +273,7 @@ impl JobSpec {
     pub fn resolve(self, base: &Path) -> Result<Job, SegmentError> {
         let method = self.method()?;
         method.validate()?;
-        let mesh = if self.mesh == SYNTHETIC_MOLAR {
-            MeshSource::Molar
-        } else {
-            MeshSource::File(base.join(&self.mesh))
-        };
+        let mesh = MeshSource::resolve(&self.mesh, base);
         Ok(Job {
             spec: self,
             method,
@@ -287,12 +283,7 @@ impl JobSpec {
 
     /// The stem output files are named after.
     pub fn mesh_stem(&self) -> String {
-        if self.mesh == SYNTHETIC_MOLAR {
-            return "synthetic-molar".into();
-        }
-        Path::new(&self.mesh)
-            .file_stem()
-            .map_or_else(|| "mesh".into(), |s| s.to_string_lossy().into_owned())
+        mesh_stem(&self.mesh)
     }
 }
 
@@ -303,6 +294,35 @@ pub enum MeshSource {
     Molar,
     /// A mesh file (resolved against the scene's folder).
     File(PathBuf),
+}
+
+impl MeshSource {
+    /// The source a job's `mesh` field names, a file resolved against `base`.
+    pub fn resolve(mesh: &str, base: &Path) -> MeshSource {
+        if mesh == SYNTHETIC_MOLAR {
+            MeshSource::Molar
+        } else {
+            MeshSource::File(base.join(mesh))
+        }
+    }
+
+    /// The mesh file, `None` for the synthetic molar.
+    pub fn path(&self) -> Option<&Path> {
+        match self {
+            MeshSource::Molar => None,
+            MeshSource::File(p) => Some(p),
+        }
+    }
+}
+
+/// The stem output files of a job on `mesh` (its `mesh` field) are named after.
+pub fn mesh_stem(mesh: &str) -> String {
+    if mesh == SYNTHETIC_MOLAR {
+        return "synthetic-molar".into();
+    }
+    Path::new(mesh)
+        .file_stem()
+        .map_or_else(|| "mesh".into(), |s| s.to_string_lossy().into_owned())
 }
 
 /// A checked job: its spec as written, the method built from it, and its mesh.
@@ -331,10 +351,7 @@ impl Job {
 
     /// The mesh file, `None` for the synthetic molar.
     pub fn mesh_path(&self) -> Option<&Path> {
-        match &self.mesh {
-            MeshSource::Molar => None,
-            MeshSource::File(p) => Some(p),
-        }
+        self.mesh.path()
     }
 
     /// The output tag (see the module docs).

@@ -15,11 +15,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::job::{Finite, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR, SegmentCount};
-use crate::measure::{
-    BoundaryDiscard, KappaRule, LoneVertexNormal, MeasureName, OutlierScope, Params, PatchRule,
-    SizeRule, SlopeRounding,
-};
+use super::job::{Finite, JobSpec, MeshSource, MethodName, SegmentCount};
+use crate::measure::{BoundaryDiscard, Fixes, MeasureName, OutlierScope, Params, PatchRule};
 use crate::segment::Distance;
 use crate::segment::bottom_up::Score;
 use crate::segment::lloyd::{Centre, Init};
@@ -62,29 +59,17 @@ impl MeasureJobSpec {
     /// A message naming the field that is unknown or out of range.
     pub fn params(&self) -> Result<Params, String> {
         let d = Params::default();
-        let boundary = match self.boundary_discard.as_deref() {
-            None | Some("vertex") => BoundaryDiscard::Vertex,
-            Some("leg") => BoundaryDiscard::Leg,
-            Some("none") => BoundaryDiscard::None,
-            Some(other) => {
-                return Err(format!(
-                    "boundary_discard {other:?}: expected vertex, leg or none"
-                ));
-            }
-        };
-        let scope = match self.oex.as_deref() {
-            None | Some("c") => OutlierScope::Combined,
-            Some("s") => OutlierScope::Split,
-            Some(other) => return Err(format!("oex {other:?}: expected c or s")),
-        };
-        for f in &self.fix {
-            if !["size", "kappa", "lone-normal", "slope", "all"].contains(&f.as_str()) {
-                return Err(format!(
-                    "fix {f:?}: expected size, kappa, lone-normal, slope or all"
-                ));
-            }
-        }
-        let fix = |name: &str| self.fix.iter().any(|f| f == name || f == "all");
+        let boundary = self
+            .boundary_discard
+            .as_deref()
+            .map_or(Ok(d.boundary), str::parse::<BoundaryDiscard>)
+            .map_err(|e| format!("boundary_discard {e}"))?;
+        let scope = self
+            .oex
+            .as_deref()
+            .map_or(Ok(d.scope), str::parse::<OutlierScope>)
+            .map_err(|e| format!("oex {e}"))?;
+        let fixes = Fixes::named(&self.fix).map_err(|e| format!("fix {e}"))?;
         let or = |v: Option<Finite>, default: f64| v.map_or(default, |f| f.0);
         let params = Params {
             outliers: or(self.outliers, d.outliers),
@@ -100,28 +85,7 @@ impl MeasureJobSpec {
             steps: self.steps.unwrap_or(d.steps),
             step_size: or(self.step_size, d.step_size),
             arc_range: d.arc_range,
-            fixes: crate::measure::Fixes {
-                size: if fix("size") {
-                    SizeRule::Centroid
-                } else {
-                    SizeRule::Molar
-                },
-                kappa: if fix("kappa") {
-                    KappaRule::ThreeEdges
-                } else {
-                    KappaRule::Molar
-                },
-                lone_normal: if fix("lone-normal") {
-                    LoneVertexNormal::Face
-                } else {
-                    LoneVertexNormal::Zero
-                },
-                slope: if fix("slope") {
-                    SlopeRounding::Exact
-                } else {
-                    SlopeRounding::Degrees
-                },
-            },
+            fixes,
         };
         params.validate()?;
         Ok(params)
@@ -141,11 +105,7 @@ impl MeasureJobSpec {
                 .filter(|m| self.measure.contains(m))
                 .collect()
         };
-        let mesh = if self.mesh == SYNTHETIC_MOLAR {
-            MeshSource::Molar
-        } else {
-            MeshSource::File(base.join(&self.mesh))
-        };
+        let mesh = MeshSource::resolve(&self.mesh, base);
         Ok(MeasureJob {
             spec: self,
             params,
@@ -187,20 +147,12 @@ impl MeasureJob {
 
     /// The mesh file, `None` for the synthetic molar.
     pub fn mesh_path(&self) -> Option<&Path> {
-        match &self.mesh {
-            MeshSource::Molar => None,
-            MeshSource::File(p) => Some(p),
-        }
+        self.mesh.path()
     }
 
     /// The stem of the output file name.
     pub fn mesh_stem(&self) -> String {
-        if self.spec.mesh == SYNTHETIC_MOLAR {
-            return "synthetic-molar".into();
-        }
-        Path::new(&self.spec.mesh)
-            .file_stem()
-            .map_or_else(|| "mesh".into(), |s| s.to_string_lossy().into_owned())
+        super::job::mesh_stem(&self.spec.mesh)
     }
 }
 

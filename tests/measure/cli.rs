@@ -7,6 +7,7 @@ use glam::DVec3;
 use nimbus::mesh::shapes::{grid, icosphere};
 use nimbus::mesh::{Mesh, PlyWriteOptions, load_mesh, write_ply};
 
+use crate::segment::cli::SCENE_HEAD;
 use crate::util::{decode_png, run, stderr, write};
 
 /// A bumpy open height field, cusps up, its grid jittered (molaR's duplicate filter wipes out
@@ -297,23 +298,6 @@ fn maps_render_png_with_legend_and_write_a_coloured_ply() {
     let header = std::fs::read(&out).unwrap();
     assert!(text(&header[..400]).contains("property uchar red"));
 }
-
-const SCENE_HEAD: &str = r#"
-[canvas]
-size = [32, 16]
-
-[render]
-points = 1000
-
-[[curves]]
-name = "c"
-
-[[curves.keyframes]]
-time = 0.0
-p0 = [-1.0, 0.0]
-p1 = [0.0, 1.0]
-p2 = [1.0, 0.0]
-"#;
 
 #[test]
 fn scene_measure_jobs_write_json_beside_segmentations() {

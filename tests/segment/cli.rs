@@ -212,7 +212,8 @@ fn eval_prints_the_metrics_as_json() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
 }
 
-const SCENE_HEAD: &str = r#"
+/// A small TOML scene for job tests (shared with the measure tests).
+pub(crate) const SCENE_HEAD: &str = r#"
 [canvas]
 size = [64, 32]
 

@@ -3,7 +3,7 @@
 //! the `segment`/`eval` commands, scene jobs, and runs on the shared real data.
 
 mod algorithms;
-mod cli;
+pub(crate) mod cli;
 mod curvature;
 mod data;
 mod metrics;
