@@ -368,3 +368,69 @@ fn crossing(w: &HullArc, j: &HullArc) -> Option<((f64, f64), (f64, f64))> {
     let b = relative(j.axis, -towards);
     Some(((a - th1, a + th1), (b - th2, b + th2)))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A regular 12-gon of radius 10 around jittered interior points.
+    fn polygon_with_interior() -> Vec<DVec2> {
+        let mut p: Vec<DVec2> = (0..12)
+            .map(|i| {
+                let a = f64::from(i) * std::f64::consts::TAU / 12.0 + 0.1;
+                DVec2::new(10.0 * a.cos(), 10.0 * a.sin())
+            })
+            .collect();
+        for (x, y) in [
+            (0.3, 0.2),
+            (-2.1, 1.7),
+            (3.3, -2.9),
+            (-1.2, -4.1),
+            (4.4, 3.9),
+        ] {
+            p.push(DVec2::new(x, y));
+        }
+        p
+    }
+
+    #[test]
+    fn a_large_alpha_gives_the_convex_hull_as_one_loop() {
+        let p = polygon_with_interior();
+        let arcs = hull_arcs(&p, 1e4).unwrap();
+        assert_eq!(arcs.len(), 12);
+        let mut starts: Vec<usize> = arcs.iter().map(|a| a.end1).collect();
+        starts.sort_unstable();
+        assert_eq!(
+            starts,
+            (0..12).collect::<Vec<_>>(),
+            "each hull vertex starts one arc"
+        );
+        for a in &arcs {
+            assert!(a.end1 < 12 && a.end2 < 12);
+            // Neighbours on the polygon, all arcs turning the same way round the loop.
+            assert_eq!(
+                (a.end1 + 12 - a.end2) % 12,
+                (arcs[0].end1 + 12 - arcs[0].end2) % 12
+            );
+            assert!(matches!((a.end1 + 12 - a.end2) % 12, 1 | 11), "{a:?}");
+            assert!((a.radius - 1e4).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn an_alpha_below_the_spacing_isolates_points_and_fails_as_molar_does() {
+        let p = polygon_with_interior();
+        assert!(matches!(
+            hull_arcs(&p, 0.01),
+            Err(HullError::AdjustAlpha(_))
+        ));
+    }
+
+    #[test]
+    fn collinear_points_have_no_hull() {
+        let p: Vec<DVec2> = (0..5)
+            .map(|i| DVec2::new(f64::from(i), 2.0 * f64::from(i)))
+            .collect();
+        assert_eq!(hull_arcs(&p, 1.0), Err(HullError::Degenerate));
+    }
+}
