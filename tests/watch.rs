@@ -334,6 +334,35 @@ fn a_mesh_named_by_a_job_is_watched_and_jobs_rerun_only_when_their_inputs_change
 }
 
 #[test]
+fn measure_jobs_rerun_when_their_mesh_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = "OFF\n8 12 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
+    let mesh = write(dir.path(), "cube.off", cube);
+    let job = "\n    jobs: [(mesh: \"cube.off\", measure: [\"dne\", \"slope\"])],";
+    let text = |seed: u32| {
+        scene_text(seed, 20_000).replace("\n    curves:", &format!("{job}\n    curves:"))
+    };
+    let scene = write(dir.path(), "measure.ron", &text(1));
+    let out = dir.path().join("out");
+    let w = Watch::start(&scene, &out, &[]);
+    let json = out.join("cube.measure.json");
+    w.wait("the first run of the measure job", |w| {
+        w.log().contains("1 job re-run") && json.is_file()
+    });
+    let first = std::fs::read_to_string(&json).unwrap();
+    assert!(first.contains("\"slope\""), "{first}");
+    save_by_rename(&scene, &text(2));
+    w.wait("the unchanged job", |w| {
+        w.log().contains("0 jobs re-run, 1 unchanged")
+    });
+    std::fs::write(&mesh, cube.replace("1 1 1\n", "1 1 1.5\n")).unwrap();
+    w.wait("the measures of the changed mesh", |_| {
+        std::fs::read_to_string(&json).is_ok_and(|t| t != first)
+    });
+    w.interrupt();
+}
+
+#[test]
 fn the_polling_watcher_sees_saves_too() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write(dir.path(), "poll.ron", &scene_text(1, 20_000));

@@ -25,8 +25,9 @@ pub use slope::{Slope, SlopeRounding};
 pub use surface::{BoundaryDiscard, SizeRule, Surface};
 
 /// The six measures, in their JSON and CSV order.
+// Read from a string (not a RON identifier), so scene files write the names alike in RON and TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "lowercase", try_from = "String")]
 pub enum MeasureName {
     /// Dirichlet normal energy.
     Dne,
@@ -75,6 +76,13 @@ impl std::str::FromStr for MeasureName {
             .ok_or_else(|| {
                 format!("unknown measure '{s}' (expected dne, rfi, opc, opcr, slope or arc)")
             })
+    }
+}
+
+impl TryFrom<String> for MeasureName {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
     }
 }
 
