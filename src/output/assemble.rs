@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use super::gif::{GifFrame, GifPixels, GifSpec, gif_delays, write_gif};
-use crate::{Error, Result};
+use crate::{Error, Result, Setting};
 
 /// Frame files found in a directory: stem -> (index -> path).
 fn frame_files(dir: &Path) -> Result<BTreeMap<String, BTreeMap<usize, PathBuf>>> {
@@ -46,7 +46,10 @@ fn frame_files(dir: &Path) -> Result<BTreeMap<String, BTreeMap<usize, PathBuf>>>
 /// indices, or frames of different sizes; [`Error::Read`] for unreadable files.
 pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Result<usize> {
     if !(fps.is_finite() && fps > 0.0) {
-        return Err(Error::Usage(format!("--fps must be positive, got {fps}")));
+        return Err(Error::Option {
+            option: Setting::Fps,
+            message: format!("must be positive, got {fps}"),
+        });
     }
     let mut found = frame_files(dir)?;
     let (stem, frames) = match stem {
@@ -55,11 +58,14 @@ pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Res
         None if found.is_empty() => (String::new(), BTreeMap::new()),
         None => {
             let stems: Vec<&str> = found.keys().map(String::as_str).collect();
-            return Err(Error::Usage(format!(
-                "{} holds frames of several scenes ({}); choose one with --stem",
-                dir.display(),
-                stems.join(", ")
-            )));
+            return Err(Error::Option {
+                option: Setting::Stem,
+                message: format!(
+                    "is needed: {} holds frames of several scenes ({})",
+                    dir.display(),
+                    stems.join(", ")
+                ),
+            });
         }
     };
     if frames.is_empty() {
@@ -78,33 +84,10 @@ pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Res
             )));
         }
     }
-    let decode = |p: &Path| {
-        image::open(p).map_err(|e| Error::Read {
-            path: p.to_path_buf(),
-            source: std::io::Error::other(e.to_string()),
-        })
-    };
     let probe = decode(frames.values().next().expect("non-empty"))?;
     let (w, h) = (probe.width(), probe.height());
     let grey = probe.color().channel_count() < 3;
-    // One palette for every frame when the colours allow it.
-    let mut colours: Vec<[u8; 3]> = Vec::new();
-    if grey {
-        colours = (0..=255u8).map(|v| [v, v, v]).collect();
-    } else {
-        let mut seen = std::collections::BTreeSet::new();
-        'all: for p in frames.values() {
-            for px in decode(p)?.into_rgb8().pixels() {
-                seen.insert(px.0);
-                if seen.len() > 256 {
-                    break 'all;
-                }
-            }
-        }
-        if seen.len() <= 256 {
-            colours = seen.into_iter().collect();
-        }
-    }
+    let colours = shared_palette(&frames, grey)?;
     let index: std::collections::HashMap<[u8; 3], u8> = colours
         .iter()
         .enumerate()
@@ -142,4 +125,30 @@ pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Res
         rgb_speed: 10,
     };
     write_gif(out, &spec, pixels)
+}
+
+/// An image file, decoded.
+fn decode(p: &Path) -> Result<image::DynamicImage> {
+    image::open(p).map_err(|e| Error::Read {
+        path: p.to_path_buf(),
+        source: std::io::Error::other(e.to_string()),
+    })
+}
+
+/// One palette for every frame when the colours allow it: the 256 greys for grey frames, the
+/// colours of all frames when there are at most 256; empty otherwise (each frame quantized).
+fn shared_palette(frames: &BTreeMap<usize, PathBuf>, grey: bool) -> Result<Vec<[u8; 3]>> {
+    if grey {
+        return Ok((0..=255u8).map(|v| [v, v, v]).collect());
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for p in frames.values() {
+        for px in decode(p)?.into_rgb8().pixels() {
+            seen.insert(px.0);
+            if seen.len() > 256 {
+                return Ok(Vec::new());
+            }
+        }
+    }
+    Ok(seen.into_iter().collect())
 }

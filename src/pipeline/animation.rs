@@ -12,7 +12,7 @@ use crate::geom::CurveSpec;
 use crate::output::PngCompression;
 use crate::render::{FrameSettings, FrameStats, Histogram, chaos_pass, compose};
 use crate::scene::Scene;
-use crate::{Error, Result};
+use crate::{Error, Result, Setting};
 
 /// What a render wrote and what it cost.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -99,16 +99,18 @@ pub fn render_animation(
     let mut indices = selection.indices(scene.frame_count())?;
     if let Some(shard) = out.shard {
         if out.gif {
-            return Err(Error::Usage(
-                "--shard renders part of the frames: build the GIF with `nimbus assemble`".into(),
-            ));
+            return Err(Error::Option {
+                option: Setting::Shard,
+                message: "renders part of the frames: build the GIF with `nimbus assemble`".into(),
+            });
         }
         indices = shard_range(indices, shard);
     }
     if out.resume && out.gif {
-        return Err(Error::Usage(
-            "--resume skips frames a GIF would need: build the GIF with `nimbus assemble`".into(),
-        ));
+        return Err(Error::Option {
+            option: Setting::Resume,
+            message: "skips frames a GIF would need: build the GIF with `nimbus assemble`".into(),
+        });
     }
     crate::render::check_memory(settings)?;
     check_disk(settings, indices.len(), out)?;
@@ -158,7 +160,7 @@ pub fn render_animation(
         drop(tx);
         let encoded = encoder
             .join()
-            .unwrap_or_else(|_| Err(Error::Usage("the encoder thread panicked".into())));
+            .unwrap_or_else(|_| Err(Error::Internal("the encoder thread panicked".into())));
         let chaos = rendered?;
         let mut report = encoded?;
         report.chaos = chaos;
@@ -184,15 +186,12 @@ fn chaos_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<Chaosed> {
-    let (curves, ifs, warnings) = super::frame_ifs(scene, i)?;
-    for w in &warnings {
-        reporter.warn(w);
-    }
-    let (hist, stats) = chaos_pass(&ifs, settings, i as u64, reporter)?;
+    let g = super::reported_frame_ifs(scene, i, reporter)?;
+    let (hist, stats) = chaos_pass(&g.ifs, settings, i as u64, reporter)?;
     Ok(Chaosed {
         index: i,
         hist,
-        curves,
+        curves: g.curves,
         stats,
     })
 }
@@ -261,13 +260,10 @@ fn encode_frames(
     mut sink: FrameSink<'_>,
     reporter: &dyn Reporter,
 ) -> Result<RenderReport> {
-    use crate::output::manifest::sha256_hex;
     let out = sink.out;
     let mut report = RenderReport::default();
     let mut gif: Option<crate::output::GifSequence> = None;
-    let mut last_save = Instant::now();
-    let mut save_cost = Duration::ZERO;
-    let mut unsaved = false;
+    let mut pacer = SavePacer::new();
     for (n, frame) in rx.into_iter().enumerate() {
         let Chaosed {
             index: i,
@@ -285,47 +281,11 @@ fn encode_frames(
         let name = crate::output::frame_file_name(sink.stem, i);
         let path = out.dir.join(&name);
         if out.png {
-            let mut bytes = Vec::new();
-            crate::output::encode_png(
-                &mut bytes,
-                &path,
-                &image.data,
-                image.width,
-                image.height,
-                image.channels,
-                out.compression,
-            )?;
-            crate::files::write_file_atomic(&path, &bytes)?;
-            sink.manifest
-                .record(&name, sink.keys[&i].clone(), sha256_hex(&bytes));
-            unsaved = true;
-            // Saving costs at most about 5 % of the time between saves, so a killed render
-            // loses the records of only its last few frames, however long the manifest grows.
-            if last_save.elapsed() > save_cost * 20 {
-                let t = Instant::now();
-                sink.manifest.save(sink.manifest_path)?;
-                save_cost = t.elapsed();
-                last_save = Instant::now();
-                unsaved = false;
-            }
+            write_png_frame(&mut sink, &mut pacer, &name, &path, &image, i)?;
         }
         if out.gif {
-            if gif.is_none() {
-                let palette = image
-                    .indexed
-                    .as_ref()
-                    .map(|ix| ix.palette.clone())
-                    .unwrap_or_default();
-                gif = Some(crate::output::GifSequence::create(
-                    sink.gif_path,
-                    image.width,
-                    image.height,
-                    &palette,
-                )?);
-            }
-            if let Some(g) = gif.as_mut() {
-                g.add(&image, sink.delays.get(n).copied().unwrap_or(2))?;
-            }
+            let delay = sink.delays.get(n).copied().unwrap_or(2);
+            add_gif_frame(&mut gif, sink.gif_path, &image, delay)?;
         }
         report.encode += t.elapsed();
         reporter.frame_done(i, &path, &stats);
@@ -333,7 +293,7 @@ fn encode_frames(
             report.frames.push(path);
         }
     }
-    if unsaved {
+    if pacer.unsaved {
         sink.manifest.save(sink.manifest_path)?;
     }
     if let Some(g) = gif {
@@ -343,6 +303,84 @@ fn encode_frames(
         report.gif = Some(sink.gif_path.to_path_buf());
     }
     Ok(report)
+}
+
+/// When to save the manifest: saving costs at most about 5 % of the time between saves, so a
+/// killed render loses the records of only its last few frames, however long the manifest
+/// grows.
+struct SavePacer {
+    last_save: Instant,
+    save_cost: Duration,
+    unsaved: bool,
+}
+
+impl SavePacer {
+    fn new() -> Self {
+        SavePacer {
+            last_save: Instant::now(),
+            save_cost: Duration::ZERO,
+            unsaved: false,
+        }
+    }
+}
+
+/// Writes frame `i`'s PNG, records it in the manifest and saves the manifest when it is due.
+fn write_png_frame(
+    sink: &mut FrameSink<'_>,
+    pacer: &mut SavePacer,
+    name: &str,
+    path: &Path,
+    image: &crate::pixmap::Image,
+    i: usize,
+) -> Result<()> {
+    let mut bytes = Vec::new();
+    crate::output::encode_png(
+        &mut bytes,
+        path,
+        &image.data,
+        image.width,
+        image.height,
+        image.channels,
+        sink.out.compression,
+    )?;
+    crate::files::write_file_atomic(path, &bytes)?;
+    let hash = crate::output::manifest::sha256_hex(&bytes);
+    sink.manifest.record(name, sink.keys[&i].clone(), hash);
+    pacer.unsaved = true;
+    if pacer.last_save.elapsed() > pacer.save_cost * 20 {
+        let t = Instant::now();
+        sink.manifest.save(sink.manifest_path)?;
+        pacer.save_cost = t.elapsed();
+        pacer.last_save = Instant::now();
+        pacer.unsaved = false;
+    }
+    Ok(())
+}
+
+/// Adds a frame to the GIF, creating it (with the first frame's palette) on the first frame.
+fn add_gif_frame(
+    gif: &mut Option<crate::output::GifSequence>,
+    gif_path: &Path,
+    image: &crate::pixmap::Image,
+    delay: u16,
+) -> Result<()> {
+    if gif.is_none() {
+        let palette = image
+            .indexed
+            .as_ref()
+            .map(|ix| ix.palette.clone())
+            .unwrap_or_default();
+        *gif = Some(crate::output::GifSequence::create(
+            gif_path,
+            image.width,
+            image.height,
+            &palette,
+        )?);
+    }
+    if let Some(g) = gif.as_mut() {
+        g.add(image, delay)?;
+    }
+    Ok(())
 }
 
 /// Removes nimbus temporary files that a killed render left in `dir` (a process killed with

@@ -3,8 +3,9 @@
 use serde::Serialize;
 
 use super::frames::frame_ifs;
+use super::warnings::WarningLog;
 use crate::Result;
-use crate::render::human_bytes;
+use crate::render::{histogram_memory, human_bytes};
 use crate::scene::Scene;
 
 /// A validated scene's vital numbers.
@@ -34,7 +35,8 @@ pub struct Summary {
     pub total_points: u64,
     /// Histogram memory per frame at the machine's thread count.
     pub histogram_memory: String,
-    /// Warnings collected over every frame (clamped u, least-squares maps).
+    /// Warnings over every frame (clamped u, least-squares maps), one per kind and curve with
+    /// the time range it covers.
     pub warnings: Vec<String>,
 }
 
@@ -54,20 +56,16 @@ pub struct CurveSummary {
 /// # Errors
 /// The first frame whose IFS cannot be built or diverges, naming its time and curves.
 pub fn summarize(scene: &Scene) -> Result<Summary> {
-    let mut warnings: Vec<String> = Vec::new();
+    let mut warnings = WarningLog::default();
     for i in 0..scene.frame_count() {
-        let (_, _, w) = frame_ifs(scene, i)?;
-        for w in w {
-            if !warnings.contains(&w) {
-                warnings.push(w);
-            }
+        for w in frame_ifs(scene, i)?.warnings {
+            warnings.add(&w);
         }
     }
     let frames = scene.frame_count();
     let c = &scene.canvas();
-    let ss = u64::from(c.supersample);
-    let threads = super::default_threads() as u64;
-    let px = u64::from(c.width) * u64::from(c.height) * ss * ss;
+    // The figure the memory budget checks: the cloud panel only, at this machine's threads.
+    let settings = super::frame_settings(scene, &super::Overrides::default())?;
     Ok(Summary {
         path: scene.path().display().to_string(),
         frames,
@@ -88,7 +86,7 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
         supersample: c.supersample,
         points_per_frame: scene.render().points,
         total_points: scene.render().points.saturating_mul(frames as u64),
-        histogram_memory: human_bytes(px * 4 * (threads + 1)),
-        warnings,
+        histogram_memory: human_bytes(histogram_memory(&settings)),
+        warnings: warnings.lines(),
     })
 }

@@ -11,7 +11,7 @@ use crate::pixmap::Image;
 use crate::render::{FrameSettings, FrameStats, Progress, render_frame};
 use crate::scene::Scene;
 use crate::style::Layout;
-use crate::{Error, Result};
+use crate::{Error, Result, Setting};
 
 mod animation;
 mod check;
@@ -21,14 +21,16 @@ mod jobs;
 pub mod measure;
 mod storyboard;
 mod turntable;
+mod warnings;
 
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
 pub use check::{CurveSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
-pub use frames::{curves_at, frame_ifs, resolve_view};
+pub use frames::{FrameGeometry, curves_at, frame_ifs, resolve_view};
 pub use jobs::{JobReport, load_job_mesh, run_job, run_jobs};
 pub use storyboard::render_storyboard;
 pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
+pub use warnings::{Warning, WarningKind, WarningLog};
 
 /// Which frames of an animation to render.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -51,10 +53,9 @@ impl FrameSelection {
     /// # Errors
     /// [`Error::Usage`] for anything else or an empty range.
     pub fn parse(s: &str) -> Result<FrameSelection> {
-        let bad = || {
-            Error::Usage(format!(
-                "--frames expects A..B, A..=B, A.. or N (0-based frame indices), got `{s}`"
-            ))
+        let bad = || Error::Option {
+            option: Setting::Frames,
+            message: format!("expects A..B, A..=B, A.. or N (0-based frame indices), got `{s}`"),
         };
         let num = |t: &str| t.trim().parse::<usize>().map_err(|_| bad());
         let (start, end) = if let Some((a, b)) = s.split_once("..=") {
@@ -73,7 +74,10 @@ impl FrameSelection {
             (n, n + 1)
         };
         if start >= end {
-            return Err(Error::Usage(format!("--frames {s} selects no frame")));
+            return Err(Error::Option {
+                option: Setting::Frames,
+                message: format!("{s} selects no frame"),
+            });
         }
         Ok(FrameSelection::Range { start, end })
     }
@@ -139,7 +143,10 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         .size
         .unwrap_or((scene.canvas().width, scene.canvas().height));
     if width == 0 || height == 0 {
-        return Err(Error::Usage(format!("--size {width}x{height} is empty")));
+        return Err(Error::Option {
+            option: Setting::Size,
+            message: format!("{width}x{height} is empty"),
+        });
     }
     let layout = o.layout.unwrap_or(scene.canvas().layout);
     let view = resolve_view(scene, width, height, layout)?;
@@ -162,8 +169,9 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
 
 /// Receives what a render does, for a progress bar or a log.
 pub trait Reporter: Progress {
-    /// A warning about the scene (printed once per distinct text by the caller's choice).
-    fn warn(&self, _message: &str) {}
+    /// A warning about a frame (a long render repeats it for many frames: see
+    /// [`WarningLog`] to report each (kind, curve) once).
+    fn warn(&self, _warning: &Warning) {}
     /// A frame was written.
     fn frame_done(&self, _index: usize, _path: &Path, _stats: &FrameStats) {}
 }
@@ -184,11 +192,17 @@ pub fn render_scene_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<(Image, FrameStats)> {
-    let (curves, ifs, warnings) = frame_ifs(scene, i)?;
-    for w in &warnings {
+    let g = reported_frame_ifs(scene, i, reporter)?;
+    render_frame(&g.curves, &g.ifs, settings, i as u64, reporter)
+}
+
+/// [`frame_ifs`], its warnings handed to `reporter`.
+fn reported_frame_ifs(scene: &Scene, i: usize, reporter: &dyn Reporter) -> Result<FrameGeometry> {
+    let g = frame_ifs(scene, i)?;
+    for w in &g.warnings {
         reporter.warn(w);
     }
-    render_frame(&curves, &ifs, settings, i as u64, reporter)
+    Ok(g)
 }
 
 #[cfg(test)]
@@ -218,6 +232,23 @@ mod tests {
         for bad in ["0/3", "4/3", "1/0", "x", "1-2"] {
             assert!(parse_shard(bad).is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn option_errors_name_the_option_not_a_flag() {
+        let e = FrameSelection::parse("5..2").unwrap_err();
+        assert!(matches!(
+            e,
+            Error::Option {
+                option: crate::Setting::Frames,
+                ..
+            }
+        ));
+        assert_eq!(e.to_string(), "frames 5..2 selects no frame");
+        assert_eq!(e.exit_code(), 2);
+        let e = parse_shard("4/3").unwrap_err();
+        assert!(!e.to_string().contains("--"), "{e}");
+        assert_eq!(Error::Internal("x".into()).exit_code(), 1);
     }
 
     #[test]

@@ -6,9 +6,10 @@ mod diagnostic;
 pub mod job;
 pub mod measure_job;
 mod raw;
+mod tracks;
 mod validate;
 
-pub use diagnostic::{SceneError, line_col, suggest};
+pub use diagnostic::{SceneError, line_col};
 pub use job::{Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR, SegmentCount};
 pub use measure_job::{JobEntry, MeasureJob, MeasureJobSpec};
 pub use raw::{MAX_SIDE, ToneKind};

@@ -4,14 +4,13 @@
 use glam::DVec2;
 use serde::Deserialize;
 
-use super::diagnostic::{suggest, with_hint};
 use crate::style::{Layout, Rgb};
 use crate::timeline::Ease;
 
 /// A finite point: `(x, y)` in RON, `[x, y]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "(f64, f64)")]
-pub struct Point(pub DVec2);
+pub(super) struct Point(pub DVec2);
 
 impl TryFrom<(f64, f64)> for Point {
     type Error = String;
@@ -29,7 +28,7 @@ impl TryFrom<(f64, f64)> for Point {
 /// Three control points: `[(x, y), (x, y), (x, y)]` in RON, `[[x, y], ...]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "Vec<Point>")]
-pub struct Control(pub [DVec2; 3]);
+pub(super) struct Control(pub [DVec2; 3]);
 
 impl TryFrom<Vec<Point>> for Control {
     type Error = String;
@@ -50,7 +49,7 @@ macro_rules! checked_f64 {
         $(#[$doc])*
         #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
         #[serde(try_from = "f64")]
-        pub struct $name(pub f64);
+        pub(super) struct $name(pub(super) f64);
 
         impl TryFrom<f64> for $name {
             type Error = String;
@@ -83,66 +82,23 @@ checked_f64!(
     Unit, |v| (0.0..=1.0).contains(&v), "must lie in [0, 1]"
 );
 
-/// Defines a string-valued enum parsed case-sensitively from a fixed list of names, with a
-/// "did you mean" for typos.
-macro_rules! named {
-    ($(#[$doc:meta])* $name:ident => $target:ty, $what:literal, { $($text:literal => $value:expr),+ $(,)? }) => {
-        $(#[$doc])*
-        #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-        #[serde(try_from = "String")]
-        pub struct $name(pub $target);
-
-        impl $name {
-            /// The accepted names.
-            pub const NAMES: &'static [&'static str] = &[$($text),+];
-        }
-
-        impl TryFrom<String> for $name {
-            type Error = String;
-            fn try_from(s: String) -> Result<Self, String> {
-                match s.as_str() {
-                    $($text => Ok($name($value)),)+
-                    _ => Err(with_hint(
-                        format!(concat!("unknown ", $what, " `{}`, expected one of {}"), s,
-                            Self::NAMES.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")),
-                        suggest(&s, Self::NAMES.iter().copied()),
-                    )),
-                }
-            }
-        }
-    };
-}
-
-named!(
-    /// `"cloud"` or `"side-by-side"`.
-    LayoutName => Layout, "layout", { "cloud" => Layout::Cloud, "side-by-side" => Layout::SideBySide }
-);
-named!(
-    /// `"points"`, `"density"` or `"log"`.
-    ToneName => ToneKind, "tone map", { "points" => ToneKind::Points, "density" => ToneKind::Density, "log" => ToneKind::Log }
-);
-named!(
-    /// An interpolation mode name.
-    EaseName => Ease, "interpolation", {
-        "step" => Ease::Step, "linear" => Ease::Linear, "ease-in-out" => Ease::EaseInOut, "smooth" => Ease::Smooth
+crate::names::named_enum!(
+    /// Which tone map a scene names (its parameters are separate fields).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum ToneKind("tone map") {
+        /// Every hit pixel lit.
+        Points = "points",
+        /// Linear brightening from a dim floor.
+        Density = "density",
+        /// Log density.
+        Log = "log",
     }
 );
-
-/// Which tone map a scene names (its parameters are separate fields).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ToneKind {
-    /// Every hit pixel lit.
-    Points,
-    /// Linear brightening from a dim floor.
-    Density,
-    /// Log density.
-    Log,
-}
 
 /// `#rrggbb` or `#rgb`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "String")]
-pub struct Colour(pub Rgb);
+pub(super) struct Colour(pub Rgb);
 
 impl TryFrom<String> for Colour {
     type Error = String;
@@ -156,7 +112,7 @@ impl TryFrom<String> for Colour {
 /// Output size in pixels, each side 1..=16384: `(w, h)` in RON, `[w, h]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "(u32, u32)")]
-pub struct Size(pub u32, pub u32);
+pub(super) struct Size(pub u32, pub u32);
 
 /// Largest accepted side of a canvas.
 pub const MAX_SIDE: u32 = 16_384;
@@ -177,7 +133,7 @@ impl TryFrom<(u32, u32)> for Size {
 /// Supersampling factor per axis, 1..=8.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "u32")]
-pub struct Supersample(pub u32);
+pub(super) struct Supersample(pub u32);
 
 impl TryFrom<u32> for Supersample {
     type Error = String;
@@ -193,7 +149,7 @@ impl TryFrom<u32> for Supersample {
 /// The whole scene file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(rename = "Scene", deny_unknown_fields)]
-pub struct RawScene {
+pub(super) struct RawScene {
     /// Output image.
     #[serde(default)]
     pub canvas: RawCanvas,
@@ -218,7 +174,7 @@ pub struct RawScene {
 /// `canvas`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCanvas {
+pub(super) struct RawCanvas {
     /// Output size in pixels.
     pub size: Option<Size>,
     /// Background colour.
@@ -228,14 +184,14 @@ pub struct RawCanvas {
     /// Supersampling factor.
     pub supersample: Option<Supersample>,
     /// Layout.
-    pub layout: Option<LayoutName>,
+    pub layout: Option<Layout>,
 }
 
 /// `view`: give `centre` + `width`, or `min` + `max`, or neither for a window fitted to the
 /// attractor (`margin` applies to that fit).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawView {
+pub(super) struct RawView {
     /// Window centre.
     #[serde(alias = "center")]
     pub centre: Option<Point>,
@@ -252,13 +208,13 @@ pub struct RawView {
 /// `render`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawRender {
+pub(super) struct RawRender {
     /// Chaos-game points per frame.
     pub points: Option<u64>,
     /// Random seed.
     pub seed: Option<u64>,
     /// Tone map name.
-    pub tone: Option<ToneName>,
+    pub tone: Option<ToneKind>,
     /// Log tone map: exposure.
     pub exposure: Option<Positive>,
     /// Log tone map: gamma.
@@ -274,7 +230,7 @@ pub struct RawRender {
 /// `timeline`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawTimeline {
+pub(super) struct RawTimeline {
     /// Frames per second.
     pub fps: Option<Positive>,
     /// Duration in seconds (default: the last keyframe's time).
@@ -284,7 +240,7 @@ pub struct RawTimeline {
 /// One curve.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCurve {
+pub(super) struct RawCurve {
     /// Unique name.
     pub name: String,
     /// Start as a copy of this curve (its state at its first keyframe).
@@ -299,7 +255,7 @@ pub struct RawCurve {
 /// One keyframe: a time and any of the curve's properties.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawKeyframe {
+pub(super) struct RawKeyframe {
     /// Time in seconds.
     pub time: NonNegative,
     /// P0.
@@ -313,5 +269,5 @@ pub struct RawKeyframe {
     /// Split parameter.
     pub u: Option<Split>,
     /// Interpolation from the previous keyframe into this one.
-    pub ease: Option<EaseName>,
+    pub ease: Option<Ease>,
 }
