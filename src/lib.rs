@@ -37,6 +37,7 @@ pub mod rng;
 pub mod style;
 
 pub mod geom;
+pub mod measure;
 pub mod mesh;
 pub mod timeline;
 

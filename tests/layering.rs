@@ -45,10 +45,11 @@ const SAME_LAYER: &[(&str, &str)] = &[
 /// import besides `error`).
 const RESTRICTED: &[(&str, &[&str])] = &[
     ("output", &["names", "files", "rng", "style", "pixmap"]),
+    // scene builds the parameters of segmentation and measure jobs when a scene is read.
     (
         "scene",
         &[
-            "names", "files", "rng", "style", "pixmap", "timeline", "geom", "segment",
+            "names", "files", "rng", "style", "pixmap", "timeline", "geom", "segment", "measure",
         ],
     ),
 ];

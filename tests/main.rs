@@ -6,6 +6,7 @@ mod cloud_core;
 mod errors;
 mod farm;
 mod layering;
+mod measure;
 mod mesh;
 mod render;
 mod robustness;

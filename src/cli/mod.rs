@@ -12,6 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::{Parser, Subcommand};
 
 mod info;
+mod measure;
 mod segment;
 mod view;
 
@@ -37,6 +38,8 @@ enum Command {
     Segment(segment::SegmentArgs),
     /// Score a segmentation against references with the Princeton benchmark's metrics.
     Eval(eval::EvalArgs),
+    /// Dental topography measures as molaR computes them (DNE, RFI, OPC, OPCR, slope, ARC).
+    Measure(measure::MeasureArgs),
 }
 
 /// Set by Ctrl-C; long renders poll it between chunks.
@@ -53,6 +56,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::View(args) => view::run(&args),
         Command::Segment(args) => segment::run(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Measure(args) => measure::run(&args),
     }
 }
 

@@ -18,6 +18,7 @@ mod check;
 mod farm;
 mod frames;
 mod jobs;
+pub mod measure;
 mod storyboard;
 mod turntable;
 mod warnings;

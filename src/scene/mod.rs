@@ -4,12 +4,14 @@
 
 mod diagnostic;
 pub mod job;
+pub mod measure_job;
 mod raw;
 mod tracks;
 mod validate;
 
 pub use diagnostic::{SceneError, line_col};
 pub use job::{Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR, SegmentCount};
+pub use measure_job::{JobEntry, MeasureJob, MeasureJobSpec};
 pub use raw::{MAX_SIDE, ToneKind};
 
 use std::path::{Path, PathBuf};
@@ -118,6 +120,7 @@ pub struct Scene {
     duration: f64,
     curves: Vec<CurveTrack>,
     jobs: Vec<Job>,
+    measure_jobs: Vec<MeasureJob>,
 }
 
 /// A scene's timing: frames per second and duration.
@@ -200,6 +203,7 @@ impl Scene {
             duration,
             curves,
             jobs: Vec::new(),
+            measure_jobs: Vec::new(),
         })
     }
 
@@ -241,6 +245,11 @@ impl Scene {
     /// The segmentation jobs, checked.
     pub fn jobs(&self) -> &[Job] {
         &self.jobs
+    }
+
+    /// The measure jobs, checked.
+    pub fn measure_jobs(&self) -> &[MeasureJob] {
+        &self.measure_jobs
     }
 
     /// The scene file's stem, which names its outputs.

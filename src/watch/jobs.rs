@@ -31,11 +31,7 @@ impl JobCache {
                 return Err(Error::Interrupted);
             }
             let params = serde_json::to_string(job.spec()).unwrap_or_default();
-            let mesh = job
-                .mesh_path()
-                .map(|p| std::fs::read(p).unwrap_or_default())
-                .unwrap_or_default();
-            let key = crate::output::manifest::sha256_hex(&[params.as_bytes(), &mesh].concat());
+            let key = input_key(&params, job.mesh_path());
             let id = job_id(job);
             if self.keys.get(&id) == Some(&key) {
                 unchanged += 1;
@@ -47,6 +43,21 @@ impl JobCache {
             if let Some(png) = outputs.find(|p| p.extension().is_some_and(|e| e == "png")) {
                 self.images.insert(id.clone(), png.clone());
             }
+            self.keys.insert(id, key);
+            run += 1;
+        }
+        for job in scene.measure_jobs() {
+            if stale() {
+                return Err(Error::Interrupted);
+            }
+            let key = input_key(&format!("{:?}", job.spec()), job.mesh_path());
+            let id = format!("{}|measure", job.spec().mesh);
+            if self.keys.get(&id) == Some(&key) {
+                unchanged += 1;
+                continue;
+            }
+            self.keys.remove(&id);
+            crate::pipeline::measure::run_measure_jobs(std::slice::from_ref(job), out_dir)?;
             self.keys.insert(id, key);
             run += 1;
         }
@@ -66,4 +77,12 @@ impl JobCache {
 /// A job's identity across saves: its mesh and its output tag.
 fn job_id(job: &crate::scene::Job) -> String {
     format!("{}|{}", job.spec().mesh, job.tag())
+}
+
+/// A hash of a job's parameters and its mesh file's bytes.
+fn input_key(params: &str, mesh: Option<&Path>) -> String {
+    let bytes = mesh
+        .map(|p| std::fs::read(p).unwrap_or_default())
+        .unwrap_or_default();
+    crate::output::manifest::sha256_hex(&[params.as_bytes(), &bytes].concat())
 }

@@ -276,11 +276,11 @@ fn refresh(
         let time = scene.frame_time(frame);
         g.reporter.preview(Stage::Full, frame, time, g.mine, &path);
     }
-    if !scene.jobs().is_empty() {
+    if !scene.jobs().is_empty() || !scene.measure_jobs().is_empty() {
         let (run, unchanged) = jobs.run_changed(scene, &opts.out_dir, &|| g.stale())?;
         g.reporter.jobs(g.mine, &jobs.images(scene));
         line += &format!(
-            ", segmentation: {run} job{} re-run, {unchanged} unchanged",
+            ", jobs: {run} job{} re-run, {unchanged} unchanged",
             if run == 1 { "" } else { "s" }
         );
     }
