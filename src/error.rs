@@ -87,7 +87,7 @@ impl Error {
                 }
             }
             Error::Encode { .. } => 1,
-            Error::Interrupted => 130,
+            Error::Interrupted => crate::interrupt::exit_code(),
         }
     }
 }

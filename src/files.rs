@@ -3,7 +3,8 @@
 //! file) and the output directory they go into.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use crate::{Error, Result};
 
@@ -11,6 +12,57 @@ use crate::{Error, Result};
 const TEMP_PREFIX: &str = ".nimbus-";
 /// Suffix of the temporary files.
 const TEMP_SUFFIX: &str = ".tmp";
+
+/// The temporary files this process is writing, so that the interrupt backstop can remove them
+/// before it exits (a process that exits skips destructors).
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    LIVE.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// Removes every temporary file this process is writing and keeps the list locked, so that no
+/// new one is created: for the last moments of a process that exits without unwinding.
+pub fn remove_live_temp_files() {
+    let guard = live();
+    for p in guard.iter() {
+        let _ = std::fs::remove_file(p);
+    }
+    std::mem::forget(guard);
+}
+
+/// The process that owns temporary file `path` (its name is `.nimbus-<pid>-XXXXXX.tmp`).
+fn temp_owner(path: &Path) -> Option<u32> {
+    let name = path.file_name()?.to_str()?;
+    let rest = name.strip_prefix(TEMP_PREFIX)?;
+    rest.split_once('-')?.0.parse().ok()
+}
+
+/// Whether `path` is a nimbus temporary file that is provably abandoned: its owner process no
+/// longer runs. Files of running processes (another render writing into the same directory)
+/// and files whose owner cannot be told are never stale.
+pub fn is_stale_temp_file(path: &Path) -> bool {
+    if !is_temp_file(path) {
+        return false;
+    }
+    let Some(pid) = temp_owner(path) else {
+        return false;
+    };
+    let proc = Path::new("/proc");
+    pid != std::process::id() && proc.join("self").exists() && !proc.join(pid.to_string()).exists()
+}
+
+/// Removes the stale temporary files (see [`is_stale_temp_file`]) in `dir`; returns how many.
+pub fn remove_stale_temp_files(dir: &Path) -> usize {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    entries
+        .flatten()
+        .filter(|e| is_stale_temp_file(&e.path()) && std::fs::remove_file(e.path()).is_ok())
+        .count()
+}
 
 /// Whether `path` names one of nimbus's own temporary files.
 pub fn is_temp_file(path: &Path) -> bool {
@@ -24,8 +76,8 @@ pub fn is_temp_file(path: &Path) -> bool {
 /// committing removes the temporary file and leaves the destination as it was.
 #[derive(Debug)]
 pub struct AtomicFile {
-    path: std::path::PathBuf,
-    tmp: tempfile::NamedTempFile,
+    path: PathBuf,
+    tmp: Option<tempfile::NamedTempFile>,
 }
 
 impl AtomicFile {
@@ -38,8 +90,17 @@ impl AtomicFile {
             Some(d) if !d.as_os_str().is_empty() => d,
             _ => Path::new("."),
         };
+        if path.is_dir() {
+            return Err(Error::Write {
+                path: path.to_path_buf(),
+                source: std::io::Error::other("is a directory; nimbus writes a file there"),
+                user_fixable: true,
+            });
+        }
+        // Created and listed under one lock: the interrupt backstop sees every temporary file.
+        let mut live = live();
         let tmp = tempfile::Builder::new()
-            .prefix(TEMP_PREFIX)
+            .prefix(&format!("{TEMP_PREFIX}{}-", std::process::id()))
             .suffix(TEMP_SUFFIX)
             .tempfile_in(dir)
             .map_err(|source| Error::Write {
@@ -47,6 +108,8 @@ impl AtomicFile {
                 source,
                 user_fixable: true,
             })?;
+        live.push(tmp.path().to_path_buf());
+        drop(live);
         // tempfile creates files readable by the owner only; outputs get the usual mode.
         #[cfg(unix)]
         {
@@ -57,7 +120,7 @@ impl AtomicFile {
         }
         Ok(AtomicFile {
             path: path.to_path_buf(),
-            tmp,
+            tmp: Some(tmp),
         })
     }
 
@@ -68,7 +131,10 @@ impl AtomicFile {
 
     /// The temporary file to write into.
     pub fn file(&mut self) -> &mut std::fs::File {
-        self.tmp.as_file_mut()
+        self.tmp
+            .as_mut()
+            .expect("an AtomicFile holds its temporary file until commit")
+            .as_file_mut()
     }
 
     /// Flushes and renames the temporary file over the destination.
@@ -77,20 +143,35 @@ impl AtomicFile {
     /// [`Error::Write`] when the flush or the rename fails.
     pub fn commit(mut self) -> Result<()> {
         let path = self.path.clone();
-        self.tmp
-            .as_file_mut()
-            .flush()
-            .map_err(|source| Error::Write {
-                path: path.clone(),
-                source,
-                user_fixable: false,
-            })?;
-        self.tmp.persist(&path).map_err(|e| Error::Write {
-            path,
-            source: e.error,
+        self.file().flush().map_err(|source| Error::Write {
+            path: path.clone(),
+            source,
             user_fixable: false,
         })?;
+        let Some(tmp) = self.tmp.take() else {
+            return Ok(());
+        };
+        let mut live = live();
+        let tmp_path = tmp.path().to_path_buf();
+        live.retain(|p| *p != tmp_path);
+        let user_fixable = path.is_dir();
+        tmp.persist(&path).map_err(|e| Error::Write {
+            path,
+            source: e.error,
+            user_fixable,
+        })?;
         Ok(())
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if let Some(tmp) = self.tmp.take() {
+            let mut live = live();
+            let tmp_path = tmp.path().to_path_buf();
+            live.retain(|p| *p != tmp_path);
+            drop(tmp);
+        }
     }
 }
 
@@ -186,6 +267,8 @@ mod tests {
     #[test]
     fn temp_names_are_recognised() {
         assert!(is_temp_file(Path::new("/x/.nimbus-abc123.tmp")));
+        assert_eq!(temp_owner(Path::new("/x/.nimbus-42-abc123.tmp")), Some(42));
+        assert_eq!(temp_owner(Path::new("/x/.nimbus-abc123.tmp")), None);
         assert!(!is_temp_file(Path::new("/x/stratus_00000.png")));
     }
 }

@@ -8,7 +8,7 @@
 //! checks it):
 //!
 //! - L0 leaves: [`error`] (the crate's error type, the one hub that aggregates the stages'
-//!   errors), [`files`] (atomic writes, output directories), [`rng`] (the seeded random
+//!   errors), [`files`] (atomic writes, output directories), [`interrupt`] (signals), [`rng`] (the seeded random
 //!   streams), [`style`] (colours, layout, tone map), [`pixmap`] (the 8-bit image type);
 //! - L1 maths and data: [`timeline`] (keyframes and easing), [`geom`] (quadratic Bézier
 //!   curves, the QBCIFS maps, pooled IFSs and their convergence check), [`mesh`] (triangle
@@ -29,6 +29,7 @@
 
 pub mod error;
 pub mod files;
+pub mod interrupt;
 pub mod pixmap;
 pub mod rng;
 pub mod style;

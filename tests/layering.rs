@@ -12,6 +12,7 @@ const LAYERS: &[(&str, u8)] = &[
     // L0 leaves: atomic files, the RNG, style types, the image type, and the error hub.
     ("error", 0),
     ("files", 0),
+    ("interrupt", 0),
     ("rng", 0),
     ("style", 0),
     ("pixmap", 0),

@@ -39,15 +39,18 @@ enum Command {
     Eval(eval::EvalArgs),
 }
 
-/// Set by Ctrl-C; long renders poll it between chunks.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// Whether the running command is a watch, which ends normally (exit 0) on Ctrl-C.
+static WATCHING: AtomicBool = AtomicBool::new(false);
 
 /// Runs the chosen subcommand.
 pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Render(args) => render::run(args, &INTERRUPTED),
+        Command::Render(args) => render::run(args, nimbus::interrupt::flag()),
         Command::Check(args) => check::run(args),
-        Command::Watch(args) => watch::run(args, &INTERRUPTED),
+        Command::Watch(args) => {
+            WATCHING.store(true, Ordering::Relaxed);
+            watch::run(args, nimbus::interrupt::flag())
+        }
         Command::Assemble(args) => assemble::run(args),
         Command::Info(args) => info::run(&args),
         Command::View(args) => view::run(&args),
@@ -56,9 +59,16 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// Marks the process as interrupted (called from the Ctrl-C handler).
-pub(crate) fn interrupt() {
-    INTERRUPTED.store(true, Ordering::Relaxed);
+/// The exit code of a command a signal ended: 0 for a watch stopped with Ctrl-C, 128 + the
+/// signal otherwise.
+pub(crate) fn interrupted_exit_code() -> u8 {
+    if WATCHING.load(Ordering::Relaxed)
+        && nimbus::interrupt::signal() == Some(nimbus::interrupt::SIGINT)
+    {
+        0
+    } else {
+        nimbus::interrupt::exit_code()
+    }
 }
 
 /// The exit code for an error: the library's own classification when it is a nimbus error,

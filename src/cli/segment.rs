@@ -1,6 +1,5 @@
 //! `nimbus segment MESH --method M [...] -o DIR`: one segmentation job and its outputs.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
@@ -71,18 +70,15 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         ..JobSpec::new(args.mesh.clone(), args.method)
     };
     let reports = run_specs(&[spec], Path::new(""), &args.output)?;
-    // A closed pipe (`| head`) is not an error worth a panic.
-    let mut out = std::io::stdout().lock();
     for r in reports {
-        let _ = writeln!(
-            out,
+        println!(
             "{}: {} segments in {:.1} ms",
             r.tag,
             r.segments,
             r.runtime.as_secs_f64() * 1e3
         );
         for o in &r.outputs {
-            let _ = writeln!(out, "wrote {}", o.display());
+            println!("wrote {}", o.display());
         }
     }
     Ok(())

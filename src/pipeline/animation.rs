@@ -114,7 +114,7 @@ pub fn render_animation(
     check_disk(settings, indices.len(), out)?;
     prepare_dir(&out.dir)?;
     if out.resume {
-        remove_stale_temp_files(&out.dir);
+        crate::files::remove_stale_temp_files(&out.dir);
     }
     let stem = scene.stem();
     let manifest_path = crate::output::manifest::Manifest::path(&out.dir, &stem, out.shard);
@@ -137,6 +137,7 @@ pub fn render_animation(
     let skipped = indices.len() - todo.len();
     let parallel = frames_in_parallel(settings.points, settings.threads, todo.len());
     let delays = crate::output::gif_delays(scene.fps, todo.len());
+    let todo_len = todo.len();
     let gif_path = out.dir.join(format!("{stem}.gif"));
     let (tx, rx) = std::sync::mpsc::sync_channel::<Chaosed>(4);
     std::thread::scope(|scope| {
@@ -160,7 +161,22 @@ pub fn render_animation(
             .join()
             .unwrap_or_else(|_| Err(Error::Usage("the encoder thread panicked".into())));
         let chaos = rendered?;
-        let mut report = encoded?;
+        let (mut report, gif) = encoded?;
+        // The GIF replaces an earlier one only when it holds every frame: a failed or
+        // interrupted render drops it (and its temporary file) above or here.
+        crate::interrupt::check()?;
+        if let Some(g) = gif {
+            if g.frames() != todo_len {
+                return Err(Error::Usage(format!(
+                    "the GIF got {} of {todo_len} frames; it was not written",
+                    g.frames()
+                )));
+            }
+            let t = Instant::now();
+            g.finish()?;
+            report.encode += t.elapsed();
+            report.gif = Some(gif_path.clone());
+        }
         report.chaos = chaos;
         report.skipped = skipped;
         report.wall = start.elapsed();
@@ -254,13 +270,14 @@ struct FrameSink<'a> {
 }
 
 /// The encoder thread: tone map and layout, then PNG frames (recorded in the manifest) and the
-/// GIF, in frame order.
+/// GIF, in frame order. The GIF comes back unfinished: the caller commits it only when every
+/// frame succeeded.
 fn encode_frames(
     rx: std::sync::mpsc::Receiver<Chaosed>,
     settings: &FrameSettings,
     mut sink: FrameSink<'_>,
     reporter: &dyn Reporter,
-) -> Result<RenderReport> {
+) -> Result<(RenderReport, Option<crate::output::GifSequence>)> {
     use crate::output::manifest::sha256_hex;
     let out = sink.out;
     let mut report = RenderReport::default();
@@ -336,24 +353,5 @@ fn encode_frames(
     if unsaved {
         sink.manifest.save(sink.manifest_path)?;
     }
-    if let Some(g) = gif {
-        let t = Instant::now();
-        g.finish()?;
-        report.encode += t.elapsed();
-        report.gif = Some(sink.gif_path.to_path_buf());
-    }
-    Ok(report)
-}
-
-/// Removes nimbus temporary files that a killed render left in `dir` (a process killed with
-/// SIGKILL cannot clean up after itself). Only `--resume` does this: it must not run while
-/// another render writes into the same directory.
-fn remove_stale_temp_files(dir: &Path) {
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
-            if crate::files::is_temp_file(&e.path()) {
-                let _ = std::fs::remove_file(e.path());
-            }
-        }
-    }
+    Ok((report, gif))
 }

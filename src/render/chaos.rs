@@ -284,7 +284,7 @@ fn run_with<S: Select>(
         let mut local = vec![0u32; job.width as usize * job.height as usize + 1];
         let mut local_points: u64 = 0;
         loop {
-            if progress.cancelled() {
+            if progress.cancelled() || crate::interrupt::requested() {
                 interrupted.store(true, Ordering::Relaxed);
                 break;
             }
