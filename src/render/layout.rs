@@ -80,6 +80,10 @@ impl Canvas {
 
     /// Copies `other` into this canvas with its left edge at column `x0`.
     pub fn blit(&mut self, other: &[f32], other_w: u32, x0: u32) {
+        // A panel 0 px wide (the curves panel of a 1 px wide side-by-side image) draws nothing.
+        if other_w == 0 || x0 >= self.width {
+            return;
+        }
         for (y, row) in other
             .chunks_exact(other_w as usize)
             .enumerate()

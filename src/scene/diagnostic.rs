@@ -34,14 +34,14 @@ impl SceneError {
             path: path.to_path_buf(),
             text,
             span,
-            message: message.into(),
+            message: capped(message.into()),
             help: None,
         }
     }
 
     /// Adds a hint.
     pub fn with_help(mut self, help: Option<String>) -> Self {
-        self.help = help;
+        self.help = help.map(capped);
         self
     }
 
@@ -56,6 +56,9 @@ impl SceneError {
         use ariadne::{Config, Label, Report, ReportKind, Source};
         let name = self.path.display().to_string();
         let span = self.span.clone().unwrap_or(0..0);
+        if let Some(snippet) = self.long_line_snippet(&span) {
+            return snippet;
+        }
         let config = Config::default()
             .with_color(colour)
             .with_index_type(ariadne::IndexType::Byte);
@@ -78,6 +81,65 @@ impl SceneError {
             Err(_) => self.to_string(),
         }
     }
+}
+
+/// The longest source line a diagnostic echoes whole, in characters; a longer one (a minified
+/// or generated one-line scene) is shown as a window around the error.
+const MAX_ECHOED_LINE: usize = 200;
+
+/// The longest message shown whole (a message may quote a token of the file).
+const MAX_MESSAGE: usize = 400;
+
+impl SceneError {
+    /// A plain snippet for an error on a line longer than [`MAX_ECHOED_LINE`]: the message and
+    /// at most [`MAX_ECHOED_LINE`] characters around the span, underlined.
+    fn long_line_snippet(&self, span: &Range<usize>) -> Option<String> {
+        let text = &*self.text;
+        let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = text[span.start..]
+            .find('\n')
+            .map_or(text.len(), |i| span.start + i);
+        let line = &text[line_start..line_end];
+        if line.chars().count() <= MAX_ECHOED_LINE {
+            return None;
+        }
+        let half = MAX_ECHOED_LINE / 2;
+        let boundary = |mut i: usize, up: bool| {
+            i = i.clamp(line_start, line_end);
+            while !text.is_char_boundary(i) {
+                i = if up { i + 1 } else { i - 1 };
+            }
+            i
+        };
+        let from = boundary(span.start.saturating_sub(half), false);
+        let to = boundary(span.start.saturating_add(half), true);
+        let lead = if from > line_start { "..." } else { "" };
+        let tail = if to < line_end { "..." } else { "" };
+        let offset = lead.len() + text[from..span.start].chars().count();
+        let width = text[span.start..span.end.min(to)].chars().count().max(1);
+        let (line_no, _) = line_col(text, span.start);
+        let mut out = format!(
+            "Error: {self}\n {line_no} | {lead}{}{tail}\n {:w$} | {}{}\n",
+            &text[from..to],
+            "",
+            " ".repeat(offset),
+            "^".repeat(width),
+            w = line_no.to_string().len()
+        );
+        if let Some(help) = &self.help {
+            out += &format!("help: {help}\n");
+        }
+        Some(out)
+    }
+}
+
+/// `message`, cut to [`MAX_MESSAGE`] characters.
+fn capped(message: String) -> String {
+    if message.chars().count() <= MAX_MESSAGE {
+        return message;
+    }
+    let cut: String = message.chars().take(MAX_MESSAGE).collect();
+    format!("{cut}... (message cut)")
 }
 
 impl fmt::Display for SceneError {

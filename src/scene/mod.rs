@@ -143,6 +143,8 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
 /// # Errors
 /// A [`SceneError`] pointing into `text`.
 pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part of the scene.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let shared: Arc<str> = text.into();
     let raw = match Syntax::from_path(path) {
         Some(Syntax::Ron) => ron::Options::default()

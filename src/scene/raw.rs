@@ -8,14 +8,54 @@ use super::diagnostic::{suggest, with_hint};
 use crate::style::{Layout, Rgb};
 use crate::timeline::Ease;
 
+/// Exactly two values, `(a, b)` in RON or `[a, b]` in TOML. A serde tuple reads the first two
+/// elements of a longer TOML array and drops the rest silently; this refuses them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pair<T>(pub T, pub T);
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Pair<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Two<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for Two<T> {
+            type Value = Pair<T>;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a pair of two values")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Pair<T>, A::Error> {
+                use serde::de::Error;
+                let a = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::invalid_length(0, &self))?;
+                let b = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::invalid_length(1, &self))?;
+                let mut n = 2;
+                while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    n += 1;
+                }
+                if n > 2 {
+                    return Err(A::Error::custom(format!(
+                        "expected 2 values, got {n}: the extra ones would be ignored"
+                    )));
+                }
+                Ok(Pair(a, b))
+            }
+        }
+        d.deserialize_tuple(2, Two(std::marker::PhantomData))
+    }
+}
+
 /// A finite point: `(x, y)` in RON, `[x, y]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(try_from = "(f64, f64)")]
+#[serde(try_from = "Pair<f64>")]
 pub struct Point(pub DVec2);
 
-impl TryFrom<(f64, f64)> for Point {
+impl TryFrom<Pair<f64>> for Point {
     type Error = String;
-    fn try_from((x, y): (f64, f64)) -> Result<Self, String> {
+    fn try_from(Pair(x, y): Pair<f64>) -> Result<Self, String> {
         if x.is_finite() && y.is_finite() {
             Ok(Point(DVec2::new(x, y)))
         } else {
@@ -155,15 +195,15 @@ impl TryFrom<String> for Colour {
 
 /// Output size in pixels, each side 1..=16384: `(w, h)` in RON, `[w, h]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(try_from = "(u32, u32)")]
+#[serde(try_from = "Pair<u32>")]
 pub struct Size(pub u32, pub u32);
 
 /// Largest accepted side of a canvas.
 pub const MAX_SIDE: u32 = 16_384;
 
-impl TryFrom<(u32, u32)> for Size {
+impl TryFrom<Pair<u32>> for Size {
     type Error = String;
-    fn try_from((w, h): (u32, u32)) -> Result<Self, String> {
+    fn try_from(Pair(w, h): Pair<u32>) -> Result<Self, String> {
         if (1..=MAX_SIDE).contains(&w) && (1..=MAX_SIDE).contains(&h) {
             Ok(Size(w, h))
         } else {
