@@ -36,6 +36,9 @@ pub(crate) struct CommonArgs {
 impl CommonArgs {
     /// The overrides these flags make.
     pub(crate) fn overrides(&self) -> Overrides {
+        if let Some((_, Some(warning))) = self.threads.map(nimbus::pipeline::cap_threads) {
+            eprintln!("warning: {warning}");
+        }
         Overrides {
             seed: self.seed,
             points: self.iterations,

@@ -144,7 +144,11 @@ fn storyboard(
     overrides.layout = Some(Layout::SideBySide);
     let settings = frame_settings(scene, &overrides)?;
     let bar = Bar::new(rows as u64 * settings.points, interrupted);
-    let image = render_storyboard(scene, &settings, rows, &bar);
+    let max_disk = args
+        .common
+        .max_disk
+        .unwrap_or(nimbus::pipeline::DEFAULT_MAX_DISK);
+    let image = render_storyboard(scene, &settings, rows, max_disk, &bar);
     bar.finish();
     let image = image?;
     nimbus::files::prepare_dir(&args.output)?;

@@ -128,16 +128,41 @@ pub fn default_threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
+/// The most worker threads a render uses: the machine's parallelism. More threads than cores
+/// only add per-thread histograms and contention (the pixels never depend on the count).
+pub fn max_threads() -> usize {
+    default_threads()
+}
+
+/// `requested` threads capped at [`max_threads`], with the warning to print when it was cut.
+pub fn cap_threads(requested: usize) -> (usize, Option<String>) {
+    let max = max_threads();
+    if requested > max {
+        (
+            max,
+            Some(format!(
+                "--threads {requested} is more than this machine's {max} cores; using {max}"
+            )),
+        )
+    } else {
+        (requested.max(1), None)
+    }
+}
+
 /// Resolves a scene and overrides into frame settings (the view fitted once for the whole
 /// animation).
 ///
 /// # Errors
 /// [`Error::Geom`] when a sampled frame's IFS diverges while fitting the view.
 pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
-    let (width, height) = o.size.unwrap_or((scene.canvas.width, scene.canvas.height));
-    if width == 0 || height == 0 {
-        return Err(Error::Usage(format!("--size {width}x{height} is empty")));
+    // The flags pass the checks the scene's own values passed.
+    if let Some((w, h)) = o.size {
+        crate::scene::check_size(w, h).map_err(|e| Error::Usage(format!("--size: {e}")))?;
     }
+    if let Some(p) = o.points {
+        crate::scene::check_points(p).map_err(|e| Error::Usage(format!("--iterations: {e}")))?;
+    }
+    let (width, height) = o.size.unwrap_or((scene.canvas.width, scene.canvas.height));
     let layout = o.layout.unwrap_or(scene.canvas.layout);
     let view = resolve_view(scene, width, height, layout)?;
     Ok(FrameSettings {
@@ -146,7 +171,7 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         supersample: scene.canvas.supersample,
         points: o.points.unwrap_or(scene.render.points),
         seed: o.seed.unwrap_or(scene.render.seed),
-        threads: o.threads.unwrap_or_else(default_threads).max(1),
+        threads: cap_threads(o.threads.unwrap_or_else(default_threads)).0,
         warmup: scene.render.warmup,
         tone: scene.render.tone,
         layout,

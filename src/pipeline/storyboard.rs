@@ -12,16 +12,19 @@ use crate::{Error, Result};
 /// Figures 1 and 2. `settings` should have been resolved with the side-by-side layout.
 ///
 /// # Errors
-/// [`Error::Usage`] for zero rows; the errors of [`render_scene_frame`].
+/// [`Error::Usage`] for zero rows; [`Error::Budget`] when the image would exceed
+/// `settings.max_memory` in memory or `max_disk` on disk; the errors of [`render_scene_frame`].
 pub fn render_storyboard(
     scene: &Scene,
     settings: &FrameSettings,
     rows: usize,
+    max_disk: u64,
     reporter: &dyn Reporter,
 ) -> Result<Image> {
     if rows == 0 {
         return Err(Error::Usage("--storyboard needs at least 1 row".into()));
     }
+    check_budgets(settings, rows, max_disk)?;
     let count = scene.frame_count();
     let mut levels = Vec::new();
     let mut palette = Vec::new();
@@ -42,6 +45,43 @@ pub fn render_storyboard(
         levels.extend_from_slice(&ix.levels);
         palette = ix.palette;
     }
-    let height = (levels.len() / settings.width as usize) as u32;
+    let height = u32::try_from(levels.len() / settings.width as usize)
+        .map_err(|_| Error::Usage(format!("a storyboard of {rows} rows is too tall")))?;
     Ok(Image::from_levels(levels, settings.width, height, palette))
+}
+
+/// Refuses a storyboard whose image (its rows, one byte per pixel while stacking, then RGB)
+/// would exceed the memory budget on top of a frame's histograms, or whose PNG (at most its
+/// uncompressed size) would exceed the disk budget: both grow with the number of rows.
+fn check_budgets(settings: &FrameSettings, rows: usize, max_disk: u64) -> Result<()> {
+    crate::render::check_memory(settings)?;
+    let what = || {
+        format!(
+            "a storyboard of {rows} rows of {}x{} pixels",
+            settings.width, settings.height
+        )
+    };
+    let pixels = (rows as u64)
+        .saturating_mul(u64::from(settings.height) + 1)
+        .saturating_mul(u64::from(settings.width));
+    let memory = pixels.saturating_mul(4);
+    let histograms = crate::render::histogram_bytes_of(settings);
+    if memory.saturating_add(histograms) > settings.max_memory {
+        return Err(Error::Budget {
+            what: what(),
+            estimate: crate::render::human_bytes(memory.saturating_add(histograms)),
+            limit: crate::render::human_bytes(settings.max_memory),
+            flag: "--max-memory".into(),
+        });
+    }
+    let disk = pixels.saturating_mul(3);
+    if disk > max_disk {
+        return Err(Error::Budget {
+            what: what(),
+            estimate: crate::render::human_bytes(disk),
+            limit: crate::render::human_bytes(max_disk),
+            flag: "--max-disk".into(),
+        });
+    }
+    Ok(())
 }

@@ -81,15 +81,8 @@ pub fn check_memory(s: &FrameSettings) -> Result<()> {
             s.width, s.height
         )));
     }
-    let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
     let ss = u64::from(s.supersample.max(1));
-    let (rw, rh) = (u64::from(cw) * ss, u64::from(ch) * ss);
-    let too_big = rw > u64::from(u32::MAX) / 2 || rh > u64::from(u32::MAX) / 2;
-    let bytes = if too_big {
-        u64::MAX
-    } else {
-        histogram_bytes(rw as u32, rh as u32, s.threads)
-    };
+    let bytes = histogram_bytes_of(s);
     if bytes > s.max_memory {
         return Err(Error::Budget {
             what: format!(
@@ -102,6 +95,18 @@ pub fn check_memory(s: &FrameSettings) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// The bytes of the histograms a frame of `s` needs (`u64::MAX` when it cannot be allocated).
+pub fn histogram_bytes_of(s: &FrameSettings) -> u64 {
+    let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
+    let ss = u64::from(s.supersample.max(1));
+    let (rw, rh) = (u64::from(cw) * ss, u64::from(ch) * ss);
+    if rw > u64::from(u32::MAX) / 2 || rh > u64::from(u32::MAX) / 2 {
+        u64::MAX
+    } else {
+        histogram_bytes(rw as u32, rh as u32, s.threads)
+    }
 }
 
 /// Bytes as a short human-readable string.

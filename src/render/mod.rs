@@ -11,8 +11,8 @@ pub use chaos::{
     run_chaos, thread_pool,
 };
 pub use frame::{
-    DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, chaos_pass, check_memory, compose, human_bytes,
-    render_frame, warmup_for,
+    DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, chaos_pass, check_memory, compose,
+    histogram_bytes_of, human_bytes, render_frame, warmup_for,
 };
 pub use layout::{Canvas, cloud_panel, curves_panel};
 pub use tonemap::{tone_map, white_point};

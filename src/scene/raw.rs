@@ -201,16 +201,36 @@ pub struct Size(pub u32, pub u32);
 /// Largest accepted side of a canvas.
 pub const MAX_SIDE: u32 = 16_384;
 
+/// The one check of a canvas size, for scene files and `--size` alike.
+///
+/// # Errors
+/// The message when a side is outside `1..=MAX_SIDE`.
+pub fn check_size(w: u32, h: u32) -> Result<(), String> {
+    if (1..=MAX_SIDE).contains(&w) && (1..=MAX_SIDE).contains(&h) {
+        Ok(())
+    } else {
+        Err(format!(
+            "canvas size must be 1..={MAX_SIDE} pixels on each side, got {w}x{h}"
+        ))
+    }
+}
+
+/// The one check of a point count, for `render.points` and `--iterations` alike.
+///
+/// # Errors
+/// The message for zero points.
+pub fn check_points(points: u64) -> Result<(), String> {
+    if points == 0 {
+        Err("points must be at least 1".into())
+    } else {
+        Ok(())
+    }
+}
+
 impl TryFrom<Pair<u32>> for Size {
     type Error = String;
     fn try_from(Pair(w, h): Pair<u32>) -> Result<Self, String> {
-        if (1..=MAX_SIDE).contains(&w) && (1..=MAX_SIDE).contains(&h) {
-            Ok(Size(w, h))
-        } else {
-            Err(format!(
-                "canvas size must be 1..={MAX_SIDE} pixels on each side, got {w}x{h}"
-            ))
-        }
+        check_size(w, h).map(|()| Size(w, h))
     }
 }
 

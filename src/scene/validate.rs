@@ -93,8 +93,8 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
     let view = view(&cx, &raw.view)?;
     let r = &raw.render;
     let points = r.points.unwrap_or(DEFAULT_POINTS);
-    if points == 0 {
-        return Err(cx.err(cx.key("points", 0), "render.points must be at least 1"));
+    if let Err(e) = super::raw::check_points(points) {
+        return Err(cx.err(cx.key("points", 0), format!("render.{e}")));
     }
     let tone = match r.tone.map_or(ToneKind::Log, |t| t.0) {
         ToneKind::Points => ToneMap::Points,
