@@ -213,6 +213,98 @@ pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     })
 }
 
+/// The largest scene file nimbus reads.
+pub const MAX_SCENE_BYTES: u64 = 64 << 20;
+/// The largest mesh file nimbus reads.
+pub const MAX_MESH_BYTES: u64 = 4 << 30;
+/// The largest label (`.seg`) or manifest file nimbus reads.
+pub const MAX_TABLE_BYTES: u64 = 1 << 30;
+
+/// Reads an input file whole, refusing what cannot be a file of nimbus's: after following
+/// symlinks it must be a regular file (a directory, a FIFO, a device such as `/dev/zero` or a
+/// socket is refused without blocking) of at most `limit` bytes (`what` names the kind in the
+/// message). The one reader of scenes, meshes, label files and manifests.
+///
+/// # Errors
+/// The OS error, or an error of kind `IsADirectory`, `InvalidInput` (not a regular file) or
+/// `FileTooLarge` with a message saying what is wrong.
+pub fn read_input(path: &Path, limit: u64, what: &str) -> std::io::Result<Vec<u8>> {
+    use std::io::{Error as IoError, ErrorKind, Read};
+    let refuse = |meta: &std::fs::Metadata| -> std::io::Result<()> {
+        if meta.is_dir() {
+            return Err(IoError::new(ErrorKind::IsADirectory, "Is a directory"));
+        }
+        if !meta.is_file() {
+            return Err(IoError::new(
+                ErrorKind::InvalidInput,
+                format!(
+                    "is not a regular file (a FIFO, a device or a socket): a {what} must be a file"
+                ),
+            ));
+        }
+        if meta.len() > limit {
+            return Err(IoError::new(
+                ErrorKind::FileTooLarge,
+                format!(
+                    "is {}, over the {} nimbus reads for a {what}",
+                    human_size(meta.len()),
+                    human_size(limit)
+                ),
+            ));
+        }
+        Ok(())
+    };
+    refuse(&std::fs::metadata(path)?)?;
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        // Opening a FIFO that replaced the file since the check must not block.
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options.open(path)?;
+    let meta = file.metadata()?;
+    refuse(&meta)?;
+    let mut bytes = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
+    // The file may grow while it is read: never past the limit.
+    file.take(limit + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(IoError::new(
+            ErrorKind::FileTooLarge,
+            format!(
+                "grew past the {} nimbus reads for a {what}",
+                human_size(limit)
+            ),
+        ));
+    }
+    Ok(bytes)
+}
+
+/// Reads a text input (see [`read_input`]).
+///
+/// # Errors
+/// As [`read_input`], and `InvalidData` when the file is not UTF-8.
+pub fn read_input_text(path: &Path, limit: u64, what: &str) -> std::io::Result<String> {
+    String::from_utf8(read_input(path, limit, what)?).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "is not UTF-8 text (byte offset {})",
+                e.utf8_error().valid_up_to()
+            ),
+        )
+    })
+}
+
+fn human_size(b: u64) -> String {
+    match b {
+        b if b >= 1 << 30 => format!("{:.1} GiB", b as f64 / f64::from(1u32 << 30)),
+        b if b >= 1 << 20 => format!("{:.1} MiB", b as f64 / f64::from(1u32 << 20)),
+        b => format!("{b} bytes"),
+    }
+}
+
 /// Creates the output directory (and parents) when missing.
 ///
 /// # Errors

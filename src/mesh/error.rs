@@ -43,7 +43,7 @@ impl fmt::Display for Position {
 #[non_exhaustive]
 pub enum MeshError {
     /// The file could not be opened or read (missing, a directory, permissions).
-    #[error("cannot read mesh {}: {error}", path.display())]
+    #[error("cannot read {}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,

@@ -50,7 +50,7 @@ impl Manifest {
 
     /// Reads a manifest; a missing or unreadable one is empty (every frame gets rendered).
     pub fn load(path: &Path) -> Manifest {
-        std::fs::read(path)
+        crate::files::read_input(path, crate::files::MAX_TABLE_BYTES, "manifest")
             .ok()
             .and_then(|b| serde_json::from_slice(&b).ok())
             .unwrap_or(Manifest {
@@ -63,7 +63,8 @@ impl Manifest {
     pub fn is_complete(&self, dir: &Path, file: &str, key: &str) -> bool {
         self.frames.get(file).is_some_and(|r| {
             r.key == key
-                && std::fs::read(dir.join(file)).is_ok_and(|bytes| sha256_hex(&bytes) == r.sha256)
+                && crate::files::read_input(&dir.join(file), u64::MAX, "frame")
+                    .is_ok_and(|bytes| sha256_hex(&bytes) == r.sha256)
         })
     }
 

@@ -131,10 +131,11 @@ pub struct Scene {
 /// # Errors
 /// [`Error::Read`] when the file cannot be read, [`Error::Scene`] for anything wrong inside it.
 pub fn load_scene(path: &Path) -> Result<Scene> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::files::read_input_text(path, crate::files::MAX_SCENE_BYTES, "scene")
+        .map_err(|source| Error::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
     Ok(parse_scene(&text, path)?)
 }
 

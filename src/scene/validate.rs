@@ -163,11 +163,17 @@ fn jobs(cx: &Ctx<'_>, path: &Path, jobs: &[super::JobSpec]) -> Result<(), SceneE
             return Err(cx.err(span, format!("job {}: {e}", i + 1)));
         }
         if let Some(p) = job.mesh_path(base) {
-            if !p.is_file() {
+            let problem = match std::fs::metadata(&p) {
+                Ok(m) if m.is_file() => None,
+                Ok(m) if m.is_dir() => Some("is a directory, not a mesh file"),
+                Ok(_) => Some("is not a regular file (a FIFO, a device or a socket)"),
+                Err(_) => Some("not found"),
+            };
+            if let Some(problem) = problem {
                 return Err(cx.err(
                     mesh_span(),
                     format!(
-                        "job {}: mesh {} not found (paths are relative to the scene file; \
+                        "job {}: mesh {} {problem} (paths are relative to the scene file; \
                          `{}` generates a molar)",
                         i + 1,
                         p.display(),

@@ -32,7 +32,7 @@ impl JobCache {
             let params = serde_json::to_string(job).unwrap_or_default();
             let mesh = job
                 .mesh_path(base)
-                .map(|p| std::fs::read(p).unwrap_or_default())
+                .map(|p| crate::files::read_input(&p, u64::MAX, "mesh").unwrap_or_default())
                 .unwrap_or_default();
             let key = crate::output::manifest::sha256_hex(&[params.as_bytes(), &mesh].concat());
             let id = format!("{}|{}", job.mesh, job.tag());

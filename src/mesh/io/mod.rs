@@ -20,7 +20,7 @@ use std::path::Path;
 pub use ply_write::{PlyEncoding, PlyWriteOptions, encode_ply, write_ply};
 pub use seg::{parse_seg, read_seg, write_seg};
 
-use super::{Mesh, MeshError};
+use super::{Mesh, MeshError, Position};
 
 /// The file formats nimbus reads meshes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -83,13 +83,19 @@ pub struct MeshFile {
 /// data is malformed or truncated; an index is out of range; a face has fewer than three
 /// vertices; a coordinate is not finite; the mesh is empty.
 pub fn load_mesh(path: &Path) -> Result<MeshFile, MeshError> {
-    if path.is_dir() {
-        return Err(MeshError::io(
-            path,
-            std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"),
-        ));
+    if MeshFormat::from_extension(path) == Some(MeshFormat::Ply) {
+        // A large file that is not a PLY at all fails before it is read whole.
+        let head = read_head(path, 3).map_err(|e| MeshError::io(path, e))?;
+        if !head.starts_with(b"ply") {
+            return Err(MeshError::malformed(
+                path,
+                Position::Byte(0),
+                "not a PLY file: it must start with `ply`",
+            ));
+        }
     }
-    let bytes = std::fs::read(path).map_err(|e| MeshError::io(path, e))?;
+    let bytes = crate::files::read_input(path, crate::files::MAX_MESH_BYTES, "mesh")
+        .map_err(|e| MeshError::io(path, e))?;
     let format = MeshFormat::from_extension(path)
         .or_else(|| MeshFormat::sniff(&bytes))
         .ok_or_else(|| MeshError::UnknownFormat {
@@ -100,6 +106,19 @@ pub fn load_mesh(path: &Path) -> Result<MeshFile, MeshError> {
                 .unwrap_or_default(),
         })?;
     parse_mesh(path, &bytes, format)
+}
+
+/// The first `n` bytes of a regular file (fewer when it is shorter).
+fn read_head(path: &Path, n: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    // The same checks as the whole read (a FIFO or a device is refused without blocking).
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return crate::files::read_input(path, 0, "mesh");
+    }
+    let mut head = Vec::new();
+    std::fs::File::open(path)?.take(n).read_to_end(&mut head)?;
+    Ok(head)
 }
 
 /// Parses a mesh from bytes already in memory; `path` only labels errors.

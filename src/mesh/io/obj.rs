@@ -129,13 +129,18 @@ fn locate_bad_index(path: &Path, bytes: &[u8]) -> MeshError {
                     };
                     let resolved = if i < 0 { vertices as i64 + i } else { i - 1 };
                     if resolved < 0 || resolved as usize >= vertices {
-                        return MeshError::IndexOutOfRange {
-                            path: path.to_path_buf(),
-                            at: Position::Line(line_no + 1),
-                            face,
-                            index: i,
-                            vertices,
+                        let why = if i == 0 {
+                            format!(
+                                "face {face} uses vertex index 0, but OBJ indices are 1-based \
+                                 (1..={vertices} here, or negative to count from the end)"
+                            )
+                        } else {
+                            format!(
+                                "face {face} refers to vertex {i}, but there are only {vertices} \
+                                 vertices (OBJ indices are 1-based; negative ones count from the end)"
+                            )
                         };
+                        return MeshError::malformed(path, Position::Line(line_no + 1), why);
                     }
                 }
                 face += 1;

@@ -37,10 +37,11 @@ pub fn parse_seg(path: &Path, text: &str) -> Result<Vec<u32>, MeshError> {
         raw.push(v);
     }
     if raw.is_empty() {
-        return Err(MeshError::Empty {
-            path: path.to_path_buf(),
-            what: "no labels".into(),
-        });
+        return Err(MeshError::malformed(
+            path,
+            Position::Line(1),
+            "the label file is empty: a .seg file has one label per face, one per line",
+        ));
     }
     let mut values = raw.clone();
     values.sort_unstable();
@@ -57,13 +58,8 @@ pub fn parse_seg(path: &Path, text: &str) -> Result<Vec<u32>, MeshError> {
 /// [`MeshError::Io`] when the file cannot be read, [`MeshError::LabelCount`] on a count
 /// mismatch, and the errors of [`parse_seg`].
 pub fn read_seg(path: &Path, faces: usize) -> Result<Vec<u32>, MeshError> {
-    if path.is_dir() {
-        return Err(MeshError::io(
-            path,
-            std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"),
-        ));
-    }
-    let text = std::fs::read_to_string(path).map_err(|e| MeshError::io(path, e))?;
+    let text = crate::files::read_input_text(path, crate::files::MAX_TABLE_BYTES, "label file")
+        .map_err(|e| MeshError::io(path, e))?;
     let labels = parse_seg(path, &text)?;
     if labels.len() != faces {
         return Err(MeshError::LabelCount {
