@@ -15,6 +15,7 @@ fn frame_files(dir: &Path) -> Result<BTreeMap<String, BTreeMap<usize, PathBuf>>>
     })?;
     let mut found: BTreeMap<String, BTreeMap<usize, PathBuf>> = BTreeMap::new();
     for entry in read.flatten() {
+        crate::interrupt::check()?;
         let name = entry.file_name().to_string_lossy().into_owned();
         let Some(base) = name.strip_suffix(".png") else {
             continue;
@@ -22,7 +23,12 @@ fn frame_files(dir: &Path) -> Result<BTreeMap<String, BTreeMap<usize, PathBuf>>>
         let Some((stem, digits)) = base.rsplit_once('_') else {
             continue;
         };
-        if digits.len() != 5 || !digits.bytes().all(|b| b.is_ascii_digit()) || stem.is_empty() {
+        // Five digits at least: frames past 99999 have more.
+        if digits.len() < 5 || !digits.bytes().all(|b| b.is_ascii_digit()) || stem.is_empty() {
+            continue;
+        }
+        // Only regular files (after symlinks): a FIFO would block the decoder.
+        if !std::fs::metadata(entry.path()).is_ok_and(|m| m.is_file()) {
             continue;
         }
         if let Ok(i) = digits.parse::<usize>() {
@@ -68,16 +74,8 @@ pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Res
             dir.display()
         )));
     }
-    let first = *frames.keys().next().unwrap_or(&0);
-    for (k, &i) in frames.keys().enumerate() {
-        if i != first + k {
-            return Err(Error::Usage(format!(
-                "frame {stem}_{:05}.png is missing (frames run from {first} to {}); a shard may not have finished",
-                first + k,
-                frames.keys().last().unwrap_or(&0)
-            )));
-        }
-    }
+    check_complete(dir, &stem, &frames)?;
+    refuse_own_input(dir, out, &frames)?;
     let decode = |p: &Path| {
         image::open(p).map_err(|e| Error::Read {
             path: p.to_path_buf(),
@@ -94,6 +92,7 @@ pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Res
     } else {
         let mut seen = std::collections::BTreeSet::new();
         'all: for p in frames.values() {
+            crate::interrupt::check()?;
             for px in decode(p)?.into_rgb8().pixels() {
                 seen.insert(px.0);
                 if seen.len() > 256 {
@@ -112,6 +111,7 @@ pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Res
         .collect();
     let delays = gif_delays(fps, frames.len());
     let pixels = frames.values().zip(delays).map(|(p, delay)| {
+        crate::interrupt::check()?;
         let img = decode(p)?;
         if (img.width(), img.height()) != (w, h) {
             return Err(Error::Usage(format!(
@@ -142,4 +142,84 @@ pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Res
         rgb_speed: 10,
     };
     write_gif(out, &spec, pixels)
+}
+
+/// Checks that `frames` is the whole animation: the range the render manifests of `stem` record
+/// (the selection before any shard split, so a shard that never ran shows up as missing frames
+/// at either end), or else a gap-free run.
+fn check_complete(dir: &Path, stem: &str, frames: &BTreeMap<usize, PathBuf>) -> Result<()> {
+    let found_first = *frames.keys().next().unwrap_or(&0);
+    let found_last = *frames.keys().last().unwrap_or(&0);
+    let recorded = super::manifest::Manifest::selections(dir, stem);
+    let (start, end, source) = match recorded.first() {
+        Some((name, (start, end))) => {
+            if let Some((other, _)) = recorded.iter().find(|(_, s)| *s != (*start, *end)) {
+                return Err(Error::Usage(format!(
+                    "the manifests {name} and {other} in {} record different frame ranges: \
+                     they come from different renders",
+                    dir.display()
+                )));
+            }
+            (
+                *start,
+                *end,
+                format!(
+                    "the manifest {name} records frames {start} to {}",
+                    end.saturating_sub(1)
+                ),
+            )
+        }
+        None => (
+            found_first,
+            found_last + 1,
+            format!("frames run from {found_first} to {found_last}"),
+        ),
+    };
+    if let Some(missing) = (start..end).find(|i| !frames.contains_key(i)) {
+        return Err(Error::Usage(format!(
+            "frame {} is missing ({source}); a shard may not have finished",
+            super::frame_file_name(stem, missing)
+        )));
+    }
+    if let Some(extra) = frames.keys().find(|i| !(start..end).contains(*i)) {
+        return Err(Error::Usage(format!(
+            "frame {} lies outside the render ({source}): it comes from another render",
+            super::frame_file_name(stem, *extra)
+        )));
+    }
+    Ok(())
+}
+
+/// Refuses an output that would overwrite one of the frames, or any other file nimbus wrote in
+/// the frames' directory (everything but a GIF there is a frame, a manifest or a preview).
+fn refuse_own_input(dir: &Path, out: &Path, frames: &BTreeMap<usize, PathBuf>) -> Result<()> {
+    let canonical = |p: &Path| std::fs::canonicalize(p).ok();
+    let out_dir = match out.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let out_name = out.file_name().map(|n| n.to_string_lossy().into_owned());
+    let out_canon = canonical(out_dir)
+        .zip(out.file_name())
+        .map(|(d, n)| d.join(n));
+    let is_input = frames
+        .values()
+        .any(|f| canonical(f).is_some_and(|f| Some(&f) == out_canon.as_ref()));
+    let same_dir = canonical(out_dir).is_some_and(|d| Some(d) == canonical(dir));
+    let is_gif = out_name
+        .as_deref()
+        .is_some_and(|n| n.to_ascii_lowercase().ends_with(".gif"));
+    if is_input || (same_dir && !is_gif) {
+        return Err(Error::Usage(format!(
+            "-o {} would overwrite {} in {}: write the GIF to a .gif file",
+            out.display(),
+            if is_input {
+                "one of the input frames"
+            } else {
+                "a file nimbus wrote"
+            },
+            dir.display()
+        )));
+    }
+    Ok(())
 }

@@ -30,6 +30,10 @@ pub struct Manifest {
     pub version: u32,
     /// Completed frames by file name.
     pub frames: BTreeMap<String, FrameRecord>,
+    /// The frames the render was asked for, `start..end` before any shard split: what
+    /// `assemble` needs to tell a complete set of frames from the part of it one shard wrote.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selection: Option<(usize, usize)>,
 }
 
 /// Hex SHA-256 of `bytes`.
@@ -56,7 +60,32 @@ impl Manifest {
             .unwrap_or(Manifest {
                 version: 1,
                 frames: BTreeMap::new(),
+                selection: None,
             })
+    }
+
+    /// The selections recorded by the manifests of `stem` in `dir` (one per shard), with the
+    /// manifest's file name.
+    pub fn selections(dir: &Path, stem: &str) -> Vec<(String, (usize, usize))> {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return Vec::new();
+        };
+        let mut found: Vec<(String, (usize, usize))> = entries
+            .flatten()
+            .filter_map(|e| {
+                let name = e.file_name().to_string_lossy().into_owned();
+                let rest = name.strip_prefix(stem)?.strip_suffix(".manifest.json")?;
+                let own = rest.is_empty()
+                    || rest.strip_prefix(".shard-").is_some_and(|r| {
+                        r.bytes()
+                            .all(|b| b.is_ascii_digit() || b == b'-' || b.is_ascii_lowercase())
+                    });
+                let selection = own.then(|| Manifest::load(&e.path()).selection)??;
+                Some((name, selection))
+            })
+            .collect();
+        found.sort();
+        found
     }
 
     /// Whether `file` in `dir` is complete for `key`.

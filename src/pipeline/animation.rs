@@ -97,6 +97,7 @@ pub fn render_animation(
 ) -> Result<RenderReport> {
     let start = Instant::now();
     let mut indices = selection.indices(scene.frame_count())?;
+    let selected = indices.clone();
     if let Some(shard) = out.shard {
         if out.gif {
             return Err(Error::Usage(
@@ -118,7 +119,8 @@ pub fn render_animation(
     }
     let stem = scene.stem();
     let manifest_path = crate::output::manifest::Manifest::path(&out.dir, &stem, out.shard);
-    let manifest = crate::output::manifest::Manifest::load(&manifest_path);
+    let mut manifest = crate::output::manifest::Manifest::load(&manifest_path);
+    manifest.selection = Some((selected.start, selected.end));
     let keys: std::collections::HashMap<usize, String> = indices
         .clone()
         .map(|i| (i, frame_key(scene, settings, i, out.compression)))
