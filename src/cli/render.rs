@@ -56,6 +56,8 @@ pub(crate) struct RenderArgs {
 
 pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow::Result<()> {
     let scene = nimbus::scene::load_scene(&args.scene)?;
+    // A job its mesh cannot satisfy fails now, not after every frame was rendered.
+    nimbus::pipeline::check_jobs(&scene)?;
     if let Some(rows) = args.storyboard {
         return storyboard(&args, &scene, rows, interrupted);
     }

@@ -189,6 +189,16 @@ impl Ifs {
     /// # Errors
     /// [`GeomError::Divergent`] naming the curves whose maps have the largest norms.
     pub fn check_convergence(&self) -> Result<(), GeomError> {
+        // Every map contracting: the exponent is at most the log of the largest norm, so the
+        // estimate (thousands of matrix products) is needed only when some map expands.
+        let largest = self
+            .maps
+            .iter()
+            .map(|m| operator_norm(m.matrix2))
+            .fold(0.0, f64::max);
+        if largest.ln() < DIVERGENCE_THRESHOLD {
+            return Ok(());
+        }
         let exponent = self.lyapunov_exponent();
         if exponent < DIVERGENCE_THRESHOLD {
             return Ok(());

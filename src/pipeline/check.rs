@@ -49,19 +49,33 @@ pub struct CurveSummary {
     pub weight: f64,
 }
 
+/// The most warnings a summary lists (a long animation can warn at every frame).
+const MAX_WARNINGS: usize = 20;
+
 /// Checks every frame's pooled IFS (building and convergence) and summarises the scene.
 ///
 /// # Errors
 /// The first frame whose IFS cannot be built or diverges, naming its time and curves.
 pub fn summarize(scene: &Scene) -> Result<Summary> {
+    super::check_jobs(scene)?;
     let mut warnings: Vec<String> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    let mut more = 0usize;
     for i in 0..scene.frame_count() {
+        crate::interrupt::check()?;
         let (_, _, w) = frame_ifs(scene, i)?;
         for w in w {
-            if !warnings.contains(&w) {
-                warnings.push(w);
+            if seen.insert(w.clone()) {
+                if warnings.len() < MAX_WARNINGS {
+                    warnings.push(w);
+                } else {
+                    more += 1;
+                }
             }
         }
+    }
+    if more > 0 {
+        warnings.push(format!("... and {more} more warnings like these"));
     }
     let frames = scene.frame_count();
     let c = &scene.canvas;

@@ -11,7 +11,7 @@ use crate::files::write_file_atomic;
 use crate::mesh::{Mesh, PlyWriteOptions, Topology, load_mesh, synthetic, write_ply, write_seg};
 use crate::output::{PngCompression, write_png};
 use crate::render::mesh::{MeshScene, MeshStyle, RenderSettings, View, palette};
-use crate::scene::{JobSpec, MethodName};
+use crate::scene::{JobSpec, MethodName, Scene};
 use crate::segment::watershed;
 use crate::segment::{Method, SegmentMesh, Segmentation};
 
@@ -67,6 +67,37 @@ pub fn load_job_mesh(spec: &JobSpec, base: &Path) -> crate::Result<Mesh> {
         None => Ok(synthetic::molar(&Default::default())),
         Some(p) => Ok(load_mesh(&p)?.mesh),
     }
+}
+
+/// Checks every job of `scene` against its mesh (loaded, or generated): a `k` above the
+/// mesh's face count is an error naming the scene file, line and column, found before any
+/// frame is rendered. Returns the meshes' face counts.
+///
+/// # Errors
+/// The errors of [`load_job_mesh`]; [`crate::Error::Scene`] for a `k` out of range.
+pub fn check_jobs(scene: &Scene) -> crate::Result<Vec<usize>> {
+    let base = scene.path.parent().unwrap_or(Path::new(""));
+    let mut faces = Vec::with_capacity(scene.jobs.len());
+    for (i, job) in scene.jobs.iter().enumerate() {
+        crate::interrupt::check()?;
+        let n = load_job_mesh(job, base)?.face_count();
+        if let Some(k) = job.k.map(|k| k.0).filter(|&k| k > n) {
+            let text =
+                crate::files::read_input_text(&scene.path, crate::files::MAX_SCENE_BYTES, "scene")
+                    .unwrap_or_default();
+            return Err(crate::scene::job_error(
+                &scene.path,
+                text.into(),
+                &scene.jobs,
+                i,
+                "k",
+                format!("k = {k} exceeds the {n} faces of mesh {}", job.mesh),
+            )
+            .into());
+        }
+        faces.push(n);
+    }
+    Ok(faces)
 }
 
 /// Runs one job on an already loaded mesh and writes its outputs into `out_dir` (which must

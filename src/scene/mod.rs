@@ -10,6 +10,7 @@ mod validate;
 pub use diagnostic::{SceneError, line_col, suggest};
 pub use job::{Finite, JobSpec, MethodName, SYNTHETIC_MOLAR, SegmentCount};
 pub use raw::{MAX_SIDE, RawJob, ToneKind, check_points, check_size};
+pub use validate::job_error;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

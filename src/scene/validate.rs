@@ -240,7 +240,7 @@ struct Partial {
 
 fn partial(
     cx: &Ctx<'_>,
-    name_span: &Option<Range<usize>>,
+    name_span: &dyn Fn() -> Option<Range<usize>>,
     curve: &str,
     i: usize,
     k: &RawKeyframe,
@@ -249,7 +249,7 @@ fn partial(
     if let Some(c) = k.control {
         if points.iter().any(Option::is_some) {
             return Err(cx.err(
-                name_span.clone(),
+                name_span(),
                 format!(
                     "curve '{curve}', keyframe {i}: give `control` or `p0`/`p1`/`p2`, not both"
                 ),
@@ -266,17 +266,20 @@ fn partial(
 }
 
 fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError> {
-    let mut seen: HashMap<&str, usize> = HashMap::new();
-    let mut name_spans = Vec::with_capacity(raw.len());
+    // Where curve i's name is written: searched only for an error, so that loading stays
+    // linear in the number of curves.
+    let name_span = |i: usize| {
+        let nth = raw[..i].iter().filter(|r| r.name == raw[i].name).count();
+        cx.value_of("name", &raw[i].name, nth)
+    };
+    let mut seen: HashMap<&str, usize> = HashMap::with_capacity(raw.len());
     for (i, c) in raw.iter().enumerate() {
-        let nth = raw[..i].iter().filter(|r| r.name == c.name).count();
-        let span = cx.value_of("name", &c.name, nth);
         if c.name.trim().is_empty() {
-            return Err(cx.err(span, format!("curve {i} has an empty name")));
+            return Err(cx.err(name_span(i), format!("curve {i} has an empty name")));
         }
         if let Some(&first) = seen.get(c.name.as_str()) {
             return Err(cx.err(
-                span,
+                name_span(i),
                 format!(
                     "curve name '{}' is used twice (curves {first} and {i})",
                     c.name
@@ -284,7 +287,6 @@ fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError>
             ));
         }
         seen.insert(&c.name, i);
-        name_spans.push(span);
     }
     for c in raw {
         if let Some(src) = &c.copy {
@@ -298,17 +300,43 @@ fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError>
             }
         }
     }
+    // Copy chains are followed with a loop, not recursion: a chain may be as long as the file.
     let mut resolved: Vec<Option<Track>> = vec![None; raw.len()];
-    for i in 0..raw.len() {
-        resolve(
-            cx,
-            raw,
-            &seen,
-            &name_spans,
-            i,
-            &mut resolved,
-            &mut Vec::new(),
-        )?;
+    let mut on_chain = vec![false; raw.len()];
+    for start in 0..raw.len() {
+        let mut chain: Vec<usize> = Vec::new();
+        let mut i = start;
+        while resolved[i].is_none() {
+            if on_chain[i] {
+                let from = chain.iter().position(|&j| j == i).unwrap_or(0);
+                let names: Vec<&str> = chain[from..]
+                    .iter()
+                    .map(|&j| raw[j].name.as_str())
+                    .collect();
+                return Err(cx.err(
+                    name_span(i),
+                    format!(
+                        "curves copy each other in a cycle: {} -> {}",
+                        names.join(" -> "),
+                        raw[i].name
+                    ),
+                ));
+            }
+            on_chain[i] = true;
+            chain.push(i);
+            match &raw[i].copy {
+                Some(src) => i = seen[src.as_str()],
+                None => break,
+            }
+        }
+        for &i in chain.iter().rev() {
+            let copied = raw[i]
+                .copy
+                .as_ref()
+                .and_then(|src| resolved[seen[src.as_str()]].as_ref());
+            resolved[i] = Some(resolve(cx, &raw[i], copied, &|| name_span(i))?);
+            on_chain[i] = false;
+        }
     }
     Ok(raw
         .iter()
@@ -321,38 +349,15 @@ fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError>
         .collect())
 }
 
-/// Resolves curve `i`'s track, resolving the curve it copies first (with cycle detection).
+/// Curve `c`'s track, given the track of the curve it copies (already resolved).
 fn resolve(
     cx: &Ctx<'_>,
-    raw: &[RawCurve],
-    index: &HashMap<&str, usize>,
-    spans: &[Option<Range<usize>>],
-    i: usize,
-    done: &mut Vec<Option<Track>>,
-    stack: &mut Vec<usize>,
-) -> Result<(), SceneError> {
-    if done[i].is_some() {
-        return Ok(());
-    }
-    let c = &raw[i];
-    if stack.contains(&i) {
-        let names: Vec<&str> = stack.iter().map(|&j| raw[j].name.as_str()).collect();
-        return Err(cx.err(
-            spans[i].clone(),
-            format!(
-                "curves copy each other in a cycle: {} -> {}",
-                names.join(" -> "),
-                c.name
-            ),
-        ));
-    }
+    c: &RawCurve,
+    copied: Option<&Track>,
+    span: &dyn Fn() -> Option<Range<usize>>,
+) -> Result<Track, SceneError> {
     let mut keys: Vec<Partial> = Vec::new();
-    if let Some(src) = &c.copy {
-        let j = index[src.as_str()];
-        stack.push(i);
-        resolve(cx, raw, index, spans, j, done, stack)?;
-        stack.pop();
-        let src_track = done[j].as_ref().expect("resolved above");
+    if let Some(src_track) = copied {
         let t0 = src_track.times()[0];
         let s = src_track.states()[0];
         keys.push(Partial {
@@ -363,7 +368,7 @@ fn resolve(
         });
     }
     for (k, key) in c.keyframes.iter().enumerate() {
-        let p = partial(cx, &spans[i], &c.name, k, key)?;
+        let p = partial(cx, span, &c.name, k, key)?;
         match keys.last_mut() {
             // A keyframe at the copy's start time overrides the copied state there.
             Some(last) if last.time == p.time && k == 0 && c.copy.is_some() => {
@@ -374,7 +379,7 @@ fn resolve(
             }
             Some(last) if p.time <= last.time => {
                 return Err(cx.err(
-                    spans[i].clone(),
+                    span(),
                     format!(
                         "curve '{}': keyframe {k} at t = {} s does not come after the previous one at t = {} s; keyframe times must increase",
                         c.name, p.time, last.time
@@ -386,7 +391,7 @@ fn resolve(
     }
     let Some(first) = keys.first() else {
         return Err(cx.err(
-            spans[i].clone(),
+            span(),
             format!(
                 "curve '{}' has no keyframes (and copies no other curve)",
                 c.name
@@ -401,7 +406,7 @@ fn resolve(
         .collect();
     if !missing.is_empty() {
         return Err(cx.err(
-            spans[i].clone(),
+            span(),
             format!(
                 "curve '{}': its first keyframe must give every control point; missing {}",
                 c.name,
@@ -426,6 +431,27 @@ fn resolve(
         }
         track.push((k.time, state, k.ease));
     }
-    done[i] = Some(Track::new(track));
-    Ok(())
+    Ok(Track::new(track))
+}
+
+/// An error about field `field` of job `index` (0-based) of the scene in `text`, pointing at
+/// the field when it is written there (else at the job's mesh): for checks that need the job's
+/// mesh, which validation does not load.
+pub fn job_error(
+    path: &Path,
+    text: Arc<str>,
+    jobs: &[super::JobSpec],
+    index: usize,
+    field: &str,
+    message: impl Into<String>,
+) -> SceneError {
+    let cx = Ctx { path, text };
+    let mesh = &jobs[index].mesh;
+    let nth = jobs[..index].iter().filter(|j| j.mesh == *mesh).count();
+    let mesh_span = cx.value_of("mesh", mesh, nth);
+    let from = mesh_span.as_ref().map_or(0, |r| r.start);
+    // The field may come before the mesh in the job: search back to the job's opening bracket.
+    let job_start = cx.text[..from].rfind(['(', '{', '[']).unwrap_or(0);
+    let span = cx.key(field, job_start).or(mesh_span);
+    cx.err(span, format!("job {}: {}", index + 1, message.into()))
 }
