@@ -141,6 +141,8 @@ pub fn run_job(
         m => (m.run(&sm)?, None),
     };
     let runtime = start.elapsed();
+    // A segmentation the interrupt cut short is never written.
+    crate::interrupt::check()?;
     write_seg(&outputs[0], &seg.labels)?;
     let colors = face_colors(sm.topology(), &seg.labels);
     write_ply(

@@ -196,6 +196,13 @@ impl JobSpec {
         if self.method != MethodName::Watershed && self.smoothing.is_some() {
             return Err(unused("smoothing"));
         }
+        let max = crate::segment::watershed::MAX_SMOOTHING;
+        if let Some(n) = self.smoothing.filter(|&n| n > max) {
+            return Err(SegmentError::Invalid(format!(
+                "smoothing = {n} rounds is over the limit of {max}: each round \
+                 averages over neighbours, so by then the curvature is flat"
+            )));
+        }
         if matches!(self.method, MethodName::BottomUp | MethodName::Watershed)
             && self.distance.is_some()
         {

@@ -177,6 +177,9 @@ fn raster_triangle(
         return;
     }
     let (x_hi, y_hi) = (x_hi as usize, y_hi as usize);
+    if x_hi < x_lo || y_hi < y_lo {
+        return;
+    }
     // Barycentric weights change linearly: step them along each row.
     let d0 = Vec2::new(-(c.y - b.y), c.x - b.x) * inv;
     let d1 = Vec2::new(-(a.y - c.y), a.x - c.x) * inv;
@@ -184,10 +187,26 @@ fn raster_triangle(
     for y in y_lo..=y_hi {
         let py = y as f32 + 0.5;
         let px = x_lo as f32 + 0.5;
-        let mut w0 = edge(b, c, px, py) * inv;
-        let mut w1 = edge(c, a, px, py) * inv;
+        let w0_lo = edge(b, c, px, py) * inv;
+        let w1_lo = edge(c, a, px, py) * inv;
+        // Only the pixels of the row inside the triangle (give or take a pixel): a sliver's
+        // bounding box can be the whole image, and a fan of slivers would cost faces x pixels.
+        let Some((xs, xe)) = row_span(
+            [
+                (w0_lo, d0.x),
+                (w1_lo, d1.x),
+                (1.0 - w0_lo - w1_lo, -d0.x - d1.x),
+            ],
+            TOLERANCE,
+            x_hi - x_lo,
+        ) else {
+            continue;
+        };
+        let steps = xs as f32;
+        let mut w0 = w0_lo + d0.x * steps;
+        let mut w1 = w1_lo + d1.x * steps;
         let row = (y - y0) * ws;
-        for x in x_lo..=x_hi {
+        for x in x_lo + xs..=x_lo + xe {
             let w2 = 1.0 - w0 - w1;
             if w0 >= TOLERANCE && w1 >= TOLERANCE && w2 >= TOLERANCE {
                 let z = w0 * a.z + w1 * b.z + w2 * c.z;
@@ -201,6 +220,30 @@ fn raster_triangle(
             w1 += d1.x;
         }
     }
+}
+
+/// The offsets `0..=last` along a row where every weight `w + d * offset` may be at least
+/// `tolerance`, widened by a pixel on each side for rounding; `None` when there are none.
+fn row_span(weights: [(f32, f32); 3], tolerance: f32, last: usize) -> Option<(usize, usize)> {
+    let (mut lo, mut hi) = (0.0f32, last as f32);
+    for (w, d) in weights {
+        if d.abs() < 1e-12 {
+            if w < tolerance - 1e-4 {
+                return None;
+            }
+            continue;
+        }
+        let cross = (tolerance - w) / d;
+        if d > 0.0 {
+            lo = lo.max(cross.floor() - 1.0);
+        } else {
+            hi = hi.min(cross.ceil() + 1.0);
+        }
+    }
+    if !(lo.is_finite() && hi.is_finite()) || lo > hi {
+        return None;
+    }
+    Some((lo.max(0.0) as usize, (hi.min(last as f32)) as usize))
 }
 
 /// Shades samples and averages them into pixels.

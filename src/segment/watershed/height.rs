@@ -30,6 +30,10 @@ impl Height {
 /// neighbours.
 pub(super) fn smooth(t: &Topology, mut h: Vec<f64>, rounds: usize) -> Vec<f64> {
     for _ in 0..rounds {
+        // An interrupted run is never written (the pipeline checks before writing).
+        if crate::interrupt::requested() {
+            break;
+        }
         h = (0..h.len())
             .map(|v| {
                 let nb = t.vertex_neighbors(v);

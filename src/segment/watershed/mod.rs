@@ -44,6 +44,10 @@ mod merge;
 use super::{Result, SegmentMesh, Segmentation, check_range};
 use crate::mesh::curvature::{Curvature, principal_curvatures, quadric_curvatures};
 
+/// The most rounds of smoothing a segmentation may ask for: each round averages every vertex
+/// with its neighbours, so long before this the curvature is flat.
+pub const MAX_SMOOTHING: u32 = 1000;
+
 /// Parameters of [`segment`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct WatershedParams {
