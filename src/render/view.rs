@@ -26,7 +26,15 @@ impl ViewWindow {
     /// (a fraction of the larger side on each side), centred on the box.
     pub fn fit(lo: DVec2, hi: DVec2, margin: f64, pixels_w: u32, pixels_h: u32) -> Self {
         let centre = 0.5 * (lo + hi);
-        let mut size = (hi - lo).max(DVec2::splat(1e-9));
+        // A flat axis (a stratus) gets a size relative to the other one, not an absolute floor
+        // that would dwarf a cloud smaller than the floor.
+        let extent = (hi - lo).max_element();
+        let floor = if extent > 0.0 {
+            extent * 1e-3
+        } else {
+            1e-9 * centre.abs().max_element().max(1.0)
+        };
+        let mut size = (hi - lo).max(DVec2::splat(floor));
         let aspect = f64::from(pixels_w) / f64::from(pixels_h);
         if size.x / size.y < aspect {
             size.x = size.y * aspect;

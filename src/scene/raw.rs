@@ -48,6 +48,10 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Pair<T> {
     }
 }
 
+/// The largest coordinate a scene may use: squares of the coordinates (in the maps and their
+/// products) stay far from overflowing a double.
+pub const MAX_COORDINATE: f64 = 1e12;
+
 /// A finite point: `(x, y)` in RON, `[x, y]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "Pair<f64>")]
@@ -56,7 +60,12 @@ pub struct Point(pub DVec2);
 impl TryFrom<Pair<f64>> for Point {
     type Error = String;
     fn try_from(Pair(x, y): Pair<f64>) -> Result<Self, String> {
-        if x.is_finite() && y.is_finite() {
+        if x.is_finite() && y.is_finite() && x.abs().max(y.abs()) > MAX_COORDINATE {
+            Err(format!(
+                "coordinates must be at most {MAX_COORDINATE:e} in size (the maps' products \
+                 would overflow), got ({x:e}, {y:e}); scale the scene down"
+            ))
+        } else if x.is_finite() && y.is_finite() {
             Ok(Point(DVec2::new(x, y)))
         } else {
             Err(format!(
@@ -113,6 +122,10 @@ checked_f64!(
 checked_f64!(
     /// A positive finite number.
     Positive, |v| v.is_finite() && v > 0.0, "must be a positive finite number"
+);
+checked_f64!(
+    /// A curve's relative weight: a probability ratio far from the limits of a double.
+    Weight, |v| (1e-9..=1e9).contains(&v), "must be a number between 1e-9 and 1e9 (weights are relative)"
 );
 checked_f64!(
     /// A finite number >= 0.
@@ -349,7 +362,7 @@ pub struct RawCurve {
     /// Start as a copy of this curve (its state at its first keyframe).
     pub copy: Option<String>,
     /// Relative selection weight of the curve's maps.
-    pub weight: Option<Positive>,
+    pub weight: Option<Weight>,
     /// Keyframes, in increasing time.
     #[serde(default)]
     pub keyframes: Vec<RawKeyframe>,

@@ -349,6 +349,9 @@ fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError>
         .collect())
 }
 
+/// The least time between two keyframes of a curve: a spline's tangents divide by it.
+const MIN_KEY_GAP: f64 = 1e-6;
+
 /// Curve `c`'s track, given the track of the curve it copies (already resolved).
 fn resolve(
     cx: &Ctx<'_>,
@@ -376,6 +379,17 @@ fn resolve(
                     *a = b.or(*a);
                 }
                 last.u = p.u.or(last.u);
+            }
+            Some(last) if p.time > last.time && p.time - last.time < MIN_KEY_GAP => {
+                return Err(cx.err(
+                    span(),
+                    format!(
+                        "curve '{}': keyframe {k} at t = {} s is only {:e} s after the previous one; keyframes must be at least {MIN_KEY_GAP:e} s apart",
+                        c.name,
+                        p.time,
+                        p.time - last.time
+                    ),
+                ));
             }
             Some(last) if p.time <= last.time => {
                 return Err(cx.err(

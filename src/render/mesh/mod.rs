@@ -131,16 +131,28 @@ impl MeshScene {
                 (front, back, Some(labels.to_vec()))
             }
         };
+        // Centred and scaled to a unit radius in f64 before the f32 rasterizer sees it: a mesh
+        // in any unit (1e-20 or 1e20) renders the same.
         let bounds = mesh.bounds();
-        let center = bounds.center().as_vec3();
-        let radius = mesh
+        let centre = bounds.center();
+        let scale = mesh
             .positions()
             .iter()
-            .map(|p| (p.as_vec3() - center).length())
-            .fold(0.0f32, f32::max)
-            .max(f32::MIN_POSITIVE);
+            .map(|p| (*p - centre).length())
+            .fold(0.0f64, f64::max);
+        let scale = if scale.is_finite() && scale > 0.0 {
+            scale
+        } else {
+            1.0
+        };
+        let center = glam::Vec3::ZERO;
+        let radius = 1.0f32;
         Ok(MeshScene {
-            positions: mesh.positions().iter().map(|p| p.as_vec3()).collect(),
+            positions: mesh
+                .positions()
+                .iter()
+                .map(|p| ((*p - centre) / scale).as_vec3())
+                .collect(),
             faces: mesh.faces().to_vec(),
             face_normals: face_normals(mesh).iter().map(|n| n.as_vec3()).collect(),
             vertex_normals: vertex_normals(mesh).iter().map(|n| n.as_vec3()).collect(),
