@@ -7,6 +7,7 @@ mod errors;
 mod farm;
 mod layering;
 mod mesh;
+mod reliability;
 mod render;
 mod robustness;
 mod segment;

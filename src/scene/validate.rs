@@ -384,7 +384,7 @@ fn resolve(
                 return Err(cx.err(
                     span(),
                     format!(
-                        "curve '{}': keyframe {k} at t = {} s is only {:e} s after the previous one; keyframes must be at least {MIN_KEY_GAP:e} s apart",
+                        "curve '{}': keyframe {k} at t = {:e} s is only {:e} s after the previous one; keyframes must be at least {MIN_KEY_GAP:e} s apart",
                         c.name,
                         p.time,
                         p.time - last.time
