@@ -268,7 +268,7 @@ pub fn read_input(path: &Path, limit: u64, what: &str) -> std::io::Result<Vec<u8
     refuse(&meta)?;
     let mut bytes = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
     // The file may grow while it is read: never past the limit.
-    file.take(limit + 1).read_to_end(&mut bytes)?;
+    file.take(limit.saturating_add(1)).read_to_end(&mut bytes)?;
     if bytes.len() as u64 > limit {
         return Err(IoError::new(
             ErrorKind::FileTooLarge,
