@@ -42,7 +42,7 @@ const SAME_LAYER: &[(&str, &str)] = &[
 /// Modules that may import less than their layer allows: (module, the only modules it may
 /// import besides `error`).
 const RESTRICTED: &[(&str, &[&str])] = &[
-    ("output", &["files", "rng", "style", "pixmap"]),
+    ("output", &["files", "interrupt", "rng", "style", "pixmap"]),
     (
         "scene",
         &[
