@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use nimbus::pipeline::run_specs;
+use nimbus::pipeline::run_jobs;
 use nimbus::scene::{Finite, JobSpec, MethodName, SegmentCount};
 use nimbus::segment::Distance;
 use nimbus::segment::bottom_up::Score;
@@ -69,7 +69,8 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         centre: args.centre,
         ..JobSpec::new(args.mesh.clone(), args.method)
     };
-    let reports = run_specs(&[spec], Path::new(""), &args.output)?;
+    let job = spec.resolve(Path::new("")).map_err(nimbus::Error::from)?;
+    let reports = run_jobs(&[job], &args.output)?;
     for r in reports {
         println!(
             "{}: {} segments in {:.1} ms",

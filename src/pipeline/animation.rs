@@ -12,7 +12,7 @@ use crate::geom::CurveSpec;
 use crate::output::PngCompression;
 use crate::render::{FrameSettings, FrameStats, Histogram, chaos_pass, compose};
 use crate::scene::Scene;
-use crate::{Error, Result};
+use crate::{Error, Result, Setting};
 
 /// What a render wrote and what it cost.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -100,16 +100,18 @@ pub fn render_animation(
     let selected = indices.clone();
     if let Some(shard) = out.shard {
         if out.gif {
-            return Err(Error::Usage(
-                "--shard renders part of the frames: build the GIF with `nimbus assemble`".into(),
-            ));
+            return Err(Error::Option {
+                option: Setting::Shard,
+                message: "renders part of the frames: build the GIF with `nimbus assemble`".into(),
+            });
         }
         indices = shard_range(indices, shard);
     }
     if out.resume && out.gif {
-        return Err(Error::Usage(
-            "--resume skips frames a GIF would need: build the GIF with `nimbus assemble`".into(),
-        ));
+        return Err(Error::Option {
+            option: Setting::Resume,
+            message: "skips frames a GIF would need: build the GIF with `nimbus assemble`".into(),
+        });
     }
     crate::render::check_memory(settings)?;
     check_disk(settings, indices.len(), out)?;
@@ -138,7 +140,7 @@ pub fn render_animation(
         .collect();
     let skipped = indices.len() - todo.len();
     let parallel = frames_in_parallel(settings.points, settings.threads, todo.len());
-    let delays = crate::output::gif_delays(scene.fps, todo.len());
+    let delays = crate::output::gif_delays(scene.fps(), todo.len());
     let todo_len = todo.len();
     let gif_path = out.dir.join(format!("{stem}.gif"));
     let (tx, rx) = std::sync::mpsc::sync_channel::<Chaosed>(4);
@@ -161,7 +163,7 @@ pub fn render_animation(
         drop(tx);
         let encoded = encoder
             .join()
-            .unwrap_or_else(|_| Err(Error::Usage("the encoder thread panicked".into())));
+            .unwrap_or_else(|_| Err(Error::Internal("the encoder thread panicked".into())));
         let chaos = rendered?;
         let (mut report, gif) = encoded?;
         // The GIF replaces an earlier one only when it holds every frame: a failed or
@@ -169,7 +171,7 @@ pub fn render_animation(
         crate::interrupt::check()?;
         if let Some(g) = gif {
             if g.frames() != todo_len {
-                return Err(Error::Usage(format!(
+                return Err(Error::Internal(format!(
                     "the GIF got {} of {todo_len} frames; it was not written",
                     g.frames()
                 )));
@@ -202,15 +204,12 @@ fn chaos_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<Chaosed> {
-    let (curves, ifs, warnings) = super::frame_ifs(scene, i)?;
-    for w in &warnings {
-        reporter.warn(w);
-    }
-    let (hist, stats) = chaos_pass(&ifs, settings, i as u64, reporter)?;
+    let g = super::reported_frame_ifs(scene, i, reporter)?;
+    let (hist, stats) = chaos_pass(&g.ifs, settings, i as u64, reporter)?;
     Ok(Chaosed {
         index: i,
         hist,
-        curves,
+        curves: g.curves,
         stats,
     })
 }

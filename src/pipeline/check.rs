@@ -3,8 +3,9 @@
 use serde::Serialize;
 
 use super::frames::frame_ifs;
+use super::warnings::WarningLog;
 use crate::Result;
-use crate::render::human_bytes;
+use crate::render::{histogram_memory, human_bytes};
 use crate::scene::Scene;
 
 /// A validated scene's vital numbers.
@@ -34,7 +35,8 @@ pub struct Summary {
     pub total_points: u64,
     /// Histogram memory per frame at the machine's thread count.
     pub histogram_memory: String,
-    /// Warnings collected over every frame (clamped u, least-squares maps).
+    /// Warnings over every frame (clamped u, least-squares maps), one per kind and curve with
+    /// the time range it covers.
     pub warnings: Vec<String>,
 }
 
@@ -49,48 +51,32 @@ pub struct CurveSummary {
     pub weight: f64,
 }
 
-/// The most warnings a summary lists (a long animation can warn at every frame).
-const MAX_WARNINGS: usize = 20;
-
 /// Checks every frame's pooled IFS (building and convergence) and summarises the scene.
 ///
 /// # Errors
 /// The first frame whose IFS cannot be built or diverges, naming its time and curves.
 pub fn summarize(scene: &Scene) -> Result<Summary> {
     super::check_jobs(scene)?;
-    let mut warnings: Vec<String> = Vec::new();
-    let mut seen = std::collections::HashSet::new();
-    let mut more = 0usize;
+    let mut warnings = WarningLog::default();
     for i in 0..scene.frame_count() {
         crate::interrupt::check()?;
-        let (_, _, w) = frame_ifs(scene, i)?;
-        for w in w {
-            if seen.insert(w.clone()) {
-                if warnings.len() < MAX_WARNINGS {
-                    warnings.push(w);
-                } else {
-                    more += 1;
-                }
-            }
+        for w in frame_ifs(scene, i)?.warnings {
+            warnings.add(&w);
         }
     }
-    if more > 0 {
-        warnings.push(format!("... and {more} more warnings like these"));
-    }
     let frames = scene.frame_count();
-    let c = &scene.canvas;
-    let ss = u64::from(c.supersample);
-    let threads = super::default_threads() as u64;
-    let px = u64::from(c.width) * u64::from(c.height) * ss * ss;
+    let c = &scene.canvas();
+    // The figure the memory budget checks: the cloud panel only, at this machine's threads.
+    let settings = super::frame_settings(scene, &super::Overrides::default())?;
     Ok(Summary {
-        path: scene.path.display().to_string(),
+        path: scene.path().display().to_string(),
         frames,
-        duration: scene.duration,
-        fps: scene.fps,
-        curves: scene.curves.len(),
-        maps: 2 * scene.curves.len(),
+        duration: scene.duration(),
+        fps: scene.fps(),
+        curves: scene.curves().len(),
+        maps: 2 * scene.curves().len(),
         curve_details: scene
-            .curves
+            .curves()
             .iter()
             .map(|c| CurveSummary {
                 name: c.name.clone(),
@@ -100,9 +86,9 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
             .collect(),
         size: [c.width, c.height],
         supersample: c.supersample,
-        points_per_frame: scene.render.points,
-        total_points: scene.render.points.saturating_mul(frames as u64),
-        histogram_memory: human_bytes(px * 4 * (threads + 1)),
-        warnings,
+        points_per_frame: scene.render().points,
+        total_points: scene.render().points.saturating_mul(frames as u64),
+        histogram_memory: human_bytes(histogram_memory(&settings)),
+        warnings: warnings.lines(),
     })
 }

@@ -5,7 +5,7 @@ use super::{Reporter, render_scene_frame};
 use crate::pixmap::Image;
 use crate::render::FrameSettings;
 use crate::scene::Scene;
-use crate::{Error, Result};
+use crate::{Error, Result, Setting};
 
 /// Renders `rows` frames spread evenly over the animation (first and last included), each as
 /// a side-by-side row of `settings`' size, stacked into one image: the layout of the paper's
@@ -22,7 +22,10 @@ pub fn render_storyboard(
     reporter: &dyn Reporter,
 ) -> Result<Image> {
     if rows == 0 {
-        return Err(Error::Usage("--storyboard needs at least 1 row".into()));
+        return Err(Error::Option {
+            option: Setting::Storyboard,
+            message: "needs at least 1 row".into(),
+        });
     }
     check_budgets(settings, rows, max_disk)?;
     let count = scene.frame_count();
@@ -37,7 +40,7 @@ pub fn render_storyboard(
         let (image, _) = render_scene_frame(scene, settings, i, reporter)?;
         let ix = image
             .indexed
-            .ok_or_else(|| Error::Usage("storyboard rows must be indexed".into()))?;
+            .ok_or_else(|| Error::Internal("storyboard rows must be indexed".into()))?;
         if r > 0 {
             // A dim line between rows.
             levels.extend(std::iter::repeat_n(64u8, settings.width as usize));
@@ -65,13 +68,13 @@ fn check_budgets(settings: &FrameSettings, rows: usize, max_disk: u64) -> Result
         .saturating_mul(u64::from(settings.height) + 1)
         .saturating_mul(u64::from(settings.width));
     let memory = pixels.saturating_mul(4);
-    let histograms = crate::render::histogram_bytes_of(settings);
+    let histograms = crate::render::histogram_memory(settings);
     if memory.saturating_add(histograms) > settings.max_memory {
         return Err(Error::Budget {
             what: what(),
             estimate: crate::render::human_bytes(memory.saturating_add(histograms)),
             limit: crate::render::human_bytes(settings.max_memory),
-            flag: "--max-memory".into(),
+            budget: crate::Budget::Memory,
         });
     }
     let disk = pixels.saturating_mul(3);
@@ -80,7 +83,7 @@ fn check_budgets(settings: &FrameSettings, rows: usize, max_disk: u64) -> Result
             what: what(),
             estimate: crate::render::human_bytes(disk),
             limit: crate::render::human_bytes(max_disk),
-            flag: "--max-disk".into(),
+            budget: crate::Budget::Disk,
         });
     }
     Ok(())

@@ -28,30 +28,19 @@ use std::collections::BinaryHeap;
 use glam::{DMat3, DVec3};
 
 use super::{Result, SegmentError, SegmentMesh, Segmentation, check_range};
+use crate::mesh::UnionFind;
 
-/// How a merge is scored.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case", try_from = "String")]
-pub enum Score {
-    /// The paper's 1 - n_i·n_j between adjacent faces.
-    #[default]
-    Normal,
-    /// Garland's plane-fit error of the merged cluster plus a compactness term.
-    PlaneFit,
-}
-
-impl std::str::FromStr for Score {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "normal" => Ok(Score::Normal),
-            "plane-fit" => Ok(Score::PlaneFit),
-            _ => Err(format!(
-                "unknown score {s:?} (expected normal or plane-fit)"
-            )),
-        }
+crate::names::named_enum!(
+    /// How a merge is scored.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum Score("score") {
+        /// The paper's 1 - n_i·n_j between adjacent faces.
+        #[default]
+        Normal = "normal",
+        /// Garland's plane-fit error of the merged cluster plus a compactness term.
+        PlaneFit = "plane-fit",
     }
-}
+);
 
 /// Parameters of [`segment`].
 #[derive(Debug, Clone, PartialEq)]
@@ -99,84 +88,58 @@ pub fn segment(sm: &SegmentMesh<'_>, p: &BottomUpParams) -> Result<Segmentation>
     if let Some(k) = p.k {
         sm.check_k(k)?;
     }
+    p.validate()?;
     match p.score {
         Score::Normal => {
-            if let Some(t) = p.threshold {
-                check_range("threshold", t, 0.0, 2.0, "0..=2 (a bound on 1 - n_i·n_j)")?;
-            }
             let threshold = match (p.k, p.threshold) {
                 (None, None) => Some(DEFAULT_NORMAL_THRESHOLD),
                 (_, t) => t,
             };
             Ok(normal_score(sm, p.k.unwrap_or(1), threshold))
         }
-        Score::PlaneFit => {
-            if let Some(t) = p.threshold {
-                check_range("threshold", t, 0.0, f64::MAX, "a non-negative merge cost")?;
-            }
-            check_range(
-                "compactness",
-                p.compactness,
-                0.0,
-                1e6,
-                "a non-negative weight",
-            )?;
-            if p.k.is_none() && p.threshold.is_none() {
-                return Err(SegmentError::Invalid(
-                    "the plane-fit score needs k or a threshold".into(),
-                ));
-            }
-            Ok(plane_fit(sm, p.k.unwrap_or(1), p.threshold, p.compactness))
-        }
+        Score::PlaneFit => Ok(plane_fit(sm, p.k.unwrap_or(1), p.threshold, p.compactness)),
     }
 }
 
-/// Union-find with path halving and union by size.
-#[derive(Debug, Clone)]
-pub struct UnionFind {
-    parent: Vec<u32>,
-    size: Vec<u32>,
+impl BottomUpParams {
+    /// Checks what does not depend on the mesh: the threshold's and the compactness's ranges,
+    /// and that the plane-fit score has a stopping rule.
+    ///
+    /// # Errors
+    /// [`SegmentError::OutOfRange`] or [`SegmentError::Invalid`], as [`segment`].
+    pub fn validate(&self) -> Result<()> {
+        match self.score {
+            Score::Normal => {
+                if let Some(t) = self.threshold {
+                    check_range("threshold", t, 0.0, 2.0, "0..=2 (a bound on 1 - n_i·n_j)")?;
+                }
+            }
+            Score::PlaneFit => {
+                if let Some(t) = self.threshold {
+                    check_range("threshold", t, 0.0, f64::MAX, "a non-negative merge cost")?;
+                }
+                check_range(
+                    "compactness",
+                    self.compactness,
+                    0.0,
+                    1e6,
+                    "a non-negative weight",
+                )?;
+                if self.k.is_none() && self.threshold.is_none() {
+                    return Err(SegmentError::Invalid(
+                        "the plane-fit score needs k or a threshold".into(),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
-impl UnionFind {
-    /// `n` singletons.
-    pub fn new(n: usize) -> Self {
-        UnionFind {
-            parent: (0..n as u32).collect(),
-            size: vec![1; n],
-        }
-    }
-
-    /// The representative of `x`'s set.
-    pub fn find(&mut self, mut x: u32) -> u32 {
-        while self.parent[x as usize] != x {
-            let gp = self.parent[self.parent[x as usize] as usize];
-            self.parent[x as usize] = gp;
-            x = gp;
-        }
-        x
-    }
-
-    /// Joins the sets of `a` and `b`; false when they were already one.
-    pub fn union(&mut self, a: u32, b: u32) -> bool {
-        let (mut a, mut b) = (self.find(a), self.find(b));
-        if a == b {
-            return false;
-        }
-        if self.size[a as usize] < self.size[b as usize] {
-            std::mem::swap(&mut a, &mut b);
-        }
-        self.parent[b as usize] = a;
-        self.size[a as usize] += self.size[b as usize];
-        true
-    }
-
-    /// The labels: each element's representative.
-    pub fn labels(mut self) -> Vec<u32> {
-        (0..self.parent.len() as u32)
-            .map(|x| self.find(x))
-            .collect()
-    }
+/// The bits of a non-negative score or threshold, which order like the numbers. A threshold of
+/// −0 is 0: its sign bit would otherwise make it the largest of all and merge everything.
+fn score_bits(t: f64) -> u64 {
+    if t == 0.0 { 0 } else { t.to_bits() }
 }
 
 /// The paper's scores: one per adjacent face pair (each pair of faces on an edge).
@@ -210,7 +173,7 @@ fn normal_score(sm: &SegmentMesh<'_>, k: usize, threshold: Option<f64>) -> Segme
         .collect();
     // Non-negative f64 bits sort like the numbers; face indices break ties deterministically.
     pairs.sort_unstable();
-    let limit = threshold.map(f64::to_bits);
+    let limit = threshold.map(score_bits);
     let mut uf = UnionFind::new(sm.face_count());
     let mut segments = sm.face_count();
     for (s, a, b) in pairs {
@@ -345,7 +308,7 @@ fn plane_fit(sm: &SegmentMesh<'_>, k: usize, threshold: Option<f64>, alpha: f64)
             }
         }
     }
-    let limit = threshold.map(f64::to_bits);
+    let limit = threshold.map(score_bits);
     let mut segments = nf;
     let mut uf = UnionFind::new(nf);
     while segments > k {
@@ -416,15 +379,6 @@ fn merge_row(row: &mut Vec<(u32, f64)>) {
     *row = out;
 }
 
-/// Scene files write the choice as a string in both RON and TOML (RON would otherwise want a
-/// bare identifier, which cannot hold the `-` of the names).
-impl TryFrom<String> for Score {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        s.parse()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -436,16 +390,5 @@ mod tests {
         let r = DMat3::from_rotation_y(0.3) * DMat3::from_rotation_x(0.7);
         let m2 = r * m * r.transpose();
         assert!((smallest_eigenvalue(m2) - 1.0).abs() < 1e-9);
-    }
-
-    #[test]
-    fn union_find_joins() {
-        let mut u = UnionFind::new(4);
-        assert!(u.union(0, 1));
-        assert!(!u.union(1, 0));
-        assert!(u.union(2, 3));
-        let l = u.labels();
-        assert_eq!(l[0], l[1]);
-        assert_ne!(l[1], l[2]);
     }
 }
