@@ -103,7 +103,20 @@ fn signal_after(dir: &Path, args: &[&str], signal: &str, after: Duration) -> (bo
     send(signal, child.id());
     let t = Instant::now();
     let status = wait_at_most(&mut child, Duration::from_secs(10), "signalled command");
-    (true, status.code().unwrap_or(-1), t.elapsed())
+    (true, exit_code_of(status), t.elapsed())
+}
+
+/// The exit code, or 128 + the signal for a process a signal ended before nimbus installed
+/// its handler (a signal sent in the first milliseconds of a run).
+fn exit_code_of(status: ExitStatus) -> i32 {
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::ExitStatusExt;
+        if let Some(sig) = status.signal() {
+            return 128 + sig;
+        }
+    }
+    status.code().unwrap_or(-1)
 }
 
 // Items 1 and 3: a signal during `render --gif` keeps the previous GIF; SIGTERM and SIGHUP
@@ -891,10 +904,9 @@ fn hostile_inputs(d: &Path) -> (Vec<&'static str>, Vec<&'static str>, Vec<&'stat
         "long.ron",
         &format!("Scene(curves: [], {}oops: 1)", " ".repeat(1 << 18)),
     );
-    let big = format!(
-        "(name: \"a\", keyframes: [(time: 0, p0: (-4e154, 0), p1: (0, 2e154), p2: (4e154, 0))]),"
-    );
-    write(d, "huge.ron", &ron_scene("", &big));
+    let big =
+        r#"(name: "a", keyframes: [(time: 0, p0: (-4e154, 0), p1: (0, 2e154), p2: (4e154, 0))]),"#;
+    write(d, "huge.ron", &ron_scene("", big));
     let weight = CURVE_A.replace("(name: \"a\",", "(name: \"a\", weight: 5e-324,");
     write(d, "weight.ron", &ron_scene("", &weight));
     let toml = std::fs::read_to_string(root().join("scenes/lenticular.toml"))
