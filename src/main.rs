@@ -30,6 +30,9 @@ fn main() -> ExitCode {
     // 128 + signal; the watch ends with 0), leaving no temporary file behind.
     let _ = nimbus::interrupt::install(INTERRUPT_GRACE, backstop);
     let code = match cli::run(args) {
+        // A command that finished between a signal and its next poll still says it was
+        // interrupted: the caller asked it to stop (its committed outputs are complete).
+        Ok(()) if nimbus::interrupt::requested() => ExitCode::from(cli::interrupted_exit_code()),
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             cli::report(&err);

@@ -827,14 +827,17 @@ fn messages_say_what_is_wrong() {
     assert!(stderr(&r).contains("1-based"), "{}", stderr(&r));
     write(d, "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
     write(d, "empty.seg", "");
-    let r = run(&[
-        "view",
-        s(&d.join("t.obj")),
-        "--labels",
-        s(&d.join("empty.seg")),
-        "-o",
-        s(&d.join("v.png")),
-    ]);
+    let view_with = |labels: &str| {
+        run(&[
+            "view",
+            s(&d.join("t.obj")),
+            "--labels",
+            s(&d.join(labels)),
+            "-o",
+            s(&d.join("v.png")),
+        ])
+    };
+    let r = view_with("empty.seg");
     assert_eq!(code(&r), 2);
     assert!(
         stderr(&r).contains("label file is empty") && !stderr(&r).contains("mesh is empty"),
@@ -842,14 +845,7 @@ fn messages_say_what_is_wrong() {
         stderr(&r)
     );
     std::fs::create_dir(d.join("dir.seg")).unwrap();
-    let r = run(&[
-        "view",
-        s(&d.join("t.obj")),
-        "--labels",
-        s(&d.join("dir.seg")),
-        "-o",
-        s(&d.join("v.png")),
-    ]);
+    let r = view_with("dir.seg");
     assert_eq!(code(&r), 2);
     assert!(
         stderr(&r).contains("dir.seg") && !stderr(&r).contains("cannot read mesh"),
@@ -875,17 +871,12 @@ fn messages_say_what_is_wrong() {
     );
 }
 
-/// splitmix64, the property test's own seeded generator.
-struct Gen(u64);
+/// Picks from lists with the tests' seeded generator.
+trait Pick {
+    fn pick<'a>(&mut self, xs: &[&'a str]) -> &'a str;
+}
 
-impl Gen {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
+impl Pick for Gen {
     fn pick<'a>(&mut self, xs: &[&'a str]) -> &'a str {
         xs[(self.next() % xs.len() as u64) as usize]
     }

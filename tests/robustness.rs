@@ -10,23 +10,7 @@ use std::path::Path;
 use nimbus::mesh::io::{MeshFormat, encode_ply, parse_mesh};
 use nimbus::mesh::{PlyEncoding, PlyWriteOptions, shapes};
 
-use crate::util::root;
-
-/// splitmix64: the harness's own seeded generator, so every run tries the same inputs.
-struct Gen(u64);
-
-impl Gen {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
+use crate::util::{Gen, root};
 
 /// Tokens that tend to break parsers and validators.
 const TOKENS: &[&[u8]] = &[

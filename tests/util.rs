@@ -78,3 +78,19 @@ pub fn render_ok(scene: &Path, out: &Path, size: &str, points: &str, extra: &[&s
     assert!(r.status.success(), "{args:?}: {}", stderr(&r));
     r
 }
+
+/// splitmix64: the tests' own seeded generator, so every run tries the same inputs.
+pub struct Gen(pub u64);
+
+impl Gen {
+    pub fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
