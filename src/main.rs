@@ -1,5 +1,7 @@
 //! The `nimbus` command line: a thin clap front over the library.
 
+#![warn(unreachable_pub)]
+
 /// Every line the commands print goes through this `println!`, which shadows the standard one in
 /// the whole binary: the standard macro panics when stdout is closed (`| head`) or full
 /// (`> /dev/full`); this one ends the process as [`stdout_failed`] says.

@@ -10,7 +10,7 @@ use crate::timeline::Ease;
 /// Exactly two values, `(a, b)` in RON or `[a, b]` in TOML. A serde tuple reads the first two
 /// elements of a longer TOML array and drops the rest silently; this refuses them.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pair<T>(pub T, pub T);
+pub(super) struct Pair<T>(pub T, pub T);
 
 impl<'de, T: Deserialize<'de>> Deserialize<'de> for Pair<T> {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
@@ -49,12 +49,12 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Pair<T> {
 
 /// The largest coordinate a scene may use: squares of the coordinates (in the maps and their
 /// products) stay far from overflowing a double.
-pub const MAX_COORDINATE: f64 = 1e12;
+pub(super) const MAX_COORDINATE: f64 = 1e12;
 
 /// A finite point: `(x, y)` in RON, `[x, y]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "Pair<f64>")]
-pub struct Point(pub DVec2);
+pub(super) struct Point(pub DVec2);
 
 impl TryFrom<Pair<f64>> for Point {
     type Error = String;
@@ -77,7 +77,7 @@ impl TryFrom<Pair<f64>> for Point {
 /// Three control points: `[(x, y), (x, y), (x, y)]` in RON, `[[x, y], ...]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "Vec<Point>")]
-pub struct Control(pub [DVec2; 3]);
+pub(super) struct Control(pub [DVec2; 3]);
 
 impl TryFrom<Vec<Point>> for Control {
     type Error = String;
@@ -98,7 +98,7 @@ macro_rules! checked_f64 {
         $(#[$doc])*
         #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
         #[serde(try_from = "f64")]
-        pub struct $name(pub f64);
+        pub(super) struct $name(pub(super) f64);
 
         impl TryFrom<f64> for $name {
             type Error = String;
@@ -151,7 +151,7 @@ crate::names::named_enum!(
 /// `#rrggbb` or `#rgb`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "String")]
-pub struct Colour(pub Rgb);
+pub(super) struct Colour(pub Rgb);
 
 impl TryFrom<String> for Colour {
     type Error = String;
@@ -165,7 +165,7 @@ impl TryFrom<String> for Colour {
 /// Output size in pixels, each side 1..=16384: `(w, h)` in RON, `[w, h]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "Pair<u32>")]
-pub struct Size(pub u32, pub u32);
+pub(super) struct Size(pub u32, pub u32);
 
 /// Largest accepted side of a canvas.
 pub const MAX_SIDE: u32 = 16_384;
@@ -206,7 +206,7 @@ impl TryFrom<Pair<u32>> for Size {
 /// Supersampling factor per axis, 1..=8.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "u32")]
-pub struct Supersample(pub u32);
+pub(super) struct Supersample(pub u32);
 
 impl TryFrom<u32> for Supersample {
     type Error = String;
@@ -222,7 +222,7 @@ impl TryFrom<u32> for Supersample {
 /// The whole scene file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(rename = "Scene", deny_unknown_fields)]
-pub struct RawScene {
+pub(super) struct RawScene {
     /// Output image.
     #[serde(default)]
     pub canvas: RawCanvas,
@@ -246,7 +246,7 @@ pub struct RawScene {
 /// `canvas`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCanvas {
+pub(super) struct RawCanvas {
     /// Output size in pixels.
     pub size: Option<Size>,
     /// Background colour.
@@ -263,7 +263,7 @@ pub struct RawCanvas {
 /// attractor (`margin` applies to that fit).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawView {
+pub(super) struct RawView {
     /// Window centre.
     #[serde(alias = "center")]
     pub centre: Option<Point>,
@@ -280,7 +280,7 @@ pub struct RawView {
 /// `render`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawRender {
+pub(super) struct RawRender {
     /// Chaos-game points per frame.
     pub points: Option<u64>,
     /// Random seed.
@@ -302,7 +302,7 @@ pub struct RawRender {
 /// `timeline`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawTimeline {
+pub(super) struct RawTimeline {
     /// Frames per second.
     pub fps: Option<Positive>,
     /// Duration in seconds (default: the last keyframe's time).
@@ -312,7 +312,7 @@ pub struct RawTimeline {
 /// One curve.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCurve {
+pub(super) struct RawCurve {
     /// Unique name.
     pub name: String,
     /// Start as a copy of this curve (its state at its first keyframe).
@@ -327,7 +327,7 @@ pub struct RawCurve {
 /// One keyframe: a time and any of the curve's properties.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawKeyframe {
+pub(super) struct RawKeyframe {
     /// Time in seconds.
     pub time: NonNegative,
     /// P0.

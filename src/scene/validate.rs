@@ -17,15 +17,15 @@ use crate::style::{Rgb, ToneMap};
 use crate::timeline::{CurveState, Ease, Track};
 
 /// Default output size.
-pub const DEFAULT_SIZE: (u32, u32) = (800, 600);
+pub(super) const DEFAULT_SIZE: (u32, u32) = (800, 600);
 /// Default points per frame.
-pub const DEFAULT_POINTS: u64 = 1_000_000;
+pub(super) const DEFAULT_POINTS: u64 = 1_000_000;
 /// Default frames per second.
-pub const DEFAULT_FPS: f64 = 24.0;
+pub(super) const DEFAULT_FPS: f64 = 24.0;
 /// Default split parameter (the paper gives none).
-pub const DEFAULT_U: f64 = 0.5;
+pub(super) const DEFAULT_U: f64 = 0.5;
 /// Default margin of the automatic view.
-pub const DEFAULT_MARGIN: f64 = 0.05;
+pub(super) const DEFAULT_MARGIN: f64 = 0.05;
 
 struct Ctx<'a> {
     path: &'a Path,
@@ -432,13 +432,21 @@ fn resolve(
             _ => keys.push(p),
         }
     }
+    fill_track(cx, span, &c.name, keys)
+}
+
+/// The track of resolved keyframes `keys`: the first must give every control point; a property
+/// a later keyframe leaves out holds its previous value.
+fn fill_track(
+    cx: &Ctx<'_>,
+    span: &dyn Fn() -> Option<Range<usize>>,
+    name: &str,
+    keys: Vec<Partial>,
+) -> Result<Track, SceneError> {
     let Some(first) = keys.first() else {
         return Err(cx.err(
             span(),
-            format!(
-                "curve '{}' has no keyframes (and copies no other curve)",
-                c.name
-            ),
+            format!("curve '{name}' has no keyframes (and copies no other curve)"),
         ));
     };
     let missing: Vec<&str> = ["p0", "p1", "p2"]
@@ -451,13 +459,11 @@ fn resolve(
         return Err(cx.err(
             span(),
             format!(
-                "curve '{}': its first keyframe must give every control point; missing {}",
-                c.name,
+                "curve '{name}': its first keyframe must give every control point; missing {}",
                 missing.join(", ")
             ),
         ));
     }
-    // Properties a keyframe leaves out hold their previous value.
     let mut state = CurveState {
         points: first.points.map(|p| p.unwrap_or_default()),
         u: first.u.unwrap_or(DEFAULT_U),
