@@ -353,3 +353,28 @@ fn the_polling_watcher_sees_saves_too() {
     });
     w.interrupt();
 }
+
+// Issue 12 item 8: a scene that is briefly a FIFO is refused (without blocking the watch), and
+// the watch renders again once it is a file.
+#[cfg(unix)]
+#[test]
+fn a_scene_that_is_briefly_a_fifo_does_not_stop_the_watch() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "scene.ron", &scene_text(1, 20_000));
+    let mut w = Watch::start(&scene, &dir.path().join("out"), &[]);
+    w.wait("the first preview", |w| w.renders() >= 1);
+    std::fs::remove_file(&scene).unwrap();
+    let made = std::process::Command::new("mkfifo")
+        .arg(&scene)
+        .status()
+        .is_ok_and(|s| s.success());
+    if !made {
+        eprintln!("skipped: mkfifo is not available");
+        return;
+    }
+    w.wait("the refusal", |w| w.log().contains("not a regular file"));
+    assert!(w.alive());
+    save_by_rename(&scene, &scene_text(2, 20_000));
+    w.wait("a preview after the FIFO", |w| w.renders() >= 2);
+    w.interrupt();
+}
