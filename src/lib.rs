@@ -8,8 +8,9 @@
 //! checks it):
 //!
 //! - L0 leaves: [`error`] (the crate's error type, the one hub that aggregates the stages'
-//!   errors), [`files`] (atomic writes, output directories), [`names`] (choices written by
-//!   name, with "did you mean"), [`rng`] (the seeded random
+//!   errors), [`files`] (atomic writes, output directories, the bounded input reader),
+//!   [`interrupt`] (signals), [`names`] (choices written by name, with "did you mean"), [`rng`]
+//!   (the seeded random
 //!   streams), [`style`] (colours, layout, tone map), [`pixmap`] (the 8-bit image type);
 //! - L1 maths and data: [`timeline`] (keyframes and easing), [`geom`] (quadratic Bézier
 //!   curves, the QBCIFS maps, pooled IFSs and their convergence check), [`mesh`] (triangle
@@ -31,6 +32,7 @@
 
 pub mod error;
 pub mod files;
+pub mod interrupt;
 pub mod names;
 pub mod pixmap;
 pub mod rng;

@@ -13,6 +13,7 @@ const LAYERS: &[(&str, u8)] = &[
     ("error", 0),
     ("names", 0),
     ("files", 0),
+    ("interrupt", 0),
     ("rng", 0),
     ("style", 0),
     ("pixmap", 0),
@@ -44,7 +45,10 @@ const SAME_LAYER: &[(&str, &str)] = &[
 /// Modules that may import less than their layer allows: (module, the only modules it may
 /// import besides `error`).
 const RESTRICTED: &[(&str, &[&str])] = &[
-    ("output", &["names", "files", "rng", "style", "pixmap"]),
+    (
+        "output",
+        &["names", "files", "interrupt", "rng", "style", "pixmap"],
+    ),
     // scene builds the parameters of segmentation and measure jobs when a scene is read.
     (
         "scene",

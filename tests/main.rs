@@ -8,6 +8,7 @@ mod farm;
 mod layering;
 mod measure;
 mod mesh;
+mod reliability;
 mod render;
 mod robustness;
 mod segment;

@@ -97,6 +97,7 @@ pub fn render_animation(
 ) -> Result<RenderReport> {
     let start = Instant::now();
     let mut indices = selection.indices(scene.frame_count())?;
+    let selected = indices.clone();
     if let Some(shard) = out.shard {
         if out.gif {
             return Err(Error::Option {
@@ -116,11 +117,12 @@ pub fn render_animation(
     check_disk(settings, indices.len(), out)?;
     prepare_dir(&out.dir)?;
     if out.resume {
-        remove_stale_temp_files(&out.dir);
+        crate::files::remove_stale_temp_files(&out.dir);
     }
     let stem = scene.stem();
     let manifest_path = crate::output::manifest::Manifest::path(&out.dir, &stem, out.shard);
-    let manifest = crate::output::manifest::Manifest::load(&manifest_path);
+    let mut manifest = crate::output::manifest::Manifest::load(&manifest_path);
+    manifest.selection = Some((selected.start, selected.end));
     let keys: std::collections::HashMap<usize, String> = indices
         .clone()
         .map(|i| (i, frame_key(scene, settings, i, out.compression)))
@@ -139,6 +141,7 @@ pub fn render_animation(
     let skipped = indices.len() - todo.len();
     let parallel = frames_in_parallel(settings.points, settings.threads, todo.len());
     let delays = crate::output::gif_delays(scene.fps(), todo.len());
+    let todo_len = todo.len();
     let gif_path = out.dir.join(format!("{stem}.gif"));
     let (tx, rx) = std::sync::mpsc::sync_channel::<Chaosed>(4);
     std::thread::scope(|scope| {
@@ -162,7 +165,22 @@ pub fn render_animation(
             .join()
             .unwrap_or_else(|_| Err(Error::Internal("the encoder thread panicked".into())));
         let chaos = rendered?;
-        let mut report = encoded?;
+        let (mut report, gif) = encoded?;
+        // The GIF replaces an earlier one only when it holds every frame: a failed or
+        // interrupted render drops it (and its temporary file) above or here.
+        crate::interrupt::check()?;
+        if let Some(g) = gif {
+            if g.frames() != todo_len {
+                return Err(Error::Internal(format!(
+                    "the GIF got {} of {todo_len} frames; it was not written",
+                    g.frames()
+                )));
+            }
+            let t = Instant::now();
+            g.finish()?;
+            report.encode += t.elapsed();
+            report.gif = Some(gif_path.clone());
+        }
         report.chaos = chaos;
         report.skipped = skipped;
         report.wall = start.elapsed();
@@ -253,13 +271,14 @@ struct FrameSink<'a> {
 }
 
 /// The encoder thread: tone map and layout, then PNG frames (recorded in the manifest) and the
-/// GIF, in frame order.
+/// GIF, in frame order. The GIF comes back unfinished: the caller commits it only when every
+/// frame succeeded.
 fn encode_frames(
     rx: std::sync::mpsc::Receiver<Chaosed>,
     settings: &FrameSettings,
     mut sink: FrameSink<'_>,
     reporter: &dyn Reporter,
-) -> Result<RenderReport> {
+) -> Result<(RenderReport, Option<crate::output::GifSequence>)> {
     let out = sink.out;
     let mut report = RenderReport::default();
     let mut gif: Option<crate::output::GifSequence> = None;
@@ -296,13 +315,7 @@ fn encode_frames(
     if pacer.unsaved {
         sink.manifest.save(sink.manifest_path)?;
     }
-    if let Some(g) = gif {
-        let t = Instant::now();
-        g.finish()?;
-        report.encode += t.elapsed();
-        report.gif = Some(sink.gif_path.to_path_buf());
-    }
-    Ok(report)
+    Ok((report, gif))
 }
 
 /// When to save the manifest: saving costs at most about 5 % of the time between saves, so a
@@ -381,17 +394,4 @@ fn add_gif_frame(
         g.add(image, delay)?;
     }
     Ok(())
-}
-
-/// Removes nimbus temporary files that a killed render left in `dir` (a process killed with
-/// SIGKILL cannot clean up after itself). Only `--resume` does this: it must not run while
-/// another render writes into the same directory.
-fn remove_stale_temp_files(dir: &Path) {
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
-            if crate::files::is_temp_file(&e.path()) {
-                let _ = std::fs::remove_file(e.path());
-            }
-        }
-    }
 }

@@ -56,8 +56,10 @@ pub struct CurveSummary {
 /// # Errors
 /// The first frame whose IFS cannot be built or diverges, naming its time and curves.
 pub fn summarize(scene: &Scene) -> Result<Summary> {
+    super::check_jobs(scene)?;
     let mut warnings = WarningLog::default();
     for i in 0..scene.frame_count() {
+        crate::interrupt::check()?;
         for w in frame_ifs(scene, i)?.warnings {
             warnings.add(&w);
         }

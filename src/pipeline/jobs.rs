@@ -11,7 +11,7 @@ use crate::files::write_file_atomic;
 use crate::mesh::{Mesh, PlyWriteOptions, Topology, load_mesh, synthetic, write_ply, write_seg};
 use crate::output::{PngCompression, write_png};
 use crate::render::mesh::{MeshScene, MeshStyle, RenderSettings, View, face_colors};
-use crate::scene::{Job, JobSpec, MeshSource, MethodName};
+use crate::scene::{Job, JobSpec, MeshSource, MethodName, Scene};
 use crate::segment::watershed;
 use crate::segment::{Method, SegmentMesh, Segmentation};
 
@@ -69,6 +69,37 @@ pub fn load_job_mesh(job: &Job) -> crate::Result<Mesh> {
     }
 }
 
+/// Checks every job of `scene` against its mesh (loaded, or generated): a `k` above the
+/// mesh's face count is an error naming the scene file, line and column, found before any
+/// frame is rendered. Returns the meshes' face counts.
+///
+/// # Errors
+/// The errors of [`load_job_mesh`]; [`crate::Error::Scene`] for a `k` out of range.
+pub fn check_jobs(scene: &Scene) -> crate::Result<Vec<usize>> {
+    let mut faces = Vec::with_capacity(scene.jobs().len());
+    for (i, job) in scene.jobs().iter().enumerate() {
+        crate::interrupt::check()?;
+        let n = load_job_mesh(job)?.face_count();
+        if let Some(k) = job.spec().k.map(|k| k.0).filter(|&k| k > n) {
+            let path = scene.path();
+            let text = crate::files::read_input_text(path, crate::files::MAX_SCENE_BYTES, "scene")
+                .unwrap_or_default();
+            let specs: Vec<JobSpec> = scene.jobs().iter().map(|j| j.spec().clone()).collect();
+            return Err(crate::scene::job_error(
+                path,
+                text.into(),
+                &specs,
+                i,
+                "k",
+                format!("k = {k} exceeds the {n} faces of mesh {}", job.spec().mesh),
+            )
+            .into());
+        }
+        faces.push(n);
+    }
+    Ok(faces)
+}
+
 /// Runs one job on its already loaded mesh and writes its outputs into `out_dir` (which must
 /// exist). The job's mesh file is never overwritten.
 ///
@@ -106,6 +137,8 @@ pub fn run_job(job: &Job, mesh: &Mesh, out_dir: &Path) -> crate::Result<JobRepor
         m => (m.run(&sm)?, None),
     };
     let runtime = start.elapsed();
+    // A segmentation the interrupt cut short is never written.
+    crate::interrupt::check()?;
     write_seg(&outputs[0], &seg.labels)?;
     let colors = face_colors(sm.topology(), &seg.labels, None)?;
     write_ply(

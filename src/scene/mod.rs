@@ -12,7 +12,8 @@ mod validate;
 pub use diagnostic::{SceneError, line_col};
 pub use job::{Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR, SegmentCount};
 pub use measure_job::{JobEntry, MeasureJob, MeasureJobSpec};
-pub use raw::{MAX_SIDE, ToneKind};
+pub use raw::{MAX_SIDE, ToneKind, check_points, check_size};
+pub use validate::job_error;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -137,10 +138,11 @@ pub struct Timing {
 /// # Errors
 /// [`Error::Read`] when the file cannot be read, [`Error::Scene`] for anything wrong inside it.
 pub fn load_scene(path: &Path) -> Result<Scene> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::files::read_input_text(path, crate::files::MAX_SCENE_BYTES, "scene")
+        .map_err(|source| Error::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
     Ok(parse_scene(&text, path)?)
 }
 
@@ -149,6 +151,8 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
 /// # Errors
 /// A [`SceneError`] pointing into `text`.
 pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part of the scene.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let shared: Arc<str> = text.into();
     let raw = match Syntax::from_path(path) {
         Some(Syntax::Ron) => ron::Options::default()

@@ -108,8 +108,8 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
     let view = view(&cx, &raw.view)?;
     let r = &raw.render;
     let points = r.points.unwrap_or(DEFAULT_POINTS);
-    if points == 0 {
-        return Err(cx.err(cx.key("points", 0), "render.points must be at least 1"));
+    if let Err(e) = super::raw::check_points(points) {
+        return Err(cx.err(cx.key("points", 0), format!("render.{e}")));
     }
     let tone = match r.tone.unwrap_or(ToneKind::Log) {
         ToneKind::Points => ToneMap::Points,
@@ -204,11 +204,17 @@ fn jobs(
             }
         };
         if let Some(p) = mesh_path {
-            if !p.is_file() {
+            let problem = match std::fs::metadata(&p) {
+                Ok(m) if m.is_file() => None,
+                Ok(m) if m.is_dir() => Some("is a directory, not a mesh file"),
+                Ok(_) => Some("is not a regular file (a FIFO, a device or a socket)"),
+                Err(_) => Some("not found"),
+            };
+            if let Some(problem) = problem {
                 return Err(cx.err(
                     mesh_span(),
                     format!(
-                        "job {}: mesh {} not found (paths are relative to the scene file; \
+                        "job {}: mesh {} {problem} (paths are relative to the scene file; \
                          `{}` generates a molar)",
                         i + 1,
                         p.display(),
@@ -291,4 +297,26 @@ fn view(cx: &Ctx<'_>, v: &RawView) -> Result<ViewSpec, SceneError> {
             margin: v.margin.map_or(DEFAULT_MARGIN, |m| m.0),
         }),
     }
+}
+
+/// An error about field `field` of job `index` (0-based) of the scene in `text`, pointing at
+/// the field when it is written there (else at the job's mesh): for checks that need the job's
+/// mesh, which validation does not load.
+pub fn job_error(
+    path: &Path,
+    text: Arc<str>,
+    jobs: &[super::JobSpec],
+    index: usize,
+    field: &str,
+    message: impl Into<String>,
+) -> SceneError {
+    let cx = Ctx { path, text };
+    let mesh = &jobs[index].mesh;
+    let nth = jobs[..index].iter().filter(|j| j.mesh == *mesh).count();
+    let mesh_span = cx.value_of("mesh", mesh, nth);
+    let from = mesh_span.as_ref().map_or(0, |r| r.start);
+    // The field may come before the mesh in the job: search back to the job's opening bracket.
+    let job_start = cx.text[..from].rfind(['(', '{', '[']).unwrap_or(0);
+    let span = cx.key(field, job_start).or(mesh_span);
+    cx.err(span, format!("job {}: {}", index + 1, message.into()))
 }

@@ -82,7 +82,7 @@ fn job_id(job: &crate::scene::Job) -> String {
 /// A hash of a job's parameters and its mesh file's bytes.
 fn input_key(params: &str, mesh: Option<&Path>) -> String {
     let bytes = mesh
-        .map(|p| std::fs::read(p).unwrap_or_default())
+        .map(|p| crate::files::read_input(p, u64::MAX, "mesh").unwrap_or_default())
         .unwrap_or_default();
     crate::output::manifest::sha256_hex(&[params.as_bytes(), &bytes].concat())
 }
