@@ -34,6 +34,9 @@ pub struct CurveState {
     pub points: [DVec2; 3],
     /// Split parameter.
     pub u: f64,
+    /// The colours of the curve's two maps, in linear-light RGB: interpolated in linear light
+    /// with the keyframe's ease (and clamped into [0, 1] where a spline overshoots).
+    pub colours: [[f64; 3]; 2],
 }
 
 /// Smallest and largest u a spline may produce; beyond them it is clamped (with a warning).
@@ -124,10 +127,20 @@ impl Track {
                 }
                 let u = h[0] * a.u + h[1] * dt * ma.u + h[2] * b.u + h[3] * dt * mb.u;
                 let clamped_u = u.clamp(U_RANGE.0, U_RANGE.1);
+                let colours = std::array::from_fn(|k| {
+                    std::array::from_fn(|c| {
+                        let v = h[0] * a.colours[k][c]
+                            + h[1] * dt * ma.colours[k][c]
+                            + h[2] * b.colours[k][c]
+                            + h[3] * dt * mb.colours[k][c];
+                        v.clamp(0.0, 1.0)
+                    })
+                });
                 Sample {
                     state: CurveState {
                         points,
                         u: clamped_u,
+                        colours,
                     },
                     u_clamped: clamped_u != u,
                 }
@@ -144,6 +157,9 @@ impl Track {
         CurveState {
             points: std::array::from_fn(|p| (b.points[p] - a.points[p]) / dt),
             u: (b.u - a.u) / dt,
+            colours: std::array::from_fn(|k| {
+                std::array::from_fn(|c| (b.colours[k][c] - a.colours[k][c]) / dt)
+            }),
         }
     }
 }
@@ -159,6 +175,9 @@ fn lerp_state(a: &CurveState, b: &CurveState, s: f64) -> CurveState {
     CurveState {
         points: std::array::from_fn(|i| a.points[i].lerp(b.points[i], s)),
         u: a.u + (b.u - a.u) * s,
+        colours: std::array::from_fn(|k| {
+            std::array::from_fn(|c| a.colours[k][c] + (b.colours[k][c] - a.colours[k][c]) * s)
+        }),
     }
 }
 
@@ -181,6 +200,7 @@ mod tests {
         CurveState {
             points: [DVec2::new(x, 0.0), DVec2::new(x, 1.0), DVec2::new(x, 2.0)],
             u,
+            colours: [[1.0; 3]; 2],
         }
     }
 

@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 use notify::{PollWatcher, RecommendedWatcher, RecursiveMode};
 use notify_debouncer_full::{DebounceEventResult, Debouncer, NoCache, RecommendedCache};
 
-use crate::output::{PngCompression, write_png};
+use crate::output::{PngCompression, write_image};
 use crate::pipeline::{
     FrameSelection, OutputOptions, Overrides, Reporter, frame_settings, prepare_dir,
     render_animation, render_scene_frame,
@@ -378,14 +378,7 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
             if g.stale() {
                 return Err(Error::Interrupted);
             }
-            write_png(
-                &path,
-                &image.data,
-                image.width,
-                image.height,
-                image.channels,
-                PngCompression::Fast,
-            )
+            write_image(&path, &image, PngCompression::Fast)
         };
         write(&preview)?;
         let quick = start.elapsed();

@@ -19,6 +19,11 @@ fn settings(view: ViewWindow, w: u32, h: u32, threads: usize) -> FrameSettings {
         background: Rgb::BLACK,
         foreground: Rgb::WHITE,
         max_memory: 1 << 30,
+        vibrancy: 1.0,
+        density_filter: None,
+        transparent: false,
+        depth: 8,
+        colour: false,
     }
 }
 
@@ -29,12 +34,7 @@ fn every_lit_pixel_of_a_single_curve_lies_on_the_curve() {
         DVec2::new(1.0, 5.0),
         DVec2::new(4.0, -2.0),
     );
-    let spec = CurveSpec {
-        name: "c".into(),
-        curve,
-        u: 0.4,
-        weight: 1.0,
-    };
+    let spec = CurveSpec::new("c", curve, 0.4, [1.0; 3]);
     let ifs = Ifs::pool(std::slice::from_ref(&spec)).unwrap();
     let (w, h) = (200u32, 160u32);
     let view = ViewWindow::fit(DVec2::new(-4.0, -2.0), DVec2::new(4.0, 2.0), 0.05, w, h);

@@ -51,6 +51,10 @@ pub(crate) struct RenderArgs {
     /// Skip the PNG frames (with --gif).
     #[arg(long, requires = "gif")]
     no_png: bool,
+    /// Dither the GIF's colour frames (Floyd-Steinberg over each frame's 256 colours); grey
+    /// frames are exact and never dithered.
+    #[arg(long, requires = "gif")]
+    dither: bool,
     /// Write `<scene-stem>_storyboard.png` instead: N frames spread over the animation, one
     /// side-by-side row each (the paper's Figures 1 and 2).
     #[arg(long, value_name = "N", conflicts_with_all = ["frame", "time", "frames", "gif"])]
@@ -233,6 +237,7 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         args.compression,
     );
     out.resume = args.resume;
+    out.dither = args.dither;
     out.shard = args
         .shard
         .as_deref()
@@ -304,14 +309,7 @@ fn storyboard(
     let image = image?;
     nimbus::pipeline::prepare_dir(&args.output)?;
     let path = args.output.join(format!("{}_storyboard.png", scene.stem()));
-    nimbus::output::write_png(
-        &path,
-        &image.data,
-        image.width,
-        image.height,
-        image.channels,
-        args.compression,
-    )?;
+    nimbus::output::write_image(&path, &image, args.compression)?;
     println!("wrote {}", path.display());
     Ok(())
 }

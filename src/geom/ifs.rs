@@ -6,7 +6,7 @@
 
 use glam::{DAffine2, DMat2, DVec2};
 
-use super::{CurveMaps, GeomError, MapKind, QuadBezier, qbcifs_maps};
+use super::{ColourMap, CurveMaps, GeomError, Linear, MapKind, QuadBezier, qbcifs_maps};
 
 /// One curve's contribution to a pooled IFS.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,12 +19,31 @@ pub struct CurveSpec {
     pub u: f64,
     /// Relative selection weight of the curve's two maps (> 0).
     pub weight: f64,
+    /// The colours of w1 and w2 (linear light); equal when the curve has one colour.
+    pub colours: [Linear; 2],
+    /// The blend s in (0, 1] of both maps' colour parts.
+    pub blend: f64,
+}
+
+impl CurveSpec {
+    /// A curve with weight 1 whose maps both carry `colour` with blend 0.5 (the scene default).
+    pub fn new(name: impl Into<String>, curve: QuadBezier, u: f64, colour: Linear) -> Self {
+        Self {
+            name: name.into(),
+            curve,
+            u,
+            weight: 1.0,
+            colours: [colour; 2],
+            blend: 0.5,
+        }
+    }
 }
 
 /// A pooled IFS: affine maps with selection probabilities, each remembering its curve.
 #[derive(Debug, Clone)]
 pub struct Ifs {
     maps: Vec<DAffine2>,
+    colour_maps: Vec<ColourMap>,
     probabilities: Vec<f64>,
     owners: Vec<usize>,
     names: Vec<String>,
@@ -37,12 +56,14 @@ impl PartialEq for Ifs {
     fn eq(&self, other: &Self) -> bool {
         (
             &self.maps,
+            &self.colour_maps,
             &self.probabilities,
             &self.owners,
             &self.names,
             &self.kinds,
         ) == (
             &other.maps,
+            &other.colour_maps,
             &other.probabilities,
             &other.owners,
             &other.names,
@@ -69,6 +90,7 @@ impl Ifs {
         let total: f64 = curves.iter().map(|c| c.weight).sum();
         let mut ifs = Ifs {
             maps: Vec::with_capacity(2 * curves.len()),
+            colour_maps: Vec::with_capacity(2 * curves.len()),
             probabilities: Vec::with_capacity(2 * curves.len()),
             owners: Vec::with_capacity(2 * curves.len()),
             names: Vec::with_capacity(curves.len()),
@@ -82,6 +104,16 @@ impl Ifs {
                     weight: spec.weight,
                 });
             }
+            let colours_ok = spec
+                .colours
+                .iter()
+                .flatten()
+                .all(|c| (0.0..=1.0).contains(c));
+            if !(spec.blend > 0.0 && spec.blend <= 1.0 && colours_ok) {
+                return Err(GeomError::InvalidColour {
+                    curve: spec.name.clone(),
+                });
+            }
             let CurveMaps { w1, w2, kind } =
                 qbcifs_maps(&spec.curve, spec.u).map_err(|e| GeomError::Curve {
                     curve: spec.name.clone(),
@@ -89,6 +121,8 @@ impl Ifs {
                 })?;
             let p = 0.5 * spec.weight / total;
             ifs.maps.extend([w1, w2]);
+            ifs.colour_maps
+                .extend(spec.colours.map(|c| ColourMap::new(c, spec.blend)));
             ifs.probabilities.extend([p, p]);
             ifs.owners.extend([i, i]);
             ifs.names.push(spec.name.clone());
@@ -100,6 +134,23 @@ impl Ifs {
     /// The maps, two per curve in curve order (w1 then w2).
     pub fn maps(&self) -> &[DAffine2] {
         &self.maps
+    }
+
+    /// The colour part of each map, in the order of [`Ifs::maps`].
+    pub fn colour_maps(&self) -> &[ColourMap] {
+        &self.colour_maps
+    }
+
+    /// Whether every map carries the same colour: then every point of the attractor has that
+    /// colour whatever the blends, and a renderer need not track colour at all.
+    pub fn is_monochrome(&self) -> bool {
+        let c0 = self.colour_maps[0].colour;
+        self.colour_maps.iter().all(|m| m.colour == c0)
+    }
+
+    /// The smallest blend of any map (it sets how long a walker's colour takes to settle).
+    pub fn min_blend(&self) -> f64 {
+        self.colour_maps.iter().map(|m| m.blend).fold(1.0, f64::min)
     }
 
     /// The selection probability of each map; they sum to 1.
@@ -283,12 +334,7 @@ mod tests {
 
     fn spec(name: &str, pts: [(f64, f64); 3], u: f64) -> CurveSpec {
         let [a, b, c] = pts.map(|(x, y)| DVec2::new(x, y));
-        CurveSpec {
-            name: name.into(),
-            curve: QuadBezier::new(a, b, c),
-            u,
-            weight: 1.0,
-        }
+        CurveSpec::new(name, QuadBezier::new(a, b, c), u, [1.0; 3])
     }
 
     fn stratus_final() -> Vec<CurveSpec> {

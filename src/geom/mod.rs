@@ -1,10 +1,12 @@
 //! Geometry: quadratic Bézier curves, the affine maps of the QBCIFS theorem, pooled IFSs.
 
 mod bezier;
+mod colour;
 mod ifs;
 mod qbcifs;
 
 pub use bezier::{DeCasteljau, QuadBezier};
+pub use colour::{ColourMap, Linear, colour_settle_steps, joint_linear_part};
 pub use ifs::{CurveSpec, DIVERGENCE_THRESHOLD, Ifs, fixed_point, operator_norm};
 pub use qbcifs::{CurveMaps, MapKind, qbcifs_maps};
 
@@ -36,6 +38,12 @@ pub enum GeomError {
         curve: String,
         /// The weight.
         weight: f64,
+    },
+    /// A curve's colour is outside [0, 1] or its blend outside (0, 1].
+    #[error("curve '{curve}': colours must lie in [0, 1] and the blend in (0, 1]")]
+    InvalidColour {
+        /// The curve.
+        curve: String,
     },
     /// A curve's maps could not be built.
     #[error("curve '{curve}': {source}")]

@@ -5,6 +5,7 @@
 use std::io::Write;
 use std::path::Path;
 
+use super::quantise::DEFAULT_SPEED;
 use crate::render::{Image, Rgb};
 use crate::{Error, Result};
 
@@ -15,6 +16,13 @@ pub enum GifPixels {
     Indexed(Vec<u8>),
     /// Three bytes per pixel; the encoder picks a palette for the frame.
     Rgb(Vec<u8>),
+    /// One byte per pixel, an index into the frame's own palette.
+    Local {
+        /// The indices.
+        indices: Vec<u8>,
+        /// Up to 256 colours.
+        palette: Vec<[u8; 3]>,
+    },
 }
 
 /// One frame and how long it stays on screen.
@@ -130,6 +138,20 @@ impl<W: Write> FrameWriter<W> {
                 }
                 gif::Frame::from_rgb_speed(width, height, px, self.rgb_speed.clamp(1, 30))
             }
+            GifPixels::Local { indices, palette } => {
+                let bad = indices.len() != n_pixels
+                    || palette.len() > 256
+                    || indices.iter().any(|&i| usize::from(i) >= palette.len());
+                if bad {
+                    return Err(self.fail(format!(
+                        "frame {count}: {} indices into {} colours do not fit {n_pixels} pixels",
+                        indices.len(),
+                        palette.len()
+                    )));
+                }
+                let flat: Vec<u8> = palette.iter().flatten().copied().collect();
+                gif::Frame::from_palette_pixels(width, height, indices.as_slice(), flat, None)
+            }
         };
         out.delay = frame.delay;
         self.enc
@@ -211,12 +233,14 @@ pub fn gif_delays(fps: f64, frames: usize) -> Vec<u16> {
 }
 
 /// A looping GIF of cloud frames being written frame by frame into an atomically replaced file.
-/// Frames are indexed into one global palette: the background-to-foreground ramp that the
-/// frames' levels already index, so no quantizer runs (exact, fast, deterministic).
+/// Grey frames are indexed into one global palette: the background-to-foreground ramp that the
+/// frames' levels already index, so no quantizer runs (exact, fast, deterministic). Colour
+/// frames get a palette of their own from [`super::quantise`], optionally dithered.
 pub struct GifSequence {
     writer: FrameWriter<std::io::BufWriter<std::fs::File>>,
     file: super::AtomicFile,
     palette: Vec<Rgb>,
+    dither: bool,
 }
 
 impl std::fmt::Debug for GifSequence {
@@ -256,20 +280,23 @@ impl GifSequence {
             writer,
             file,
             palette: palette.to_vec(),
+            dither: false,
         })
     }
 
-    /// Appends an indexed image shown for `delay` hundredths of a second.
+    /// Dithers colour frames (Floyd-Steinberg) when `dither` is true.
+    pub fn with_dither(mut self, dither: bool) -> GifSequence {
+        self.dither = dither;
+        self
+    }
+
+    /// Appends an image shown for `delay` hundredths of a second: indexed into the global
+    /// palette when it has the animation's ramp, with its own ramp as a local palette when it
+    /// has another, quantised when it has none (colour frames).
     ///
     /// # Errors
-    /// [`Error::Usage`] when the image is not indexed with the animation's palette;
     /// [`Error::Encode`] when its size differs or the write fails.
     pub fn add(&mut self, image: &Image, delay: u16) -> Result<()> {
-        let indexed = image
-            .indexed
-            .as_ref()
-            .filter(|ix| ix.palette == self.palette)
-            .ok_or_else(|| Error::Usage("GIF frames must share the animation's palette".into()))?;
         if (image.width, image.height)
             != (u32::from(self.writer.width), u32::from(self.writer.height))
         {
@@ -278,10 +305,26 @@ impl GifSequence {
                 image.width, image.height, self.writer.width, self.writer.height
             )));
         }
-        self.writer.push(&GifFrame {
-            pixels: GifPixels::Indexed(indexed.levels.clone()),
-            delay,
-        })
+        let pixels = match &image.indexed {
+            Some(ix) if ix.palette == self.palette => GifPixels::Indexed(ix.levels.clone()),
+            Some(ix) => GifPixels::Local {
+                indices: ix.levels.clone(),
+                palette: ix.palette.iter().map(|c| c.0).collect(),
+            },
+            None => {
+                let rgb: Vec<u8> = match image.channels {
+                    1 => image.data.iter().flat_map(|&v| [v; 3]).collect(),
+                    _ => image.data.clone(),
+                };
+                let width = image.width as usize;
+                let q = super::quantise::quantise(&rgb, width, DEFAULT_SPEED, self.dither);
+                GifPixels::Local {
+                    indices: q.indices,
+                    palette: q.palette,
+                }
+            }
+        };
+        self.writer.push(&GifFrame { pixels, delay })
     }
 
     /// Frames written so far.

@@ -5,11 +5,12 @@ mod atomic;
 pub mod gif;
 pub mod manifest;
 mod png;
+pub mod quantise;
 
 pub use assemble::assemble_gif;
 pub use atomic::{AtomicFile, is_temp_file, write_atomic};
 pub use gif::{GifSequence, gif_delays};
-pub use png::{PngCompression, encode_png, write_png};
+pub use png::{PngCompression, encode_image, encode_png, write_image, write_png};
 
 use std::path::{Path, PathBuf};
 

@@ -6,6 +6,7 @@ use std::path::Path;
 use image::ImageEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 
+use crate::render::Image;
 use crate::{Error, Result};
 
 /// PNG compression preset.
@@ -22,13 +23,51 @@ pub enum PngCompression {
     Small,
 }
 
-/// Pixel layout of a buffer handed to [`encode_png`].
-fn color_type(channels: usize) -> Option<image::ExtendedColorType> {
-    match channels {
-        1 => Some(image::ExtendedColorType::L8),
-        3 => Some(image::ExtendedColorType::Rgb8),
-        4 => Some(image::ExtendedColorType::Rgba8),
+/// Pixel layout of a buffer of `channels` channels of `bits` bits.
+fn color_type(channels: usize, bits: u8) -> Option<image::ExtendedColorType> {
+    use image::ExtendedColorType as C;
+    match (channels, bits) {
+        (1, 8) => Some(C::L8),
+        (2, 8) => Some(C::La8),
+        (3, 8) => Some(C::Rgb8),
+        (4, 8) => Some(C::Rgba8),
+        (1, 16) => Some(C::L16),
+        (2, 16) => Some(C::La16),
+        (3, 16) => Some(C::Rgb16),
+        (4, 16) => Some(C::Rgba16),
         _ => None,
+    }
+}
+
+/// Encodes a rendered image: its PNG samples when it has them (transparent or 16-bit output),
+/// else its 8-bit pixels.
+///
+/// # Errors
+/// As [`encode_png`].
+pub fn encode_image(
+    w: &mut dyn Write,
+    path: &Path,
+    image: &Image,
+    compression: PngCompression,
+) -> Result<()> {
+    match &image.png {
+        None => encode_png(
+            w,
+            path,
+            &image.data,
+            image.width,
+            image.height,
+            image.channels,
+            compression,
+        ),
+        Some(s) => encode_samples(
+            w,
+            path,
+            &s.bytes(),
+            (image.width, image.height),
+            (s.channels, s.bits),
+            compression,
+        ),
     }
 }
 
@@ -45,9 +84,21 @@ pub fn encode_png(
     channels: usize,
     compression: PngCompression,
 ) -> Result<()> {
-    let color = color_type(channels).ok_or_else(|| Error::Encode {
+    encode_samples(w, path, pixels, (width, height), (channels, 8), compression)
+}
+
+/// Encodes samples of `layout` = (channels, bits) (16-bit samples in the machine's byte order).
+fn encode_samples(
+    w: &mut dyn Write,
+    path: &Path,
+    pixels: &[u8],
+    (width, height): (u32, u32),
+    (channels, bits): (usize, u8),
+    compression: PngCompression,
+) -> Result<()> {
+    let color = color_type(channels, bits).ok_or_else(|| Error::Encode {
         path: path.to_path_buf(),
-        message: format!("unsupported channel count {channels}"),
+        message: format!("unsupported PNG layout: {channels} channels of {bits} bits"),
     })?;
     let (ct, ft) = match compression {
         PngCompression::Fast => (CompressionType::Fast, FilterType::Adaptive),
@@ -76,4 +127,12 @@ pub fn write_png(
     super::write_atomic(path, |w| {
         encode_png(w, path, pixels, width, height, channels, compression)
     })
+}
+
+/// Writes a rendered image to `path` atomically (see [`encode_image`]).
+///
+/// # Errors
+/// As [`encode_image`] and [`super::write_atomic`].
+pub fn write_image(path: &Path, image: &Image, compression: PngCompression) -> Result<()> {
+    super::write_atomic(path, |w| encode_image(w, path, image, compression))
 }

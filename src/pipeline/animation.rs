@@ -54,6 +54,8 @@ pub struct OutputOptions {
     pub shard: Option<(usize, usize)>,
     /// Disk budget for the outputs, in bytes.
     pub max_disk: u64,
+    /// Dither the GIF's colour frames.
+    pub dither: bool,
 }
 
 impl OutputOptions {
@@ -67,6 +69,7 @@ impl OutputOptions {
             resume: false,
             shard: None,
             max_disk: DEFAULT_MAX_DISK,
+            dither: false,
         }
     }
 }
@@ -285,15 +288,7 @@ fn encode_frames(
         let path = out.dir.join(&name);
         if out.png {
             let mut bytes = Vec::new();
-            crate::output::encode_png(
-                &mut bytes,
-                &path,
-                &image.data,
-                image.width,
-                image.height,
-                image.channels,
-                out.compression,
-            )?;
+            crate::output::encode_image(&mut bytes, &path, &image, out.compression)?;
             crate::output::write_atomic(&path, |w| {
                 w.write_all(&bytes).map_err(|source| Error::Write {
                     path: path.clone(),
@@ -321,12 +316,15 @@ fn encode_frames(
                     .as_ref()
                     .map(|ix| ix.palette.clone())
                     .unwrap_or_default();
-                gif = Some(crate::output::GifSequence::create(
-                    sink.gif_path,
-                    image.width,
-                    image.height,
-                    &palette,
-                )?);
+                gif = Some(
+                    crate::output::GifSequence::create(
+                        sink.gif_path,
+                        image.width,
+                        image.height,
+                        &palette,
+                    )?
+                    .with_dither(out.dither),
+                );
             }
             if let Some(g) = gif.as_mut() {
                 g.add(&image, sink.delays.get(n).copied().unwrap_or(2))?;

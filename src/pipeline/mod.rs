@@ -144,6 +144,11 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         background: scene.canvas.background,
         foreground: scene.canvas.foreground,
         max_memory: o.max_memory.unwrap_or(crate::render::DEFAULT_MAX_MEMORY),
+        vibrancy: scene.render.vibrancy,
+        density_filter: scene.render.density_filter,
+        transparent: scene.canvas.transparent,
+        depth: scene.canvas.depth,
+        colour: scene.has_colour(),
     })
 }
 

@@ -22,25 +22,57 @@ pub fn render_storyboard(
         return Err(Error::Usage("--storyboard needs at least 1 row".into()));
     }
     let count = scene.frame_count();
-    let mut levels = Vec::new();
-    let mut palette = Vec::new();
+    let mut images = Vec::with_capacity(rows);
     for r in 0..rows {
         let i = if rows == 1 {
             count - 1
         } else {
             (r * (count - 1) + (rows - 1) / 2) / (rows - 1)
         };
-        let (image, _) = render_scene_frame(scene, settings, i, reporter)?;
-        let ix = image
-            .indexed
-            .ok_or_else(|| Error::Usage("storyboard rows must be indexed".into()))?;
-        if r > 0 {
-            // A dim line between rows.
-            levels.extend(std::iter::repeat_n(64u8, settings.width as usize));
-        }
-        levels.extend_from_slice(&ix.levels);
-        palette = ix.palette;
+        images.push(render_scene_frame(scene, settings, i, reporter)?.0);
     }
-    let height = (levels.len() / settings.width as usize) as u32;
-    Ok(Image::from_levels(levels, settings.width, height, palette))
+    Ok(stack(&images, settings.width))
+}
+
+/// Level of the dim line between rows, out of 255.
+const SEPARATOR: u8 = 64;
+
+/// Rows stacked top to bottom with a dim line between them: indexed when every row is indexed
+/// with one palette (grey scenes), RGB otherwise.
+fn stack(images: &[Image], width: u32) -> Image {
+    let palette = images[0].indexed.as_ref().map(|ix| &ix.palette);
+    let indexed = images
+        .iter()
+        .all(|im| im.indexed.as_ref().map(|ix| &ix.palette) == palette && palette.is_some());
+    let row_px = width as usize;
+    if let (true, Some(palette)) = (indexed, palette) {
+        let mut levels = Vec::new();
+        for (r, im) in images.iter().enumerate() {
+            if r > 0 {
+                levels.extend(std::iter::repeat_n(SEPARATOR, row_px));
+            }
+            levels.extend_from_slice(&im.indexed.as_ref().expect("checked").levels);
+        }
+        let height = (levels.len() / row_px) as u32;
+        return Image::from_levels(levels, width, height, palette.clone());
+    }
+    let mut data = Vec::new();
+    for (r, im) in images.iter().enumerate() {
+        if r > 0 {
+            data.extend(std::iter::repeat_n(SEPARATOR, row_px * 3));
+        }
+        match im.channels {
+            1 => data.extend(im.data.iter().flat_map(|&v| [v; 3])),
+            _ => data.extend_from_slice(&im.data),
+        }
+    }
+    let height = (data.len() / (row_px * 3)) as u32;
+    Image {
+        width,
+        height,
+        channels: 3,
+        data,
+        indexed: None,
+        png: None,
+    }
 }

@@ -6,6 +6,11 @@
 //! CPU-dependent SIMD width) and adds into integer counts. Integer (saturating) addition is
 //! commutative and associative, so any assignment of chunks to threads gives the same histogram.
 //!
+//! Colour (the colour IFS of [`crate::geom::ColourMap`]): when [`ChaosJob::colours`] is given,
+//! each walker also carries a linear-light colour, every hit adds the colour quantised to 8
+//! bits per channel into integer sums beside the count (see `chaos_colour.rs`), so colour
+//! frames are as reproducible as grey ones.
+//!
 //! Speed: maps are conjugated into pixel space and packed as f32 so a step is six multiply-adds;
 //! pixel indices are collected in a small buffer and the increments done in a second tight loop,
 //! which keeps the histogram's cache misses out of the walkers' dependency chains.
@@ -15,8 +20,9 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use glam::DAffine2;
 
+use super::chaos_colour::ColourKernel;
 use super::rng::WyRand;
-use crate::geom::fixed_point;
+use crate::geom::{ColourMap, fixed_point};
 use crate::{Error, Result};
 
 /// Points per chunk (each chunk has its own random stream and warm-up).
@@ -24,7 +30,7 @@ pub const CHUNK_POINTS: u64 = 1 << 18;
 /// Interleaved walkers per chunk.
 pub const LANES: usize = 4;
 /// Steps per lane between two histogram flushes (the index buffer holds `LANES` times this).
-const BATCH_STEPS: usize = 256;
+pub(super) const BATCH_STEPS: usize = 256;
 
 /// One affine map in pixel space, packed for the inner loop: (x, y) -> (a x + b y + e, c x + d y + f).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -52,7 +58,7 @@ impl PackedMap {
     }
 
     #[inline(always)]
-    fn apply(&self, x: f32, y: f32) -> (f32, f32) {
+    pub(super) fn apply(&self, x: f32, y: f32) -> (f32, f32) {
         (
             self.a * x + self.b * y + self.e,
             self.c * x + self.d * y + self.f,
@@ -61,7 +67,7 @@ impl PackedMap {
 }
 
 /// How a step picks its map from 64 random bits.
-trait Select: Sync {
+pub(super) trait Select: Sync {
     fn pick(&self, r: u64) -> usize;
 }
 
@@ -179,6 +185,8 @@ pub struct ChaosJob<'a> {
     pub frame: u64,
     /// Worker threads (1 runs on the calling thread).
     pub threads: usize,
+    /// The colour part of each map (same order as `maps`), or `None` for counts only.
+    pub colours: Option<&'a [ColourMap]>,
 }
 
 /// A hit-count histogram of a `width` x `height` raster, row-major, top row first.
@@ -190,14 +198,29 @@ pub struct Histogram {
     pub height: u32,
     /// Hit counts, saturating at `u32::MAX`.
     pub counts: Vec<u32>,
+    /// With colour: per pixel, the sums over its hits of the hits' colours, each channel
+    /// quantised to 0..=255 of linear light (so the mean colour is `sum / (255 * count)`).
+    pub colour: Option<Vec<[u64; 3]>>,
 }
 
 impl Histogram {
-    fn zeroed(width: u32, height: u32) -> Self {
+    fn zeroed(width: u32, height: u32, colour: bool) -> Self {
+        let n = width as usize * height as usize;
         Self {
             width,
             height,
-            counts: vec![0; width as usize * height as usize],
+            counts: vec![0; n],
+            colour: colour.then(|| vec![[0; 3]; n]),
+        }
+    }
+
+    /// A histogram of counts only.
+    pub fn from_counts(width: u32, height: u32, counts: Vec<u32>) -> Self {
+        Self {
+            width,
+            height,
+            counts,
+            colour: None,
         }
     }
 
@@ -219,9 +242,12 @@ impl Histogram {
 }
 
 /// Bytes of histogram memory a job of this raster size uses with `threads` workers (one private
-/// histogram per worker plus the merged one).
-pub fn histogram_bytes(width: u32, height: u32, threads: usize) -> u64 {
-    (u64::from(width) * u64::from(height) + 1) * 4 * (threads.max(1) as u64 + 1)
+/// histogram per worker plus the merged one). With colour, a worker keeps four u32 per pixel
+/// (count and three colour sums) and the merged histogram a u32 count and three u64 sums.
+pub fn histogram_bytes(width: u32, height: u32, threads: usize, colour: bool) -> u64 {
+    let cells = u64::from(width) * u64::from(height) + 1;
+    let (worker, merged) = if colour { (16, 28) } else { (4, 4) };
+    cells * (worker * threads.max(1) as u64 + merged)
 }
 
 /// Runs the chaos game and returns the merged histogram.
@@ -261,27 +287,101 @@ pub fn run_chaos(job: &ChaosJob<'_>, progress: &dyn Progress) -> Result<Histogra
         let sel = Uniform {
             n: packed.len() as u64,
         };
-        run_with(job, &packed, &starts, &sel, progress)
+        dispatch(job, &packed, &starts, &sel, progress)
     } else {
         let sel = Alias::new(job.probabilities);
-        run_with(job, &packed, &starts, &sel, progress)
+        dispatch(job, &packed, &starts, &sel, progress)
     }
 }
 
-fn run_with<S: Select>(
+/// Runs the counting kernel, or the colour kernel when the job has colours.
+fn dispatch<S: Select>(
     job: &ChaosJob<'_>,
     maps: &[PackedMap],
     starts: &[(f32, f32)],
     sel: &S,
     progress: &dyn Progress,
 ) -> Result<Histogram> {
+    match job.colours {
+        None => run_with(
+            job,
+            &CountKernel {
+                job,
+                maps,
+                starts,
+                sel,
+            },
+            progress,
+        ),
+        Some(colours) => {
+            let kernel = ColourKernel::new(job, maps, colours, sel);
+            run_with(job, &kernel, progress)
+        }
+    }
+}
+
+/// One way of drawing a chunk's points into a worker's private histogram.
+pub(super) trait Kernel: Sync {
+    /// A worker's private histogram.
+    type Local: Send;
+    /// Points a private histogram can take before it must be flushed (its sums could overflow).
+    const FLUSH_POINTS: u64;
+    /// An empty private histogram (with a dump slot past the raster).
+    fn local(&self) -> Self::Local;
+    /// Draws `n` points of one chunk.
+    fn run_chunk(&self, rng: &mut WyRand, n: u64, local: &mut Self::Local);
+    /// Adds a private histogram into the merged one and clears it.
+    fn flush(&self, merged: &mut Histogram, local: &mut Self::Local);
+}
+
+/// The counting kernel: hit counts only.
+struct CountKernel<'a, S> {
+    job: &'a ChaosJob<'a>,
+    maps: &'a [PackedMap],
+    starts: &'a [(f32, f32)],
+    sel: &'a S,
+}
+
+impl<S: Select> Kernel for CountKernel<'_, S> {
+    type Local = Vec<u32>;
+    // A private u32 histogram cannot overflow before it has seen u32::MAX points.
+    const FLUSH_POINTS: u64 = u32::MAX as u64;
+
+    fn local(&self) -> Vec<u32> {
+        // One slot past the raster takes the points that fall outside it.
+        vec![0u32; self.job.width as usize * self.job.height as usize + 1]
+    }
+
+    fn run_chunk(&self, rng: &mut WyRand, n: u64, local: &mut Vec<u32>) {
+        run_chunk(self.job, self.maps, self.starts, self.sel, rng, n, local);
+    }
+
+    fn flush(&self, merged: &mut Histogram, local: &mut Vec<u32>) {
+        let body = local.len() - 1;
+        merged.add_saturating(&local[..body]);
+        local.fill(0);
+    }
+}
+
+fn run_with<K: Kernel>(
+    job: &ChaosJob<'_>,
+    kernel: &K,
+    progress: &dyn Progress,
+) -> Result<Histogram> {
     let chunks = job.points.div_ceil(CHUNK_POINTS) as usize;
     let next = AtomicUsize::new(0);
-    let merged = Mutex::new(Histogram::zeroed(job.width, job.height));
+    let merged = Mutex::new(Histogram::zeroed(
+        job.width,
+        job.height,
+        job.colours.is_some(),
+    ));
     let interrupted = AtomicBool::new(false);
+    let flush = |local: &mut K::Local| {
+        let mut m = merged.lock().unwrap_or_else(|p| p.into_inner());
+        kernel.flush(&mut m, local);
+    };
     let worker = || {
-        // One slot past the raster takes the points that fall outside it.
-        let mut local = vec![0u32; job.width as usize * job.height as usize + 1];
+        let mut local = kernel.local();
         let mut local_points: u64 = 0;
         loop {
             if progress.cancelled() {
@@ -293,17 +393,16 @@ fn run_with<S: Select>(
                 break;
             }
             let n = CHUNK_POINTS.min(job.points - k as u64 * CHUNK_POINTS);
-            // A private u32 histogram cannot overflow before it has seen u32::MAX points.
-            if local_points + n > u64::from(u32::MAX) {
-                flush(&merged, &mut local);
+            if local_points + n > K::FLUSH_POINTS {
+                flush(&mut local);
                 local_points = 0;
             }
             let mut rng = WyRand::for_chunk(job.seed, job.frame, k as u64);
-            run_chunk(job, maps, starts, sel, &mut rng, n, &mut local);
+            kernel.run_chunk(&mut rng, n, &mut local);
             local_points += n;
             progress.advance(n);
         }
-        flush(&merged, &mut local);
+        flush(&mut local);
     };
     if job.threads <= 1 {
         worker();
@@ -339,13 +438,6 @@ pub fn thread_pool(threads: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> 
     let pool = Arc::new(pool);
     pools.insert(threads, pool.clone());
     Ok(pool)
-}
-
-fn flush(merged: &Mutex<Histogram>, local: &mut [u32]) {
-    let body = local.len() - 1;
-    let mut m = merged.lock().unwrap_or_else(|p| p.into_inner());
-    m.add_saturating(&local[..body]);
-    local.fill(0);
 }
 
 /// Draws `n` points of one chunk into `hist` (which has a dump slot at the end).
@@ -419,15 +511,9 @@ mod tests {
     use glam::DVec2;
 
     fn stratus_ifs() -> Ifs {
-        let c = |pts: [(f64, f64); 3], name: &str| CurveSpec {
-            name: name.into(),
-            curve: QuadBezier::new(
-                DVec2::from(pts[0]),
-                DVec2::from(pts[1]),
-                DVec2::from(pts[2]),
-            ),
-            u: 0.5,
-            weight: 1.0,
+        let c = |pts: [(f64, f64); 3], name: &str| {
+            let [a, b, c] = pts.map(DVec2::from);
+            CurveSpec::new(name, QuadBezier::new(a, b, c), 0.5, [1.0; 3])
         };
         Ifs::pool(&[
             c([(-10.0, 0.0), (0.0, 1.0), (10.0, 0.0)], "a"),
@@ -451,6 +537,7 @@ mod tests {
             seed: 9,
             frame: 0,
             threads,
+            colours: None,
         }
     }
 
@@ -536,6 +623,7 @@ mod tests {
             seed: 1,
             frame: 0,
             threads: 1,
+            colours: None,
         };
         let h = run_chaos(&j, &NoProgress).unwrap();
         assert_eq!(h.counts[0], 0);

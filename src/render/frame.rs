@@ -2,11 +2,14 @@
 
 use std::time::{Duration, Instant};
 
+use super::composite::{Look, composite, mono_palette};
+use super::density::{Density, DensityFilter, density_filter};
 use super::{
     ChaosJob, Histogram, Image, Layout, Progress, Rgb, ToneMap, ViewWindow, cloud_panel,
-    curves_panel, histogram_bytes, layout::Canvas, run_chaos, tone_map,
+    curves_panel, histogram_bytes, layout::Canvas, run_chaos, tone_map, tone_map_density,
+    white_point,
 };
-use crate::geom::{CurveSpec, Ifs};
+use crate::geom::{CurveSpec, Ifs, colour_settle_steps};
 use crate::{Error, Result};
 
 /// Settings of one frame, resolved from the scene and the command line.
@@ -38,6 +41,35 @@ pub struct FrameSettings {
     pub foreground: Rgb,
     /// Memory budget for the histograms, in bytes.
     pub max_memory: u64,
+    /// Log tone: 1 scales a pixel's colour as a whole by its brightness, 0 applies the gamma
+    /// per channel.
+    pub vibrancy: f64,
+    /// Density estimation, when on.
+    pub density_filter: Option<DensityFilter>,
+    /// RGBA (grey-alpha) PNGs whose alpha is the brightness.
+    pub transparent: bool,
+    /// Bits per PNG channel, 8 or 16.
+    pub depth: u8,
+    /// Whether the frames may carry colour (some curve's colour differs from another's): the
+    /// histogram memory estimate assumes colour sums then.
+    pub colour: bool,
+}
+
+impl FrameSettings {
+    /// How tone-mapped layers of these settings are composited.
+    pub fn look(&self) -> Look {
+        Look {
+            background: self.background,
+            foreground: self.foreground,
+            vibrancy: self.vibrancy,
+            gamma: match self.tone {
+                ToneMap::Log { gamma, .. } => Some(gamma),
+                _ => None,
+            },
+            transparent: self.transparent,
+            depth: self.depth,
+        }
+    }
 }
 
 /// What rendering a frame cost and found.
@@ -86,7 +118,7 @@ pub fn check_memory(s: &FrameSettings) -> Result<()> {
     let bytes = if too_big {
         u64::MAX
     } else {
-        histogram_bytes(rw as u32, rh as u32, s.threads)
+        histogram_bytes(rw as u32, rh as u32, s.threads, s.colour)
     };
     if bytes > s.max_memory {
         return Err(Error::Budget {
@@ -151,7 +183,12 @@ pub fn chaos_pass(
     check_memory(s)?;
     let ss = s.supersample.max(1);
     let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
-    let warmup = s.warmup.unwrap_or_else(|| warmup_for(ifs));
+    let colour = !ifs.is_monochrome();
+    let mut warmup = s.warmup.unwrap_or_else(|| warmup_for(ifs));
+    if colour {
+        // The walkers' colours must settle too (within half a level of the attractor's).
+        warmup = warmup.max(colour_settle_steps(ifs.min_blend()).min(1_000_000));
+    }
     let start = Instant::now();
     let job = ChaosJob {
         maps: ifs.maps(),
@@ -164,6 +201,7 @@ pub fn chaos_pass(
         seed: s.seed,
         frame,
         threads: s.threads,
+        colours: colour.then(|| ifs.colour_maps()),
     };
     let hist = run_chaos(&job, progress)?;
     let stats = FrameStats {
@@ -177,26 +215,63 @@ pub fn chaos_pass(
 
 /// Tone-maps a frame's histogram and lays out the image (with the curves panel in
 /// side-by-side layout). Returns the image and the number of lit cloud pixels.
+///
+/// A grey frame (no colour sums, no density filter, 8-bit opaque output) is a brightness ramp
+/// from the background to the foreground, indexed, as it always was; any other frame goes
+/// through [`composite`].
 pub fn compose(hist: &Histogram, curves: &[CurveSpec], s: &FrameSettings) -> (Image, usize) {
-    let ss = s.supersample.max(1);
+    let look = s.look();
+    let plain = hist.colour.is_none() && s.density_filter.is_none() && !look.needs_samples();
+    if plain {
+        let cloud = tone_map(hist, s.supersample.max(1), &s.tone);
+        let lit = cloud.iter().filter(|&&v| v > 0.0).count();
+        let (values, _) = lay_out(&cloud, None, curves, s);
+        let palette = mono_palette(&look);
+        let image = Image::from_levels(levels(&values), s.width, s.height, palette);
+        return (image, lit);
+    }
+    let density = match &s.density_filter {
+        Some(f) => density_filter(hist, s.supersample, f),
+        None => Density::from_histogram(hist),
+    };
+    let layer = tone_map_density(&density, s.supersample, &s.tone, white_point(hist));
+    let lit = layer.alpha.iter().filter(|&&v| v > 0.0).count();
+    let (alpha, colours) = lay_out(&layer.alpha, layer.colour.as_deref(), curves, s);
+    let image = composite(&alpha, colours.as_deref(), s.width, s.height, &look);
+    (image, lit)
+}
+
+/// Brightness values as ramp levels.
+fn levels(values: &[f32]) -> Vec<u8> {
+    values
+        .iter()
+        .map(|&v| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8)
+        .collect()
+}
+
+/// The whole image's brightness (and colours, when the cloud has colours or the curves panel
+/// is drawn in colour) from the cloud panel's.
+fn lay_out(
+    cloud: &[f32],
+    colours: Option<&[[f32; 3]]>,
+    curves: &[CurveSpec],
+    s: &FrameSettings,
+) -> (Vec<f32>, Option<Vec<[f32; 3]>>) {
     let (cw, ch, x0) = cloud_panel(s.layout, s.width, s.height);
-    let cloud = tone_map(hist, ss, &s.tone);
-    let lit_pixels = cloud.iter().filter(|&&v| v > 0.0).count();
-    let values = match s.layout {
-        Layout::Cloud => cloud,
+    match s.layout {
+        Layout::Cloud => (cloud.to_vec(), colours.map(<[_]>::to_vec)),
         Layout::SideBySide => {
             let mut canvas = Canvas::new(s.width, s.height);
             let panel_w = s.width / 2;
-            let curves: Vec<_> = curves.iter().map(|c| c.curve).collect();
-            let left = curves_panel(&curves, s.view.world_to_pixel(panel_w, ch), panel_w, ch);
-            canvas.blit(&left.values, panel_w, 0);
-            canvas.blit(&cloud, cw, x0);
+            let neutral = s.foreground.to_linear();
+            let to_px = s.view.world_to_pixel(panel_w, ch);
+            let left = curves_panel(curves, neutral, to_px, panel_w, ch);
+            canvas.pen = neutral.map(|v| v as f32);
+            canvas.blit(&left.values, Some(&left.colours), panel_w, 0);
+            canvas.blit(cloud, colours, cw, x0);
             canvas.divider(x0);
-            canvas.values
+            let coloured = colours.is_some() || curves.iter().any(|c| c.colours != [neutral; 2]);
+            (canvas.values, coloured.then_some(canvas.colours))
         }
-    };
-    (
-        Image::from_values(&values, s.width, s.height, s.background, s.foreground),
-        lit_pixels,
-    )
+    }
 }

@@ -33,6 +33,37 @@ impl Rgb {
     pub fn to_hex(&self) -> String {
         format!("#{:02x}{:02x}{:02x}", self.0[0], self.0[1], self.0[2])
     }
+
+    /// The colour in linear-light RGB, each channel in [0, 1] (the sRGB transfer curve undone).
+    pub fn to_linear(&self) -> [f64; 3] {
+        self.0.map(|c| srgb_to_linear(f64::from(c) / 255.0))
+    }
+
+    /// The sRGB colour nearest to a linear-light colour (channels clamped into [0, 1]).
+    /// `Rgb::from_linear(c.to_linear()) == c` for every colour.
+    pub fn from_linear(l: [f64; 3]) -> Rgb {
+        Rgb(l.map(|v| (linear_to_srgb(v) * 255.0 + 0.5) as u8))
+    }
+}
+
+/// The sRGB transfer curve undone: an encoded value in [0, 1] to linear light.
+pub fn srgb_to_linear(v: f64) -> f64 {
+    let v = v.clamp(0.0, 1.0);
+    if v <= 0.04045 {
+        v / 12.92
+    } else {
+        libm::pow((v + 0.055) / 1.055, 2.4)
+    }
+}
+
+/// The sRGB transfer curve: linear light in [0, 1] to an encoded value in [0, 1].
+pub fn linear_to_srgb(l: f64) -> f64 {
+    let l = l.clamp(0.0, 1.0);
+    if l <= 0.003_130_8 {
+        12.92 * l
+    } else {
+        1.055 * libm::pow(l, 1.0 / 2.4) - 0.055
+    }
 }
 
 /// An 8-bit image, grey (1 channel) or RGB (3 channels), row-major, top row first.
@@ -52,6 +83,33 @@ pub struct Image {
     pub data: Vec<u8>,
     /// Per-pixel level and its palette, when the image is a brightness ramp.
     pub indexed: Option<Indexed>,
+    /// The PNG's samples when they are not `data` (RGBA / grey-alpha or 16 bits per channel);
+    /// `data` then stays the opaque 8-bit composite that GIFs and storyboards use.
+    pub png: Option<Samples>,
+}
+
+/// PNG samples: 1 (grey), 2 (grey, alpha), 3 (RGB) or 4 (RGBA) interleaved channels of 8 or
+/// 16 bits (8-bit samples are stored in the low byte).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Samples {
+    /// Channels per pixel.
+    pub channels: usize,
+    /// 8 or 16.
+    pub bits: u8,
+    /// Interleaved samples.
+    pub data: Vec<u16>,
+}
+
+impl Samples {
+    /// The samples as PNG bytes in the machine's byte order for 16 bits (what `image`'s
+    /// encoder expects), one byte each for 8 bits.
+    pub fn bytes(&self) -> Vec<u8> {
+        if self.bits == 16 {
+            self.data.iter().flat_map(|v| v.to_ne_bytes()).collect()
+        } else {
+            self.data.iter().map(|&v| v as u8).collect()
+        }
+    }
 }
 
 /// Pixels as indices into a 256-colour palette.
@@ -112,6 +170,7 @@ impl Image {
             channels,
             data,
             indexed: Some(Indexed { levels, palette }),
+            png: None,
         }
     }
 }
@@ -127,6 +186,16 @@ mod tests {
         assert_eq!(Rgb::parse_hex("ff8000"), None);
         assert_eq!(Rgb::parse_hex("#ggg"), None);
         assert_eq!(Rgb([1, 2, 255]).to_hex(), "#0102ff");
+    }
+
+    #[test]
+    fn every_byte_survives_the_trip_through_linear_light() {
+        for v in 0..=255u8 {
+            let c = Rgb([v, 255 - v, v / 3]);
+            assert_eq!(Rgb::from_linear(c.to_linear()), c);
+        }
+        // Mid-grey #808080 is about 0.216 in linear light, not 0.5.
+        assert!((Rgb([128; 3]).to_linear()[0] - 0.2158605).abs() < 1e-6);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use glam::{DAffine2, DVec2};
 
-use crate::geom::QuadBezier;
+use crate::geom::{CurveSpec, Linear};
 
 /// How a frame is laid out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -35,7 +35,8 @@ pub fn cloud_panel(layout: Layout, w: u32, h: u32) -> (u32, u32, u32) {
 }
 
 /// A brightness raster that shapes are drawn into with anti-aliased edges (coverage from the
-/// distance of each pixel centre to the shape), keeping the brightest value at each pixel.
+/// distance of each pixel centre to the shape), keeping the brightest value at each pixel, and
+/// the colour (linear light) of the shape that gave it.
 #[derive(Debug, Clone)]
 pub struct Canvas {
     /// Width in pixels.
@@ -44,15 +45,22 @@ pub struct Canvas {
     pub height: u32,
     /// Brightness per pixel, row-major.
     pub values: Vec<f32>,
+    /// Colour per pixel, row-major.
+    pub colours: Vec<[f32; 3]>,
+    /// The colour shapes are drawn in.
+    pub pen: [f32; 3],
 }
 
 impl Canvas {
-    /// A black canvas.
+    /// A black canvas with a white pen.
     pub fn new(width: u32, height: u32) -> Self {
+        let n = width as usize * height as usize;
         Self {
             width,
             height,
-            values: vec![0.0; width as usize * height as usize],
+            values: vec![0.0; n],
+            colours: vec![[1.0; 3]; n],
+            pen: [1.0; 3],
         }
     }
 
@@ -81,31 +89,39 @@ impl Canvas {
             for x in x0..x1 {
                 let cov =
                     coverage(DVec2::new(x as f64 + 0.5, y as f64 + 0.5)).clamp(0.0, 1.0) as f32;
-                let v = &mut self.values[y * self.width as usize + x];
-                *v = v.max(cov * level);
+                let i = y * self.width as usize + x;
+                if cov * level > self.values[i] {
+                    self.values[i] = cov * level;
+                    self.colours[i] = self.pen;
+                }
             }
         }
     }
 
-    /// Copies `other` into this canvas with its left edge at column `x0`.
-    pub fn blit(&mut self, other: &[f32], other_w: u32, x0: u32) {
-        for (y, row) in other
-            .chunks_exact(other_w as usize)
-            .enumerate()
-            .take(self.height as usize)
-        {
+    /// Copies `other` (and its colours, when given) into this canvas with its left edge at
+    /// column `x0`.
+    pub fn blit(&mut self, other: &[f32], colours: Option<&[[f32; 3]]>, other_w: u32, x0: u32) {
+        let w = other_w as usize;
+        for (y, row) in other.chunks_exact(w).enumerate().take(self.height as usize) {
             let start = y * self.width as usize + x0 as usize;
             let n = row.len().min(self.width as usize - x0 as usize);
             self.values[start..start + n].copy_from_slice(&row[..n]);
+            match colours {
+                Some(c) => self.colours[start..start + n].copy_from_slice(&c[y * w..][..n]),
+                None => self.colours[start..start + n].fill(self.pen),
+            }
         }
     }
 
-    /// A vertical line at column `x` (the divider between panels).
+    /// A vertical line at column `x` (the divider between panels), in the pen's colour.
     pub fn divider(&mut self, x: u32) {
         if x < self.width {
             for y in 0..self.height as usize {
-                let v = &mut self.values[y * self.width as usize + x as usize];
-                *v = v.max(DIVIDER_LEVEL);
+                let i = y * self.width as usize + x as usize;
+                if DIVIDER_LEVEL > self.values[i] {
+                    self.values[i] = DIVIDER_LEVEL;
+                    self.colours[i] = self.pen;
+                }
             }
         }
     }
@@ -123,24 +139,39 @@ fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
 }
 
 /// Draws the curves and their control polygons into a `w` x `h` panel through `world_to_pixel`.
-pub fn curves_panel(curves: &[QuadBezier], world_to_pixel: DAffine2, w: u32, h: u32) -> Canvas {
+/// Polygons and control points are drawn in `neutral`; each curve in its maps' colours: the
+/// part for t in [0, u] (the image of w1) in the first, the rest in the second.
+pub fn curves_panel(
+    curves: &[CurveSpec],
+    neutral: Linear,
+    world_to_pixel: DAffine2,
+    w: u32,
+    h: u32,
+) -> Canvas {
     let mut canvas = Canvas::new(w, h);
+    let pen = |c: Linear| c.map(|v| v as f32);
+    canvas.pen = pen(neutral);
     let to_px = |p: DVec2| world_to_pixel.transform_point2(p);
     for c in curves {
-        let [p0, p1, p2] = c.points().map(to_px);
+        let [p0, p1, p2] = c.curve.points().map(to_px);
         canvas.line(p0, p1, 0.5, POLYGON_LEVEL);
         canvas.line(p1, p2, 0.5, POLYGON_LEVEL);
     }
     for c in curves {
-        let mut prev = to_px(c.p0);
+        let mut prev = to_px(c.curve.p0);
         for i in 1..=CURVE_SEGMENTS {
-            let next = to_px(c.eval(i as f64 / CURVE_SEGMENTS as f64));
+            let n = CURVE_SEGMENTS as f64;
+            // The segment's middle parameter says which map's image it belongs to.
+            let half = usize::from((i as f64 - 0.5) / n >= c.u);
+            canvas.pen = pen(c.colours[half]);
+            let next = to_px(c.curve.eval(i as f64 / n));
             canvas.line(prev, next, 0.9, CURVE_LEVEL);
             prev = next;
         }
     }
+    canvas.pen = pen(neutral);
     for c in curves {
-        for p in c.points() {
+        for p in c.curve.points() {
             canvas.disc(to_px(p), 2.0, POINT_LEVEL);
         }
     }
@@ -169,13 +200,15 @@ mod tests {
 
     #[test]
     fn curves_panel_draws_the_curve_brightest() {
-        let curve = QuadBezier::new(
+        let curve = crate::geom::QuadBezier::new(
             DVec2::new(-1.0, 0.0),
             DVec2::new(0.0, 1.0),
             DVec2::new(1.0, 0.0),
         );
+        let mut spec = CurveSpec::new("c", curve, 0.5, [1.0; 3]);
+        spec.colours = [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
         let view = crate::render::ViewWindow::from_centre_width(DVec2::new(0.0, 0.3), 2.4, 120, 60);
-        let canvas = curves_panel(&[curve], view.world_to_pixel(120, 60), 120, 60);
+        let canvas = curves_panel(&[spec], [0.5; 3], view.world_to_pixel(120, 60), 120, 60);
         let at = |p: DVec2| {
             let q = view.world_to_pixel(120, 60).transform_point2(p);
             canvas.values[q.y as usize * 120 + q.x as usize]
@@ -184,5 +217,13 @@ mod tests {
         // The middle of the polygon's first side is off the curve: dimmer.
         let mid = 0.5 * (curve.p0 + curve.p1);
         assert!(at(mid) > 0.1 && at(mid) < 0.5);
+        // Each half of the curve in its map's colour, the polygon in the neutral colour.
+        let colour_at = |p: DVec2| {
+            let q = view.world_to_pixel(120, 60).transform_point2(p);
+            canvas.colours[q.y as usize * 120 + q.x as usize]
+        };
+        assert_eq!(colour_at(curve.eval(0.2)), [1.0, 0.0, 0.0]);
+        assert_eq!(colour_at(curve.eval(0.8)), [0.0, 0.0, 1.0]);
+        assert_eq!(colour_at(mid), [0.5; 3]);
     }
 }

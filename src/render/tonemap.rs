@@ -4,6 +4,7 @@
 //! count into a lookup table, so the same histogram gives the same bytes on every platform.
 
 use super::Histogram;
+use super::density::Density;
 
 /// How hit counts become brightness.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,6 +95,93 @@ fn brightness(tone: &ToneMap, white: u32, c: u32) -> f32 {
     v.clamp(0.0, 1.0) as f32
 }
 
+/// Brightness of a real-valued density `c` (a density-filtered cell): as [`brightness`] at
+/// whole counts; below one hit, `points` and `density` fade in linearly to their one-hit
+/// brightness, `log` follows its curve.
+fn brightness_real(tone: &ToneMap, white: u32, c: f64) -> f32 {
+    if c <= 0.0 {
+        return 0.0;
+    }
+    let v = match *tone {
+        ToneMap::Points => c.min(1.0),
+        ToneMap::Density { floor, .. } if c < 1.0 => c * floor,
+        ToneMap::Density { floor, saturation } => {
+            let sat = f64::from(saturation.unwrap_or(white).max(2));
+            floor + (1.0 - floor) * ((c - 1.0) / (sat - 1.0)).min(1.0)
+        }
+        ToneMap::Log { exposure, gamma } => {
+            let x = exposure * libm::log1p(c) / libm::log1p(f64::from(white.max(1)));
+            libm::pow(x.clamp(0.0, 1.0), 1.0 / gamma)
+        }
+    };
+    v.clamp(0.0, 1.0) as f32
+}
+
+/// A tone-mapped cloud at output resolution: each pixel's brightness and, with colour, its
+/// mean linear-light colour (the mean over its subpixels weighted by their brightness).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layer {
+    /// Brightness in [0, 1].
+    pub alpha: Vec<f32>,
+    /// Mean colour, linear light; black where the brightness is 0.
+    pub colour: Option<Vec<[f32; 3]>>,
+}
+
+/// Tone-maps real-valued densities rendered at `ss` x `ss` supersampling, with the white point
+/// `white` (of the unfiltered histogram, so a filter reshapes the cloud without re-exposing it).
+/// Whole counts get exactly the brightness [`tone_map`] gives them.
+pub fn tone_map_density(d: &Density, ss: u32, tone: &ToneMap, white: u32) -> Layer {
+    let lut_len = (white as usize + 2).min(MAX_LUT);
+    let lut: Vec<f32> = (0..lut_len as u32)
+        .map(|c| brightness(tone, white, c))
+        .collect();
+    let tone_of = |c: f32| {
+        let whole = c as usize;
+        if whole as f32 == c && whole < lut.len() {
+            lut[whole]
+        } else {
+            brightness_real(tone, white, f64::from(c))
+        }
+    };
+    let ss = ss.max(1) as usize;
+    let (w, h) = (d.width as usize / ss, d.height as usize / ss);
+    let stride = d.width as usize;
+    let norm = 1.0 / (ss * ss) as f32;
+    let mut alpha = vec![0f32; w * h];
+    let mut colour = d.colour.as_ref().map(|_| vec![[0f32; 3]; w * h]);
+    for y in 0..h {
+        for x in 0..w {
+            let (mut b_sum, mut c_sum) = (0f32, [0f32; 3]);
+            for sy in 0..ss {
+                // Row by row, as `tone_map` adds them: the same rounding.
+                let mut row = 0f32;
+                for sx in 0..ss {
+                    let i = (y * ss + sy) * stride + x * ss + sx;
+                    let b = tone_of(d.counts[i]);
+                    row += b;
+                    if let Some(sums) = &d.colour {
+                        if b > 0.0 {
+                            let k = b / d.counts[i];
+                            for ch in 0..3 {
+                                c_sum[ch] += k * sums[i][ch];
+                            }
+                        }
+                    }
+                }
+                b_sum += row;
+            }
+            let o = y * w + x;
+            alpha[o] = if ss == 1 { b_sum } else { b_sum * norm };
+            if let Some(out) = colour.as_mut() {
+                if b_sum > 0.0 {
+                    out[o] = c_sum.map(|v| (v / b_sum).clamp(0.0, 1.0));
+                }
+            }
+        }
+    }
+    Layer { alpha, colour }
+}
+
 /// Tone-maps a histogram rendered at `ss` x `ss` supersampling into brightness values of the
 /// output raster (`width / ss` x `height / ss`), each the mean of its subpixels' brightness.
 pub fn tone_map(hist: &Histogram, ss: u32, tone: &ToneMap) -> Vec<f32> {
@@ -133,10 +221,18 @@ mod tests {
     use super::*;
 
     fn hist(counts: Vec<u32>, w: u32, h: u32) -> Histogram {
-        Histogram {
-            width: w,
-            height: h,
-            counts,
+        Histogram::from_counts(w, h, counts)
+    }
+
+    #[test]
+    fn whole_densities_match_the_integer_tone_map() {
+        let counts: Vec<u32> = (0..64).map(|i| (i * i) % 37).collect();
+        let h = hist(counts, 8, 8);
+        for tone in [ToneMap::Points, ToneMap::default()] {
+            let ints = tone_map(&h, 2, &tone);
+            let layer = tone_map_density(&Density::from_histogram(&h), 2, &tone, white_point(&h));
+            assert_eq!(ints, layer.alpha);
+            assert!(layer.colour.is_none());
         }
     }
 

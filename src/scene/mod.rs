@@ -17,7 +17,7 @@ use std::sync::Arc;
 use glam::DVec2;
 
 use crate::geom::{CurveSpec, GeomError, Ifs, QuadBezier};
-use crate::render::{Layout, Rgb, ToneMap, ViewWindow, cloud_panel};
+use crate::render::{DensityFilter, Layout, Rgb, ToneMap, ViewWindow, cloud_panel};
 use crate::timeline::Track;
 use crate::{Error, Result};
 
@@ -56,6 +56,10 @@ pub struct CanvasSpec {
     pub supersample: u32,
     /// Layout.
     pub layout: Layout,
+    /// RGBA output (alpha = brightness).
+    pub transparent: bool,
+    /// Bits per PNG channel, 8 or 16.
+    pub depth: u8,
 }
 
 /// How the world window is chosen.
@@ -93,6 +97,10 @@ pub struct RenderSpec {
     pub tone: ToneMap,
     /// Walker warm-up steps (`None`: derived from the IFS).
     pub warmup: Option<u32>,
+    /// Log tone map: 1 scales each pixel's colour as a whole, 0 applies the gamma per channel.
+    pub vibrancy: f64,
+    /// Density estimation, when on.
+    pub density_filter: Option<DensityFilter>,
 }
 
 /// One animated curve.
@@ -102,6 +110,8 @@ pub struct CurveTrack {
     pub name: String,
     /// Relative selection weight.
     pub weight: f64,
+    /// Blend of the colour maps, in (0, 1].
+    pub blend: f64,
     /// Keyframes, resolved (copies expanded, omitted properties filled in).
     pub track: Track,
 }
@@ -191,6 +201,17 @@ impl Scene {
         ((t * self.fps).round().max(0.0) as usize).min(self.frame_count() - 1)
     }
 
+    /// Whether any frame can carry colour: some keyframe of some curve gives a map a colour
+    /// other than another map's (a scene in one colour renders as a grey ramp to it).
+    pub fn has_colour(&self) -> bool {
+        let mut all = self
+            .curves
+            .iter()
+            .flat_map(|c| c.track.states().iter().flat_map(|s| s.colours));
+        let first = all.next();
+        all.any(|c| Some(c) != first)
+    }
+
     /// The curves at time `t`, with warnings for clamped u values.
     pub fn curves_at(&self, t: f64) -> (Vec<CurveSpec>, Vec<String>) {
         let mut warnings = Vec::new();
@@ -212,6 +233,8 @@ impl Scene {
                     curve: QuadBezier::new(p0, p1, p2),
                     u: s.state.u,
                     weight: c.weight,
+                    colours: s.state.colours,
+                    blend: c.blend,
                 }
             })
             .collect();

@@ -82,6 +82,10 @@ checked_f64!(
     /// A number in [0, 1].
     Unit, |v| (0.0..=1.0).contains(&v), "must lie in [0, 1]"
 );
+checked_f64!(
+    /// The blend s of a curve's colour maps: in (0, 1].
+    Blend, |v| v > 0.0 && v <= 1.0, "blend must lie in (0, 1] (1: a point takes the colour of the last map; small: a long colour memory)"
+);
 
 /// Defines a string-valued enum parsed case-sensitively from a fixed list of names, with a
 /// "did you mean" for typos.
@@ -150,6 +154,40 @@ impl TryFrom<String> for Colour {
         Rgb::parse_hex(&s)
             .map(Colour)
             .ok_or_else(|| format!("colour must be written #rrggbb or #rgb, got `{s}`"))
+    }
+}
+
+/// Two colours, for a curve's maps w1 and w2: `["#ff0000", "#0000ff"]`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(try_from = "Vec<Colour>")]
+pub struct ColourPair(pub [Rgb; 2]);
+
+impl TryFrom<Vec<Colour>> for ColourPair {
+    type Error = String;
+    fn try_from(v: Vec<Colour>) -> Result<Self, String> {
+        match v.as_slice() {
+            [a, b] => Ok(ColourPair([a.0, b.0])),
+            _ => Err(format!(
+                "`colours` takes two colours, for the curve's maps w1 and w2, got {}",
+                v.len()
+            )),
+        }
+    }
+}
+
+/// Bits per PNG channel: 8 or 16.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(try_from = "u32")]
+pub struct Depth(pub u8);
+
+impl TryFrom<u32> for Depth {
+    type Error = String;
+    fn try_from(v: u32) -> Result<Self, String> {
+        match v {
+            8 => Ok(Depth(8)),
+            16 => Ok(Depth(16)),
+            _ => Err(format!("canvas depth must be 8 or 16 bits, got {v}")),
+        }
     }
 }
 
@@ -228,6 +266,10 @@ pub struct RawCanvas {
     pub supersample: Option<Supersample>,
     /// Layout.
     pub layout: Option<LayoutName>,
+    /// RGBA PNGs whose alpha is the brightness (for compositing).
+    pub transparent: Option<bool>,
+    /// Bits per PNG channel.
+    pub depth: Option<Depth>,
 }
 
 /// `view`: give `centre` + `width`, or `min` + `max`, or neither for a window fitted to the
@@ -268,6 +310,23 @@ pub struct RawRender {
     pub saturation: Option<u32>,
     /// Steps each walker discards before plotting.
     pub warmup: Option<u32>,
+    /// Log tone map: 1 keeps colours saturated, 0 applies the gamma per channel.
+    pub vibrancy: Option<Unit>,
+    /// Density estimation: spread sparse pixels' hits with a kernel that shrinks with density.
+    pub density_filter: Option<RawDensityFilter>,
+}
+
+/// `render.density_filter`: radius = max(min_radius, max_radius / hits ^ curve), in output
+/// pixels.
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDensityFilter {
+    /// The radius of a pixel hit once.
+    pub max_radius: Option<NonNegative>,
+    /// The smallest radius.
+    pub min_radius: Option<NonNegative>,
+    /// How fast the radius shrinks with the hit count.
+    pub curve: Option<NonNegative>,
 }
 
 /// `timeline`.
@@ -290,6 +349,14 @@ pub struct RawCurve {
     pub copy: Option<String>,
     /// Relative selection weight of the curve's maps.
     pub weight: Option<Positive>,
+    /// The colour of both maps (until a keyframe changes it).
+    #[serde(alias = "color")]
+    pub colour: Option<Colour>,
+    /// The colours of w1 and w2.
+    #[serde(alias = "colors")]
+    pub colours: Option<ColourPair>,
+    /// The blend s of the colour maps.
+    pub blend: Option<Blend>,
     /// Keyframes, in increasing time.
     #[serde(default)]
     pub keyframes: Vec<RawKeyframe>,
@@ -313,6 +380,12 @@ pub struct RawKeyframe {
     pub u: Option<Split>,
     /// Interpolation from the previous keyframe into this one.
     pub ease: Option<EaseName>,
+    /// The colour of both maps from this keyframe on.
+    #[serde(alias = "color")]
+    pub colour: Option<Colour>,
+    /// The colours of w1 and w2 from this keyframe on.
+    #[serde(alias = "colors")]
+    pub colours: Option<ColourPair>,
 }
 
 /// A mesh segmentation job: see [`crate::segment::job`].

@@ -8,9 +8,11 @@ use std::sync::Arc;
 
 use glam::DVec2;
 
-use super::raw::{RawCurve, RawKeyframe, RawScene, RawView, ToneKind};
+use super::raw::{
+    Colour, ColourPair, RawCurve, RawDensityFilter, RawKeyframe, RawScene, RawView, ToneKind,
+};
 use super::{CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec, suggest};
-use crate::render::{Layout, Rgb, ToneMap};
+use crate::render::{DensityFilter, Layout, Rgb, ToneMap};
 use crate::timeline::{CurveState, Ease, Track};
 
 /// Default output size.
@@ -21,12 +23,16 @@ pub const DEFAULT_POINTS: u64 = 1_000_000;
 pub const DEFAULT_FPS: f64 = 24.0;
 /// Default split parameter (the paper gives none).
 pub const DEFAULT_U: f64 = 0.5;
+/// Default blend of a curve's colour maps.
+pub const DEFAULT_BLEND: f64 = 0.5;
 /// Default margin of the automatic view.
 pub const DEFAULT_MARGIN: f64 = 0.05;
 
 struct Ctx<'a> {
     path: &'a Path,
     text: Arc<str>,
+    /// The colour of curves that name none (linear light).
+    foreground: [f64; 3],
 }
 
 impl Ctx<'_> {
@@ -81,14 +87,21 @@ impl Ctx<'_> {
 }
 
 pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Scene, SceneError> {
-    let cx = Ctx { path, text };
+    let foreground = raw.canvas.foreground.map_or(Rgb::WHITE, |c| c.0);
+    let cx = Ctx {
+        path,
+        text,
+        foreground: foreground.to_linear(),
+    };
     let canvas = CanvasSpec {
         width: raw.canvas.size.map_or(DEFAULT_SIZE.0, |s| s.0),
         height: raw.canvas.size.map_or(DEFAULT_SIZE.1, |s| s.1),
         background: raw.canvas.background.map_or(Rgb::BLACK, |c| c.0),
-        foreground: raw.canvas.foreground.map_or(Rgb::WHITE, |c| c.0),
+        foreground,
         supersample: raw.canvas.supersample.map_or(2, |s| s.0),
         layout: raw.canvas.layout.map_or(Layout::Cloud, |l| l.0),
+        transparent: raw.canvas.transparent.unwrap_or(false),
+        depth: raw.canvas.depth.map_or(8, |d| d.0),
     };
     let view = view(&cx, &raw.view)?;
     let r = &raw.render;
@@ -112,6 +125,11 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         seed: r.seed.unwrap_or(0),
         tone,
         warmup: r.warmup,
+        vibrancy: r.vibrancy.map_or(1.0, |v| v.0),
+        density_filter: r
+            .density_filter
+            .map(|f| density_filter(&cx, f))
+            .transpose()?,
     };
     if raw.curves.is_empty() {
         return Err(cx.err(
@@ -143,6 +161,47 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         curves,
         jobs: raw.jobs,
     })
+}
+
+/// The density filter's radii, checked: 0 <= min_radius <= max_radius.
+fn density_filter(cx: &Ctx<'_>, f: RawDensityFilter) -> Result<DensityFilter, SceneError> {
+    let d = DensityFilter::default();
+    let filter = DensityFilter {
+        max_radius: f.max_radius.map_or(d.max_radius, |r| r.0),
+        min_radius: f.min_radius.map_or(d.min_radius, |r| r.0),
+        curve: f.curve.map_or(d.curve, |a| a.0),
+    };
+    if filter.min_radius > filter.max_radius {
+        let at = cx.key("density_filter", 0).map_or(0, |r| r.start);
+        return Err(cx.err(
+            cx.key("min_radius", at)
+                .or_else(|| cx.key("density_filter", 0)),
+            format!(
+                "density_filter: min_radius ({}) must not exceed max_radius ({})",
+                filter.min_radius, filter.max_radius
+            ),
+        ));
+    }
+    Ok(filter)
+}
+
+/// A curve's or keyframe's `colour` / `colours` as the two maps' linear colours.
+fn colours_of(
+    cx: &Ctx<'_>,
+    span: &Option<Range<usize>>,
+    what: &str,
+    one: Option<Colour>,
+    two: Option<ColourPair>,
+) -> Result<Option<[[f64; 3]; 2]>, SceneError> {
+    match (one, two) {
+        (Some(_), Some(_)) => Err(cx.err(
+            span.clone(),
+            format!("{what}: give `colour` (both maps) or `colours` (w1 and w2), not both"),
+        )),
+        (Some(c), None) => Ok(Some([c.0.to_linear(); 2])),
+        (None, Some(p)) => Ok(Some(p.0.map(|c| c.to_linear()))),
+        (None, None) => Ok(None),
+    }
 }
 
 /// Checks each segmentation job: its parameters fit its method, its mesh file exists
@@ -229,6 +288,7 @@ struct Partial {
     time: f64,
     points: [Option<DVec2>; 3],
     u: Option<f64>,
+    colours: Option<[[f64; 3]; 2]>,
     ease: Ease,
 }
 
@@ -251,10 +311,12 @@ fn partial(
         }
         points = c.0.map(Some);
     }
+    let what = format!("curve '{curve}', keyframe {i}");
     Ok(Partial {
         time: k.time.0,
         points,
         u: k.u.map(|u| u.0),
+        colours: colours_of(cx, name_span, &what, k.colour, k.colours)?,
         ease: k.ease.map_or(Ease::Linear, |e| e.0),
     })
 }
@@ -310,6 +372,7 @@ fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError>
         .map(|(c, t)| CurveTrack {
             name: c.name.clone(),
             weight: c.weight.map_or(1.0, |w| w.0),
+            blend: c.blend.map_or(DEFAULT_BLEND, |b| b.0),
             track: t.expect("every curve resolved"),
         })
         .collect())
@@ -340,6 +403,8 @@ fn resolve(
             ),
         ));
     }
+    let what = format!("curve '{}'", c.name);
+    let own_colours = colours_of(cx, &spans[i], &what, c.colour, c.colours)?;
     let mut keys: Vec<Partial> = Vec::new();
     if let Some(src) = &c.copy {
         let j = index[src.as_str()];
@@ -353,6 +418,8 @@ fn resolve(
             time: t0,
             points: s.points.map(Some),
             u: Some(s.u),
+            // The curve's own colour wins over the copied one.
+            colours: own_colours.or(Some(s.colours)),
             ease: Ease::Linear,
         });
     }
@@ -365,6 +432,7 @@ fn resolve(
                     *a = b.or(*a);
                 }
                 last.u = p.u.or(last.u);
+                last.colours = p.colours.or(last.colours);
             }
             Some(last) if p.time <= last.time => {
                 return Err(cx.err(
@@ -403,10 +471,12 @@ fn resolve(
             ),
         ));
     }
-    // Properties a keyframe leaves out hold their previous value.
+    // Properties a keyframe leaves out hold their previous value; a curve with no colour has
+    // the foreground's.
     let mut state = CurveState {
         points: first.points.map(|p| p.unwrap_or_default()),
         u: first.u.unwrap_or(DEFAULT_U),
+        colours: first.colours.or(own_colours).unwrap_or([cx.foreground; 2]),
     };
     let mut track = Vec::with_capacity(keys.len());
     for k in keys {
@@ -417,6 +487,9 @@ fn resolve(
         }
         if let Some(u) = k.u {
             state.u = u;
+        }
+        if let Some(c) = k.colours {
+            state.colours = c;
         }
         track.push((k.time, state, k.ease));
     }
