@@ -217,7 +217,7 @@ fn ctrl_c_interrupts_a_render_with_exit_130_and_no_temporary_file() {
 /// Golden SHA-256 hashes of the decoded pixels of small frames of the bundled scenes. They
 /// change when the random streams, the chunking, the tone map or the layout change (see the
 /// README); update them deliberately, never to make a test pass by accident.
-const GOLDEN: [(&str, usize, &str); 3] = [
+const GOLDEN: [(&str, usize, &str); 4] = [
     (
         "stratus.ron",
         96,
@@ -231,7 +231,12 @@ const GOLDEN: [(&str, usize, &str); 3] = [
     (
         "lenticular.toml",
         72,
-        "dfedeed43e33ab3d9c2259391601fb5e9da20974d081dfa1248a4160e3711a7a",
+        "6a253d9bd92612635089d3d3ffcce19f53ccdf83971728a49819f44304fe34a4",
+    ),
+    (
+        "sunset.ron",
+        144,
+        "c9e29a2f0c1f2cea2839ca27d04f30a8ff2052703e687195fb3a905bcd34b038",
     ),
 ];
 
