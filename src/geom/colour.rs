@@ -64,7 +64,7 @@ const HALF_LEVEL: f64 = 0.5 / 255.0;
 /// walker would carry had it started on the attractor: a difference of at most 1 shrinks by
 /// (1 - s) <= exp(-s) per step, so ln(510) / s steps suffice for the smallest blend s.
 pub fn colour_settle_steps(min_blend: f64) -> u32 {
-    if !(min_blend > 0.0) {
+    if min_blend.is_nan() || min_blend <= 0.0 {
         return u32::MAX;
     }
     (libm::log(1.0 / HALF_LEVEL) / min_blend).ceil().min(1e9) as u32
@@ -79,8 +79,8 @@ pub fn joint_linear_part(spatial: &DAffine2, colour: &ColourMap) -> [[f64; 5]; 5
     out[0][1] = m.y_axis.x;
     out[1][0] = m.x_axis.y;
     out[1][1] = m.y_axis.y;
-    for i in 2..5 {
-        out[i][i] = colour.contraction();
+    for (i, row) in out.iter_mut().enumerate().skip(2) {
+        row[i] = colour.contraction();
     }
     out
 }

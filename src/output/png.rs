@@ -6,7 +6,7 @@ use std::path::Path;
 use image::ImageEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 
-use crate::render::Image;
+use crate::pixmap::Image;
 use crate::{Error, Result};
 
 /// PNG compression preset.
@@ -115,7 +115,7 @@ fn encode_samples(
 /// Writes an 8-bit image to `path` atomically.
 ///
 /// # Errors
-/// As [`encode_png`] and [`super::write_atomic`].
+/// As [`encode_png`] and [`crate::files::write_atomic`].
 pub fn write_png(
     path: &Path,
     pixels: &[u8],
@@ -124,7 +124,7 @@ pub fn write_png(
     channels: usize,
     compression: PngCompression,
 ) -> Result<()> {
-    super::write_atomic(path, |w| {
+    crate::files::write_atomic(path, |w| {
         encode_png(w, path, pixels, width, height, channels, compression)
     })
 }
@@ -132,7 +132,7 @@ pub fn write_png(
 /// Writes a rendered image to `path` atomically (see [`encode_image`]).
 ///
 /// # Errors
-/// As [`encode_image`] and [`super::write_atomic`].
+/// As [`encode_image`] and [`crate::files::write_atomic`].
 pub fn write_image(path: &Path, image: &Image, compression: PngCompression) -> Result<()> {
-    super::write_atomic(path, |w| encode_image(w, path, image, compression))
+    crate::files::write_atomic(path, |w| encode_image(w, path, image, compression))
 }

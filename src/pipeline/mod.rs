@@ -7,17 +7,27 @@
 
 use std::path::Path;
 
-use crate::render::{FrameSettings, FrameStats, Image, Layout, Progress, render_frame};
+use crate::pixmap::Image;
+use crate::render::{FrameSettings, FrameStats, Progress, render_frame};
 use crate::scene::Scene;
+use crate::style::Layout;
 use crate::{Error, Result};
 
 mod animation;
+mod check;
 mod farm;
+mod frames;
+mod jobs;
 mod storyboard;
+mod turntable;
 
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
+pub use check::{CurveSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
+pub use frames::{curves_at, frame_ifs, resolve_view};
+pub use jobs::{JobReport, load_job_mesh, run_job, run_jobs, run_specs};
 pub use storyboard::render_storyboard;
+pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
 
 /// Which frames of an animation to render.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -129,7 +139,7 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         return Err(Error::Usage(format!("--size {width}x{height} is empty")));
     }
     let layout = o.layout.unwrap_or(scene.canvas.layout);
-    let view = scene.resolve_view(width, height, layout)?;
+    let view = resolve_view(scene, width, height, layout)?;
     Ok(FrameSettings {
         width,
         height,
@@ -176,30 +186,11 @@ pub fn render_scene_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<(Image, FrameStats)> {
-    let (curves, ifs, warnings) = scene.frame_ifs(i)?;
+    let (curves, ifs, warnings) = frame_ifs(scene, i)?;
     for w in &warnings {
         reporter.warn(w);
     }
     render_frame(&curves, &ifs, settings, i as u64, reporter)
-}
-
-/// Creates the output directory (and parents) when missing.
-///
-/// # Errors
-/// [`Error::Write`] (user-fixable) when it cannot be created or is not a directory.
-pub fn prepare_dir(dir: &Path) -> Result<()> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(Error::Write {
-            path: dir.to_path_buf(),
-            source: std::io::Error::other("exists and is not a directory"),
-            user_fixable: true,
-        });
-    }
-    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
-        path: dir.to_path_buf(),
-        source,
-        user_fixable: true,
-    })
 }
 
 #[cfg(test)]

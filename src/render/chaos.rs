@@ -21,8 +21,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use glam::DAffine2;
 
 use super::chaos_colour::ColourKernel;
-use super::rng::WyRand;
 use crate::geom::{ColourMap, fixed_point};
+use crate::rng::WyRand;
 use crate::{Error, Result};
 
 /// Points per chunk (each chunk has its own random stream and warm-up).

@@ -13,8 +13,8 @@
 //! into the merged histogram (u64 sums) every [`ColourKernel::FLUSH_POINTS`] points.
 
 use super::chaos::{BATCH_STEPS, ChaosJob, Histogram, Kernel, LANES, PackedMap, Select};
-use super::rng::WyRand;
 use crate::geom::{ColourMap, fixed_point};
+use crate::rng::WyRand;
 
 /// A colour map packed for the inner loop: c -> keep * c + add.
 #[derive(Debug, Clone, Copy, Default)]

@@ -17,8 +17,8 @@
 //! `points` and `density` tones use P = sRGB(m). Transparent output stores P as straight
 //! (not premultiplied) colour with alpha b; 16-bit output keeps 16 bits of the same values.
 
-use super::image::{Image, Rgb, Samples, linear_to_srgb};
-use super::ramp;
+use crate::pixmap::{Image, Samples, ramp};
+use crate::style::{Rgb, linear_to_srgb};
 
 /// How a layer becomes an image.
 #[derive(Debug, Clone, Copy, PartialEq)]

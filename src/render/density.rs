@@ -12,28 +12,7 @@
 //! gives the same bits everywhere.
 
 use super::Histogram;
-
-/// `render.density_filter`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DensityFilter {
-    /// Radius (output pixels) of a pixel hit once.
-    pub max_radius: f64,
-    /// Smallest radius (output pixels).
-    pub min_radius: f64,
-    /// Exponent of the shrinking with the hit count.
-    pub curve: f64,
-}
-
-impl Default for DensityFilter {
-    /// flam3's defaults: radius 9 down to 0, curve 0.4.
-    fn default() -> Self {
-        Self {
-            max_radius: 9.0,
-            min_radius: 0.0,
-            curve: 0.4,
-        }
-    }
-}
+use crate::style::DensityFilter;
 
 /// Hit densities as real numbers: counts, and with colour the sums of the hits' linear-light
 /// colours (channel values in [0, 1]), on the raster of a [`Histogram`].

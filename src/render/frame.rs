@@ -3,13 +3,14 @@
 use std::time::{Duration, Instant};
 
 use super::composite::{Look, composite, mono_palette};
-use super::density::{Density, DensityFilter, density_filter};
+use super::density::{Density, density_filter};
 use super::{
-    ChaosJob, Histogram, Image, Layout, Progress, Rgb, ToneMap, ViewWindow, cloud_panel,
-    curves_panel, histogram_bytes, layout::Canvas, run_chaos, tone_map, tone_map_density,
-    white_point,
+    ChaosJob, Histogram, Progress, ViewWindow, cloud_panel, curves_panel, histogram_bytes,
+    layout::Canvas, run_chaos, tone_map, tone_map_density, white_point,
 };
 use crate::geom::{CurveSpec, Ifs, colour_settle_steps};
+use crate::pixmap::Image;
+use crate::style::{DensityFilter, Layout, Rgb, ToneMap};
 use crate::{Error, Result};
 
 /// Settings of one frame, resolved from the scene and the command line.

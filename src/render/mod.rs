@@ -5,9 +5,7 @@ mod chaos_colour;
 mod composite;
 mod density;
 mod frame;
-mod image;
 mod layout;
-mod rng;
 mod tonemap;
 mod view;
 
@@ -16,15 +14,13 @@ pub use chaos::{
     run_chaos, thread_pool,
 };
 pub use composite::{Look, composite, mono_palette};
-pub use density::{Density, DensityFilter, density_filter};
+pub use density::{Density, density_filter};
 pub use frame::{
     DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, chaos_pass, check_memory, compose, human_bytes,
     render_frame, warmup_for,
 };
-pub use image::{Image, Indexed, Rgb, Samples, linear_to_srgb, ramp, srgb_to_linear};
-pub use layout::{Canvas, Layout, cloud_panel, curves_panel};
-pub use rng::{WyRand, mix};
-pub use tonemap::{Layer, ToneMap, tone_map, tone_map_density, white_point};
+pub use layout::{Canvas, cloud_panel, curves_panel};
+pub use tonemap::{Layer, tone_map, tone_map_density, white_point};
 pub use view::ViewWindow;
 
 pub mod mesh;

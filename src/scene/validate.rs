@@ -12,7 +12,7 @@ use super::raw::{
     Colour, ColourPair, RawCurve, RawDensityFilter, RawKeyframe, RawScene, RawView, ToneKind,
 };
 use super::{CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec, suggest};
-use crate::render::{DensityFilter, Layout, Rgb, ToneMap};
+use crate::style::{DensityFilter, Layout, Rgb, ToneMap};
 use crate::timeline::{CurveState, Ease, Track};
 
 /// Default output size.
@@ -206,7 +206,7 @@ fn colours_of(
 
 /// Checks each segmentation job: its parameters fit its method, its mesh file exists
 /// (relative to the scene file) unless it is the synthetic molar.
-fn jobs(cx: &Ctx<'_>, path: &Path, jobs: &[crate::segment::JobSpec]) -> Result<(), SceneError> {
+fn jobs(cx: &Ctx<'_>, path: &Path, jobs: &[super::JobSpec]) -> Result<(), SceneError> {
     let base = path.parent().unwrap_or(Path::new("."));
     for (i, job) in jobs.iter().enumerate() {
         let nth_mesh = jobs[..i].iter().filter(|j| j.mesh == job.mesh).count();
@@ -230,7 +230,7 @@ fn jobs(cx: &Ctx<'_>, path: &Path, jobs: &[crate::segment::JobSpec]) -> Result<(
                          `{}` generates a molar)",
                         i + 1,
                         p.display(),
-                        crate::segment::job::SYNTHETIC_MOLAR
+                        super::job::SYNTHETIC_MOLAR
                     ),
                 ));
             }

@@ -1,70 +1,6 @@
-//! Colours and the 8-bit images the renderers produce.
+//! The 8-bit images the renderers produce and the encoders write.
 
-/// An sRGB colour with 8 bits per channel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Rgb(pub [u8; 3]);
-
-impl Rgb {
-    /// Black.
-    pub const BLACK: Rgb = Rgb([0, 0, 0]);
-    /// White.
-    pub const WHITE: Rgb = Rgb([255, 255, 255]);
-
-    /// Parses `#rrggbb` or `#rgb`.
-    pub fn parse_hex(s: &str) -> Option<Rgb> {
-        let hex = s.strip_prefix('#')?;
-        let digit = |i: usize, len: usize| u8::from_str_radix(hex.get(i..i + len)?, 16).ok();
-        match hex.len() {
-            6 => Some(Rgb([digit(0, 2)?, digit(2, 2)?, digit(4, 2)?])),
-            3 => {
-                let d = |i| digit(i, 1).map(|v| v * 17);
-                Some(Rgb([d(0)?, d(1)?, d(2)?]))
-            }
-            _ => None,
-        }
-    }
-
-    /// Whether all three channels are equal.
-    pub fn is_grey(&self) -> bool {
-        self.0[0] == self.0[1] && self.0[1] == self.0[2]
-    }
-
-    /// `#rrggbb`.
-    pub fn to_hex(&self) -> String {
-        format!("#{:02x}{:02x}{:02x}", self.0[0], self.0[1], self.0[2])
-    }
-
-    /// The colour in linear-light RGB, each channel in [0, 1] (the sRGB transfer curve undone).
-    pub fn to_linear(&self) -> [f64; 3] {
-        self.0.map(|c| srgb_to_linear(f64::from(c) / 255.0))
-    }
-
-    /// The sRGB colour nearest to a linear-light colour (channels clamped into [0, 1]).
-    /// `Rgb::from_linear(c.to_linear()) == c` for every colour.
-    pub fn from_linear(l: [f64; 3]) -> Rgb {
-        Rgb(l.map(|v| (linear_to_srgb(v) * 255.0 + 0.5) as u8))
-    }
-}
-
-/// The sRGB transfer curve undone: an encoded value in [0, 1] to linear light.
-pub fn srgb_to_linear(v: f64) -> f64 {
-    let v = v.clamp(0.0, 1.0);
-    if v <= 0.04045 {
-        v / 12.92
-    } else {
-        libm::pow((v + 0.055) / 1.055, 2.4)
-    }
-}
-
-/// The sRGB transfer curve: linear light in [0, 1] to an encoded value in [0, 1].
-pub fn linear_to_srgb(l: f64) -> f64 {
-    let l = l.clamp(0.0, 1.0);
-    if l <= 0.003_130_8 {
-        12.92 * l
-    } else {
-        1.055 * libm::pow(l, 1.0 / 2.4) - 0.055
-    }
-}
+use crate::style::Rgb;
 
 /// An 8-bit image, grey (1 channel) or RGB (3 channels), row-major, top row first.
 ///
@@ -178,25 +114,6 @@ impl Image {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn hex_colours_parse() {
-        assert_eq!(Rgb::parse_hex("#ff8000"), Some(Rgb([255, 128, 0])));
-        assert_eq!(Rgb::parse_hex("#fff"), Some(Rgb::WHITE));
-        assert_eq!(Rgb::parse_hex("ff8000"), None);
-        assert_eq!(Rgb::parse_hex("#ggg"), None);
-        assert_eq!(Rgb([1, 2, 255]).to_hex(), "#0102ff");
-    }
-
-    #[test]
-    fn every_byte_survives_the_trip_through_linear_light() {
-        for v in 0..=255u8 {
-            let c = Rgb([v, 255 - v, v / 3]);
-            assert_eq!(Rgb::from_linear(c.to_linear()), c);
-        }
-        // Mid-grey #808080 is about 0.216 in linear light, not 0.5.
-        assert!((Rgb([128; 3]).to_linear()[0] - 0.2158605).abs() < 1e-6);
-    }
 
     #[test]
     fn values_become_grey_or_rgb() {
