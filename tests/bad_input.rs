@@ -189,3 +189,108 @@ fn unknown_layout_and_scene_extension_are_refused() {
     assert_eq!(code, 2);
     assert!(err.contains(".ron or .toml"), "{err}");
 }
+
+/// The `file:line:col` of the first occurrence of `needle` in `text` (1-based).
+fn position_of(name: &str, text: &str, needle: &str) -> String {
+    let at = text.find(needle).expect("the needle is in the text");
+    let line = text[..at].matches('\n').count() + 1;
+    let col = at - text[..at].rfind('\n').map_or(0, |i| i + 1) + 1;
+    format!("{name}:{line}:{col}")
+}
+
+#[test]
+fn bad_colour_fields_point_at_the_value() {
+    let curve = |fields: &str| {
+        format!(
+            r#"(name: "c", {fields} keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),"#
+        )
+    };
+    let cases = [
+        // A string's position is its first character inside the quotes.
+        (
+            r##"colour: "#12345","##,
+            r##"#12345""##,
+            "colour must be written #rrggbb",
+        ),
+        (
+            r##"color: "red","##,
+            r#"red""#,
+            "colour must be written #rrggbb",
+        ),
+        ("blend: 0,", "0, keyframes", "blend must lie in (0, 1]"),
+        ("blend: 1.5,", "1.5", "blend must lie in (0, 1]"),
+        // RON reports a list's length at its closing bracket.
+        (
+            r##"colours: ["#ff0000"],"##,
+            "], keyframes",
+            "`colours` takes two colours",
+        ),
+        (
+            r##"colors: ["#ff0000", "#00ff00", "#0000ff"],"##,
+            "], keyframes",
+            "`colours` takes two colours",
+        ),
+    ];
+    for (fields, value, message) in cases {
+        let text = ron_scene("", &curve(fields));
+        let (code, err, files) = render_bad("colour.ron", &text, &[]);
+        assert_eq!(code, 2, "{fields}: {err}");
+        assert!(err.contains(message), "{fields}: {err}");
+        let at = position_of("colour.ron", &text, value);
+        assert!(err.contains(&at), "{fields}: expected {at} in {err}");
+        assert!(files.is_empty());
+    }
+}
+
+#[test]
+fn bad_render_and_canvas_colour_settings_point_at_the_value() {
+    let cases = [
+        (
+            "    render: (density_filter: (max_radius: -1.0)),",
+            "-1.0",
+            "must be a finite number >= 0",
+        ),
+        (
+            "    render: (density_filter: (max_radius: 2.0, min_radius: 3.0)),",
+            "min_radius",
+            "min_radius (3) must not exceed max_radius (2)",
+        ),
+        ("    render: (vibrancy: 1.5),", "1.5", "must lie in [0, 1]"),
+        (
+            "    canvas: (depth: 12),",
+            "12",
+            "canvas depth must be 8 or 16",
+        ),
+    ];
+    for (extra, value, message) in cases {
+        // A second render/canvas block would be a duplicate field: replace the fixture's.
+        let base = ron_scene("", CURVE);
+        let text = if extra.contains("render") {
+            base.replace(
+                "    render: (points: 20000, seed: 3),\n",
+                &format!("{extra}\n"),
+            )
+        } else {
+            base.replace(
+                "    canvas: (size: (64, 32), supersample: 1),\n",
+                &format!("{extra}\n"),
+            )
+        };
+        let (code, err, files) = render_bad("settings.ron", &text, &[]);
+        assert_eq!(code, 2, "{extra}: {err}");
+        assert!(err.contains(message), "{extra}: {err}");
+        let at = position_of("settings.ron", &text, value);
+        assert!(err.contains(&at), "{extra}: expected {at} in {err}");
+        assert!(files.is_empty());
+    }
+}
+
+#[test]
+fn bad_colour_fields_in_toml_point_at_the_value() {
+    let text = "[[curves]]\nname = \"c\"\nblend = 0.0\n\n[[curves.keyframes]]\ntime = 0\n\
+                control = [[0, 0], [1, 2], [2, 0]]\n";
+    let (code, err, _) = render_bad("blend.toml", text, &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("blend must lie in (0, 1]"), "{err}");
+    assert!(err.contains("blend.toml:3:9"), "{err}");
+}

@@ -3,6 +3,7 @@
 mod animation;
 mod bad_input;
 mod cloud_core;
+mod colour;
 mod errors;
 mod farm;
 mod layering;

@@ -554,6 +554,33 @@ mod tests {
     }
 
     #[test]
+    fn colour_sums_are_the_same_for_any_thread_count_and_sit_on_the_counts() {
+        let ifs = stratus_ifs();
+        let colours: Vec<ColourMap> = (0..ifs.maps().len())
+            .map(|i| ColourMap::new([(i % 2) as f64, 0.5, 1.0 - (i % 2) as f64], 0.5))
+            .collect();
+        let with = |threads| {
+            let mut j = job(&ifs, 600_000, threads);
+            j.warmup = 64;
+            j.colours = Some(&colours);
+            run_chaos(&j, &NoProgress).unwrap()
+        };
+        let one = with(1);
+        assert_eq!(one, with(2));
+        assert_eq!(one, with(3));
+        // The colour run has the same counts as a grey run of the same walk.
+        let mut grey = job(&ifs, 600_000, 1);
+        grey.warmup = 64;
+        assert_eq!(one.counts, run_chaos(&grey, &NoProgress).unwrap().counts);
+        // Green is 0.5 for every map, so every hit adds level 128 (0.5 * 255 rounded).
+        let sums = one.colour.as_ref().unwrap();
+        for (c, s) in one.counts.iter().zip(sums) {
+            assert_eq!(s[1], u64::from(*c) * 128);
+            assert!(s[0] <= u64::from(*c) * 255 && s[2] <= u64::from(*c) * 255);
+        }
+    }
+
+    #[test]
     fn different_seed_or_frame_changes_histogram() {
         let ifs = stratus_ifs();
         let a = run_chaos(&job(&ifs, 50_000, 1), &NoProgress).unwrap();

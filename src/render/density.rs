@@ -5,8 +5,10 @@
 //! times keeps (nearly) its own cell, so converged detail stays sharp.
 //!
 //! The kernel is a Gaussian with standard deviation radius / 2, cut off at the radius and
-//! normalised to sum 1 (so hits are moved, never created), sampled on the supersampled raster
-//! (`hits` is the count of one raster cell, the radius is scaled by the supersampling factor).
+//! normalised to sum 1 (so hits are moved, never created), sampled on the supersampled raster:
+//! each raster cell is spread, the radius is scaled by the supersampling factor, and `hits` is
+//! the count of the whole output pixel the cell belongs to (its s x s cells summed), as flam3
+//! sums the density over an oversampling block.
 //! Radii are rounded to quarter cells so that a frame needs only a few kernels. The spreading
 //! runs in raster order on one thread in f32, with weights from `libm`: the same histogram
 //! gives the same bits everywhere.
@@ -71,6 +73,22 @@ fn kernel(radius: f64) -> Kernel {
         .collect()
 }
 
+/// The hit count of each output pixel: the sum of its `ss` x `ss` raster cells (row-major,
+/// `width / ss` per row; a partial block at the right or bottom edge is summed as far as it
+/// goes).
+fn pixel_hits(hist: &Histogram, ss: usize) -> Vec<u64> {
+    let (w, h) = (hist.width as usize, hist.height as usize);
+    let (pw, ph) = ((w / ss).max(1), (h / ss).max(1));
+    let mut out = vec![0u64; pw * ph];
+    for (y, row) in hist.counts.chunks_exact(w).enumerate() {
+        let py = (y / ss).min(ph - 1);
+        for (x, &c) in row.iter().enumerate() {
+            out[py * pw + (x / ss).min(pw - 1)] += u64::from(c);
+        }
+    }
+    out
+}
+
 /// Spreads the hits of `hist` (rendered at `ss` x `ss` supersampling) with `filter`.
 pub fn density_filter(hist: &Histogram, ss: u32, filter: &DensityFilter) -> Density {
     let (w, h) = (hist.width as usize, hist.height as usize);
@@ -86,14 +104,19 @@ pub fn density_filter(hist: &Histogram, ss: u32, filter: &DensityFilter) -> Dens
         counts: vec![0.0; w * h],
         colour: hist.colour.as_ref().map(|_| vec![[0.0; 3]; w * h]),
     };
+    let block = ss.max(1) as usize;
+    let hits = pixel_hits(hist, block);
+    let (pw, ph) = ((w / block).max(1), (h / block).max(1));
     for (i, &c) in hist.counts.iter().enumerate() {
         if c == 0 {
             continue;
         }
-        let r = (max_r / libm::pow(f64::from(c), filter.curve)).max(min_r);
+        let (x, y) = (i % w, i / w);
+        let n = hits[(y / block).min(ph - 1) * pw + (x / block).min(pw - 1)];
+        let r = (max_r / libm::pow(n as f64, filter.curve)).max(min_r);
         let k = ((r / RADIUS_STEP).round() as usize).min(steps - 1);
         let taps = kernels[k].get_or_insert_with(|| kernel(k as f64 * RADIUS_STEP));
-        let (x, y) = ((i % w) as i32, (i / w) as i32);
+        let (x, y) = (x as i32, y as i32);
         let count = c as f32;
         let colour = hist
             .colour
