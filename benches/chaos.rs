@@ -45,6 +45,8 @@ fn random_maps(n: usize, seed: u64) -> Vec<DAffine2> {
 
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
+    // `--ratios`: only the one-thread uniform cases, grey then colour (the targets).
+    let ratios = std::env::args().any(|a| a == "--ratios");
     let points: u64 = if quick { 10_000_000 } else { 60_000_000 };
     println!("chaos-game kernel: {points} points per case; M points/s (wall) and per CPU-second");
     println!(
@@ -75,6 +77,9 @@ fn main() {
         for &side in &[1024u32, 4096] {
             let view = ViewWindow::fit(lo, hi, 0.0, side, side);
             for weighted in [false, true] {
+                if ratios && weighted {
+                    continue;
+                }
                 let probabilities: Vec<f64> = if weighted {
                     (0..n).map(|i| 1.0 + (i % 4) as f64).collect()
                 } else {
@@ -90,6 +95,9 @@ fn main() {
                     })
                     .collect();
                 for threads in [1usize, 2] {
+                    if ratios && threads > 1 {
+                        continue;
+                    }
                     let mut grey_rate = 0.0;
                     for colour in [false, true] {
                         let job = ChaosJob {

@@ -231,7 +231,7 @@ const GOLDEN: [(&str, usize, &str); 4] = [
     (
         "lenticular.toml",
         72,
-        "6a253d9bd92612635089d3d3ffcce19f53ccdf83971728a49819f44304fe34a4",
+        "a095d2117d2406e1da8fa5e3d8c908ba1791e2a1998448cf90a99035676e491a",
     ),
     (
         "sunset.ron",

@@ -242,11 +242,12 @@ impl Histogram {
 }
 
 /// Bytes of histogram memory a job of this raster size uses with `threads` workers (one private
-/// histogram per worker plus the merged one). With colour, a worker keeps four u32 per pixel
-/// (count and three colour sums) and the merged histogram a u32 count and three u64 sums.
+/// histogram per worker plus the merged one). With colour, a worker keeps a packed u64 and four
+/// u32 per pixel (see `chaos_colour.rs`) and the merged histogram a u32 count and three u64
+/// sums.
 pub fn histogram_bytes(width: u32, height: u32, threads: usize, colour: bool) -> u64 {
     let cells = u64::from(width) * u64::from(height) + 1;
-    let (worker, merged) = if colour { (16, 28) } else { (4, 4) };
+    let (worker, merged) = if colour { (24, 28) } else { (4, 4) };
     cells * (worker * threads.max(1) as u64 + merged)
 }
 

@@ -8,9 +8,13 @@
 //! the rounding (at most half a level per hit, averaging out over many hits of varied colour)
 //! is the price.
 //!
-//! A worker's private cells are four u32 (count, r, g, b) side by side, so a hit touches one
-//! 16-byte cell; the colour sums could overflow after 2^32 / 255 hits, so a worker flushes
-//! into the merged histogram (u64 sums) every [`ColourKernel::FLUSH_POINTS`] points.
+//! Speed: a worker's private cell is one u64 holding four 16-bit fields (count, r, g, b), so a
+//! hit is a single add of a packed increment into one 8-byte cell (the grey kernel's cell is
+//! 4 bytes). A field cannot carry into the next while the count is at most 257 (257 x 255 =
+//! 65535), so a cell that reaches 257 hits is spilled into the worker's wide cells (four u32)
+//! and cleared: a rare, predictable branch. Wide sums could overflow after 2^32 / 255 hits, so a
+//! worker flushes into the merged histogram (u64 sums) every [`ColourKernel::FLUSH_POINTS`]
+//! points.
 
 use super::chaos::{BATCH_STEPS, ChaosJob, Histogram, Kernel, LANES, PackedMap, Select};
 use crate::geom::{ColourMap, fixed_point};
@@ -119,25 +123,50 @@ impl<S: Select> ColourKernel<'_, S> {
     }
 }
 
-/// A channel in [0, 1] rounded to 0..=255.
+/// A channel in [0, 1] rounded to 0..=255 (to nearest, ties to even): adding 2^23 leaves the
+/// rounded integer in the low mantissa bits, which is cheaper than a saturating float-to-int
+/// cast and exact on every IEEE 754 machine.
 #[inline(always)]
-fn level(v: f32) -> u32 {
-    (v * 255.0 + 0.5) as u32
+fn level(v: f32) -> u64 {
+    // v <= 1 (a convex combination of colours in [0, 1]), so v * 255 < 255.5.
+    u64::from((v * 255.0 + 8_388_608.0).to_bits() & 0xff)
+}
+
+/// Hits after which a packed cell must be spilled: one more could carry a colour field.
+const SPILL_AT: u64 = 257;
+
+/// A worker's private histogram: packed cells (with a dump slot past the raster) and the wide
+/// cells they spill into.
+pub(super) struct ColourLocal {
+    packed: Vec<u64>,
+    wide: Vec<[u32; 4]>,
+}
+
+/// Adds a packed cell's four fields into a wide cell.
+#[inline]
+fn spill(cell: u64, wide: &mut [u32; 4]) {
+    for (k, w) in wide.iter_mut().enumerate() {
+        *w += ((cell >> (16 * k)) & 0xffff) as u32;
+    }
 }
 
 impl<S: Select> Kernel for ColourKernel<'_, S> {
-    type Local = Vec<[u32; 4]>;
+    type Local = ColourLocal;
     const FLUSH_POINTS: u64 = 1 << 24;
 
-    fn local(&self) -> Vec<[u32; 4]> {
-        vec![[0; 4]; self.job.width as usize * self.job.height as usize + 1]
+    fn local(&self) -> ColourLocal {
+        let n = self.job.width as usize * self.job.height as usize + 1;
+        ColourLocal {
+            packed: vec![0; n],
+            wide: vec![[0; 4]; n],
+        }
     }
 
     #[inline(never)]
-    fn run_chunk(&self, rng: &mut WyRand, n: u64, hist: &mut Vec<[u32; 4]>) {
+    fn run_chunk(&self, rng: &mut WyRand, n: u64, local: &mut ColourLocal) {
         let w = self.job.width;
         let (wf, hf) = (self.job.width as f32, self.job.height as f32);
-        let dump = (hist.len() - 1) as u32;
+        let dump = (local.packed.len() - 1) as u32;
         let mut lanes = Lanes {
             x: [0.0; LANES],
             y: [0.0; LANES],
@@ -152,7 +181,7 @@ impl<S: Select> Kernel for ColourKernel<'_, S> {
             }
         }
         let mut index = [0u32; LANES * BATCH_STEPS];
-        let mut colour = [0u32; LANES * BATCH_STEPS];
+        let mut colour = [0u64; LANES * BATCH_STEPS];
         let mut remaining = n;
         while remaining > 0 {
             let steps = (remaining as usize).div_ceil(LANES).min(BATCH_STEPS);
@@ -168,16 +197,18 @@ impl<S: Select> Kernel for ColourKernel<'_, S> {
                         dump
                     };
                     let c = lanes.c[l];
-                    colour[s * LANES + l] = level(c[0]) | level(c[1]) << 8 | level(c[2]) << 16;
+                    colour[s * LANES + l] =
+                        1 | level(c[0]) << 16 | level(c[1]) << 32 | level(c[2]) << 48;
                 }
             }
             let take = (steps * LANES).min(remaining as usize);
             for (&i, &q) in index[..take].iter().zip(&colour[..take]) {
-                let cell = &mut hist[i as usize];
-                cell[0] = cell[0].wrapping_add(1);
-                cell[1] = cell[1].wrapping_add(q & 0xff);
-                cell[2] = cell[2].wrapping_add((q >> 8) & 0xff);
-                cell[3] = cell[3].wrapping_add(q >> 16);
+                let cell = &mut local.packed[i as usize];
+                *cell += q;
+                if *cell & 0xffff == SPILL_AT {
+                    spill(*cell, &mut local.wide[i as usize]);
+                    *cell = 0;
+                }
             }
             remaining -= take as u64;
             for l in 0..LANES {
@@ -188,15 +219,32 @@ impl<S: Select> Kernel for ColourKernel<'_, S> {
         }
     }
 
-    fn flush(&self, merged: &mut Histogram, local: &mut Vec<[u32; 4]>) {
-        let body = local.len() - 1;
+    fn flush(&self, merged: &mut Histogram, local: &mut ColourLocal) {
         let sums = merged.colour.as_mut().expect("a colour histogram");
-        for ((count, sum), cell) in merged.counts.iter_mut().zip(sums).zip(&local[..body]) {
-            *count = count.saturating_add(cell[0]);
+        let cells = local.packed.iter().zip(&mut local.wide);
+        for ((count, sum), (&packed, wide)) in merged.counts.iter_mut().zip(sums).zip(cells) {
+            spill(packed, wide);
+            *count = count.saturating_add(wide[0]);
             for ch in 0..3 {
-                sum[ch] += u64::from(cell[ch + 1]);
+                sum[ch] += u64::from(wide[ch + 1]);
             }
         }
-        local.fill([0; 4]);
+        local.packed.fill(0);
+        local.wide.fill([0; 4]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn levels_round_to_nearest() {
+        assert_eq!(level(0.0), 0);
+        assert_eq!(level(1.0), 255);
+        assert_eq!(level(0.5), 128);
+        assert_eq!(level(0.2 / 255.0), 0);
+        assert_eq!(level(0.6 / 255.0), 1);
+        assert_eq!(level(254.6 / 255.0), 255);
     }
 }
