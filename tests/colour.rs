@@ -247,3 +247,44 @@ fn a_one_colour_scene_renders_a_grey_ramp_and_a_transparent_one_rgba() {
     let img = image::open(dir.path().join("c/clear_00000.png")).unwrap();
     assert_eq!(img.color(), image::ColorType::La16);
 }
+
+#[test]
+fn colour_sums_count_in_the_memory_budget() {
+    // 512x256 at supersample 2 with 2 threads: 1024 x 512 cells. Grey needs 4 bytes per cell
+    // per worker plus 4 merged (6 MiB); colour 24 per worker plus 28 merged (38 MiB).
+    let two = r##"(name: "a", colour: "#ff0000", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),
+        (name: "b", colour: "#0000ff", keyframes: [(time: 0, p0: (2, 0), p1: (3, 2), p2: (4, 0))]),"##;
+    let dir = tempfile::tempdir().unwrap();
+    let grey = two.replace("#0000ff", "#ff0000");
+    let flags = [
+        "--size",
+        "512x256",
+        "--iterations",
+        "1000",
+        "--threads",
+        "2",
+        "--max-memory",
+        "20M",
+    ];
+    for (name, curves, ok) in [
+        ("grey.ron", grey.as_str(), true),
+        ("colour.ron", two, false),
+    ] {
+        let text = ron_scene("", curves).replace("supersample: 1", "supersample: 2");
+        let scene = write(dir.path(), name, &text);
+        let out = dir.path().join(format!("{name}.out"));
+        let mut args = vec![
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(&flags);
+        let r = run(&args);
+        assert_eq!(r.status.success(), ok, "{name}: {}", stderr(&r));
+        if !ok {
+            assert_eq!(r.status.code(), Some(2));
+            assert!(stderr(&r).contains("38.0 MiB"), "{}", stderr(&r));
+        }
+    }
+}
