@@ -46,11 +46,18 @@ struct Start {
     colour: [f32; 3],
 }
 
+/// A joint map, its spatial and colour parts side by side: one lookup per step.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct JointMap {
+    spatial: PackedMap,
+    colour: PackedColour,
+}
+
 /// The colour kernel of one job.
 pub(super) struct ColourKernel<'a, S> {
     job: &'a ChaosJob<'a>,
-    maps: &'a [PackedMap],
-    colours: Vec<PackedColour>,
+    maps: Vec<JointMap>,
     starts: Vec<Start>,
     sel: &'a S,
 }
@@ -87,8 +94,14 @@ impl<'a, S: Select> ColourKernel<'a, S> {
         }
         Self {
             job,
-            maps,
-            colours: colours.iter().map(PackedColour::new).collect(),
+            maps: maps
+                .iter()
+                .zip(colours)
+                .map(|(&spatial, c)| JointMap {
+                    spatial,
+                    colour: PackedColour::new(c),
+                })
+                .collect(),
             starts,
             sel,
         }
@@ -114,8 +127,9 @@ impl<S: Select> ColourKernel<'_, S> {
     #[inline(always)]
     fn step(&self, rng: &mut WyRand, lanes: &mut Lanes, l: usize) {
         let k = self.sel.pick(rng.next_u64());
-        (lanes.x[l], lanes.y[l]) = self.maps[k].apply(lanes.x[l], lanes.y[l]);
-        let m = &self.colours[k];
+        let joint = &self.maps[k];
+        (lanes.x[l], lanes.y[l]) = joint.spatial.apply(lanes.x[l], lanes.y[l]);
+        let m = &joint.colour;
         let c = &mut lanes.c[l];
         c[0] = m.keep * c[0] + m.add[0];
         c[1] = m.keep * c[1] + m.add[1];
@@ -140,7 +154,13 @@ const SPILL_AT: u64 = 257;
 pub(super) struct ColourLocal {
     packed: Vec<u64>,
     wide: Vec<[u32; 4]>,
+    /// Which blocks of [`WIDE_BLOCK`] wide cells hold anything: a flush reads only those (on a
+    /// large raster few cells ever spill, and reading the rest would fault in zero pages).
+    dirty: Vec<bool>,
 }
+
+/// Wide cells per dirty flag (a 16 KiB stretch).
+const WIDE_BLOCK: usize = 1024;
 
 /// Adds a packed cell's four fields into a wide cell.
 #[inline]
@@ -159,6 +179,7 @@ impl<S: Select> Kernel for ColourKernel<'_, S> {
         ColourLocal {
             packed: vec![0; n],
             wide: vec![[0; 4]; n],
+            dirty: vec![false; n.div_ceil(WIDE_BLOCK)],
         }
     }
 
@@ -207,6 +228,7 @@ impl<S: Select> Kernel for ColourKernel<'_, S> {
                 *cell += q;
                 if *cell & 0xffff == SPILL_AT {
                     spill(*cell, &mut local.wide[i as usize]);
+                    local.dirty[i as usize / WIDE_BLOCK] = true;
                     *cell = 0;
                 }
             }
@@ -221,16 +243,33 @@ impl<S: Select> Kernel for ColourKernel<'_, S> {
 
     fn flush(&self, merged: &mut Histogram, local: &mut ColourLocal) {
         let sums = merged.colour.as_mut().expect("a colour histogram");
-        let cells = local.packed.iter().zip(&mut local.wide);
-        for ((count, sum), (&packed, wide)) in merged.counts.iter_mut().zip(sums).zip(cells) {
-            spill(packed, wide);
-            *count = count.saturating_add(wide[0]);
-            for ch in 0..3 {
-                sum[ch] += u64::from(wide[ch + 1]);
+        let n = merged.counts.len();
+        let blocks = merged
+            .counts
+            .chunks_mut(WIDE_BLOCK)
+            .zip(sums.chunks_mut(WIDE_BLOCK));
+        for (b, (counts, sums)) in blocks.enumerate() {
+            let start = b * WIDE_BLOCK;
+            let packed = &mut local.packed[start..(start + WIDE_BLOCK).min(n)];
+            let dirty = std::mem::take(&mut local.dirty[b]);
+            for (k, ((count, sum), cell)) in counts.iter_mut().zip(sums).zip(packed).enumerate() {
+                let mut total = [0u32; 4];
+                if dirty {
+                    total = std::mem::take(&mut local.wide[start + k]);
+                }
+                spill(std::mem::take(cell), &mut total);
+                *count = count.saturating_add(total[0]);
+                for ch in 0..3 {
+                    sum[ch] += u64::from(total[ch + 1]);
+                }
             }
         }
-        local.packed.fill(0);
-        local.wide.fill([0; 4]);
+        // The dump slot past the raster.
+        local.packed[n] = 0;
+        if let Some(d) = local.dirty.last_mut() {
+            *d = false;
+        }
+        local.wide[n] = [0; 4];
     }
 }
 
