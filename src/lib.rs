@@ -8,7 +8,8 @@
 //! checks it):
 //!
 //! - L0 leaves: [`error`] (the crate's error type, the one hub that aggregates the stages'
-//!   errors), [`files`] (atomic writes, output directories), [`rng`] (the seeded random
+//!   errors), [`files`] (atomic writes, output directories), [`names`] (choices written by
+//!   name, with "did you mean"), [`rng`] (the seeded random
 //!   streams), [`style`] (colours, layout, tone map), [`pixmap`] (the 8-bit image type);
 //! - L1 maths and data: [`timeline`] (keyframes and easing), [`geom`] (quadratic Bézier
 //!   curves, the QBCIFS maps, pooled IFSs and their convergence check), [`mesh`] (triangle
@@ -26,9 +27,11 @@
 //! The binary (`src/main.rs`, `src/cli/`) is a thin command-line front over these modules.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+#![warn(unreachable_pub)]
 
 pub mod error;
 pub mod files;
+pub mod names;
 pub mod pixmap;
 pub mod rng;
 pub mod style;
@@ -48,4 +51,4 @@ pub mod pipeline;
 
 pub mod watch;
 
-pub use error::{Error, Result};
+pub use error::{Budget, Error, Result, Setting};

@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use anyhow::Context;
 use clap::Args;
 
-use super::common::{Bar, CommonArgs, check_time, parse_compression};
+use super::common::{Bar, CommonArgs, check_time};
 use nimbus::output::PngCompression;
 use nimbus::pipeline::{
     FrameSelection, OutputOptions, frame_settings, render_animation, render_storyboard,
@@ -33,7 +33,7 @@ pub(crate) struct RenderArgs {
     #[arg(long)]
     frames: Option<String>,
     /// PNG compression: `fast` (quick, large) or `small` (slower, about half the size).
-    #[arg(long, default_value = "small", value_parser = parse_compression)]
+    #[arg(long, default_value = "small")]
     compression: PngCompression,
     /// Also write `<scene-stem>.gif`, looping at the scene's frame rate.
     #[arg(long)]
@@ -128,7 +128,7 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         report.tone.as_secs_f64(),
         report.encode.as_secs_f64()
     );
-    for job in nimbus::pipeline::run_jobs(&scene, &args.output)? {
+    for job in nimbus::pipeline::run_jobs(scene.jobs(), &args.output)? {
         let dir = job.outputs[0].parent().unwrap_or(&args.output).display();
         let n = job.outputs.len();
         println!(

@@ -7,7 +7,7 @@ mod qbcifs;
 
 pub use bezier::{DeCasteljau, QuadBezier};
 pub use colour::{ColourMap, Linear, colour_settle_steps, joint_linear_part};
-pub use ifs::{CurveSpec, DIVERGENCE_THRESHOLD, Ifs, fixed_point, operator_norm};
+pub use ifs::{CurveSpec, DIVERGENCE_THRESHOLD, Ifs, LeastSquaresFit, fixed_point, operator_norm};
 pub use qbcifs::{CurveMaps, MapKind, qbcifs_maps};
 
 use thiserror::Error;

@@ -16,8 +16,8 @@ pub use chaos::{
 pub use composite::{Look, composite, mono_palette};
 pub use density::{Density, density_filter};
 pub use frame::{
-    DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, chaos_pass, check_memory, compose, human_bytes,
-    render_frame, warmup_for,
+    DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, chaos_pass, check_memory, compose,
+    histogram_memory, human_bytes, render_frame, warmup_for,
 };
 pub use layout::{Canvas, cloud_panel, curves_panel};
 pub use tonemap::{Layer, tone_map, tone_map_density, white_point};

@@ -8,25 +8,28 @@ use std::sync::Arc;
 
 use glam::DVec2;
 
+use super::job::{Job, JobSpec, SYNTHETIC_MOLAR};
 use super::raw::{
     Colour, ColourPair, RawCurve, RawDensityFilter, RawKeyframe, RawScene, RawView, ToneKind,
 };
-use super::{CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec, suggest};
-use crate::style::{DensityFilter, Layout, Rgb, ToneMap};
+use super::{CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec};
+use crate::names::suggest;
+use crate::segment::SegmentError;
+use crate::style::{DensityFilter, Rgb, ToneMap};
 use crate::timeline::{CurveState, Ease, Track};
 
 /// Default output size.
-pub const DEFAULT_SIZE: (u32, u32) = (800, 600);
+pub(super) const DEFAULT_SIZE: (u32, u32) = (800, 600);
 /// Default points per frame.
-pub const DEFAULT_POINTS: u64 = 1_000_000;
+pub(super) const DEFAULT_POINTS: u64 = 1_000_000;
 /// Default frames per second.
-pub const DEFAULT_FPS: f64 = 24.0;
+pub(super) const DEFAULT_FPS: f64 = 24.0;
 /// Default split parameter (the paper gives none).
-pub const DEFAULT_U: f64 = 0.5;
+pub(super) const DEFAULT_U: f64 = 0.5;
 /// Default blend of a curve's colour maps.
-pub const DEFAULT_BLEND: f64 = 0.5;
+pub(super) const DEFAULT_BLEND: f64 = 0.5;
 /// Default margin of the automatic view.
-pub const DEFAULT_MARGIN: f64 = 0.05;
+pub(super) const DEFAULT_MARGIN: f64 = 0.05;
 
 struct Ctx<'a> {
     path: &'a Path,
@@ -70,6 +73,22 @@ impl Ctx<'_> {
         found.into_iter().nth(nth)
     }
 
+    /// The occurrence of a bare key nearest to byte `pos` (before or after it).
+    fn key_near(&self, key: &str, pos: usize) -> Option<Range<usize>> {
+        let mut from = 0;
+        let mut best: Option<Range<usize>> = None;
+        while let Some(r) = self.key(key, from) {
+            from = r.end;
+            if best
+                .as_ref()
+                .is_none_or(|b| r.start.abs_diff(pos) < b.start.abs_diff(pos))
+            {
+                best = Some(r);
+            }
+        }
+        best
+    }
+
     /// The first occurrence of a bare key (`key:` in RON, `key =` in TOML) after `from`.
     fn key(&self, key: &str, from: usize) -> Option<Range<usize>> {
         let text = &self.text[from.min(self.text.len())..];
@@ -99,7 +118,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         background: raw.canvas.background.map_or(Rgb::BLACK, |c| c.0),
         foreground,
         supersample: raw.canvas.supersample.map_or(2, |s| s.0),
-        layout: raw.canvas.layout.map_or(Layout::Cloud, |l| l.0),
+        layout: raw.canvas.layout.unwrap_or_default(),
         transparent: raw.canvas.transparent.unwrap_or(false),
         depth: raw.canvas.depth.map_or(8, |d| d.0),
     };
@@ -109,7 +128,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
     if points == 0 {
         return Err(cx.err(cx.key("points", 0), "render.points must be at least 1"));
     }
-    let tone = match r.tone.map_or(ToneKind::Log, |t| t.0) {
+    let tone = match r.tone.unwrap_or(ToneKind::Log) {
         ToneKind::Points => ToneMap::Points,
         ToneKind::Density => ToneMap::Density {
             floor: r.floor.map_or(0.2, |f| f.0),
@@ -150,7 +169,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
             format!("{duration} s at {fps} fps is over a million frames"),
         ));
     }
-    jobs(&cx, path, &raw.jobs)?;
+    let jobs = jobs(&cx, path, raw.jobs)?;
     Ok(Scene {
         path: path.to_path_buf(),
         canvas,
@@ -159,7 +178,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         fps,
         duration,
         curves,
-        jobs: raw.jobs,
+        jobs,
     })
 }
 
@@ -204,24 +223,33 @@ fn colours_of(
     }
 }
 
-/// Checks each segmentation job: its parameters fit its method, its mesh file exists
-/// (relative to the scene file) unless it is the synthetic molar.
-fn jobs(cx: &Ctx<'_>, path: &Path, jobs: &[super::JobSpec]) -> Result<(), SceneError> {
+/// Checks each segmentation job: its parameters fit its method and their ranges, its mesh
+/// file exists (relative to the scene file) unless it is the synthetic molar.
+fn jobs(cx: &Ctx<'_>, path: &Path, jobs: Vec<JobSpec>) -> Result<Vec<Job>, SceneError> {
     let base = path.parent().unwrap_or(Path::new("."));
+    let mut checked = Vec::with_capacity(jobs.len());
     for (i, job) in jobs.iter().enumerate() {
         let nth_mesh = jobs[..i].iter().filter(|j| j.mesh == job.mesh).count();
         let mesh_span = || {
             cx.value_of("mesh", &job.mesh, nth_mesh)
                 .or_else(|| cx.key("jobs", 0))
         };
-        if let Err(e) = job.method() {
-            let nth = jobs[..i].iter().filter(|j| j.method == job.method).count();
-            let span = cx
-                .value_of("method", job.method.as_str(), nth)
-                .or_else(mesh_span);
-            return Err(cx.err(span, format!("job {}: {e}", i + 1)));
-        }
-        if let Some(p) = job.mesh_path(base) {
+        let nth_method = jobs[..i].iter().filter(|j| j.method == job.method).count();
+        let method_span = || {
+            cx.value_of("method", job.method.as_str(), nth_method)
+                .or_else(mesh_span)
+        };
+        let resolved = job.clone().resolve(base).map_err(|e| {
+            // A parameter out of range points at the parameter nearest to the job's method.
+            let span = match &e {
+                SegmentError::OutOfRange { name, .. } => method_span()
+                    .and_then(|m| cx.key_near(name, m.start))
+                    .or_else(method_span),
+                _ => method_span(),
+            };
+            cx.err(span, format!("job {}: {e}", i + 1))
+        })?;
+        if let Some(p) = resolved.mesh_path() {
             if !p.is_file() {
                 return Err(cx.err(
                     mesh_span(),
@@ -230,13 +258,14 @@ fn jobs(cx: &Ctx<'_>, path: &Path, jobs: &[super::JobSpec]) -> Result<(), SceneE
                          `{}` generates a molar)",
                         i + 1,
                         p.display(),
-                        super::job::SYNTHETIC_MOLAR
+                        SYNTHETIC_MOLAR
                     ),
                 ));
             }
         }
+        checked.push(resolved);
     }
-    Ok(())
+    Ok(checked)
 }
 
 fn view(cx: &Ctx<'_>, v: &RawView) -> Result<ViewSpec, SceneError> {
@@ -317,7 +346,7 @@ fn partial(
         points,
         u: k.u.map(|u| u.0),
         colours: colours_of(cx, name_span, &what, k.colour, k.colours)?,
-        ease: k.ease.map_or(Ease::Linear, |e| e.0),
+        ease: k.ease.unwrap_or_default(),
     })
 }
 
