@@ -87,6 +87,18 @@ impl Image {
         Image::from_levels(levels, width, height, ramp(background, foreground))
     }
 
+    /// An RGB image from interleaved bytes (no palette, no separate PNG samples).
+    pub fn rgb(width: u32, height: u32, data: Vec<u8>) -> Image {
+        Image {
+            width,
+            height,
+            channels: 3,
+            data,
+            indexed: None,
+            png: None,
+        }
+    }
+
     /// An image from palette indices.
     pub fn from_levels(levels: Vec<u8>, width: u32, height: u32, palette: Vec<Rgb>) -> Image {
         let grey = palette.iter().all(Rgb::is_grey);

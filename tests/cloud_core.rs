@@ -5,7 +5,7 @@ use nimbus::geom::{CurveSpec, Ifs, QuadBezier};
 use nimbus::render::{FrameSettings, NoProgress, ViewWindow, render_frame};
 use nimbus::style::{Layout, Rgb, ToneMap};
 
-fn settings(view: ViewWindow, w: u32, h: u32, threads: usize) -> FrameSettings {
+pub fn settings(view: ViewWindow, w: u32, h: u32, threads: usize) -> FrameSettings {
     FrameSettings {
         width: w,
         height: h,

@@ -18,24 +18,11 @@ const BLUE: [f64; 3] = [0.0, 0.0, 1.0];
 
 fn settings(view: ViewWindow, w: u32, h: u32) -> FrameSettings {
     FrameSettings {
-        width: w,
-        height: h,
-        supersample: 1,
         points: 400_000,
         seed: 5,
-        threads: 2,
-        warmup: None,
         tone: ToneMap::default(),
-        layout: Layout::Cloud,
-        view,
-        background: Rgb::BLACK,
-        foreground: Rgb::WHITE,
-        max_memory: 1 << 30,
-        vibrancy: 1.0,
-        density_filter: None,
-        transparent: false,
-        depth: 8,
         colour: true,
+        ..crate::cloud_core::settings(view, w, h, 2)
     }
 }
 

@@ -71,12 +71,5 @@ fn stack(images: &[Image], width: u32) -> Image {
         }
     }
     let height = (data.len() / (row_px * 3)) as u32;
-    Image {
-        width,
-        height,
-        channels: 3,
-        data,
-        indexed: None,
-        png: None,
-    }
+    Image::rgb(width, height, data)
 }

@@ -109,16 +109,11 @@ pub fn composite(
         }
     }
     let fg_lin = fg.0.map(|c| f32::from(c) / 255.0);
-    Image {
-        width,
-        height,
-        channels: 3,
-        data,
-        indexed: None,
-        png: look
-            .needs_samples()
-            .then(|| samples(alpha, Some(&shown), fg_lin, look)),
+    let mut image = Image::rgb(width, height, data);
+    if look.needs_samples() {
+        image.png = Some(samples(alpha, Some(&shown), fg_lin, look));
     }
+    image
 }
 
 /// The PNG samples of a layer whose displayed colours (sRGB values in [0, 1]) are `shown`, or
