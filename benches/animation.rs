@@ -25,8 +25,19 @@ fn main() {
     quantisation();
 }
 
-/// Milliseconds per call of `f`, the median of `runs`.
-fn median_ms(runs: usize, mut f: impl FnMut()) -> f64 {
+/// CPU seconds (user + system) of the calling thread, from `/proc/thread-self/stat` (10 ms
+/// ticks): on a shared machine wall time measures the other processes too.
+fn thread_cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/thread-self/stat").unwrap_or_default();
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+/// Milliseconds per call of `f` over `runs` calls: (wall median, thread CPU mean).
+fn per_call_ms(runs: usize, mut f: impl FnMut()) -> (f64, f64) {
+    let cpu0 = thread_cpu_seconds();
     let mut times: Vec<f64> = (0..runs)
         .map(|_| {
             let t = Instant::now();
@@ -34,8 +45,9 @@ fn median_ms(runs: usize, mut f: impl FnMut()) -> f64 {
             t.elapsed().as_secs_f64() * 1e3
         })
         .collect();
+    let cpu = (thread_cpu_seconds() - cpu0) * 1e3 / runs as f64;
     times.sort_by(f64::total_cmp);
-    times[runs / 2]
+    (times[runs / 2], cpu)
 }
 
 fn quantisation() {
@@ -52,10 +64,10 @@ fn quantisation() {
         ..Overrides::default()
     };
     let settings = frame_settings(&scene, &overrides).expect("settings");
-    println!("\ncolour GIF quantisation, sunset.ron frames at 512x512 (median of 9 runs)");
+    println!("\ncolour GIF quantisation, sunset.ron frames at 512x512 (20 runs each)");
     println!(
-        "{:<6} {:>6} {:>7} {:>12}",
-        "frame", "speed", "dither", "ms/frame"
+        "{:<6} {:>6} {:>7} {:>16} {:>15}",
+        "frame", "speed", "dither", "wall ms (median)", "CPU ms (mean)"
     );
     for frame in [48, 144] {
         let (image, _) =
@@ -63,11 +75,11 @@ fn quantisation() {
         assert_eq!(image.channels, 3, "a colour frame");
         for speed in [10, 30] {
             for dither in [false, true] {
-                let ms = median_ms(9, || {
+                let (wall, cpu) = per_call_ms(20, || {
                     let q = nimbus::output::quantise::quantise(&image.data, 512, speed, dither);
                     std::hint::black_box(q);
                 });
-                println!("{frame:<6} {speed:>6} {dither:>7} {ms:>12.1}");
+                println!("{frame:<6} {speed:>6} {dither:>7} {wall:>16.1} {cpu:>15.1}");
             }
         }
     }

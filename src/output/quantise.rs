@@ -8,9 +8,11 @@
 
 use color_quant::NeuQuant;
 
-/// NeuQuant's sampling factor: 1 looks at every pixel (slow), 30 at one in 30. 10 keeps a
-/// 512 x 512 frame within its 40 ms budget on the project machine (see `benches/animation.rs`).
-pub const DEFAULT_SPEED: i32 = 10;
+/// NeuQuant's sampling factor: 1 looks at every pixel (slow), 30 at one in 30. At 10 a
+/// 512 x 512 frame took 37 ms of NeuQuant alone on the project machine (notes/performance.md),
+/// too close to its 40 ms budget once pixels are mapped and dithered; 30 takes about half that,
+/// and a cloud's smooth colours lose little (see `benches/animation.rs`).
+pub const DEFAULT_SPEED: i32 = 30;
 
 /// A frame as indices into its own palette.
 #[derive(Debug, Clone, PartialEq, Eq)]
