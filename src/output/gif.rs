@@ -423,6 +423,32 @@ mod tests {
     }
 
     #[test]
+    fn colour_frames_get_their_own_palettes_beside_grey_ones() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.gif");
+        let pal = ramp(Rgb::BLACK, Rgb::WHITE);
+        let mut g = GifSequence::create(&path, 4, 2, &pal)
+            .unwrap()
+            .with_dither(true);
+        g.add(&Image::from_levels(vec![200; 8], 4, 2, pal.clone()), 4)
+            .unwrap();
+        let colours = [[250, 20, 10], [10, 30, 240], [20, 200, 40], [250, 250, 250]];
+        let rgb: Vec<u8> = (0..8).flat_map(|i| colours[i % 4]).collect();
+        g.add(&Image::rgb(4, 2, rgb), 4).unwrap();
+        g.finish().unwrap();
+        let frames = decode(&std::fs::read(&path).unwrap());
+        assert_eq!(frames.len(), 2);
+        assert_eq!(&frames[0].0[..4], &[200, 200, 200, 255]);
+        for (i, px) in frames[1].0.chunks_exact(4).enumerate() {
+            let want = colours[i % 4];
+            let err: i32 = (0..3)
+                .map(|c| (i32::from(px[c]) - i32::from(want[c])).abs())
+                .sum();
+            assert!(err < 24, "pixel {i}: {px:?} for {want:?}");
+        }
+    }
+
+    #[test]
     fn delays_carry_rounding_and_never_drop_below_two() {
         assert_eq!(gif_delays(30.0, 6), vec![3, 3, 4, 3, 3, 4]);
         assert_eq!(

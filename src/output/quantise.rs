@@ -23,13 +23,43 @@ pub struct Quantised {
     pub indices: Vec<u8>,
 }
 
-/// Quantises interleaved RGB pixels of a `width`-pixel-wide image to 256 colours.
+/// Pixels NeuQuant must sample at least: it learns from one pixel in `speed`, and a small
+/// image sampled that sparsely teaches it nothing.
+const MIN_SAMPLES: usize = 4096;
+
+/// The image's own colours when it has at most 256 (exact, no quantiser needed).
+fn exact(rgb: &[u8]) -> Option<Quantised> {
+    let mut index: std::collections::HashMap<[u8; 3], u8> = std::collections::HashMap::new();
+    let mut palette = Vec::new();
+    let mut indices = Vec::with_capacity(rgb.len() / 3);
+    for p in rgb.chunks_exact(3) {
+        let c = [p[0], p[1], p[2]];
+        let i = match index.get(&c) {
+            Some(&i) => i,
+            None if palette.len() < 256 => {
+                palette.push(c);
+                index.insert(c, (palette.len() - 1) as u8);
+                (palette.len() - 1) as u8
+            }
+            None => return None,
+        };
+        indices.push(i);
+    }
+    Some(Quantised { palette, indices })
+}
+
+/// Quantises interleaved RGB pixels of a `width`-pixel-wide image to 256 colours: exactly when
+/// it has no more, else with NeuQuant (sampling at least [`MIN_SAMPLES`] pixels).
 pub fn quantise(rgb: &[u8], width: usize, speed: i32, dither: bool) -> Quantised {
+    if let Some(q) = exact(rgb) {
+        return q;
+    }
     let rgba: Vec<u8> = rgb
         .chunks_exact(3)
         .flat_map(|p| [p[0], p[1], p[2], 255])
         .collect();
-    let nq = NeuQuant::new(speed.clamp(1, 30), 256, &rgba);
+    let most = (rgb.len() / 3 / MIN_SAMPLES).clamp(1, 30) as i32;
+    let nq = NeuQuant::new(speed.clamp(1, most), 256, &rgba);
     let palette: Vec<[u8; 3]> = nq
         .color_map_rgb()
         .chunks_exact(3)
@@ -111,7 +141,8 @@ mod tests {
             })
             .collect();
         let q = quantise(&two, 64, DEFAULT_SPEED, false);
-        assert!(mean_error(&two, &q) < 2.0, "{}", mean_error(&two, &q));
+        assert_eq!(mean_error(&two, &q), 0.0);
+        assert_eq!(q.palette.len(), 2);
         let g = gradient(128, 96);
         let plain = quantise(&g, 128, DEFAULT_SPEED, false);
         // Better than a uniform 6 x 7 x 6 cube of 252 colours on the same image.
