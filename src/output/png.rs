@@ -114,27 +114,11 @@ fn encode_samples(
         })
 }
 
-/// Writes an 8-bit image to `path` atomically.
-///
-/// # Errors
-/// As [`encode_png`] and [`crate::files::write_atomic`].
-pub fn write_png(
-    path: &Path,
-    pixels: &[u8],
-    width: u32,
-    height: u32,
-    channels: usize,
-    compression: PngCompression,
-) -> Result<()> {
-    crate::files::write_atomic(path, |w| {
-        encode_png(w, path, pixels, width, height, channels, compression)
-    })
-}
-
-/// Writes a rendered image to `path` atomically (see [`encode_image`]).
+/// Writes an image to `path` atomically: its PNG samples when it has them (see
+/// [`encode_image`]).
 ///
 /// # Errors
 /// As [`encode_image`] and [`crate::files::write_atomic`].
-pub fn write_image(path: &Path, image: &Image, compression: PngCompression) -> Result<()> {
+pub fn write_png(path: &Path, image: &Image, compression: PngCompression) -> Result<()> {
     crate::files::write_atomic(path, |w| encode_image(w, path, image, compression))
 }

@@ -28,7 +28,7 @@ use notify_debouncer_full::DebounceEventResult;
 use watcher::{AnyDebouncer, changed_files, update_watches};
 
 use crate::files::prepare_dir;
-use crate::output::{PngCompression, write_image};
+use crate::output::{PngCompression, write_png};
 use crate::pipeline::{
     FrameSelection, OutputOptions, Overrides, Reporter, Warning, frame_settings, render_animation,
     render_scene_frame,
@@ -236,7 +236,7 @@ fn refresh(
         if g.stale() {
             return Err(Error::Interrupted);
         }
-        write_image(&path, &image, PngCompression::Fast)
+        write_png(&path, &image, PngCompression::Fast)
     };
     write(&preview)?;
     let quick = start.elapsed();
