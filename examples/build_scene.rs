@@ -19,8 +19,12 @@ fn state(p0: (f64, f64), p1: (f64, f64), p2: (f64, f64)) -> CurveState {
     CurveState {
         points: [DVec2::from(p0), DVec2::from(p1), DVec2::from(p2)],
         u: 0.5,
+        // The foreground's colour: a one-colour cloud.
+        colours: [FOREGROUND.to_linear(); 2],
     }
 }
+
+const FOREGROUND: Rgb = Rgb([240, 244, 255]);
 
 fn main() -> Result<(), nimbus::Error> {
     let out = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| ".".into()));
@@ -52,6 +56,7 @@ fn main() -> Result<(), nimbus::Error> {
     let curve = |name: &str, track: Track| CurveTrack {
         name: name.into(),
         weight: 1.0,
+        blend: 0.5,
         track,
     };
     let scene = Scene::new(
@@ -60,9 +65,11 @@ fn main() -> Result<(), nimbus::Error> {
             width: 800,
             height: 300,
             background: Rgb([8, 16, 40]),
-            foreground: Rgb([240, 244, 255]),
+            foreground: FOREGROUND,
             supersample: 2,
             layout: Layout::SideBySide,
+            transparent: false,
+            depth: 8,
         },
         ViewSpec::Auto { margin: 0.05 },
         RenderSpec {
@@ -70,6 +77,8 @@ fn main() -> Result<(), nimbus::Error> {
             seed: 7,
             tone: ToneMap::default(),
             warmup: None,
+            vibrancy: 1.0,
+            density_filter: None,
         },
         Timing {
             fps: 12.0,

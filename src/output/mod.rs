@@ -4,10 +4,11 @@ mod assemble;
 pub mod gif;
 pub mod manifest;
 mod png;
+pub mod quantise;
 
 pub use assemble::assemble_gif;
 pub use gif::{GifSequence, gif_delays};
-pub use png::{PngCompression, encode_png, write_png};
+pub use png::{PngCompression, encode_image, encode_png, write_png};
 
 /// The file name of frame `index` of a scene whose file stem is `stem`: `<stem>_NNNNN.png`,
 /// zero-padded to 5 digits, 0-based.

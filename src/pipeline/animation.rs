@@ -55,6 +55,8 @@ pub struct OutputOptions {
     pub shard: Option<(usize, usize)>,
     /// Disk budget for the outputs, in bytes.
     pub max_disk: u64,
+    /// Dither the GIF's colour frames.
+    pub dither: bool,
 }
 
 impl OutputOptions {
@@ -68,6 +70,7 @@ impl OutputOptions {
             resume: false,
             shard: None,
             max_disk: DEFAULT_MAX_DISK,
+            dither: false,
         }
     }
 }
@@ -304,7 +307,7 @@ fn encode_frames(
         }
         if out.gif {
             let delay = sink.delays.get(n).copied().unwrap_or(2);
-            add_gif_frame(&mut gif, sink.gif_path, &image, delay)?;
+            add_gif_frame(&mut gif, sink.gif_path, &image, delay, out.dither)?;
         }
         report.encode += t.elapsed();
         reporter.frame_done(i, &path, &stats);
@@ -347,15 +350,7 @@ fn write_png_frame(
     i: usize,
 ) -> Result<()> {
     let mut bytes = Vec::new();
-    crate::output::encode_png(
-        &mut bytes,
-        path,
-        &image.data,
-        image.width,
-        image.height,
-        image.channels,
-        sink.out.compression,
-    )?;
+    crate::output::encode_image(&mut bytes, path, image, sink.out.compression)?;
     crate::files::write_file_atomic(path, &bytes)?;
     let hash = crate::output::manifest::sha256_hex(&bytes);
     sink.manifest.record(name, sink.keys[&i].clone(), hash);
@@ -376,6 +371,7 @@ fn add_gif_frame(
     gif_path: &Path,
     image: &crate::pixmap::Image,
     delay: u16,
+    dither: bool,
 ) -> Result<()> {
     if gif.is_none() {
         let palette = image
@@ -383,12 +379,10 @@ fn add_gif_frame(
             .as_ref()
             .map(|ix| ix.palette.clone())
             .unwrap_or_default();
-        *gif = Some(crate::output::GifSequence::create(
-            gif_path,
-            image.width,
-            image.height,
-            &palette,
-        )?);
+        *gif = Some(
+            crate::output::GifSequence::create(gif_path, image.width, image.height, &palette)?
+                .with_dither(dither),
+        );
     }
     if let Some(g) = gif.as_mut() {
         g.add(image, delay)?;

@@ -43,6 +43,8 @@ pub fn curves_at(scene: &Scene, t: f64) -> (Vec<CurveSpec>, Vec<Warning>) {
                 curve: QuadBezier::new(p0, p1, p2),
                 u: s.state.u,
                 weight: c.weight,
+                colours: s.state.colours,
+                blend: c.blend,
             }
         })
         .collect();

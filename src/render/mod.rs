@@ -1,6 +1,9 @@
 //! Rendering: the chaos game into density histograms, tone mapping, figure layout.
 
 mod chaos;
+mod chaos_colour;
+mod composite;
+mod density;
 mod frame;
 mod layout;
 mod tonemap;
@@ -10,12 +13,14 @@ pub use chaos::{
     CHUNK_POINTS, ChaosJob, Histogram, LANES, NoProgress, PackedMap, Progress, histogram_bytes,
     run_chaos, thread_pool,
 };
+pub use composite::{Look, composite, mono_palette};
+pub use density::{Density, density_filter};
 pub use frame::{
     DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, chaos_pass, check_memory, compose,
     histogram_memory, human_bytes, render_frame, warmup_for,
 };
 pub use layout::{Canvas, cloud_panel, curves_panel};
-pub use tonemap::{tone_map, white_point};
+pub use tonemap::{Layer, tone_map, tone_map_density, white_point};
 pub use view::ViewWindow;
 
 pub mod mesh;

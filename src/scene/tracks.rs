@@ -7,7 +7,7 @@ use std::ops::Range;
 use glam::DVec2;
 
 use super::raw::{RawCurve, RawKeyframe};
-use super::validate::{Ctx, DEFAULT_U};
+use super::validate::{Ctx, DEFAULT_BLEND, DEFAULT_U, colours_of};
 use super::{CurveTrack, SceneError};
 use crate::names::suggest;
 use crate::timeline::{CurveState, Ease, Track};
@@ -18,6 +18,7 @@ struct Partial {
     time: f64,
     points: [Option<DVec2>; 3],
     u: Option<f64>,
+    colours: Option<[[f64; 3]; 2]>,
     ease: Ease,
 }
 
@@ -40,10 +41,12 @@ fn partial(
         }
         points = c.0.map(Some);
     }
+    let what = format!("curve '{curve}', keyframe {i}");
     Ok(Partial {
         time: k.time.0,
         points,
         u: k.u.map(|u| u.0),
+        colours: colours_of(cx, &name_span(), &what, k.colour, k.colours)?,
         ease: k.ease.unwrap_or_default(),
     })
 }
@@ -127,6 +130,7 @@ pub(super) fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, 
         .map(|(c, t)| CurveTrack {
             name: c.name.clone(),
             weight: c.weight.map_or(1.0, |w| w.0),
+            blend: c.blend.map_or(DEFAULT_BLEND, |b| b.0),
             track: t.expect("every curve resolved"),
         })
         .collect())
@@ -142,6 +146,8 @@ fn resolve(
     copied: Option<&Track>,
     span: &dyn Fn() -> Option<Range<usize>>,
 ) -> Result<Track, SceneError> {
+    let what = format!("curve '{}'", c.name);
+    let own_colours = colours_of(cx, &span(), &what, c.colour, c.colours)?;
     let mut keys: Vec<Partial> = Vec::new();
     if let Some(src_track) = copied {
         let t0 = src_track.times()[0];
@@ -150,6 +156,8 @@ fn resolve(
             time: t0,
             points: s.points.map(Some),
             u: Some(s.u),
+            // The curve's own colour wins over the copied one.
+            colours: own_colours.or(Some(s.colours)),
             ease: Ease::Linear,
         });
     }
@@ -162,6 +170,7 @@ fn resolve(
                     *a = b.or(*a);
                 }
                 last.u = p.u.or(last.u);
+                last.colours = p.colours.or(last.colours);
             }
             Some(last) if p.time > last.time && p.time - last.time < MIN_KEY_GAP => {
                 return Err(cx.err(
@@ -185,6 +194,9 @@ fn resolve(
             }
             _ => keys.push(p),
         }
+    }
+    if let Some(first) = keys.first_mut() {
+        first.colours = first.colours.or(own_colours);
     }
     fill_track(cx, span, &c.name, keys)
 }
@@ -218,9 +230,11 @@ fn fill_track(
             ),
         ));
     }
+    // A curve with no colour has the foreground's.
     let mut state = CurveState {
         points: first.points.map(|p| p.unwrap_or_default()),
         u: first.u.unwrap_or(DEFAULT_U),
+        colours: first.colours.unwrap_or([cx.foreground; 2]),
     };
     let mut track = Vec::with_capacity(keys.len());
     for k in keys {
@@ -231,6 +245,9 @@ fn fill_track(
         }
         if let Some(u) = k.u {
             state.u = u;
+        }
+        if let Some(c) = k.colours {
+            state.colours = c;
         }
         track.push((k.time, state, k.ease));
     }

@@ -7,10 +7,10 @@ use std::sync::Arc;
 
 use super::job::{Job, JobSpec, SYNTHETIC_MOLAR};
 use super::measure_job::{JobEntry, MeasureJob};
-use super::raw::{RawScene, RawView, ToneKind};
+use super::raw::{Colour, ColourPair, RawDensityFilter, RawScene, RawView, ToneKind};
 use super::{CanvasSpec, RenderSpec, Scene, SceneError, ViewSpec};
 use crate::segment::SegmentError;
-use crate::style::{Rgb, ToneMap};
+use crate::style::{DensityFilter, Rgb, ToneMap};
 
 /// Default output size.
 pub(super) const DEFAULT_SIZE: (u32, u32) = (800, 600);
@@ -20,12 +20,16 @@ pub(super) const DEFAULT_POINTS: u64 = 1_000_000;
 pub(super) const DEFAULT_FPS: f64 = 24.0;
 /// Default split parameter (the paper gives none).
 pub(super) const DEFAULT_U: f64 = 0.5;
+/// Default blend of a curve's colour maps.
+pub(super) const DEFAULT_BLEND: f64 = 0.5;
 /// Default margin of the automatic view.
 pub(super) const DEFAULT_MARGIN: f64 = 0.05;
 
 pub(super) struct Ctx<'a> {
     path: &'a Path,
     text: Arc<str>,
+    /// The colour of curves that name none (linear light).
+    pub(super) foreground: [f64; 3],
 }
 
 impl Ctx<'_> {
@@ -96,14 +100,21 @@ impl Ctx<'_> {
 }
 
 pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Scene, SceneError> {
-    let cx = Ctx { path, text };
+    let foreground = raw.canvas.foreground.map_or(Rgb::WHITE, |c| c.0);
+    let cx = Ctx {
+        path,
+        text,
+        foreground: foreground.to_linear(),
+    };
     let canvas = CanvasSpec {
         width: raw.canvas.size.map_or(DEFAULT_SIZE.0, |s| s.0),
         height: raw.canvas.size.map_or(DEFAULT_SIZE.1, |s| s.1),
         background: raw.canvas.background.map_or(Rgb::BLACK, |c| c.0),
-        foreground: raw.canvas.foreground.map_or(Rgb::WHITE, |c| c.0),
+        foreground,
         supersample: raw.canvas.supersample.map_or(2, |s| s.0),
         layout: raw.canvas.layout.unwrap_or_default(),
+        transparent: raw.canvas.transparent.unwrap_or(false),
+        depth: raw.canvas.depth.map_or(8, |d| d.0),
     };
     let view = view(&cx, &raw.view)?;
     let r = &raw.render;
@@ -127,6 +138,11 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         seed: r.seed.unwrap_or(0),
         tone,
         warmup: r.warmup,
+        vibrancy: r.vibrancy.map_or(1.0, |v| v.0),
+        density_filter: r
+            .density_filter
+            .map(|f| density_filter(&cx, f))
+            .transpose()?,
     };
     if raw.curves.is_empty() {
         return Err(cx.err(
@@ -159,6 +175,47 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         jobs,
         measure_jobs,
     })
+}
+
+/// The density filter's radii, checked: 0 <= min_radius <= max_radius.
+fn density_filter(cx: &Ctx<'_>, f: RawDensityFilter) -> Result<DensityFilter, SceneError> {
+    let d = DensityFilter::default();
+    let filter = DensityFilter {
+        max_radius: f.max_radius.map_or(d.max_radius, |r| r.0),
+        min_radius: f.min_radius.map_or(d.min_radius, |r| r.0),
+        curve: f.curve.map_or(d.curve, |a| a.0),
+    };
+    if filter.min_radius > filter.max_radius {
+        let at = cx.key("density_filter", 0).map_or(0, |r| r.start);
+        return Err(cx.err(
+            cx.key("min_radius", at)
+                .or_else(|| cx.key("density_filter", 0)),
+            format!(
+                "density_filter: min_radius ({}) must not exceed max_radius ({})",
+                filter.min_radius, filter.max_radius
+            ),
+        ));
+    }
+    Ok(filter)
+}
+
+/// A curve's or keyframe's `colour` / `colours` as the two maps' linear colours.
+pub(super) fn colours_of(
+    cx: &Ctx<'_>,
+    span: &Option<Range<usize>>,
+    what: &str,
+    one: Option<Colour>,
+    two: Option<ColourPair>,
+) -> Result<Option<[[f64; 3]; 2]>, SceneError> {
+    match (one, two) {
+        (Some(_), Some(_)) => Err(cx.err(
+            span.clone(),
+            format!("{what}: give `colour` (both maps) or `colours` (w1 and w2), not both"),
+        )),
+        (Some(c), None) => Ok(Some([c.0.to_linear(); 2])),
+        (None, Some(p)) => Ok(Some(p.0.map(|c| c.to_linear()))),
+        (None, None) => Ok(None),
+    }
 }
 
 /// Checks each job: a segmentation's parameters fit its method and their ranges, a measure
@@ -310,7 +367,11 @@ pub fn job_error(
     field: &str,
     message: impl Into<String>,
 ) -> SceneError {
-    let cx = Ctx { path, text };
+    let cx = Ctx {
+        path,
+        text,
+        foreground: [1.0; 3],
+    };
     let mesh = &jobs[index].mesh;
     let nth = jobs[..index].iter().filter(|j| j.mesh == *mesh).count();
     let mesh_span = cx.value_of("mesh", mesh, nth);
