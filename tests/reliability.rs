@@ -732,8 +732,8 @@ fn toml_pairs_with_extra_elements_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let original = std::fs::read_to_string(root().join("scenes/lenticular.toml")).unwrap();
     for (from, to) in [
-        ("size = [1000, 220]", "size = [64, 64, 99]"),
-        ("centre = [0.0, 0.25]", "centre = [0.0, 0.25, 7.0]"),
+        ("size = [1000, 300]", "size = [64, 64, 99]"),
+        ("centre = [0.0, 0.3]", "centre = [0.0, 0.3, 7.0]"),
     ] {
         assert!(original.contains(from));
         let p = write(dir.path(), "x.toml", &original.replace(from, to));
@@ -902,7 +902,7 @@ fn hostile_inputs(d: &Path) -> (Vec<&'static str>, Vec<&'static str>, Vec<&'stat
     write(d, "weight.ron", &ron_scene("", &weight));
     let toml = std::fs::read_to_string(root().join("scenes/lenticular.toml"))
         .unwrap()
-        .replace("size = [1000, 220]", "size = [64, 64, 99]");
+        .replace("size = [1000, 300]", "size = [64, 64, 99]");
     write(d, "extra.toml", &toml);
     std::fs::create_dir_all(d.join("dir.ron")).unwrap();
     write(d, "fan.obj", &fan_obj(2000));

@@ -46,7 +46,7 @@ fn partial(
         time: k.time.0,
         points,
         u: k.u.map(|u| u.0),
-        colours: colours_of(cx, &name_span(), &what, k.colour, k.colours)?,
+        colours: colours_of(cx, name_span, &what, k.colour, k.colours)?,
         ease: k.ease.unwrap_or_default(),
     })
 }
@@ -147,7 +147,7 @@ fn resolve(
     span: &dyn Fn() -> Option<Range<usize>>,
 ) -> Result<Track, SceneError> {
     let what = format!("curve '{}'", c.name);
-    let own_colours = colours_of(cx, &span(), &what, c.colour, c.colours)?;
+    let own_colours = colours_of(cx, span, &what, c.colour, c.colours)?;
     let mut keys: Vec<Partial> = Vec::new();
     if let Some(src_track) = copied {
         let t0 = src_track.times()[0];

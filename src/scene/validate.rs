@@ -199,17 +199,18 @@ fn density_filter(cx: &Ctx<'_>, f: RawDensityFilter) -> Result<DensityFilter, Sc
     Ok(filter)
 }
 
-/// A curve's or keyframe's `colour` / `colours` as the two maps' linear colours.
+/// A curve's or keyframe's `colour` / `colours` as the two maps' linear colours (`span` is
+/// called only for an error: computing spans eagerly made loading quadratic in the curves).
 pub(super) fn colours_of(
     cx: &Ctx<'_>,
-    span: &Option<Range<usize>>,
+    span: &dyn Fn() -> Option<Range<usize>>,
     what: &str,
     one: Option<Colour>,
     two: Option<ColourPair>,
 ) -> Result<Option<[[f64; 3]; 2]>, SceneError> {
     match (one, two) {
         (Some(_), Some(_)) => Err(cx.err(
-            span.clone(),
+            span(),
             format!("{what}: give `colour` (both maps) or `colours` (w1 and w2), not both"),
         )),
         (Some(c), None) => Ok(Some([c.0.to_linear(); 2])),
