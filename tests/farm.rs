@@ -156,7 +156,7 @@ fn a_killed_render_resumes_to_identical_frames() {
     ]
     .concat());
     assert!(r.status.success(), "{}", stderr(&r));
-    let out = String::from_utf8_lossy(&r.stdout).into_owned();
+    let out = stderr(&r);
     assert!(out.contains("skipped"), "nothing was skipped: {out}");
     assert_eq!(pngs(&killed), pngs(&whole));
     for f in pngs(&whole) {

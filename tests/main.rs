@@ -3,6 +3,7 @@
 mod animation;
 mod bad_input;
 mod cloud_core;
+mod conventions;
 mod errors;
 mod farm;
 mod layering;

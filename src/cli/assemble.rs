@@ -4,6 +4,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use super::verbosity::status;
+
 /// Build a looping GIF from the `<scene-stem>_NNNNN.png` frames in a directory.
 #[derive(Debug, Args)]
 pub(crate) struct AssembleArgs {
@@ -22,6 +24,6 @@ pub(crate) struct AssembleArgs {
 
 pub(crate) fn run(args: AssembleArgs) -> anyhow::Result<()> {
     let n = nimbus::output::assemble_gif(&args.dir, &args.output, args.fps, args.stem.as_deref())?;
-    println!("wrote {} ({n} frames)", args.output.display());
+    status!("wrote {} ({n} frames)", args.output.display());
     Ok(())
 }

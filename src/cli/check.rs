@@ -1,53 +1,152 @@
 //! `nimbus check`: parse and validate a scene without rendering, and summarise it.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
+use serde_json::{Value, json};
+
+use super::warnings::{Repeated, WarningLog};
+use nimbus::pipeline::Summary;
+use nimbus::render::human_bytes;
 
 /// Parse and validate a scene (every frame's IFS included) and print a summary.
 #[derive(Debug, Args)]
 pub(crate) struct CheckArgs {
     /// The scene file (.ron or .toml).
     scene: PathBuf,
-    /// Print the summary as JSON.
+    /// Print the summary as JSON: `{"ok": true, ...}`, or for an invalid scene
+    /// `{"ok": false, "diagnostics": [...]}` (the exit code is the same as without --json).
     #[arg(long)]
     json: bool,
 }
 
 pub(crate) fn run(args: CheckArgs) -> anyhow::Result<()> {
-    let scene = nimbus::scene::load_scene(&args.scene)?;
-    let s = nimbus::pipeline::summarize(&scene)?;
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&s)?);
-        return Ok(());
-    }
-    println!("{}: ok", s.path);
-    println!(
-        "  {} curve{} ({} maps per frame): {}",
-        s.curves,
-        if s.curves == 1 { "" } else { "s" },
-        s.maps,
-        s.curve_details
-            .iter()
-            .map(|c| format!(
-                "{} ({} keyframe{})",
-                c.name,
-                c.keyframes,
-                if c.keyframes == 1 { "" } else { "s" }
-            ))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    println!(
-        "  {} frames over {} s at {} fps",
-        s.frames, s.duration, s.fps
-    );
-    println!(
-        "  {}x{} pixels at {}x supersampling, {} points per frame, {} in all; histograms {} per frame",
-        s.size[0], s.size[1], s.supersample, s.points_per_frame, s.total_points, s.histogram_memory
-    );
+    let checked = nimbus::scene::load_scene(&args.scene)
+        .and_then(|scene| nimbus::pipeline::summarize(&scene));
+    let s = match checked {
+        Ok(s) => s,
+        Err(err) => {
+            if args.json {
+                let diagnostics = vec![diagnostic(&err, &args.scene)];
+                let v = json!({"ok": false, "diagnostics": diagnostics});
+                println!("{}", serde_json::to_string_pretty(&v)?);
+            }
+            return Err(err.into());
+        }
+    };
+    let log = WarningLog::default();
     for w in &s.warnings {
-        println!("  warning: {w}");
+        log.add(w);
+    }
+    let warnings = log.all();
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary_json(&s, &warnings)?)?
+        );
+    } else {
+        print_summary(&s, &warnings);
     }
     Ok(())
+}
+
+/// `{"ok": true}` and the summary's fields, warnings as objects.
+fn summary_json(s: &Summary, warnings: &[Repeated]) -> anyhow::Result<Value> {
+    let mut v = serde_json::to_value(s)?;
+    if let Some(obj) = v.as_object_mut() {
+        obj.insert("ok".into(), true.into());
+        let ws: Vec<Value> = warnings.iter().map(warning_json).collect();
+        obj.insert("warnings".into(), ws.into());
+    }
+    Ok(v)
+}
+
+/// A warning as `{kind, message, curve, from_time, to_time, frames}`.
+pub(crate) fn warning_json(w: &Repeated) -> Value {
+    json!({
+        "kind": w.kind(),
+        "message": w.message,
+        "curve": w.curve,
+        "from_time": w.from_time,
+        "to_time": w.to_time,
+        "frames": w.frames,
+    })
+}
+
+/// One error as a diagnostic object: where it points (for scene errors) and the hint.
+fn diagnostic(err: &nimbus::Error, scene: &Path) -> Value {
+    let (file, message, help, start, end) = match err {
+        nimbus::Error::Scene(e) => {
+            let at = |i: usize| nimbus::scene::line_col(&e.text, i);
+            (
+                e.path.display().to_string(),
+                e.message.clone(),
+                e.help.clone(),
+                e.span.as_ref().map(|s| at(s.start)),
+                e.span.as_ref().map(|s| at(s.end)),
+            )
+        }
+        other => (
+            scene.display().to_string(),
+            other.to_string(),
+            None,
+            None,
+            None,
+        ),
+    };
+    json!({
+        "severity": "error",
+        "message": message,
+        "file": file,
+        "line": start.map(|p| p.0),
+        "column": start.map(|p| p.1),
+        "end_line": end.map(|p| p.0),
+        "end_column": end.map(|p| p.1),
+        "help": help,
+    })
+}
+
+fn plural(n: usize, word: &str) -> String {
+    format!("{n} {word}{}", if n == 1 { "" } else { "s" })
+}
+
+fn print_summary(s: &Summary, warnings: &[Repeated]) {
+    println!("{}: ok", s.path);
+    if s.curves > 0 {
+        let curves: Vec<String> = s
+            .curve_details
+            .iter()
+            .map(|c| format!("{} ({})", c.name, plural(c.keyframes, "keyframe")))
+            .collect();
+        println!(
+            "  {} ({} maps per frame): {}",
+            plural(s.curves, "curve"),
+            s.maps,
+            curves.join(", ")
+        );
+        println!(
+            "  {} frames over {} s at {} fps",
+            s.frames, s.duration, s.fps
+        );
+        println!(
+            "  {}x{} pixels at {}x supersampling, {} points per frame, {} in all; histograms {} per frame",
+            s.size[0],
+            s.size[1],
+            s.supersample,
+            s.points_per_frame,
+            s.total_points,
+            human_bytes(s.histogram_memory)
+        );
+    } else {
+        println!("  no curves: segmentation jobs only");
+    }
+    if !s.jobs.is_empty() {
+        println!("  {}:", plural(s.jobs.len(), "segmentation job"));
+        for j in &s.jobs {
+            println!("    {} ({} on {})", j.tag, j.method, j.mesh);
+        }
+    }
+    for w in warnings {
+        println!("  {}", w.line());
+    }
 }

@@ -1,11 +1,12 @@
 //! What several subcommands share: the rendering flags, their parsers and the progress bar.
 
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use super::verbosity;
+use super::warnings::WarningLog;
 use nimbus::output::PngCompression;
 use nimbus::pipeline::{Overrides, Reporter};
 use nimbus::render::{FrameStats, Progress};
@@ -120,17 +121,26 @@ pub(crate) fn parse_bytes(s: &str) -> Result<u64, String> {
     Ok((v * mult as f64) as u64)
 }
 
-/// A progress bar over points, hidden when stderr is not a terminal or CI is set; warnings are
-/// printed once each.
+/// A progress bar over points with frames done / total and an ETA, hidden with `--quiet`, when
+/// stderr is not a terminal or when CI is set; warnings are collected and printed once each,
+/// with their time range, when the bar finishes.
 pub(crate) struct Bar {
     bar: ProgressBar,
-    warned: Mutex<Vec<String>>,
+    frames_total: u64,
+    frames_done: AtomicU64,
+    warnings: WarningLog,
     interrupted: &'static AtomicBool,
 }
 
+/// The bar's layout: the message has a fixed width (padded or cut), so the bar itself never
+/// changes length as the message changes.
+const BAR_TEMPLATE: &str =
+    "{spinner} [{elapsed_precise}] {wide_bar} {prefix:>13} ETA {eta:<4} {msg:<24!}";
+
 impl Bar {
-    pub(crate) fn new(total_points: u64, interrupted: &'static AtomicBool) -> Bar {
-        let hidden = std::env::var_os("CI").is_some()
+    pub(crate) fn new(total_points: u64, frames: u64, interrupted: &'static AtomicBool) -> Bar {
+        let hidden = !verbosity::status_on()
+            || std::env::var_os("CI").is_some()
             || !std::io::IsTerminal::is_terminal(&std::io::stderr());
         let bar = if hidden {
             ProgressBar::with_draw_target(Some(total_points), ProgressDrawTarget::hidden())
@@ -138,20 +148,27 @@ impl Bar {
             ProgressBar::new(total_points)
         };
         bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar} {percent}% {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            ProgressStyle::with_template(BAR_TEMPLATE)
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
+        bar.set_prefix(format!("0/{frames} frames"));
         Bar {
             bar,
-            warned: Mutex::new(Vec::new()),
+            frames_total: frames,
+            frames_done: AtomicU64::new(0),
+            warnings: WarningLog::default(),
             interrupted,
         }
     }
 
+    /// Clears the bar and prints the warnings collected.
     pub(crate) fn finish(&self) {
         self.bar.finish_and_clear();
+        if verbosity::status_on() {
+            for w in self.warnings.all() {
+                eprintln!("{}", w.line());
+            }
+        }
     }
 }
 
@@ -166,16 +183,22 @@ impl Progress for Bar {
 
 impl Reporter for Bar {
     fn warn(&self, message: &str) {
-        let mut seen = self.warned.lock().unwrap_or_else(|p| p.into_inner());
-        if !seen.iter().any(|m| m == message) {
-            self.bar.suspend(|| eprintln!("warning: {message}"));
-            seen.push(message.to_string());
-        }
+        self.warnings.add(message);
     }
-    fn frame_done(&self, index: usize, _path: &std::path::Path, stats: &FrameStats) {
-        self.bar.set_message(format!(
-            "frame {index} ({:.0} ms chaos)",
-            stats.chaos.as_secs_f64() * 1e3
-        ));
+    fn frame_done(&self, index: usize, path: &std::path::Path, stats: &FrameStats) {
+        let done = self.frames_done.fetch_add(1, Ordering::Relaxed) + 1;
+        let chaos_ms = stats.chaos.as_secs_f64() * 1e3;
+        self.bar
+            .set_prefix(format!("{done}/{} frames", self.frames_total));
+        self.bar
+            .set_message(format!("frame {index} ({chaos_ms:.0} ms)"));
+        if verbosity::verbose_on() {
+            self.bar.suspend(|| {
+                eprintln!(
+                    "frame {index}: chaos game {chaos_ms:.1} ms -> {}",
+                    path.display()
+                );
+            });
+        }
     }
 }

@@ -9,16 +9,32 @@ mod watch;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 mod info;
 mod segment;
+pub(crate) mod verbosity;
 mod view;
+mod warnings;
+
+/// `nimbus --version`: the package version and the git commit it was built from.
+const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (commit ",
+    env!("NIMBUS_GIT_COMMIT"),
+    ")"
+);
 
 /// nimbus: self-affine clouds from quadratic Bézier curves, and mesh segmentation.
 #[derive(Debug, Parser)]
-#[command(name = "nimbus", version, about)]
+#[command(name = "nimbus", version = VERSION, about)]
 pub(crate) struct Cli {
+    /// Print errors only (and the results asked for: JSON, tables).
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Also print timings and per-frame detail.
+    #[arg(short, long, global = true)]
+    verbose: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -37,6 +53,13 @@ enum Command {
     Segment(segment::SegmentArgs),
     /// Score a segmentation against references with the Princeton benchmark's metrics.
     Eval(eval::EvalArgs),
+    /// Print a shell completion script on stdout (e.g. `nimbus completions bash > nimbus.bash`).
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the man page (roff) on stdout (e.g. `nimbus man > nimbus.1`).
+    Man,
 }
 
 /// Set by Ctrl-C; long renders poll it between chunks.
@@ -44,6 +67,7 @@ static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// Runs the chosen subcommand.
 pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
+    verbosity::set(cli.quiet, cli.verbose);
     match cli.command {
         Command::Render(args) => render::run(args, &INTERRUPTED),
         Command::Check(args) => check::run(args),
@@ -53,6 +77,16 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::View(args) => view::run(&args),
         Command::Segment(args) => segment::run(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Completions { shell } => {
+            let mut out = std::io::stdout().lock();
+            clap_complete::generate(shell, &mut Cli::command(), "nimbus", &mut out);
+            Ok(())
+        }
+        Command::Man => {
+            let mut out = std::io::stdout().lock();
+            clap_mangen::Man::new(Cli::command()).render(&mut out)?;
+            Ok(())
+        }
     }
 }
 

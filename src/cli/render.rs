@@ -7,6 +7,7 @@ use anyhow::Context;
 use clap::Args;
 
 use super::common::{Bar, CommonArgs, check_time, parse_compression};
+use super::verbosity::{detail, status};
 use nimbus::output::PngCompression;
 use nimbus::pipeline::{
     FrameSelection, OutputOptions, frame_settings, render_animation, render_storyboard,
@@ -59,6 +60,10 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     if let Some(rows) = args.storyboard {
         return storyboard(&args, &scene, rows, interrupted);
     }
+    if scene.curves.is_empty() {
+        // Segmentation jobs alone: no cloud frames to render.
+        return run_scene_jobs(&scene, &args.output);
+    }
     let settings = frame_settings(&scene, &args.common.overrides())?;
     let selection = if let Some(n) = args.frame {
         FrameSelection::single(n)
@@ -86,14 +91,14 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     if let Some(d) = args.common.max_disk {
         out.max_disk = d;
     }
-    let bar = Bar::new(count * settings.points, interrupted);
+    let bar = Bar::new(count * settings.points, count, interrupted);
     let report = render_animation(&scene, &settings, selection, &out, &bar)
         .with_context(|| format!("rendering {}", args.scene.display()));
     bar.finish();
     let report = report?;
     match report.frames.as_slice() {
-        [one] => println!("wrote {}", one.display()),
-        [first, .., last] => println!(
+        [one] => status!("wrote {}", one.display()),
+        [first, .., last] => status!(
             "wrote {} frames to {} ({} .. {})",
             report.frames.len(),
             args.output.display(),
@@ -103,15 +108,15 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         [] => {}
     }
     if let Some(gif) = &report.gif {
-        println!("wrote {}", gif.display());
+        status!("wrote {}", gif.display());
     }
     if report.skipped > 0 {
-        println!(
+        status!(
             "skipped {} frames already complete (--resume)",
             report.skipped
         );
     }
-    eprintln!(
+    detail!(
         "{:.2} s wall{}: chaos game {:.2} s, tone map {:.2} s, encoding {:.2} s (overlapped)",
         report.wall.as_secs_f64(),
         if report.frames_in_parallel {
@@ -123,8 +128,13 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         report.tone.as_secs_f64(),
         report.encode.as_secs_f64()
     );
-    for job in nimbus::pipeline::run_jobs(&scene, &args.output)? {
-        let dir = job.outputs[0].parent().unwrap_or(&args.output).display();
+    run_scene_jobs(&scene, &args.output)
+}
+
+/// Runs the scene's segmentation jobs and prints one result line each.
+fn run_scene_jobs(scene: &nimbus::scene::Scene, output: &std::path::Path) -> anyhow::Result<()> {
+    for job in nimbus::pipeline::run_jobs(scene, output)? {
+        let dir = job.outputs[0].parent().unwrap_or(output).display();
         let n = job.outputs.len();
         println!(
             "segmentation {}: {} segments, {n} files in {dir}",
@@ -143,7 +153,7 @@ fn storyboard(
     let mut overrides = args.common.overrides();
     overrides.layout = Some(Layout::SideBySide);
     let settings = frame_settings(scene, &overrides)?;
-    let bar = Bar::new(rows as u64 * settings.points, interrupted);
+    let bar = Bar::new(rows as u64 * settings.points, rows as u64, interrupted);
     let image = render_storyboard(scene, &settings, rows, &bar);
     bar.finish();
     let image = image?;
@@ -157,7 +167,7 @@ fn storyboard(
         image.channels,
         args.compression,
     )?;
-    println!("wrote {}", path.display());
+    status!("wrote {}", path.display());
     Ok(())
 }
 

@@ -4,6 +4,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
+
+use super::verbosity::status;
 use nimbus::pipeline::run_specs;
 use nimbus::scene::{Finite, JobSpec, MethodName, SegmentCount};
 use nimbus::segment::Distance;
@@ -82,7 +84,7 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
             r.runtime.as_secs_f64() * 1e3
         );
         for o in &r.outputs {
-            let _ = writeln!(out, "wrote {}", o.display());
+            status!("wrote {}", o.display());
         }
     }
     Ok(())

@@ -5,6 +5,8 @@
 use std::path::PathBuf;
 
 use clap::Args;
+
+use super::verbosity::status;
 use nimbus::mesh::{PlyWriteOptions, Topology, load_mesh, read_seg, write_ply};
 use nimbus::output::{PngCompression, write_png};
 use nimbus::pipeline::write_turntable;
@@ -101,7 +103,7 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
             ..Default::default()
         };
         write_ply(&args.output, &file.mesh, &opts)?;
-        eprintln!("wrote {}", args.output.display());
+        status!("wrote {}", args.output.display());
         return Ok(());
     }
     let style = MeshStyle {
@@ -137,6 +139,6 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
             write_turntable(&args.output, &scene, start, n, (w, h), &settings)?;
         }
     }
-    eprintln!("wrote {} (up {})", args.output.display(), scene.up());
+    status!("wrote {} (up {})", args.output.display(), scene.up());
     Ok(())
 }

@@ -6,6 +6,8 @@ use std::time::Duration;
 
 use clap::Args;
 
+use super::verbosity::status;
+
 use super::common::{CommonArgs, check_time};
 use nimbus::watch::{DEFAULT_DEBOUNCE, WatchOptions, WatchReporter, preview_path, run_watch};
 
@@ -38,13 +40,13 @@ struct Terminal;
 
 impl WatchReporter for Terminal {
     fn status(&self, line: &str) {
-        eprintln!("[{}] {line}", clock());
+        status!("[{}] {line}", clock());
     }
     fn error(&self, err: &nimbus::Error) {
         super::report(&anyhow::Error::new(clone_error(err)));
     }
     fn warn(&self, message: &str) {
-        eprintln!("warning: {message}");
+        status!("warning: {message}");
     }
 }
 
@@ -82,12 +84,12 @@ pub(crate) fn run(args: WatchArgs, stop: &'static AtomicBool) -> anyhow::Result<
         poll: args.poll,
         debounce: Duration::from_millis(args.debounce_ms.max(1)),
     };
-    eprintln!(
+    status!(
         "watching {} -> {} (Ctrl-C stops)",
         args.scene.display(),
         preview_path(&args.output).display()
     );
     run_watch(&opts, &Terminal, stop)?;
-    eprintln!("stopped");
+    status!("stopped");
     Ok(())
 }

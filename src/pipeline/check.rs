@@ -4,7 +4,6 @@ use serde::Serialize;
 
 use super::frames::frame_ifs;
 use crate::Result;
-use crate::render::human_bytes;
 use crate::scene::Scene;
 
 /// A validated scene's vital numbers.
@@ -32,10 +31,24 @@ pub struct Summary {
     pub points_per_frame: u64,
     /// Points over the whole animation (the work estimate).
     pub total_points: u64,
-    /// Histogram memory per frame at the machine's thread count.
-    pub histogram_memory: String,
-    /// Warnings collected over every frame (clamped u, least-squares maps).
+    /// Histogram memory per frame at the machine's thread count, in bytes.
+    pub histogram_memory: u64,
+    /// Warnings as reported for every frame, in frame order (clamped u, least-squares maps);
+    /// the same warning appears once per frame it applies to.
     pub warnings: Vec<String>,
+    /// The segmentation jobs.
+    pub jobs: Vec<JobSummary>,
+}
+
+/// One segmentation job in a [`Summary`].
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct JobSummary {
+    /// The tag naming its outputs.
+    pub tag: String,
+    /// The mesh it segments.
+    pub mesh: String,
+    /// The method.
+    pub method: String,
 }
 
 /// One curve in a [`Summary`].
@@ -55,12 +68,9 @@ pub struct CurveSummary {
 /// The first frame whose IFS cannot be built or diverges, naming its time and curves.
 pub fn summarize(scene: &Scene) -> Result<Summary> {
     let mut warnings: Vec<String> = Vec::new();
-    for i in 0..scene.frame_count() {
-        let (_, _, w) = frame_ifs(scene, i)?;
-        for w in w {
-            if !warnings.contains(&w) {
-                warnings.push(w);
-            }
+    if !scene.curves.is_empty() {
+        for i in 0..scene.frame_count() {
+            warnings.extend(frame_ifs(scene, i)?.2);
         }
     }
     let frames = scene.frame_count();
@@ -88,7 +98,16 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
         supersample: c.supersample,
         points_per_frame: scene.render.points,
         total_points: scene.render.points.saturating_mul(frames as u64),
-        histogram_memory: human_bytes(px * 4 * (threads + 1)),
+        histogram_memory: px * 4 * (threads + 1),
         warnings,
+        jobs: scene
+            .jobs
+            .iter()
+            .map(|j| JobSummary {
+                tag: j.tag(),
+                mesh: j.mesh.clone(),
+                method: j.method.as_str().to_string(),
+            })
+            .collect(),
     })
 }

@@ -22,7 +22,7 @@ mod storyboard;
 mod turntable;
 
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
-pub use check::{CurveSummary, Summary, summarize};
+pub use check::{CurveSummary, JobSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
 pub use frames::{curves_at, frame_ifs, resolve_view};
 pub use jobs::{JobReport, load_job_mesh, run_job, run_jobs, run_specs};

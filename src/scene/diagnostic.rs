@@ -53,13 +53,16 @@ impl SceneError {
     /// The diagnostic as a snippet: file, line and column, the offending line with the span
     /// underlined, and the hint.
     pub fn render(&self, colour: bool) -> String {
-        use ariadne::{Config, Label, Report, ReportKind, Source};
+        use ariadne::{Color, Config, Label, Report, ReportKind, Source};
         let name = self.path.display().to_string();
         let span = self.span.clone().unwrap_or(0..0);
         let config = Config::default()
             .with_color(colour)
             .with_index_type(ariadne::IndexType::Byte);
-        let mut report = Report::build(ReportKind::Error, (name.clone(), span.clone()))
+        // `error:` like every other message of the command line (ariadne's own kind says
+        // `Error:`).
+        let kind = ReportKind::Custom("error", Color::Red);
+        let mut report = Report::build(kind, (name.clone(), span.clone()))
             .with_config(config)
             .with_message(self.to_string());
         if self.span.is_some() {
@@ -74,6 +77,8 @@ impl SceneError {
             .finish()
             .write((name, Source::from(&*self.text)), &mut out);
         match written {
+            // ariadne writes a custom kind's colour even with colour off.
+            Ok(()) if !colour => strip_ansi(&String::from_utf8_lossy(&out)),
             Ok(()) => String::from_utf8_lossy(&out).into_owned(),
             Err(_) => self.to_string(),
         }
@@ -92,6 +97,24 @@ impl fmt::Display for SceneError {
 }
 
 impl std::error::Error for SceneError {}
+
+/// `text` without ANSI colour sequences (`ESC [ ... m`).
+fn strip_ansi(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut chars = text.chars();
+    while let Some(c) = chars.next() {
+        if c == '\u{1b}' {
+            for d in chars.by_ref() {
+                if d == 'm' {
+                    break;
+                }
+            }
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
 
 /// Keeps a span inside the text and on character boundaries, at least one character wide when
 /// the text allows (so the snippet underlines something).

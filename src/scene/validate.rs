@@ -113,10 +113,11 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         tone,
         warmup: r.warmup,
     };
-    if raw.curves.is_empty() {
+    // A scene of segmentation jobs alone needs no cloud; a scene with neither draws nothing.
+    if raw.curves.is_empty() && raw.jobs.is_empty() {
         return Err(cx.err(
             cx.key("curves", 0),
-            "the scene has no curves: a cloud needs at least one curve",
+            "the scene has no curves: a cloud needs at least one curve (or give it `jobs`)",
         ));
     }
     let curves = curves(&cx, &raw.curves)?;

@@ -1,0 +1,236 @@
+//! Everyday conventions of the command line: version, completions, man page, quiet/verbose,
+//! one `error:` prefix, results on stdout and status on stderr, `check --json`.
+
+use crate::util::*;
+
+fn stdout(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn version_names_the_package_version_and_the_commit() {
+    let o = run(&["--version"]);
+    assert!(o.status.success());
+    let out = stdout(&o);
+    assert!(
+        out.starts_with(&format!("nimbus {} (commit ", env!("CARGO_PKG_VERSION"))),
+        "{out}"
+    );
+    // A hex commit when built from a git checkout, `unknown` otherwise.
+    let commit = out.trim().rsplit(' ').next().unwrap().trim_end_matches(')');
+    assert!(
+        commit == "unknown" || (commit.len() >= 7 && commit.chars().all(|c| c.is_ascii_hexdigit())),
+        "{out}"
+    );
+}
+
+#[test]
+fn completions_for_every_shell_and_the_man_page() {
+    for (shell, marker) in [
+        ("bash", "complete -F _nimbus"),
+        ("zsh", "#compdef nimbus"),
+        ("fish", "complete -c nimbus"),
+        ("powershell", "Register-ArgumentCompleter"),
+    ] {
+        let o = run(&["completions", shell]);
+        assert!(o.status.success(), "{shell}: {}", stderr(&o));
+        let out = stdout(&o);
+        assert!(out.contains(marker), "{shell} script lacks {marker}");
+        // The subcommands are completed.
+        assert!(out.contains("segment") && out.contains("render"), "{shell}");
+    }
+    let o = run(&["completions", "tcsh"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = run(&["man"]);
+    assert!(o.status.success());
+    let man = stdout(&o);
+    assert!(
+        man.contains(".TH nimbus 1"),
+        "{}",
+        &man[..man.len().min(300)]
+    );
+    assert!(man.contains("render") && man.contains("\\-\\-quiet"));
+}
+
+#[test]
+fn quiet_prints_nothing_and_verbose_adds_timings() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = root().join("scenes/stratus.ron");
+    let out = dir.path().join("o");
+    let args = ["--frame", "3", "--size", "64x32", "--iterations", "2e4"];
+    let mut quiet = vec![
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    quiet.extend_from_slice(&args);
+    let mut verbose = quiet.clone();
+    quiet.push("--quiet");
+    verbose.push("--verbose");
+    let normal: Vec<&str> = quiet[..quiet.len() - 1].to_vec();
+
+    let o = run(&normal);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o), "", "render's status belongs on stderr");
+    assert!(stderr(&o).contains("wrote "), "{}", stderr(&o));
+    assert!(
+        !stderr(&o).contains("s wall"),
+        "timings only with --verbose"
+    );
+
+    let o = run(&quiet);
+    assert!(o.status.success());
+    assert_eq!((stdout(&o).as_str(), stderr(&o).as_str()), ("", ""));
+
+    let o = run(&verbose);
+    assert!(o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("s wall") && err.contains("frame 3: chaos game"),
+        "{err}"
+    );
+
+    // -q before the subcommand too, and check's result stays on stdout with --quiet.
+    let o = run(&["-q", "check", scene.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(stdout(&o).contains(": ok"));
+    let o = run(&[
+        "render",
+        "--quiet",
+        "--verbose",
+        scene.to_str().unwrap(),
+        "-o",
+        "x",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "--quiet and --verbose exclude each other"
+    );
+}
+
+#[test]
+fn every_error_starts_with_the_same_prefix() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = write(dir.path(), "bad.ron", "Scene(\n  rendr: (),\n)\n");
+    let o = run(&["check", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).starts_with("error: "), "{}", stderr(&o));
+    let o = run(&["check", dir.path().join("missing.ron").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).starts_with("error: "), "{}", stderr(&o));
+}
+
+#[test]
+fn check_json_on_an_invalid_scene_prints_diagnostics() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = write(
+        dir.path(),
+        "bad.ron",
+        "Scene(\n  rendr: (),\n  curves: [],\n)\n",
+    );
+    let o = run(&["check", "--json", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
+    assert_eq!(v["ok"], false);
+    let d = &v["diagnostics"][0];
+    assert_eq!(d["severity"], "error");
+    assert_eq!(d["file"], bad.display().to_string());
+    assert_eq!(
+        (d["line"].as_u64(), d["column"].as_u64()),
+        (Some(2), Some(3))
+    );
+    assert_eq!(
+        (d["end_line"].as_u64(), d["end_column"].as_u64()),
+        (Some(2), Some(8))
+    );
+    assert!(d["message"].as_str().unwrap().contains("rendr"), "{d}");
+    assert_eq!(d["help"], "did you mean `render`?");
+    // A file that cannot be read: a diagnostic without a position.
+    let missing = dir.path().join("missing.ron");
+    let o = run(&["check", "--json", missing.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["ok"], false);
+    assert!(v["diagnostics"][0]["line"].is_null());
+    assert!(
+        v["diagnostics"][0]["message"]
+            .as_str()
+            .unwrap()
+            .contains("cannot read")
+    );
+}
+
+/// A collinear curve with P1 beyond P2, animated over 5 frames: the least-squares warning
+/// holds in every frame.
+const COLLINEAR: &str = r#"(name: "flat", keyframes: [
+        (time: 0, p0: (0, 0), p1: (2, 0), p2: (1, 0)),
+        (time: 1, p0: (0, 0.5), p1: (2, 0.5), p2: (1, 0.5)),
+    ]),
+    (name: "arc", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),"#;
+
+#[test]
+fn a_warning_over_frames_is_printed_once_with_its_range_and_is_an_object_in_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = ron_scene("    timeline: (fps: 4),", COLLINEAR);
+    let p = write(dir.path(), "w.ron", &text);
+    let o = run(&["check", p.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let lines: Vec<&str> = out.lines().filter(|l| l.contains("warning:")).collect();
+    assert_eq!(lines.len(), 1, "{out}");
+    assert!(
+        lines[0].contains("(t = 0.000 .. 1.000 s, 5 frames)"),
+        "{out}"
+    );
+
+    let o = run(&["check", "--json", p.to_str().unwrap()]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["ok"], true);
+    assert!(v["histogram_memory"].is_u64(), "bytes as a number");
+    let w = &v["warnings"].as_array().unwrap()[..];
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(w[0]["kind"], "collinear_outside_chord");
+    assert_eq!(w[0]["curve"], "flat");
+    assert_eq!(
+        (w[0]["from_time"].as_f64(), w[0]["to_time"].as_f64()),
+        (Some(0.0), Some(1.0))
+    );
+    assert_eq!(w[0]["frames"], 5);
+
+    let out_dir = dir.path().join("o");
+    let o = render_ok(&p, &out_dir, "32x16", "2e3", &[]);
+    let err = stderr(&o);
+    assert_eq!(err.matches("warning:").count(), 1, "{err}");
+    assert!(err.contains("5 frames"), "{err}");
+}
+
+#[test]
+fn a_scene_of_jobs_alone_needs_no_curves() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(
+        dir.path(),
+        "jobs.toml",
+        "[[jobs]]\nmesh = \"synthetic:molar\"\nmethod = \"lloyd\"\nk = 3\niterations = 1\n",
+    );
+    let o = run(&["check", p.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("lloyd-geometric-k3-n1 (lloyd on synthetic:molar)"));
+    let o = run(&["check", "--json", p.to_str().unwrap()]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["jobs"][0]["tag"], "lloyd-geometric-k3-n1");
+    assert_eq!(v["curves"], 0);
+    let out = dir.path().join("o");
+    let o = run(&["render", p.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        out.join("synthetic-molar.lloyd-geometric-k3-n1.seg")
+            .is_file()
+    );
+    assert!(
+        entries(&out)
+            .iter()
+            .all(|f| !f.ends_with(".png") || f.contains("lloyd"))
+    );
+}
