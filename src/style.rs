@@ -1,6 +1,10 @@
 //! Style types shared by the scene, the renderers and the encoders: colours, the frame layout
 //! and the tone map. Plain data; the renderers give them meaning.
 
+mod css_names;
+
+pub use css_names::{CSS_COLOURS, css_colour};
+
 /// An sRGB colour with 8 bits per channel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Rgb(pub [u8; 3]);
@@ -23,6 +27,12 @@ impl Rgb {
             }
             _ => None,
         }
+    }
+
+    /// Parses `#rrggbb`, `#rgb` or a CSS colour name (`black`, `steelblue`; any case).
+    pub fn parse(s: &str) -> Option<Rgb> {
+        let s = s.trim();
+        Rgb::parse_hex(s).or_else(|| css_colour(s).map(Rgb))
     }
 
     /// Whether all three channels are equal.

@@ -8,6 +8,7 @@ mod errors;
 mod farm;
 mod layering;
 mod mesh;
+mod mesh_flags;
 mod render;
 mod robustness;
 mod segment;

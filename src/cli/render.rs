@@ -140,6 +140,12 @@ fn run_scene_jobs(scene: &nimbus::scene::Scene, output: &std::path::Path) -> any
             "segmentation {}: {} segments, {n} files in {dir}",
             job.tag, job.segments
         );
+        if job.segments == 1 {
+            super::verbosity::status!(
+                "hint: segmentation {} has one segment; give it a larger k or a lower threshold",
+                job.tag
+            );
+        }
     }
     Ok(())
 }

@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use super::verbosity::status;
-use nimbus::pipeline::run_specs;
+use nimbus::pipeline::run_specs_with_views;
+use nimbus::render::mesh::View;
 use nimbus::scene::{Finite, JobSpec, MethodName, SegmentCount};
 use nimbus::segment::Distance;
 use nimbus::segment::bottom_up::Score;
@@ -20,7 +21,8 @@ pub(crate) struct SegmentArgs {
     /// bottom-up, top-down, watershed or lloyd.
     #[arg(long)]
     method: MethodName,
-    /// Number of segments (required by top-down and lloyd).
+    /// Number of segments (required by top-down and lloyd; bottom-up without --threshold
+    /// defaults to 10).
     #[arg(long)]
     k: Option<usize>,
     /// geometric, geodesic or angular (Katz and Tal's concavity-weighted geodesic; top-down, lloyd).
@@ -51,6 +53,15 @@ pub(crate) struct SegmentArgs {
     /// Output directory (created if missing).
     #[arg(short, long)]
     output: PathBuf,
+    /// The views of the .png, side by side (as `nimbus view --views`): top, bottom, front,
+    /// back, left, right, iso, or AZIMUTH:ELEVATION in degrees.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "top,iso",
+        allow_hyphen_values = true
+    )]
+    views: Vec<View>,
 }
 
 /// Runs one segmentation and prints where its outputs went.
@@ -72,20 +83,34 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         centre: args.centre,
         ..JobSpec::new(args.mesh.clone(), args.method)
     };
-    let reports = run_specs(&[spec], Path::new(""), &args.output)?;
+    let reports = run_specs_with_views(&[spec], Path::new(""), &args.output, &args.views)?;
     // A closed pipe (`| head`) is not an error worth a panic.
     let mut out = std::io::stdout().lock();
     for r in reports {
         let _ = writeln!(
             out,
-            "{}: {} segments in {:.1} ms",
+            "{}: {} segment{} in {:.1} ms",
             r.tag,
             r.segments,
+            if r.segments == 1 { "" } else { "s" },
             r.runtime.as_secs_f64() * 1e3
         );
         for o in &r.outputs {
             status!("wrote {}", o.display());
         }
+        if r.segments == 1 {
+            status!("{}", one_segment_hint(args.method));
+        }
     }
     Ok(())
+}
+
+/// What to try when a segmentation came out as one segment.
+pub(crate) fn one_segment_hint(method: MethodName) -> String {
+    let what = match method {
+        MethodName::BottomUp => "a larger --k, or a lower --threshold",
+        MethodName::Watershed => "--k, or a lower --threshold",
+        MethodName::TopDown | MethodName::Lloyd => "a larger --k",
+    };
+    format!("hint: the result has one segment; try {what}")
 }

@@ -11,6 +11,7 @@ use nimbus::mesh::{PlyWriteOptions, Topology, load_mesh, read_seg, write_ply};
 use nimbus::output::{PngCompression, write_png};
 use nimbus::pipeline::write_turntable;
 use nimbus::render::mesh::{MeshScene, MeshStyle, RenderSettings, UpAxis, View, face_colors};
+use nimbus::style::Rgb;
 
 /// Arguments of `nimbus view`.
 #[derive(Debug, Args)]
@@ -40,6 +41,12 @@ pub(crate) struct ViewArgs {
     /// Write a GIF of N frames orbiting the mesh (at the first view's elevation).
     #[arg(long, value_name = "N")]
     turntable: Option<u32>,
+    /// Seconds for one turn of the turntable (the GIF's speed).
+    #[arg(long, value_name = "S", default_value_t = 4.0, requires = "turntable")]
+    turn_seconds: f64,
+    /// Background colour: #rrggbb, #rgb or a CSS name (default a light grey, #f6f6f6).
+    #[arg(long, value_parser = parse_colour)]
+    background: Option<Rgb>,
     /// Show segment S strongly and the others in shades of one hue.
     #[arg(long, value_name = "S")]
     highlight: Option<u32>,
@@ -60,6 +67,15 @@ const MAX_VIEW_SIDE: u32 = 8192;
 /// Parses `WIDTHxHEIGHT` for a mesh picture.
 fn parse_view_size(s: &str) -> Result<(u32, u32), String> {
     super::common::parse_size(s, MAX_VIEW_SIDE)
+}
+
+/// Parses a colour flag.
+fn parse_colour(s: &str) -> Result<Rgb, String> {
+    Rgb::parse(s).ok_or_else(|| {
+        let names = nimbus::style::CSS_COLOURS.iter().map(|(n, _)| *n);
+        let hint = nimbus::scene::suggest(s, names).map_or(String::new(), |h| format!("; {h}"));
+        format!("expected #rrggbb, #rgb or a CSS colour name such as `white`, got `{s}`{hint}")
+    })
 }
 
 /// Renders the picture or animation.
@@ -118,9 +134,11 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
         args.views.len().max(1) as u32
     };
     let (w, h) = args.size.unwrap_or((800 * tiles, 800));
+    let defaults = RenderSettings::default();
     let settings = RenderSettings {
         supersample: args.supersample,
-        ..Default::default()
+        background: args.background.map_or(defaults.background, |c| c.0),
+        ..defaults
     };
     match args.turntable {
         None => {
@@ -136,7 +154,8 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
         }
         Some(n) => {
             let start = args.views.first().copied().unwrap_or(View::ISO);
-            write_turntable(&args.output, &scene, start, n, (w, h), &settings)?;
+            let turn = (n, args.turn_seconds);
+            write_turntable(&args.output, &scene, start, turn, (w, h), &settings)?;
         }
     }
     status!("wrote {} (up {})", args.output.display(), scene.up());

@@ -44,7 +44,10 @@ struct Summary<'a> {
     faces: usize,
     vertices: usize,
     method: &'a str,
-    parameters: &'a JobSpec,
+    /// Every parameter the method ran with, defaults filled in.
+    parameters: serde_json::Value,
+    /// The nimbus version that wrote it.
+    nimbus_version: &'static str,
     segments: usize,
     runtime_ms: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -80,6 +83,24 @@ pub fn run_job(
     mesh: &Mesh,
     input: Option<&Path>,
     out_dir: &Path,
+) -> crate::Result<JobReport> {
+    run_job_with_views(spec, mesh, input, out_dir, &DEFAULT_JOB_VIEWS)
+}
+
+/// The views of a job's `.png` unless told otherwise: occlusal and oblique, as the paper's
+/// Figure 4.
+pub const DEFAULT_JOB_VIEWS: [View; 2] = [View::TOP, View::ISO];
+
+/// [`run_job`] with the views of the `.png` (side by side, 600x600 each).
+///
+/// # Errors
+/// As [`run_job`].
+pub fn run_job_with_views(
+    spec: &JobSpec,
+    mesh: &Mesh,
+    input: Option<&Path>,
+    out_dir: &Path,
+    views: &[View],
 ) -> crate::Result<JobReport> {
     let method = spec.method()?;
     let tag = spec.tag();
@@ -120,16 +141,23 @@ pub fn run_job(
             ..Default::default()
         },
     )?;
-    render_png(&outputs[2], mesh, sm.topology(), &seg.labels)?;
+    render_png(&outputs[2], mesh, sm.topology(), &seg.labels, views)?;
     if let Some(w) = &ws {
-        render_png(&outputs[4], mesh, sm.topology(), &w.face_markers.labels)?;
+        render_png(
+            &outputs[4],
+            mesh,
+            sm.topology(),
+            &w.face_markers.labels,
+            views,
+        )?;
     }
     let summary = Summary {
         mesh: &spec.mesh,
         faces: mesh.face_count(),
         vertices: mesh.vertex_count(),
         method: spec.method.as_str(),
-        parameters: spec,
+        parameters: effective_parameters(&method, ws.as_ref().map(|w| w.threshold)),
+        nimbus_version: env!("CARGO_PKG_VERSION"),
         segments: seg.count,
         runtime_ms: runtime.as_secs_f64() * 1e3,
         watershed: ws.as_ref().map(|w| WatershedSummary {
@@ -180,8 +208,30 @@ fn face_colors(topology: &Topology, labels: &[u32]) -> Vec<[u8; 3]> {
         .collect()
 }
 
-/// Two views side by side: the occlusal view and an oblique one.
-fn render_png(path: &Path, mesh: &Mesh, topology: &Topology, labels: &[u32]) -> crate::Result<()> {
+/// The parameters a method ran with, every default filled in (the watershed's threshold as
+/// the markers used it).
+fn effective_parameters(method: &Method, watershed_threshold: Option<f64>) -> serde_json::Value {
+    use serde_json::json;
+    match method {
+        // A job always sets k or a threshold (k defaults on a job), so none is left open.
+        Method::BottomUp(p) => json!({"k": p.k, "threshold": p.threshold, "score": p.score,
+            "compactness": p.compactness}),
+        Method::TopDown(p) => json!({"k": p.k, "distance": p.distance, "seed": p.seed}),
+        Method::Watershed(p) => json!({"k": p.k,
+            "threshold": watershed_threshold.or(p.threshold), "smoothing": p.smoothing}),
+        Method::Lloyd(p) => json!({"k": p.k, "distance": p.distance,
+            "iterations": p.iterations, "init": p.init, "centre": p.centre, "seed": p.seed}),
+    }
+}
+
+/// The views side by side, 600x600 each.
+fn render_png(
+    path: &Path,
+    mesh: &Mesh,
+    topology: &Topology,
+    labels: &[u32],
+    views: &[View],
+) -> crate::Result<()> {
     let scene = MeshScene::new(
         mesh,
         topology,
@@ -190,12 +240,8 @@ fn render_png(path: &Path, mesh: &Mesh, topology: &Topology, labels: &[u32]) -> 
             ..Default::default()
         },
     )?;
-    let img = scene.render_views(
-        &[View::TOP, View::ISO],
-        1200,
-        600,
-        &RenderSettings::default(),
-    );
+    let tiles = views.len().max(1) as u32;
+    let img = scene.render_views(views, 600 * tiles, 600, &RenderSettings::default());
     write_png(
         path,
         &img.pixels,
@@ -221,6 +267,19 @@ pub fn run_jobs(scene: &crate::scene::Scene, out_dir: &Path) -> crate::Result<Ve
 /// # Errors
 /// As [`run_jobs`].
 pub fn run_specs(jobs: &[JobSpec], base: &Path, out_dir: &Path) -> crate::Result<Vec<JobReport>> {
+    run_specs_with_views(jobs, base, out_dir, &DEFAULT_JOB_VIEWS)
+}
+
+/// [`run_specs`] with the views of each job's `.png`.
+///
+/// # Errors
+/// As [`run_jobs`].
+pub fn run_specs_with_views(
+    jobs: &[JobSpec],
+    base: &Path,
+    out_dir: &Path,
+    views: &[View],
+) -> crate::Result<Vec<JobReport>> {
     if jobs.is_empty() {
         return Ok(Vec::new());
     }
@@ -233,7 +292,13 @@ pub fn run_specs(jobs: &[JobSpec], base: &Path, out_dir: &Path) -> crate::Result
         }
         let (_, mesh) = cache.as_ref().expect("loaded above");
         let input = job.mesh_path(base);
-        reports.push(run_job(job, mesh, input.as_deref(), out_dir)?);
+        reports.push(run_job_with_views(
+            job,
+            mesh,
+            input.as_deref(),
+            out_dir,
+            views,
+        )?);
     }
     Ok(reports)
 }

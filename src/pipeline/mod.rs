@@ -25,7 +25,10 @@ pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_anim
 pub use check::{CurveSummary, JobSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
 pub use frames::{curves_at, frame_ifs, resolve_view};
-pub use jobs::{JobReport, load_job_mesh, run_job, run_jobs, run_specs};
+pub use jobs::{
+    DEFAULT_JOB_VIEWS, JobReport, load_job_mesh, run_job, run_job_with_views, run_jobs, run_specs,
+    run_specs_with_views,
+};
 pub use storyboard::render_storyboard;
 pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
 

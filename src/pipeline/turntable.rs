@@ -22,17 +22,17 @@ pub fn turntable_view(start: View, i: u32, n: u32) -> View {
     }
 }
 
-/// Renders an `n`-frame orbit of `scene` from `start` and writes it as a looping GIF. The
-/// camera frames the bounding sphere so the scale holds still; a turn takes about 4 s.
+/// Renders an `n`-frame orbit of `scene` from `start`, one turn in `seconds`, and writes it as
+/// a looping GIF. The camera frames the bounding sphere so the scale holds still.
 ///
 /// # Errors
-/// [`crate::Error::Usage`] when `n` is 0 or above [`MAX_TURNTABLE_FRAMES`]; the errors of
-/// [`write_gif`].
+/// [`crate::Error::Usage`] when `n` is 0 or above [`MAX_TURNTABLE_FRAMES`] or `seconds` is not
+/// a positive time of at most an hour; the errors of [`write_gif`].
 pub fn write_turntable(
     path: &Path,
     scene: &MeshScene,
     start: View,
-    n: u32,
+    (n, seconds): (u32, f64),
     (width, height): (u32, u32),
     settings: &RenderSettings,
 ) -> crate::Result<()> {
@@ -45,8 +45,13 @@ pub fn write_turntable(
         framing: Framing::Sphere,
         ..*settings
     };
-    // At least 2/100 s per frame: browsers slow down anything faster.
-    let delay = (400 / n).max(2) as u16;
+    if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
+        return Err(crate::Error::Usage(format!(
+            "a turn must take between 0 and 3600 seconds, not {seconds}"
+        )));
+    }
+    // GIF delays are in 1/100 s; at least 2: browsers slow down anything faster.
+    let delay = ((seconds * 100.0 / f64::from(n)).round() as u16).max(2);
     let frames = (0..n).map(|i| {
         let img = scene.render(turntable_view(start, i, n), width, height, &orbit);
         Ok(GifFrame {

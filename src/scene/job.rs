@@ -115,6 +115,9 @@ impl From<Finite> for f64 {
     }
 }
 
+/// Bottom-up's segment count when a job gives neither `k` nor `threshold`.
+pub const DEFAULT_BOTTOM_UP_K: usize = 10;
+
 /// One segmentation job, as written in a scene file's `jobs` list; the fields are named like
 /// `nimbus segment`'s flags.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -208,7 +211,9 @@ impl JobSpec {
         }
         Ok(match self.method {
             MethodName::BottomUp => Method::BottomUp(BottomUpParams {
-                k,
+                // Without k or a threshold, k segments: no single threshold suits a tooth (on
+                // the generated molar 0.05 leaves one segment and 0.02 already 73).
+                k: k.or(self.threshold.is_none().then_some(DEFAULT_BOTTOM_UP_K)),
                 threshold: self.threshold.map(|t| t.0),
                 score: self.score.unwrap_or_default(),
                 compactness: DEFAULT_COMPACTNESS,

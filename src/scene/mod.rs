@@ -8,7 +8,7 @@ mod raw;
 mod validate;
 
 pub use diagnostic::{SceneError, line_col, suggest};
-pub use job::{Finite, JobSpec, MethodName, SYNTHETIC_MOLAR, SegmentCount};
+pub use job::{DEFAULT_BOTTOM_UP_K, Finite, JobSpec, MethodName, SYNTHETIC_MOLAR, SegmentCount};
 pub use raw::{MAX_SIDE, RawJob, ToneKind};
 
 use std::path::{Path, PathBuf};

@@ -139,7 +139,7 @@ pub enum ToneKind {
     Log,
 }
 
-/// `#rrggbb` or `#rgb`.
+/// `#rrggbb`, `#rgb` or a CSS colour name.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "String")]
 pub struct Colour(pub Rgb);
@@ -147,9 +147,13 @@ pub struct Colour(pub Rgb);
 impl TryFrom<String> for Colour {
     type Error = String;
     fn try_from(s: String) -> Result<Self, String> {
-        Rgb::parse_hex(&s)
-            .map(Colour)
-            .ok_or_else(|| format!("colour must be written #rrggbb or #rgb, got `{s}`"))
+        Rgb::parse(&s).map(Colour).ok_or_else(|| {
+            let names = crate::style::CSS_COLOURS.iter().map(|(n, _)| *n);
+            with_hint(
+                format!("a colour is #rrggbb, #rgb or a CSS name such as `black`, got `{s}`"),
+                suggest(&s, names),
+            )
+        })
     }
 }
 
