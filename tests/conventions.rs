@@ -234,3 +234,63 @@ fn a_scene_of_jobs_alone_needs_no_curves() {
             .all(|f| !f.ends_with(".png") || f.contains("lloyd"))
     );
 }
+
+#[test]
+fn frames_carry_their_recipe_and_assemble_takes_the_fps_from_the_manifest() {
+    let dir = tempfile::tempdir().unwrap();
+    let curve = r#"(name: "c", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0)),
+        (time: 0.5, p0: (0, 0), p1: (1, 1), p2: (2, 0))]),"#;
+    let text = ron_scene("    timeline: (fps: 12),", curve);
+    let p = write(dir.path(), "twelve.ron", &text);
+    let out = dir.path().join("o");
+    render_ok(&p, &out, "16x8", "2e3", &["--seed", "42"]);
+
+    let file = std::fs::File::open(out.join("twelve_00003.png")).unwrap();
+    let reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
+    let chunks: std::collections::HashMap<String, String> = reader
+        .info()
+        .uncompressed_latin1_text
+        .iter()
+        .map(|c| (c.keyword.clone(), c.text.clone()))
+        .collect();
+    let sha = nimbus::output::manifest::sha256_hex(text.as_bytes());
+    assert_eq!(chunks.get("nimbus-scene-sha256"), Some(&sha), "{chunks:?}");
+    assert_eq!(chunks.get("nimbus-seed").map(String::as_str), Some("42"));
+    assert_eq!(chunks.get("nimbus-frame").map(String::as_str), Some("3"));
+    assert_eq!(
+        chunks.get("nimbus-version").map(String::as_str),
+        Some(env!("CARGO_PKG_VERSION"))
+    );
+
+    let gif = dir.path().join("a.gif");
+    let o = run(&[
+        "assemble",
+        out.to_str().unwrap(),
+        "-o",
+        gif.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("7 frames at 12 fps"), "{}", stderr(&o));
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::Indexed);
+    let mut dec = opts.read_info(std::fs::File::open(&gif).unwrap()).unwrap();
+    let mut total = 0u32;
+    while let Some(f) = dec.read_next_frame().unwrap() {
+        total += u32::from(f.delay);
+    }
+    // 7 frames at 12 fps: 7/12 s, about 58 hundredths.
+    assert!((57..=59).contains(&total), "total delay {total}");
+
+    // Frames without a manifest need --fps.
+    std::fs::remove_file(out.join("twelve.manifest.json")).unwrap();
+    let o = run(&[
+        "assemble",
+        out.to_str().unwrap(),
+        "-o",
+        gif.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--fps"), "{}", stderr(&o));
+}

@@ -14,16 +14,17 @@ pub(crate) struct AssembleArgs {
     /// The GIF to write.
     #[arg(short, long)]
     output: PathBuf,
-    /// Frames per second (the scene's fps).
-    #[arg(long, default_value_t = 24.0)]
-    fps: f64,
+    /// Frames per second (default: the rate the render recorded in the frames' manifest).
+    #[arg(long)]
+    fps: Option<f64>,
     /// Which scene's frames, when the directory holds several.
     #[arg(long)]
     stem: Option<String>,
 }
 
 pub(crate) fn run(args: AssembleArgs) -> anyhow::Result<()> {
-    let n = nimbus::output::assemble_gif(&args.dir, &args.output, args.fps, args.stem.as_deref())?;
-    status!("wrote {} ({n} frames)", args.output.display());
+    let (n, fps) =
+        nimbus::output::assemble_gif(&args.dir, &args.output, args.fps, args.stem.as_deref())?;
+    status!("wrote {} ({n} frames at {fps} fps)", args.output.display());
     Ok(())
 }

@@ -35,7 +35,7 @@ fn frame_files(dir: &Path) -> Result<BTreeMap<String, BTreeMap<usize, PathBuf>>>
     Ok(found)
 }
 
-/// Builds a looping GIF at `fps` from the frames of `stem` (or of the only stem present) in
+/// Builds a looping GIF at `fps` (by default the rate the frames' manifest records) from the frames of `stem` (or of the only stem present) in
 /// `dir`, in index order; anything else in the directory (a watch preview, a manifest) is
 /// skipped. Frames must be contiguous and share one size. Grey frames are written exactly with
 /// a grey palette; colour frames with the palette of their colours when there are at most 256
@@ -43,9 +43,17 @@ fn frame_files(dir: &Path) -> Result<BTreeMap<String, BTreeMap<usize, PathBuf>>>
 ///
 /// # Errors
 /// [`Error::Usage`] when there are no frames, several stems and none chosen, a gap in the
-/// indices, or frames of different sizes; [`Error::Read`] for unreadable files.
-pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Result<usize> {
-    if !(fps.is_finite() && fps > 0.0) {
+/// indices, frames of different sizes, or no frame rate given or recorded; [`Error::Read`]
+/// for unreadable files. Returns the frame count and the frame rate used.
+pub fn assemble_gif(
+    dir: &Path,
+    out: &Path,
+    fps: Option<f64>,
+    stem: Option<&str>,
+) -> Result<(usize, f64)> {
+    if let Some(fps) = fps
+        && !(fps.is_finite() && fps > 0.0)
+    {
         return Err(Error::Usage(format!("--fps must be positive, got {fps}")));
     }
     let mut found = frame_files(dir)?;
@@ -68,6 +76,14 @@ pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Res
             dir.display()
         )));
     }
+    let fps = fps
+        .or_else(|| super::manifest::Manifest::recorded_fps(dir, &stem))
+        .ok_or_else(|| {
+            Error::Usage(format!(
+                "no manifest in {} records the frame rate of {stem}; give it with --fps",
+                dir.display()
+            ))
+        })?;
     let first = *frames.keys().next().unwrap_or(&0);
     for (k, &i) in frames.keys().enumerate() {
         if i != first + k {
@@ -141,5 +157,5 @@ pub fn assemble_gif(dir: &Path, out: &Path, fps: f64, stem: Option<&str>) -> Res
         palette: (!colours.is_empty()).then_some(colours.as_slice()),
         rgb_speed: 10,
     };
-    write_gif(out, &spec, pixels)
+    write_gif(out, &spec, pixels).map(|n| (n, fps))
 }

@@ -24,12 +24,15 @@ pub struct FrameRecord {
 }
 
 /// The manifest of one output directory and scene.
-#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
     /// Format version.
     pub version: u32,
     /// Completed frames by file name.
     pub frames: BTreeMap<String, FrameRecord>,
+    /// The scene's frame rate (for `nimbus assemble`); absent in manifests of older versions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fps: Option<f64>,
 }
 
 /// Hex SHA-256 of `bytes`.
@@ -56,7 +59,22 @@ impl Manifest {
             .unwrap_or(Manifest {
                 version: 1,
                 frames: BTreeMap::new(),
+                fps: None,
             })
+    }
+
+    /// The frame rate recorded by the manifests of `stem` in `dir` (whole run or shards).
+    pub fn recorded_fps(dir: &Path, stem: &str) -> Option<f64> {
+        let whole = Manifest::load(&Manifest::path(dir, stem, None)).fps;
+        whole.or_else(|| {
+            let shard_prefix = format!("{stem}.shard-");
+            std::fs::read_dir(dir)
+                .ok()?
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.starts_with(&shard_prefix) && n.ends_with(".manifest.json"))
+                .find_map(|n| Manifest::load(&dir.join(n)).fps)
+        })
     }
 
     /// Whether `file` in `dir` is complete for `key`.

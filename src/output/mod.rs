@@ -7,7 +7,7 @@ mod png;
 
 pub use assemble::assemble_gif;
 pub use gif::{GifSequence, gif_delays};
-pub use png::{PngCompression, encode_png, write_png};
+pub use png::{PngCompression, PngImage, encode_png, encode_png_with_text, write_png};
 
 use std::path::{Path, PathBuf};
 

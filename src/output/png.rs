@@ -3,9 +3,6 @@
 use std::io::Write;
 use std::path::Path;
 
-use image::ImageEncoder;
-use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-
 use crate::{Error, Result};
 
 /// PNG compression preset.
@@ -23,11 +20,11 @@ pub enum PngCompression {
 }
 
 /// Pixel layout of a buffer handed to [`encode_png`].
-fn color_type(channels: usize) -> Option<image::ExtendedColorType> {
+fn color_type(channels: usize) -> Option<::png::ColorType> {
     match channels {
-        1 => Some(image::ExtendedColorType::L8),
-        3 => Some(image::ExtendedColorType::Rgb8),
-        4 => Some(image::ExtendedColorType::Rgba8),
+        1 => Some(::png::ColorType::Grayscale),
+        3 => Some(::png::ColorType::Rgb),
+        4 => Some(::png::ColorType::Rgba),
         _ => None,
     }
 }
@@ -45,20 +42,65 @@ pub fn encode_png(
     channels: usize,
     compression: PngCompression,
 ) -> Result<()> {
-    let color = color_type(channels).ok_or_else(|| Error::Encode {
-        path: path.to_path_buf(),
-        message: format!("unsupported channel count {channels}"),
-    })?;
-    let (ct, ft) = match compression {
-        PngCompression::Fast => (CompressionType::Fast, FilterType::Adaptive),
-        PngCompression::Small => (CompressionType::Default, FilterType::NoFilter),
+    let image = PngImage {
+        pixels,
+        width,
+        height,
+        channels,
     };
-    PngEncoder::new_with_quality(w, ct, ft)
-        .write_image(pixels, width, height, color)
-        .map_err(|e| Error::Encode {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })
+    encode_png_with_text(w, path, &image, compression, &[])
+}
+
+/// An 8-bit image buffer for [`encode_png_with_text`].
+#[derive(Debug, Clone, Copy)]
+pub struct PngImage<'a> {
+    /// Interleaved samples, row by row.
+    pub pixels: &'a [u8],
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Channels per pixel: 1 (grey), 3 (RGB) or 4 (RGBA).
+    pub channels: usize,
+}
+
+/// [`encode_png`] with `tEXt` chunks (keyword, Latin-1 text), written before the pixels, so
+/// tools that read metadata (`exiftool`, `identify -verbose`) see them.
+///
+/// # Errors
+/// As [`encode_png`]; also a keyword or text PNG refuses (empty, over 79 bytes, not Latin-1).
+pub fn encode_png_with_text(
+    w: &mut dyn Write,
+    path: &Path,
+    image: &PngImage<'_>,
+    compression: PngCompression,
+    text: &[(&str, String)],
+) -> Result<()> {
+    let fail = |message: String| Error::Encode {
+        path: path.to_path_buf(),
+        message,
+    };
+    let color = color_type(image.channels)
+        .ok_or_else(|| fail(format!("unsupported channel count {}", image.channels)))?;
+    let mut encoder = ::png::Encoder::new(w, image.width, image.height);
+    encoder.set_color(color);
+    encoder.set_depth(::png::BitDepth::Eight);
+    let (level, filter) = match compression {
+        PngCompression::Fast => (::png::Compression::Fast, ::png::Filter::Adaptive),
+        PngCompression::Small => (::png::Compression::Balanced, ::png::Filter::NoFilter),
+    };
+    encoder.set_compression(level);
+    encoder.set_filter(filter);
+    for (keyword, value) in text {
+        encoder
+            .add_text_chunk((*keyword).to_string(), value.clone())
+            .map_err(|e| fail(e.to_string()))?;
+    }
+    let mut writer = encoder.write_header().map_err(|e| fail(e.to_string()))?;
+    writer
+        .write_image_data(image.pixels)
+        .map_err(|e| fail(e.to_string()))?;
+    writer.finish().map_err(|e| fail(e.to_string()))
 }
 
 /// Writes an 8-bit image to `path` atomically.

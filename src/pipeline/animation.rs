@@ -118,7 +118,14 @@ pub fn render_animation(
     }
     let stem = scene.stem();
     let manifest_path = crate::output::manifest::Manifest::path(&out.dir, &stem, out.shard);
-    let manifest = crate::output::manifest::Manifest::load(&manifest_path);
+    let mut manifest = crate::output::manifest::Manifest::load(&manifest_path);
+    // `nimbus assemble` builds the GIF at the frames' own rate.
+    manifest.fps = Some(scene.fps);
+    // The file the frames were rendered from, for their PNG text chunks.
+    let scene_sha256 = std::fs::read(&scene.path).map_or_else(
+        |_| String::new(),
+        |b| crate::output::manifest::sha256_hex(&b),
+    );
     let keys: std::collections::HashMap<usize, String> = indices
         .clone()
         .map(|i| (i, frame_key(scene, settings, i, out.compression)))
@@ -149,6 +156,7 @@ pub fn render_animation(
                 keys: &keys,
                 manifest,
                 manifest_path: &manifest_path,
+                scene_sha256: &scene_sha256,
             };
             encode_frames(rx, settings, sink, reporter)
         });
@@ -251,6 +259,21 @@ struct FrameSink<'a> {
     keys: &'a std::collections::HashMap<usize, String>,
     manifest: crate::output::manifest::Manifest,
     manifest_path: &'a Path,
+    scene_sha256: &'a str,
+}
+
+/// A frame's PNG text chunks: what reproduces it (the scene file's SHA-256, the seed, the
+/// frame index) and the nimbus version, as flam3 embeds its genome.
+fn frame_text(scene_sha256: &str, seed: u64, index: usize) -> Vec<(&'static str, String)> {
+    let version = env!("CARGO_PKG_VERSION");
+    let mut text = vec![("Software", format!("nimbus {version}"))];
+    if !scene_sha256.is_empty() {
+        text.push(("nimbus-scene-sha256", scene_sha256.to_string()));
+    }
+    text.push(("nimbus-seed", seed.to_string()));
+    text.push(("nimbus-frame", index.to_string()));
+    text.push(("nimbus-version", version.to_string()));
+    text
 }
 
 /// The encoder thread: tone map and layout, then PNG frames (recorded in the manifest) and the
@@ -286,15 +309,14 @@ fn encode_frames(
         let path = out.dir.join(&name);
         if out.png {
             let mut bytes = Vec::new();
-            crate::output::encode_png(
-                &mut bytes,
-                &path,
-                &image.data,
-                image.width,
-                image.height,
-                image.channels,
-                out.compression,
-            )?;
+            let png = crate::output::PngImage {
+                pixels: &image.data,
+                width: image.width,
+                height: image.height,
+                channels: image.channels,
+            };
+            let text = frame_text(sink.scene_sha256, settings.seed, i);
+            crate::output::encode_png_with_text(&mut bytes, &path, &png, out.compression, &text)?;
             crate::files::write_file_atomic(&path, &bytes)?;
             sink.manifest
                 .record(&name, sink.keys[&i].clone(), sha256_hex(&bytes));
