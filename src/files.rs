@@ -66,6 +66,11 @@ impl AtomicFile {
         &self.path
     }
 
+    /// The temporary file's path, for a child process that writes the content itself.
+    pub fn temp_path(&self) -> &Path {
+        self.tmp.path()
+    }
+
     /// The temporary file to write into.
     pub fn file(&mut self) -> &mut std::fs::File {
         self.tmp.as_file_mut()

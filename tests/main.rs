@@ -13,4 +13,5 @@ mod render;
 mod robustness;
 mod segment;
 mod util;
+mod video;
 mod watch;

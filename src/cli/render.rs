@@ -47,8 +47,12 @@ pub(crate) struct RenderArgs {
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
     /// Skip the PNG frames (with --gif).
-    #[arg(long, requires = "gif")]
+    #[arg(long, requires = "gif", conflicts_with = "video")]
     no_png: bool,
+    /// Also encode the frames into a video, OUT.mp4 (H.264) or OUT.webm (VP9), through
+    /// `ffmpeg` on PATH, at the scene's frame rate.
+    #[arg(long, value_name = "OUT", conflicts_with_all = ["shard", "storyboard"])]
+    video: Option<PathBuf>,
     /// Write `<scene-stem>_storyboard.png` instead: N frames spread over the animation, one
     /// side-by-side row each (the paper's Figures 1 and 2).
     #[arg(long, value_name = "N", conflicts_with_all = ["frame", "time", "frames", "gif"])]
@@ -75,7 +79,12 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     } else {
         FrameSelection::All
     };
-    let count = selection.indices(scene.frame_count())?.len() as u64;
+    let indices = selection.indices(scene.frame_count())?;
+    let count = indices.len() as u64;
+    if let Some(video) = &args.video {
+        nimbus::output::VideoFormat::from_path(video)?;
+        nimbus::output::check_ffmpeg()?;
+    }
     let mut out = OutputOptions::new(
         args.output.clone(),
         !args.no_png,
@@ -114,6 +123,19 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         status!(
             "skipped {} frames already complete (--resume)",
             report.skipped
+        );
+    }
+    if let Some(video) = &args.video {
+        let stem = scene.stem();
+        let frames: Vec<PathBuf> = indices
+            .map(|i| nimbus::output::frame_path(&args.output, &stem, i))
+            .collect();
+        nimbus::output::encode_video(&frames, scene.fps, video)?;
+        status!(
+            "wrote {} ({} frames at {} fps)",
+            video.display(),
+            frames.len(),
+            scene.fps
         );
     }
     detail!(

@@ -4,10 +4,12 @@ mod assemble;
 pub mod gif;
 pub mod manifest;
 mod png;
+pub mod video;
 
 pub use assemble::assemble_gif;
 pub use gif::{GifSequence, gif_delays};
 pub use png::{PngCompression, PngImage, encode_png, encode_png_with_text, write_png};
+pub use video::{VideoFormat, check_ffmpeg, encode_video};
 
 use std::path::{Path, PathBuf};
 
