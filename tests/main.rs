@@ -5,6 +5,7 @@ mod bad_input;
 mod cloud_core;
 mod conventions;
 mod errors;
+mod eval_dataset;
 mod farm;
 mod layering;
 mod mesh;

@@ -14,6 +14,7 @@ use crate::style::Layout;
 use crate::{Error, Result};
 
 mod animation;
+pub mod benchmark;
 mod check;
 mod farm;
 mod frames;

@@ -18,4 +18,5 @@ pub use layout::{Canvas, cloud_panel, curves_panel};
 pub use tonemap::{tone_map, white_point};
 pub use view::ViewWindow;
 
+pub mod chart;
 pub mod mesh;
