@@ -181,7 +181,7 @@ fn a_warning_over_frames_is_printed_once_with_its_range_and_is_an_object_in_json
     let lines: Vec<&str> = out.lines().filter(|l| l.contains("warning:")).collect();
     assert_eq!(lines.len(), 1, "{out}");
     assert!(
-        lines[0].contains("(t = 0.000 .. 1.000 s, 5 frames)"),
+        lines[0].contains("from t = 0.000 s to 1.000 s (5 frames)"),
         "{out}"
     );
 

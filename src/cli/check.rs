@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use serde_json::{Value, json};
 
-use super::warnings::{Repeated, WarningLog};
 use nimbus::pipeline::Summary;
 use nimbus::render::human_bytes;
 
@@ -34,43 +33,16 @@ pub(crate) fn run(args: CheckArgs) -> anyhow::Result<()> {
             return Err(err.into());
         }
     };
-    let log = WarningLog::default();
-    for w in &s.warnings {
-        log.add(w);
-    }
-    let warnings = log.all();
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary_json(&s, &warnings)?)?
-        );
+        let mut v = serde_json::to_value(&s)?;
+        if let Some(obj) = v.as_object_mut() {
+            obj.insert("ok".into(), true.into());
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        print_summary(&s, &warnings);
+        print_summary(&s);
     }
     Ok(())
-}
-
-/// `{"ok": true}` and the summary's fields, warnings as objects.
-fn summary_json(s: &Summary, warnings: &[Repeated]) -> anyhow::Result<Value> {
-    let mut v = serde_json::to_value(s)?;
-    if let Some(obj) = v.as_object_mut() {
-        obj.insert("ok".into(), true.into());
-        let ws: Vec<Value> = warnings.iter().map(warning_json).collect();
-        obj.insert("warnings".into(), ws.into());
-    }
-    Ok(v)
-}
-
-/// A warning as `{kind, message, curve, from_time, to_time, frames}`.
-pub(crate) fn warning_json(w: &Repeated) -> Value {
-    json!({
-        "kind": w.kind(),
-        "message": w.message,
-        "curve": w.curve,
-        "from_time": w.from_time,
-        "to_time": w.to_time,
-        "frames": w.frames,
-    })
 }
 
 /// One error as a diagnostic object: where it points (for scene errors) and the hint.
@@ -110,7 +82,7 @@ fn plural(n: usize, word: &str) -> String {
     format!("{n} {word}{}", if n == 1 { "" } else { "s" })
 }
 
-fn print_summary(s: &Summary, warnings: &[Repeated]) {
+fn print_summary(s: &Summary) {
     println!("{}: ok", s.path);
     if s.curves > 0 {
         let curves: Vec<String> = s
@@ -146,7 +118,7 @@ fn print_summary(s: &Summary, warnings: &[Repeated]) {
             println!("    {} ({} on {})", j.tag, j.method, j.mesh);
         }
     }
-    for w in warnings {
-        println!("  {}", w.line());
+    for w in &s.warnings {
+        println!("  warning: {}", w.message);
     }
 }

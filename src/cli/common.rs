@@ -1,14 +1,13 @@
 //! What several subcommands share: the rendering flags, their parsers and the progress bar.
 
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::verbosity;
-use super::warnings::WarningLog;
-use nimbus::output::PngCompression;
-use nimbus::pipeline::{Overrides, Reporter};
+use nimbus::pipeline::{Overrides, Reporter, Warning, WarningLog};
 use nimbus::render::{FrameStats, Progress};
 
 /// Rendering flags shared by `render` and `watch`; they override the scene's values.
@@ -45,14 +44,6 @@ impl CommonArgs {
             max_memory: self.max_memory,
             layout: None,
         }
-    }
-}
-
-pub(crate) fn parse_compression(s: &str) -> Result<PngCompression, String> {
-    match s {
-        "fast" => Ok(PngCompression::Fast),
-        "small" => Ok(PngCompression::Small),
-        _ => Err(format!("expected `fast` or `small`, got `{s}`")),
     }
 }
 
@@ -122,13 +113,13 @@ pub(crate) fn parse_bytes(s: &str) -> Result<u64, String> {
 }
 
 /// A progress bar over points with frames done / total and an ETA, hidden with `--quiet`, when
-/// stderr is not a terminal or when CI is set; warnings are collected and printed once each,
-/// with their time range, when the bar finishes.
+/// stderr is not a terminal or when CI is set; warnings are collected and printed when it
+/// finishes, once per (kind, curve) with their time range.
 pub(crate) struct Bar {
     bar: ProgressBar,
     frames_total: u64,
     frames_done: AtomicU64,
-    warnings: WarningLog,
+    warned: Mutex<WarningLog>,
     interrupted: &'static AtomicBool,
 }
 
@@ -156,18 +147,20 @@ impl Bar {
             bar,
             frames_total: frames,
             frames_done: AtomicU64::new(0),
-            warnings: WarningLog::default(),
+            warned: Mutex::new(WarningLog::default()),
             interrupted,
         }
     }
 
-    /// Clears the bar and prints the warnings collected.
+    /// Clears the bar and prints the warnings, each (kind, curve) once with its time range.
     pub(crate) fn finish(&self) {
         self.bar.finish_and_clear();
-        if verbosity::status_on() {
-            for w in self.warnings.all() {
-                eprintln!("{}", w.line());
-            }
+        if !verbosity::status_on() {
+            return;
+        }
+        let log = self.warned.lock().unwrap_or_else(|p| p.into_inner());
+        for line in log.lines() {
+            eprintln!("warning: {line}");
         }
     }
 }
@@ -182,8 +175,9 @@ impl Progress for Bar {
 }
 
 impl Reporter for Bar {
-    fn warn(&self, message: &str) {
-        self.warnings.add(message);
+    fn warn(&self, warning: &Warning) {
+        let mut log = self.warned.lock().unwrap_or_else(|p| p.into_inner());
+        log.add(warning);
     }
     fn frame_done(&self, index: usize, path: &std::path::Path, stats: &FrameStats) {
         let done = self.frames_done.fetch_add(1, Ordering::Relaxed) + 1;

@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use anyhow::Context;
 use clap::Args;
 
-use super::common::{Bar, CommonArgs, check_time, parse_compression};
+use super::common::{Bar, CommonArgs, check_time};
 use super::verbosity::{detail, status};
 use nimbus::output::PngCompression;
 use nimbus::pipeline::{
@@ -34,7 +34,7 @@ pub(crate) struct RenderArgs {
     #[arg(long)]
     frames: Option<String>,
     /// PNG compression: `fast` (quick, large) or `small` (slower, about half the size).
-    #[arg(long, default_value = "small", value_parser = parse_compression)]
+    #[arg(long, default_value = "small")]
     compression: PngCompression,
     /// Also write `<scene-stem>.gif`, looping at the scene's frame rate.
     #[arg(long)]
@@ -64,7 +64,7 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     if let Some(rows) = args.storyboard {
         return storyboard(&args, &scene, rows, interrupted);
     }
-    if scene.curves.is_empty() {
+    if scene.curves().is_empty() {
         // Segmentation jobs alone: no cloud frames to render.
         return run_scene_jobs(&scene, &args.output);
     }
@@ -130,12 +130,12 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         let frames: Vec<PathBuf> = indices
             .map(|i| nimbus::output::frame_path(&args.output, &stem, i))
             .collect();
-        nimbus::output::encode_video(&frames, scene.fps, video)?;
+        nimbus::output::encode_video(&frames, scene.fps(), video)?;
         status!(
             "wrote {} ({} frames at {} fps)",
             video.display(),
             frames.len(),
-            scene.fps
+            scene.fps()
         );
     }
     detail!(
@@ -155,7 +155,7 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
 
 /// Runs the scene's segmentation jobs and prints one result line each.
 fn run_scene_jobs(scene: &nimbus::scene::Scene, output: &std::path::Path) -> anyhow::Result<()> {
-    for job in nimbus::pipeline::run_jobs(scene, output)? {
+    for job in nimbus::pipeline::run_jobs(scene.jobs(), output)? {
         let dir = job.outputs[0].parent().unwrap_or(output).display();
         let n = job.outputs.len();
         println!(

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use super::verbosity::status;
-use nimbus::pipeline::run_specs_with_views;
+use nimbus::pipeline::run_jobs_with_views;
 use nimbus::render::mesh::View;
 use nimbus::scene::{Finite, JobSpec, MethodName, SegmentCount};
 use nimbus::segment::Distance;
@@ -83,7 +83,8 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         centre: args.centre,
         ..JobSpec::new(args.mesh.clone(), args.method)
     };
-    let reports = run_specs_with_views(&[spec], Path::new(""), &args.output, &args.views)?;
+    let job = spec.resolve(Path::new("")).map_err(nimbus::Error::from)?;
+    let reports = run_jobs_with_views(&[job], &args.output, &args.views)?;
     // A closed pipe (`| head`) is not an error worth a panic.
     let mut out = std::io::stdout().lock();
     for r in reports {

@@ -73,7 +73,7 @@ fn parse_view_size(s: &str) -> Result<(u32, u32), String> {
 fn parse_colour(s: &str) -> Result<Rgb, String> {
     Rgb::parse(s).ok_or_else(|| {
         let names = nimbus::style::CSS_COLOURS.iter().map(|(n, _)| *n);
-        let hint = nimbus::scene::suggest(s, names).map_or(String::new(), |h| format!("; {h}"));
+        let hint = nimbus::names::suggest(s, names).map_or(String::new(), |h| format!("; {h}"));
         format!("expected #rrggbb, #rgb or a CSS colour name such as `white`, got `{s}`{hint}")
     })
 }
@@ -99,6 +99,9 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
             ))
             .into());
         }
+    }
+    if args.highlight.is_some() && args.labels.is_none() {
+        return Err(usage("--highlight needs a segmentation (--labels)".into()).into());
     }
     let file = load_mesh(&args.mesh).map_err(nimbus::Error::from)?;
     let topology = Topology::new(&file.mesh);

@@ -3,7 +3,9 @@
 use serde::Serialize;
 
 use super::frames::frame_ifs;
+use super::warnings::{WarningEntry, WarningLog};
 use crate::Result;
+use crate::render::histogram_memory;
 use crate::scene::Scene;
 
 /// A validated scene's vital numbers.
@@ -31,11 +33,11 @@ pub struct Summary {
     pub points_per_frame: u64,
     /// Points over the whole animation (the work estimate).
     pub total_points: u64,
-    /// Histogram memory per frame at the machine's thread count, in bytes.
+    /// Histogram memory per frame at the machine's thread count, in bytes (0 without curves).
     pub histogram_memory: u64,
-    /// Warnings as reported for every frame, in frame order (clamped u, least-squares maps);
-    /// the same warning appears once per frame it applies to.
-    pub warnings: Vec<String>,
+    /// Warnings over every frame (clamped u, least-squares maps), one per kind and curve with
+    /// the time range it covers.
+    pub warnings: Vec<WarningEntry>,
     /// The segmentation jobs.
     pub jobs: Vec<JobSummary>,
 }
@@ -67,26 +69,31 @@ pub struct CurveSummary {
 /// # Errors
 /// The first frame whose IFS cannot be built or diverges, naming its time and curves.
 pub fn summarize(scene: &Scene) -> Result<Summary> {
-    let mut warnings: Vec<String> = Vec::new();
-    if !scene.curves.is_empty() {
+    let mut warnings = WarningLog::default();
+    if !scene.curves().is_empty() {
         for i in 0..scene.frame_count() {
-            warnings.extend(frame_ifs(scene, i)?.2);
+            for w in frame_ifs(scene, i)?.warnings {
+                warnings.add(&w);
+            }
         }
     }
     let frames = scene.frame_count();
-    let c = &scene.canvas;
-    let ss = u64::from(c.supersample);
-    let threads = super::default_threads() as u64;
-    let px = u64::from(c.width) * u64::from(c.height) * ss * ss;
+    let c = &scene.canvas();
+    // The figure the memory budget checks: the cloud panel only, at this machine's threads.
+    let histogram_memory = if scene.curves().is_empty() {
+        0
+    } else {
+        histogram_memory(&super::frame_settings(scene, &super::Overrides::default())?)
+    };
     Ok(Summary {
-        path: scene.path.display().to_string(),
+        path: scene.path().display().to_string(),
         frames,
-        duration: scene.duration,
-        fps: scene.fps,
-        curves: scene.curves.len(),
-        maps: 2 * scene.curves.len(),
+        duration: scene.duration(),
+        fps: scene.fps(),
+        curves: scene.curves().len(),
+        maps: 2 * scene.curves().len(),
         curve_details: scene
-            .curves
+            .curves()
             .iter()
             .map(|c| CurveSummary {
                 name: c.name.clone(),
@@ -96,17 +103,17 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
             .collect(),
         size: [c.width, c.height],
         supersample: c.supersample,
-        points_per_frame: scene.render.points,
-        total_points: scene.render.points.saturating_mul(frames as u64),
-        histogram_memory: px * 4 * (threads + 1),
-        warnings,
+        points_per_frame: scene.render().points,
+        total_points: scene.render().points.saturating_mul(frames as u64),
+        histogram_memory,
+        warnings: warnings.entries(),
         jobs: scene
-            .jobs
+            .jobs()
             .iter()
             .map(|j| JobSummary {
-                tag: j.tag(),
-                mesh: j.mesh.clone(),
-                method: j.method.as_str().to_string(),
+                tag: j.spec().tag(),
+                mesh: j.spec().mesh.clone(),
+                method: j.spec().method.as_str().to_string(),
             })
             .collect(),
     })

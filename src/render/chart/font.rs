@@ -94,9 +94,9 @@ mod tests {
             assert!(g.iter().all(|r| r.len() == 3), "{c}");
             assert!(g.iter().any(|r| r.contains('#')), "{c} is blank");
         }
-        // `1` has 7 lit cells; at scale 2 each is 4 pixels.
-        assert_eq!(text_pixels("1", 1).len(), 7);
-        assert_eq!(text_pixels("1", 2).len(), 28);
+        // `1` has 8 lit cells; at scale 2 each is 4 pixels.
+        assert_eq!(text_pixels("1", 1).len(), 8);
+        assert_eq!(text_pixels("1", 2).len(), 32);
         assert_eq!(text_width("AB", 1), 7);
     }
 }

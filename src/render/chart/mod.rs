@@ -183,7 +183,8 @@ mod tests {
         let h = run_in_row(&img, mid(0, true), BASELINE_COLOUR);
         // Ticks every 0.1 up to 0.5: 0.4 fills 4/5 of the plot, 0.2 half of that.
         assert_eq!(tick_step(0.44), 0.1);
-        assert_eq!(b, (0.4 / 0.5 * f64::from(PLOT_WIDTH)).round() as usize);
+        // (The axis line covers each bar's first pixel.)
+        assert_eq!(b + 1, (0.4 / 0.5 * f64::from(PLOT_WIDTH)).round() as usize);
         assert!((a as f64 * 2.0 - b as f64).abs() <= 2.0, "{a} {b}");
         assert!((h as f64 * 2.0 - a as f64).abs() <= 2.0, "{h} {a}");
         assert_eq!(run_in_row(&img, mid(1, true), BASELINE_COLOUR), 0);
