@@ -294,3 +294,141 @@ fn frames_carry_their_recipe_and_assemble_takes_the_fps_from_the_manifest() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--fps"), "{}", stderr(&o));
 }
+
+#[test]
+fn choice_flags_list_their_values_and_suggest_the_nearest() {
+    let o = run(&["segment", "--help"]);
+    let help = stdout(&o);
+    for listed in [
+        "[possible values: bottom-up, top-down, watershed, lloyd]",
+        "geometric, geodesic, angular]",
+        "normal, plane-fit]",
+    ] {
+        assert!(help.contains(listed), "{listed}: {help}");
+    }
+    let o = run(&["render", "--help"]);
+    assert!(stdout(&o).contains("[possible values: fast, small]"));
+    let o = run(&[
+        "segment",
+        "synthetic:molar",
+        "--method",
+        "watershd",
+        "-o",
+        "x",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("a similar value exists: 'watershed'"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["view", "m.ply", "-o", "x.png", "--up", "-w"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("possible values: x, y, z, -x, -y, -z"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn out_of_range_time_and_storyboard_rows_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = root().join("scenes/stratus.ron");
+    let out = dir.path().join("o");
+    let s = scene.to_str().unwrap();
+    let o = run(&["render", s, "-o", out.to_str().unwrap(), "--time", "9"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--time 9 is past the end of the animation: it lasts 4 s"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&[
+        "render",
+        s,
+        "-o",
+        out.to_str().unwrap(),
+        "--storyboard",
+        "98",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("the animation has 97 frames"),
+        "{}",
+        stderr(&o)
+    );
+    let curve = r#"(name: "c", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),"#;
+    let still = write(dir.path(), "still.ron", &ron_scene("", curve));
+    let o = run(&[
+        "render",
+        still.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--storyboard",
+        "4",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("the scene is a still (1 frame)"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists(), "nothing written");
+    // The last frame's time itself is in range.
+    render_ok(&still, &out, "16x8", "2e3", &["--time", "0"]);
+}
+
+#[test]
+fn scene_messages_use_the_scene_words_and_point_where_they_should() {
+    let dir = tempfile::tempdir().unwrap();
+    let curve = r#"(name: "c", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),"#;
+    let text = ron_scene("", curve).replace("seed: 3)", "seed: 3, exposur: 1)");
+    let p = write(dir.path(), "f.ron", &text);
+    let err = stderr(&run(&["check", p.to_str().unwrap()]));
+    assert!(err.contains("unknown field `exposur` in `render`"), "{err}");
+    assert!(!err.contains("Raw"), "{err}");
+
+    let toml = "[timeline]\nfps = \"8\"\n";
+    let p = write(dir.path(), "n.toml", toml);
+    let err = stderr(&run(&["check", p.to_str().unwrap()]));
+    assert!(
+        err.contains("n.toml:2:7: expected a number, got the string \"8\""),
+        "{err}"
+    );
+
+    let p = write(dir.path(), "b.toml", "fps = 1\n[timeline\nfps = 8\n");
+    let err = stderr(&run(&["check", p.to_str().unwrap()]));
+    assert!(err.contains("b.toml:2:1: unclosed table"), "{err}");
+
+    let curves = r#"(name: "wide", keyframes: [(time: 0, p0: (0, 0), p1: (3, 1), p2: (1, 0))]),
+        (name: "tall", keyframes: [(time: 0, p0: (0, 0), p1: (1, 3), p2: (0, 1))]),"#;
+    let text = ron_scene("", curves);
+    let p = write(dir.path(), "div.ron", &text);
+    let line = text.lines().position(|l| l.contains("\"wide\"")).unwrap() + 1;
+    let col = text
+        .lines()
+        .nth(line - 1)
+        .unwrap()
+        .find("\"wide\"")
+        .unwrap()
+        + 1;
+    for cmd in ["check", "render"] {
+        let mut args = vec![cmd, p.to_str().unwrap()];
+        let out = dir.path().join("o");
+        if cmd == "render" {
+            args.extend(["-o", out.to_str().unwrap()]);
+        }
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2));
+        let err = stderr(&o);
+        assert!(
+            err.starts_with(&format!("error: {}:{line}:{col}: ", p.display())),
+            "{err}"
+        );
+        assert!(
+            err.contains("diverges") && err.contains("the curves blamed: 'wide', 'tall'"),
+            "{err}"
+        );
+    }
+}

@@ -47,6 +47,19 @@ impl CommonArgs {
     }
 }
 
+/// A parser for a choice by name (the library's `named_enum!` types): `--help` lists the names
+/// and a typo gets clap's "a similar value exists".
+pub(crate) fn choice<T, E>(
+    names: &'static [&'static str],
+) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: std::str::FromStr<Err = E> + Clone + Send + Sync + 'static,
+    E: Into<Box<dyn std::error::Error + Send + Sync>>,
+{
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
+}
+
 pub(crate) fn parse_count(s: &str) -> Result<u64, String> {
     let s = s.replace('_', "");
     if let Ok(n) = s.parse::<u64>() {

@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use anyhow::Context;
 use clap::Args;
 
-use super::common::{Bar, CommonArgs, check_time};
+use super::common::{Bar, CommonArgs, check_time, choice};
 use super::verbosity::{detail, status};
 use nimbus::output::PngCompression;
 use nimbus::pipeline::{
@@ -34,7 +34,7 @@ pub(crate) struct RenderArgs {
     #[arg(long)]
     frames: Option<String>,
     /// PNG compression: `fast` (quick, large) or `small` (slower, about half the size).
-    #[arg(long, default_value = "small")]
+    #[arg(long, default_value = "small", value_parser = choice::<PngCompression, _>(PngCompression::NAMES))]
     compression: PngCompression,
     /// Also write `<scene-stem>.gif`, looping at the scene's frame rate.
     #[arg(long)]
@@ -73,6 +73,18 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         FrameSelection::single(n)
     } else if let Some(t) = args.time {
         check_time(t)?;
+        // Past the end is out of range, like `--frame` past the last frame (half a frame of
+        // slack: the nearest frame is then the last).
+        let end = scene.duration() + 0.5 / scene.fps();
+        if t > end {
+            return Err(nimbus::Error::Usage(format!(
+                "--time {t} is past the end of the animation: it lasts {} s ({} frames at {} fps)",
+                scene.duration(),
+                scene.frame_count(),
+                scene.fps()
+            ))
+            .into());
+        }
         FrameSelection::single(scene.nearest_frame(t))
     } else if let Some(f) = &args.frames {
         FrameSelection::parse(f)?

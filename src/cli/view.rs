@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use super::common::choice;
 use super::verbosity::status;
 use nimbus::mesh::{PlyWriteOptions, Topology, load_mesh, read_seg, write_ply};
 use nimbus::output::{PngCompression, write_png};
@@ -51,7 +52,7 @@ pub(crate) struct ViewArgs {
     #[arg(long, value_name = "S")]
     highlight: Option<u32>,
     /// The up axis (x, y, z, -x, -y, -z); by default z, flipped for caps stored upside down.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = choice::<UpAxis, _>(UP_AXES))]
     up: Option<UpAxis>,
     /// With a .ply output: give each face its own vertices and store colours per vertex.
     #[arg(long)]
@@ -60,6 +61,9 @@ pub(crate) struct ViewArgs {
     #[arg(long, default_value_t = 2)]
     supersample: u32,
 }
+
+/// The names `--up` takes.
+const UP_AXES: &[&str] = &["x", "y", "z", "-x", "-y", "-z"];
 
 /// The largest side of a mesh picture.
 const MAX_VIEW_SIDE: u32 = 8192;

@@ -72,7 +72,8 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
     let mut warnings = WarningLog::default();
     if !scene.curves().is_empty() {
         for i in 0..scene.frame_count() {
-            for w in frame_ifs(scene, i)?.warnings {
+            let geometry = frame_ifs(scene, i).map_err(|e| super::locate_divergence(scene, e))?;
+            for w in geometry.warnings {
                 warnings.add(&w);
             }
         }

@@ -26,7 +26,7 @@ mod warnings;
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
 pub use check::{CurveSummary, JobSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
-pub use frames::{FrameGeometry, curves_at, frame_ifs, resolve_view};
+pub use frames::{FrameGeometry, curves_at, frame_ifs, locate_divergence, resolve_view};
 pub use jobs::{
     DEFAULT_JOB_VIEWS, JobReport, load_job_mesh, run_job, run_job_with_views, run_jobs,
     run_jobs_with_views,
@@ -152,7 +152,8 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         });
     }
     let layout = o.layout.unwrap_or(scene.canvas().layout);
-    let view = resolve_view(scene, width, height, layout)?;
+    let view =
+        resolve_view(scene, width, height, layout).map_err(|e| locate_divergence(scene, e))?;
     Ok(FrameSettings {
         width,
         height,
@@ -201,7 +202,7 @@ pub fn render_scene_frame(
 
 /// [`frame_ifs`], its warnings handed to `reporter`.
 fn reported_frame_ifs(scene: &Scene, i: usize, reporter: &dyn Reporter) -> Result<FrameGeometry> {
-    let g = frame_ifs(scene, i)?;
+    let g = frame_ifs(scene, i).map_err(|e| locate_divergence(scene, e))?;
     for w in &g.warnings {
         reporter.warn(w);
     }

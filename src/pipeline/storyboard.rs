@@ -12,7 +12,7 @@ use crate::{Error, Result, Setting};
 /// Figures 1 and 2. `settings` should have been resolved with the side-by-side layout.
 ///
 /// # Errors
-/// [`Error::Usage`] for zero rows; the errors of [`render_scene_frame`].
+/// [`Error::Option`] for zero rows or more rows than frames; the errors of [`render_scene_frame`].
 pub fn render_storyboard(
     scene: &Scene,
     settings: &FrameSettings,
@@ -26,6 +26,18 @@ pub fn render_storyboard(
         });
     }
     let count = scene.frame_count();
+    // More rows than frames would repeat frames: out of range, like `--frame` past the end.
+    if rows > count {
+        let what = if count == 1 {
+            "the scene is a still (1 frame)".to_string()
+        } else {
+            format!("the animation has {count} frames")
+        };
+        return Err(Error::Option {
+            option: Setting::Storyboard,
+            message: format!("{rows} asks for more rows than there are frames: {what}"),
+        });
+    }
     let mut levels = Vec::new();
     let mut palette = Vec::new();
     for r in 0..rows {

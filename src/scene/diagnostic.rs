@@ -176,8 +176,8 @@ pub fn from_ron(path: &Path, text: Arc<str>, err: &ron::error::SpannedError) -> 
         _ => None,
     };
     let message = match &err.code {
-        ron::Error::Message(m) => strip_hint(m).to_string(),
-        other => other.to_string(),
+        ron::Error::Message(m) => super::plain_words::plain(strip_hint(m)),
+        other => super::plain_words::plain(&other.to_string()),
     };
     SceneError::new(path, text, Some(start..end), message).with_help(help)
 }
@@ -187,7 +187,11 @@ pub fn from_ron(path: &Path, text: Arc<str>, err: &ron::error::SpannedError) -> 
 pub fn from_toml(path: &Path, text: Arc<str>, err: &toml::de::Error) -> SceneError {
     let raw = err.message().trim().to_string();
     let help = unknown_field_hint(&raw).or_else(|| hint_in_message(&raw));
-    SceneError::new(path, text, err.span(), strip_hint(&raw).to_string()).with_help(help)
+    let span = err
+        .span()
+        .map(|s| super::plain_words::unclosed_bracket(&text, &raw, s));
+    let message = super::plain_words::plain(strip_hint(&raw));
+    SceneError::new(path, text, span, message).with_help(help)
 }
 
 fn one_of(expected: &[&str]) -> String {

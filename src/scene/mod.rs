@@ -4,6 +4,7 @@
 
 mod diagnostic;
 pub mod job;
+mod plain_words;
 mod raw;
 mod validate;
 

@@ -1,0 +1,106 @@
+//! serde's and the parsers' messages in the scene's own words: no Rust type names
+//! (`RawRender`, `f64`), and a TOML bracket left open pointed at where it opens.
+
+use std::ops::Range;
+
+/// The schema's struct names and the scene words they stand for.
+const SECTIONS: [(&str, &str); 8] = [
+    ("RawScene", "scene"),
+    ("RawCanvas", "canvas"),
+    ("RawView", "view"),
+    ("RawRender", "render"),
+    ("RawTimeline", "timeline"),
+    ("RawCurve", "curve"),
+    ("RawKeyframe", "keyframe"),
+    ("JobSpec", "job"),
+];
+
+/// Rust's primitive types as a scene author says them.
+fn type_words(ty: &str) -> Option<&'static str> {
+    Some(match ty {
+        "f64" | "f32" => "a number",
+        "u8" | "u16" | "u32" | "u64" | "usize" => "a whole number >= 0",
+        "i8" | "i16" | "i32" | "i64" | "isize" => "a whole number",
+        "a sequence" => "a list",
+        "a boolean" | "bool" => "true or false",
+        _ => return None,
+    })
+}
+
+/// `message` without Rust type names.
+pub fn plain(message: &str) -> String {
+    let mut m = message.to_string();
+    if let Some(rest) = m.strip_prefix("Unexpected field named ") {
+        m = format!("unknown field {rest}");
+    }
+    for (raw, word) in SECTIONS {
+        m = m.replace(&format!("`{raw}`"), &format!("`{word}`"));
+        m = m.replace(&format!("struct {raw}"), &format!("a `{word}` section"));
+        m = m.replace(raw, word);
+    }
+    // serde: "invalid type: string \"8\", expected f64" -> "expected a number, got the string \"8\"".
+    if let Some(rest) = m.strip_prefix("invalid type: ")
+        && let Some((found, expected)) = rest.rsplit_once(", expected ")
+    {
+        let expected = type_words(expected.trim()).map_or(expected.trim(), |w| w);
+        let found = found.replacen("string ", "the string ", 1);
+        return format!("expected {expected}, got {found}");
+    }
+    m
+}
+
+/// For an unclosed `[` (TOML reports the end of the line or the next line), the span of the
+/// bracket itself: the last unmatched `[` at or before `span`'s start.
+pub fn unclosed_bracket(text: &str, message: &str, span: Range<usize>) -> Range<usize> {
+    if !message.contains("unclosed") {
+        return span;
+    }
+    let before = &text[..span.start.min(text.len())];
+    let mut depth = 0usize;
+    for (i, c) in before.char_indices().rev() {
+        match c {
+            ']' => depth += 1,
+            '[' if depth == 0 => return i..i + 1,
+            '[' => depth -= 1,
+            _ => {}
+        }
+    }
+    span
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rust_names_become_scene_words() {
+        assert_eq!(
+            plain("Unexpected field named `exposur` in `RawRender`, expected one of `points`"),
+            "unknown field `exposur` in `render`, expected one of `points`"
+        );
+        assert_eq!(
+            plain("invalid type: string \"8\", expected f64"),
+            "expected a number, got the string \"8\""
+        );
+        assert_eq!(
+            plain("invalid type: floating point `1.5`, expected u32"),
+            "expected a whole number >= 0, got floating point `1.5`"
+        );
+        assert_eq!(
+            plain("expected struct RawCurve"),
+            "expected a `curve` section"
+        );
+    }
+
+    #[test]
+    fn an_unclosed_bracket_is_pointed_at() {
+        let text = "[timeline\nfps = 8\n";
+        assert_eq!(
+            unclosed_bracket(text, "unclosed table, expected `]`", 9..10),
+            0..1
+        );
+        let text = "a = [1, [2]\nb = 1\n";
+        assert_eq!(unclosed_bracket(text, "unclosed array", 12..13), 4..5);
+        assert_eq!(unclosed_bracket(text, "other", 12..13), 12..13);
+    }
+}
