@@ -140,7 +140,7 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     if let Some(video) = &args.video {
         let stem = scene.stem();
         let frames: Vec<PathBuf> = indices
-            .map(|i| nimbus::output::frame_path(&args.output, &stem, i))
+            .map(|i| args.output.join(nimbus::output::frame_file_name(&stem, i)))
             .collect();
         nimbus::output::encode_video(&frames, scene.fps(), video)?;
         status!(

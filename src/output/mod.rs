@@ -11,15 +11,8 @@ pub use gif::{GifSequence, gif_delays};
 pub use png::{PngCompression, PngImage, encode_png, encode_png_with_text, write_png};
 pub use video::{VideoFormat, check_ffmpeg, encode_video};
 
-use std::path::{Path, PathBuf};
-
 /// The file name of frame `index` of a scene whose file stem is `stem`: `<stem>_NNNNN.png`,
 /// zero-padded to 5 digits, 0-based.
 pub fn frame_file_name(stem: &str, index: usize) -> String {
     format!("{stem}_{index:05}.png")
-}
-
-/// The path of frame `index` in `dir`.
-pub fn frame_path(dir: &Path, stem: &str, index: usize) -> PathBuf {
-    dir.join(frame_file_name(stem, index))
 }

@@ -28,7 +28,7 @@ fn type_words(ty: &str) -> Option<&'static str> {
 }
 
 /// `message` without Rust type names.
-pub fn plain(message: &str) -> String {
+pub(super) fn plain(message: &str) -> String {
     let mut m = message.to_string();
     if let Some(rest) = m.strip_prefix("Unexpected field named ") {
         m = format!("unknown field {rest}");
@@ -51,7 +51,7 @@ pub fn plain(message: &str) -> String {
 
 /// For an unclosed `[` (TOML reports the end of the line or the next line), the span of the
 /// bracket itself: the last unmatched `[` at or before `span`'s start.
-pub fn unclosed_bracket(text: &str, message: &str, span: Range<usize>) -> Range<usize> {
+pub(super) fn unclosed_bracket(text: &str, message: &str, span: Range<usize>) -> Range<usize> {
     if !message.contains("unclosed") {
         return span;
     }

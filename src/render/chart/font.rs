@@ -53,12 +53,12 @@ fn glyph(c: char) -> [&'static str; 5] {
 }
 
 /// Width of one character cell (glyph and spacing) at scale 1.
-pub const CELL: u32 = 4;
+pub(super) const CELL: u32 = 4;
 /// Height of a line of text at scale 1.
-pub const LINE: u32 = 5;
+pub(super) const LINE: u32 = 5;
 
 /// The lit pixels of `text` at `scale`, relative to its top-left corner.
-pub fn text_pixels(text: &str, scale: u32) -> Vec<(u32, u32)> {
+pub(super) fn text_pixels(text: &str, scale: u32) -> Vec<(u32, u32)> {
     let mut out = Vec::new();
     for (i, c) in text.chars().enumerate() {
         let x0 = i as u32 * CELL * scale;
@@ -79,7 +79,7 @@ pub fn text_pixels(text: &str, scale: u32) -> Vec<(u32, u32)> {
 }
 
 /// The width of `text` at `scale`, in pixels.
-pub fn text_width(text: &str, scale: u32) -> u32 {
+pub(super) fn text_width(text: &str, scale: u32) -> u32 {
     (text.chars().count() as u32 * CELL).saturating_sub(1) * scale
 }
 
