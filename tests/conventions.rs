@@ -273,13 +273,7 @@ fn frames_carry_their_recipe_and_assemble_takes_the_fps_from_the_manifest() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("7 frames at 12 fps"), "{}", stderr(&o));
-    let mut opts = gif::DecodeOptions::new();
-    opts.set_color_output(gif::ColorOutput::Indexed);
-    let mut dec = opts.read_info(std::fs::File::open(&gif).unwrap()).unwrap();
-    let mut total = 0u32;
-    while let Some(f) = dec.read_next_frame().unwrap() {
-        total += u32::from(f.delay);
-    }
+    let total: u32 = gif_delays(&gif).into_iter().map(u32::from).sum();
     // 7 frames at 12 fps: 7/12 s, about 58 hundredths.
     assert!((57..=59).contains(&total), "total delay {total}");
 
@@ -317,18 +311,17 @@ fn choice_flags_list_their_values_and_suggest_the_nearest() {
         "x",
     ]);
     assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
     assert!(
-        stderr(&o).contains("a similar value exists: 'watershed'"),
-        "{}",
-        stderr(&o)
+        err.contains("invalid value 'watershd' for '--method <METHOD>'"),
+        "{err}"
     );
+    assert!(err.contains("did you mean `watershed`?"), "{err}");
+    let o = run(&["view", "--help"]);
+    assert!(stdout(&o).contains("[possible values: x, y, z, -x, -y, -z]"));
     let o = run(&["view", "m.ply", "-o", "x.png", "--up", "-w"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("possible values: x, y, z, -x, -y, -z"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(stderr(&o).contains("invalid value '-w'"), "{}", stderr(&o));
 }
 
 #[test]

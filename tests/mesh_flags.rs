@@ -4,17 +4,6 @@
 
 use crate::util::*;
 
-fn small_molar(dir: &std::path::Path) -> String {
-    use nimbus::mesh::{PlyWriteOptions, synthetic, write_ply};
-    let p = dir.join("tooth.ply");
-    let m = synthetic::molar(&synthetic::MolarShape {
-        rings: 12,
-        ..Default::default()
-    });
-    write_ply(&p, &m, &PlyWriteOptions::default()).unwrap();
-    p.display().to_string()
-}
-
 fn json(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
 }
@@ -152,14 +141,7 @@ fn view_background_accepts_css_names_and_the_turntable_its_speed() {
         "2",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let mut opts = gif::DecodeOptions::new();
-    opts.set_color_output(gif::ColorOutput::Indexed);
-    let mut dec = opts.read_info(std::fs::File::open(&gif).unwrap()).unwrap();
-    let mut delays = Vec::new();
-    while let Some(f) = dec.read_next_frame().unwrap() {
-        delays.push(f.delay);
-    }
-    assert_eq!(delays, vec![50; 4], "4 frames over 2 s");
+    assert_eq!(gif_delays(&gif), vec![50; 4], "4 frames over 2 s");
 }
 
 #[test]

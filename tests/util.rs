@@ -78,3 +78,27 @@ pub fn render_ok(scene: &Path, out: &Path, size: &str, points: &str, extra: &[&s
     assert!(r.status.success(), "{args:?}: {}", stderr(&r));
     r
 }
+
+/// Writes a small generated molar (12 rings) to `dir/tooth.ply` and returns its path.
+pub fn small_molar(dir: &Path) -> String {
+    use nimbus::mesh::{PlyWriteOptions, synthetic, write_ply};
+    let p = dir.join("tooth.ply");
+    let m = synthetic::molar(&synthetic::MolarShape {
+        rings: 12,
+        ..Default::default()
+    });
+    write_ply(&p, &m, &PlyWriteOptions::default()).unwrap();
+    p.display().to_string()
+}
+
+/// The frame delays (hundredths of a second) of a GIF.
+pub fn gif_delays(path: &Path) -> Vec<u16> {
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::Indexed);
+    let mut dec = opts.read_info(std::fs::File::open(path).unwrap()).unwrap();
+    let mut delays = Vec::new();
+    while let Some(f) = dec.read_next_frame().unwrap() {
+        delays.push(f.delay);
+    }
+    delays
+}

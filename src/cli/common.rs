@@ -47,17 +47,53 @@ impl CommonArgs {
     }
 }
 
-/// A parser for a choice by name (the library's `named_enum!` types): `--help` lists the names
-/// and a typo gets clap's "a similar value exists".
-pub(crate) fn choice<T, E>(
+/// A parser for a choice by name (the library's `named_enum!` types): `--help` lists the names,
+/// and a typo gets the library's own message and "did you mean" (the one mechanism for every
+/// choice, scene files included).
+pub(crate) fn choice<T>(names: &'static [&'static str]) -> Choice<T> {
+    Choice {
+        names,
+        parsed: std::marker::PhantomData,
+    }
+}
+
+/// See [`choice`].
+#[derive(Clone)]
+pub(crate) struct Choice<T> {
     names: &'static [&'static str],
-) -> impl clap::builder::TypedValueParser<Value = T>
+    parsed: std::marker::PhantomData<fn() -> T>,
+}
+
+impl<T> clap::builder::TypedValueParser for Choice<T>
 where
-    T: std::str::FromStr<Err = E> + Clone + Send + Sync + 'static,
-    E: Into<Box<dyn std::error::Error + Send + Sync>>,
+    T: std::str::FromStr + Clone + Send + Sync + 'static,
+    T::Err: std::fmt::Display,
 {
-    use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
+    type Value = T;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<T, clap::Error> {
+        let text = value.to_string_lossy();
+        text.parse::<T>().map_err(|e| {
+            let flag = arg.map_or_else(String::new, |a| format!(" for '{a}'"));
+            let message = format!("invalid value '{text}'{flag}: {e}\n");
+            clap::Error::raw(clap::error::ErrorKind::InvalidValue, message).with_cmd(cmd)
+        })
+    }
+
+    fn possible_values(
+        &self,
+    ) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        let values = self
+            .names
+            .iter()
+            .map(|n| clap::builder::PossibleValue::new(*n));
+        Some(Box::new(values))
+    }
 }
 
 pub(crate) fn parse_count(s: &str) -> Result<u64, String> {

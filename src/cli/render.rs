@@ -34,7 +34,7 @@ pub(crate) struct RenderArgs {
     #[arg(long)]
     frames: Option<String>,
     /// PNG compression: `fast` (quick, large) or `small` (slower, about half the size).
-    #[arg(long, default_value = "small", value_parser = choice::<PngCompression, _>(PngCompression::NAMES))]
+    #[arg(long, default_value = "small", value_parser = choice::<PngCompression>(PngCompression::NAMES))]
     compression: PngCompression,
     /// Also write `<scene-stem>.gif`, looping at the scene's frame rate.
     #[arg(long)]

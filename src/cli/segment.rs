@@ -20,14 +20,14 @@ pub(crate) struct SegmentArgs {
     /// The mesh file (.ply, .obj, .stl, .off), or `synthetic:molar`.
     mesh: String,
     /// bottom-up, top-down, watershed or lloyd.
-    #[arg(long, value_parser = choice::<MethodName, _>(MethodName::NAMES))]
+    #[arg(long, value_parser = choice::<MethodName>(MethodName::NAMES))]
     method: MethodName,
     /// Number of segments (required by top-down and lloyd; bottom-up without --threshold
     /// defaults to 10).
     #[arg(long)]
     k: Option<usize>,
     /// geometric, geodesic or angular (Katz and Tal's concavity-weighted geodesic; top-down, lloyd).
-    #[arg(long, value_parser = choice::<Distance, _>(Distance::NAMES))]
+    #[arg(long, value_parser = choice::<Distance>(Distance::NAMES))]
     distance: Option<Distance>,
     /// Lloyd refinement rounds N (default 10).
     #[arg(long)]
@@ -39,17 +39,17 @@ pub(crate) struct SegmentArgs {
     #[arg(long)]
     seed: Option<u64>,
     /// Bottom-up score: normal (the paper's) or plane-fit (Garland's).
-    #[arg(long, value_parser = choice::<Score, _>(Score::NAMES))]
+    #[arg(long, value_parser = choice::<Score>(Score::NAMES))]
     score: Option<Score>,
     /// Watershed: rounds of curvature smoothing.
     #[arg(long)]
     smoothing: Option<u32>,
     /// Lloyd initialisation: random, kmeans++ or farthest (the top-down representatives).
-    #[arg(long, value_parser = choice::<Init, _>(Init::NAMES))]
+    #[arg(long, value_parser = choice::<Init>(Init::NAMES))]
     init: Option<Init>,
     /// Lloyd with a graph distance: move centres to the innermost face (inner, default) or
     /// to the face nearest the centroid (snap).
-    #[arg(long, value_parser = choice::<Centre, _>(Centre::NAMES))]
+    #[arg(long, value_parser = choice::<Centre>(Centre::NAMES))]
     centre: Option<Centre>,
     /// Output directory (created if missing).
     #[arg(short, long)]

@@ -52,7 +52,7 @@ pub(crate) struct ViewArgs {
     #[arg(long, value_name = "S")]
     highlight: Option<u32>,
     /// The up axis (x, y, z, -x, -y, -z); by default z, flipped for caps stored upside down.
-    #[arg(long, allow_hyphen_values = true, value_parser = choice::<UpAxis, _>(UP_AXES))]
+    #[arg(long, allow_hyphen_values = true, value_parser = choice::<UpAxis>(UP_AXES))]
     up: Option<UpAxis>,
     /// With a .ply output: give each face its own vertices and store colours per vertex.
     #[arg(long)]

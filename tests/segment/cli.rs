@@ -1,23 +1,11 @@
 //! `nimbus segment`, `nimbus eval` and scene jobs as a user runs them.
 
-use std::path::Path;
+use nimbus::mesh::{PlyWriteOptions, read_seg, shapes, write_ply, write_seg};
 
-use nimbus::mesh::{PlyWriteOptions, read_seg, shapes, synthetic, write_ply, write_seg};
-
-use crate::util::{run, stderr, write};
+use crate::util::{run, small_molar, stderr, write};
 
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
-}
-
-fn small_molar(dir: &Path) -> String {
-    let p = dir.join("tooth.ply");
-    let m = synthetic::molar(&synthetic::MolarShape {
-        rings: 12,
-        ..Default::default()
-    });
-    write_ply(&p, &m, &PlyWriteOptions::default()).unwrap();
-    p.display().to_string()
 }
 
 #[test]
