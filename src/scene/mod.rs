@@ -6,6 +6,7 @@ mod diagnostic;
 pub mod job;
 mod plain_words;
 mod raw;
+mod tracks;
 mod validate;
 
 pub use diagnostic::{SceneError, line_col};
