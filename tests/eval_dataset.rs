@@ -122,3 +122,23 @@ fn the_chart_has_a_bar_per_category_and_the_human_baseline() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn single_mesh_json_counts_its_references() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, _) = benchmark(dir.path());
+    let mesh = data.join("off/1.off");
+    let refs = data.join("seg/1");
+    let (a, b) = (refs.join("1_0.seg"), refs.join("1_1.seg"));
+    let args = [
+        mesh.to_str().unwrap(),
+        a.to_str().unwrap(),
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+    ];
+    let o = run(&[&["eval"][..], &args, &["--json"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["reference_count"], 2);
+    assert!(v["RI"].as_f64().unwrap() > 0.0);
+}
