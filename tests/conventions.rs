@@ -233,6 +233,29 @@ fn a_scene_of_jobs_alone_needs_no_curves() {
             .iter()
             .all(|f| !f.ends_with(".png") || f.contains("lloyd"))
     );
+
+    // watch runs the jobs too, with no preview to render.
+    let watched = dir.path().join("w");
+    let mut child = nimbus()
+        .args([
+            "watch",
+            p.to_str().unwrap(),
+            "-o",
+            watched.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let seg = watched.join("synthetic-molar.lloyd-geometric-k3-n1.seg");
+    let start = std::time::Instant::now();
+    while !seg.is_file() && start.elapsed() < std::time::Duration::from_secs(60) {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(seg.is_file(), "watch did not run the job");
+    assert!(!watched.join("preview.png").exists());
 }
 
 #[test]

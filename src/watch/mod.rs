@@ -220,6 +220,14 @@ fn refresh(
 ) -> Result<String> {
     // The output directory may have been removed since the last render.
     prepare_dir(&opts.out_dir)?;
+    if scene.curves().is_empty() {
+        // Segmentation jobs alone: nothing to preview.
+        let (run, unchanged) = jobs.run_changed(scene, &opts.out_dir, &|| g.stale())?;
+        return Ok(format!(
+            "{cause}: segmentation: {run} job{} re-run, {unchanged} unchanged",
+            if run == 1 { "" } else { "s" }
+        ));
+    }
     let settings = frame_settings(scene, &opts.overrides)?;
     let frame = opts
         .time
