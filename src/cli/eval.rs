@@ -199,13 +199,6 @@ fn write_plot(r: &DatasetEvaluation, metric: Metric, out: &Path) -> anyhow::Resu
         .collect();
     let title = format!("{} per category (lower is better)", metric.title());
     let img = bar_chart(&title, ("predicted", "human"), &rows);
-    nimbus::output::write_png(
-        out,
-        &img.data,
-        img.width,
-        img.height,
-        3,
-        nimbus::output::PngCompression::Small,
-    )?;
+    nimbus::output::write_png(out, &img, nimbus::output::PngCompression::Small)?;
     Ok(())
 }

@@ -3,6 +3,7 @@
 use std::io::Write;
 use std::path::Path;
 
+use crate::pixmap::Image;
 use crate::{Error, Result};
 
 crate::names::named_enum!(
@@ -105,19 +106,20 @@ pub fn encode_png_with_text(
     writer.finish().map_err(|e| fail(e.to_string()))
 }
 
-/// Writes an 8-bit image to `path` atomically.
+/// Writes an image to `path` atomically.
 ///
 /// # Errors
 /// As [`encode_png`] and [`crate::files::write_atomic`].
-pub fn write_png(
-    path: &Path,
-    pixels: &[u8],
-    width: u32,
-    height: u32,
-    channels: usize,
-    compression: PngCompression,
-) -> Result<()> {
+pub fn write_png(path: &Path, image: &Image, compression: PngCompression) -> Result<()> {
     crate::files::write_atomic(path, |w| {
-        encode_png(w, path, pixels, width, height, channels, compression)
+        encode_png(
+            w,
+            path,
+            &image.data,
+            image.width,
+            image.height,
+            image.channels,
+            compression,
+        )
     })
 }
