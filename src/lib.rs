@@ -8,8 +8,9 @@
 //! checks it):
 //!
 //! - L0 leaves: [`error`] (the crate's error type, the one hub that aggregates the stages'
-//!   errors), [`files`] (atomic writes, output directories), [`names`] (choices written by
-//!   name, with "did you mean"), [`rng`] (the seeded random
+//!   errors), [`files`] (atomic writes, output directories, the bounded input reader),
+//!   [`interrupt`] (signals), [`names`] (choices written by name, with "did you mean"), [`rng`]
+//!   (the seeded random
 //!   streams), [`style`] (colours, layout, tone map), [`pixmap`] (the 8-bit image type);
 //! - L1 maths and data: [`timeline`] (keyframes and easing), [`geom`] (quadratic Bézier
 //!   curves, the QBCIFS maps, pooled IFSs and their convergence check), [`mesh`] (triangle
@@ -22,7 +23,7 @@
 //!   diagnostics, segmentation jobs included);
 //! - L5 wiring: [`pipeline`] (a scene's frames, animations, storyboards, render farms,
 //!   `check`'s summary, segmentation jobs, turntables);
-//! - L6 live: [`watch`] (re-render on every save).
+//! - L6 live: [`watch`] (re-render on every save; `watch --serve`'s preview page).
 //!
 //! The binary (`src/main.rs`, `src/cli/`) is a thin command-line front over these modules.
 #![forbid(unsafe_code)]
@@ -31,12 +32,14 @@
 
 pub mod error;
 pub mod files;
+pub mod interrupt;
 pub mod names;
 pub mod pixmap;
 pub mod rng;
 pub mod style;
 
 pub mod geom;
+pub mod measure;
 pub mod mesh;
 pub mod timeline;
 

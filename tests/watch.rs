@@ -10,16 +10,27 @@ use std::time::{Duration, Instant};
 
 use crate::util::*;
 
-/// A running `nimbus watch` with its stderr collected line by line.
-struct Watch {
+/// A running `nimbus watch` with its stdout and stderr collected line by line.
+pub(crate) struct Watch {
     child: Child,
     lines: Arc<Mutex<Vec<String>>>,
     out: PathBuf,
 }
 
 impl Watch {
-    fn start(scene: &Path, out: &Path, extra: &[&str]) -> Watch {
+    pub(crate) fn start(scene: &Path, out: &Path, extra: &[&str]) -> Watch {
+        Watch::start_env(scene, out, extra, &[])
+    }
+
+    /// As [`Watch::start`], with these environment variables set.
+    pub(crate) fn start_env(
+        scene: &Path,
+        out: &Path,
+        extra: &[&str],
+        env: &[(&str, &Path)],
+    ) -> Watch {
         let mut cmd = nimbus();
+        cmd.envs(env.iter().copied());
         cmd.args([
             "watch",
             scene.to_str().unwrap(),
@@ -29,17 +40,21 @@ impl Watch {
         .args(extra);
         let mut child = cmd
             .stderr(Stdio::piped())
-            .stdout(Stdio::null())
+            .stdout(Stdio::piped())
             .spawn()
             .expect("start nimbus watch");
         let lines = Arc::new(Mutex::new(Vec::new()));
-        let sink = lines.clone();
         let stderr = child.stderr.take().unwrap();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-                sink.lock().unwrap().push(line);
-            }
-        });
+        let stdout = child.stdout.take().unwrap();
+        let readers: [Box<dyn std::io::Read + Send>; 2] = [Box::new(stderr), Box::new(stdout)];
+        for pipe in readers {
+            let sink = lines.clone();
+            std::thread::spawn(move || {
+                for line in BufReader::new(pipe).lines().map_while(Result::ok) {
+                    sink.lock().unwrap().push(line);
+                }
+            });
+        }
         Watch {
             child,
             lines,
@@ -57,12 +72,12 @@ impl Watch {
             .count()
     }
 
-    fn log(&self) -> String {
+    pub(crate) fn log(&self) -> String {
         self.lines.lock().unwrap().join("\n")
     }
 
     /// Waits (at most 10 s) until `cond` holds; panics with the log otherwise.
-    fn wait(&self, what: &str, cond: impl Fn(&Watch) -> bool) {
+    pub(crate) fn wait(&self, what: &str, cond: impl Fn(&Watch) -> bool) {
         let start = Instant::now();
         while !cond(self) {
             assert!(
@@ -79,12 +94,12 @@ impl Watch {
         image::open(&p).ok().map(|i| i.into_bytes())
     }
 
-    fn alive(&mut self) -> bool {
+    pub(crate) fn alive(&mut self) -> bool {
         self.child.try_wait().unwrap().is_none()
     }
 
     /// Ctrl-C: the watch must end with exit code 0.
-    fn interrupt(mut self) -> String {
+    pub(crate) fn interrupt(mut self) -> String {
         let pid = self.child.id().to_string();
         let ok = std::process::Command::new("kill")
             .args(["-INT", &pid])
@@ -108,20 +123,30 @@ impl Watch {
     }
 }
 
-fn scene_text(seed: u32, points: u32) -> String {
+/// A test that fails half-way must not leave its watch running.
+impl Drop for Watch {
+    fn drop(&mut self) {
+        if self.child.try_wait().ok().flatten().is_none() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}
+
+pub(crate) fn scene_text(seed: u32, points: u32) -> String {
     format!(
         "Scene(\n    canvas: (size: (64, 32), supersample: 1),\n    render: (points: {points}, seed: {seed}),\n    curves: [\n        (name: \"a\", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),\n        (name: \"b\", keyframes: [(time: 0, p0: (0, 0), p1: (1, -1), p2: (2, 0.5))]),\n    ],\n)\n"
     )
 }
 
 /// Saves like vim or VS Code: a temporary file renamed over the scene.
-fn save_by_rename(path: &Path, text: &str) {
+pub(crate) fn save_by_rename(path: &Path, text: &str) {
     let tmp = path.with_file_name(".scene.ron.swp");
     std::fs::write(&tmp, text).unwrap();
     std::fs::rename(&tmp, path).unwrap();
 }
 
-fn no_temp_files(dir: &Path) {
+pub(crate) fn no_temp_files(dir: &Path) {
     for f in entries(dir) {
         assert!(
             !f.starts_with(".nimbus-"),
@@ -334,6 +359,35 @@ fn a_mesh_named_by_a_job_is_watched_and_jobs_rerun_only_when_their_inputs_change
 }
 
 #[test]
+fn measure_jobs_rerun_when_their_mesh_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = "OFF\n8 12 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
+    let mesh = write(dir.path(), "cube.off", cube);
+    let job = "\n    jobs: [(mesh: \"cube.off\", measure: [\"dne\", \"slope\"])],";
+    let text = |seed: u32| {
+        scene_text(seed, 20_000).replace("\n    curves:", &format!("{job}\n    curves:"))
+    };
+    let scene = write(dir.path(), "measure.ron", &text(1));
+    let out = dir.path().join("out");
+    let w = Watch::start(&scene, &out, &[]);
+    let json = out.join("cube.measure.json");
+    w.wait("the first run of the measure job", |w| {
+        w.log().contains("1 job re-run") && json.is_file()
+    });
+    let first = std::fs::read_to_string(&json).unwrap();
+    assert!(first.contains("\"slope\""), "{first}");
+    save_by_rename(&scene, &text(2));
+    w.wait("the unchanged job", |w| {
+        w.log().contains("0 jobs re-run, 1 unchanged")
+    });
+    std::fs::write(&mesh, cube.replace("1 1 1\n", "1 1 1.5\n")).unwrap();
+    w.wait("the measures of the changed mesh", |_| {
+        std::fs::read_to_string(&json).is_ok_and(|t| t != first)
+    });
+    w.interrupt();
+}
+
+#[test]
 fn the_polling_watcher_sees_saves_too() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write(dir.path(), "poll.ron", &scene_text(1, 20_000));
@@ -351,5 +405,30 @@ fn the_polling_watcher_sees_saves_too() {
     w.wait("a polled in-place save", |w| {
         w.renders() >= 3 && w.preview().is_some_and(|p| p != second)
     });
+    w.interrupt();
+}
+
+// Issue 12 item 8: a scene that is briefly a FIFO is refused (without blocking the watch), and
+// the watch renders again once it is a file.
+#[cfg(unix)]
+#[test]
+fn a_scene_that_is_briefly_a_fifo_does_not_stop_the_watch() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "scene.ron", &scene_text(1, 20_000));
+    let mut w = Watch::start(&scene, &dir.path().join("out"), &[]);
+    w.wait("the first preview", |w| w.renders() >= 1);
+    std::fs::remove_file(&scene).unwrap();
+    let made = std::process::Command::new("mkfifo")
+        .arg(&scene)
+        .status()
+        .is_ok_and(|s| s.success());
+    if !made {
+        eprintln!("skipped: mkfifo is not available");
+        return;
+    }
+    w.wait("the refusal", |w| w.log().contains("not a regular file"));
+    assert!(w.alive());
+    save_by_rename(&scene, &scene_text(2, 20_000));
+    w.wait("a preview after the FIFO", |w| w.renders() >= 2);
     w.interrupt();
 }

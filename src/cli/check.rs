@@ -34,11 +34,7 @@ pub(crate) fn run(args: CheckArgs) -> anyhow::Result<()> {
         }
     };
     if args.json {
-        let mut v = serde_json::to_value(&s)?;
-        if let Some(obj) = v.as_object_mut() {
-            obj.insert("ok".into(), true.into());
-        }
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        println!("{}", serde_json::to_string_pretty(&s.to_check_json())?);
     } else {
         print_summary(&s);
     }

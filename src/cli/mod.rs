@@ -12,6 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::{CommandFactory, Parser, Subcommand};
 
 mod info;
+mod measure;
 mod segment;
 pub(crate) mod verbosity;
 mod view;
@@ -52,6 +53,8 @@ enum Command {
     Segment(segment::SegmentArgs),
     /// Score a segmentation against references with the Princeton benchmark's metrics.
     Eval(eval::EvalArgs),
+    /// Dental topography measures as molaR computes them (DNE, RFI, OPC, OPCR, slope, ARC).
+    Measure(measure::MeasureArgs),
     /// Print a shell completion script on stdout (e.g. `nimbus completions bash > nimbus.bash`).
     Completions {
         /// The shell.
@@ -61,21 +64,25 @@ enum Command {
     Man,
 }
 
-/// Set by Ctrl-C; long renders poll it between chunks.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// Whether the running command is a watch, which ends normally (exit 0) on Ctrl-C.
+static WATCHING: AtomicBool = AtomicBool::new(false);
 
 /// Runs the chosen subcommand.
 pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     verbosity::set(cli.quiet, cli.verbose);
     match cli.command {
-        Command::Render(args) => render::run(args, &INTERRUPTED),
+        Command::Render(args) => render::run(args, nimbus::interrupt::flag()),
         Command::Check(args) => check::run(args),
-        Command::Watch(args) => watch::run(args, &INTERRUPTED),
+        Command::Watch(args) => {
+            WATCHING.store(true, Ordering::Relaxed);
+            watch::run(args, nimbus::interrupt::flag())
+        }
         Command::Assemble(args) => assemble::run(args),
         Command::Info(args) => info::run(&args),
         Command::View(args) => view::run(&args),
         Command::Segment(args) => segment::run(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Measure(args) => measure::run(&args),
         Command::Completions { shell } => {
             let mut out = std::io::stdout().lock();
             clap_complete::generate(shell, &mut Cli::command(), "nimbus", &mut out);
@@ -89,9 +96,16 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// Marks the process as interrupted (called from the Ctrl-C handler).
-pub(crate) fn interrupt() {
-    INTERRUPTED.store(true, Ordering::Relaxed);
+/// The exit code of a command a signal ended: 0 for a watch stopped with Ctrl-C, 128 + the
+/// signal otherwise.
+pub(crate) fn interrupted_exit_code() -> u8 {
+    if WATCHING.load(Ordering::Relaxed)
+        && nimbus::interrupt::signal() == Some(nimbus::interrupt::SIGINT)
+    {
+        0
+    } else {
+        nimbus::interrupt::exit_code()
+    }
 }
 
 /// The exit code for an error: the library's own classification when it is a nimbus error,

@@ -61,6 +61,8 @@ pub(crate) struct RenderArgs {
 
 pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow::Result<()> {
     let scene = nimbus::scene::load_scene(&args.scene)?;
+    // A job its mesh cannot satisfy fails now, not after every frame was rendered.
+    nimbus::pipeline::check_jobs(&scene)?;
     if let Some(rows) = args.storyboard {
         return storyboard(&args, &scene, rows, interrupted);
     }
@@ -181,6 +183,9 @@ fn run_scene_jobs(scene: &nimbus::scene::Scene, output: &std::path::Path) -> any
             );
         }
     }
+    for path in nimbus::pipeline::measure::run_measure_jobs(scene.measure_jobs(), output)? {
+        status!("measures: wrote {}", path.display());
+    }
     Ok(())
 }
 
@@ -194,7 +199,11 @@ fn storyboard(
     overrides.layout = Some(Layout::SideBySide);
     let settings = frame_settings(scene, &overrides)?;
     let bar = Bar::new(rows as u64 * settings.points, rows as u64, interrupted);
-    let image = render_storyboard(scene, &settings, rows, &bar);
+    let max_disk = args
+        .common
+        .max_disk
+        .unwrap_or(nimbus::pipeline::DEFAULT_MAX_DISK);
+    let image = render_storyboard(scene, &settings, rows, max_disk, &bar);
     bar.finish();
     let image = image?;
     nimbus::files::prepare_dir(&args.output)?;

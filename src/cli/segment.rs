@@ -1,6 +1,5 @@
 //! `nimbus segment MESH --method M [...] -o DIR`: one segmentation job and its outputs.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
@@ -86,11 +85,9 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
     };
     let job = spec.resolve(Path::new("")).map_err(nimbus::Error::from)?;
     let reports = run_jobs_with_views(&[job], &args.output, &args.views)?;
-    // A closed pipe (`| head`) is not an error worth a panic.
-    let mut out = std::io::stdout().lock();
     for r in reports {
-        let _ = writeln!(
-            out,
+        // The binary's `println!` ends quietly on a closed pipe (`| head`).
+        println!(
             "{}: {} segment{} in {:.1} ms",
             r.tag,
             r.segments,

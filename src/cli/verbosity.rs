@@ -43,6 +43,14 @@ macro_rules! status {
     };
 }
 
+/// A result line on stdout, printed even with `--quiet`: what a script reads (the address
+/// `watch --serve` listens on). The binary's `println!` ends quietly on a closed pipe.
+macro_rules! result {
+    ($($arg:tt)*) => {
+        println!($($arg)*)
+    };
+}
+
 /// A timing or detail line on stderr, only with `--verbose`.
 macro_rules! detail {
     ($($arg:tt)*) => {
@@ -52,4 +60,4 @@ macro_rules! detail {
     };
 }
 
-pub(crate) use {detail, status};
+pub(crate) use {detail, result, status};

@@ -33,6 +33,10 @@ pub struct Manifest {
     /// The scene's frame rate (for `nimbus assemble`); absent in manifests of older versions.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fps: Option<f64>,
+    /// The frames the render was asked for, `start..end` before any shard split: what
+    /// `assemble` needs to tell a complete set of frames from the part of it one shard wrote.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selection: Option<(usize, usize)>,
 }
 
 /// Hex SHA-256 of `bytes`.
@@ -53,35 +57,63 @@ impl Manifest {
 
     /// Reads a manifest; a missing or unreadable one is empty (every frame gets rendered).
     pub fn load(path: &Path) -> Manifest {
-        std::fs::read(path)
+        crate::files::read_input(path, crate::files::MAX_TABLE_BYTES, "manifest")
             .ok()
             .and_then(|b| serde_json::from_slice(&b).ok())
             .unwrap_or(Manifest {
                 version: 1,
                 frames: BTreeMap::new(),
                 fps: None,
+                selection: None,
             })
+    }
+
+    /// The manifests of `stem` in `dir` (the whole run's and each shard's), by file name: the
+    /// whole run's first.
+    fn own_manifests(dir: &Path, stem: &str) -> Vec<(String, Manifest)> {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return Vec::new();
+        };
+        let mut found: Vec<(String, Manifest)> = entries
+            .flatten()
+            .filter_map(|e| {
+                let name = e.file_name().to_string_lossy().into_owned();
+                let rest = name.strip_prefix(stem)?.strip_suffix(".manifest.json")?;
+                let own = rest.is_empty()
+                    || rest.strip_prefix(".shard-").is_some_and(|r| {
+                        r.bytes()
+                            .all(|b| b.is_ascii_digit() || b == b'-' || b.is_ascii_lowercase())
+                    });
+                own.then(|| (name, Manifest::load(&e.path())))
+            })
+            .collect();
+        // "<stem>.manifest.json" sorts before "<stem>.shard-...".
+        found.sort_by(|a, b| a.0.cmp(&b.0));
+        found
     }
 
     /// The frame rate recorded by the manifests of `stem` in `dir` (whole run or shards).
     pub fn recorded_fps(dir: &Path, stem: &str) -> Option<f64> {
-        let whole = Manifest::load(&Manifest::path(dir, stem, None)).fps;
-        whole.or_else(|| {
-            let shard_prefix = format!("{stem}.shard-");
-            std::fs::read_dir(dir)
-                .ok()?
-                .filter_map(|e| e.ok())
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .filter(|n| n.starts_with(&shard_prefix) && n.ends_with(".manifest.json"))
-                .find_map(|n| Manifest::load(&dir.join(n)).fps)
-        })
+        Manifest::own_manifests(dir, stem)
+            .into_iter()
+            .find_map(|(_, m)| m.fps)
+    }
+
+    /// The selections recorded by the manifests of `stem` in `dir` (one per shard), with the
+    /// manifest's file name.
+    pub fn selections(dir: &Path, stem: &str) -> Vec<(String, (usize, usize))> {
+        Manifest::own_manifests(dir, stem)
+            .into_iter()
+            .filter_map(|(name, m)| Some((name, m.selection?)))
+            .collect()
     }
 
     /// Whether `file` in `dir` is complete for `key`.
     pub fn is_complete(&self, dir: &Path, file: &str, key: &str) -> bool {
         self.frames.get(file).is_some_and(|r| {
             r.key == key
-                && std::fs::read(dir.join(file)).is_ok_and(|bytes| sha256_hex(&bytes) == r.sha256)
+                && crate::files::read_input(&dir.join(file), u64::MAX, "frame")
+                    .is_ok_and(|bytes| sha256_hex(&bytes) == r.sha256)
         })
     }
 

@@ -64,14 +64,28 @@ pub struct CurveSummary {
     pub weight: f64,
 }
 
+impl Summary {
+    /// What `nimbus check --json` prints for a valid scene (and the preview server's
+    /// `/scene.json`): the summary with `"ok": true`.
+    pub fn to_check_json(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(self).unwrap_or_default();
+        if let Some(obj) = v.as_object_mut() {
+            obj.insert("ok".into(), true.into());
+        }
+        v
+    }
+}
+
 /// Checks every frame's pooled IFS (building and convergence) and summarises the scene.
 ///
 /// # Errors
 /// The first frame whose IFS cannot be built or diverges, naming its time and curves.
 pub fn summarize(scene: &Scene) -> Result<Summary> {
+    super::check_jobs(scene)?;
     let mut warnings = WarningLog::default();
     if !scene.curves().is_empty() {
         for i in 0..scene.frame_count() {
+            crate::interrupt::check()?;
             let geometry = frame_ifs(scene, i).map_err(|e| super::locate_divergence(scene, e))?;
             for w in geometry.warnings {
                 warnings.add(&w);

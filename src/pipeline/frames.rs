@@ -139,7 +139,9 @@ pub fn locate_divergence(scene: &Scene, err: GeomError) -> crate::Error {
     let GeomError::Divergent { culprits, .. } = source.as_ref() else {
         return err.into();
     };
-    let Ok(text) = std::fs::read_to_string(scene.path()) else {
+    let Ok(text) =
+        crate::files::read_input_text(scene.path(), crate::files::MAX_SCENE_BYTES, "scene")
+    else {
         return err.into();
     };
     let mut names: Vec<&str> = Vec::new();

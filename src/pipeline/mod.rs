@@ -19,6 +19,7 @@ mod check;
 mod farm;
 mod frames;
 mod jobs;
+pub mod measure;
 mod storyboard;
 mod turntable;
 mod warnings;
@@ -28,7 +29,7 @@ pub use check::{CurveSummary, JobSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
 pub use frames::{FrameGeometry, curves_at, frame_ifs, locate_divergence, resolve_view};
 pub use jobs::{
-    DEFAULT_JOB_VIEWS, JobReport, load_job_mesh, run_job, run_job_with_views, run_jobs,
+    DEFAULT_JOB_VIEWS, JobReport, check_jobs, load_job_mesh, run_job, run_job_with_views, run_jobs,
     run_jobs_with_views,
 };
 pub use storyboard::render_storyboard;
@@ -136,21 +137,46 @@ pub fn default_threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
+/// The most worker threads a render uses: the machine's parallelism. More threads than cores
+/// only add per-thread histograms and contention (the pixels never depend on the count).
+pub fn max_threads() -> usize {
+    default_threads()
+}
+
+/// `requested` threads capped at [`max_threads`], with the warning to print when it was cut.
+pub fn cap_threads(requested: usize) -> (usize, Option<String>) {
+    let max = max_threads();
+    if requested > max {
+        (
+            max,
+            Some(format!(
+                "--threads {requested} is more than this machine's {max} cores; using {max}"
+            )),
+        )
+    } else {
+        (requested.max(1), None)
+    }
+}
+
 /// Resolves a scene and overrides into frame settings (the view fitted once for the whole
 /// animation).
 ///
 /// # Errors
 /// [`Error::Geom`] when a sampled frame's IFS diverges while fitting the view.
 pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
+    // The flags pass the checks the scene's own values passed.
+    if let Some((w, h)) = o.size {
+        crate::scene::check_size(w, h).map_err(|message| Error::Option {
+            option: Setting::Size,
+            message,
+        })?;
+    }
+    if let Some(p) = o.points {
+        crate::scene::check_points(p).map_err(|e| Error::Usage(format!("--iterations: {e}")))?;
+    }
     let (width, height) = o
         .size
         .unwrap_or((scene.canvas().width, scene.canvas().height));
-    if width == 0 || height == 0 {
-        return Err(Error::Option {
-            option: Setting::Size,
-            message: format!("{width}x{height} is empty"),
-        });
-    }
     let layout = o.layout.unwrap_or(scene.canvas().layout);
     let view =
         resolve_view(scene, width, height, layout).map_err(|e| locate_divergence(scene, e))?;
@@ -160,7 +186,7 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         supersample: scene.canvas().supersample,
         points: o.points.unwrap_or(scene.render().points),
         seed: o.seed.unwrap_or(scene.render().seed),
-        threads: o.threads.unwrap_or_else(default_threads).max(1),
+        threads: cap_threads(o.threads.unwrap_or_else(default_threads)).0,
         warmup: scene.render().warmup,
         tone: scene.render().tone,
         layout,

@@ -4,6 +4,7 @@
 
 mod diagnostic;
 pub mod job;
+pub mod measure_job;
 mod plain_words;
 mod raw;
 mod tracks;
@@ -14,7 +15,9 @@ pub use job::{
     DEFAULT_BOTTOM_UP_K, Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR,
     SegmentCount,
 };
-pub use raw::{MAX_SIDE, ToneKind};
+pub use measure_job::{JobEntry, MeasureJob, MeasureJobSpec};
+pub use raw::{MAX_SIDE, ToneKind, check_points, check_size};
+pub use validate::job_error;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -122,6 +125,7 @@ pub struct Scene {
     duration: f64,
     curves: Vec<CurveTrack>,
     jobs: Vec<Job>,
+    measure_jobs: Vec<MeasureJob>,
 }
 
 /// A scene's timing: frames per second and duration.
@@ -138,10 +142,11 @@ pub struct Timing {
 /// # Errors
 /// [`Error::Read`] when the file cannot be read, [`Error::Scene`] for anything wrong inside it.
 pub fn load_scene(path: &Path) -> Result<Scene> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::files::read_input_text(path, crate::files::MAX_SCENE_BYTES, "scene")
+        .map_err(|source| Error::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
     Ok(parse_scene(&text, path)?)
 }
 
@@ -150,6 +155,8 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
 /// # Errors
 /// A [`SceneError`] pointing into `text`.
 pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part of the scene.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let shared: Arc<str> = text.into();
     let raw = match Syntax::from_path(path) {
         Some(Syntax::Ron) => ron::Options::default()
@@ -204,6 +211,7 @@ impl Scene {
             duration,
             curves,
             jobs: Vec::new(),
+            measure_jobs: Vec::new(),
         })
     }
 
@@ -245,6 +253,11 @@ impl Scene {
     /// The segmentation jobs, checked.
     pub fn jobs(&self) -> &[Job] {
         &self.jobs
+    }
+
+    /// The measure jobs, checked.
+    pub fn measure_jobs(&self) -> &[MeasureJob] {
+        &self.measure_jobs
     }
 
     /// The scene file's stem, which names its outputs.

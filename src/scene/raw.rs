@@ -7,15 +7,64 @@ use serde::Deserialize;
 use crate::style::{Layout, Rgb};
 use crate::timeline::Ease;
 
+/// Exactly two values, `(a, b)` in RON or `[a, b]` in TOML. A serde tuple reads the first two
+/// elements of a longer TOML array and drops the rest silently; this refuses them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Pair<T>(pub T, pub T);
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Pair<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Two<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for Two<T> {
+            type Value = Pair<T>;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a pair of two values")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Pair<T>, A::Error> {
+                use serde::de::Error;
+                let a = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::invalid_length(0, &self))?;
+                let b = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::invalid_length(1, &self))?;
+                let mut n = 2;
+                while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    n += 1;
+                }
+                if n > 2 {
+                    return Err(A::Error::custom(format!(
+                        "expected 2 values, got {n}: the extra ones would be ignored"
+                    )));
+                }
+                Ok(Pair(a, b))
+            }
+        }
+        d.deserialize_tuple(2, Two(std::marker::PhantomData))
+    }
+}
+
+/// The largest coordinate a scene may use: squares of the coordinates (in the maps and their
+/// products) stay far from overflowing a double.
+pub(super) const MAX_COORDINATE: f64 = 1e12;
+
 /// A finite point: `(x, y)` in RON, `[x, y]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(try_from = "(f64, f64)")]
+#[serde(try_from = "Pair<f64>")]
 pub(super) struct Point(pub DVec2);
 
-impl TryFrom<(f64, f64)> for Point {
+impl TryFrom<Pair<f64>> for Point {
     type Error = String;
-    fn try_from((x, y): (f64, f64)) -> Result<Self, String> {
-        if x.is_finite() && y.is_finite() {
+    fn try_from(Pair(x, y): Pair<f64>) -> Result<Self, String> {
+        if x.is_finite() && y.is_finite() && x.abs().max(y.abs()) > MAX_COORDINATE {
+            Err(format!(
+                "coordinates must be at most {MAX_COORDINATE:e} in size (the maps' products \
+                 would overflow), got ({x:e}, {y:e}); scale the scene down"
+            ))
+        } else if x.is_finite() && y.is_finite() {
             Ok(Point(DVec2::new(x, y)))
         } else {
             Err(format!(
@@ -74,6 +123,10 @@ checked_f64!(
     Positive, |v| v.is_finite() && v > 0.0, "must be a positive finite number"
 );
 checked_f64!(
+    /// A curve's relative weight: a probability ratio far from the limits of a double.
+    Weight, |v| (1e-9..=1e9).contains(&v), "must be a number between 1e-9 and 1e9 (weights are relative)"
+);
+checked_f64!(
     /// A finite number >= 0.
     NonNegative, |v| v.is_finite() && v >= 0.0, "must be a finite number >= 0"
 );
@@ -115,22 +168,42 @@ impl TryFrom<String> for Colour {
 
 /// Output size in pixels, each side 1..=16384: `(w, h)` in RON, `[w, h]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(try_from = "(u32, u32)")]
+#[serde(try_from = "Pair<u32>")]
 pub(super) struct Size(pub u32, pub u32);
 
 /// Largest accepted side of a canvas.
 pub const MAX_SIDE: u32 = 16_384;
 
-impl TryFrom<(u32, u32)> for Size {
+/// The one check of a canvas size, for scene files and `--size` alike.
+///
+/// # Errors
+/// The message when a side is outside `1..=MAX_SIDE`.
+pub fn check_size(w: u32, h: u32) -> Result<(), String> {
+    if (1..=MAX_SIDE).contains(&w) && (1..=MAX_SIDE).contains(&h) {
+        Ok(())
+    } else {
+        Err(format!(
+            "canvas size must be 1..={MAX_SIDE} pixels on each side, got {w}x{h}"
+        ))
+    }
+}
+
+/// The one check of a point count, for `render.points` and `--iterations` alike.
+///
+/// # Errors
+/// The message for zero points.
+pub fn check_points(points: u64) -> Result<(), String> {
+    if points == 0 {
+        Err("points must be at least 1".into())
+    } else {
+        Ok(())
+    }
+}
+
+impl TryFrom<Pair<u32>> for Size {
     type Error = String;
-    fn try_from((w, h): (u32, u32)) -> Result<Self, String> {
-        if (1..=MAX_SIDE).contains(&w) && (1..=MAX_SIDE).contains(&h) {
-            Ok(Size(w, h))
-        } else {
-            Err(format!(
-                "canvas size must be 1..={MAX_SIDE} pixels on each side, got {w}x{h}"
-            ))
-        }
+    fn try_from(Pair(w, h): Pair<u32>) -> Result<Self, String> {
+        check_size(w, h).map(|()| Size(w, h))
     }
 }
 
@@ -169,9 +242,10 @@ pub(super) struct RawScene {
     /// The curves.
     #[serde(default)]
     pub curves: Vec<RawCurve>,
-    /// Mesh segmentation jobs (see [`super::job`]).
+    /// Mesh segmentation jobs (see [`super::job`]) and measure jobs (see
+    /// [`super::measure_job`]).
     #[serde(default)]
-    pub jobs: Vec<super::job::JobSpec>,
+    pub jobs: Vec<super::measure_job::JobEntry>,
 }
 
 /// `canvas`.
@@ -249,7 +323,7 @@ pub(super) struct RawCurve {
     /// Start as a copy of this curve (its state at its first keyframe).
     pub copy: Option<String>,
     /// Relative selection weight of the curve's maps.
-    pub weight: Option<Positive>,
+    pub weight: Option<Weight>,
     /// Keyframes, in increasing time.
     #[serde(default)]
     pub keyframes: Vec<RawKeyframe>,

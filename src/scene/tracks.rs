@@ -23,7 +23,7 @@ struct Partial {
 
 fn partial(
     cx: &Ctx<'_>,
-    name_span: &Option<Range<usize>>,
+    name_span: &dyn Fn() -> Option<Range<usize>>,
     curve: &str,
     i: usize,
     k: &RawKeyframe,
@@ -32,7 +32,7 @@ fn partial(
     if let Some(c) = k.control {
         if points.iter().any(Option::is_some) {
             return Err(cx.err(
-                name_span.clone(),
+                name_span(),
                 format!(
                     "curve '{curve}', keyframe {i}: give `control` or `p0`/`p1`/`p2`, not both"
                 ),
@@ -49,17 +49,20 @@ fn partial(
 }
 
 pub(super) fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError> {
-    let mut seen: HashMap<&str, usize> = HashMap::new();
-    let mut name_spans = Vec::with_capacity(raw.len());
+    // Where curve i's name is written: searched only for an error, so that loading stays
+    // linear in the number of curves.
+    let name_span = |i: usize| {
+        let nth = raw[..i].iter().filter(|r| r.name == raw[i].name).count();
+        cx.value_of("name", &raw[i].name, nth)
+    };
+    let mut seen: HashMap<&str, usize> = HashMap::with_capacity(raw.len());
     for (i, c) in raw.iter().enumerate() {
-        let nth = raw[..i].iter().filter(|r| r.name == c.name).count();
-        let span = cx.value_of("name", &c.name, nth);
         if c.name.trim().is_empty() {
-            return Err(cx.err(span, format!("curve {i} has an empty name")));
+            return Err(cx.err(name_span(i), format!("curve {i} has an empty name")));
         }
         if let Some(&first) = seen.get(c.name.as_str()) {
             return Err(cx.err(
-                span,
+                name_span(i),
                 format!(
                     "curve name '{}' is used twice (curves {first} and {i})",
                     c.name
@@ -67,7 +70,6 @@ pub(super) fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, 
             ));
         }
         seen.insert(&c.name, i);
-        name_spans.push(span);
     }
     for c in raw {
         if let Some(src) = &c.copy {
@@ -81,17 +83,43 @@ pub(super) fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, 
             }
         }
     }
+    // Copy chains are followed with a loop, not recursion: a chain may be as long as the file.
     let mut resolved: Vec<Option<Track>> = vec![None; raw.len()];
-    for i in 0..raw.len() {
-        resolve(
-            cx,
-            raw,
-            &seen,
-            &name_spans,
-            i,
-            &mut resolved,
-            &mut Vec::new(),
-        )?;
+    let mut on_chain = vec![false; raw.len()];
+    for start in 0..raw.len() {
+        let mut chain: Vec<usize> = Vec::new();
+        let mut i = start;
+        while resolved[i].is_none() {
+            if on_chain[i] {
+                let from = chain.iter().position(|&j| j == i).unwrap_or(0);
+                let names: Vec<&str> = chain[from..]
+                    .iter()
+                    .map(|&j| raw[j].name.as_str())
+                    .collect();
+                return Err(cx.err(
+                    name_span(i),
+                    format!(
+                        "curves copy each other in a cycle: {} -> {}",
+                        names.join(" -> "),
+                        raw[i].name
+                    ),
+                ));
+            }
+            on_chain[i] = true;
+            chain.push(i);
+            match &raw[i].copy {
+                Some(src) => i = seen[src.as_str()],
+                None => break,
+            }
+        }
+        for &i in chain.iter().rev() {
+            let copied = raw[i]
+                .copy
+                .as_ref()
+                .and_then(|src| resolved[seen[src.as_str()]].as_ref());
+            resolved[i] = Some(resolve(cx, &raw[i], copied, &|| name_span(i))?);
+            on_chain[i] = false;
+        }
     }
     Ok(raw
         .iter()
@@ -104,38 +132,18 @@ pub(super) fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, 
         .collect())
 }
 
-/// Resolves curve `i`'s track, resolving the curve it copies first (with cycle detection).
+/// The least time between two keyframes of a curve: a spline's tangents divide by it.
+const MIN_KEY_GAP: f64 = 1e-6;
+
+/// Curve `c`'s track, given the track of the curve it copies (already resolved).
 fn resolve(
     cx: &Ctx<'_>,
-    raw: &[RawCurve],
-    index: &HashMap<&str, usize>,
-    spans: &[Option<Range<usize>>],
-    i: usize,
-    done: &mut Vec<Option<Track>>,
-    stack: &mut Vec<usize>,
-) -> Result<(), SceneError> {
-    if done[i].is_some() {
-        return Ok(());
-    }
-    let c = &raw[i];
-    if stack.contains(&i) {
-        let names: Vec<&str> = stack.iter().map(|&j| raw[j].name.as_str()).collect();
-        return Err(cx.err(
-            spans[i].clone(),
-            format!(
-                "curves copy each other in a cycle: {} -> {}",
-                names.join(" -> "),
-                c.name
-            ),
-        ));
-    }
+    c: &RawCurve,
+    copied: Option<&Track>,
+    span: &dyn Fn() -> Option<Range<usize>>,
+) -> Result<Track, SceneError> {
     let mut keys: Vec<Partial> = Vec::new();
-    if let Some(src) = &c.copy {
-        let j = index[src.as_str()];
-        stack.push(i);
-        resolve(cx, raw, index, spans, j, done, stack)?;
-        stack.pop();
-        let src_track = done[j].as_ref().expect("resolved above");
+    if let Some(src_track) = copied {
         let t0 = src_track.times()[0];
         let s = src_track.states()[0];
         keys.push(Partial {
@@ -146,7 +154,7 @@ fn resolve(
         });
     }
     for (k, key) in c.keyframes.iter().enumerate() {
-        let p = partial(cx, &spans[i], &c.name, k, key)?;
+        let p = partial(cx, span, &c.name, k, key)?;
         match keys.last_mut() {
             // A keyframe at the copy's start time overrides the copied state there.
             Some(last) if last.time == p.time && k == 0 && c.copy.is_some() => {
@@ -155,9 +163,20 @@ fn resolve(
                 }
                 last.u = p.u.or(last.u);
             }
+            Some(last) if p.time > last.time && p.time - last.time < MIN_KEY_GAP => {
+                return Err(cx.err(
+                    span(),
+                    format!(
+                        "curve '{}': keyframe {k} at t = {:e} s is only {:e} s after the previous one; keyframes must be at least {MIN_KEY_GAP:e} s apart",
+                        c.name,
+                        p.time,
+                        p.time - last.time
+                    ),
+                ));
+            }
             Some(last) if p.time <= last.time => {
                 return Err(cx.err(
-                    spans[i].clone(),
+                    span(),
                     format!(
                         "curve '{}': keyframe {k} at t = {} s does not come after the previous one at t = {} s; keyframe times must increase",
                         c.name, p.time, last.time
@@ -167,21 +186,20 @@ fn resolve(
             _ => keys.push(p),
         }
     }
-    done[i] = Some(fill_track(cx, &spans[i], &c.name, keys)?);
-    Ok(())
+    fill_track(cx, span, &c.name, keys)
 }
 
 /// The track of resolved keyframes `keys`: the first must give every control point; a property
 /// a later keyframe leaves out holds its previous value.
 fn fill_track(
     cx: &Ctx<'_>,
-    span: &Option<Range<usize>>,
+    span: &dyn Fn() -> Option<Range<usize>>,
     name: &str,
     keys: Vec<Partial>,
 ) -> Result<Track, SceneError> {
     let Some(first) = keys.first() else {
         return Err(cx.err(
-            span.clone(),
+            span(),
             format!("curve '{name}' has no keyframes (and copies no other curve)"),
         ));
     };
@@ -193,7 +211,7 @@ fn fill_track(
         .collect();
     if !missing.is_empty() {
         return Err(cx.err(
-            span.clone(),
+            span(),
             format!(
                 "curve '{name}': its first keyframe must give every control point; missing {}",
                 missing.join(", ")

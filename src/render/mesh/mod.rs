@@ -7,6 +7,7 @@
 //! frame).
 
 mod camera;
+pub mod legend;
 pub mod palette;
 mod raster;
 
@@ -33,6 +34,9 @@ pub struct MeshStyle<'a> {
     /// Override the up axis; by default +z, or −z when the mesh is an open cap whose rim is
     /// above its surface (so "top" shows the side away from the rim).
     pub up: Option<UpAxis>,
+    /// Colours per face (linear RGB in 0..1), overriding the segment colours; with `labels`
+    /// the segment boundary lines are still drawn (e.g. patch outlines on a measure map).
+    pub colors: Option<&'a [[f32; 3]]>,
 }
 
 /// Image settings for [`MeshScene::render`].
@@ -111,16 +115,44 @@ impl MeshScene {
                 (front, back, Some(labels.to_vec()))
             }
         };
+        let (front, back) = match style.colors {
+            None => (front, back),
+            Some(colors) if colors.len() == nf => {
+                let back = colors
+                    .iter()
+                    .map(|c| c.map(|v| 0.25 * v + 0.75 * 0.38))
+                    .collect();
+                (colors.to_vec(), back)
+            }
+            Some(colors) => {
+                return Err(MeshError::Invalid(format!(
+                    "{} face colours for a mesh of {nf} faces",
+                    colors.len()
+                )));
+            }
+        };
+        // Centred and scaled to a unit radius in f64 before the f32 rasterizer sees it: a mesh
+        // in any unit (1e-20 or 1e20) renders the same.
         let bounds = mesh.bounds();
-        let center = bounds.center().as_vec3();
-        let radius = mesh
+        let centre = bounds.center();
+        let scale = mesh
             .positions()
             .iter()
-            .map(|p| (p.as_vec3() - center).length())
-            .fold(0.0f32, f32::max)
-            .max(f32::MIN_POSITIVE);
+            .map(|p| (*p - centre).length())
+            .fold(0.0f64, f64::max);
+        let scale = if scale.is_finite() && scale > 0.0 {
+            scale
+        } else {
+            1.0
+        };
+        let center = glam::Vec3::ZERO;
+        let radius = 1.0f32;
         Ok(MeshScene {
-            positions: mesh.positions().iter().map(|p| p.as_vec3()).collect(),
+            positions: mesh
+                .positions()
+                .iter()
+                .map(|p| ((*p - centre) / scale).as_vec3())
+                .collect(),
             faces: mesh.faces().to_vec(),
             face_normals: face_normals(mesh).iter().map(|n| n.as_vec3()).collect(),
             vertex_normals: vertex_normals(mesh).iter().map(|n| n.as_vec3()).collect(),
