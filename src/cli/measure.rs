@@ -1,6 +1,5 @@
 //! `nimbus measure MESH...`: molaR's dental topography measures, one row per mesh.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -150,14 +149,13 @@ pub(crate) fn run(args: &MeasureArgs) -> anyhow::Result<()> {
         if rows.len() == 1 { "" } else { "es" },
         started.elapsed().as_secs_f64()
     );
-    let mut out = std::io::stdout().lock();
     if args.json {
-        let _ = writeln!(out, "{}", serde_json::to_string_pretty(&rows)?);
+        println!("{}", serde_json::to_string_pretty(&rows)?);
     } else if let Some(csv) = &args.csv {
         nimbus::files::write_file_atomic(csv, to_csv(&rows, &params, &which).as_bytes())?;
         status!("wrote {} ({} rows)", csv.display(), rows.len());
     } else {
-        print_table(&mut out, &rows);
+        print_table(&rows);
     }
     let failed = failed.load(Ordering::Relaxed);
     if failed > 0 {
@@ -206,11 +204,12 @@ fn report_row(bar: &ProgressBar, row: &BatchRow, failed: &AtomicUsize) {
     }
 }
 
-/// A short human-readable summary per mesh.
-fn print_table(out: &mut dyn Write, rows: &[BatchRow]) {
+/// A short human-readable summary per mesh (the binary's `println!`: a closed pipe ends
+/// quietly, a full stdout is exit 1).
+fn print_table(rows: &[BatchRow]) {
     for row in rows {
         let BatchRow::Measured(r) = row else {
-            let _ = writeln!(out, "{}: failed", row.mesh().display());
+            println!("{}: failed", row.mesh().display());
             continue;
         };
         let m = &r.measures;
@@ -236,6 +235,6 @@ fn print_table(out: &mut dyn Write, rows: &[BatchRow]) {
         if let Some(x) = m.arc.as_ref().and_then(|o| o.value()) {
             parts.push(format!("ARC {:.4}", x.mean));
         }
-        let _ = writeln!(out, "{}: {}", r.mesh.display(), parts.join(", "));
+        println!("{}: {}", r.mesh.display(), parts.join(", "));
     }
 }

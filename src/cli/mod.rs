@@ -84,16 +84,24 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Eval(args) => eval::run(&args),
         Command::Measure(args) => measure::run(&args),
         Command::Completions { shell } => {
-            let mut out = std::io::stdout().lock();
-            clap_complete::generate(shell, &mut Cli::command(), "nimbus", &mut out);
+            let mut text = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "nimbus", &mut text);
+            print_text(&text);
             Ok(())
         }
         Command::Man => {
-            let mut out = std::io::stdout().lock();
-            clap_mangen::Man::new(Cli::command()).render(&mut out)?;
+            let mut text = Vec::new();
+            clap_mangen::Man::new(Cli::command()).render(&mut text)?;
+            print_text(&text);
             Ok(())
         }
     }
+}
+
+/// Prints generated text through the binary's `println!`, so `nimbus man | head` ends quietly.
+fn print_text(text: &[u8]) {
+    let text = String::from_utf8_lossy(text);
+    println!("{}", text.strip_suffix('\n').unwrap_or(&text));
 }
 
 /// The exit code of a command a signal ended: 0 for a watch stopped with Ctrl-C, 128 + the
