@@ -129,6 +129,14 @@ impl AtomicFile {
         &self.path
     }
 
+    /// The temporary file's path, for a child process that writes the content itself.
+    pub fn temp_path(&self) -> &Path {
+        self.tmp
+            .as_ref()
+            .expect("an AtomicFile holds its temporary file until commit")
+            .path()
+    }
+
     /// The temporary file to write into.
     pub fn file(&mut self) -> &mut std::fs::File {
         self.tmp

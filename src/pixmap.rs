@@ -37,11 +37,11 @@ pub struct Samples {
 }
 
 impl Samples {
-    /// The samples as PNG bytes in the machine's byte order for 16 bits (what `image`'s
-    /// encoder expects), one byte each for 8 bits.
+    /// The samples as PNG bytes: big-endian for 16 bits (as PNG stores them), one byte each
+    /// for 8 bits.
     pub fn bytes(&self) -> Vec<u8> {
         if self.bits == 16 {
-            self.data.iter().flat_map(|v| v.to_ne_bytes()).collect()
+            self.data.iter().flat_map(|v| v.to_be_bytes()).collect()
         } else {
             self.data.iter().map(|&v| v as u8).collect()
         }

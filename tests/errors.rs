@@ -188,7 +188,8 @@ fn check_reports_the_histogram_memory_the_budget_checks() {
     let o = crate::util::run(&["check", "--json", scene.to_str().unwrap()]);
     assert!(o.status.success());
     let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let reported = summary["histogram_memory"].as_str().unwrap().to_string();
+    // Bytes in JSON; the message says them as the text does.
+    let reported = nimbus::render::human_bytes(summary["histogram_memory"].as_u64().unwrap());
     let dir = tempfile::tempdir().unwrap();
     let o = crate::util::run(&[
         "render",

@@ -259,9 +259,13 @@ fn assemble_detects_a_missing_shard_and_reads_six_digit_frames() {
     for i in [99_998, 99_999, 100_000, 100_001] {
         std::fs::write(six.join(format!("x_{i:05}.png")), &png).unwrap();
     }
-    let r = run(&["assemble", s(&six), "-o", s(&dir.path().join("six.gif"))]);
+    // Hand-copied frames have no manifest to take the frame rate from: --fps gives it.
+    let six_gif = dir.path().join("six.gif");
+    let r = run(&["assemble", s(&six), "-o", s(&six_gif), "--fps", "24"]);
     assert_eq!(code(&r), 0, "{}", stderr(&r));
-    assert!(String::from_utf8_lossy(&r.stdout).contains("(4 frames)"));
+    // "wrote" is a status line: stderr.
+    assert!(stderr(&r).contains("(4 frames"), "{}", stderr(&r));
+    assert_eq!(gif_delays(&six_gif).len(), 4);
 }
 
 /// A flat grid of `n` x `n` quads as an OBJ (2 n^2 triangles), gently curved.

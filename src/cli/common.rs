@@ -1,11 +1,12 @@
 //! What several subcommands share: the rendering flags, their parsers and the progress bar.
 
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use super::verbosity;
 use nimbus::pipeline::{Overrides, Reporter, Warning, WarningLog};
 use nimbus::render::{FrameStats, Progress};
 
@@ -46,6 +47,55 @@ impl CommonArgs {
             max_memory: self.max_memory,
             layout: None,
         }
+    }
+}
+
+/// A parser for a choice by name (the library's `named_enum!` types): `--help` lists the names,
+/// and a typo gets the library's own message and "did you mean" (the one mechanism for every
+/// choice, scene files included).
+pub(crate) fn choice<T>(names: &'static [&'static str]) -> Choice<T> {
+    Choice {
+        names,
+        parsed: std::marker::PhantomData,
+    }
+}
+
+/// See [`choice`].
+#[derive(Clone)]
+pub(crate) struct Choice<T> {
+    names: &'static [&'static str],
+    parsed: std::marker::PhantomData<fn() -> T>,
+}
+
+impl<T> clap::builder::TypedValueParser for Choice<T>
+where
+    T: std::str::FromStr + Clone + Send + Sync + 'static,
+    T::Err: std::fmt::Display,
+{
+    type Value = T;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<T, clap::Error> {
+        let text = value.to_string_lossy();
+        text.parse::<T>().map_err(|e| {
+            let flag = arg.map_or_else(String::new, |a| format!(" for '{a}'"));
+            let message = format!("invalid value '{text}'{flag}: {e}\n");
+            clap::Error::raw(clap::error::ErrorKind::InvalidValue, message).with_cmd(cmd)
+        })
+    }
+
+    fn possible_values(
+        &self,
+    ) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        let values = self
+            .names
+            .iter()
+            .map(|n| clap::builder::PossibleValue::new(*n));
+        Some(Box::new(values))
     }
 }
 
@@ -114,17 +164,26 @@ pub(crate) fn parse_bytes(s: &str) -> Result<u64, String> {
     Ok((v * mult as f64) as u64)
 }
 
-/// A progress bar over points, hidden when stderr is not a terminal or CI is set; warnings are
-/// collected and printed when it finishes, once per (kind, curve) with their time range.
+/// A progress bar over points with frames done / total and an ETA, hidden with `--quiet`, when
+/// stderr is not a terminal or when CI is set; warnings are collected and printed when it
+/// finishes, once per (kind, curve) with their time range.
 pub(crate) struct Bar {
     bar: ProgressBar,
+    frames_total: u64,
+    frames_done: AtomicU64,
     warned: Mutex<WarningLog>,
     interrupted: &'static AtomicBool,
 }
 
+/// The bar's layout: the message has a fixed width (padded or cut), so the bar itself never
+/// changes length as the message changes.
+const BAR_TEMPLATE: &str =
+    "{spinner} [{elapsed_precise}] {wide_bar} {prefix:>13} ETA {eta:<4} {msg:<24!}";
+
 impl Bar {
-    pub(crate) fn new(total_points: u64, interrupted: &'static AtomicBool) -> Bar {
-        let hidden = std::env::var_os("CI").is_some()
+    pub(crate) fn new(total_points: u64, frames: u64, interrupted: &'static AtomicBool) -> Bar {
+        let hidden = !verbosity::status_on()
+            || std::env::var_os("CI").is_some()
             || !std::io::IsTerminal::is_terminal(&std::io::stderr());
         let bar = if hidden {
             ProgressBar::with_draw_target(Some(total_points), ProgressDrawTarget::hidden())
@@ -132,13 +191,14 @@ impl Bar {
             ProgressBar::new(total_points)
         };
         bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar} {percent}% {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            ProgressStyle::with_template(BAR_TEMPLATE)
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
+        bar.set_prefix(format!("0/{frames} frames"));
         Bar {
             bar,
+            frames_total: frames,
+            frames_done: AtomicU64::new(0),
             warned: Mutex::new(WarningLog::default()),
             interrupted,
         }
@@ -147,6 +207,9 @@ impl Bar {
     /// Clears the bar and prints the warnings, each (kind, curve) once with its time range.
     pub(crate) fn finish(&self) {
         self.bar.finish_and_clear();
+        if !verbosity::status_on() {
+            return;
+        }
         let log = self.warned.lock().unwrap_or_else(|p| p.into_inner());
         for line in log.lines() {
             eprintln!("warning: {line}");
@@ -168,10 +231,20 @@ impl Reporter for Bar {
         let mut log = self.warned.lock().unwrap_or_else(|p| p.into_inner());
         log.add(warning);
     }
-    fn frame_done(&self, index: usize, _path: &std::path::Path, stats: &FrameStats) {
-        self.bar.set_message(format!(
-            "frame {index} ({:.0} ms chaos)",
-            stats.chaos.as_secs_f64() * 1e3
-        ));
+    fn frame_done(&self, index: usize, path: &std::path::Path, stats: &FrameStats) {
+        let done = self.frames_done.fetch_add(1, Ordering::Relaxed) + 1;
+        let chaos_ms = stats.chaos.as_secs_f64() * 1e3;
+        self.bar
+            .set_prefix(format!("{done}/{} frames", self.frames_total));
+        self.bar
+            .set_message(format!("frame {index} ({chaos_ms:.0} ms)"));
+        if verbosity::verbose_on() {
+            self.bar.suspend(|| {
+                eprintln!(
+                    "frame {index}: chaos game {chaos_ms:.1} ms -> {}",
+                    path.display()
+                );
+            });
+        }
     }
 }

@@ -1,9 +1,9 @@
 //! `nimbus measure MESH...`: molaR's dental topography measures, one row per mesh.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use super::verbosity::{self, detail, status};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nimbus::measure::{BoundaryDiscard, Fixes, MeasureName, OutlierScope, Params, PatchRule};
@@ -129,27 +129,33 @@ pub(crate) fn run(args: &MeasureArgs) -> anyhow::Result<()> {
             Map::Arc => MapKind::Arc,
         };
         write_map(mesh, kind, out, &params)?;
-        eprintln!("wrote {}", out.display());
+        status!("wrote {}", out.display());
         return Ok(());
     }
     if files.is_empty() {
         return Err(nimbus::Error::Usage("no .ply, .obj, .stl or .off files found".into()).into());
     }
     let bar = progress_bar(files.len());
+    let started = std::time::Instant::now();
     let failed = AtomicUsize::new(0);
     let rows = measure_batch(&files, &params, &which, &|row| {
         report_row(&bar, row, &failed);
         bar.inc(1);
     });
     bar.finish_and_clear();
-    let mut out = std::io::stdout().lock();
+    detail!(
+        "measured {} mesh{} in {:.2} s",
+        rows.len(),
+        if rows.len() == 1 { "" } else { "es" },
+        started.elapsed().as_secs_f64()
+    );
     if args.json {
-        let _ = writeln!(out, "{}", serde_json::to_string_pretty(&rows)?);
+        println!("{}", serde_json::to_string_pretty(&rows)?);
     } else if let Some(csv) = &args.csv {
         nimbus::files::write_file_atomic(csv, to_csv(&rows, &params, &which).as_bytes())?;
-        eprintln!("wrote {} ({} rows)", csv.display(), rows.len());
+        status!("wrote {} ({} rows)", csv.display(), rows.len());
     } else {
-        print_table(&mut out, &rows);
+        print_table(&rows);
     }
     let failed = failed.load(Ordering::Relaxed);
     if failed > 0 {
@@ -165,6 +171,7 @@ pub(crate) fn run(args: &MeasureArgs) -> anyhow::Result<()> {
 /// A bar for batches of more than one mesh, hidden off a terminal and in CI.
 fn progress_bar(n: usize) -> ProgressBar {
     let hidden = n < 2
+        || !verbosity::status_on()
         || std::env::var_os("CI").is_some()
         || !std::io::IsTerminal::is_terminal(&std::io::stderr());
     let bar = if hidden {
@@ -188,20 +195,21 @@ fn report_row(bar: &ProgressBar, row: &BatchRow, failed: &AtomicUsize) {
         }
         BatchRow::Measured(r) => bar.suspend(|| {
             for w in &r.warnings {
-                eprintln!("warning: {}: {w}", r.mesh.display());
+                status!("warning: {}: {w}", r.mesh.display());
             }
             for e in measure_errors(&r.measures) {
-                eprintln!("warning: {}: {e}", r.mesh.display());
+                status!("warning: {}: {e}", r.mesh.display());
             }
         }),
     }
 }
 
-/// A short human-readable summary per mesh.
-fn print_table(out: &mut dyn Write, rows: &[BatchRow]) {
+/// A short human-readable summary per mesh (the binary's `println!`: a closed pipe ends
+/// quietly, a full stdout is exit 1).
+fn print_table(rows: &[BatchRow]) {
     for row in rows {
         let BatchRow::Measured(r) = row else {
-            let _ = writeln!(out, "{}: failed", row.mesh().display());
+            println!("{}: failed", row.mesh().display());
             continue;
         };
         let m = &r.measures;
@@ -227,6 +235,6 @@ fn print_table(out: &mut dyn Write, rows: &[BatchRow]) {
         if let Some(x) = m.arc.as_ref().and_then(|o| o.value()) {
             parts.push(format!("ARC {:.4}", x.mean));
         }
-        let _ = writeln!(out, "{}: {}", r.mesh.display(), parts.join(", "));
+        println!("{}: {}", r.mesh.display(), parts.join(", "));
     }
 }

@@ -9,17 +9,32 @@ mod watch;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 mod info;
 mod measure;
 mod segment;
+pub(crate) mod verbosity;
 mod view;
+
+/// `nimbus --version`: the package version and the git commit it was built from.
+const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (commit ",
+    env!("NIMBUS_GIT_COMMIT"),
+    ")"
+);
 
 /// nimbus: self-affine clouds from quadratic Bézier curves, and mesh segmentation.
 #[derive(Debug, Parser)]
-#[command(name = "nimbus", version, about)]
+#[command(name = "nimbus", version = VERSION, about)]
 pub(crate) struct Cli {
+    /// Print errors only (and the results asked for: JSON, tables).
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Also print timings and per-frame detail.
+    #[arg(short, long, global = true)]
+    verbose: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -40,6 +55,13 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Dental topography measures as molaR computes them (DNE, RFI, OPC, OPCR, slope, ARC).
     Measure(measure::MeasureArgs),
+    /// Print a shell completion script on stdout (e.g. `nimbus completions bash > nimbus.bash`).
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the man page (roff) on stdout (e.g. `nimbus man > nimbus.1`).
+    Man,
 }
 
 /// Whether the running command is a watch, which ends normally (exit 0) on Ctrl-C.
@@ -47,6 +69,7 @@ static WATCHING: AtomicBool = AtomicBool::new(false);
 
 /// Runs the chosen subcommand.
 pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
+    verbosity::set(cli.quiet, cli.verbose);
     match cli.command {
         Command::Render(args) => render::run(args, nimbus::interrupt::flag()),
         Command::Check(args) => check::run(args),
@@ -60,7 +83,25 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Segment(args) => segment::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Measure(args) => measure::run(&args),
+        Command::Completions { shell } => {
+            let mut text = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "nimbus", &mut text);
+            print_text(&text);
+            Ok(())
+        }
+        Command::Man => {
+            let mut text = Vec::new();
+            clap_mangen::Man::new(Cli::command()).render(&mut text)?;
+            print_text(&text);
+            Ok(())
+        }
     }
+}
+
+/// Prints generated text through the binary's `println!`, so `nimbus man | head` ends quietly.
+fn print_text(text: &[u8]) {
+    let text = String::from_utf8_lossy(text);
+    println!("{}", text.strip_suffix('\n').unwrap_or(&text));
 }
 
 /// The exit code of a command a signal ended: 0 for a watch stopped with Ctrl-C, 128 + the

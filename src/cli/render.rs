@@ -6,7 +6,8 @@ use std::sync::atomic::AtomicBool;
 use anyhow::Context;
 use clap::Args;
 
-use super::common::{Bar, CommonArgs, check_time};
+use super::common::{Bar, CommonArgs, check_time, choice};
+use super::verbosity::{detail, status};
 use nimbus::output::PngCompression;
 use nimbus::pipeline::{
     FrameSelection, OutputOptions, frame_settings, render_animation, render_storyboard,
@@ -33,7 +34,7 @@ pub(crate) struct RenderArgs {
     #[arg(long)]
     frames: Option<String>,
     /// PNG compression: `fast` (quick, large) or `small` (slower, about half the size).
-    #[arg(long, default_value = "small")]
+    #[arg(long, default_value = "small", value_parser = choice::<PngCompression>(PngCompression::NAMES))]
     compression: PngCompression,
     /// Also write `<scene-stem>.gif`, looping at the scene's frame rate.
     #[arg(long)]
@@ -46,12 +47,16 @@ pub(crate) struct RenderArgs {
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
     /// Skip the PNG frames (with --gif).
-    #[arg(long, requires = "gif")]
+    #[arg(long, requires = "gif", conflicts_with = "video")]
     no_png: bool,
     /// Dither the GIF's colour frames (Floyd-Steinberg over each frame's 256 colours); grey
     /// frames are exact and never dithered.
     #[arg(long, requires = "gif")]
     dither: bool,
+    /// Also encode the frames into a video, OUT.mp4 (H.264) or OUT.webm (VP9), through
+    /// `ffmpeg` on PATH, at the scene's frame rate.
+    #[arg(long, value_name = "OUT", conflicts_with_all = ["shard", "storyboard"])]
+    video: Option<PathBuf>,
     /// Write `<scene-stem>_storyboard.png` instead: N frames spread over the animation, one
     /// side-by-side row each (the paper's Figures 1 and 2).
     #[arg(long, value_name = "N", conflicts_with_all = ["frame", "time", "frames", "gif"])]
@@ -65,18 +70,39 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     if let Some(rows) = args.storyboard {
         return storyboard(&args, &scene, rows, interrupted);
     }
+    if scene.curves().is_empty() {
+        // Segmentation jobs alone: no cloud frames to render.
+        return run_scene_jobs(&scene, &args.output);
+    }
     let settings = frame_settings(&scene, &args.common.overrides())?;
     let selection = if let Some(n) = args.frame {
         FrameSelection::single(n)
     } else if let Some(t) = args.time {
         check_time(t)?;
+        // Past the end is out of range, like `--frame` past the last frame (half a frame of
+        // slack: the nearest frame is then the last).
+        let end = scene.duration() + 0.5 / scene.fps();
+        if t > end {
+            return Err(nimbus::Error::Usage(format!(
+                "--time {t} is past the end of the animation: it lasts {} s ({} frames at {} fps)",
+                scene.duration(),
+                scene.frame_count(),
+                scene.fps()
+            ))
+            .into());
+        }
         FrameSelection::single(scene.nearest_frame(t))
     } else if let Some(f) = &args.frames {
         FrameSelection::parse(f)?
     } else {
         FrameSelection::All
     };
-    let count = selection.indices(scene.frame_count())?.len() as u64;
+    let indices = selection.indices(scene.frame_count())?;
+    let count = indices.len() as u64;
+    if let Some(video) = &args.video {
+        nimbus::output::VideoFormat::from_path(video)?;
+        nimbus::output::check_ffmpeg()?;
+    }
     let mut out = OutputOptions::new(
         args.output.clone(),
         !args.no_png,
@@ -93,14 +119,14 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     if let Some(d) = args.common.max_disk {
         out.max_disk = d;
     }
-    let bar = Bar::new(count * settings.points, interrupted);
+    let bar = Bar::new(count * settings.points, count, interrupted);
     let report = render_animation(&scene, &settings, selection, &out, &bar)
         .with_context(|| format!("rendering {}", args.scene.display()));
     bar.finish();
     let report = report?;
     match report.frames.as_slice() {
-        [one] => println!("wrote {}", one.display()),
-        [first, .., last] => println!(
+        [one] => status!("wrote {}", one.display()),
+        [first, .., last] => status!(
             "wrote {} frames to {} ({} .. {})",
             report.frames.len(),
             args.output.display(),
@@ -110,15 +136,28 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         [] => {}
     }
     if let Some(gif) = &report.gif {
-        println!("wrote {}", gif.display());
+        status!("wrote {}", gif.display());
     }
     if report.skipped > 0 {
-        println!(
+        status!(
             "skipped {} frames already complete (--resume)",
             report.skipped
         );
     }
-    eprintln!(
+    if let Some(video) = &args.video {
+        let stem = scene.stem();
+        let frames: Vec<PathBuf> = indices
+            .map(|i| args.output.join(nimbus::output::frame_file_name(&stem, i)))
+            .collect();
+        nimbus::output::encode_video(&frames, scene.fps(), video)?;
+        status!(
+            "wrote {} ({} frames at {} fps)",
+            video.display(),
+            frames.len(),
+            scene.fps()
+        );
+    }
+    detail!(
         "{:.2} s wall{}: chaos game {:.2} s, tone map {:.2} s, encoding {:.2} s (overlapped)",
         report.wall.as_secs_f64(),
         if report.frames_in_parallel {
@@ -130,16 +169,27 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         report.tone.as_secs_f64(),
         report.encode.as_secs_f64()
     );
-    for job in nimbus::pipeline::run_jobs(scene.jobs(), &args.output)? {
-        let dir = job.outputs[0].parent().unwrap_or(&args.output).display();
+    run_scene_jobs(&scene, &args.output)
+}
+
+/// Runs the scene's segmentation jobs and prints one result line each.
+fn run_scene_jobs(scene: &nimbus::scene::Scene, output: &std::path::Path) -> anyhow::Result<()> {
+    for job in nimbus::pipeline::run_jobs(scene.jobs(), output)? {
+        let dir = job.outputs[0].parent().unwrap_or(output).display();
         let n = job.outputs.len();
         println!(
             "segmentation {}: {} segments, {n} files in {dir}",
             job.tag, job.segments
         );
+        if job.segments == 1 {
+            super::verbosity::status!(
+                "hint: segmentation {} has one segment; give it a larger k or a lower threshold",
+                job.tag
+            );
+        }
     }
-    for path in nimbus::pipeline::measure::run_measure_jobs(scene.measure_jobs(), &args.output)? {
-        println!("measures: wrote {}", path.display());
+    for path in nimbus::pipeline::measure::run_measure_jobs(scene.measure_jobs(), output)? {
+        status!("measures: wrote {}", path.display());
     }
     Ok(())
 }
@@ -153,7 +203,7 @@ fn storyboard(
     let mut overrides = args.common.overrides();
     overrides.layout = Some(Layout::SideBySide);
     let settings = frame_settings(scene, &overrides)?;
-    let bar = Bar::new(rows as u64 * settings.points, interrupted);
+    let bar = Bar::new(rows as u64 * settings.points, rows as u64, interrupted);
     let max_disk = args
         .common
         .max_disk
@@ -164,7 +214,7 @@ fn storyboard(
     nimbus::files::prepare_dir(&args.output)?;
     let path = args.output.join(format!("{}_storyboard.png", scene.stem()));
     nimbus::output::write_png(&path, &image, args.compression)?;
-    println!("wrote {}", path.display());
+    status!("wrote {}", path.display());
     Ok(())
 }
 

@@ -5,10 +5,14 @@
 use std::path::PathBuf;
 
 use clap::Args;
+
+use super::common::choice;
+use super::verbosity::status;
 use nimbus::mesh::{PlyWriteOptions, Topology, load_mesh, read_seg, write_ply};
 use nimbus::output::{PngCompression, write_png};
 use nimbus::pipeline::write_turntable;
 use nimbus::render::mesh::{MeshScene, MeshStyle, RenderSettings, UpAxis, View, face_colors};
+use nimbus::style::Rgb;
 
 /// Arguments of `nimbus view`.
 #[derive(Debug, Args)]
@@ -38,11 +42,17 @@ pub(crate) struct ViewArgs {
     /// Write a GIF of N frames orbiting the mesh (at the first view's elevation).
     #[arg(long, value_name = "N")]
     turntable: Option<u32>,
+    /// Seconds for one turn of the turntable (the GIF's speed).
+    #[arg(long, value_name = "S", default_value_t = 4.0, requires = "turntable")]
+    turn_seconds: f64,
+    /// Background colour: #rrggbb, #rgb or a CSS name (default a light grey, #f6f6f6).
+    #[arg(long, value_parser = parse_colour)]
+    background: Option<Rgb>,
     /// Show segment S strongly and the others in shades of one hue.
     #[arg(long, value_name = "S")]
     highlight: Option<u32>,
     /// The up axis (x, y, z, -x, -y, -z); by default z, flipped for caps stored upside down.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = choice::<UpAxis>(UP_AXES))]
     up: Option<UpAxis>,
     /// With a .ply output: give each face its own vertices and store colours per vertex.
     #[arg(long)]
@@ -52,12 +62,24 @@ pub(crate) struct ViewArgs {
     supersample: u32,
 }
 
+/// The names `--up` takes.
+const UP_AXES: &[&str] = &["x", "y", "z", "-x", "-y", "-z"];
+
 /// The largest side of a mesh picture.
 const MAX_VIEW_SIDE: u32 = 8192;
 
 /// Parses `WIDTHxHEIGHT` for a mesh picture.
 fn parse_view_size(s: &str) -> Result<(u32, u32), String> {
     super::common::parse_size(s, MAX_VIEW_SIDE)
+}
+
+/// Parses a colour flag.
+fn parse_colour(s: &str) -> Result<Rgb, String> {
+    Rgb::parse(s).ok_or_else(|| {
+        let names = nimbus::style::CSS_COLOURS.iter().map(|(n, _)| *n);
+        let hint = nimbus::names::suggest(s, names).map_or(String::new(), |h| format!("; {h}"));
+        format!("expected #rrggbb, #rgb or a CSS colour name such as `white`, got `{s}`{hint}")
+    })
 }
 
 /// Renders the picture or animation.
@@ -104,7 +126,7 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
             ..Default::default()
         };
         write_ply(&args.output, &file.mesh, &opts)?;
-        eprintln!("wrote {}", args.output.display());
+        status!("wrote {}", args.output.display());
         return Ok(());
     }
     let style = MeshStyle {
@@ -120,9 +142,11 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
         args.views.len().max(1) as u32
     };
     let (w, h) = args.size.unwrap_or((800 * tiles, 800));
+    let defaults = RenderSettings::default();
     let settings = RenderSettings {
         supersample: args.supersample,
-        ..Default::default()
+        background: args.background.map_or(defaults.background, |c| c.0),
+        ..defaults
     };
     match args.turntable {
         None => {
@@ -131,9 +155,10 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
         }
         Some(n) => {
             let start = args.views.first().copied().unwrap_or(View::ISO);
-            write_turntable(&args.output, &scene, start, n, (w, h), &settings)?;
+            let turn = (n, args.turn_seconds);
+            write_turntable(&args.output, &scene, start, turn, (w, h), &settings)?;
         }
     }
-    eprintln!("wrote {} (up {})", args.output.display(), scene.up());
+    status!("wrote {} (up {})", args.output.display(), scene.up());
     Ok(())
 }

@@ -6,6 +6,8 @@ use std::time::Duration;
 
 use clap::Args;
 
+use super::verbosity::{result, status};
+
 use super::common::{CommonArgs, check_time};
 use nimbus::watch::serve::{self, Server};
 use nimbus::watch::{DEFAULT_DEBOUNCE, WatchOptions, WatchReporter, preview_path, run_watch};
@@ -45,13 +47,13 @@ struct Terminal;
 
 impl WatchReporter for Terminal {
     fn status(&self, line: &str) {
-        eprintln!("[{}] {line}", clock());
+        status!("[{}] {line}", clock());
     }
     fn error(&self, err: &nimbus::Error) {
         super::report(&anyhow::Error::new(clone_error(err)));
     }
     fn warn(&self, message: &str) {
-        eprintln!("warning: {message}");
+        status!("warning: {message}");
     }
 }
 
@@ -89,7 +91,7 @@ pub(crate) fn run(args: WatchArgs, stop: &'static AtomicBool) -> anyhow::Result<
         poll: args.poll,
         debounce: Duration::from_millis(args.debounce_ms.max(1)),
     };
-    eprintln!(
+    status!(
         "watching {} -> {} (Ctrl-C stops)",
         args.scene.display(),
         preview_path(&args.output).display()
@@ -99,9 +101,11 @@ pub(crate) fn run(args: WatchArgs, stop: &'static AtomicBool) -> anyhow::Result<
         Some(addr) => {
             let server = Server::bind(serve::parse_addr(addr)?)?;
             if let Some(warning) = server.exposure_warning() {
+                // A page open to the network is worth saying even with --quiet.
                 eprintln!("warning: {warning}");
             }
-            println!("serving {}", server.url());
+            // The address is the result a script waits for: stdout, even with --quiet.
+            result!("serving {}", server.url());
             std::io::Write::flush(&mut std::io::stdout())?;
             if args.open {
                 serve::open_in_browser(&server.url());
@@ -109,6 +113,6 @@ pub(crate) fn run(args: WatchArgs, stop: &'static AtomicBool) -> anyhow::Result<
             serve::run_watch_serving(&opts, &Terminal, stop, &server)?;
         }
     }
-    eprintln!("stopped");
+    status!("stopped");
     Ok(())
 }

@@ -24,12 +24,15 @@ pub struct FrameRecord {
 }
 
 /// The manifest of one output directory and scene.
-#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
     /// Format version.
     pub version: u32,
     /// Completed frames by file name.
     pub frames: BTreeMap<String, FrameRecord>,
+    /// The scene's frame rate (for `nimbus assemble`); absent in manifests of older versions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fps: Option<f64>,
     /// The frames the render was asked for, `start..end` before any shard split: what
     /// `assemble` needs to tell a complete set of frames from the part of it one shard wrote.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -60,17 +63,18 @@ impl Manifest {
             .unwrap_or(Manifest {
                 version: 1,
                 frames: BTreeMap::new(),
+                fps: None,
                 selection: None,
             })
     }
 
-    /// The selections recorded by the manifests of `stem` in `dir` (one per shard), with the
-    /// manifest's file name.
-    pub fn selections(dir: &Path, stem: &str) -> Vec<(String, (usize, usize))> {
+    /// The manifests of `stem` in `dir` (the whole run's and each shard's), by file name: the
+    /// whole run's first.
+    fn own_manifests(dir: &Path, stem: &str) -> Vec<(String, Manifest)> {
         let Ok(entries) = std::fs::read_dir(dir) else {
             return Vec::new();
         };
-        let mut found: Vec<(String, (usize, usize))> = entries
+        let mut found: Vec<(String, Manifest)> = entries
             .flatten()
             .filter_map(|e| {
                 let name = e.file_name().to_string_lossy().into_owned();
@@ -80,12 +84,28 @@ impl Manifest {
                         r.bytes()
                             .all(|b| b.is_ascii_digit() || b == b'-' || b.is_ascii_lowercase())
                     });
-                let selection = own.then(|| Manifest::load(&e.path()).selection)??;
-                Some((name, selection))
+                own.then(|| (name, Manifest::load(&e.path())))
             })
             .collect();
-        found.sort();
+        // "<stem>.manifest.json" sorts before "<stem>.shard-...".
+        found.sort_by(|a, b| a.0.cmp(&b.0));
         found
+    }
+
+    /// The frame rate recorded by the manifests of `stem` in `dir` (whole run or shards).
+    pub fn recorded_fps(dir: &Path, stem: &str) -> Option<f64> {
+        Manifest::own_manifests(dir, stem)
+            .into_iter()
+            .find_map(|(_, m)| m.fps)
+    }
+
+    /// The selections recorded by the manifests of `stem` in `dir` (one per shard), with the
+    /// manifest's file name.
+    pub fn selections(dir: &Path, stem: &str) -> Vec<(String, (usize, usize))> {
+        Manifest::own_manifests(dir, stem)
+            .into_iter()
+            .filter_map(|(name, m)| Some((name, m.selection?)))
+            .collect()
     }
 
     /// Whether `file` in `dir` is complete for `key`.

@@ -5,10 +5,14 @@ pub mod gif;
 pub mod manifest;
 mod png;
 pub mod quantise;
+pub mod video;
 
 pub use assemble::assemble_gif;
 pub use gif::{GifSequence, gif_delays};
-pub use png::{PngCompression, encode_image, encode_png, write_png};
+pub use png::{
+    PngCompression, PngImage, encode_image, encode_png, encode_png_with_text, write_png,
+};
+pub use video::{VideoFormat, check_ffmpeg, encode_video};
 
 /// The file name of frame `index` of a scene whose file stem is `stem`: `<stem>_NNNNN.png`,
 /// zero-padded to 5 digits, 0-based.

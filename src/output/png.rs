@@ -1,10 +1,7 @@
-//! PNG encoding through `image`, with the two compression presets nimbus offers.
+//! PNG encoding through the `png` crate (which writes text chunks), with the two compression presets nimbus offers.
 
 use std::io::Write;
 use std::path::Path;
-
-use image::ImageEncoder;
-use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 
 use crate::pixmap::Image;
 use crate::{Error, Result};
@@ -25,52 +22,38 @@ crate::names::named_enum!(
     }
 );
 
-/// Pixel layout of a buffer of `channels` channels of `bits` bits.
-fn color_type(channels: usize, bits: u8) -> Option<image::ExtendedColorType> {
-    use image::ExtendedColorType as C;
-    match (channels, bits) {
-        (1, 8) => Some(C::L8),
-        (2, 8) => Some(C::La8),
-        (3, 8) => Some(C::Rgb8),
-        (4, 8) => Some(C::Rgba8),
-        (1, 16) => Some(C::L16),
-        (2, 16) => Some(C::La16),
-        (3, 16) => Some(C::Rgb16),
-        (4, 16) => Some(C::Rgba16),
+/// Pixel layout of a buffer of `channels` channels.
+fn color_type(channels: usize) -> Option<::png::ColorType> {
+    match channels {
+        1 => Some(::png::ColorType::Grayscale),
+        2 => Some(::png::ColorType::GrayscaleAlpha),
+        3 => Some(::png::ColorType::Rgb),
+        4 => Some(::png::ColorType::Rgba),
         _ => None,
     }
 }
 
 /// Encodes a rendered image: its PNG samples when it has them (transparent or 16-bit output),
-/// else its 8-bit pixels.
+/// else its 8-bit pixels, with `text` as `tEXt` chunks.
 ///
 /// # Errors
-/// As [`encode_png`].
+/// As [`encode_png_with_text`].
 pub fn encode_image(
     w: &mut dyn Write,
     path: &Path,
     image: &Image,
     compression: PngCompression,
+    text: &[(&str, String)],
 ) -> Result<()> {
-    match &image.png {
-        None => encode_png(
-            w,
-            path,
-            &image.data,
-            image.width,
-            image.height,
-            image.channels,
-            compression,
-        ),
-        Some(s) => encode_samples(
-            w,
-            path,
-            &s.bytes(),
-            (image.width, image.height),
-            (s.channels, s.bits),
-            compression,
-        ),
-    }
+    let samples = image.png.as_ref().map(|s| s.bytes());
+    let png = PngImage {
+        pixels: samples.as_deref().unwrap_or(&image.data),
+        width: image.width,
+        height: image.height,
+        channels: image.png.as_ref().map_or(image.channels, |s| s.channels),
+        bits: image.png.as_ref().map_or(8, |s| s.bits),
+    };
+    encode_png_with_text(w, path, &png, compression, text)
 }
 
 /// Encodes an 8-bit image with `channels` (1, 3 or 4) interleaved channels into `w`.
@@ -86,32 +69,76 @@ pub fn encode_png(
     channels: usize,
     compression: PngCompression,
 ) -> Result<()> {
-    encode_samples(w, path, pixels, (width, height), (channels, 8), compression)
+    let image = PngImage {
+        pixels,
+        width,
+        height,
+        channels,
+        bits: 8,
+    };
+    encode_png_with_text(w, path, &image, compression, &[])
 }
 
-/// Encodes samples of `layout` = (channels, bits) (16-bit samples in the machine's byte order).
-fn encode_samples(
+/// An image buffer for [`encode_png_with_text`].
+#[derive(Debug, Clone, Copy)]
+pub struct PngImage<'a> {
+    /// Interleaved samples, row by row (16-bit samples big-endian, as PNG stores them).
+    pub pixels: &'a [u8],
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Channels per pixel: 1 (grey), 2 (grey + alpha), 3 (RGB) or 4 (RGBA).
+    pub channels: usize,
+    /// Bits per sample: 8 or 16.
+    pub bits: u8,
+}
+
+/// [`encode_png`] with `tEXt` chunks (keyword, Latin-1 text), written before the pixels, so
+/// tools that read metadata (`exiftool`, `identify -verbose`) see them.
+///
+/// # Errors
+/// As [`encode_png`]; also a keyword or text PNG refuses (empty, over 79 bytes, not Latin-1).
+pub fn encode_png_with_text(
     w: &mut dyn Write,
     path: &Path,
-    pixels: &[u8],
-    (width, height): (u32, u32),
-    (channels, bits): (usize, u8),
+    image: &PngImage<'_>,
     compression: PngCompression,
+    text: &[(&str, String)],
 ) -> Result<()> {
-    let color = color_type(channels, bits).ok_or_else(|| Error::Encode {
+    let fail = |message: String| Error::Encode {
         path: path.to_path_buf(),
-        message: format!("unsupported PNG layout: {channels} channels of {bits} bits"),
-    })?;
-    let (ct, ft) = match compression {
-        PngCompression::Fast => (CompressionType::Fast, FilterType::Adaptive),
-        PngCompression::Small => (CompressionType::Default, FilterType::NoFilter),
+        message,
     };
-    PngEncoder::new_with_quality(w, ct, ft)
-        .write_image(pixels, width, height, color)
-        .map_err(|e| Error::Encode {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })
+    let (color, depth) = match (color_type(image.channels), image.bits) {
+        (Some(c), 8) => (c, ::png::BitDepth::Eight),
+        (Some(c), 16) => (c, ::png::BitDepth::Sixteen),
+        _ => {
+            return Err(fail(format!(
+                "unsupported PNG layout: {} channels of {} bits",
+                image.channels, image.bits
+            )));
+        }
+    };
+    let mut encoder = ::png::Encoder::new(w, image.width, image.height);
+    encoder.set_color(color);
+    encoder.set_depth(depth);
+    let (level, filter) = match compression {
+        PngCompression::Fast => (::png::Compression::Fast, ::png::Filter::Adaptive),
+        PngCompression::Small => (::png::Compression::Balanced, ::png::Filter::NoFilter),
+    };
+    encoder.set_compression(level);
+    encoder.set_filter(filter);
+    for (keyword, value) in text {
+        encoder
+            .add_text_chunk((*keyword).to_string(), value.clone())
+            .map_err(|e| fail(e.to_string()))?;
+    }
+    let mut writer = encoder.write_header().map_err(|e| fail(e.to_string()))?;
+    writer
+        .write_image_data(image.pixels)
+        .map_err(|e| fail(e.to_string()))?;
+    writer.finish().map_err(|e| fail(e.to_string()))
 }
 
 /// Writes an image to `path` atomically: its PNG samples when it has them (see
@@ -120,5 +147,5 @@ fn encode_samples(
 /// # Errors
 /// As [`encode_image`] and [`crate::files::write_atomic`].
 pub fn write_png(path: &Path, image: &Image, compression: PngCompression) -> Result<()> {
-    crate::files::write_atomic(path, |w| encode_image(w, path, image, compression))
+    crate::files::write_atomic(path, |w| encode_image(w, path, image, compression, &[]))
 }

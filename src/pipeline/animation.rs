@@ -126,6 +126,14 @@ pub fn render_animation(
     let manifest_path = crate::output::manifest::Manifest::path(&out.dir, &stem, out.shard);
     let mut manifest = crate::output::manifest::Manifest::load(&manifest_path);
     manifest.selection = Some((selected.start, selected.end));
+    // `nimbus assemble` builds the GIF at the frames' own rate.
+    manifest.fps = Some(scene.fps());
+    // The file the frames were rendered from, for their PNG text chunks.
+    let scene_sha256 =
+        crate::files::read_input(scene.path(), crate::files::MAX_SCENE_BYTES, "scene").map_or_else(
+            |_| String::new(),
+            |b| crate::output::manifest::sha256_hex(&b),
+        );
     let keys: std::collections::HashMap<usize, String> = indices
         .clone()
         .map(|i| (i, frame_key(scene, settings, i, out.compression)))
@@ -157,6 +165,8 @@ pub fn render_animation(
                 keys: &keys,
                 manifest,
                 manifest_path: &manifest_path,
+                scene_sha256: &scene_sha256,
+                seed: settings.seed,
             };
             encode_frames(rx, settings, sink, reporter)
         });
@@ -271,6 +281,22 @@ struct FrameSink<'a> {
     keys: &'a std::collections::HashMap<usize, String>,
     manifest: crate::output::manifest::Manifest,
     manifest_path: &'a Path,
+    scene_sha256: &'a str,
+    seed: u64,
+}
+
+/// A frame's PNG text chunks: what reproduces it (the scene file's SHA-256, the seed, the
+/// frame index) and the nimbus version, as flam3 embeds its genome.
+fn frame_text(scene_sha256: &str, seed: u64, index: usize) -> Vec<(&'static str, String)> {
+    let version = env!("CARGO_PKG_VERSION");
+    let mut text = vec![("Software", format!("nimbus {version}"))];
+    if !scene_sha256.is_empty() {
+        text.push(("nimbus-scene-sha256", scene_sha256.to_string()));
+    }
+    text.push(("nimbus-seed", seed.to_string()));
+    text.push(("nimbus-frame", index.to_string()));
+    text.push(("nimbus-version", version.to_string()));
+    text
 }
 
 /// The encoder thread: tone map and layout, then PNG frames (recorded in the manifest) and the
@@ -350,7 +376,8 @@ fn write_png_frame(
     i: usize,
 ) -> Result<()> {
     let mut bytes = Vec::new();
-    crate::output::encode_image(&mut bytes, path, image, sink.out.compression)?;
+    let text = frame_text(sink.scene_sha256, sink.seed, i);
+    crate::output::encode_image(&mut bytes, path, image, sink.out.compression, &text)?;
     crate::files::write_file_atomic(path, &bytes)?;
     let hash = crate::output::manifest::sha256_hex(&bytes);
     sink.manifest.record(name, sink.keys[&i].clone(), hash);

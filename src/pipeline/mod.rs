@@ -14,6 +14,7 @@ use crate::style::Layout;
 use crate::{Error, Result, Setting};
 
 mod animation;
+pub mod benchmark;
 mod check;
 mod farm;
 mod frames;
@@ -24,13 +25,16 @@ mod turntable;
 mod warnings;
 
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
-pub use check::{CurveSummary, Summary, summarize};
+pub use check::{CurveSummary, JobSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
-pub use frames::{FrameGeometry, curves_at, frame_ifs, resolve_view};
-pub use jobs::{JobReport, check_jobs, load_job_mesh, run_job, run_jobs};
+pub use frames::{FrameGeometry, curves_at, frame_ifs, locate_divergence, resolve_view};
+pub use jobs::{
+    DEFAULT_JOB_VIEWS, JobReport, check_jobs, load_job_mesh, run_job, run_job_with_views, run_jobs,
+    run_jobs_with_views,
+};
 pub use storyboard::render_storyboard;
 pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
-pub use warnings::{Warning, WarningKind, WarningLog};
+pub use warnings::{Warning, WarningEntry, WarningKind, WarningLog};
 
 /// Which frames of an animation to render.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -174,7 +178,8 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         .size
         .unwrap_or((scene.canvas().width, scene.canvas().height));
     let layout = o.layout.unwrap_or(scene.canvas().layout);
-    let view = resolve_view(scene, width, height, layout)?;
+    let view =
+        resolve_view(scene, width, height, layout).map_err(|e| locate_divergence(scene, e))?;
     Ok(FrameSettings {
         width,
         height,
@@ -228,7 +233,7 @@ pub fn render_scene_frame(
 
 /// [`frame_ifs`], its warnings handed to `reporter`.
 fn reported_frame_ifs(scene: &Scene, i: usize, reporter: &dyn Reporter) -> Result<FrameGeometry> {
-    let g = frame_ifs(scene, i)?;
+    let g = frame_ifs(scene, i).map_err(|e| locate_divergence(scene, e))?;
     for w in &g.warnings {
         reporter.warn(w);
     }

@@ -12,8 +12,9 @@ use crate::{Error, Result, Setting};
 /// Figures 1 and 2. `settings` should have been resolved with the side-by-side layout.
 ///
 /// # Errors
-/// [`Error::Usage`] for zero rows; [`Error::Budget`] when the image would exceed
-/// `settings.max_memory` in memory or `max_disk` on disk; the errors of [`render_scene_frame`].
+/// [`Error::Option`] for zero rows or more rows than frames; [`Error::Budget`] when the image
+/// would exceed `settings.max_memory` in memory or `max_disk` on disk; the errors of
+/// [`render_scene_frame`].
 pub fn render_storyboard(
     scene: &Scene,
     settings: &FrameSettings,
@@ -29,6 +30,18 @@ pub fn render_storyboard(
     }
     check_budgets(settings, rows, max_disk)?;
     let count = scene.frame_count();
+    // More rows than frames would repeat frames: out of range, like `--frame` past the end.
+    if rows > count {
+        let what = if count == 1 {
+            "the scene is a still (1 frame)".to_string()
+        } else {
+            format!("the animation has {count} frames")
+        };
+        return Err(Error::Option {
+            option: Setting::Storyboard,
+            message: format!("{rows} asks for more rows than there are frames: {what}"),
+        });
+    }
     let mut images = Vec::with_capacity(rows);
     for r in 0..rows {
         let i = if rows == 1 {

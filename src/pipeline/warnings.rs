@@ -19,6 +19,17 @@ pub enum WarningKind {
 }
 
 impl WarningKind {
+    /// The kind's name in JSON.
+    pub fn name(&self) -> &'static str {
+        match self {
+            WarningKind::UClamped { .. } => "u_clamped",
+            WarningKind::LeastSquares(LeastSquaresFit::CoincidentEnds) => "coincident_ends",
+            WarningKind::LeastSquares(LeastSquaresFit::CollinearOutside { .. }) => {
+                "collinear_outside_chord"
+            }
+        }
+    }
+
     /// Kinds that merge: the same tag.
     fn tag(&self) -> u8 {
         match self {
@@ -51,6 +62,23 @@ impl fmt::Display for Warning {
             WarningKind::LeastSquares(fit) => write!(f, "{fit}"),
         }
     }
+}
+
+/// A merged warning as data (`check --json`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct WarningEntry {
+    /// `u_clamped`, `coincident_ends` or `collinear_outside_chord`.
+    pub kind: &'static str,
+    /// The curve's name.
+    pub curve: String,
+    /// The first frame time it applies to, in seconds.
+    pub from_time: f64,
+    /// The last.
+    pub to_time: f64,
+    /// How many frames.
+    pub frames: usize,
+    /// The line `check` prints (after `warning: `).
+    pub message: String,
 }
 
 /// Warnings merged by (kind, curve): the first and last time, the number of frames and, for
@@ -102,6 +130,21 @@ impl WarningLog {
     /// Whether nothing was recorded.
     pub fn is_empty(&self) -> bool {
         self.merged.is_empty()
+    }
+
+    /// One entry per (kind, curve), in the order of [`WarningLog::lines`].
+    pub fn entries(&self) -> Vec<WarningEntry> {
+        self.merged
+            .values()
+            .map(|m| WarningEntry {
+                kind: m.first.kind.name(),
+                curve: m.first.curve.clone(),
+                from_time: m.first.time,
+                to_time: m.last_time,
+                frames: m.frames,
+                message: m.line(),
+            })
+            .collect()
     }
 
     /// One line per (kind, curve), in order of kind then curve name.

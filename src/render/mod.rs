@@ -23,4 +23,5 @@ pub use layout::{Canvas, cloud_panel, curves_panel};
 pub use tonemap::{Layer, tone_map, tone_map_density, white_point};
 pub use view::ViewWindow;
 
+pub mod chart;
 pub mod mesh;

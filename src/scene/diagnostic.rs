@@ -54,7 +54,7 @@ impl SceneError {
     /// The diagnostic as a snippet: file, line and column, the offending line with the span
     /// underlined, and the hint.
     pub fn render(&self, colour: bool) -> String {
-        use ariadne::{Config, Label, Report, ReportKind, Source};
+        use ariadne::{Color, Config, Label, Report, ReportKind, Source};
         let name = self.path.display().to_string();
         let span = self.span.clone().unwrap_or(0..0);
         if let Some(snippet) = self.long_line_snippet(&span) {
@@ -63,7 +63,10 @@ impl SceneError {
         let config = Config::default()
             .with_color(colour)
             .with_index_type(ariadne::IndexType::Byte);
-        let mut report = Report::build(ReportKind::Error, (name.clone(), span.clone()))
+        // `error:` like every other message of the command line (ariadne's own kind says
+        // `Error:`).
+        let kind = ReportKind::Custom("error", Color::Red);
+        let mut report = Report::build(kind, (name.clone(), span.clone()))
             .with_config(config)
             .with_message(self.to_string());
         if self.span.is_some() {
@@ -78,6 +81,8 @@ impl SceneError {
             .finish()
             .write((name, Source::from(&*self.text)), &mut out);
         match written {
+            // ariadne writes a custom kind's colour even with colour off.
+            Ok(()) if !colour => strip_ansi(&String::from_utf8_lossy(&out)),
             Ok(()) => String::from_utf8_lossy(&out).into_owned(),
             Err(_) => self.to_string(),
         }
@@ -156,6 +161,24 @@ impl fmt::Display for SceneError {
 
 impl std::error::Error for SceneError {}
 
+/// `text` without ANSI colour sequences (`ESC [ ... m`).
+fn strip_ansi(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut chars = text.chars();
+    while let Some(c) = chars.next() {
+        if c == '\u{1b}' {
+            for d in chars.by_ref() {
+                if d == 'm' {
+                    break;
+                }
+            }
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 /// Keeps a span inside the text and on character boundaries, at least one character wide when
 /// the text allows (so the snippet underlines something).
 fn clamp_span(text: &str, s: Range<usize>) -> Range<usize> {
@@ -215,8 +238,8 @@ pub(super) fn from_ron(path: &Path, text: Arc<str>, err: &ron::error::SpannedErr
         _ => None,
     };
     let message = match &err.code {
-        ron::Error::Message(m) => strip_hint(m).to_string(),
-        other => other.to_string(),
+        ron::Error::Message(m) => super::plain_words::plain(strip_hint(m)),
+        other => super::plain_words::plain(&other.to_string()),
     };
     SceneError::new(path, text, Some(start..end), message).with_help(help)
 }
@@ -226,7 +249,11 @@ pub(super) fn from_ron(path: &Path, text: Arc<str>, err: &ron::error::SpannedErr
 pub(super) fn from_toml(path: &Path, text: Arc<str>, err: &toml::de::Error) -> SceneError {
     let raw = err.message().trim().to_string();
     let help = unknown_field_hint(&raw).or_else(|| hint_in_message(&raw));
-    SceneError::new(path, text, err.span(), strip_hint(&raw).to_string()).with_help(help)
+    let span = err
+        .span()
+        .map(|s| super::plain_words::unclosed_bracket(&text, &raw, s));
+    let message = super::plain_words::plain(strip_hint(&raw));
+    SceneError::new(path, text, span, message).with_help(help)
 }
 
 fn one_of(expected: &[&str]) -> String {

@@ -5,12 +5,16 @@
 mod diagnostic;
 pub mod job;
 pub mod measure_job;
+mod plain_words;
 mod raw;
 mod tracks;
 mod validate;
 
 pub use diagnostic::{SceneError, line_col};
-pub use job::{Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR, SegmentCount};
+pub use job::{
+    DEFAULT_BOTTOM_UP_K, Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR,
+    SegmentCount,
+};
 pub use measure_job::{JobEntry, MeasureJob, MeasureJobSpec};
 pub use raw::{MAX_SIDE, ToneKind, check_points, check_size};
 pub use validate::job_error;

@@ -380,3 +380,46 @@ fn bad_measure_jobs_fail_check_naming_the_field() {
         assert!(stderr(&o).contains(msg), "{job}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn quiet_and_verbose_follow_the_conventions() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = save(dir.path(), "bumpy.ply", &bumpy());
+    let csv = dir.path().join("rows.csv");
+    let args = [
+        "measure",
+        mesh.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ];
+
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(text(&o.stdout), "", "the status line belongs on stderr");
+    assert!(stderr(&o).contains("wrote "), "{}", stderr(&o));
+    assert!(
+        !stderr(&o).contains("measured 1 mesh in"),
+        "timings only with --verbose"
+    );
+
+    let mut quiet = args.to_vec();
+    quiet.push("--quiet");
+    let o = run(&quiet);
+    assert!(o.status.success());
+    assert_eq!(
+        (text(&o.stdout), stderr(&o)),
+        (String::new(), String::new())
+    );
+    assert!(csv.exists());
+
+    let mut verbose = args.to_vec();
+    verbose.push("--verbose");
+    let o = run(&verbose);
+    assert!(o.status.success());
+    assert!(stderr(&o).contains("measured 1 mesh in"), "{}", stderr(&o));
+
+    // The table is the result: stdout, even with --quiet.
+    let o = run(&["measure", mesh.to_str().unwrap(), "--only", "dne", "-q"]);
+    assert!(o.status.success());
+    assert!(text(&o.stdout).contains("DNE "), "{}", text(&o.stdout));
+}

@@ -109,13 +109,22 @@ fn frames_and_the_scene_summary_match_render_and_check() {
         let (status, kind, png) = get(&format!("{base}/frame.png?t={t}"));
         assert_eq!((status, kind.as_str()), (200, "image/png"), "t={t}");
         let served = write_bytes(expected.path(), "served.png", &png);
+        // The page clamps a time past the end to the last frame; `render --time` refuses one
+        // (out of range), so that frame is rendered by its number.
+        let past_end = t.parse::<f64>().unwrap() > 1.0;
+        let frame_arg = frame.to_string();
+        let (flag, value) = if past_end {
+            ("--frame", frame_arg.as_str())
+        } else {
+            ("--time", t)
+        };
         let r = run(&[
             "render",
             scene.to_str().unwrap(),
             "-o",
             expected.path().to_str().unwrap(),
-            "--time",
-            t,
+            flag,
+            value,
             "--iterations",
             "300000",
         ]);
@@ -124,7 +133,7 @@ fn frames_and_the_scene_summary_match_render_and_check() {
         let same = decode_png(&served) == decode_png(&rendered);
         assert!(
             same,
-            "t={t}: /frame.png differs from render --time {t} --iterations 300000"
+            "t={t}: /frame.png differs from render {flag} {value} --iterations 300000"
         );
         // By frame number, and from the cache the second time: the same bytes.
         let (_, _, by_frame) = get(&format!("{base}/frame.png?frame={frame}"));
@@ -346,4 +355,48 @@ fn open_hands_the_address_to_the_desktop_opener_and_its_absence_is_no_error() {
     });
     let log = w.interrupt();
     assert!(!log.contains("error"), "{log}");
+}
+
+#[test]
+fn quiet_keeps_the_serving_line_on_stdout_and_drops_the_status_lines() {
+    use std::io::{BufRead, Read};
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "quiet.ron", &animated_scene(2, (32, 16)));
+    let out = dir.path().join("out");
+    let mut child = nimbus()
+        .args(["--quiet", "watch", scene.to_str().unwrap(), "-o"])
+        .arg(&out)
+        .args(["--serve", "127.0.0.1:0"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    stdout.read_line(&mut line).unwrap();
+    assert!(line.starts_with("serving http://127.0.0.1:"), "{line:?}");
+    // The page is up; the watch's own lines ("watching", previews) stay off with --quiet.
+    let base = line
+        .trim()
+        .trim_start_matches("serving ")
+        .trim_end_matches('/')
+        .to_string();
+    let start = Instant::now();
+    while get(&format!("{base}/")).0 != 200 {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "no page at {base}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    assert!(!err.contains("watching"), "{err}");
 }

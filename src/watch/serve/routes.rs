@@ -140,7 +140,9 @@ fn summary(shared: &Shared) -> Option<SummaryJson> {
     if cached.as_ref().is_none_or(|c| c.0 != current.version) {
         let summary = crate::pipeline::summarize(&current.scene)
             .map_err(|e| e.to_string())
-            .and_then(|s| serde_json::to_string_pretty(&s).map_err(|e| e.to_string()));
+            .and_then(|s| {
+                serde_json::to_string_pretty(&s.to_check_json()).map_err(|e| e.to_string())
+            });
         *cached = Some((current.version, summary.map(Arc::new)));
     }
     cached.as_ref().map(|c| c.1.clone())
