@@ -210,12 +210,12 @@ fn bad_colour_fields_point_at_the_value() {
         (
             r##"colour: "#12345","##,
             r##"#12345""##,
-            "colour must be written #rrggbb",
+            "a colour is #rrggbb, #rgb or a CSS name",
         ),
         (
-            r##"color: "red","##,
-            r#"red""#,
-            "colour must be written #rrggbb",
+            r##"color: "reddish","##,
+            r#"reddish""#,
+            "a colour is #rrggbb, #rgb or a CSS name",
         ),
         ("blend: 0,", "0, keyframes", "blend must lie in (0, 1]"),
         ("blend: 1.5,", "1.5", "blend must lie in (0, 1]"),
