@@ -5,17 +5,17 @@ use glam::DVec3;
 
 use super::surface::{BoundaryDiscard, Surface, quantile7};
 
-/// Which faces the outlier quantile is taken over (molaR's `oex`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
-pub enum OutlierScope {
-    /// One quantile over all faces (`oex = 'c'`, the default).
-    #[default]
-    #[serde(rename = "c")]
-    Combined,
-    /// A quantile within the convex and within the concave faces (`oex = 's'`).
-    #[serde(rename = "s")]
-    Split,
-}
+crate::names::named_enum!(
+    /// Which faces the outlier quantile is taken over (molaR's `oex`).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum OutlierScope("outlier scope") {
+        /// One quantile over all faces (`oex = 'c'`, the default).
+        #[default]
+        Combined = "c",
+        /// A quantile within the convex and within the concave faces (`oex = 's'`).
+        Split = "s",
+    }
+);
 
 /// How a face's curvature sign (kappa) is estimated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]

@@ -24,24 +24,24 @@ pub use rfi::Rfi;
 pub use slope::{Slope, SlopeRounding};
 pub use surface::{BoundaryDiscard, SizeRule, Surface};
 
-/// The six measures, in their JSON and CSV order.
-// Read from a string (not a RON identifier), so scene files write the names alike in RON and TOML.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase", try_from = "String")]
-pub enum MeasureName {
-    /// Dirichlet normal energy.
-    Dne,
-    /// Relief index.
-    Rfi,
-    /// Orientation patch count.
-    Opc,
-    /// OPC averaged over rotations.
-    Opcr,
-    /// Average slope.
-    Slope,
-    /// Area-relative curvature.
-    Arc,
-}
+crate::names::named_enum!(
+    /// The six measures, in their JSON and CSV order.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+    pub enum MeasureName("measure") {
+        /// Dirichlet normal energy.
+        Dne = "dne",
+        /// Relief index.
+        Rfi = "rfi",
+        /// Orientation patch count.
+        Opc = "opc",
+        /// OPC averaged over rotations.
+        Opcr = "opcr",
+        /// Average slope.
+        Slope = "slope",
+        /// Area-relative curvature.
+        Arc = "arc",
+    }
+);
 
 impl MeasureName {
     /// All six, in order.
@@ -53,37 +53,6 @@ impl MeasureName {
         MeasureName::Slope,
         MeasureName::Arc,
     ];
-
-    /// The lower-case name.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            MeasureName::Dne => "dne",
-            MeasureName::Rfi => "rfi",
-            MeasureName::Opc => "opc",
-            MeasureName::Opcr => "opcr",
-            MeasureName::Slope => "slope",
-            MeasureName::Arc => "arc",
-        }
-    }
-}
-
-impl std::str::FromStr for MeasureName {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        MeasureName::ALL
-            .into_iter()
-            .find(|m| m.as_str() == s)
-            .ok_or_else(|| {
-                format!("unknown measure '{s}' (expected dne, rfi, opc, opcr, slope or arc)")
-            })
-    }
-}
-
-impl TryFrom<String> for MeasureName {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        s.parse()
-    }
 }
 
 /// Corrected variants of molaR's quirks; all off by default (molaR's numbers).
@@ -134,29 +103,6 @@ impl Fixes {
                 SlopeRounding::Degrees
             },
         })
-    }
-}
-
-impl std::str::FromStr for BoundaryDiscard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "vertex" => Ok(BoundaryDiscard::Vertex),
-            "leg" => Ok(BoundaryDiscard::Leg),
-            "none" => Ok(BoundaryDiscard::None),
-            _ => Err(format!("{s:?}: expected vertex, leg or none")),
-        }
-    }
-}
-
-impl std::str::FromStr for OutlierScope {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "c" => Ok(OutlierScope::Combined),
-            "s" => Ok(OutlierScope::Split),
-            _ => Err(format!("{s:?}: expected c or s")),
-        }
     }
 }
 

@@ -17,18 +17,19 @@ pub enum SizeRule {
     Centroid,
 }
 
-/// Which faces a boundary discard zeroes (molaR's `BoundaryDiscard`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum BoundaryDiscard {
-    /// Every face with at least one boundary vertex (molaR's default since 4.5).
-    #[default]
-    Vertex,
-    /// Every face with a boundary edge.
-    Leg,
-    /// Nothing.
-    None,
-}
+crate::names::named_enum!(
+    /// Which faces a boundary discard zeroes (molaR's `BoundaryDiscard`).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+    pub enum BoundaryDiscard("boundary discard") {
+        /// Every face with at least one boundary vertex (molaR's default since 4.5).
+        #[default]
+        Vertex = "vertex",
+        /// Every face with a boundary edge.
+        Leg = "leg",
+        /// Nothing.
+        None = "none",
+    }
+);
 
 /// A mesh prepared for measuring: per-face geometry, boundary sets and the size `S`.
 #[derive(Debug, Clone)]
