@@ -151,37 +151,11 @@ impl Ifs {
     }
 
     fn estimate_lyapunov(&self) -> f64 {
-        const RUNS: u64 = 4;
-        const STEPS: usize = 3000;
-        const WARMUP: usize = 100;
-        let cumulative = cumulative(&self.probabilities);
-        let mut sum = 0.0;
-        for run in 0..RUNS {
-            let mut state = 0x5eed_0000_0000_0000 ^ run;
-            let mut v = DVec2::new(1.0, 0.618_033_988_75).normalize();
-            let mut acc = 0.0;
-            for step in 0..WARMUP + STEPS {
-                let r = splitmix(&mut state);
-                let m = self.maps[pick(&cumulative, r)].matrix2;
-                v = m * v;
-                let len = v.length();
-                if !(len.is_finite() && len > 0.0) {
-                    // A singular or overflowing product: treat as divergent only when it
-                    // overflowed; a singular map contracts everything.
-                    return if len == 0.0 {
-                        f64::NEG_INFINITY
-                    } else {
-                        f64::INFINITY
-                    };
-                }
-                if step >= WARMUP {
-                    acc += libm::log(len);
-                }
-                v /= len;
-            }
-            sum += acc / STEPS as f64;
-        }
-        sum / RUNS as f64
+        top_lyapunov(
+            &self.probabilities,
+            DVec2::new(1.0, 0.618_033_988_75),
+            |i, v| self.maps[i].matrix2 * v,
+        )
     }
 
     /// Refuses an IFS whose chaos game would diverge.
@@ -193,46 +167,19 @@ impl Ifs {
         if exponent < DIVERGENCE_THRESHOLD {
             return Ok(());
         }
-        let mut norms: Vec<(usize, f64)> = self
-            .maps
-            .iter()
-            .enumerate()
-            .map(|(i, m)| (i, operator_norm(m.matrix2)))
-            .collect();
-        norms.sort_by(|a, b| b.1.total_cmp(&a.1));
-        let culprits = norms
-            .iter()
-            .take(3)
-            .map(|&(i, norm)| {
-                let which = if i % 2 == 0 { "w1" } else { "w2" };
-                format!(
-                    "{which} of '{}' (norm {norm:.3})",
-                    self.names[self.owners[i]]
-                )
-            })
-            .collect();
+        let norms: Vec<f64> = self.maps.iter().map(|m| operator_norm(m.matrix2)).collect();
+        let culprits = largest_norms(&norms, &self.owners, &self.names);
         Err(GeomError::Divergent { exponent, culprits })
     }
 
     /// A deterministic sample of attractor points (after a warm-up), for fitting a view window.
     pub fn sample_points(&self, count: usize, seed: u64) -> Vec<DVec2> {
-        let cumulative = cumulative(&self.probabilities);
-        let mut state = seed ^ 0xa11_5a3b_1e00;
         // Start on the attractor: the fixed point of a map lies on it.
-        let mut x = fixed_point(&self.maps[0]).unwrap_or(DVec2::ZERO);
-        let mut out = Vec::with_capacity(count);
-        for i in 0..count + 64 {
-            let r = splitmix(&mut state);
-            x = self.maps[pick(&cumulative, r)].transform_point2(x);
-            if !x.is_finite() {
-                x = DVec2::ZERO;
-                continue;
-            }
-            if i >= 64 {
-                out.push(x);
-            }
-        }
-        out
+        let start = fixed_point(&self.maps[0]).unwrap_or(DVec2::ZERO);
+        sample_chain(&self.probabilities, seed, count, start, |i, x| {
+            let y = self.maps[i].transform_point2(x);
+            if y.is_finite() { Some(y) } else { None }
+        })
     }
 }
 
@@ -249,6 +196,116 @@ pub fn operator_norm(m: DMat2) -> f64 {
     let mean = 0.5 * (a + d);
     let radius = (0.25 * (a - d) * (a - d) + b * b).sqrt();
     (mean + radius).sqrt()
+}
+
+/// A tangent vector the Lyapunov estimate renormalises after every step.
+pub(crate) trait Tangent: Copy {
+    /// Euclidean length.
+    fn norm(self) -> f64;
+    /// The vector times `s`.
+    fn scaled(self, s: f64) -> Self;
+}
+
+impl Tangent for DVec2 {
+    fn norm(self) -> f64 {
+        self.length()
+    }
+    fn scaled(self, s: f64) -> Self {
+        self * s
+    }
+}
+
+impl Tangent for glam::DVec3 {
+    fn norm(self) -> f64 {
+        self.length()
+    }
+    fn scaled(self, s: f64) -> Self {
+        self * s
+    }
+}
+
+/// The top Lyapunov exponent of the random product of linear parts (`apply(i, v)` multiplies `v`
+/// by map i's), maps chosen with `probabilities`: 4 runs of 3000 steps after 100 of warm-up, from
+/// a fixed internal random stream, so the estimate is deterministic.
+pub(crate) fn top_lyapunov<V: Tangent>(
+    probabilities: &[f64],
+    start: V,
+    apply: impl Fn(usize, V) -> V,
+) -> f64 {
+    const RUNS: u64 = 4;
+    const STEPS: usize = 3000;
+    const WARMUP: usize = 100;
+    let cumulative = cumulative(probabilities);
+    let mut sum = 0.0;
+    for run in 0..RUNS {
+        let mut state = 0x5eed_0000_0000_0000 ^ run;
+        let mut v = start.scaled(1.0 / start.norm());
+        let mut acc = 0.0;
+        for step in 0..WARMUP + STEPS {
+            let r = splitmix(&mut state);
+            v = apply(pick(&cumulative, r), v);
+            let len = v.norm();
+            if !(len.is_finite() && len > 0.0) {
+                // A singular or overflowing product: treat as divergent only when it
+                // overflowed; a singular map contracts everything.
+                return if len == 0.0 {
+                    f64::NEG_INFINITY
+                } else {
+                    f64::INFINITY
+                };
+            }
+            if step >= WARMUP {
+                acc += libm::log(len);
+            }
+            v = v.scaled(1.0 / len);
+        }
+        sum += acc / STEPS as f64;
+    }
+    sum / RUNS as f64
+}
+
+/// The three maps with the largest norms, largest first, as "w1 of 'curve' (norm N)"; maps come
+/// two per curve (`owners` gives each map's curve).
+pub(crate) fn largest_norms(norms: &[f64], owners: &[usize], names: &[String]) -> Vec<String> {
+    let mut order: Vec<(usize, f64)> = norms.iter().copied().enumerate().collect();
+    order.sort_by(|a, b| b.1.total_cmp(&a.1));
+    order
+        .iter()
+        .take(3)
+        .map(|&(i, norm)| {
+            let which = if i % 2 == 0 { "w1" } else { "w2" };
+            format!("{which} of '{}' (norm {norm:.3})", names[owners[i]])
+        })
+        .collect()
+}
+
+/// `count` points of the chain x -> step(i, x) after 64 discarded steps, maps chosen with
+/// `probabilities` from `seed`; a step returning `None` (a non-finite point) restarts at `start`.
+pub(crate) fn sample_chain<V: Copy>(
+    probabilities: &[f64],
+    seed: u64,
+    count: usize,
+    start: V,
+    step: impl Fn(usize, V) -> Option<V>,
+) -> Vec<V> {
+    let cumulative = cumulative(probabilities);
+    let mut state = seed ^ 0xa11_5a3b_1e00;
+    let mut x = start;
+    let mut out = Vec::with_capacity(count);
+    for i in 0..count + 64 {
+        let r = splitmix(&mut state);
+        match step(pick(&cumulative, r), x) {
+            Some(y) => x = y,
+            None => {
+                x = start;
+                continue;
+            }
+        }
+        if i >= 64 {
+            out.push(x);
+        }
+    }
+    out
 }
 
 fn cumulative(p: &[f64]) -> Vec<f64> {

@@ -1,8 +1,10 @@
 //! Geometry: quadratic Bézier curves, the affine maps of the QBCIFS theorem, pooled IFSs.
 
 mod bezier;
+pub mod camera;
 mod ifs;
 mod qbcifs;
+pub mod space;
 
 pub use bezier::{DeCasteljau, QuadBezier};
 pub use ifs::{CurveSpec, DIVERGENCE_THRESHOLD, Ifs, fixed_point, operator_norm};

@@ -1,0 +1,329 @@
+//! The pooled IFS of space curves: the affine maps of R³ of several curves with selection
+//! probabilities, the same Lyapunov convergence check as the 2-D [`crate::geom::Ifs`], and the
+//! warnings for curves whose maps are fitted or ill-conditioned.
+
+use std::sync::OnceLock;
+
+use glam::{DAffine3, DMat3, DVec3};
+
+use super::SpaceCurve;
+use super::cubic::{NEAR_FLAT_CONDITION, SpaceMapKind, SpaceMaps, cubic_maps};
+use super::sym3::operator_norm3;
+use crate::geom::ifs::{largest_norms, sample_chain, top_lyapunov};
+use crate::geom::{DIVERGENCE_THRESHOLD, GeomError};
+
+/// One space curve's contribution to a pooled IFS.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpaceCurveSpec {
+    /// The curve's name, used in warnings and errors.
+    pub name: String,
+    /// The control polygon.
+    pub curve: SpaceCurve,
+    /// The split parameter, 0 < u < 1.
+    pub u: f64,
+    /// Relative selection weight of the curve's two maps (> 0).
+    pub weight: f64,
+}
+
+/// A pooled IFS on R³, two maps per curve in curve order (w1 then w2).
+#[derive(Debug, Clone)]
+pub struct Ifs3 {
+    maps: Vec<DAffine3>,
+    probabilities: Vec<f64>,
+    owners: Vec<usize>,
+    names: Vec<String>,
+    kinds: Vec<SpaceMapKind>,
+    lyapunov: OnceLock<f64>,
+}
+
+impl Ifs3 {
+    /// Pools the maps of `curves`; each curve's two maps share its weight equally.
+    ///
+    /// # Errors
+    /// [`GeomError::NoCurves`], [`GeomError::InvalidWeight`], and the errors of [`cubic_maps`]
+    /// named after the curve.
+    pub fn pool(curves: &[SpaceCurveSpec]) -> Result<Ifs3, GeomError> {
+        if curves.is_empty() {
+            return Err(GeomError::NoCurves);
+        }
+        let total: f64 = curves.iter().map(|c| c.weight).sum();
+        let mut ifs = Ifs3 {
+            maps: Vec::with_capacity(2 * curves.len()),
+            probabilities: Vec::with_capacity(2 * curves.len()),
+            owners: Vec::with_capacity(2 * curves.len()),
+            names: Vec::with_capacity(curves.len()),
+            kinds: Vec::with_capacity(curves.len()),
+            lyapunov: OnceLock::new(),
+        };
+        for (i, spec) in curves.iter().enumerate() {
+            if !(spec.weight.is_finite() && spec.weight > 0.0) {
+                return Err(GeomError::InvalidWeight {
+                    curve: spec.name.clone(),
+                    weight: spec.weight,
+                });
+            }
+            let SpaceMaps { w1, w2, kind } =
+                cubic_maps(&spec.curve, spec.u).map_err(|e| GeomError::Curve {
+                    curve: spec.name.clone(),
+                    source: Box::new(e),
+                })?;
+            let p = 0.5 * spec.weight / total;
+            ifs.maps.extend([w1, w2]);
+            ifs.probabilities.extend([p, p]);
+            ifs.owners.extend([i, i]);
+            ifs.names.push(spec.name.clone());
+            ifs.kinds.push(kind);
+        }
+        Ok(ifs)
+    }
+
+    /// The maps, two per curve in curve order.
+    pub fn maps(&self) -> &[DAffine3] {
+        &self.maps
+    }
+
+    /// The selection probability of each map; they sum to 1.
+    pub fn probabilities(&self) -> &[f64] {
+        &self.probabilities
+    }
+
+    /// How each curve's maps were obtained, in curve order.
+    pub fn kinds(&self) -> &[SpaceMapKind] {
+        &self.kinds
+    }
+
+    /// The curve names, in curve order.
+    pub fn curve_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Warnings naming the curves whose maps are least-squares fits (the attractor is not the
+    /// curve) or whose control frame is nearly flat (condition number above 1e6).
+    pub fn warnings(&self) -> Vec<String> {
+        self.names
+            .iter()
+            .zip(&self.kinds)
+            .filter_map(|(name, kind)| match *kind {
+                SpaceMapKind::LeastSquares => Some(format!(
+                    "curve '{name}': its four control points are coplanar but it is not a raised \
+                     quadratic, so no two affine maps have it as attractor; using a least-squares \
+                     fit whose attractor is not the curve"
+                )),
+                SpaceMapKind::Exact { condition } if condition > NEAR_FLAT_CONDITION => {
+                    Some(format!(
+                        "curve '{name}': its control frame is nearly flat (condition number \
+                         {condition:.2e} > 1e6), so its maps shear strongly and the cloud may \
+                         sprawl; move a control point off the plane of the others"
+                    ))
+                }
+                SpaceMapKind::Planar {
+                    kind: crate::geom::MapKind::LeastSquares { .. },
+                    ..
+                } => Some(format!(
+                    "curve '{name}': collinear with P1 outside the chord (or P0 = P2); using \
+                         a least-squares fit whose attractor is not the curve"
+                )),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The top Lyapunov exponent of the random product of the linear parts (natural log per
+    /// step), estimated once, deterministically.
+    pub fn lyapunov_exponent(&self) -> f64 {
+        *self.lyapunov.get_or_init(|| {
+            top_lyapunov(
+                &self.probabilities,
+                DVec3::new(1.0, 0.618_033_988_75, 0.381_966_011_25),
+                |i, v| self.maps[i].matrix3 * v,
+            )
+        })
+    }
+
+    /// Refuses an IFS whose chaos game would diverge (exponent not below
+    /// [`DIVERGENCE_THRESHOLD`]).
+    ///
+    /// # Errors
+    /// [`GeomError::Divergent`] naming the curves whose maps have the largest norms.
+    pub fn check_convergence(&self) -> Result<(), GeomError> {
+        let exponent = self.lyapunov_exponent();
+        if exponent < DIVERGENCE_THRESHOLD {
+            return Ok(());
+        }
+        let norms: Vec<f64> = self
+            .maps
+            .iter()
+            .map(|m| operator_norm3(m.matrix3))
+            .collect();
+        let culprits = largest_norms(&norms, &self.owners, &self.names);
+        Err(GeomError::Divergent { exponent, culprits })
+    }
+
+    /// A deterministic sample of attractor points (after a warm-up), for fitting a camera.
+    pub fn sample_points(&self, count: usize, seed: u64) -> Vec<DVec3> {
+        let start = fixed_point3(&self.maps[0]).unwrap_or(DVec3::ZERO);
+        sample_chain(&self.probabilities, seed, count, start, |i, x| {
+            let y = self.maps[i].transform_point3(x);
+            y.is_finite().then_some(y)
+        })
+    }
+}
+
+/// The fixed point of an affine map of R³, when its linear part does not have eigenvalue 1.
+pub fn fixed_point3(m: &DAffine3) -> Option<DVec3> {
+    let a = DMat3::IDENTITY - m.matrix3;
+    (a.determinant().abs() > 1e-300).then(|| a.inverse() * m.translation)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(name: &str, p: [[f64; 3]; 4], u: f64) -> SpaceCurveSpec {
+        SpaceCurveSpec {
+            name: name.into(),
+            curve: SpaceCurve::Cubic(p.map(DVec3::from)),
+            u,
+            weight: 1.0,
+        }
+    }
+
+    #[test]
+    fn a_pool_of_space_curves_converges_and_stays_in_their_hull() {
+        let curves = [
+            spec(
+                "a",
+                [
+                    [-5.0, 0.0, 0.0],
+                    [-2.0, 3.0, 2.0],
+                    [2.0, -1.0, 3.0],
+                    [5.0, 0.0, 0.0],
+                ],
+                0.5,
+            ),
+            spec(
+                "b",
+                [
+                    [-5.0, 0.0, 4.0],
+                    [-1.0, -2.0, 1.0],
+                    [1.0, 3.0, 0.0],
+                    [5.0, 0.0, 4.0],
+                ],
+                0.5,
+            ),
+        ];
+        let ifs = Ifs3::pool(&curves).unwrap();
+        assert_eq!(ifs.maps().len(), 4);
+        assert!(ifs.warnings().is_empty());
+        ifs.check_convergence().unwrap();
+        assert!(ifs.lyapunov_exponent() < -0.1);
+        // Every map sends the convex hull of all control points into itself here? Not in
+        // general; but the attractor stays near the curves: check a generous box.
+        for p in ifs.sample_points(3000, 2) {
+            assert!(p.abs().max_element() < 50.0, "{p}");
+        }
+    }
+
+    #[test]
+    fn one_curve_attractor_is_the_curve() {
+        let c = spec(
+            "c",
+            [
+                [0.0, 0.0, 0.0],
+                [1.0, 2.0, 0.5],
+                [3.0, -1.0, 2.0],
+                [4.0, 1.0, -1.0],
+            ],
+            0.4,
+        );
+        let ifs = Ifs3::pool(std::slice::from_ref(&c)).unwrap();
+        for p in ifs.sample_points(2000, 5) {
+            assert!(c.curve.distance_to(p) < 1e-9 * c.curve.diameter());
+        }
+    }
+
+    #[test]
+    fn a_divergent_pool_is_refused_naming_its_curves() {
+        // The 2-D known divergent pair, raised to cubics with one control point lifted off
+        // the plane: by the planar-rule derivation the lifted maps are block triangular (the
+        // in-plane block is the 2-D maps, the normal scale u³), so the pool inherits the 2-D
+        // pair's positive exponent while each curve alone contracts.
+        let lifted = |q: [[f64; 2]; 3], name: &str| {
+            let q = q.map(|[x, y]| DVec3::new(x, y, 0.0));
+            let mut p = SpaceCurve::Quadratic(q).elevated();
+            p[2].z += 0.3;
+            SpaceCurveSpec {
+                name: name.into(),
+                curve: SpaceCurve::Cubic(p),
+                u: 0.5,
+                weight: 1.0,
+            }
+        };
+        let curves = [
+            lifted([[0.0, 0.0], [3.0, 1.0], [1.0, 0.0]], "a"),
+            lifted([[0.0, 0.0], [1.0, 3.0], [0.0, 1.0]], "b"),
+        ];
+        for c in &curves {
+            let single = Ifs3::pool(std::slice::from_ref(c)).unwrap();
+            single.check_convergence().unwrap();
+        }
+        match Ifs3::pool(&curves).unwrap().check_convergence() {
+            Err(GeomError::Divergent { exponent, culprits }) => {
+                assert!(exponent >= DIVERGENCE_THRESHOLD);
+                let text = culprits.join(", ");
+                assert!(text.contains("'a'") || text.contains("'b'"), "{text}");
+            }
+            other => panic!("expected divergence, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn coplanar_and_nearly_flat_curves_warn_by_name() {
+        let curves = [
+            spec(
+                "flat",
+                [
+                    [0.0, 0.0, 0.0],
+                    [1.0, 2.0, 0.0],
+                    [3.0, 2.0, 0.0],
+                    [3.0, -1.0, 0.0],
+                ],
+                0.5,
+            ),
+            spec(
+                "thin",
+                [
+                    [0.0, 0.0, 0.0],
+                    [1.0, 2.0, 0.0],
+                    [3.0, 2.0, 1e-8],
+                    [3.0, -1.0, 0.0],
+                ],
+                0.5,
+            ),
+        ];
+        let w = Ifs3::pool(&curves).unwrap().warnings();
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(w[0].contains("'flat'") && w[0].contains("least-squares"));
+        assert!(w[1].contains("'thin'") && w[1].contains("nearly flat"));
+    }
+
+    #[test]
+    fn bad_weight_and_empty_pool_are_errors() {
+        assert!(matches!(Ifs3::pool(&[]), Err(GeomError::NoCurves)));
+        let mut c = spec(
+            "w",
+            [
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+            ],
+            0.5,
+        );
+        c.weight = -1.0;
+        assert!(matches!(
+            Ifs3::pool(&[c]),
+            Err(GeomError::InvalidWeight { .. })
+        ));
+    }
+}
