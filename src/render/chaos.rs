@@ -61,13 +61,13 @@ impl PackedMap {
 }
 
 /// How a step picks its map from 64 random bits.
-trait Select: Sync {
+pub(super) trait Select: Sync {
     fn pick(&self, r: u64) -> usize;
 }
 
 /// Equal probabilities: multiply-shift on 32 bits.
-struct Uniform {
-    n: u64,
+pub(super) struct Uniform {
+    pub(super) n: u64,
 }
 
 impl Select for Uniform {
@@ -79,13 +79,13 @@ impl Select for Uniform {
 
 /// Vose's alias table, one packed word per map: the low 32 bits are the threshold on a 32-bit
 /// coin, the high 32 bits the alias.
-struct Alias {
+pub(super) struct Alias {
     n: u64,
     table: Vec<u64>,
 }
 
 impl Alias {
-    fn new(probabilities: &[f64]) -> Self {
+    pub(super) fn new(probabilities: &[f64]) -> Self {
         let n = probabilities.len();
         let total: f64 = probabilities.iter().sum();
         let mut scaled: Vec<f64> = probabilities.iter().map(|p| p * n as f64 / total).collect();
@@ -275,13 +275,46 @@ fn run_with<S: Select>(
     sel: &S,
     progress: &dyn Progress,
 ) -> Result<Histogram> {
-    let chunks = job.points.div_ceil(CHUNK_POINTS) as usize;
+    let raster = Raster {
+        width: job.width,
+        height: job.height,
+        points: job.points,
+        seed: job.seed,
+        frame: job.frame,
+        threads: job.threads,
+    };
+    run_chunks(&raster, progress, |rng, n, hist| {
+        run_chunk(job, maps, starts, sel, rng, n, hist);
+    })
+}
+
+/// What the chunked driver needs to know about a frame's chaos game.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Raster {
+    pub(super) width: u32,
+    pub(super) height: u32,
+    pub(super) points: u64,
+    pub(super) seed: u64,
+    pub(super) frame: u64,
+    pub(super) threads: usize,
+}
+
+/// Runs `chunk(rng, n, hist)` for every chunk of the frame on `threads` workers: each chunk has
+/// its own stream `WyRand::for_chunk(seed, frame, k)` and draws into the worker's private
+/// histogram (with a dump slot at the end), merged with saturating integer addition, so the
+/// result does not depend on the thread count. Shared by the 2-D and 3-D kernels.
+pub(super) fn run_chunks(
+    r: &Raster,
+    progress: &dyn Progress,
+    chunk: impl Fn(&mut WyRand, u64, &mut [u32]) + Sync,
+) -> Result<Histogram> {
+    let chunks = r.points.div_ceil(CHUNK_POINTS) as usize;
     let next = AtomicUsize::new(0);
-    let merged = Mutex::new(Histogram::zeroed(job.width, job.height));
+    let merged = Mutex::new(Histogram::zeroed(r.width, r.height));
     let interrupted = AtomicBool::new(false);
     let worker = || {
         // One slot past the raster takes the points that fall outside it.
-        let mut local = vec![0u32; job.width as usize * job.height as usize + 1];
+        let mut local = vec![0u32; r.width as usize * r.height as usize + 1];
         let mut local_points: u64 = 0;
         loop {
             if progress.cancelled() {
@@ -292,23 +325,23 @@ fn run_with<S: Select>(
             if k >= chunks {
                 break;
             }
-            let n = CHUNK_POINTS.min(job.points - k as u64 * CHUNK_POINTS);
+            let n = CHUNK_POINTS.min(r.points - k as u64 * CHUNK_POINTS);
             // A private u32 histogram cannot overflow before it has seen u32::MAX points.
             if local_points + n > u64::from(u32::MAX) {
                 flush(&merged, &mut local);
                 local_points = 0;
             }
-            let mut rng = WyRand::for_chunk(job.seed, job.frame, k as u64);
-            run_chunk(job, maps, starts, sel, &mut rng, n, &mut local);
+            let mut rng = WyRand::for_chunk(r.seed, r.frame, k as u64);
+            chunk(&mut rng, n, &mut local);
             local_points += n;
             progress.advance(n);
         }
         flush(&merged, &mut local);
     };
-    if job.threads <= 1 {
+    if r.threads <= 1 {
         worker();
     } else {
-        thread_pool(job.threads)?.broadcast(|_| worker());
+        thread_pool(r.threads)?.broadcast(|_| worker());
     }
     if interrupted.load(Ordering::Relaxed) {
         return Err(Error::Interrupted);

@@ -1,6 +1,7 @@
 //! Rendering: the chaos game into density histograms, tone mapping, figure layout.
 
 mod chaos;
+mod chaos3;
 mod frame;
 mod image;
 mod layout;
@@ -12,6 +13,7 @@ pub use chaos::{
     CHUNK_POINTS, ChaosJob, Histogram, LANES, NoProgress, PackedMap, Progress, histogram_bytes,
     run_chaos, thread_pool,
 };
+pub use chaos3::{ChaosJob3, Fog, PackedMap3, run_chaos3};
 pub use frame::{
     DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, chaos_pass, check_memory, compose, human_bytes,
     render_frame, warmup_for,
