@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use super::farm::{DEFAULT_MAX_DISK, check_disk, frame_key, shard_range};
-use super::{FrameSelection, Reporter, prepare_dir};
+use super::{FrameSelection, Reporter};
+use crate::files::prepare_dir;
 use crate::geom::CurveSpec;
 use crate::output::PngCompression;
 use crate::render::{FrameSettings, FrameStats, Histogram, chaos_pass, compose};
@@ -183,7 +184,7 @@ fn chaos_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<Chaosed> {
-    let (curves, ifs, warnings) = scene.frame_ifs(i)?;
+    let (curves, ifs, warnings) = super::frame_ifs(scene, i)?;
     for w in &warnings {
         reporter.warn(w);
     }
@@ -294,13 +295,7 @@ fn encode_frames(
                 image.channels,
                 out.compression,
             )?;
-            crate::output::write_atomic(&path, |w| {
-                w.write_all(&bytes).map_err(|source| Error::Write {
-                    path: path.clone(),
-                    source,
-                    user_fixable: false,
-                })
-            })?;
+            crate::files::write_file_atomic(&path, &bytes)?;
             sink.manifest
                 .record(&name, sink.keys[&i].clone(), sha256_hex(&bytes));
             unsaved = true;
@@ -356,7 +351,7 @@ fn encode_frames(
 fn remove_stale_temp_files(dir: &Path) {
     if let Ok(entries) = std::fs::read_dir(dir) {
         for e in entries.flatten() {
-            if crate::output::is_temp_file(&e.path()) {
+            if crate::files::is_temp_file(&e.path()) {
                 let _ = std::fs::remove_file(e.path());
             }
         }
