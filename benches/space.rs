@@ -11,8 +11,9 @@ use glam::{DAffine2, DAffine3, DMat2, DMat3, DVec2, DVec3};
 use nimbus::geom::camera::Camera;
 use nimbus::geom::space::fixed_point3;
 use nimbus::render::{
-    ChaosJob, ChaosJob3, Fog, Histogram, NoProgress, ViewWindow, WyRand, run_chaos, run_chaos3,
+    ChaosJob, ChaosJob3, Fog, Histogram, NoProgress, ViewWindow, run_chaos, run_chaos3,
 };
+use nimbus::rng::WyRand;
 
 /// User + system CPU seconds of this process, all threads.
 fn cpu_seconds() -> f64 {

@@ -13,10 +13,10 @@
 use glam::DAffine3;
 
 use super::chaos::{Alias, Raster, Select, Uniform, run_chunks};
-use super::rng::WyRand;
 use super::{Histogram, LANES, Progress};
 use crate::geom::camera::Projection;
 use crate::geom::space::fixed_point3;
+use crate::rng::WyRand;
 use crate::{Error, Result};
 
 /// Steps per lane between two histogram flushes.
