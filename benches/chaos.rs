@@ -1,5 +1,8 @@
 //! Chaos-game kernel benchmark: points per second, wall and CPU time, for 8 and 32 maps,
-//! 1024² and 4096² histograms, uniform and weighted selection, 1 and 2 threads.
+//! 1024² and 4096² histograms, uniform and weighted selection, 1 and 2 threads, grey (counts)
+//! and colour (counts and colour sums, issue 13). Each colour case runs right after its grey
+//! case and prints the ratio of their CPU rates (targets: >= 0.6 at 1024², >= 0.5 at 4096², one
+//! thread).
 //!
 //! Run: `cargo bench --bench chaos` (add `-- --quick` for fewer points). CPU time is read from
 //! `/proc/self/stat` (user + system, all threads), so on a shared machine the CPU figure is the
@@ -8,6 +11,7 @@
 use std::time::Instant;
 
 use glam::{DAffine2, DMat2, DVec2};
+use nimbus::geom::ColourMap;
 use nimbus::render::{ChaosJob, NoProgress, ViewWindow, run_chaos};
 use nimbus::rng::WyRand;
 
@@ -44,8 +48,16 @@ fn main() {
     let points: u64 = if quick { 10_000_000 } else { 60_000_000 };
     println!("chaos-game kernel: {points} points per case; M points/s (wall) and per CPU-second");
     println!(
-        "{:<5} {:<11} {:<9} {:>7} {:>10} {:>10} {:>8}",
-        "maps", "histogram", "select", "threads", "wall M/s", "CPU M/s", "hit %"
+        "{:<5} {:<11} {:<9} {:>7} {:<7} {:>10} {:>10} {:>8} {:>13}",
+        "maps",
+        "histogram",
+        "select",
+        "threads",
+        "mode",
+        "wall M/s",
+        "CPU M/s",
+        "hit %",
+        "colour/grey"
     );
     for &n in &[8usize, 32] {
         let maps = random_maps(n, 7 + n as u64);
@@ -70,34 +82,54 @@ fn main() {
                 };
                 let total: f64 = probabilities.iter().sum();
                 let probabilities: Vec<f64> = probabilities.iter().map(|p| p / total).collect();
+                // Colours spread over the cube, blend 0.5: what a colour scene asks of the kernel.
+                let colours: Vec<ColourMap> = (0..n)
+                    .map(|i| {
+                        let c = [i % 2, (i / 2) % 2, (i / 4) % 2].map(|b| b as f64);
+                        ColourMap::new(c, 0.5)
+                    })
+                    .collect();
                 for threads in [1usize, 2] {
-                    let job = ChaosJob {
-                        maps: &maps,
-                        probabilities: &probabilities,
-                        world_to_pixel: view.world_to_pixel(side, side),
-                        width: side,
-                        height: side,
-                        points,
-                        warmup: 32,
-                        seed: 3,
-                        frame: 0,
-                        threads,
-                    };
-                    let (c0, t0) = (cpu_seconds(), Instant::now());
-                    let hist = run_chaos(&job, &NoProgress).expect("benchmark render");
-                    let wall = t0.elapsed().as_secs_f64();
-                    let cpu = (cpu_seconds() - c0).max(1e-9);
-                    let hit = 100.0 * hist.hit_pixels() as f64 / f64::from(side * side);
-                    println!(
-                        "{:<5} {:<11} {:<9} {:>7} {:>10.1} {:>10.1} {:>8.1}",
-                        n,
-                        format!("{side}x{side}"),
-                        if weighted { "weighted" } else { "uniform" },
-                        threads,
-                        points as f64 / wall / 1e6,
-                        points as f64 / cpu / 1e6,
-                        hit
-                    );
+                    let mut grey_rate = 0.0;
+                    for colour in [false, true] {
+                        let job = ChaosJob {
+                            maps: &maps,
+                            probabilities: &probabilities,
+                            world_to_pixel: view.world_to_pixel(side, side),
+                            width: side,
+                            height: side,
+                            points,
+                            warmup: 32,
+                            seed: 3,
+                            frame: 0,
+                            threads,
+                            colours: colour.then_some(colours.as_slice()),
+                        };
+                        let (c0, t0) = (cpu_seconds(), Instant::now());
+                        let hist = run_chaos(&job, &NoProgress).expect("benchmark render");
+                        let wall = t0.elapsed().as_secs_f64();
+                        let cpu = (cpu_seconds() - c0).max(1e-9);
+                        let hit = 100.0 * hist.hit_pixels() as f64 / f64::from(side * side);
+                        let rate = points as f64 / cpu / 1e6;
+                        let ratio = if colour {
+                            format!("{:.2}", rate / grey_rate)
+                        } else {
+                            grey_rate = rate;
+                            String::new()
+                        };
+                        println!(
+                            "{:<5} {:<11} {:<9} {:>7} {:<7} {:>10.1} {:>10.1} {:>8.1} {:>13}",
+                            n,
+                            format!("{side}x{side}"),
+                            if weighted { "weighted" } else { "uniform" },
+                            threads,
+                            if colour { "colour" } else { "grey" },
+                            points as f64 / wall / 1e6,
+                            rate,
+                            hit,
+                            ratio
+                        );
+                    }
                 }
             }
         }

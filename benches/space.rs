@@ -93,6 +93,7 @@ fn main() {
             seed: 3,
             frame: 0,
             threads: 1,
+            colours: None,
         };
         let (w2, c2, hit2) = timed(|| run_chaos(&job2, &NoProgress).unwrap(), points, side);
         println!(
@@ -160,6 +161,7 @@ fn main() {
                 seed: 3,
                 frame: 0,
                 threads: 1,
+                colours: None,
             };
             let (w3, c3, hit3) = timed(|| run_chaos3(&job3, &NoProgress).unwrap(), points, side);
             println!(

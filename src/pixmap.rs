@@ -19,6 +19,33 @@ pub struct Image {
     pub data: Vec<u8>,
     /// Per-pixel level and its palette, when the image is a brightness ramp.
     pub indexed: Option<Indexed>,
+    /// The PNG's samples when they are not `data` (RGBA / grey-alpha or 16 bits per channel);
+    /// `data` then stays the opaque 8-bit composite that GIFs and storyboards use.
+    pub png: Option<Samples>,
+}
+
+/// PNG samples: 1 (grey), 2 (grey, alpha), 3 (RGB) or 4 (RGBA) interleaved channels of 8 or
+/// 16 bits (8-bit samples are stored in the low byte).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Samples {
+    /// Channels per pixel.
+    pub channels: usize,
+    /// 8 or 16.
+    pub bits: u8,
+    /// Interleaved samples.
+    pub data: Vec<u16>,
+}
+
+impl Samples {
+    /// The samples as PNG bytes in the machine's byte order for 16 bits (what `image`'s
+    /// encoder expects), one byte each for 8 bits.
+    pub fn bytes(&self) -> Vec<u8> {
+        if self.bits == 16 {
+            self.data.iter().flat_map(|v| v.to_ne_bytes()).collect()
+        } else {
+            self.data.iter().map(|&v| v as u8).collect()
+        }
+    }
 }
 
 /// Pixels as indices into a 256-colour palette.
@@ -79,6 +106,7 @@ impl Image {
             channels,
             data,
             indexed: Some(Indexed { levels, palette }),
+            png: None,
         }
     }
 }

@@ -34,6 +34,37 @@ impl Rgb {
     pub fn to_hex(&self) -> String {
         format!("#{:02x}{:02x}{:02x}", self.0[0], self.0[1], self.0[2])
     }
+
+    /// The colour in linear-light RGB, each channel in [0, 1] (the sRGB transfer curve undone).
+    pub fn to_linear(&self) -> [f64; 3] {
+        self.0.map(|c| srgb_to_linear(f64::from(c) / 255.0))
+    }
+
+    /// The sRGB colour nearest to a linear-light colour (channels clamped into [0, 1]).
+    /// `Rgb::from_linear(c.to_linear()) == c` for every colour.
+    pub fn from_linear(l: [f64; 3]) -> Rgb {
+        Rgb(l.map(|v| (linear_to_srgb(v) * 255.0 + 0.5) as u8))
+    }
+}
+
+/// The sRGB transfer curve undone: an encoded value in [0, 1] to linear light.
+pub fn srgb_to_linear(v: f64) -> f64 {
+    let v = v.clamp(0.0, 1.0);
+    if v <= 0.04045 {
+        v / 12.92
+    } else {
+        libm::pow((v + 0.055) / 1.055, 2.4)
+    }
+}
+
+/// The sRGB transfer curve: linear light in [0, 1] to an encoded value in [0, 1].
+pub fn linear_to_srgb(l: f64) -> f64 {
+    let l = l.clamp(0.0, 1.0);
+    if l <= 0.003_130_8 {
+        12.92 * l
+    } else {
+        1.055 * libm::pow(l, 1.0 / 2.4) - 0.055
+    }
 }
 
 /// How a frame is laid out.
@@ -80,6 +111,29 @@ impl Default for ToneMap {
     }
 }
 
+/// `render.density_filter`: density estimation (see `render::density_filter`): each pixel's
+/// hits are spread over radius = max(min_radius, max_radius / hits ^ curve) output pixels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DensityFilter {
+    /// Radius (output pixels) of a pixel hit once.
+    pub max_radius: f64,
+    /// Smallest radius (output pixels).
+    pub min_radius: f64,
+    /// Exponent of the shrinking with the hit count.
+    pub curve: f64,
+}
+
+impl Default for DensityFilter {
+    /// flam3's defaults: radius 9 down to 0, curve 0.4.
+    fn default() -> Self {
+        Self {
+            max_radius: 9.0,
+            min_radius: 0.0,
+            curve: 0.4,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -91,5 +145,15 @@ mod tests {
         assert_eq!(Rgb::parse_hex("ff8000"), None);
         assert_eq!(Rgb::parse_hex("#ggg"), None);
         assert_eq!(Rgb([1, 2, 255]).to_hex(), "#0102ff");
+    }
+
+    #[test]
+    fn every_byte_survives_the_trip_through_linear_light() {
+        for v in 0..=255u8 {
+            let c = Rgb([v, 255 - v, v / 3]);
+            assert_eq!(Rgb::from_linear(c.to_linear()), c);
+        }
+        // Mid-grey #808080 is about 0.216 in linear light, not 0.5.
+        assert!((Rgb([128; 3]).to_linear()[0] - 0.2158605).abs() < 1e-6);
     }
 }

@@ -2,11 +2,13 @@
 
 mod bezier;
 pub mod camera;
+mod colour;
 mod ifs;
 mod qbcifs;
 pub mod space;
 
 pub use bezier::{DeCasteljau, QuadBezier};
+pub use colour::{ColourMap, Linear, colour_settle_steps, joint_linear_part};
 pub use ifs::{CurveSpec, DIVERGENCE_THRESHOLD, Ifs, fixed_point, operator_norm};
 pub use qbcifs::{CurveMaps, MapKind, qbcifs_maps};
 
@@ -38,6 +40,12 @@ pub enum GeomError {
         curve: String,
         /// The weight.
         weight: f64,
+    },
+    /// A curve's colour is outside [0, 1] or its blend outside (0, 1].
+    #[error("curve '{curve}': colours must lie in [0, 1] and the blend in (0, 1]")]
+    InvalidColour {
+        /// The curve.
+        curve: String,
     },
     /// A curve's maps could not be built.
     #[error("curve '{curve}': {source}")]

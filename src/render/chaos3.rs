@@ -1,10 +1,11 @@
-//! The 3-D chaos game: walkers in R³, projected by a camera into the same hit-count histogram
-//! as the 2-D kernel (density is emission along the line of sight).
+//! The 3-D chaos game: walkers in R³, projected by a camera into the same histograms as the 2-D
+//! kernel (density is emission along the line of sight), with or without colour.
 //!
 //! The maps are conjugated into the camera's homogeneous pixel space (see
 //! [`crate::geom::camera::Projection`]) and packed as f32, so a step is twelve multiply-adds,
-//! plus one reciprocal for a perspective camera. Chunks, streams, lanes and the integer merge are
-//! those of the 2-D kernel ([`super::chaos`]), so a frame is byte-identical for any thread count.
+//! plus one reciprocal for a perspective camera. Chunks, streams, lanes, the colour part
+//! c -> (1 - s) c + s C and the integer merge are those of the 2-D kernels ([`super::chaos`],
+//! [`super::chaos_colour`]), so a frame is byte-identical for any thread count.
 //!
 //! Fog: a point at depth z is drawn with probability 2^(-(z - reference) / halving) (capped at 1),
 //! decided by one more draw from the chunk's stream and computed with basic arithmetic only, so
@@ -12,15 +13,14 @@
 
 use glam::DAffine3;
 
-use super::chaos::{Alias, Raster, Select, Uniform, run_chunks};
+use super::chaos::{Alias, BATCH_STEPS, Kernel, Raster, Select, Uniform, flush_counts, run_with};
+use super::chaos_colour::{PackedColour, flush_colour, level};
 use super::{Histogram, LANES, Progress};
+use crate::geom::ColourMap;
 use crate::geom::camera::Projection;
 use crate::geom::space::fixed_point3;
 use crate::rng::WyRand;
 use crate::{Error, Result};
-
-/// Steps per lane between two histogram flushes.
-const BATCH_STEPS: usize = 256;
 
 /// Depth fog: the weight of a point halves every `halving` world units beyond `reference`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,6 +56,8 @@ pub struct ChaosJob3<'a> {
     pub frame: u64,
     /// Worker threads.
     pub threads: usize,
+    /// The colour part of each map (same order as `maps`), or `None` for counts only.
+    pub colours: Option<&'a [ColourMap]>,
 }
 
 /// One affine map of R³ packed as f32: (x, y, z) -> M (x, y, z) + t.
@@ -69,25 +71,33 @@ pub struct PackedMap3 {
 impl PackedMap3 {
     /// Packs a map (already in the camera's pixel space) as f32.
     pub fn from_affine(a: &DAffine3) -> Self {
-        let c = a.matrix3.to_cols_array();
         Self {
-            m: c.map(|v| v as f32),
+            m: a.matrix3.to_cols_array().map(|v| v as f32),
             t: a.translation.to_array().map(|v| v as f32),
         }
     }
 
     #[inline(always)]
-    fn apply(&self, x: f32, y: f32, z: f32) -> (f32, f32, f32) {
-        let m = &self.m;
-        (
+    fn apply(&self, p: [f32; 3]) -> [f32; 3] {
+        let (m, [x, y, z]) = (&self.m, p);
+        [
             m[0] * x + m[3] * y + m[6] * z + self.t[0],
             m[1] * x + m[4] * y + m[7] * z + self.t[1],
             m[2] * x + m[5] * y + m[8] * z + self.t[2],
-        )
+        ]
     }
 }
 
-/// Runs the 3-D chaos game and returns the merged histogram.
+/// A walker's starting state: the fixed point of one map (in the camera's pixel space) and
+/// that map's colour, a point of the joint attractor.
+#[derive(Debug, Clone, Copy)]
+struct Start {
+    p: [f32; 3],
+    colour: [f32; 3],
+}
+
+/// Runs the 3-D chaos game and returns the merged histogram (with colour sums when the job has
+/// colours).
 ///
 /// # Errors
 /// [`Error::Interrupted`] on cancellation, [`Error::Usage`] for an empty raster or no maps.
@@ -97,51 +107,37 @@ pub fn run_chaos3(job: &ChaosJob3<'_>, progress: &dyn Progress) -> Result<Histog
     }
     let to_clip = job.projection.to_clip;
     let from_clip = to_clip.inverse();
-    let packed: Vec<PackedMap3> = job
+    let maps: Vec<PackedMap3> = job
         .maps
         .iter()
         .map(|m| PackedMap3::from_affine(&(to_clip * *m * from_clip)))
         .collect();
-    let starts: Vec<[f32; 3]> = job
+    let colour_of = |i: usize| {
+        job.colours
+            .and_then(|c| c.get(i))
+            .map_or([1.0; 3], |c| c.colour.map(|v| v as f32))
+    };
+    let mut starts: Vec<Start> = job
         .maps
         .iter()
-        .filter_map(|m| fixed_point3(m).map(|p| to_clip.transform_point3(p)))
-        .filter(|p| p.is_finite())
-        .map(|p| p.to_array().map(|v| v as f32))
+        .enumerate()
+        .filter_map(|(i, m)| {
+            let p = to_clip.transform_point3(fixed_point3(m)?);
+            p.is_finite().then(|| Start {
+                p: p.to_array().map(|v| v as f32),
+                colour: colour_of(i),
+            })
+        })
         .collect();
-    let starts = if starts.is_empty() {
-        vec![[0.0; 3]]
-    } else {
-        starts
-    };
-    let uniform = job
-        .probabilities
-        .iter()
-        .all(|&p| (p - job.probabilities[0]).abs() <= 1e-15);
-    if uniform {
-        let sel = Uniform {
-            n: packed.len() as u64,
-        };
-        dispatch(job, &packed, &starts, &sel, progress)
-    } else {
-        dispatch(
-            job,
-            &packed,
-            &starts,
-            &Alias::new(job.probabilities),
-            progress,
-        )
+    if starts.is_empty() {
+        starts.push(Start {
+            p: [0.0; 3],
+            colour: colour_of(0),
+        });
     }
-}
-
-/// Picks the kernel specialised for the projection and the fog.
-fn dispatch<S: Select>(
-    job: &ChaosJob3<'_>,
-    maps: &[PackedMap3],
-    starts: &[[f32; 3]],
-    sel: &S,
-    progress: &dyn Progress,
-) -> Result<Histogram> {
+    let colours: Vec<PackedColour> = job
+        .colours
+        .map_or_else(Vec::new, |c| c.iter().map(PackedColour::new).collect());
     let raster = Raster {
         width: job.width,
         height: job.height,
@@ -149,36 +145,77 @@ fn dispatch<S: Select>(
         seed: job.seed,
         frame: job.frame,
         threads: job.threads,
+        colour: job.colours.is_some(),
     };
-    let k = Kernel {
-        job,
-        maps,
-        starts,
-        sel,
-    };
-    match (job.projection.perspective, job.fog.is_some()) {
-        (false, false) => run_chunks(&raster, progress, |r, n, h| k.run::<false, false>(r, n, h)),
-        (false, true) => run_chunks(&raster, progress, |r, n, h| k.run::<false, true>(r, n, h)),
-        (true, false) => run_chunks(&raster, progress, |r, n, h| k.run::<true, false>(r, n, h)),
-        (true, true) => run_chunks(&raster, progress, |r, n, h| k.run::<true, true>(r, n, h)),
+    let uniform = job
+        .probabilities
+        .iter()
+        .all(|&p| (p - job.probabilities[0]).abs() <= 1e-15);
+    if uniform {
+        let sel = Uniform {
+            n: maps.len() as u64,
+        };
+        let walk = Walk {
+            job,
+            maps: &maps,
+            colours: &colours,
+            starts: &starts,
+            sel: &sel,
+        };
+        walk.dispatch(&raster, progress)
+    } else {
+        let sel = Alias::new(job.probabilities);
+        let walk = Walk {
+            job,
+            maps: &maps,
+            colours: &colours,
+            starts: &starts,
+            sel: &sel,
+        };
+        walk.dispatch(&raster, progress)
     }
 }
 
-struct Kernel<'a, S> {
+/// The walkers of one job; `run` is specialised for the projection, the fog and the colour.
+struct Walk<'a, S> {
     job: &'a ChaosJob3<'a>,
     maps: &'a [PackedMap3],
-    starts: &'a [[f32; 3]],
+    colours: &'a [PackedColour],
+    starts: &'a [Start],
     sel: &'a S,
 }
 
-impl<S: Select> Kernel<'_, S> {
-    /// Draws `n` points of one chunk into `hist` (which has a dump slot at the end).
-    #[inline(never)]
-    fn run<const PERSPECTIVE: bool, const FOG: bool>(
+/// The counting kernel (`COLOUR` false) or the colour kernel, for one projection and fog.
+struct Kernel3<'a, S, const P: bool, const F: bool, const C: bool>(&'a Walk<'a, S>);
+
+impl<S: Select> Walk<'_, S> {
+    fn dispatch(&self, raster: &Raster, progress: &dyn Progress) -> Result<Histogram> {
+        macro_rules! go {
+            ($p:literal, $f:literal) => {
+                if raster.colour {
+                    run_with(raster, &Kernel3::<S, $p, $f, true>(self), progress)
+                } else {
+                    run_with(raster, &Kernel3::<S, $p, $f, false>(self), progress)
+                }
+            };
+        }
+        match (self.job.projection.perspective, self.job.fog.is_some()) {
+            (false, false) => go!(false, false),
+            (false, true) => go!(false, true),
+            (true, false) => go!(true, false),
+            (true, true) => go!(true, true),
+        }
+    }
+
+    /// Draws `n` points of one chunk, handing each batch of pixel indices (the dump slot for
+    /// points outside) and packed 8-bit colours to `hits`.
+    #[inline(always)]
+    fn run<const PERSPECTIVE: bool, const FOG: bool, const COLOUR: bool>(
         &self,
         rng: &mut WyRand,
         n: u64,
-        hist: &mut [u32],
+        dump: u32,
+        mut hits: impl FnMut(&[u32], &[u32]),
     ) {
         let job = self.job;
         let w = job.width;
@@ -187,30 +224,37 @@ impl<S: Select> Kernel<'_, S> {
         let (fog_ref, fog_rate) = job.fog.map_or((0.0, 0.0), |f| {
             (f.reference as f32, (1.0 / f.halving) as f32)
         });
-        let dump = (hist.len() - 1) as u32;
         let mut p = [[0f32; 3]; LANES];
-        let restart = |rng: &mut WyRand, q: &mut [f32; 3]| {
-            *q = self.starts[(rng.next_u64() % self.starts.len() as u64) as usize];
+        let mut c = [[0f32; 3]; LANES];
+        let restart = |rng: &mut WyRand, p: &mut [f32; 3], c: &mut [f32; 3]| {
+            let s = self.starts[(rng.next_u64() % self.starts.len() as u64) as usize];
+            (*p, *c) = (s.p, s.colour);
         };
-        for q in &mut p {
-            restart(rng, q);
+        let step = |rng: &mut WyRand, p: &mut [f32; 3], c: &mut [f32; 3]| {
+            let k = self.sel.pick(rng.next_u64());
+            *p = self.maps[k].apply(*p);
+            if COLOUR {
+                let m = &self.colours[k];
+                *c = [0, 1, 2].map(|i| m.keep * c[i] + m.add[i]);
+            }
+        };
+        for l in 0..LANES {
+            restart(rng, &mut p[l], &mut c[l]);
         }
         for _ in 0..job.warmup {
-            for q in &mut p {
-                let m = &self.maps[self.sel.pick(rng.next_u64())];
-                let (x, y, z) = m.apply(q[0], q[1], q[2]);
-                *q = [x, y, z];
+            for l in 0..LANES {
+                step(rng, &mut p[l], &mut c[l]);
             }
         }
-        let mut buf = [0u32; LANES * BATCH_STEPS];
+        let mut index = [0u32; LANES * BATCH_STEPS];
+        let mut colour = [0u32; LANES * BATCH_STEPS];
         let mut remaining = n;
         while remaining > 0 {
             let steps = (remaining as usize).div_ceil(LANES).min(BATCH_STEPS);
             for s in 0..steps {
-                for (l, q) in p.iter_mut().enumerate() {
-                    let m = &self.maps[self.sel.pick(rng.next_u64())];
-                    let (x, y, z) = m.apply(q[0], q[1], q[2]);
-                    *q = [x, y, z];
+                for l in 0..LANES {
+                    step(rng, &mut p[l], &mut c[l]);
+                    let [x, y, z] = p[l];
                     let (px, py) = if PERSPECTIVE {
                         let inv = 1.0 / z;
                         (x * inv, y * inv)
@@ -225,25 +269,79 @@ impl<S: Select> Kernel<'_, S> {
                     if FOG && inside {
                         inside = rng.next_f32() < exp2_neg((z - fog_ref) * fog_rate);
                     }
-                    buf[s * LANES + l] = if inside {
+                    index[s * LANES + l] = if inside {
                         (py as u32) * w + (px as u32)
                     } else {
                         dump
                     };
+                    if COLOUR {
+                        let q = c[l];
+                        colour[s * LANES + l] = level(q[0]) | level(q[1]) << 8 | level(q[2]) << 16;
+                    }
                 }
             }
             let take = (steps * LANES).min(remaining as usize);
-            for &i in &buf[..take] {
-                let c = &mut hist[i as usize];
-                *c = c.wrapping_add(1);
-            }
+            hits(&index[..take], &colour[..take]);
             remaining -= take as u64;
-            for q in &mut p {
-                if !q.iter().all(|v| v.is_finite()) {
-                    restart(rng, q);
+            for l in 0..LANES {
+                if !p[l].iter().all(|v| v.is_finite()) {
+                    restart(rng, &mut p[l], &mut c[l]);
                 }
             }
         }
+    }
+}
+
+impl<S: Select, const P: bool, const F: bool> Kernel for Kernel3<'_, S, P, F, false> {
+    type Local = Vec<u32>;
+    // A private u32 histogram cannot overflow before it has seen u32::MAX points.
+    const FLUSH_POINTS: u64 = u32::MAX as u64;
+
+    fn local(&self) -> Vec<u32> {
+        vec![0; self.0.job.width as usize * self.0.job.height as usize + 1]
+    }
+
+    #[inline(never)]
+    fn run_chunk(&self, rng: &mut WyRand, n: u64, hist: &mut Vec<u32>) {
+        let dump = (hist.len() - 1) as u32;
+        self.0.run::<P, F, false>(rng, n, dump, |index, _| {
+            for &i in index {
+                let c = &mut hist[i as usize];
+                *c = c.wrapping_add(1);
+            }
+        });
+    }
+
+    fn flush(&self, merged: &mut Histogram, local: &mut Vec<u32>) {
+        flush_counts(merged, local);
+    }
+}
+
+impl<S: Select, const P: bool, const F: bool> Kernel for Kernel3<'_, S, P, F, true> {
+    type Local = Vec<[u32; 4]>;
+    // The 8-bit colour sums of a u32 cell could overflow after 2^32 / 255 hits.
+    const FLUSH_POINTS: u64 = 1 << 24;
+
+    fn local(&self) -> Vec<[u32; 4]> {
+        vec![[0; 4]; self.0.job.width as usize * self.0.job.height as usize + 1]
+    }
+
+    #[inline(never)]
+    fn run_chunk(&self, rng: &mut WyRand, n: u64, hist: &mut Vec<[u32; 4]>) {
+        let dump = (hist.len() - 1) as u32;
+        self.0.run::<P, F, true>(rng, n, dump, |index, colour| {
+            for (&i, &q) in index.iter().zip(colour) {
+                let cell = &mut hist[i as usize];
+                cell[0] = cell[0].wrapping_add(1);
+                cell[1] = cell[1].wrapping_add(q & 0xff);
+                cell[2] = cell[2].wrapping_add((q >> 8) & 0xff);
+                cell[3] = cell[3].wrapping_add(q >> 16);
+            }
+        });
+    }
+
+    fn flush(&self, merged: &mut Histogram, local: &mut Vec<[u32; 4]>) {
+        flush_colour(merged, local);
     }
 }
 
@@ -336,6 +434,7 @@ mod tests {
             probabilities: ifs.probabilities(),
             projection: cam.projection(96, 64),
             fog: None,
+            colours: None,
             width: 96,
             height: 64,
             points,
@@ -413,6 +512,8 @@ mod tests {
             curve: QuadBezier::new(p[0].into(), p[1].into(), p[2].into()),
             u: 0.5,
             weight: 1.0,
+            colours: [[1.0; 3]; 2],
+            blend: 0.5,
         };
         let curves = [
             flat([(-10.0, 0.0), (0.0, 1.0), (10.0, 0.0)], "top"),
@@ -445,6 +546,7 @@ mod tests {
                 seed: 5,
                 frame: 0,
                 threads: 1,
+                colours: None,
             },
             &NoProgress,
         )
@@ -463,6 +565,7 @@ mod tests {
                 probabilities: three.probabilities(),
                 projection: cam.projection(w, h),
                 fog: None,
+                colours: None,
                 width: w,
                 height: h,
                 points: 400_000,

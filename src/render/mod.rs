@@ -2,6 +2,9 @@
 
 mod chaos;
 mod chaos3;
+mod chaos_colour;
+mod composite;
+mod density;
 mod frame;
 mod layout;
 mod tonemap;
@@ -12,12 +15,14 @@ pub use chaos::{
     run_chaos, thread_pool,
 };
 pub use chaos3::{ChaosJob3, Fog, PackedMap3, run_chaos3};
+pub use composite::{Look, composite, mono_palette};
+pub use density::{Density, density_filter};
 pub use frame::{
     DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, chaos_pass, check_memory, compose, human_bytes,
     render_frame, warmup_for,
 };
 pub use layout::{Canvas, cloud_panel, curves_panel};
-pub use tonemap::{tone_map, white_point};
+pub use tonemap::{Layer, tone_map, tone_map_density, white_point};
 pub use view::ViewWindow;
 
 pub mod mesh;

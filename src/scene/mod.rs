@@ -16,7 +16,7 @@ use std::sync::Arc;
 
 use glam::DVec2;
 
-use crate::style::{Layout, Rgb, ToneMap};
+use crate::style::{DensityFilter, Layout, Rgb, ToneMap};
 use crate::timeline::Track;
 use crate::{Error, Result};
 
@@ -55,6 +55,10 @@ pub struct CanvasSpec {
     pub supersample: u32,
     /// Layout.
     pub layout: Layout,
+    /// RGBA output (alpha = brightness).
+    pub transparent: bool,
+    /// Bits per PNG channel, 8 or 16.
+    pub depth: u8,
 }
 
 /// How the world window is chosen.
@@ -92,6 +96,10 @@ pub struct RenderSpec {
     pub tone: ToneMap,
     /// Walker warm-up steps (`None`: derived from the IFS).
     pub warmup: Option<u32>,
+    /// Log tone map: 1 scales each pixel's colour as a whole, 0 applies the gamma per channel.
+    pub vibrancy: f64,
+    /// Density estimation, when on.
+    pub density_filter: Option<DensityFilter>,
 }
 
 /// One animated curve.
@@ -101,6 +109,8 @@ pub struct CurveTrack {
     pub name: String,
     /// Relative selection weight.
     pub weight: f64,
+    /// Blend of the colour maps, in (0, 1].
+    pub blend: f64,
     /// Keyframes, resolved (copies expanded, omitted properties filled in).
     pub track: Track,
 }
@@ -188,5 +198,16 @@ impl Scene {
     /// The frame nearest to time `t`.
     pub fn nearest_frame(&self, t: f64) -> usize {
         ((t * self.fps).round().max(0.0) as usize).min(self.frame_count() - 1)
+    }
+
+    /// Whether any frame can carry colour: some keyframe of some curve gives a map a colour
+    /// other than another map's (a scene in one colour renders as a grey ramp to it).
+    pub fn has_colour(&self) -> bool {
+        let mut all = self
+            .curves
+            .iter()
+            .flat_map(|c| c.track.states().iter().flat_map(|s| s.colours));
+        let first = all.next();
+        all.any(|c| Some(c) != first)
     }
 }

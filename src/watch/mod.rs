@@ -28,7 +28,7 @@ use notify_debouncer_full::DebounceEventResult;
 use watcher::{AnyDebouncer, changed_files, update_watches};
 
 use crate::files::prepare_dir;
-use crate::output::{PngCompression, write_png};
+use crate::output::{PngCompression, write_image};
 use crate::pipeline::{
     FrameSelection, OutputOptions, Overrides, Reporter, frame_settings, render_animation,
     render_scene_frame,
@@ -212,14 +212,7 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
             if g.stale() {
                 return Err(Error::Interrupted);
             }
-            write_png(
-                &path,
-                &image.data,
-                image.width,
-                image.height,
-                image.channels,
-                PngCompression::Fast,
-            )
+            write_image(&path, &image, PngCompression::Fast)
         };
         write(&preview)?;
         let quick = start.elapsed();
