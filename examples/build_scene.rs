@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use glam::DVec2;
+use glam::DVec3;
 use nimbus::output::PngCompression;
 use nimbus::pipeline::{
     FrameSelection, OutputOptions, Overrides, Silent, frame_settings, render_animation,
@@ -17,7 +17,7 @@ use nimbus::timeline::{CurveState, Ease, Track};
 
 fn state(p0: (f64, f64), p1: (f64, f64), p2: (f64, f64)) -> CurveState {
     CurveState {
-        points: [DVec2::from(p0), DVec2::from(p1), DVec2::from(p2)],
+        points: [p0, p1, p2, (0.0, 0.0)].map(|(x, y)| DVec3::new(x, y, 0.0)),
         u: 0.5,
         // The foreground's colour: a one-colour cloud.
         colours: [FOREGROUND.to_linear(); 2],
@@ -57,6 +57,7 @@ fn main() -> Result<(), nimbus::Error> {
         name: name.into(),
         weight: 1.0,
         blend: 0.5,
+        cubic: false,
         track,
     };
     let scene = Scene {
@@ -89,6 +90,7 @@ fn main() -> Result<(), nimbus::Error> {
             curve("cross-b", cross(-1.0)),
         ],
         jobs: Vec::new(),
+        camera: None,
     };
     let settings = frame_settings(&scene, &Overrides::default())?;
     let middle = scene.frame_count() / 2;

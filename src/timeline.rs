@@ -11,7 +11,7 @@
 //!
 //! Every transcendental comes from `libm`, so sampled states are the same on every platform.
 
-use glam::DVec2;
+use glam::DVec3;
 
 /// Interpolation mode of a keyframe.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -30,8 +30,9 @@ pub enum Ease {
 /// The animated properties of one curve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CurveState {
-    /// Control points P0, P1, P2.
-    pub points: [DVec2; 3],
+    /// Control points P0..P3 in space. A 2-D scene has z = 0; a quadratic leaves P3 unused
+    /// (zero): the interpolation is per coordinate, so neither changes the other values.
+    pub points: [DVec3; 4],
     /// Split parameter.
     pub u: f64,
     /// The colours of the curve's two maps, in linear-light RGB: interpolated in linear light
@@ -118,7 +119,7 @@ impl Track {
                 let (ma, mb) = (self.tangent(k - 1), self.tangent(k));
                 let dt = t1 - t0;
                 let h = hermite(s);
-                let mut points = [DVec2::ZERO; 3];
+                let mut points = [DVec3::ZERO; 4];
                 for (i, p) in points.iter_mut().enumerate() {
                     *p = h[0] * a.points[i]
                         + h[1] * dt * ma.points[i]
@@ -181,6 +182,78 @@ fn lerp_state(a: &CurveState, b: &CurveState, s: f64) -> CurveState {
     }
 }
 
+/// Keyframed numbers (a camera's target, angles, distance, ...), with the same eases as a
+/// [`Track`]: `smooth` is the same Catmull-Rom spline on non-uniform times.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValueTrack {
+    times: Vec<f64>,
+    values: Vec<Vec<f64>>,
+    eases: Vec<Ease>,
+}
+
+impl ValueTrack {
+    /// A track from keyframes `(time, values, ease)`, times strictly increasing, every keyframe
+    /// with the same number of values.
+    ///
+    /// # Panics
+    /// When `keys` is empty, times do not increase or the lengths differ (the validator
+    /// guarantees all three).
+    pub fn new(keys: Vec<(f64, Vec<f64>, Ease)>) -> ValueTrack {
+        assert!(!keys.is_empty(), "a track needs a keyframe");
+        assert!(
+            keys.windows(2)
+                .all(|w| w[0].0 < w[1].0 && w[0].1.len() == w[1].1.len())
+        );
+        let (mut times, mut values, mut eases) = (Vec::new(), Vec::new(), Vec::new());
+        for (t, v, e) in keys {
+            times.push(t);
+            values.push(v);
+            eases.push(e);
+        }
+        ValueTrack {
+            times,
+            values,
+            eases,
+        }
+    }
+
+    /// The values at time `t` (held before the first and after the last keyframe).
+    pub fn sample(&self, t: f64) -> Vec<f64> {
+        let n = self.times.len();
+        let k = self.times.partition_point(|&x| x <= t);
+        if k == 0 || k == n {
+            return self.values[k.saturating_sub(1).min(n - 1)].clone();
+        }
+        let (t0, t1) = (self.times[k - 1], self.times[k]);
+        let s = (t - t0) / (t1 - t0);
+        let (a, b) = (&self.values[k - 1], &self.values[k]);
+        let mix = |s: f64| a.iter().zip(b).map(|(x, y)| x + (y - x) * s).collect();
+        match self.eases[k] {
+            Ease::Step => a.clone(),
+            Ease::Linear => mix(s),
+            Ease::EaseInOut => mix(0.5 - 0.5 * libm::cos(std::f64::consts::PI * s)),
+            Ease::Smooth => {
+                let (ma, mb) = (self.tangent(k - 1), self.tangent(k));
+                let (dt, h) = (t1 - t0, hermite(s));
+                (0..a.len())
+                    .map(|i| h[0] * a[i] + h[1] * dt * ma[i] + h[2] * b[i] + h[3] * dt * mb[i])
+                    .collect()
+            }
+        }
+    }
+
+    fn tangent(&self, k: usize) -> Vec<f64> {
+        let n = self.times.len();
+        let (i, j) = (k.saturating_sub(1), (k + 1).min(n - 1));
+        let dt = self.times[j] - self.times[i];
+        self.values[i]
+            .iter()
+            .zip(&self.values[j])
+            .map(|(a, b)| (b - a) / dt)
+            .collect()
+    }
+}
+
 /// Cubic Hermite basis h00, h10, h01, h11 at s.
 fn hermite(s: f64) -> [f64; 4] {
     let (s2, s3) = (s * s, s * s * s);
@@ -198,7 +271,12 @@ mod tests {
 
     fn state(x: f64, u: f64) -> CurveState {
         CurveState {
-            points: [DVec2::new(x, 0.0), DVec2::new(x, 1.0), DVec2::new(x, 2.0)],
+            points: [
+                DVec3::new(x, 0.0, 0.0),
+                DVec3::new(x, 1.0, 0.0),
+                DVec3::new(x, 2.0, 0.0),
+                DVec3::ZERO,
+            ],
             u,
             colours: [[1.0; 3]; 2],
         }
@@ -253,6 +331,28 @@ mod tests {
             );
             let lin = track(Ease::Linear);
             assert!((slope(&lin, knot - h, knot) - slope(&lin, knot, knot + h)).abs() > 0.5);
+        }
+    }
+
+    #[test]
+    fn value_tracks_ease_like_curve_tracks() {
+        for ease in [Ease::Step, Ease::Linear, Ease::EaseInOut, Ease::Smooth] {
+            let keys = [(0.0, 0.0), (1.0, 2.0), (3.0, -1.0), (4.0, 5.0)];
+            let values = ValueTrack::new(
+                keys.iter()
+                    .map(|&(t, x)| (t, vec![x, 2.0 * x], ease))
+                    .collect(),
+            );
+            let curve = track(ease);
+            for i in 0..=40 {
+                let t = f64::from(i) / 10.0;
+                let v = values.sample(t);
+                assert!(
+                    (v[0] - curve.sample(t).state.points[0].x).abs() < 1e-12,
+                    "{ease:?} {t}"
+                );
+                assert!((v[1] - 2.0 * v[0]).abs() < 1e-12);
+            }
         }
     }
 

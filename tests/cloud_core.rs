@@ -25,6 +25,7 @@ fn settings(view: ViewWindow, w: u32, h: u32, threads: usize) -> FrameSettings {
         transparent: false,
         depth: 8,
         colour: false,
+        rig: None,
     }
 }
 

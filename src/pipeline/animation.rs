@@ -8,9 +8,10 @@ use std::time::{Duration, Instant};
 use super::farm::{DEFAULT_MAX_DISK, check_disk, frame_key, shard_range};
 use super::{FrameSelection, Reporter};
 use crate::files::prepare_dir;
-use crate::geom::CurveSpec;
 use crate::output::PngCompression;
-use crate::render::{FrameSettings, FrameStats, Histogram, chaos_pass, compose};
+use crate::render::{
+    FrameSettings, FrameStats, Histogram, Sketch, chaos_pass, chaos_pass3, compose,
+};
 use crate::scene::Scene;
 use crate::{Error, Result};
 
@@ -174,19 +175,35 @@ pub fn render_animation(
 
 /// A frame after its chaos game, on its way to the encoder thread, which tone-maps, lays out
 /// and encodes it (so that work overlaps with the next frames' chaos games).
-struct Chaosed {
+pub(super) struct Chaosed {
     index: usize,
-    hist: Histogram,
-    curves: Vec<CurveSpec>,
-    stats: FrameStats,
+    pub(super) hist: Histogram,
+    pub(super) sketch: Sketch,
+    pub(super) stats: FrameStats,
 }
 
-fn chaos_frame(
+/// Frame `i`'s chaos game (2-D, or 3-D through the rig's camera at the frame's time), with what
+/// its curves panel draws.
+pub(super) fn chaos_frame(
     scene: &Scene,
     settings: &FrameSettings,
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<Chaosed> {
+    if let Some(rig) = &settings.rig {
+        let (curves, ifs, warnings) = super::frame_ifs3(scene, i)?;
+        for w in &warnings {
+            reporter.warn(w);
+        }
+        let (camera, fog) = rig.camera_at(scene.frame_time(i));
+        let (hist, stats) = chaos_pass3(&ifs, &camera, fog, settings, i as u64, reporter)?;
+        return Ok(Chaosed {
+            index: i,
+            hist,
+            sketch: Sketch::Space(curves, camera),
+            stats,
+        });
+    }
     let (curves, ifs, warnings) = super::frame_ifs(scene, i)?;
     for w in &warnings {
         reporter.warn(w);
@@ -195,7 +212,7 @@ fn chaos_frame(
     Ok(Chaosed {
         index: i,
         hist,
-        curves,
+        sketch: Sketch::Plane(curves),
         stats,
     })
 }
@@ -275,11 +292,11 @@ fn encode_frames(
         let Chaosed {
             index: i,
             hist,
-            curves,
+            sketch,
             mut stats,
         } = frame;
         let t = Instant::now();
-        let (image, lit) = compose(&hist, &curves, settings);
+        let (image, lit) = compose(&hist, &sketch, settings);
         drop(hist);
         stats.tone = t.elapsed();
         stats.lit_pixels = lit;

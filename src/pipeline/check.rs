@@ -56,7 +56,11 @@ pub struct CurveSummary {
 pub fn summarize(scene: &Scene) -> Result<Summary> {
     let mut warnings: Vec<String> = Vec::new();
     for i in 0..scene.frame_count() {
-        let (_, _, w) = frame_ifs(scene, i)?;
+        let w = if scene.camera.is_some() {
+            super::space::frame_ifs3(scene, i)?.2
+        } else {
+            frame_ifs(scene, i)?.2
+        };
         for w in w {
             if !warnings.contains(&w) {
                 warnings.push(w);

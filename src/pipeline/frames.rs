@@ -23,7 +23,7 @@ pub fn curves_at(scene: &Scene, t: f64) -> (Vec<CurveSpec>, Vec<String>) {
                     c.name, s.state.u
                 ));
             }
-            let [p0, p1, p2] = s.state.points;
+            let [p0, p1, p2, _] = s.state.points.map(|p| p.truncate());
             CurveSpec {
                 name: c.name.clone(),
                 curve: QuadBezier::new(p0, p1, p2),

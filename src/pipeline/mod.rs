@@ -8,7 +8,7 @@
 use std::path::Path;
 
 use crate::pixmap::Image;
-use crate::render::{FrameSettings, FrameStats, Progress, render_frame};
+use crate::render::{FrameSettings, FrameStats, Progress};
 use crate::scene::Scene;
 use crate::style::Layout;
 use crate::{Error, Result};
@@ -18,6 +18,7 @@ mod check;
 mod farm;
 mod frames;
 mod jobs;
+mod space;
 mod storyboard;
 mod turntable;
 
@@ -26,6 +27,10 @@ pub use check::{CurveSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
 pub use frames::{curves_at, frame_ifs, resolve_view};
 pub use jobs::{JobReport, load_job_mesh, run_job, run_jobs, run_specs};
+pub use space::{
+    DEFAULT_AZIMUTH, DEFAULT_ELEVATION, DEFAULT_FOV, attractor_sphere, frame_ifs3, resolve_rig,
+    space_curves_at,
+};
 pub use storyboard::render_storyboard;
 pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
 
@@ -139,7 +144,14 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         return Err(Error::Usage(format!("--size {width}x{height} is empty")));
     }
     let layout = o.layout.unwrap_or(scene.canvas.layout);
-    let view = resolve_view(scene, width, height, layout)?;
+    let (view, rig) = match &scene.camera {
+        // A 3-D scene has no view window; the curves panel projects through the camera.
+        Some(spec) => (
+            crate::render::ViewWindow::from_centre_width(glam::DVec2::ZERO, 1.0, 1, 1),
+            Some(resolve_rig(scene, spec, width, height, layout)?),
+        ),
+        None => (resolve_view(scene, width, height, layout)?, None),
+    };
     Ok(FrameSettings {
         width,
         height,
@@ -159,6 +171,7 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         transparent: scene.canvas.transparent,
         depth: scene.canvas.depth,
         colour: scene.has_colour(),
+        rig,
     })
 }
 
@@ -186,11 +199,13 @@ pub fn render_scene_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<(Image, FrameStats)> {
-    let (curves, ifs, warnings) = frame_ifs(scene, i)?;
-    for w in &warnings {
-        reporter.warn(w);
-    }
-    render_frame(&curves, &ifs, settings, i as u64, reporter)
+    let frame = animation::chaos_frame(scene, settings, i, reporter)?;
+    let mut stats = frame.stats;
+    let start = std::time::Instant::now();
+    let (image, lit) = crate::render::compose(&frame.hist, &frame.sketch, settings);
+    stats.tone = start.elapsed();
+    stats.lit_pixels = lit;
+    Ok((image, stats))
 }
 
 #[cfg(test)]

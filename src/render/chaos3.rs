@@ -381,6 +381,8 @@ mod tests {
             curve: SpaceCurve::Cubic(p.map(DVec3::from)),
             u: 0.45,
             weight: 1.0,
+            colours: [[1.0; 3]; 2],
+            blend: 0.5,
         }
     }
 
@@ -529,6 +531,8 @@ mod tests {
                 curve: SpaceCurve::Quadratic(c.curve.points().map(|p| p.extend(0.0))),
                 u: c.u,
                 weight: c.weight,
+                colours: c.colours,
+                blend: c.blend,
             })
             .collect();
         let three = Ifs3::pool(&lifted).unwrap();

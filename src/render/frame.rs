@@ -4,10 +4,14 @@ use std::time::{Duration, Instant};
 
 use super::composite::{Look, composite, mono_palette};
 use super::density::{Density, density_filter};
+use super::frame3::space_panel_curves;
+use super::layout::{Canvas, PanelCurve, draw_panel, plane_panel_curves};
 use super::{
-    ChaosJob, Histogram, Progress, ViewWindow, cloud_panel, curves_panel, histogram_bytes,
-    layout::Canvas, run_chaos, tone_map, tone_map_density, white_point,
+    ChaosJob, Histogram, Progress, ViewWindow, cloud_panel, histogram_bytes, run_chaos, tone_map,
+    tone_map_density, white_point,
 };
+use crate::geom::camera::Camera;
+use crate::geom::space::SpaceCurveSpec;
 use crate::geom::{CurveSpec, Ifs, colour_settle_steps};
 use crate::pixmap::Image;
 use crate::style::{DensityFilter, Layout, Rgb, ToneMap};
@@ -54,6 +58,8 @@ pub struct FrameSettings {
     /// Whether the frames may carry colour (some curve's colour differs from another's): the
     /// histogram memory estimate assumes colour sums then.
     pub colour: bool,
+    /// A 3-D scene's camera over time (`view` is unused then).
+    pub rig: Option<super::CameraRig>,
 }
 
 impl FrameSettings {
@@ -94,7 +100,11 @@ pub const DEFAULT_MAX_MEMORY: u64 = 8 << 30;
 /// Steps after which a walker's starting error has shrunk by 1e-7, from the top Lyapunov
 /// exponent, clamped to [16, 100 000].
 pub fn warmup_for(ifs: &Ifs) -> u32 {
-    let lyap = ifs.lyapunov_exponent();
+    warmup_steps(ifs.lyapunov_exponent())
+}
+
+/// [`warmup_for`] from the exponent itself (shared by the 2-D and 3-D IFSs).
+pub fn warmup_steps(lyap: f64) -> u32 {
     if lyap.is_nan() || lyap >= 0.0 {
         return 100_000;
     }
@@ -148,6 +158,26 @@ pub fn human_bytes(b: u64) -> String {
     format!("{v:.1} {unit}")
 }
 
+/// What the curves panel of a frame draws: the 2-D curves, or the space curves and the camera
+/// that sees them.
+#[derive(Debug, Clone)]
+pub enum Sketch {
+    /// A 2-D scene's curves, drawn through the view window.
+    Plane(Vec<CurveSpec>),
+    /// A 3-D scene's curves, projected by the frame's camera.
+    Space(Vec<SpaceCurveSpec>, Camera),
+}
+
+impl Sketch {
+    /// The curves as panel curves of a `w` x `h` panel.
+    fn panel_curves(&self, view: &ViewWindow, w: u32, h: u32) -> Vec<PanelCurve> {
+        match self {
+            Sketch::Plane(curves) => plane_panel_curves(curves, view.world_to_pixel(w, h)),
+            Sketch::Space(curves, camera) => space_panel_curves(curves, camera, w, h),
+        }
+    }
+}
+
 /// Renders one frame of the pooled IFS of `curves` (already pooled into `ifs`): the chaos game,
 /// then [`compose`].
 ///
@@ -163,7 +193,7 @@ pub fn render_frame(
 ) -> Result<(Image, FrameStats)> {
     let (hist, mut stats) = chaos_pass(ifs, s, frame, progress)?;
     let start = Instant::now();
-    let (image, lit) = compose(&hist, curves, s);
+    let (image, lit) = compose(&hist, &Sketch::Plane(curves.to_vec()), s);
     stats.tone = start.elapsed();
     stats.lit_pixels = lit;
     Ok((image, stats))
@@ -220,7 +250,7 @@ pub fn chaos_pass(
 /// A grey frame (no colour sums, no density filter, 8-bit opaque output) is a brightness ramp
 /// from the background to the foreground, indexed, as it always was; any other frame goes
 /// through [`composite`].
-pub fn compose(hist: &Histogram, curves: &[CurveSpec], s: &FrameSettings) -> (Image, usize) {
+pub fn compose(hist: &Histogram, curves: &Sketch, s: &FrameSettings) -> (Image, usize) {
     let look = s.look();
     let plain = hist.colour.is_none() && s.density_filter.is_none() && !look.needs_samples();
     if plain {
@@ -255,7 +285,7 @@ fn levels(values: &[f32]) -> Vec<u8> {
 fn lay_out(
     cloud: &[f32],
     colours: Option<&[[f32; 3]]>,
-    curves: &[CurveSpec],
+    sketch: &Sketch,
     s: &FrameSettings,
 ) -> (Vec<f32>, Option<Vec<[f32; 3]>>) {
     let (cw, ch, x0) = cloud_panel(s.layout, s.width, s.height);
@@ -265,8 +295,8 @@ fn lay_out(
             let mut canvas = Canvas::new(s.width, s.height);
             let panel_w = s.width / 2;
             let neutral = s.foreground.to_linear();
-            let to_px = s.view.world_to_pixel(panel_w, ch);
-            let left = curves_panel(curves, neutral, to_px, panel_w, ch);
+            let curves = sketch.panel_curves(&s.view, panel_w, ch);
+            let left = draw_panel(&curves, neutral, panel_w, ch);
             canvas.pen = neutral.map(|v| v as f32);
             canvas.blit(&left.values, Some(&left.colours), panel_w, 0);
             canvas.blit(cloud, colours, cw, x0);

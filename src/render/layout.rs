@@ -129,6 +129,57 @@ fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     p.distance(a + t * ab)
 }
 
+/// A curve of the curves panel, already in the panel's pixels: its control polygon and points
+/// along it, with the split parameter and the colours of its two halves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PanelCurve {
+    /// The control polygon (3 or 4 points).
+    pub polygon: Vec<DVec2>,
+    /// B(t) at t = i / CURVE_SEGMENTS, i = 0..=CURVE_SEGMENTS.
+    pub samples: Vec<DVec2>,
+    /// The split parameter.
+    pub u: f64,
+    /// The colours of the parts for t in [0, u] and [u, 1].
+    pub colours: [Linear; 2],
+}
+
+impl PanelCurve {
+    /// The panel curve of a control polygon and a curve evaluator, both mapped by `to_px`.
+    pub fn new<P: Copy>(
+        polygon: &[P],
+        eval: impl Fn(f64) -> P,
+        to_px: impl Fn(P) -> DVec2,
+        u: f64,
+        colours: [Linear; 2],
+    ) -> Self {
+        Self {
+            polygon: polygon.iter().map(|p| to_px(*p)).collect(),
+            samples: (0..=CURVE_SEGMENTS)
+                .map(|i| to_px(eval(i as f64 / CURVE_SEGMENTS as f64)))
+                .collect(),
+            u,
+            colours,
+        }
+    }
+}
+
+/// The 2-D curves as panel curves through `world_to_pixel`.
+pub fn plane_panel_curves(curves: &[CurveSpec], world_to_pixel: DAffine2) -> Vec<PanelCurve> {
+    curves
+        .iter()
+        .map(|c| {
+            let to_px = |p: DVec2| world_to_pixel.transform_point2(p);
+            PanelCurve::new(
+                &c.curve.points(),
+                |t| c.curve.eval(t),
+                to_px,
+                c.u,
+                c.colours,
+            )
+        })
+        .collect()
+}
+
 /// Draws the curves and their control polygons into a `w` x `h` panel through `world_to_pixel`.
 /// Polygons and control points are drawn in `neutral`; each curve in its maps' colours: the
 /// part for t in [0, u] (the image of w1) in the first, the rest in the second.
@@ -139,31 +190,32 @@ pub fn curves_panel(
     w: u32,
     h: u32,
 ) -> Canvas {
+    draw_panel(&plane_panel_curves(curves, world_to_pixel), neutral, w, h)
+}
+
+/// Draws panel curves (already in pixels) into a `w` x `h` panel, as [`curves_panel`] does.
+pub fn draw_panel(curves: &[PanelCurve], neutral: Linear, w: u32, h: u32) -> Canvas {
     let mut canvas = Canvas::new(w, h);
     let pen = |c: Linear| c.map(|v| v as f32);
     canvas.pen = pen(neutral);
-    let to_px = |p: DVec2| world_to_pixel.transform_point2(p);
     for c in curves {
-        let [p0, p1, p2] = c.curve.points().map(to_px);
-        canvas.line(p0, p1, 0.5, POLYGON_LEVEL);
-        canvas.line(p1, p2, 0.5, POLYGON_LEVEL);
+        for pair in c.polygon.windows(2) {
+            canvas.line(pair[0], pair[1], 0.5, POLYGON_LEVEL);
+        }
     }
     for c in curves {
-        let mut prev = to_px(c.curve.p0);
-        for i in 1..=CURVE_SEGMENTS {
-            let n = CURVE_SEGMENTS as f64;
+        for (i, pair) in c.samples.windows(2).enumerate() {
+            let n = (c.samples.len() - 1) as f64;
             // The segment's middle parameter says which map's image it belongs to.
-            let half = usize::from((i as f64 - 0.5) / n >= c.u);
+            let half = usize::from((i as f64 + 0.5) / n >= c.u);
             canvas.pen = pen(c.colours[half]);
-            let next = to_px(c.curve.eval(i as f64 / n));
-            canvas.line(prev, next, 0.9, CURVE_LEVEL);
-            prev = next;
+            canvas.line(pair[0], pair[1], 0.9, CURVE_LEVEL);
         }
     }
     canvas.pen = pen(neutral);
     for c in curves {
-        for p in c.curve.points() {
-            canvas.disc(to_px(p), 2.0, POINT_LEVEL);
+        for p in &c.polygon {
+            canvas.disc(*p, 2.0, POINT_LEVEL);
         }
     }
     canvas

@@ -6,6 +6,7 @@ mod chaos_colour;
 mod composite;
 mod density;
 mod frame;
+mod frame3;
 mod layout;
 mod tonemap;
 mod view;
@@ -18,10 +19,11 @@ pub use chaos3::{ChaosJob3, Fog, PackedMap3, run_chaos3};
 pub use composite::{Look, composite, mono_palette};
 pub use density::{Density, density_filter};
 pub use frame::{
-    DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, chaos_pass, check_memory, compose, human_bytes,
-    render_frame, warmup_for,
+    DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, Sketch, chaos_pass, check_memory, compose,
+    human_bytes, render_frame, warmup_for, warmup_steps,
 };
-pub use layout::{Canvas, cloud_panel, curves_panel};
+pub use frame3::{CameraRig, FOG_OFF, chaos_pass3, space_panel_curves};
+pub use layout::{Canvas, PanelCurve, cloud_panel, curves_panel, draw_panel, plane_panel_curves};
 pub use tonemap::{Layer, tone_map, tone_map_density, white_point};
 pub use view::ViewWindow;
 

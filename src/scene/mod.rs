@@ -111,8 +111,35 @@ pub struct CurveTrack {
     pub weight: f64,
     /// Blend of the colour maps, in (0, 1].
     pub blend: f64,
+    /// Whether the curve is a cubic (four control points; 3-D scenes only).
+    pub cubic: bool,
     /// Keyframes, resolved (copies expanded, omitted properties filled in).
     pub track: Track,
+}
+
+/// Camera fields, in the order of [`CameraSpec::fields`] and of a camera keyframe's values.
+pub const CAMERA_FIELDS: [&str; 9] = [
+    "target.x",
+    "target.y",
+    "target.z",
+    "azimuth",
+    "elevation",
+    "distance",
+    "fov",
+    "width",
+    "fog",
+];
+
+/// The camera of a 3-D scene as written. `None` fields are fitted to the attractor (target,
+/// distance, width) or off (fog); the pipeline resolves them once for the whole animation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraSpec {
+    /// The camera's own fields, in [`CAMERA_FIELDS`] order (target split into x, y, z).
+    pub fields: [Option<f64>; 9],
+    /// Keyframes: time, the fields they set, ease.
+    pub keyframes: Vec<(f64, [Option<f64>; 9], crate::timeline::Ease)>,
+    /// Seconds per turn of the azimuth over the whole animation.
+    pub revolution: Option<f64>,
 }
 
 /// A validated scene.
@@ -134,6 +161,9 @@ pub struct Scene {
     pub curves: Vec<CurveTrack>,
     /// Segmentation jobs (reserved).
     pub jobs: Vec<RawJob>,
+    /// The camera, for a 3-D scene (one whose points have three coordinates); `None` for a
+    /// 2-D scene.
+    pub camera: Option<CameraSpec>,
 }
 
 /// Reads and validates a scene file.

@@ -1,7 +1,7 @@
 //! The scene schema as serde sees it. Range checks run inside deserialization (`try_from`
 //! newtypes), so ron and toml point their errors at the offending value.
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use serde::Deserialize;
 
 use super::diagnostic::{suggest, with_hint};
@@ -26,19 +26,91 @@ impl TryFrom<(f64, f64)> for Point {
     }
 }
 
-/// Three control points: `[(x, y), (x, y), (x, y)]` in RON, `[[x, y], ...]` in TOML.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(try_from = "Vec<Point>")]
-pub struct Control(pub [DVec2; 3]);
+/// A control point with two or three finite coordinates: `(x, y)` / `(x, y, z)` in RON,
+/// `[x, y]` / `[x, y, z]` in TOML. A scene's points must all have the same number (checked by
+/// the validator, which knows the whole scene).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurvePoint {
+    /// The point (z = 0 for a 2-D point).
+    pub at: DVec3,
+    /// 2 or 3.
+    pub dims: u8,
+}
 
-impl TryFrom<Vec<Point>> for Control {
+impl<'de> Deserialize<'de> for CurvePoint {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Coords;
+        impl<'de> serde::de::Visitor<'de> for Coords {
+            type Value = CurvePoint;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a point with 2 or 3 coordinates, (x, y) or (x, y, z)")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<CurvePoint, A::Error> {
+                let mut c = Vec::with_capacity(3);
+                while let Some(v) = seq.next_element::<f64>()? {
+                    if c.len() == 3 {
+                        return Err(serde::de::Error::custom(
+                            "a point has 2 or 3 coordinates, got more",
+                        ));
+                    }
+                    c.push(v);
+                }
+                if c.len() < 2 {
+                    return Err(serde::de::Error::custom(format!(
+                        "a point has 2 or 3 coordinates, got {}",
+                        c.len()
+                    )));
+                }
+                if c.iter().any(|v| !v.is_finite()) {
+                    return Err(serde::de::Error::custom(format!(
+                        "coordinates must be finite numbers, got {c:?}"
+                    )));
+                }
+                Ok(CurvePoint {
+                    at: DVec3::new(c[0], c[1], c.get(2).copied().unwrap_or(0.0)),
+                    dims: c.len() as u8,
+                })
+            }
+        }
+        d.deserialize_tuple(3, Coords)
+    }
+}
+
+/// A finite 3-D point: `(x, y, z)` in RON, `[x, y, z]` in TOML (a camera target).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(try_from = "(f64, f64, f64)")]
+pub struct Point3(pub DVec3);
+
+impl TryFrom<(f64, f64, f64)> for Point3 {
     type Error = String;
-    fn try_from(v: Vec<Point>) -> Result<Self, String> {
-        match v.as_slice() {
-            [a, b, c] => Ok(Control([a.0, b.0, c.0])),
-            _ => Err(format!(
-                "a quadratic Bézier needs 3 control points, got {}",
-                v.len()
+    fn try_from((x, y, z): (f64, f64, f64)) -> Result<Self, String> {
+        let p = DVec3::new(x, y, z);
+        if p.is_finite() {
+            Ok(Point3(p))
+        } else {
+            Err(format!(
+                "coordinates must be finite numbers, got ({x}, {y}, {z})"
+            ))
+        }
+    }
+}
+
+/// Three (quadratic) or four (cubic) control points: `[(x, y), (x, y), (x, y)]` in RON,
+/// `[[x, y], ...]` in TOML.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(try_from = "Vec<CurvePoint>")]
+pub struct Control(pub Vec<CurvePoint>);
+
+impl TryFrom<Vec<CurvePoint>> for Control {
+    type Error = String;
+    fn try_from(v: Vec<CurvePoint>) -> Result<Self, String> {
+        match v.len() {
+            3 | 4 => Ok(Control(v)),
+            n => Err(format!(
+                "a Bézier curve needs 3 control points (quadratic) or 4 (cubic), got {n}"
             )),
         }
     }
@@ -250,6 +322,74 @@ pub struct RawScene {
     /// Mesh segmentation jobs (reserved; see the segmentation docs).
     #[serde(default)]
     pub jobs: Vec<RawJob>,
+    /// The camera of a 3-D scene.
+    pub camera: Option<RawCamera>,
+}
+
+checked_f64!(
+    /// A field of view in degrees: 0 (orthographic) up to, not including, 179.
+    FieldOfView, |v| (0.0..179.0).contains(&v), "fov must lie in [0, 179) degrees (0 is orthographic)"
+);
+checked_f64!(
+    /// An elevation in degrees, -90..=90.
+    Elevation, |v| (-90.0..=90.0).contains(&v), "elevation must lie in [-90, 90] degrees"
+);
+checked_f64!(
+    /// A finite number.
+    Finite, |v| v.is_finite(), "must be a finite number"
+);
+checked_f64!(
+    /// A finite non-zero number (seconds per turn; negative turns the other way).
+    Revolution, |v| v.is_finite() && v != 0.0, "revolution must be a finite, non-zero number of seconds per turn"
+);
+
+/// `camera`: a state, its keyframes and a revolution.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCamera {
+    /// The point at the image centre.
+    pub target: Option<Point3>,
+    /// Degrees around +z (0 looks from -y).
+    pub azimuth: Option<Finite>,
+    /// Degrees above the x-y plane.
+    pub elevation: Option<Elevation>,
+    /// Distance from the target to the eye.
+    pub distance: Option<Positive>,
+    /// Horizontal field of view in degrees (0: orthographic).
+    pub fov: Option<FieldOfView>,
+    /// Orthographic: world units across the image.
+    pub width: Option<Positive>,
+    /// Distance over which a point's weight halves.
+    pub fog: Option<Positive>,
+    /// Seconds per turn of the azimuth, over the whole animation.
+    pub revolution: Option<Revolution>,
+    /// Keyframes of the camera's fields.
+    #[serde(default)]
+    pub keyframes: Vec<RawCameraKey>,
+}
+
+/// One camera keyframe.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCameraKey {
+    /// Time in seconds.
+    pub time: NonNegative,
+    /// The point at the image centre.
+    pub target: Option<Point3>,
+    /// Degrees around +z.
+    pub azimuth: Option<Finite>,
+    /// Degrees above the x-y plane.
+    pub elevation: Option<Elevation>,
+    /// Distance from the target to the eye.
+    pub distance: Option<Positive>,
+    /// Horizontal field of view in degrees.
+    pub fov: Option<FieldOfView>,
+    /// Orthographic width.
+    pub width: Option<Positive>,
+    /// Fog halving distance.
+    pub fog: Option<Positive>,
+    /// Interpolation into this keyframe.
+    pub ease: Option<EaseName>,
 }
 
 /// `canvas`.
@@ -369,12 +509,14 @@ pub struct RawKeyframe {
     /// Time in seconds.
     pub time: NonNegative,
     /// P0.
-    pub p0: Option<Point>,
+    pub p0: Option<CurvePoint>,
     /// P1.
-    pub p1: Option<Point>,
+    pub p1: Option<CurvePoint>,
     /// P2.
-    pub p2: Option<Point>,
-    /// All three control points at once.
+    pub p2: Option<CurvePoint>,
+    /// P3: makes the curve a cubic.
+    pub p3: Option<CurvePoint>,
+    /// All three (or, for a cubic, four) control points at once.
     pub control: Option<Control>,
     /// Split parameter.
     pub u: Option<Split>,

@@ -6,12 +6,13 @@ use std::ops::Range;
 use std::path::Path;
 use std::sync::Arc;
 
-use glam::DVec2;
+use glam::DVec3;
 
 use super::raw::{
-    Colour, ColourPair, RawCurve, RawDensityFilter, RawKeyframe, RawScene, RawView, ToneKind,
+    Colour, ColourPair, CurvePoint, RawCurve, RawDensityFilter, RawKeyframe, RawScene, RawView,
+    ToneKind,
 };
-use super::{CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec, suggest};
+use super::{CameraSpec, CanvasSpec, CurveTrack, RenderSpec, Scene, SceneError, ViewSpec, suggest};
 use crate::style::{DensityFilter, Layout, Rgb, ToneMap};
 use crate::timeline::{CurveState, Ease, Track};
 
@@ -137,7 +138,9 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
             "the scene has no curves: a cloud needs at least one curve",
         ));
     }
-    let curves = curves(&cx, &raw.curves)?;
+    let space = dimensions(&cx, &raw.curves)? == 3;
+    let camera = camera(&cx, &raw, space)?;
+    let curves = curves(&cx, &raw.curves, space)?;
     let last_key = curves
         .iter()
         .filter_map(|c| c.track.times().last().copied())
@@ -160,7 +163,153 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         duration,
         curves,
         jobs: raw.jobs,
+        camera,
     })
+}
+
+/// Where keyframe `k` of the curve whose name is at `name` gives `field`: the field's first
+/// occurrence after the keyframe's `time`.
+fn field_span(
+    cx: &Ctx<'_>,
+    name: &Option<Range<usize>>,
+    k: usize,
+    field: &str,
+) -> Option<Range<usize>> {
+    let mut at = name.as_ref()?.start;
+    for _ in 0..=k {
+        at = cx.key("time", at)?.end;
+    }
+    cx.key(field, at).or_else(|| name.clone())
+}
+
+/// The points of a keyframe with the field that gives each.
+fn keyframe_points(k: &RawKeyframe) -> Vec<(&'static str, CurvePoint)> {
+    let named = [("p0", k.p0), ("p1", k.p1), ("p2", k.p2), ("p3", k.p3)];
+    let mut out: Vec<_> = named
+        .iter()
+        .filter_map(|(n, p)| p.map(|p| (*n, p)))
+        .collect();
+    if let Some(c) = &k.control {
+        out.extend(c.0.iter().map(|p| ("control", *p)));
+    }
+    out
+}
+
+/// The scene's dimension, 2 or 3, from its points: they must all have the same number of
+/// coordinates.
+fn dimensions(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<u8, SceneError> {
+    let mut first: Option<(u8, String)> = None;
+    for (i, c) in raw.iter().enumerate() {
+        let nth = raw[..i].iter().filter(|r| r.name == c.name).count();
+        let name = cx.value_of("name", &c.name, nth);
+        for (k, key) in c.keyframes.iter().enumerate() {
+            for (field, p) in keyframe_points(key) {
+                match &first {
+                    None => {
+                        first = Some((
+                            p.dims,
+                            format!("curve '{}', keyframe {k}, `{field}`", c.name),
+                        ))
+                    }
+                    Some((dims, at)) if *dims != p.dims => {
+                        return Err(cx.err(
+                            field_span(cx, &name, k, field),
+                            format!(
+                                "curve '{}', keyframe {k}: `{field}` has {} coordinates but {at}                                  has {dims}; a scene is 2-D (every point (x, y)) or 3-D (every                                  point (x, y, z)), not both",
+                                c.name, p.dims
+                            ),
+                        ));
+                    }
+                    Some(_) => {}
+                }
+            }
+        }
+    }
+    Ok(first.map_or(2, |(d, _)| d))
+}
+
+/// The camera of a 3-D scene (default: every field fitted or at its default); an error for a
+/// camera in a 2-D scene or a `view` in a 3-D one.
+fn camera(cx: &Ctx<'_>, raw: &RawScene, space: bool) -> Result<Option<CameraSpec>, SceneError> {
+    let v = &raw.view;
+    let has_view = v.centre.is_some() || v.width.is_some() || v.min.is_some() || v.max.is_some();
+    if space && has_view {
+        return Err(cx.err(
+            cx.key("view", 0),
+            "a 3-D scene is framed by `camera` (target, azimuth, elevation, distance, fov,              width), not `view`",
+        ));
+    }
+    let Some(c) = &raw.camera else {
+        return Ok(space.then(|| CameraSpec {
+            fields: [None; 9],
+            keyframes: Vec::new(),
+            revolution: None,
+        }));
+    };
+    if !space {
+        return Err(cx.err(
+            cx.key("camera", 0),
+            "`camera` needs a 3-D scene: give the curves' points three coordinates (x, y, z)",
+        ));
+    }
+    let fields = |t: Option<super::raw::Point3>,
+                  a: Option<super::raw::Finite>,
+                  e: Option<super::raw::Elevation>,
+                  d: Option<super::raw::Positive>,
+                  f: Option<super::raw::FieldOfView>,
+                  w: Option<super::raw::Positive>,
+                  g: Option<super::raw::Positive>| {
+        [
+            t.map(|t| t.0.x),
+            t.map(|t| t.0.y),
+            t.map(|t| t.0.z),
+            a.map(|a| a.0),
+            e.map(|e| e.0),
+            d.map(|d| d.0),
+            f.map(|f| f.0),
+            w.map(|w| w.0),
+            g.map(|g| g.0),
+        ]
+    };
+    let own = fields(
+        c.target,
+        c.azimuth,
+        c.elevation,
+        c.distance,
+        c.fov,
+        c.width,
+        c.fog,
+    );
+    let camera_at = cx.key("camera", 0).map_or(0, |r| r.start);
+    let mut keyframes = Vec::with_capacity(c.keyframes.len());
+    let mut last = f64::NEG_INFINITY;
+    for (k, key) in c.keyframes.iter().enumerate() {
+        if key.time.0 <= last {
+            return Err(cx.err(
+                cx.key("keyframes", camera_at),
+                format!(
+                    "camera keyframe {k} at t = {} s does not come after the previous one at                      t = {last} s; keyframe times must increase",
+                    key.time.0
+                ),
+            ));
+        }
+        last = key.time.0;
+        let f = fields(
+            key.target,
+            key.azimuth,
+            key.elevation,
+            key.distance,
+            key.fov,
+            key.width,
+            key.fog,
+        );
+        keyframes.push((key.time.0, f, key.ease.map_or(Ease::Linear, |e| e.0)));
+    }
+    Ok(Some(CameraSpec {
+        fields: own,
+        keyframes,
+        revolution: c.revolution.map(|r| r.0),
+    }))
 }
 
 /// The density filter's radii, checked: 0 <= min_radius <= max_radius.
@@ -286,7 +435,7 @@ fn view(cx: &Ctx<'_>, v: &RawView) -> Result<ViewSpec, SceneError> {
 #[derive(Clone, Copy)]
 struct Partial {
     time: f64,
-    points: [Option<DVec2>; 3],
+    points: [Option<DVec3>; 4],
     u: Option<f64>,
     colours: Option<[[f64; 3]; 2]>,
     ease: Ease,
@@ -299,17 +448,21 @@ fn partial(
     i: usize,
     k: &RawKeyframe,
 ) -> Result<Partial, SceneError> {
-    let mut points = [k.p0.map(|p| p.0), k.p1.map(|p| p.0), k.p2.map(|p| p.0)];
-    if let Some(c) = k.control {
+    let at = |p: Option<CurvePoint>| p.map(|p| p.at);
+    let mut points = [at(k.p0), at(k.p1), at(k.p2), at(k.p3)];
+    if let Some(c) = &k.control {
         if points.iter().any(Option::is_some) {
             return Err(cx.err(
                 name_span.clone(),
                 format!(
-                    "curve '{curve}', keyframe {i}: give `control` or `p0`/`p1`/`p2`, not both"
+                    "curve '{curve}', keyframe {i}: give `control` or `p0`/`p1`/`p2`/`p3`, not \
+                     both"
                 ),
             ));
         }
-        points = c.0.map(Some);
+        for (slot, p) in points.iter_mut().zip(&c.0) {
+            *slot = Some(p.at);
+        }
     }
     let what = format!("curve '{curve}', keyframe {i}");
     Ok(Partial {
@@ -321,7 +474,49 @@ fn partial(
     })
 }
 
-fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError> {
+/// Whether curve `c` is a cubic (some keyframe gives `p3` or four control points), checked
+/// against the scene's dimension and its other keyframes.
+fn is_cubic(
+    cx: &Ctx<'_>,
+    c: &RawCurve,
+    name: &Option<Range<usize>>,
+    space: bool,
+) -> Result<bool, SceneError> {
+    let sizes: Vec<(usize, Option<usize>, bool)> = c
+        .keyframes
+        .iter()
+        .enumerate()
+        .map(|(k, key)| (k, key.control.as_ref().map(|c| c.0.len()), key.p3.is_some()))
+        .collect();
+    let cubic_at = sizes.iter().find(|(_, n, p3)| *n == Some(4) || *p3);
+    let Some(&(k, n, _)) = cubic_at else {
+        return Ok(false);
+    };
+    let field = if n == Some(4) { "control" } else { "p3" };
+    if !space {
+        return Err(cx.err(
+            field_span(cx, name, k, field),
+            format!(
+                "curve '{}', keyframe {k}: four control points (a cubic) need a 3-D scene; \
+                 give every point three coordinates (x, y, z)",
+                c.name
+            ),
+        ));
+    }
+    if let Some(&(q, _, _)) = sizes.iter().find(|(_, n, _)| *n == Some(3)) {
+        return Err(cx.err(
+            field_span(cx, name, q, "control"),
+            format!(
+                "curve '{}' is a cubic (keyframe {k} gives `{field}`), but keyframe {q} gives \
+                 three control points",
+                c.name
+            ),
+        ));
+    }
+    Ok(true)
+}
+
+fn curves(cx: &Ctx<'_>, raw: &[RawCurve], space: bool) -> Result<Vec<CurveTrack>, SceneError> {
     let mut seen: HashMap<&str, usize> = HashMap::new();
     let mut name_spans = Vec::with_capacity(raw.len());
     for (i, c) in raw.iter().enumerate() {
@@ -342,6 +537,24 @@ fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError>
         seen.insert(&c.name, i);
         name_spans.push(span);
     }
+    let mut cubic = Vec::with_capacity(raw.len());
+    for (c, span) in raw.iter().zip(&name_spans) {
+        cubic.push(is_cubic(cx, c, span, space)?);
+    }
+    // A copy has its source's degree unless its own keyframes say cubic.
+    for (i, c) in raw.iter().enumerate() {
+        let mut src = c.copy.as_deref();
+        let mut hops = 0;
+        while let (Some(s), false) = (src, cubic[i]) {
+            let Some(&j) = seen.get(s) else { break };
+            cubic[i] = cubic[j];
+            src = raw[j].copy.as_deref();
+            hops += 1;
+            if hops > raw.len() {
+                break;
+            }
+        }
+    }
     for c in raw {
         if let Some(src) = &c.copy {
             if !seen.contains_key(src.as_str()) {
@@ -356,38 +569,45 @@ fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError>
     }
     let mut resolved: Vec<Option<Track>> = vec![None; raw.len()];
     for i in 0..raw.len() {
-        resolve(
-            cx,
-            raw,
-            &seen,
-            &name_spans,
-            i,
-            &mut resolved,
-            &mut Vec::new(),
-        )?;
+        let all = Curves {
+            index: &seen,
+            spans: &name_spans,
+            cubic: &cubic,
+        };
+        resolve(cx, raw, &all, i, &mut resolved, &mut Vec::new())?;
     }
     Ok(raw
         .iter()
         .zip(resolved)
-        .map(|(c, t)| CurveTrack {
+        .zip(cubic)
+        .map(|((c, t), cubic)| CurveTrack {
             name: c.name.clone(),
             weight: c.weight.map_or(1.0, |w| w.0),
             blend: c.blend.map_or(DEFAULT_BLEND, |b| b.0),
+            cubic,
             track: t.expect("every curve resolved"),
         })
         .collect())
 }
 
 /// Resolves curve `i`'s track, resolving the curve it copies first (with cycle detection).
+/// What resolving a curve needs to know about every curve: its index by name, the span of its
+/// name and whether it is a cubic.
+struct Curves<'a> {
+    index: &'a HashMap<&'a str, usize>,
+    spans: &'a [Option<Range<usize>>],
+    cubic: &'a [bool],
+}
+
 fn resolve(
     cx: &Ctx<'_>,
     raw: &[RawCurve],
-    index: &HashMap<&str, usize>,
-    spans: &[Option<Range<usize>>],
+    all: &Curves<'_>,
     i: usize,
     done: &mut Vec<Option<Track>>,
     stack: &mut Vec<usize>,
 ) -> Result<(), SceneError> {
+    let (index, spans, cubic) = (all.index, all.spans, all.cubic);
     if done[i].is_some() {
         return Ok(());
     }
@@ -409,7 +629,7 @@ fn resolve(
     if let Some(src) = &c.copy {
         let j = index[src.as_str()];
         stack.push(i);
-        resolve(cx, raw, index, spans, j, done, stack)?;
+        resolve(cx, raw, all, j, done, stack)?;
         stack.pop();
         let src_track = done[j].as_ref().expect("resolved above");
         let t0 = src_track.times()[0];
@@ -455,7 +675,8 @@ fn resolve(
             ),
         ));
     };
-    let missing: Vec<&str> = ["p0", "p1", "p2"]
+    let needed = if cubic[i] { 4 } else { 3 };
+    let missing: Vec<&str> = ["p0", "p1", "p2", "p3"][..needed]
         .iter()
         .zip(first.points)
         .filter(|(_, p)| p.is_none())

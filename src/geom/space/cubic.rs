@@ -12,8 +12,10 @@
 //!
 //! Other cases, by [`SpaceMapKind`]:
 //!
-//! - a quadratic, or a coplanar cubic that is a raised quadratic (third difference
-//!   P3 - 3 P2 + 3 P1 - P0 = 0): the planar rule of [`super::planar`];
+//! - a quadratic, or a cubic that is a raised quadratic (third difference
+//!   P3 - 3 P2 + 3 P1 - P0 = 0, to 1e-9 of the diameter, so thirds typed as decimals count):
+//!   the planar rule of [`super::planar`]. Such a cubic is coplanar (or, within the
+//!   tolerance, so nearly coplanar that its exact maps would shear like 1 / offset);
 //! - a coplanar cubic that is not a raised quadratic: no two affine maps have it as attractor
 //!   (the cubic term of its power form lies in the plane, so w1 would need a fourth eigenvector in
 //!   a 2-D plane); the least-squares fit of the four point pairs, whose attractor is not the
@@ -88,20 +90,18 @@ pub fn cubic_maps(curve: &SpaceCurve, u: f64) -> Result<SpaceMaps, GeomError> {
         SpaceCurve::Cubic(p) => p,
     };
     let diameter = curve.diameter();
-    let frame = DMat3::from_cols(p[1] - p[0], p[2] - p[0], p[3] - p[0]);
-    let condition = if diameter == 0.0 {
-        f64::INFINITY
-    } else {
-        condition_number(frame)
-    };
-    if condition <= COPLANAR_CONDITION {
-        return Ok(exact(curve, p, u, condition));
-    }
     let third = p[3] - 3.0 * p[2] + 3.0 * p[1] - p[0];
     if third.length() <= RAISED_EPS * diameter || diameter == 0.0 {
-        // Both (3 P1 - P0) / 2 and (3 P2 - P3) / 2 are the quadratic's middle point; average them.
+        // A raised quadratic to within the input's precision (P1 and P2 at thirds typed as
+        // decimals, say). Both (3 P1 - P0) / 2 and (3 P2 - P3) / 2 are the quadratic's middle
+        // point; average them.
         let middle = 0.25 * (3.0 * p[1] - p[0] + 3.0 * p[2] - p[3]);
         return planar([p[0], middle, p[3]], u, true);
+    }
+    let frame = DMat3::from_cols(p[1] - p[0], p[2] - p[0], p[3] - p[0]);
+    let condition = condition_number(frame);
+    if condition <= COPLANAR_CONDITION {
+        return Ok(exact(curve, p, u, condition));
     }
     let (left, right) = curve.split(u);
     Ok(SpaceMaps {
@@ -253,6 +253,23 @@ mod tests {
         let direct = cubic_maps(&SpaceCurve::Quadratic(q), 0.45).unwrap();
         assert!((m.w1.matrix3 - direct.w1.matrix3).abs_diff_eq(DMat3::ZERO, 1e-12));
         assert!((m.w2.translation - direct.w2.translation).length() < 1e-12);
+    }
+
+    #[test]
+    fn a_raised_quadratic_typed_in_decimals_is_still_one() {
+        let c = SpaceCurve::Cubic([
+            DVec3::new(-5.0, -3.0, 0.0),
+            DVec3::new(-1.666_666_666_7, -1.0, 1.666_666_666_7),
+            DVec3::new(1.666_666_666_7, 1.0, 3.333_333_333_3),
+            DVec3::new(5.0, 3.0, 5.0),
+        ]);
+        let m = cubic_maps(&c, 0.5).unwrap();
+        assert!(
+            matches!(m.kind, SpaceMapKind::Planar { raised: true, .. }),
+            "{:?}",
+            m.kind
+        );
+        assert!(super::super::operator_norm3(m.w1.matrix3) <= 0.5 + 1e-9);
     }
 
     #[test]

@@ -10,7 +10,7 @@ use super::SpaceCurve;
 use super::cubic::{NEAR_FLAT_CONDITION, SpaceMapKind, SpaceMaps, cubic_maps};
 use super::sym3::operator_norm3;
 use crate::geom::ifs::{largest_norms, sample_chain, top_lyapunov};
-use crate::geom::{DIVERGENCE_THRESHOLD, GeomError};
+use crate::geom::{ColourMap, DIVERGENCE_THRESHOLD, GeomError, Linear};
 
 /// One space curve's contribution to a pooled IFS.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,12 +23,17 @@ pub struct SpaceCurveSpec {
     pub u: f64,
     /// Relative selection weight of the curve's two maps (> 0).
     pub weight: f64,
+    /// The colours of w1 and w2 (linear light), as for a 2-D curve.
+    pub colours: [Linear; 2],
+    /// The blend s in (0, 1] of both maps' colour parts.
+    pub blend: f64,
 }
 
 /// A pooled IFS on R³, two maps per curve in curve order (w1 then w2).
 #[derive(Debug, Clone)]
 pub struct Ifs3 {
     maps: Vec<DAffine3>,
+    colour_maps: Vec<ColourMap>,
     probabilities: Vec<f64>,
     owners: Vec<usize>,
     names: Vec<String>,
@@ -49,6 +54,7 @@ impl Ifs3 {
         let total: f64 = curves.iter().map(|c| c.weight).sum();
         let mut ifs = Ifs3 {
             maps: Vec::with_capacity(2 * curves.len()),
+            colour_maps: Vec::with_capacity(2 * curves.len()),
             probabilities: Vec::with_capacity(2 * curves.len()),
             owners: Vec::with_capacity(2 * curves.len()),
             names: Vec::with_capacity(curves.len()),
@@ -62,6 +68,16 @@ impl Ifs3 {
                     weight: spec.weight,
                 });
             }
+            let colours_ok = spec
+                .colours
+                .iter()
+                .flatten()
+                .all(|c| (0.0..=1.0).contains(c));
+            if !(spec.blend > 0.0 && spec.blend <= 1.0 && colours_ok) {
+                return Err(GeomError::InvalidColour {
+                    curve: spec.name.clone(),
+                });
+            }
             let SpaceMaps { w1, w2, kind } =
                 cubic_maps(&spec.curve, spec.u).map_err(|e| GeomError::Curve {
                     curve: spec.name.clone(),
@@ -69,6 +85,8 @@ impl Ifs3 {
                 })?;
             let p = 0.5 * spec.weight / total;
             ifs.maps.extend([w1, w2]);
+            ifs.colour_maps
+                .extend(spec.colours.map(|c| ColourMap::new(c, spec.blend)));
             ifs.probabilities.extend([p, p]);
             ifs.owners.extend([i, i]);
             ifs.names.push(spec.name.clone());
@@ -80,6 +98,22 @@ impl Ifs3 {
     /// The maps, two per curve in curve order.
     pub fn maps(&self) -> &[DAffine3] {
         &self.maps
+    }
+
+    /// The colour part of each map, in the order of [`Ifs3::maps`].
+    pub fn colour_maps(&self) -> &[ColourMap] {
+        &self.colour_maps
+    }
+
+    /// Whether every map carries the same colour (the renderer then tracks no colour).
+    pub fn is_monochrome(&self) -> bool {
+        let c0 = self.colour_maps[0].colour;
+        self.colour_maps.iter().all(|m| m.colour == c0)
+    }
+
+    /// The smallest blend of any map (how long a walker's colour takes to settle).
+    pub fn min_blend(&self) -> f64 {
+        self.colour_maps.iter().map(|m| m.blend).fold(1.0, f64::min)
     }
 
     /// The selection probability of each map; they sum to 1.
@@ -185,6 +219,8 @@ mod tests {
             curve: SpaceCurve::Cubic(p.map(DVec3::from)),
             u,
             weight: 1.0,
+            colours: [[1.0; 3]; 2],
+            blend: 0.5,
         }
     }
 
@@ -257,6 +293,8 @@ mod tests {
                 curve: SpaceCurve::Cubic(p),
                 u: 0.5,
                 weight: 1.0,
+                colours: [[1.0; 3]; 2],
+                blend: 0.5,
             }
         };
         let curves = [

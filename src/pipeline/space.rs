@@ -1,0 +1,181 @@
+//! A 3-D scene's frames: its space curves at a frame's time, their pooled and
+//! convergence-checked IFS, and the camera rig fitted once for the whole animation.
+
+use glam::DVec3;
+
+use crate::geom::GeomError;
+use crate::geom::space::{Ifs3, SpaceCurve, SpaceCurveSpec};
+use crate::render::{CameraRig, FOG_OFF, cloud_panel};
+use crate::scene::{CameraSpec, Scene};
+use crate::style::Layout;
+use crate::timeline::{Ease, ValueTrack};
+
+/// Default azimuth of a 3-D scene's camera, degrees.
+pub const DEFAULT_AZIMUTH: f64 = 30.0;
+/// Default elevation, degrees.
+pub const DEFAULT_ELEVATION: f64 = 20.0;
+/// Default horizontal field of view, degrees.
+pub const DEFAULT_FOV: f64 = 35.0;
+/// Margin of the fitted camera, as a fraction of the attractor's radius.
+const FIT_MARGIN: f64 = 0.08;
+
+/// The space curves at time `t`, with warnings for clamped u values.
+pub fn space_curves_at(scene: &Scene, t: f64) -> (Vec<SpaceCurveSpec>, Vec<String>) {
+    let (plane, warnings) = super::curves_at(scene, t);
+    let curves = scene
+        .curves
+        .iter()
+        .zip(plane)
+        .map(|(c, flat)| {
+            let p = c.track.sample(t).state.points;
+            SpaceCurveSpec {
+                name: flat.name,
+                curve: if c.cubic {
+                    SpaceCurve::Cubic(p)
+                } else {
+                    SpaceCurve::Quadratic([p[0], p[1], p[2]])
+                },
+                u: flat.u,
+                weight: flat.weight,
+                colours: flat.colours,
+                blend: flat.blend,
+            }
+        })
+        .collect();
+    (curves, warnings)
+}
+
+/// The space curves and their pooled, convergence-checked IFS at frame `i`, with warnings.
+///
+/// # Errors
+/// [`GeomError::AtFrame`] naming the frame and its time when the IFS cannot be built or
+/// diverges.
+pub fn frame_ifs3(
+    scene: &Scene,
+    i: usize,
+) -> Result<(Vec<SpaceCurveSpec>, Ifs3, Vec<String>), GeomError> {
+    let time = scene.frame_time(i);
+    let at = |e: GeomError| GeomError::AtFrame {
+        frame: i,
+        time,
+        source: Box::new(e),
+    };
+    let (curves, mut warnings) = space_curves_at(scene, time);
+    let ifs = Ifs3::pool(&curves).map_err(at)?;
+    ifs.check_convergence().map_err(at)?;
+    warnings.extend(
+        ifs.warnings()
+            .into_iter()
+            .map(|w| format!("t = {time:.3} s: {w}")),
+    );
+    Ok((curves, ifs, warnings))
+}
+
+/// The centre and radius of the attractor over the animation: 4000 points of each of up to 64
+/// frames spread over it (and the control points in side-by-side layout); the centre is the
+/// per-axis median, the radius the 99th percentile of the distances from it.
+///
+/// # Errors
+/// As [`frame_ifs3`] for the sampled frames.
+pub fn attractor_sphere(scene: &Scene, layout: Layout) -> Result<(DVec3, f64), GeomError> {
+    let n = scene.frame_count();
+    let picks = n.min(64);
+    let mut points = Vec::new();
+    for j in 0..picks {
+        let i = if picks == 1 {
+            0
+        } else {
+            j * (n - 1) / (picks - 1)
+        };
+        let (curves, ifs, _) = frame_ifs3(scene, i)?;
+        points.extend(ifs.sample_points(4000, scene.render.seed));
+        if layout == Layout::SideBySide {
+            points.extend(curves.iter().flat_map(|c| c.curve.points().to_vec()));
+        }
+    }
+    points.retain(|p| p.is_finite());
+    if points.is_empty() {
+        return Ok((DVec3::ZERO, 1.0));
+    }
+    // A pooled attractor with strongly shearing maps throws a few sparse points far out; the
+    // 99th percentile of the distances from the median point frames the cloud itself.
+    let median = |axis: usize| {
+        let mut v: Vec<f64> = points.iter().map(|p| p[axis]).collect();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let centre = DVec3::new(median(0), median(1), median(2));
+    let mut d: Vec<f64> = points.iter().map(|p| p.distance(centre)).collect();
+    d.sort_by(f64::total_cmp);
+    let radius = d[(d.len() * 99 / 100).min(d.len() - 1)];
+    Ok((centre, radius.max(1e-9)))
+}
+
+/// The camera rig of a 3-D scene for a `width` x `height` image in `layout`: fields the scene
+/// leaves out are fitted to the attractor's bounding sphere once, so the camera does not jump:
+/// the target is its centre; a perspective camera stands where the sphere fills the panel's
+/// narrower field of view, an orthographic one is as wide as the sphere needs.
+///
+/// # Errors
+/// As [`frame_ifs3`] for the frames sampled to fit it.
+pub fn resolve_rig(
+    scene: &Scene,
+    spec: &CameraSpec,
+    width: u32,
+    height: u32,
+    layout: Layout,
+) -> Result<CameraRig, GeomError> {
+    let (pw, ph, _) = cloud_panel(layout, width, height);
+    let aspect = f64::from(pw.max(1)) / f64::from(ph.max(1));
+    let needs_fit = spec.fields[..3].iter().any(Option::is_none)
+        || spec.fields[5].is_none()
+        || spec.fields[7].is_none();
+    let (centre, radius) = if needs_fit {
+        attractor_sphere(scene, layout)?
+    } else {
+        (DVec3::ZERO, 1.0)
+    };
+    let reach = radius * (1.0 + FIT_MARGIN);
+    let fov = spec.fields[6].unwrap_or(DEFAULT_FOV);
+    // The narrower of the two half-angles must hold the sphere.
+    let half = (0.5 * fov.to_radians()).tan();
+    let narrow = half.min(half / aspect).atan();
+    let fitted_distance = if fov > 0.0 {
+        reach / narrow.sin()
+    } else {
+        3.0 * reach
+    };
+    let defaults = [
+        centre.x,
+        centre.y,
+        centre.z,
+        DEFAULT_AZIMUTH,
+        DEFAULT_ELEVATION,
+        fitted_distance,
+        DEFAULT_FOV,
+        2.0 * reach * aspect.max(1.0),
+        FOG_OFF,
+    ];
+    let fill = |base: &mut [f64; 9], f: &[Option<f64>; 9]| {
+        for (b, v) in base.iter_mut().zip(f) {
+            if let Some(v) = v {
+                *b = *v;
+            }
+        }
+    };
+    let mut state = defaults;
+    fill(&mut state, &spec.fields);
+    let mut keys = Vec::with_capacity(spec.keyframes.len() + 1);
+    if spec.keyframes.first().is_none_or(|k| k.0 > 0.0) {
+        keys.push((0.0, state.to_vec(), Ease::Linear));
+    }
+    for (t, f, ease) in &spec.keyframes {
+        fill(&mut state, f);
+        keys.push((*t, state.to_vec(), *ease));
+    }
+    Ok(CameraRig {
+        keys: ValueTrack::new(keys),
+        revolution: spec.revolution,
+        fog_start: radius,
+    })
+}
