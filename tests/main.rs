@@ -10,5 +10,6 @@ mod mesh;
 mod render;
 mod robustness;
 mod segment;
+mod space;
 mod util;
 mod watch;

@@ -1,0 +1,143 @@
+//! 3-D scenes (issue 17): bad input names the file, line and column; `check` refuses a divergent
+//! 3-D pool by name; frames render, deterministically for any thread count; PLY point clouds.
+
+use crate::util::*;
+
+/// Runs `nimbus ARGS` on a scene with `text` in a fresh directory: (exit code, stderr, files
+/// written to `out`).
+fn run_scene(name: &str, text: &str, cmd: &str, extra: &[&str]) -> (i32, String, Vec<String>) {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), name, text);
+    let out = dir.path().join("out");
+    let mut args = vec![cmd, scene.to_str().unwrap()];
+    if cmd == "render" {
+        args.extend(["-o", out.to_str().unwrap()]);
+    }
+    args.extend_from_slice(extra);
+    let r = run(&args);
+    (r.status.code().unwrap_or(-1), stderr(&r), entries(&out))
+}
+
+const CUBIC: &str = r#"(name: "c", keyframes: [(time: 0, control: [(0, 0, 0), (1, 2, 0.5), (3, -1, 2), (4, 1, -1)])]),"#;
+
+#[test]
+fn space_bad_input_exits_2_with_file_line_and_column() {
+    let cases: [(&str, String, &str, &str); 6] = [
+        (
+            "mix.ron",
+            ron_scene(
+                "",
+                r#"(name: "c", keyframes: [(time: 0, p0: (0, 0, 0), p1: (1, 2, 1), p2: (2, 0))]),"#,
+            ),
+            "has 2 coordinates but",
+            "mix.ron:6:",
+        ),
+        (
+            "four.ron",
+            ron_scene(
+                "",
+                r#"(name: "c", keyframes: [(time: 0, control: [(0, 0), (1, 2), (2, 1), (3, 0)])]),"#,
+            ),
+            "need a 3-D scene",
+            "four.ron:6:",
+        ),
+        (
+            "fov.ron",
+            ron_scene("camera: (fov: 179),", CUBIC),
+            "fov must lie in [0, 179)",
+            "fov.ron:",
+        ),
+        (
+            "fovneg.ron",
+            ron_scene("camera: (fov: -5),", CUBIC),
+            "fov must lie in [0, 179)",
+            "fovneg.ron:",
+        ),
+        (
+            "dist.ron",
+            ron_scene("camera: (distance: 0),", CUBIC),
+            "positive",
+            "dist.ron:",
+        ),
+        (
+            "width.ron",
+            ron_scene("camera: (fov: 0, width: -2),", CUBIC),
+            "positive",
+            "width.ron:",
+        ),
+    ];
+    for (name, text, message, at) in cases {
+        let (code, err, files) = run_scene(name, &text, "render", &[]);
+        assert_eq!(code, 2, "{name}: {err}");
+        assert!(err.contains(message), "{name}: {err}");
+        assert!(err.contains(at), "{name}: {err}");
+        // file:line:col, not just the file.
+        let after = &err[err.find(at).unwrap() + name.len()..];
+        let digits: String = after
+            .chars()
+            .skip(1)
+            .take_while(|c| c.is_ascii_digit() || *c == ':')
+            .collect();
+        assert!(
+            digits.matches(':').count() >= 1,
+            "{name}: no line:col in {err}"
+        );
+        assert!(files.is_empty(), "{name}");
+    }
+}
+
+#[test]
+fn space_camera_in_a_2d_scene_is_an_error() {
+    let text = ron_scene(
+        "camera: (azimuth: 10),",
+        r#"(name: "c", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),"#,
+    );
+    let (code, err, _) = run_scene("cam2d.ron", &text, "render", &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("needs a 3-D scene"), "{err}");
+}
+
+#[test]
+fn space_check_refuses_a_divergent_pool_naming_its_curves() {
+    // The 2-D known divergent pair raised to cubics with one control point lifted off the plane:
+    // each curve alone contracts, the pool inherits the pair's positive exponent.
+    let text = ron_scene(
+        "",
+        r#"(name: "left", keyframes: [(time: 0, control: [(0, 0, 0), (2, 0.6666666666667, 0), (2.3333333333333, 0.6666666666667, 0.3), (1, 0, 0)])]),
+        (name: "right", keyframes: [(time: 0, control: [(0, 0, 0), (0.6666666666667, 2, 0), (0.6666666666667, 2.3333333333333, 0.3), (0, 1, 0)])]),"#,
+    );
+    let (code, err, _) = run_scene("diverge.ron", &text, "check", &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("diverges"), "{err}");
+    assert!(err.contains("'left'") || err.contains("'right'"), "{err}");
+}
+
+#[test]
+fn space_frames_render_and_ignore_the_thread_count() {
+    let text = format!(
+        "Scene(\n canvas: (size: (96, 64), supersample: 1, layout: \"side-by-side\"),\n \
+         render: (points: 20000, seed: 3),\n timeline: (fps: 2),\n \
+         camera: (azimuth: 40, elevation: 25, fov: 30, fog: 3, revolution: 8),\n curves: [\n{CUBIC}\n{}\n ],\n)\n",
+        r#"(name: "d", keyframes: [(time: 0, control: [(4, 1, -1), (2, 3, 0), (1, 0, 2), (0, 0, 0)]), (time: 1, p1: (2, 4, 1))]),"#
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "sky.ron", &text);
+    let a = dir.path().join("a");
+    let b = dir.path().join("b");
+    for (out, threads) in [(&a, "1"), (&b, "2")] {
+        let r = render_ok(&scene, out, "96x64", "200000", &["--threads", threads]);
+        assert!(r.status.success(), "{}", stderr(&r));
+    }
+    let frames = entries(&a);
+    assert!(
+        frames.iter().filter(|f| f.ends_with(".png")).count() >= 2,
+        "{frames:?}"
+    );
+    for f in frames.iter().filter(|f| f.ends_with(".png")) {
+        let (w, h, _, pa) = decode_png(&a.join(f));
+        let (_, _, _, pb) = decode_png(&b.join(f));
+        assert_eq!((w, h), (96, 64));
+        assert_eq!(pa, pb, "{f} differs between 1 and 2 threads");
+        assert!(pa.iter().any(|&v| v > 64), "{f} is blank");
+    }
+}
