@@ -141,3 +141,82 @@ fn space_frames_render_and_ignore_the_thread_count() {
         assert!(pa.iter().any(|&v| v > 64), "{f} is blank");
     }
 }
+
+/// The vertices of a binary PLY written by `--points-ply`.
+fn read_ply(path: &std::path::Path) -> Vec<([f32; 3], [u8; 3])> {
+    let bytes = std::fs::read(path).unwrap();
+    let text = String::from_utf8_lossy(&bytes);
+    let end = text.find("end_header\n").unwrap() + "end_header\n".len();
+    assert!(text.starts_with("ply\nformat binary_little_endian 1.0\n"));
+    bytes[end..]
+        .chunks_exact(15)
+        .map(|v| {
+            let f = |i: usize| f32::from_le_bytes(v[4 * i..4 * i + 4].try_into().unwrap());
+            ([f(0), f(1), f(2)], [v[12], v[13], v[14]])
+        })
+        .collect()
+}
+
+#[test]
+fn space_points_ply_for_2d_and_3d_scenes() {
+    let dir = tempfile::tempdir().unwrap();
+    let flat = write(
+        dir.path(),
+        "flat.ron",
+        &ron_scene(
+            "",
+            r##"(name: "c", colour: "#ff0000", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),"##,
+        ),
+    );
+    let ply = dir.path().join("flat.ply");
+    let r = run(&[
+        "render",
+        flat.to_str().unwrap(),
+        "--frame",
+        "0",
+        "--points-ply",
+        ply.to_str().unwrap(),
+        "500",
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let v = read_ply(&ply);
+    assert_eq!(v.len(), 500);
+    // On the parabola B(t) = (2t, 4t(1 - t)), z = 0, red.
+    for (p, c) in &v {
+        let t = p[0] / 2.0;
+        assert!(
+            (p[1] - 4.0 * t * (1.0 - t)).abs() < 1e-3 && p[2] == 0.0,
+            "{p:?}"
+        );
+        assert_eq!(*c, [255, 0, 0]);
+    }
+    let space = write(dir.path(), "space.ron", &ron_scene("", CUBIC));
+    let ply = dir.path().join("space.ply");
+    let r = run(&[
+        "render",
+        space.to_str().unwrap(),
+        "--frame",
+        "0",
+        "--points-ply",
+        ply.to_str().unwrap(),
+        "300",
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let v = read_ply(&ply);
+    assert_eq!(v.len(), 300);
+    assert!(
+        v.iter().any(|(p, _)| p[2].abs() > 0.1),
+        "3-D points have depth"
+    );
+    // No frame given: a usage error, nothing written.
+    let none = dir.path().join("none.ply");
+    let r = run(&[
+        "render",
+        space.to_str().unwrap(),
+        "--points-ply",
+        none.to_str().unwrap(),
+        "10",
+    ]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(!none.exists());
+}

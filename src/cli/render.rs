@@ -19,8 +19,8 @@ pub(crate) struct RenderArgs {
     /// The scene file (.ron or .toml).
     scene: PathBuf,
     /// Output directory (created if missing).
-    #[arg(short, long)]
-    output: PathBuf,
+    #[arg(short, long, required_unless_present = "points_ply")]
+    output: Option<PathBuf>,
     #[command(flatten)]
     common: CommonArgs,
     /// Render only frame N (0-based).
@@ -56,10 +56,63 @@ pub(crate) struct RenderArgs {
     /// side-by-side row each (the paper's Figures 1 and 2).
     #[arg(long, value_name = "N", conflicts_with_all = ["frame", "time", "frames", "gif"])]
     storyboard: Option<usize>,
+    /// Write N attractor points of the frame given by --frame (or --time) in world coordinates
+    /// with their colours as a PLY point cloud (`x y z` float, `red green blue` uchar) that
+    /// Blender and MeshLab open; a 2-D scene's points get z = 0. Renders no images.
+    #[arg(long, num_args = 2, value_names = ["OUT.ply", "N"], conflicts_with_all = ["frames", "gif", "storyboard"])]
+    points_ply: Option<Vec<String>>,
+}
+
+impl RenderArgs {
+    /// The output directory (clap requires it unless `--points-ply` is given, which returns
+    /// before any use).
+    fn out_dir(&self) -> &std::path::Path {
+        self.output.as_deref().unwrap_or(std::path::Path::new("."))
+    }
+}
+
+/// `--points-ply OUT.ply N`: the frame's attractor points as a PLY point cloud.
+fn points_ply(
+    args: &RenderArgs,
+    scene: &nimbus::scene::Scene,
+    ply: &[String],
+) -> anyhow::Result<()> {
+    let [path, n] = ply else {
+        anyhow::bail!(nimbus::Error::Usage(
+            "--points-ply takes OUT.ply and N".into()
+        ));
+    };
+    let count: usize = n.parse().map_err(|_| {
+        nimbus::Error::Usage(format!(
+            "--points-ply: N must be a whole number of points, got `{n}`"
+        ))
+    })?;
+    let frame = match (args.frame, args.time) {
+        (Some(f), _) => f,
+        (None, Some(t)) => {
+            check_time(t)?;
+            scene.nearest_frame(t)
+        }
+        (None, None) => {
+            anyhow::bail!(nimbus::Error::Usage(
+                "--points-ply needs --frame F (or --time T)".into()
+            ))
+        }
+    };
+    nimbus::pipeline::FrameSelection::single(frame).indices(scene.frame_count())?;
+    let seed = args.common.overrides().seed.unwrap_or(scene.render.seed);
+    let points = nimbus::pipeline::attractor_points(scene, frame, count, seed)?;
+    let path = PathBuf::from(path);
+    nimbus::output::write_ply_points(&path, &points)?;
+    println!("wrote {} ({count} points of frame {frame})", path.display());
+    Ok(())
 }
 
 pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow::Result<()> {
     let scene = nimbus::scene::load_scene(&args.scene)?;
+    if let Some(ply) = &args.points_ply {
+        return points_ply(&args, &scene, ply);
+    }
     if let Some(rows) = args.storyboard {
         return storyboard(&args, &scene, rows, interrupted);
     }
@@ -76,7 +129,7 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     };
     let count = selection.indices(scene.frame_count())?.len() as u64;
     let mut out = OutputOptions::new(
-        args.output.clone(),
+        args.out_dir().to_path_buf(),
         !args.no_png,
         args.gif,
         args.compression,
@@ -101,7 +154,7 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         [first, .., last] => println!(
             "wrote {} frames to {} ({} .. {})",
             report.frames.len(),
-            args.output.display(),
+            args.out_dir().display(),
             file_name(first),
             file_name(last)
         ),
@@ -128,8 +181,8 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         report.tone.as_secs_f64(),
         report.encode.as_secs_f64()
     );
-    for job in nimbus::pipeline::run_jobs(&scene, &args.output)? {
-        let dir = job.outputs[0].parent().unwrap_or(&args.output).display();
+    for job in nimbus::pipeline::run_jobs(&scene, args.out_dir())? {
+        let dir = job.outputs[0].parent().unwrap_or(args.out_dir()).display();
         let n = job.outputs.len();
         println!(
             "segmentation {}: {} segments, {n} files in {dir}",
@@ -152,8 +205,10 @@ fn storyboard(
     let image = render_storyboard(scene, &settings, rows, &bar);
     bar.finish();
     let image = image?;
-    nimbus::files::prepare_dir(&args.output)?;
-    let path = args.output.join(format!("{}_storyboard.png", scene.stem()));
+    nimbus::files::prepare_dir(args.out_dir())?;
+    let path = args
+        .out_dir()
+        .join(format!("{}_storyboard.png", scene.stem()));
     nimbus::output::write_image(&path, &image, args.compression)?;
     println!("wrote {}", path.display());
     Ok(())

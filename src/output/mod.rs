@@ -3,11 +3,13 @@
 mod assemble;
 pub mod gif;
 pub mod manifest;
+mod ply;
 mod png;
 pub mod quantise;
 
 pub use assemble::assemble_gif;
 pub use gif::{GifSequence, gif_delays};
+pub use ply::{encode_ply_points, write_ply_points};
 pub use png::{PngCompression, encode_image, encode_png, write_image, write_png};
 
 use std::path::{Path, PathBuf};

@@ -28,8 +28,8 @@ pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range
 pub use frames::{curves_at, frame_ifs, resolve_view};
 pub use jobs::{JobReport, load_job_mesh, run_job, run_jobs, run_specs};
 pub use space::{
-    DEFAULT_AZIMUTH, DEFAULT_ELEVATION, DEFAULT_FOV, attractor_sphere, frame_ifs3, resolve_rig,
-    space_curves_at,
+    DEFAULT_AZIMUTH, DEFAULT_ELEVATION, DEFAULT_FOV, attractor_points, attractor_sphere,
+    frame_ifs3, resolve_rig, space_curves_at,
 };
 pub use storyboard::render_storyboard;
 pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};

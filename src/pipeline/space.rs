@@ -3,11 +3,13 @@
 
 use glam::DVec3;
 
-use crate::geom::GeomError;
-use crate::geom::space::{Ifs3, SpaceCurve, SpaceCurveSpec};
-use crate::render::{CameraRig, FOG_OFF, cloud_panel};
+use crate::geom::space::{Ifs3, SpaceCurve, SpaceCurveSpec, fixed_point3};
+use crate::geom::{GeomError, colour_settle_steps};
+use crate::render::{CameraRig, FOG_OFF, cloud_panel, warmup_steps};
+use crate::rng::WyRand;
 use crate::scene::{CameraSpec, Scene};
 use crate::style::Layout;
+use crate::style::Rgb;
 use crate::timeline::{Ease, ValueTrack};
 
 /// Default azimuth of a 3-D scene's camera, degrees.
@@ -178,4 +180,70 @@ pub fn resolve_rig(
         revolution: spec.revolution,
         fog_start: radius,
     })
+}
+
+/// `count` attractor points of frame `i` in world coordinates with their colours (sRGB), for a
+/// PLY point cloud: a 2-D scene's points get z = 0. One walker from the fixed point of the first
+/// map, warmed up as the renderer's walkers are (contraction and colour), drawing from the
+/// stream of (seed, frame, chunk 0): deterministic.
+///
+/// # Errors
+/// As [`frame_ifs3`] / [`super::frame_ifs`] for the frame.
+pub fn attractor_points(
+    scene: &Scene,
+    i: usize,
+    count: usize,
+    seed: u64,
+) -> Result<Vec<(DVec3, Rgb)>, GeomError> {
+    let (maps, colours, probabilities, lyapunov, min_blend) = if scene.camera.is_some() {
+        let (_, ifs, _) = frame_ifs3(scene, i)?;
+        let e = ifs.lyapunov_exponent();
+        (
+            ifs.maps().to_vec(),
+            ifs.colour_maps().to_vec(),
+            ifs.probabilities().to_vec(),
+            e,
+            ifs.min_blend(),
+        )
+    } else {
+        let (_, ifs, _) = super::frame_ifs(scene, i)?;
+        let lift = |m: &glam::DAffine2| {
+            let a = m.matrix2;
+            glam::DAffine3::from_mat3_translation(
+                glam::DMat3::from_cols(a.x_axis.extend(0.0), a.y_axis.extend(0.0), DVec3::ZERO),
+                m.translation.extend(0.0),
+            )
+        };
+        let e = ifs.lyapunov_exponent();
+        (
+            ifs.maps().iter().map(lift).collect(),
+            ifs.colour_maps().to_vec(),
+            ifs.probabilities().to_vec(),
+            e,
+            ifs.min_blend(),
+        )
+    };
+    let warmup = warmup_steps(lyapunov).max(colour_settle_steps(min_blend).min(1_000_000));
+    let mut cumulative = probabilities.clone();
+    for k in 1..cumulative.len() {
+        cumulative[k] += cumulative[k - 1];
+    }
+    let total = cumulative.last().copied().unwrap_or(1.0);
+    let mut rng = WyRand::for_chunk(seed, i as u64, 0);
+    let mut x = fixed_point3(&maps[0]).unwrap_or(DVec3::ZERO);
+    let mut c = colours[0].colour;
+    let mut out = Vec::with_capacity(count);
+    for step in 0..u64::from(warmup) + count as u64 {
+        let r = f64::from(rng.next_f32()) * total;
+        let k = cumulative.partition_point(|&v| v <= r).min(maps.len() - 1);
+        x = maps[k].transform_point3(x);
+        c = colours[k].apply(c);
+        if !x.is_finite() {
+            x = fixed_point3(&maps[0]).unwrap_or(DVec3::ZERO);
+        }
+        if step >= u64::from(warmup) {
+            out.push((x, Rgb::from_linear(c)));
+        }
+    }
+    Ok(out)
 }
