@@ -15,16 +15,9 @@ use nimbus::geom::ColourMap;
 use nimbus::render::{ChaosJob, NoProgress, ViewWindow, run_chaos};
 use nimbus::rng::WyRand;
 
-/// User + system CPU seconds of this process, all threads.
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // Fields after the command name, which is in parentheses and may hold spaces.
-    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    // utime and stime are fields 14 and 15 of the file, 12 and 13 after the name.
-    (ticks(11) + ticks(12)) / 100.0
-}
+#[path = "common/cpu.rs"]
+mod cpu;
+use cpu::cpu_seconds;
 
 /// `n` random contractive maps: rotation, scales in 0.35..0.65, a little shear, spread
 /// translations, so the attractor covers the view.

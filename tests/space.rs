@@ -220,3 +220,16 @@ fn space_points_ply_for_2d_and_3d_scenes() {
     assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
     assert!(!none.exists());
 }
+
+#[test]
+fn space_bundled_cumulus_checks() {
+    let scene = root().join("scenes/cumulus-3d.ron");
+    let r = run(&["check", scene.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let out = String::from_utf8_lossy(&r.stdout);
+    assert!(
+        out.contains("8 curves") && out.contains("49 frames"),
+        "{out}"
+    );
+    assert!(!stderr(&r).contains("warning"), "{}", stderr(&r));
+}

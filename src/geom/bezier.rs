@@ -76,30 +76,35 @@ impl QuadBezier {
     /// parameter (ternary search around the best sample). Accurate to about 1e-9 of the
     /// diameter; used by tests and by the curve panel.
     pub fn distance_to(&self, q: DVec2) -> f64 {
-        const SAMPLES: usize = 256;
-        let mut best_t = 0.0;
-        let mut best = f64::INFINITY;
-        for i in 0..=SAMPLES {
-            let t = i as f64 / SAMPLES as f64;
-            let d = self.eval(t).distance_squared(q);
-            if d < best {
-                best = d;
-                best_t = t;
-            }
-        }
-        let step = 1.0 / SAMPLES as f64;
-        let (mut lo, mut hi) = ((best_t - step).max(0.0), (best_t + step).min(1.0));
-        for _ in 0..60 {
-            let m1 = lo + (hi - lo) / 3.0;
-            let m2 = hi - (hi - lo) / 3.0;
-            if self.eval(m1).distance_squared(q) < self.eval(m2).distance_squared(q) {
-                hi = m2;
-            } else {
-                lo = m1;
-            }
-        }
-        self.eval(0.5 * (lo + hi)).distance(q).min(best.sqrt())
+        nearest_distance(|t| self.eval(t).distance_squared(q), 256)
     }
+}
+
+/// The square root of the smallest value of `dist2(t)` over t in [0, 1]: the best of
+/// `samples + 1` evenly spaced samples, refined by a ternary search over the neighbouring
+/// sample intervals. For the squared distance from a point to a curve, that is the distance to
+/// the curve (to about 1e-9 of its size for the curves the tests use).
+pub(crate) fn nearest_distance(dist2: impl Fn(f64) -> f64, samples: usize) -> f64 {
+    let (mut best_t, mut best) = (0.0, f64::INFINITY);
+    for i in 0..=samples {
+        let t = i as f64 / samples as f64;
+        let d = dist2(t);
+        if d < best {
+            (best, best_t) = (d, t);
+        }
+    }
+    let step = 1.0 / samples as f64;
+    let (mut lo, mut hi) = ((best_t - step).max(0.0), (best_t + step).min(1.0));
+    for _ in 0..60 {
+        let m1 = lo + (hi - lo) / 3.0;
+        let m2 = hi - (hi - lo) / 3.0;
+        if dist2(m1) < dist2(m2) {
+            hi = m2;
+        } else {
+            lo = m1;
+        }
+    }
+    dist2(0.5 * (lo + hi)).sqrt().min(best.sqrt())
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! Geometry: quadratic Bézier curves, the affine maps of the QBCIFS theorem, pooled IFSs.
 
-mod bezier;
+pub(crate) mod bezier;
 pub mod camera;
 mod colour;
 mod ifs;

@@ -103,6 +103,16 @@ pub fn warmup_for(ifs: &Ifs) -> u32 {
     warmup_steps(ifs.lyapunov_exponent())
 }
 
+/// A frame's warm-up: the scene's, or [`warmup_steps`] of the IFS's exponent; with colour
+/// (`min_blend` given) long enough for the walkers' colours to settle too, within half a level
+/// of the attractor's. Shared by the 2-D and 3-D chaos passes.
+pub(super) fn frame_warmup(s: &FrameSettings, lyapunov: f64, min_blend: Option<f64>) -> u32 {
+    let warmup = s.warmup.unwrap_or_else(|| warmup_steps(lyapunov));
+    min_blend.map_or(warmup, |b| {
+        warmup.max(colour_settle_steps(b).min(1_000_000))
+    })
+}
+
 /// [`warmup_for`] from the exponent itself (shared by the 2-D and 3-D IFSs).
 pub fn warmup_steps(lyap: f64) -> u32 {
     if lyap.is_nan() || lyap >= 0.0 {
@@ -215,11 +225,7 @@ pub fn chaos_pass(
     let ss = s.supersample.max(1);
     let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
     let colour = !ifs.is_monochrome();
-    let mut warmup = s.warmup.unwrap_or_else(|| warmup_for(ifs));
-    if colour {
-        // The walkers' colours must settle too (within half a level of the attractor's).
-        warmup = warmup.max(colour_settle_steps(ifs.min_blend()).min(1_000_000));
-    }
+    let warmup = frame_warmup(s, ifs.lyapunov_exponent(), colour.then(|| ifs.min_blend()));
     let start = Instant::now();
     let job = ChaosJob {
         maps: ifs.maps(),

@@ -3,12 +3,11 @@
 
 use std::time::Instant;
 
-use super::frame::{FrameSettings, FrameStats, check_memory, warmup_steps};
+use super::frame::{FrameSettings, FrameStats, check_memory, frame_warmup};
 use super::layout::PanelCurve;
 use super::{ChaosJob3, Fog, Histogram, Progress, cloud_panel, run_chaos3};
 use crate::Result;
 use crate::geom::camera::Camera;
-use crate::geom::colour_settle_steps;
 use crate::geom::space::{Ifs3, SpaceCurveSpec};
 use crate::timeline::ValueTrack;
 
@@ -73,12 +72,7 @@ pub fn chaos_pass3(
     let ss = s.supersample.max(1);
     let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
     let colour = !ifs.is_monochrome();
-    let mut warmup = s
-        .warmup
-        .unwrap_or_else(|| warmup_steps(ifs.lyapunov_exponent()));
-    if colour {
-        warmup = warmup.max(colour_settle_steps(ifs.min_blend()).min(1_000_000));
-    }
+    let warmup = frame_warmup(s, ifs.lyapunov_exponent(), colour.then(|| ifs.min_blend()));
     let start = Instant::now();
     let job = ChaosJob3 {
         maps: ifs.maps(),

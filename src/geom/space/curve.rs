@@ -92,27 +92,7 @@ impl SpaceCurve {
     /// The distance from `q` to the curve: dense sampling, then a ternary search around the best
     /// sample (accurate to about 1e-9 of the diameter for the curves tests use).
     pub fn distance_to(&self, q: DVec3) -> f64 {
-        const SAMPLES: usize = 512;
-        let (mut best_t, mut best) = (0.0, f64::INFINITY);
-        for i in 0..=SAMPLES {
-            let t = i as f64 / SAMPLES as f64;
-            let d = self.eval(t).distance_squared(q);
-            if d < best {
-                (best, best_t) = (d, t);
-            }
-        }
-        let step = 1.0 / SAMPLES as f64;
-        let (mut lo, mut hi) = ((best_t - step).max(0.0), (best_t + step).min(1.0));
-        for _ in 0..60 {
-            let m1 = lo + (hi - lo) / 3.0;
-            let m2 = hi - (hi - lo) / 3.0;
-            if self.eval(m1).distance_squared(q) < self.eval(m2).distance_squared(q) {
-                hi = m2;
-            } else {
-                lo = m1;
-            }
-        }
-        self.eval(0.5 * (lo + hi)).distance(q).min(best.sqrt())
+        crate::geom::bezier::nearest_distance(|t| self.eval(t).distance_squared(q), 512)
     }
 }
 
