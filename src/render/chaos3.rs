@@ -370,6 +370,7 @@ mod tests {
     use glam::{DVec2, DVec3};
 
     use super::*;
+    use crate::geom::ColourMap;
     use crate::geom::camera::Camera;
     use crate::geom::space::{Ifs3, SpaceCurve, SpaceCurveSpec};
     use crate::geom::{CurveSpec, Ifs, QuadBezier};
@@ -462,6 +463,38 @@ mod tests {
             j.frame = 1;
             assert_ne!(run_chaos3(&j, &NoProgress).unwrap(), one);
         }
+    }
+
+    #[test]
+    fn colour_sums_are_the_same_for_any_thread_count_and_carry_the_maps_colours() {
+        let ifs = cloud();
+        let colours: Vec<ColourMap> = (0..ifs.maps().len())
+            .map(|i| {
+                ColourMap::new(
+                    if i % 2 == 0 {
+                        [1.0, 0.0, 0.0]
+                    } else {
+                        [0.0, 0.0, 1.0]
+                    },
+                    1.0,
+                )
+            })
+            .collect();
+        let cam = camera(35.0);
+        let mut j = job(&ifs, &cam, 400_000, 1);
+        j.colours = Some(&colours);
+        let one = run_chaos3(&j, &NoProgress).unwrap();
+        j.threads = 3;
+        assert_eq!(run_chaos3(&j, &NoProgress).unwrap(), one);
+        // Counts match the counting kernel's; with blend 1 every hit is pure red or pure blue.
+        j.colours = None;
+        let counts = run_chaos3(&j, &NoProgress).unwrap();
+        assert_eq!(counts.counts, one.counts);
+        let sums = one.colour.as_ref().unwrap();
+        let (r, b): (u64, u64) = sums.iter().fold((0, 0), |(r, b), s| (r + s[0], b + s[2]));
+        assert_eq!(sums.iter().map(|s| s[1]).sum::<u64>(), 0);
+        assert_eq!(r + b, 255 * one.total());
+        assert!(r > one.total() * 255 / 4 && b > one.total() * 255 / 4);
     }
 
     #[test]
