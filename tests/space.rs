@@ -233,3 +233,62 @@ fn space_bundled_cumulus_checks() {
     );
     assert!(!stderr(&r).contains("warning"), "{}", stderr(&r));
 }
+
+#[test]
+fn space_a_2d_scene_at_z_0_seen_face_on_lights_the_same_pixels() {
+    let curves = [
+        ("top", [(-10.0, 0.0), (0.0, 1.0), (10.0, 0.0)]),
+        ("bottom", [(-10.0, -3.0), (0.0, -4.0), (10.0, -3.0)]),
+        ("fall", [(-10.0, 0.0), (0.0, -1.5), (10.0, -3.0)]),
+        ("rise", [(-10.0, -3.0), (0.0, -1.5), (10.0, 0.0)]),
+    ];
+    let block = |z: bool| {
+        curves
+            .iter()
+            .map(|(name, p)| {
+                let pt = |(x, y): (f64, f64)| {
+                    if z {
+                        format!("({x}, {y}, 0)")
+                    } else {
+                        format!("({x}, {y})")
+                    }
+                };
+                format!(
+                    "(name: \"{name}\", keyframes: [(time: 0, control: [{}, {}, {}])]),",
+                    pt(p[0]),
+                    pt(p[1]),
+                    pt(p[2])
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let head = "canvas: (size: (160, 64), supersample: 1), render: (points: 300000, seed: 5, tone: \"points\"),";
+    let flat = format!(
+        "Scene({head} view: (centre: (0, -1.5), width: 24), curves: [{}])",
+        block(false)
+    );
+    let space = format!(
+        "Scene({head} camera: (target: (0, -1.5, 0), azimuth: 0, elevation: 90, distance: 10, fov: 0, width: 24), curves: [{}])",
+        block(true)
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let mut lit = Vec::new();
+    for (name, text) in [("flat.ron", flat), ("space.ron", space)] {
+        let scene = write(dir.path(), name, &text);
+        let out = dir.path().join(name.replace(".ron", ""));
+        let r = render_ok(&scene, &out, "160x64", "300000", &[]);
+        assert!(r.status.success(), "{}", stderr(&r));
+        let png = entries(&out)
+            .into_iter()
+            .find(|f| f.ends_with(".png"))
+            .unwrap();
+        let (_, _, channels, px) = decode_png(&out.join(png));
+        lit.push(px.chunks(channels).map(|p| p[0] > 0).collect::<Vec<bool>>());
+    }
+    let differ = lit[0].iter().zip(&lit[1]).filter(|(a, b)| a != b).count();
+    let on = lit[0].iter().filter(|&&v| v).count();
+    assert!(on > 1000, "{on} lit pixels");
+    // The planar rule gives the 2-D maps in the x-y plane; walkers differ only by f32 rounding.
+    assert!(differ * 200 <= on, "{differ} of {on} lit pixels differ");
+}
