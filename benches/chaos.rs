@@ -17,7 +17,7 @@ use nimbus::rng::WyRand;
 
 #[path = "common/cpu.rs"]
 mod cpu;
-use cpu::cpu_seconds;
+use cpu::cpu_time;
 
 /// `n` random contractive maps: rotation, scales in 0.35..0.65, a little shear, spread
 /// translations, so the attractor covers the view.
@@ -38,6 +38,8 @@ fn random_maps(n: usize, seed: u64) -> Vec<DAffine2> {
 
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
+    // `--ratios`: only the one-thread uniform cases, grey then colour (the targets).
+    let ratios = std::env::args().any(|a| a == "--ratios");
     let points: u64 = if quick { 10_000_000 } else { 60_000_000 };
     println!("chaos-game kernel: {points} points per case; M points/s (wall) and per CPU-second");
     println!(
@@ -68,6 +70,9 @@ fn main() {
         for &side in &[1024u32, 4096] {
             let view = ViewWindow::fit(lo, hi, 0.0, side, side);
             for weighted in [false, true] {
+                if ratios && weighted {
+                    continue;
+                }
                 let probabilities: Vec<f64> = if weighted {
                     (0..n).map(|i| 1.0 + (i % 4) as f64).collect()
                 } else {
@@ -83,6 +88,9 @@ fn main() {
                     })
                     .collect();
                 for threads in [1usize, 2] {
+                    if ratios && threads > 1 {
+                        continue;
+                    }
                     let mut grey_rate = 0.0;
                     for colour in [false, true] {
                         let job = ChaosJob {
@@ -98,10 +106,11 @@ fn main() {
                             threads,
                             colours: colour.then_some(colours.as_slice()),
                         };
-                        let (c0, t0) = (cpu_seconds(), Instant::now());
+                        let (c0, t0) =
+                            (cpu_time().unwrap_or_default().as_secs_f64(), Instant::now());
                         let hist = run_chaos(&job, &NoProgress).expect("benchmark render");
                         let wall = t0.elapsed().as_secs_f64();
-                        let cpu = (cpu_seconds() - c0).max(1e-9);
+                        let cpu = (cpu_time().unwrap_or_default().as_secs_f64() - c0).max(1e-9);
                         let hit = 100.0 * hist.hit_pixels() as f64 / f64::from(side * side);
                         let rate = points as f64 / cpu / 1e6;
                         let ratio = if colour {

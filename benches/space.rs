@@ -17,7 +17,7 @@ use nimbus::rng::WyRand;
 
 #[path = "common/cpu.rs"]
 mod cpu;
-use cpu::cpu_seconds;
+use cpu::cpu_time;
 
 fn maps_2d(n: usize, seed: u64) -> Vec<DAffine2> {
     let mut r = WyRand::new(seed);
@@ -46,10 +46,10 @@ fn maps_3d(n: usize, seed: u64) -> Vec<DAffine3> {
 }
 
 fn timed(run: impl FnOnce() -> Histogram, points: u64, side: u32) -> (f64, f64, f64) {
-    let (c0, t0) = (cpu_seconds(), Instant::now());
+    let (c0, t0) = (cpu_time().unwrap_or_default().as_secs_f64(), Instant::now());
     let hist = run();
     let wall = t0.elapsed().as_secs_f64();
-    let cpu = (cpu_seconds() - c0).max(1e-9);
+    let cpu = (cpu_time().unwrap_or_default().as_secs_f64() - c0).max(1e-9);
     let hit = 100.0 * hist.hit_pixels() as f64 / f64::from(side * side);
     (points as f64 / wall / 1e6, points as f64 / cpu / 1e6, hit)
 }

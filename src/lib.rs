@@ -8,7 +8,9 @@
 //! checks it):
 //!
 //! - L0 leaves: [`error`] (the crate's error type, the one hub that aggregates the stages'
-//!   errors), [`files`] (atomic writes, output directories), [`rng`] (the seeded random
+//!   errors), [`files`] (atomic writes, output directories, the bounded input reader),
+//!   [`interrupt`] (signals), [`names`] (choices written by name, with "did you mean"), [`rng`]
+//!   (the seeded random
 //!   streams), [`style`] (colours, layout, tone map), [`pixmap`] (the 8-bit image type);
 //! - L1 maths and data: [`timeline`] (keyframes and easing), [`geom`] (quadratic Bézier
 //!   curves, the QBCIFS maps, pooled IFSs and their convergence check), [`mesh`] (triangle
@@ -21,19 +23,23 @@
 //!   diagnostics, segmentation jobs included);
 //! - L5 wiring: [`pipeline`] (a scene's frames, animations, storyboards, render farms,
 //!   `check`'s summary, segmentation jobs, turntables);
-//! - L6 live: [`watch`] (re-render on every save).
+//! - L6 live: [`watch`] (re-render on every save; `watch --serve`'s preview page).
 //!
 //! The binary (`src/main.rs`, `src/cli/`) is a thin command-line front over these modules.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+#![warn(unreachable_pub)]
 
 pub mod error;
 pub mod files;
+pub mod interrupt;
+pub mod names;
 pub mod pixmap;
 pub mod rng;
 pub mod style;
 
 pub mod geom;
+pub mod measure;
 pub mod mesh;
 pub mod timeline;
 
@@ -48,4 +54,4 @@ pub mod pipeline;
 
 pub mod watch;
 
-pub use error::{Error, Result};
+pub use error::{Budget, Error, Result, Setting};

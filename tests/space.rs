@@ -292,3 +292,44 @@ fn space_a_2d_scene_at_z_0_seen_face_on_lights_the_same_pixels() {
     // The planar rule gives the 2-D maps in the x-y plane; walkers differ only by f32 rounding.
     assert!(differ * 200 <= on, "{differ} of {on} lit pixels differ");
 }
+
+#[test]
+fn space_toml_points_take_three_coordinates_but_not_four_and_stay_bounded() {
+    let scene = |p1: &str, size: &str| {
+        format!(
+            "[canvas]\nsize = {size}\n\n[[curves]]\nname = \"c\"\n\n[[curves.keyframes]]\ntime = 0\n\
+             control = [[0, 0, 0], {p1}, [3, -1, 2], [4, 1, -1]]\n"
+        )
+    };
+    // A 3-D TOML scene with three-coordinate points (and a 2-D size) checks.
+    let (code, err, _) = run_scene("ok.toml", &scene("[1, 2, 0.5]", "[64, 48]"), "check", &[]);
+    assert_eq!(code, 0, "{err}");
+    // A fourth coordinate is refused, not dropped, at the point.
+    let (code, err, _) = run_scene(
+        "four.toml",
+        &scene("[1, 2, 0.5, 9]", "[64, 48]"),
+        "check",
+        &[],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("2 or 3 coordinates") && err.contains("four.toml:"),
+        "{err}"
+    );
+    // The size stays a pair: a third element is refused.
+    let (code, err, _) = run_scene(
+        "size.toml",
+        &scene("[1, 2, 0.5]", "[64, 48, 3]"),
+        "check",
+        &[],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("size.toml:"), "{err}");
+    // A 3-D coordinate beyond the bound is refused like a 2-D one.
+    let (code, err, _) = run_scene("big.toml", &scene("[1, 2, 1e13]", "[64, 48]"), "check", &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("at most 1e12") && err.contains("big.toml:"),
+        "{err}"
+    );
+}

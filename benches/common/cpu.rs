@@ -1,12 +1,15 @@
-//! CPU time of the benchmark process, shared by the benches.
+//! Process CPU time for the benchmarks (shared by several bench binaries).
 
-/// User + system CPU seconds of this process, all threads.
-pub fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // Fields after the command name, which is in parentheses and may hold spaces.
-    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+use std::time::Duration;
+
+/// CPU time of the whole process (all threads) so far, from `/proc/self/stat` (Linux; in
+/// clock ticks of 1/100 s, the kernel's `USER_HZ` on every mainstream build). `None`
+/// elsewhere. Unlike wall time, it does not grow when other processes share the cores.
+pub fn cpu_time() -> Option<Duration> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = stat.rsplit_once(')')?.1;
     let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    // utime and stime are fields 14 and 15 of the file, 12 and 13 after the name.
-    (ticks(11) + ticks(12)) / 100.0
+    let ticks: u64 = f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?;
+    Some(Duration::from_millis(ticks * 10))
 }

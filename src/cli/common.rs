@@ -1,13 +1,13 @@
 //! What several subcommands share: the rendering flags, their parsers and the progress bar.
 
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use nimbus::output::PngCompression;
-use nimbus::pipeline::{Overrides, Reporter};
+use super::verbosity;
+use nimbus::pipeline::{Overrides, Reporter, Warning, WarningLog};
 use nimbus::render::{FrameStats, Progress};
 
 /// Rendering flags shared by `render` and `watch`; they override the scene's values.
@@ -36,6 +36,9 @@ pub(crate) struct CommonArgs {
 impl CommonArgs {
     /// The overrides these flags make.
     pub(crate) fn overrides(&self) -> Overrides {
+        if let Some((_, Some(warning))) = self.threads.map(nimbus::pipeline::cap_threads) {
+            eprintln!("warning: {warning}");
+        }
         Overrides {
             seed: self.seed,
             points: self.iterations,
@@ -47,11 +50,52 @@ impl CommonArgs {
     }
 }
 
-pub(crate) fn parse_compression(s: &str) -> Result<PngCompression, String> {
-    match s {
-        "fast" => Ok(PngCompression::Fast),
-        "small" => Ok(PngCompression::Small),
-        _ => Err(format!("expected `fast` or `small`, got `{s}`")),
+/// A parser for a choice by name (the library's `named_enum!` types): `--help` lists the names,
+/// and a typo gets the library's own message and "did you mean" (the one mechanism for every
+/// choice, scene files included).
+pub(crate) fn choice<T>(names: &'static [&'static str]) -> Choice<T> {
+    Choice {
+        names,
+        parsed: std::marker::PhantomData,
+    }
+}
+
+/// See [`choice`].
+#[derive(Clone)]
+pub(crate) struct Choice<T> {
+    names: &'static [&'static str],
+    parsed: std::marker::PhantomData<fn() -> T>,
+}
+
+impl<T> clap::builder::TypedValueParser for Choice<T>
+where
+    T: std::str::FromStr + Clone + Send + Sync + 'static,
+    T::Err: std::fmt::Display,
+{
+    type Value = T;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<T, clap::Error> {
+        let text = value.to_string_lossy();
+        text.parse::<T>().map_err(|e| {
+            let flag = arg.map_or_else(String::new, |a| format!(" for '{a}'"));
+            let message = format!("invalid value '{text}'{flag}: {e}\n");
+            clap::Error::raw(clap::error::ErrorKind::InvalidValue, message).with_cmd(cmd)
+        })
+    }
+
+    fn possible_values(
+        &self,
+    ) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        let values = self
+            .names
+            .iter()
+            .map(|n| clap::builder::PossibleValue::new(*n));
+        Some(Box::new(values))
     }
 }
 
@@ -120,17 +164,26 @@ pub(crate) fn parse_bytes(s: &str) -> Result<u64, String> {
     Ok((v * mult as f64) as u64)
 }
 
-/// A progress bar over points, hidden when stderr is not a terminal or CI is set; warnings are
-/// printed once each.
+/// A progress bar over points with frames done / total and an ETA, hidden with `--quiet`, when
+/// stderr is not a terminal or when CI is set; warnings are collected and printed when it
+/// finishes, once per (kind, curve) with their time range.
 pub(crate) struct Bar {
     bar: ProgressBar,
-    warned: Mutex<Vec<String>>,
+    frames_total: u64,
+    frames_done: AtomicU64,
+    warned: Mutex<WarningLog>,
     interrupted: &'static AtomicBool,
 }
 
+/// The bar's layout: the message has a fixed width (padded or cut), so the bar itself never
+/// changes length as the message changes.
+const BAR_TEMPLATE: &str =
+    "{spinner} [{elapsed_precise}] {wide_bar} {prefix:>13} ETA {eta:<4} {msg:<24!}";
+
 impl Bar {
-    pub(crate) fn new(total_points: u64, interrupted: &'static AtomicBool) -> Bar {
-        let hidden = std::env::var_os("CI").is_some()
+    pub(crate) fn new(total_points: u64, frames: u64, interrupted: &'static AtomicBool) -> Bar {
+        let hidden = !verbosity::status_on()
+            || std::env::var_os("CI").is_some()
             || !std::io::IsTerminal::is_terminal(&std::io::stderr());
         let bar = if hidden {
             ProgressBar::with_draw_target(Some(total_points), ProgressDrawTarget::hidden())
@@ -138,20 +191,29 @@ impl Bar {
             ProgressBar::new(total_points)
         };
         bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar} {percent}% {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            ProgressStyle::with_template(BAR_TEMPLATE)
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
+        bar.set_prefix(format!("0/{frames} frames"));
         Bar {
             bar,
-            warned: Mutex::new(Vec::new()),
+            frames_total: frames,
+            frames_done: AtomicU64::new(0),
+            warned: Mutex::new(WarningLog::default()),
             interrupted,
         }
     }
 
+    /// Clears the bar and prints the warnings, each (kind, curve) once with its time range.
     pub(crate) fn finish(&self) {
         self.bar.finish_and_clear();
+        if !verbosity::status_on() {
+            return;
+        }
+        let log = self.warned.lock().unwrap_or_else(|p| p.into_inner());
+        for line in log.lines() {
+            eprintln!("warning: {line}");
+        }
     }
 }
 
@@ -165,17 +227,24 @@ impl Progress for Bar {
 }
 
 impl Reporter for Bar {
-    fn warn(&self, message: &str) {
-        let mut seen = self.warned.lock().unwrap_or_else(|p| p.into_inner());
-        if !seen.iter().any(|m| m == message) {
-            self.bar.suspend(|| eprintln!("warning: {message}"));
-            seen.push(message.to_string());
-        }
+    fn warn(&self, warning: &Warning) {
+        let mut log = self.warned.lock().unwrap_or_else(|p| p.into_inner());
+        log.add(warning);
     }
-    fn frame_done(&self, index: usize, _path: &std::path::Path, stats: &FrameStats) {
-        self.bar.set_message(format!(
-            "frame {index} ({:.0} ms chaos)",
-            stats.chaos.as_secs_f64() * 1e3
-        ));
+    fn frame_done(&self, index: usize, path: &std::path::Path, stats: &FrameStats) {
+        let done = self.frames_done.fetch_add(1, Ordering::Relaxed) + 1;
+        let chaos_ms = stats.chaos.as_secs_f64() * 1e3;
+        self.bar
+            .set_prefix(format!("{done}/{} frames", self.frames_total));
+        self.bar
+            .set_message(format!("frame {index} ({chaos_ms:.0} ms)"));
+        if verbosity::verbose_on() {
+            self.bar.suspend(|| {
+                eprintln!(
+                    "frame {index}: chaos game {chaos_ms:.1} ms -> {}",
+                    path.display()
+                );
+            });
+        }
     }
 }

@@ -9,16 +9,32 @@ mod watch;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 mod info;
+mod measure;
 mod segment;
+pub(crate) mod verbosity;
 mod view;
+
+/// `nimbus --version`: the package version and the git commit it was built from.
+const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (commit ",
+    env!("NIMBUS_GIT_COMMIT"),
+    ")"
+);
 
 /// nimbus: self-affine clouds from quadratic Bézier curves, and mesh segmentation.
 #[derive(Debug, Parser)]
-#[command(name = "nimbus", version, about)]
+#[command(name = "nimbus", version = VERSION, about)]
 pub(crate) struct Cli {
+    /// Print errors only (and the results asked for: JSON, tables).
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Also print timings and per-frame detail.
+    #[arg(short, long, global = true)]
+    verbose: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -37,28 +53,67 @@ enum Command {
     Segment(segment::SegmentArgs),
     /// Score a segmentation against references with the Princeton benchmark's metrics.
     Eval(eval::EvalArgs),
+    /// Dental topography measures as molaR computes them (DNE, RFI, OPC, OPCR, slope, ARC).
+    Measure(measure::MeasureArgs),
+    /// Print a shell completion script on stdout (e.g. `nimbus completions bash > nimbus.bash`).
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the man page (roff) on stdout (e.g. `nimbus man > nimbus.1`).
+    Man,
 }
 
-/// Set by Ctrl-C; long renders poll it between chunks.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// Whether the running command is a watch, which ends normally (exit 0) on Ctrl-C.
+static WATCHING: AtomicBool = AtomicBool::new(false);
 
 /// Runs the chosen subcommand.
 pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
+    verbosity::set(cli.quiet, cli.verbose);
     match cli.command {
-        Command::Render(args) => render::run(args, &INTERRUPTED),
+        Command::Render(args) => render::run(args, nimbus::interrupt::flag()),
         Command::Check(args) => check::run(args),
-        Command::Watch(args) => watch::run(args, &INTERRUPTED),
+        Command::Watch(args) => {
+            WATCHING.store(true, Ordering::Relaxed);
+            watch::run(args, nimbus::interrupt::flag())
+        }
         Command::Assemble(args) => assemble::run(args),
         Command::Info(args) => info::run(&args),
         Command::View(args) => view::run(&args),
         Command::Segment(args) => segment::run(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Measure(args) => measure::run(&args),
+        Command::Completions { shell } => {
+            let mut text = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "nimbus", &mut text);
+            print_text(&text);
+            Ok(())
+        }
+        Command::Man => {
+            let mut text = Vec::new();
+            clap_mangen::Man::new(Cli::command()).render(&mut text)?;
+            print_text(&text);
+            Ok(())
+        }
     }
 }
 
-/// Marks the process as interrupted (called from the Ctrl-C handler).
-pub(crate) fn interrupt() {
-    INTERRUPTED.store(true, Ordering::Relaxed);
+/// Prints generated text through the binary's `println!`, so `nimbus man | head` ends quietly.
+fn print_text(text: &[u8]) {
+    let text = String::from_utf8_lossy(text);
+    println!("{}", text.strip_suffix('\n').unwrap_or(&text));
+}
+
+/// The exit code of a command a signal ended: 0 for a watch stopped with Ctrl-C, 128 + the
+/// signal otherwise.
+pub(crate) fn interrupted_exit_code() -> u8 {
+    if WATCHING.load(Ordering::Relaxed)
+        && nimbus::interrupt::signal() == Some(nimbus::interrupt::SIGINT)
+    {
+        0
+    } else {
+        nimbus::interrupt::exit_code()
+    }
 }
 
 /// The exit code for an error: the library's own classification when it is a nimbus error,
@@ -82,12 +137,52 @@ pub(crate) fn report(err: &anyhow::Error) {
     }
     // The chain of causes, leaving out a cause whose text its parent already quotes (an OS
     // error named in the message and also kept as its source).
-    let mut text = err.to_string();
-    for cause in err.chain().skip(1) {
-        let c = cause.to_string();
-        if !text.contains(&c) {
+    let mut text = String::new();
+    for cause in err.chain() {
+        let c = match cause.downcast_ref::<nimbus::Error>() {
+            Some(e) => message(e),
+            None => cause.to_string(),
+        };
+        if text.is_empty() {
+            text = c;
+        } else if !text.contains(&c) {
             text = format!("{text}: {c}");
         }
     }
     eprintln!("error: {text}");
+}
+
+/// A library error in the command line's words: options and budgets are named by their flags.
+pub(crate) fn message(err: &nimbus::Error) -> String {
+    match err {
+        nimbus::Error::Option { option, message } => format!("{} {message}", flag(*option)),
+        nimbus::Error::Budget {
+            what,
+            estimate,
+            limit,
+            budget,
+        } => {
+            let flag = match budget {
+                nimbus::Budget::Memory => "--max-memory",
+                nimbus::Budget::Disk => "--max-disk",
+            };
+            format!(
+                "{what} needs about {estimate}, over the limit of {limit}; raise it with {flag}"
+            )
+        }
+        other => other.to_string(),
+    }
+}
+
+/// The flag that sets `option`.
+fn flag(option: nimbus::Setting) -> &'static str {
+    match option {
+        nimbus::Setting::Frames => "--frames",
+        nimbus::Setting::Size => "--size",
+        nimbus::Setting::Shard => "--shard",
+        nimbus::Setting::Resume => "--resume",
+        nimbus::Setting::Storyboard => "--storyboard",
+        nimbus::Setting::Fps => "--fps",
+        nimbus::Setting::Stem => "--stem",
+    }
 }

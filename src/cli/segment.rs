@@ -1,10 +1,13 @@
 //! `nimbus segment MESH --method M [...] -o DIR`: one segmentation job and its outputs.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use nimbus::pipeline::run_specs;
+
+use super::common::choice;
+use super::verbosity::status;
+use nimbus::pipeline::run_jobs_with_views;
+use nimbus::render::mesh::View;
 use nimbus::scene::{Finite, JobSpec, MethodName, SegmentCount};
 use nimbus::segment::Distance;
 use nimbus::segment::bottom_up::Score;
@@ -16,13 +19,14 @@ pub(crate) struct SegmentArgs {
     /// The mesh file (.ply, .obj, .stl, .off), or `synthetic:molar`.
     mesh: String,
     /// bottom-up, top-down, watershed or lloyd.
-    #[arg(long)]
+    #[arg(long, value_parser = choice::<MethodName>(MethodName::NAMES))]
     method: MethodName,
-    /// Number of segments (required by top-down and lloyd).
+    /// Number of segments (required by top-down and lloyd; bottom-up without --threshold
+    /// defaults to 10).
     #[arg(long)]
     k: Option<usize>,
     /// geometric, geodesic or angular (Katz and Tal's concavity-weighted geodesic; top-down, lloyd).
-    #[arg(long)]
+    #[arg(long, value_parser = choice::<Distance>(Distance::NAMES))]
     distance: Option<Distance>,
     /// Lloyd refinement rounds N (default 10).
     #[arg(long)]
@@ -34,21 +38,30 @@ pub(crate) struct SegmentArgs {
     #[arg(long)]
     seed: Option<u64>,
     /// Bottom-up score: normal (the paper's) or plane-fit (Garland's).
-    #[arg(long)]
+    #[arg(long, value_parser = choice::<Score>(Score::NAMES))]
     score: Option<Score>,
     /// Watershed: rounds of curvature smoothing.
     #[arg(long)]
     smoothing: Option<u32>,
     /// Lloyd initialisation: random, kmeans++ or farthest (the top-down representatives).
-    #[arg(long)]
+    #[arg(long, value_parser = choice::<Init>(Init::NAMES))]
     init: Option<Init>,
     /// Lloyd with a graph distance: move centres to the innermost face (inner, default) or
     /// to the face nearest the centroid (snap).
-    #[arg(long)]
+    #[arg(long, value_parser = choice::<Centre>(Centre::NAMES))]
     centre: Option<Centre>,
     /// Output directory (created if missing).
     #[arg(short, long)]
     output: PathBuf,
+    /// The views of the .png, side by side (as `nimbus view --views`): top, bottom, front,
+    /// back, left, right, iso, or AZIMUTH:ELEVATION in degrees.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "top,iso",
+        allow_hyphen_values = true
+    )]
+    views: Vec<View>,
 }
 
 /// Runs one segmentation and prints where its outputs went.
@@ -70,20 +83,33 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         centre: args.centre,
         ..JobSpec::new(args.mesh.clone(), args.method)
     };
-    let reports = run_specs(&[spec], Path::new(""), &args.output)?;
-    // A closed pipe (`| head`) is not an error worth a panic.
-    let mut out = std::io::stdout().lock();
+    let job = spec.resolve(Path::new("")).map_err(nimbus::Error::from)?;
+    let reports = run_jobs_with_views(&[job], &args.output, &args.views)?;
     for r in reports {
-        let _ = writeln!(
-            out,
-            "{}: {} segments in {:.1} ms",
+        // The binary's `println!` ends quietly on a closed pipe (`| head`).
+        println!(
+            "{}: {} segment{} in {:.1} ms",
             r.tag,
             r.segments,
+            if r.segments == 1 { "" } else { "s" },
             r.runtime.as_secs_f64() * 1e3
         );
         for o in &r.outputs {
-            let _ = writeln!(out, "wrote {}", o.display());
+            status!("wrote {}", o.display());
+        }
+        if r.segments == 1 {
+            status!("{}", one_segment_hint(args.method));
         }
     }
     Ok(())
+}
+
+/// What to try when a segmentation came out as one segment.
+pub(crate) fn one_segment_hint(method: MethodName) -> String {
+    let what = match method {
+        MethodName::BottomUp => "a larger --k, or a lower --threshold",
+        MethodName::Watershed => "--k, or a lower --threshold",
+        MethodName::TopDown | MethodName::Lloyd => "a larger --k",
+    };
+    format!("hint: the result has one segment; try {what}")
 }

@@ -6,7 +6,10 @@ use std::time::Duration;
 
 use clap::Args;
 
+use super::verbosity::{result, status};
+
 use super::common::{CommonArgs, check_time};
+use nimbus::watch::serve::{self, Server};
 use nimbus::watch::{DEFAULT_DEBOUNCE, WatchOptions, WatchReporter, preview_path, run_watch};
 
 /// Watch a scene and re-render `DIR/preview.png` whenever it changes (Ctrl-C stops).
@@ -31,6 +34,12 @@ pub(crate) struct WatchArgs {
     /// Debounce in milliseconds.
     #[arg(long, default_value_t = DEFAULT_DEBOUNCE.as_millis() as u64)]
     debounce_ms: u64,
+    /// Also serve a live preview page at ADDR (default: this machine only, a free port).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = serve::DEFAULT_ADDR)]
+    serve: Option<String>,
+    /// With --serve, open the page in the default browser.
+    #[arg(long, requires = "serve")]
+    open: bool,
 }
 
 /// Status lines on stderr, stamped with the wall-clock time; scene errors as snippets.
@@ -38,13 +47,13 @@ struct Terminal;
 
 impl WatchReporter for Terminal {
     fn status(&self, line: &str) {
-        eprintln!("[{}] {line}", clock());
+        status!("[{}] {line}", clock());
     }
     fn error(&self, err: &nimbus::Error) {
         super::report(&anyhow::Error::new(clone_error(err)));
     }
     fn warn(&self, message: &str) {
-        eprintln!("warning: {message}");
+        status!("warning: {message}");
     }
 }
 
@@ -52,7 +61,7 @@ impl WatchReporter for Terminal {
 fn clone_error(err: &nimbus::Error) -> nimbus::Error {
     match err {
         nimbus::Error::Scene(s) => nimbus::Error::Scene(s.clone()),
-        other => nimbus::Error::Usage(other.to_string()),
+        other => nimbus::Error::Usage(super::message(other)),
     }
 }
 
@@ -82,12 +91,28 @@ pub(crate) fn run(args: WatchArgs, stop: &'static AtomicBool) -> anyhow::Result<
         poll: args.poll,
         debounce: Duration::from_millis(args.debounce_ms.max(1)),
     };
-    eprintln!(
+    status!(
         "watching {} -> {} (Ctrl-C stops)",
         args.scene.display(),
         preview_path(&args.output).display()
     );
-    run_watch(&opts, &Terminal, stop)?;
-    eprintln!("stopped");
+    match &args.serve {
+        None => run_watch(&opts, &Terminal, stop)?,
+        Some(addr) => {
+            let server = Server::bind(serve::parse_addr(addr)?)?;
+            if let Some(warning) = server.exposure_warning() {
+                // A page open to the network is worth saying even with --quiet.
+                eprintln!("warning: {warning}");
+            }
+            // The address is the result a script waits for: stdout, even with --quiet.
+            result!("serving {}", server.url());
+            std::io::Write::flush(&mut std::io::stdout())?;
+            if args.open {
+                serve::open_in_browser(&server.url());
+            }
+            serve::run_watch_serving(&opts, &Terminal, stop, &server)?;
+        }
+    }
+    status!("stopped");
     Ok(())
 }

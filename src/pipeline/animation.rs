@@ -13,7 +13,7 @@ use crate::render::{
     FrameSettings, FrameStats, Histogram, Sketch, chaos_pass, chaos_pass3, compose,
 };
 use crate::scene::Scene;
-use crate::{Error, Result};
+use crate::{Error, Result, Setting};
 
 /// What a render wrote and what it cost.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -101,28 +101,40 @@ pub fn render_animation(
 ) -> Result<RenderReport> {
     let start = Instant::now();
     let mut indices = selection.indices(scene.frame_count())?;
+    let selected = indices.clone();
     if let Some(shard) = out.shard {
         if out.gif {
-            return Err(Error::Usage(
-                "--shard renders part of the frames: build the GIF with `nimbus assemble`".into(),
-            ));
+            return Err(Error::Option {
+                option: Setting::Shard,
+                message: "renders part of the frames: build the GIF with `nimbus assemble`".into(),
+            });
         }
         indices = shard_range(indices, shard);
     }
     if out.resume && out.gif {
-        return Err(Error::Usage(
-            "--resume skips frames a GIF would need: build the GIF with `nimbus assemble`".into(),
-        ));
+        return Err(Error::Option {
+            option: Setting::Resume,
+            message: "skips frames a GIF would need: build the GIF with `nimbus assemble`".into(),
+        });
     }
     crate::render::check_memory(settings)?;
     check_disk(settings, indices.len(), out)?;
     prepare_dir(&out.dir)?;
     if out.resume {
-        remove_stale_temp_files(&out.dir);
+        crate::files::remove_stale_temp_files(&out.dir);
     }
     let stem = scene.stem();
     let manifest_path = crate::output::manifest::Manifest::path(&out.dir, &stem, out.shard);
-    let manifest = crate::output::manifest::Manifest::load(&manifest_path);
+    let mut manifest = crate::output::manifest::Manifest::load(&manifest_path);
+    manifest.selection = Some((selected.start, selected.end));
+    // `nimbus assemble` builds the GIF at the frames' own rate.
+    manifest.fps = Some(scene.fps());
+    // The file the frames were rendered from, for their PNG text chunks.
+    let scene_sha256 =
+        crate::files::read_input(scene.path(), crate::files::MAX_SCENE_BYTES, "scene").map_or_else(
+            |_| String::new(),
+            |b| crate::output::manifest::sha256_hex(&b),
+        );
     let keys: std::collections::HashMap<usize, String> = indices
         .clone()
         .map(|i| (i, frame_key(scene, settings, i, out.compression)))
@@ -140,7 +152,8 @@ pub fn render_animation(
         .collect();
     let skipped = indices.len() - todo.len();
     let parallel = frames_in_parallel(settings.points, settings.threads, todo.len());
-    let delays = crate::output::gif_delays(scene.fps, todo.len());
+    let delays = crate::output::gif_delays(scene.fps(), todo.len());
+    let todo_len = todo.len();
     let gif_path = out.dir.join(format!("{stem}.gif"));
     let (tx, rx) = std::sync::mpsc::sync_channel::<Chaosed>(4);
     std::thread::scope(|scope| {
@@ -153,6 +166,8 @@ pub fn render_animation(
                 keys: &keys,
                 manifest,
                 manifest_path: &manifest_path,
+                scene_sha256: &scene_sha256,
+                seed: settings.seed,
             };
             encode_frames(rx, settings, sink, reporter)
         });
@@ -162,9 +177,24 @@ pub fn render_animation(
         drop(tx);
         let encoded = encoder
             .join()
-            .unwrap_or_else(|_| Err(Error::Usage("the encoder thread panicked".into())));
+            .unwrap_or_else(|_| Err(Error::Internal("the encoder thread panicked".into())));
         let chaos = rendered?;
-        let mut report = encoded?;
+        let (mut report, gif) = encoded?;
+        // The GIF replaces an earlier one only when it holds every frame: a failed or
+        // interrupted render drops it (and its temporary file) above or here.
+        crate::interrupt::check()?;
+        if let Some(g) = gif {
+            if g.frames() != todo_len {
+                return Err(Error::Internal(format!(
+                    "the GIF got {} of {todo_len} frames; it was not written",
+                    g.frames()
+                )));
+            }
+            let t = Instant::now();
+            g.finish()?;
+            report.encode += t.elapsed();
+            report.gif = Some(gif_path.clone());
+        }
         report.chaos = chaos;
         report.skipped = skipped;
         report.wall = start.elapsed();
@@ -191,7 +221,8 @@ pub(super) fn chaos_frame(
     reporter: &dyn Reporter,
 ) -> Result<Chaosed> {
     if let Some(rig) = &settings.rig {
-        let (curves, ifs, warnings) = super::frame_ifs3(scene, i)?;
+        let (curves, ifs, warnings) =
+            super::frame_ifs3(scene, i).map_err(|e| super::locate_divergence(scene, e))?;
         for w in &warnings {
             reporter.warn(w);
         }
@@ -204,15 +235,12 @@ pub(super) fn chaos_frame(
             stats,
         });
     }
-    let (curves, ifs, warnings) = super::frame_ifs(scene, i)?;
-    for w in &warnings {
-        reporter.warn(w);
-    }
-    let (hist, stats) = chaos_pass(&ifs, settings, i as u64, reporter)?;
+    let g = super::reported_frame_ifs(scene, i, reporter)?;
+    let (hist, stats) = chaos_pass(&g.ifs, settings, i as u64, reporter)?;
     Ok(Chaosed {
         index: i,
         hist,
-        sketch: Sketch::Plane(curves),
+        sketch: Sketch::Plane(g.curves),
         stats,
     })
 }
@@ -271,23 +299,37 @@ struct FrameSink<'a> {
     keys: &'a std::collections::HashMap<usize, String>,
     manifest: crate::output::manifest::Manifest,
     manifest_path: &'a Path,
+    scene_sha256: &'a str,
+    seed: u64,
+}
+
+/// A frame's PNG text chunks: what reproduces it (the scene file's SHA-256, the seed, the
+/// frame index) and the nimbus version, as flam3 embeds its genome.
+fn frame_text(scene_sha256: &str, seed: u64, index: usize) -> Vec<(&'static str, String)> {
+    let version = env!("CARGO_PKG_VERSION");
+    let mut text = vec![("Software", format!("nimbus {version}"))];
+    if !scene_sha256.is_empty() {
+        text.push(("nimbus-scene-sha256", scene_sha256.to_string()));
+    }
+    text.push(("nimbus-seed", seed.to_string()));
+    text.push(("nimbus-frame", index.to_string()));
+    text.push(("nimbus-version", version.to_string()));
+    text
 }
 
 /// The encoder thread: tone map and layout, then PNG frames (recorded in the manifest) and the
-/// GIF, in frame order.
+/// GIF, in frame order. The GIF comes back unfinished: the caller commits it only when every
+/// frame succeeded.
 fn encode_frames(
     rx: std::sync::mpsc::Receiver<Chaosed>,
     settings: &FrameSettings,
     mut sink: FrameSink<'_>,
     reporter: &dyn Reporter,
-) -> Result<RenderReport> {
-    use crate::output::manifest::sha256_hex;
+) -> Result<(RenderReport, Option<crate::output::GifSequence>)> {
     let out = sink.out;
     let mut report = RenderReport::default();
     let mut gif: Option<crate::output::GifSequence> = None;
-    let mut last_save = Instant::now();
-    let mut save_cost = Duration::ZERO;
-    let mut unsaved = false;
+    let mut pacer = SavePacer::new();
     for (n, frame) in rx.into_iter().enumerate() {
         let Chaosed {
             index: i,
@@ -305,42 +347,11 @@ fn encode_frames(
         let name = crate::output::frame_file_name(sink.stem, i);
         let path = out.dir.join(&name);
         if out.png {
-            let mut bytes = Vec::new();
-            crate::output::encode_image(&mut bytes, &path, &image, out.compression)?;
-            crate::files::write_file_atomic(&path, &bytes)?;
-            sink.manifest
-                .record(&name, sink.keys[&i].clone(), sha256_hex(&bytes));
-            unsaved = true;
-            // Saving costs at most about 5 % of the time between saves, so a killed render
-            // loses the records of only its last few frames, however long the manifest grows.
-            if last_save.elapsed() > save_cost * 20 {
-                let t = Instant::now();
-                sink.manifest.save(sink.manifest_path)?;
-                save_cost = t.elapsed();
-                last_save = Instant::now();
-                unsaved = false;
-            }
+            write_png_frame(&mut sink, &mut pacer, &name, &path, &image, i)?;
         }
         if out.gif {
-            if gif.is_none() {
-                let palette = image
-                    .indexed
-                    .as_ref()
-                    .map(|ix| ix.palette.clone())
-                    .unwrap_or_default();
-                gif = Some(
-                    crate::output::GifSequence::create(
-                        sink.gif_path,
-                        image.width,
-                        image.height,
-                        &palette,
-                    )?
-                    .with_dither(out.dither),
-                );
-            }
-            if let Some(g) = gif.as_mut() {
-                g.add(&image, sink.delays.get(n).copied().unwrap_or(2))?;
-            }
+            let delay = sink.delays.get(n).copied().unwrap_or(2);
+            add_gif_frame(&mut gif, sink.gif_path, &image, delay, out.dither)?;
         }
         report.encode += t.elapsed();
         reporter.frame_done(i, &path, &stats);
@@ -348,27 +359,78 @@ fn encode_frames(
             report.frames.push(path);
         }
     }
-    if unsaved {
+    if pacer.unsaved {
         sink.manifest.save(sink.manifest_path)?;
     }
-    if let Some(g) = gif {
-        let t = Instant::now();
-        g.finish()?;
-        report.encode += t.elapsed();
-        report.gif = Some(sink.gif_path.to_path_buf());
-    }
-    Ok(report)
+    Ok((report, gif))
 }
 
-/// Removes nimbus temporary files that a killed render left in `dir` (a process killed with
-/// SIGKILL cannot clean up after itself). Only `--resume` does this: it must not run while
-/// another render writes into the same directory.
-fn remove_stale_temp_files(dir: &Path) {
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
-            if crate::files::is_temp_file(&e.path()) {
-                let _ = std::fs::remove_file(e.path());
-            }
+/// When to save the manifest: saving costs at most about 5 % of the time between saves, so a
+/// killed render loses the records of only its last few frames, however long the manifest
+/// grows.
+struct SavePacer {
+    last_save: Instant,
+    save_cost: Duration,
+    unsaved: bool,
+}
+
+impl SavePacer {
+    fn new() -> Self {
+        SavePacer {
+            last_save: Instant::now(),
+            save_cost: Duration::ZERO,
+            unsaved: false,
         }
     }
+}
+
+/// Writes frame `i`'s PNG, records it in the manifest and saves the manifest when it is due.
+fn write_png_frame(
+    sink: &mut FrameSink<'_>,
+    pacer: &mut SavePacer,
+    name: &str,
+    path: &Path,
+    image: &crate::pixmap::Image,
+    i: usize,
+) -> Result<()> {
+    let mut bytes = Vec::new();
+    let text = frame_text(sink.scene_sha256, sink.seed, i);
+    crate::output::encode_image(&mut bytes, path, image, sink.out.compression, &text)?;
+    crate::files::write_file_atomic(path, &bytes)?;
+    let hash = crate::output::manifest::sha256_hex(&bytes);
+    sink.manifest.record(name, sink.keys[&i].clone(), hash);
+    pacer.unsaved = true;
+    if pacer.last_save.elapsed() > pacer.save_cost * 20 {
+        let t = Instant::now();
+        sink.manifest.save(sink.manifest_path)?;
+        pacer.save_cost = t.elapsed();
+        pacer.last_save = Instant::now();
+        pacer.unsaved = false;
+    }
+    Ok(())
+}
+
+/// Adds a frame to the GIF, creating it (with the first frame's palette) on the first frame.
+fn add_gif_frame(
+    gif: &mut Option<crate::output::GifSequence>,
+    gif_path: &Path,
+    image: &crate::pixmap::Image,
+    delay: u16,
+    dither: bool,
+) -> Result<()> {
+    if gif.is_none() {
+        let palette = image
+            .indexed
+            .as_ref()
+            .map(|ix| ix.palette.clone())
+            .unwrap_or_default();
+        *gif = Some(
+            crate::output::GifSequence::create(gif_path, image.width, image.height, &palette)?
+                .with_dither(dither),
+        );
+    }
+    if let Some(g) = gif.as_mut() {
+        g.add(image, delay)?;
+    }
+    Ok(())
 }

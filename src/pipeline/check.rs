@@ -3,8 +3,9 @@
 use serde::Serialize;
 
 use super::frames::frame_ifs;
+use super::warnings::{WarningEntry, WarningLog};
 use crate::Result;
-use crate::render::human_bytes;
+use crate::render::histogram_memory;
 use crate::scene::Scene;
 
 /// A validated scene's vital numbers.
@@ -32,10 +33,24 @@ pub struct Summary {
     pub points_per_frame: u64,
     /// Points over the whole animation (the work estimate).
     pub total_points: u64,
-    /// Histogram memory per frame at the machine's thread count.
-    pub histogram_memory: String,
-    /// Warnings collected over every frame (clamped u, least-squares maps).
-    pub warnings: Vec<String>,
+    /// Histogram memory per frame at the machine's thread count, in bytes (0 without curves).
+    pub histogram_memory: u64,
+    /// Warnings over every frame (clamped u, least-squares maps), one per kind and curve with
+    /// the time range it covers.
+    pub warnings: Vec<WarningEntry>,
+    /// The segmentation jobs.
+    pub jobs: Vec<JobSummary>,
+}
+
+/// One segmentation job in a [`Summary`].
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct JobSummary {
+    /// The tag naming its outputs.
+    pub tag: String,
+    /// The mesh it segments.
+    pub mesh: String,
+    /// The method.
+    pub method: String,
 }
 
 /// One curve in a [`Summary`].
@@ -49,38 +64,55 @@ pub struct CurveSummary {
     pub weight: f64,
 }
 
+impl Summary {
+    /// What `nimbus check --json` prints for a valid scene (and the preview server's
+    /// `/scene.json`): the summary with `"ok": true`.
+    pub fn to_check_json(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(self).unwrap_or_default();
+        if let Some(obj) = v.as_object_mut() {
+            obj.insert("ok".into(), true.into());
+        }
+        v
+    }
+}
+
 /// Checks every frame's pooled IFS (building and convergence) and summarises the scene.
 ///
 /// # Errors
 /// The first frame whose IFS cannot be built or diverges, naming its time and curves.
 pub fn summarize(scene: &Scene) -> Result<Summary> {
-    let mut warnings: Vec<String> = Vec::new();
-    for i in 0..scene.frame_count() {
-        let w = if scene.camera.is_some() {
-            super::space::frame_ifs3(scene, i)?.2
-        } else {
-            frame_ifs(scene, i)?.2
-        };
-        for w in w {
-            if !warnings.contains(&w) {
-                warnings.push(w);
+    super::check_jobs(scene)?;
+    let mut warnings = WarningLog::default();
+    if !scene.curves().is_empty() {
+        for i in 0..scene.frame_count() {
+            crate::interrupt::check()?;
+            let frame_warnings = if scene.camera().is_some() {
+                super::space::frame_ifs3(scene, i).map(|g| g.2)
+            } else {
+                frame_ifs(scene, i).map(|g| g.warnings)
+            };
+            for w in frame_warnings.map_err(|e| super::locate_divergence(scene, e))? {
+                warnings.add(&w);
             }
         }
     }
     let frames = scene.frame_count();
-    let c = &scene.canvas;
-    let ss = u64::from(c.supersample);
-    let threads = super::default_threads() as u64;
-    let px = u64::from(c.width) * u64::from(c.height) * ss * ss;
+    let c = &scene.canvas();
+    // The figure the memory budget checks: the cloud panel only, at this machine's threads.
+    let histogram_memory = if scene.curves().is_empty() {
+        0
+    } else {
+        histogram_memory(&super::frame_settings(scene, &super::Overrides::default())?)
+    };
     Ok(Summary {
-        path: scene.path.display().to_string(),
+        path: scene.path().display().to_string(),
         frames,
-        duration: scene.duration,
-        fps: scene.fps,
-        curves: scene.curves.len(),
-        maps: 2 * scene.curves.len(),
+        duration: scene.duration(),
+        fps: scene.fps(),
+        curves: scene.curves().len(),
+        maps: 2 * scene.curves().len(),
         curve_details: scene
-            .curves
+            .curves()
             .iter()
             .map(|c| CurveSummary {
                 name: c.name.clone(),
@@ -90,9 +122,18 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
             .collect(),
         size: [c.width, c.height],
         supersample: c.supersample,
-        points_per_frame: scene.render.points,
-        total_points: scene.render.points.saturating_mul(frames as u64),
-        histogram_memory: human_bytes(px * 4 * (threads + 1)),
-        warnings,
+        points_per_frame: scene.render().points,
+        total_points: scene.render().points.saturating_mul(frames as u64),
+        histogram_memory,
+        warnings: warnings.entries(),
+        jobs: scene
+            .jobs()
+            .iter()
+            .map(|j| JobSummary {
+                tag: j.spec().tag(),
+                mesh: j.spec().mesh.clone(),
+                method: j.spec().method.as_str().to_string(),
+            })
+            .collect(),
     })
 }

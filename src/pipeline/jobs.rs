@@ -10,8 +10,8 @@ use serde::Serialize;
 use crate::files::write_file_atomic;
 use crate::mesh::{Mesh, PlyWriteOptions, Topology, load_mesh, synthetic, write_ply, write_seg};
 use crate::output::{PngCompression, write_png};
-use crate::render::mesh::{MeshScene, MeshStyle, RenderSettings, View, palette};
-use crate::scene::{JobSpec, MethodName};
+use crate::render::mesh::{MeshScene, MeshStyle, RenderSettings, View, face_colors};
+use crate::scene::{Job, JobSpec, MeshSource, MethodName, Scene};
 use crate::segment::watershed;
 use crate::segment::{Method, SegmentMesh, Segmentation};
 
@@ -44,7 +44,10 @@ struct Summary<'a> {
     faces: usize,
     vertices: usize,
     method: &'a str,
-    parameters: &'a JobSpec,
+    /// Every parameter the method ran with, defaults filled in.
+    parameters: serde_json::Value,
+    /// The nimbus version that wrote it.
+    nimbus_version: &'static str,
     segments: usize,
     runtime_ms: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -62,26 +65,70 @@ struct WatershedSummary {
 ///
 /// # Errors
 /// [`crate::Error::Mesh`] when the file cannot be read.
-pub fn load_job_mesh(spec: &JobSpec, base: &Path) -> crate::Result<Mesh> {
-    match spec.mesh_path(base) {
-        None => Ok(synthetic::molar(&Default::default())),
-        Some(p) => Ok(load_mesh(&p)?.mesh),
+pub fn load_job_mesh(job: &Job) -> crate::Result<Mesh> {
+    match job.mesh() {
+        MeshSource::Molar => Ok(synthetic::molar(&Default::default())),
+        MeshSource::File(p) => Ok(load_mesh(p)?.mesh),
     }
 }
 
-/// Runs one job on an already loaded mesh and writes its outputs into `out_dir` (which must
-/// exist). `input` is the mesh file, never overwritten.
+/// Checks every job of `scene` against its mesh (loaded, or generated): a `k` above the
+/// mesh's face count is an error naming the scene file, line and column, found before any
+/// frame is rendered. Returns the meshes' face counts.
+///
+/// # Errors
+/// The errors of [`load_job_mesh`]; [`crate::Error::Scene`] for a `k` out of range.
+pub fn check_jobs(scene: &Scene) -> crate::Result<Vec<usize>> {
+    let mut faces = Vec::with_capacity(scene.jobs().len());
+    for (i, job) in scene.jobs().iter().enumerate() {
+        crate::interrupt::check()?;
+        let n = load_job_mesh(job)?.face_count();
+        if let Some(k) = job.spec().k.map(|k| k.0).filter(|&k| k > n) {
+            let path = scene.path();
+            let text = crate::files::read_input_text(path, crate::files::MAX_SCENE_BYTES, "scene")
+                .unwrap_or_default();
+            let specs: Vec<JobSpec> = scene.jobs().iter().map(|j| j.spec().clone()).collect();
+            return Err(crate::scene::job_error(
+                path,
+                text.into(),
+                &specs,
+                i,
+                "k",
+                format!("k = {k} exceeds the {n} faces of mesh {}", job.spec().mesh),
+            )
+            .into());
+        }
+        faces.push(n);
+    }
+    Ok(faces)
+}
+
+/// Runs one job on its already loaded mesh and writes its outputs into `out_dir` (which must
+/// exist). The job's mesh file is never overwritten.
 ///
 /// # Errors
 /// [`crate::Error::Segment`] for parameters the mesh cannot satisfy, [`crate::Error::Usage`]
 /// when an output would overwrite the input, write errors.
-pub fn run_job(
-    spec: &JobSpec,
+pub fn run_job(job: &Job, mesh: &Mesh, out_dir: &Path) -> crate::Result<JobReport> {
+    run_job_with_views(job, mesh, out_dir, &DEFAULT_JOB_VIEWS)
+}
+
+/// The views of a job's `.png` unless told otherwise: occlusal and oblique, as the paper's
+/// Figure 4.
+pub const DEFAULT_JOB_VIEWS: [View; 2] = [View::TOP, View::ISO];
+
+/// [`run_job`] with the views of the `.png` (side by side, 600x600 each).
+///
+/// # Errors
+/// As [`run_job`].
+pub fn run_job_with_views(
+    job: &Job,
     mesh: &Mesh,
-    input: Option<&Path>,
     out_dir: &Path,
+    views: &[View],
 ) -> crate::Result<JobReport> {
-    let method = spec.method()?;
+    let spec = job.spec();
+    let method = job.method();
     let tag = spec.tag();
     let stem = format!("{}.{tag}", spec.mesh_stem());
     let path = |ext: &str| out_dir.join(format!("{stem}.{ext}"));
@@ -89,7 +136,7 @@ pub fn run_job(
     if spec.method == MethodName::Watershed {
         outputs.push(path("markers.png"));
     }
-    if let Some(input) = input {
+    if let Some(input) = job.mesh_path() {
         let canon = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
         let inp = canon(input);
         if let Some(o) = outputs.iter().find(|o| canon(o) == inp) {
@@ -102,7 +149,7 @@ pub fn run_job(
     let topology = Topology::new(mesh);
     let sm = SegmentMesh::with_topology(mesh, topology);
     let start = Instant::now();
-    let (seg, ws): (Segmentation, Option<watershed::WatershedResult>) = match &method {
+    let (seg, ws): (Segmentation, Option<watershed::WatershedResult>) = match method {
         Method::Watershed(p) => {
             let r = watershed::segment(&sm, p)?;
             (r.segmentation.clone(), Some(r))
@@ -110,8 +157,10 @@ pub fn run_job(
         m => (m.run(&sm)?, None),
     };
     let runtime = start.elapsed();
+    // A segmentation the interrupt cut short is never written.
+    crate::interrupt::check()?;
     write_seg(&outputs[0], &seg.labels)?;
-    let colors = face_colors(sm.topology(), &seg.labels);
+    let colors = face_colors(sm.topology(), &seg.labels, None)?;
     write_ply(
         &outputs[1],
         mesh,
@@ -120,16 +169,23 @@ pub fn run_job(
             ..Default::default()
         },
     )?;
-    render_png(&outputs[2], mesh, sm.topology(), &seg.labels)?;
+    render_png(&outputs[2], mesh, sm.topology(), &seg.labels, views)?;
     if let Some(w) = &ws {
-        render_png(&outputs[4], mesh, sm.topology(), &w.face_markers.labels)?;
+        render_png(
+            &outputs[4],
+            mesh,
+            sm.topology(),
+            &w.face_markers.labels,
+            views,
+        )?;
     }
     let summary = Summary {
         mesh: &spec.mesh,
         faces: mesh.face_count(),
         vertices: mesh.vertex_count(),
         method: spec.method.as_str(),
-        parameters: spec,
+        parameters: effective_parameters(method, ws.as_ref().map(|w| w.threshold)),
+        nimbus_version: env!("CARGO_PKG_VERSION"),
         segments: seg.count,
         runtime_ms: runtime.as_secs_f64() * 1e3,
         watershed: ws.as_ref().map(|w| WatershedSummary {
@@ -171,17 +227,30 @@ fn segment_summaries(sm: &SegmentMesh<'_>, seg: &Segmentation) -> Vec<SegmentSum
     out
 }
 
-/// Per-face colours matching the PNG (adjacent segments differ).
-fn face_colors(topology: &Topology, labels: &[u32]) -> Vec<[u8; 3]> {
-    let coloring = palette::segment_coloring(topology, labels, 12);
-    labels
-        .iter()
-        .map(|&l| palette::qualitative(coloring[l as usize]).map(|c| (c * 255.0).round() as u8))
-        .collect()
+/// The parameters a method ran with, every default filled in (the watershed's threshold as
+/// the markers used it).
+fn effective_parameters(method: &Method, watershed_threshold: Option<f64>) -> serde_json::Value {
+    use serde_json::json;
+    match method {
+        // A job always sets k or a threshold (k defaults on a job), so none is left open.
+        Method::BottomUp(p) => json!({"k": p.k, "threshold": p.threshold, "score": p.score,
+            "compactness": p.compactness}),
+        Method::TopDown(p) => json!({"k": p.k, "distance": p.distance, "seed": p.seed}),
+        Method::Watershed(p) => json!({"k": p.k,
+            "threshold": watershed_threshold.or(p.threshold), "smoothing": p.smoothing}),
+        Method::Lloyd(p) => json!({"k": p.k, "distance": p.distance,
+            "iterations": p.iterations, "init": p.init, "centre": p.centre, "seed": p.seed}),
+    }
 }
 
-/// Two views side by side: the occlusal view and an oblique one.
-fn render_png(path: &Path, mesh: &Mesh, topology: &Topology, labels: &[u32]) -> crate::Result<()> {
+/// The views side by side, 600x600 each.
+fn render_png(
+    path: &Path,
+    mesh: &Mesh,
+    topology: &Topology,
+    labels: &[u32],
+    views: &[View],
+) -> crate::Result<()> {
     let scene = MeshScene::new(
         mesh,
         topology,
@@ -190,50 +259,42 @@ fn render_png(path: &Path, mesh: &Mesh, topology: &Topology, labels: &[u32]) -> 
             ..Default::default()
         },
     )?;
-    let img = scene.render_views(
-        &[View::TOP, View::ISO],
-        1200,
-        600,
-        &RenderSettings::default(),
-    );
-    write_png(
-        path,
-        &img.pixels,
-        img.width,
-        img.height,
-        3,
-        PngCompression::Small,
-    )
+    let tiles = views.len().max(1) as u32;
+    let img = scene.render_views(views, 600 * tiles, 600, &RenderSettings::default());
+    write_png(path, &img, PngCompression::Small)
 }
 
-/// Runs every job of `scene`, meshes resolved against the scene file's folder, writing into
-/// `out_dir` (created if missing). Jobs on the same mesh share one load.
+/// Runs `jobs` (a scene's, whose meshes are resolved against the scene file's folder),
+/// writing into `out_dir` (created if missing). Consecutive jobs on the same mesh share one
+/// load.
 ///
 /// # Errors
 /// The first job's failure (reading its mesh, its parameters, writing).
-pub fn run_jobs(scene: &crate::scene::Scene, out_dir: &Path) -> crate::Result<Vec<JobReport>> {
-    let base = scene.path.parent().unwrap_or(Path::new("."));
-    run_specs(&scene.jobs, base, out_dir)
+pub fn run_jobs(jobs: &[Job], out_dir: &Path) -> crate::Result<Vec<JobReport>> {
+    run_jobs_with_views(jobs, out_dir, &DEFAULT_JOB_VIEWS)
 }
 
-/// [`run_jobs`] for a list of job specs.
+/// [`run_jobs`] with the views of each job's `.png`.
 ///
 /// # Errors
 /// As [`run_jobs`].
-pub fn run_specs(jobs: &[JobSpec], base: &Path, out_dir: &Path) -> crate::Result<Vec<JobReport>> {
+pub fn run_jobs_with_views(
+    jobs: &[Job],
+    out_dir: &Path,
+    views: &[View],
+) -> crate::Result<Vec<JobReport>> {
     if jobs.is_empty() {
         return Ok(Vec::new());
     }
     crate::files::prepare_dir(out_dir)?;
-    let mut cache: Option<(String, Mesh)> = None;
+    let mut cache: Option<(&MeshSource, Mesh)> = None;
     let mut reports = Vec::with_capacity(jobs.len());
     for job in jobs {
-        if cache.as_ref().is_none_or(|(m, _)| *m != job.mesh) {
-            cache = Some((job.mesh.clone(), load_job_mesh(job, base)?));
+        if cache.as_ref().is_none_or(|(m, _)| *m != job.mesh()) {
+            cache = Some((job.mesh(), load_job_mesh(job)?));
         }
         let (_, mesh) = cache.as_ref().expect("loaded above");
-        let input = job.mesh_path(base);
-        reports.push(run_job(job, mesh, input.as_deref(), out_dir)?);
+        reports.push(run_job_with_views(job, mesh, out_dir, views)?);
     }
     Ok(reports)
 }

@@ -11,28 +11,35 @@ use crate::pixmap::Image;
 use crate::render::{FrameSettings, FrameStats, Progress};
 use crate::scene::Scene;
 use crate::style::Layout;
-use crate::{Error, Result};
+use crate::{Error, Result, Setting};
 
 mod animation;
+pub mod benchmark;
 mod check;
 mod farm;
 mod frames;
 mod jobs;
+pub mod measure;
 mod space;
 mod storyboard;
 mod turntable;
+mod warnings;
 
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
-pub use check::{CurveSummary, Summary, summarize};
+pub use check::{CurveSummary, JobSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
-pub use frames::{curves_at, frame_ifs, resolve_view};
-pub use jobs::{JobReport, load_job_mesh, run_job, run_jobs, run_specs};
+pub use frames::{FrameGeometry, curves_at, frame_ifs, locate_divergence, resolve_view};
+pub use jobs::{
+    DEFAULT_JOB_VIEWS, JobReport, check_jobs, load_job_mesh, run_job, run_job_with_views, run_jobs,
+    run_jobs_with_views,
+};
 pub use space::{
     DEFAULT_AZIMUTH, DEFAULT_ELEVATION, DEFAULT_FOV, attractor_points, attractor_sphere,
     frame_ifs3, resolve_rig, space_curves_at,
 };
 pub use storyboard::render_storyboard;
 pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
+pub use warnings::{Warning, WarningEntry, WarningKind, WarningLog};
 
 /// Which frames of an animation to render.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -55,10 +62,9 @@ impl FrameSelection {
     /// # Errors
     /// [`Error::Usage`] for anything else or an empty range.
     pub fn parse(s: &str) -> Result<FrameSelection> {
-        let bad = || {
-            Error::Usage(format!(
-                "--frames expects A..B, A..=B, A.. or N (0-based frame indices), got `{s}`"
-            ))
+        let bad = || Error::Option {
+            option: Setting::Frames,
+            message: format!("expects A..B, A..=B, A.. or N (0-based frame indices), got `{s}`"),
         };
         let num = |t: &str| t.trim().parse::<usize>().map_err(|_| bad());
         let (start, end) = if let Some((a, b)) = s.split_once("..=") {
@@ -77,7 +83,10 @@ impl FrameSelection {
             (n, n + 1)
         };
         if start >= end {
-            return Err(Error::Usage(format!("--frames {s} selects no frame")));
+            return Err(Error::Option {
+                option: Setting::Frames,
+                message: format!("{s} selects no frame"),
+            });
         }
         Ok(FrameSelection::Range { start, end })
     }
@@ -133,43 +142,79 @@ pub fn default_threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
+/// The most worker threads a render uses: the machine's parallelism. More threads than cores
+/// only add per-thread histograms and contention (the pixels never depend on the count).
+pub fn max_threads() -> usize {
+    default_threads()
+}
+
+/// `requested` threads capped at [`max_threads`], with the warning to print when it was cut.
+pub fn cap_threads(requested: usize) -> (usize, Option<String>) {
+    let max = max_threads();
+    if requested > max {
+        (
+            max,
+            Some(format!(
+                "--threads {requested} is more than this machine's {max} cores; using {max}"
+            )),
+        )
+    } else {
+        (requested.max(1), None)
+    }
+}
+
 /// Resolves a scene and overrides into frame settings (the view fitted once for the whole
 /// animation).
 ///
 /// # Errors
 /// [`Error::Geom`] when a sampled frame's IFS diverges while fitting the view.
 pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
-    let (width, height) = o.size.unwrap_or((scene.canvas.width, scene.canvas.height));
-    if width == 0 || height == 0 {
-        return Err(Error::Usage(format!("--size {width}x{height} is empty")));
+    // The flags pass the checks the scene's own values passed.
+    if let Some((w, h)) = o.size {
+        crate::scene::check_size(w, h).map_err(|message| Error::Option {
+            option: Setting::Size,
+            message,
+        })?;
     }
-    let layout = o.layout.unwrap_or(scene.canvas.layout);
-    let (view, rig) = match &scene.camera {
+    if let Some(p) = o.points {
+        crate::scene::check_points(p).map_err(|e| Error::Usage(format!("--iterations: {e}")))?;
+    }
+    let (width, height) = o
+        .size
+        .unwrap_or((scene.canvas().width, scene.canvas().height));
+    let layout = o.layout.unwrap_or(scene.canvas().layout);
+    let (view, rig) = match scene.camera() {
         // A 3-D scene has no view window; the curves panel projects through the camera.
         Some(spec) => (
             crate::render::ViewWindow::from_centre_width(glam::DVec2::ZERO, 1.0, 1, 1),
-            Some(resolve_rig(scene, spec, width, height, layout)?),
+            Some(
+                resolve_rig(scene, spec, width, height, layout)
+                    .map_err(|e| locate_divergence(scene, e))?,
+            ),
         ),
-        None => (resolve_view(scene, width, height, layout)?, None),
+        None => (
+            resolve_view(scene, width, height, layout).map_err(|e| locate_divergence(scene, e))?,
+            None,
+        ),
     };
     Ok(FrameSettings {
         width,
         height,
-        supersample: scene.canvas.supersample,
-        points: o.points.unwrap_or(scene.render.points),
-        seed: o.seed.unwrap_or(scene.render.seed),
-        threads: o.threads.unwrap_or_else(default_threads).max(1),
-        warmup: scene.render.warmup,
-        tone: scene.render.tone,
+        supersample: scene.canvas().supersample,
+        points: o.points.unwrap_or(scene.render().points),
+        seed: o.seed.unwrap_or(scene.render().seed),
+        threads: cap_threads(o.threads.unwrap_or_else(default_threads)).0,
+        warmup: scene.render().warmup,
+        tone: scene.render().tone,
         layout,
         view,
-        background: scene.canvas.background,
-        foreground: scene.canvas.foreground,
+        background: scene.canvas().background,
+        foreground: scene.canvas().foreground,
         max_memory: o.max_memory.unwrap_or(crate::render::DEFAULT_MAX_MEMORY),
-        vibrancy: scene.render.vibrancy,
-        density_filter: scene.render.density_filter,
-        transparent: scene.canvas.transparent,
-        depth: scene.canvas.depth,
+        vibrancy: scene.render().vibrancy,
+        density_filter: scene.render().density_filter,
+        transparent: scene.canvas().transparent,
+        depth: scene.canvas().depth,
         colour: scene.has_colour(),
         rig,
     })
@@ -177,8 +222,9 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
 
 /// Receives what a render does, for a progress bar or a log.
 pub trait Reporter: Progress {
-    /// A warning about the scene (printed once per distinct text by the caller's choice).
-    fn warn(&self, _message: &str) {}
+    /// A warning about a frame (a long render repeats it for many frames: see
+    /// [`WarningLog`] to report each (kind, curve) once).
+    fn warn(&self, _warning: &Warning) {}
     /// A frame was written.
     fn frame_done(&self, _index: usize, _path: &Path, _stats: &FrameStats) {}
 }
@@ -208,6 +254,15 @@ pub fn render_scene_frame(
     Ok((image, stats))
 }
 
+/// [`frame_ifs`], its warnings handed to `reporter`.
+fn reported_frame_ifs(scene: &Scene, i: usize, reporter: &dyn Reporter) -> Result<FrameGeometry> {
+    let g = frame_ifs(scene, i).map_err(|e| locate_divergence(scene, e))?;
+    for w in &g.warnings {
+        reporter.warn(w);
+    }
+    Ok(g)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -235,6 +290,23 @@ mod tests {
         for bad in ["0/3", "4/3", "1/0", "x", "1-2"] {
             assert!(parse_shard(bad).is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn option_errors_name_the_option_not_a_flag() {
+        let e = FrameSelection::parse("5..2").unwrap_err();
+        assert!(matches!(
+            e,
+            Error::Option {
+                option: crate::Setting::Frames,
+                ..
+            }
+        ));
+        assert_eq!(e.to_string(), "frames 5..2 selects no frame");
+        assert_eq!(e.exit_code(), 2);
+        let e = parse_shard("4/3").unwrap_err();
+        assert!(!e.to_string().contains("--"), "{e}");
+        assert_eq!(Error::Internal("x".into()).exit_code(), 1);
     }
 
     #[test]

@@ -3,7 +3,8 @@
 
 use glam::DVec3;
 
-use crate::geom::space::{Ifs3, SpaceCurve, SpaceCurveSpec, fixed_point3};
+use super::warnings::{Warning, WarningKind};
+use crate::geom::space::{Ifs3, SpaceCurve, SpaceCurveSpec, SpaceFit, fixed_point3};
 use crate::geom::{GeomError, colour_settle_steps};
 use crate::render::{CameraRig, FOG_OFF, cloud_panel, warmup_steps};
 use crate::rng::WyRand;
@@ -22,10 +23,10 @@ pub const DEFAULT_FOV: f64 = 35.0;
 const FIT_MARGIN: f64 = 0.08;
 
 /// The space curves at time `t`, with warnings for clamped u values.
-pub fn space_curves_at(scene: &Scene, t: f64) -> (Vec<SpaceCurveSpec>, Vec<String>) {
+pub fn space_curves_at(scene: &Scene, t: f64) -> (Vec<SpaceCurveSpec>, Vec<Warning>) {
     let (plane, warnings) = super::curves_at(scene, t);
     let curves = scene
-        .curves
+        .curves()
         .iter()
         .zip(plane)
         .map(|(c, flat)| {
@@ -55,7 +56,7 @@ pub fn space_curves_at(scene: &Scene, t: f64) -> (Vec<SpaceCurveSpec>, Vec<Strin
 pub fn frame_ifs3(
     scene: &Scene,
     i: usize,
-) -> Result<(Vec<SpaceCurveSpec>, Ifs3, Vec<String>), GeomError> {
+) -> Result<(Vec<SpaceCurveSpec>, Ifs3, Vec<Warning>), GeomError> {
     let time = scene.frame_time(i);
     let at = |e: GeomError| GeomError::AtFrame {
         frame: i,
@@ -65,11 +66,15 @@ pub fn frame_ifs3(
     let (curves, mut warnings) = space_curves_at(scene, time);
     let ifs = Ifs3::pool(&curves).map_err(at)?;
     ifs.check_convergence().map_err(at)?;
-    warnings.extend(
-        ifs.warnings()
-            .into_iter()
-            .map(|w| format!("t = {time:.3} s: {w}")),
-    );
+    warnings.extend(ifs.warnings().into_iter().map(|(curve, fit)| Warning {
+        curve,
+        time,
+        kind: match fit {
+            SpaceFit::Planar(fit) => WarningKind::LeastSquares(fit),
+            SpaceFit::CoplanarCubic => WarningKind::CoplanarCubic,
+            SpaceFit::NearlyFlat { condition } => WarningKind::NearlyFlat { condition },
+        },
+    }));
     Ok((curves, ifs, warnings))
 }
 
@@ -90,7 +95,7 @@ pub fn attractor_sphere(scene: &Scene, layout: Layout) -> Result<(DVec3, f64), G
             j * (n - 1) / (picks - 1)
         };
         let (curves, ifs, _) = frame_ifs3(scene, i)?;
-        points.extend(ifs.sample_points(4000, scene.render.seed));
+        points.extend(ifs.sample_points(4000, scene.render().seed));
         if layout == Layout::SideBySide {
             points.extend(curves.iter().flat_map(|c| c.curve.points().to_vec()));
         }
@@ -195,7 +200,7 @@ pub fn attractor_points(
     count: usize,
     seed: u64,
 ) -> Result<Vec<(DVec3, Rgb)>, GeomError> {
-    let (maps, colours, probabilities, lyapunov, min_blend) = if scene.camera.is_some() {
+    let (maps, colours, probabilities, lyapunov, min_blend) = if scene.camera().is_some() {
         let (_, ifs, _) = frame_ifs3(scene, i)?;
         let e = ifs.lyapunov_exponent();
         (
@@ -206,7 +211,7 @@ pub fn attractor_points(
             ifs.min_blend(),
         )
     } else {
-        let (_, ifs, _) = super::frame_ifs(scene, i)?;
+        let ifs = super::frame_ifs(scene, i)?.ifs;
         let lift = |m: &glam::DAffine2| {
             let a = m.matrix2;
             glam::DAffine3::from_mat3_translation(

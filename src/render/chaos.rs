@@ -242,22 +242,23 @@ impl Histogram {
 }
 
 /// Bytes of histogram memory a job of this raster size uses with `threads` workers (one private
-/// histogram per worker plus the merged one). With colour, a worker keeps four u32 per pixel
-/// (count and three colour sums) and the merged histogram a u32 count and three u64 sums.
+/// histogram per worker plus the merged one). With colour, a worker keeps a packed u64 and four
+/// u32 per pixel (see `chaos_colour.rs`) and the merged histogram a u32 count and three u64
+/// sums.
 pub fn histogram_bytes(width: u32, height: u32, threads: usize, colour: bool) -> u64 {
     let cells = u64::from(width) * u64::from(height) + 1;
-    let (worker, merged) = if colour { (16, 28) } else { (4, 4) };
+    let (worker, merged) = if colour { (24, 28) } else { (4, 4) };
     cells * (worker * threads.max(1) as u64 + merged)
 }
 
 /// Runs the chaos game and returns the merged histogram.
 ///
 /// # Errors
-/// [`Error::Interrupted`] when `progress` reports cancellation; [`Error::Usage`] when the raster
+/// [`Error::Interrupted`] when `progress` reports cancellation; [`Error::Internal`] when the raster
 /// is empty or there are no maps.
 pub fn run_chaos(job: &ChaosJob<'_>, progress: &dyn Progress) -> Result<Histogram> {
     if job.width == 0 || job.height == 0 || job.maps.is_empty() {
-        return Err(Error::Usage("empty raster or no maps".into()));
+        return Err(Error::Internal("empty raster or no maps".into()));
     }
     let to_px = job.world_to_pixel;
     let from_px = to_px.inverse();
@@ -415,7 +416,7 @@ pub(super) fn run_with<K: Kernel>(
         let mut local = kernel.local();
         let mut local_points: u64 = 0;
         loop {
-            if progress.cancelled() {
+            if progress.cancelled() || crate::interrupt::requested() {
                 interrupted.store(true, Ordering::Relaxed);
                 break;
             }
@@ -450,7 +451,7 @@ pub(super) fn run_with<K: Kernel>(
 /// renders of many frames (and watch previews) would otherwise start threads every frame.
 ///
 /// # Errors
-/// [`Error::Usage`] when the threads cannot be started.
+/// [`Error::Internal`] when the threads cannot be started.
 pub fn thread_pool(threads: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
     use std::collections::HashMap;
     use std::sync::{Arc, OnceLock};
@@ -465,7 +466,7 @@ pub fn thread_pool(threads: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> 
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| Error::Usage(format!("cannot start {threads} threads: {e}")))?;
+        .map_err(|e| Error::Internal(format!("cannot start {threads} threads: {e}")))?;
     let pool = Arc::new(pool);
     pools.insert(threads, pool.clone());
     Ok(pool)
@@ -582,6 +583,33 @@ mod tests {
         assert_eq!(one, three);
         // The stratus lies inside the window: every point lands.
         assert_eq!(one.total(), 600_000);
+    }
+
+    #[test]
+    fn colour_sums_are_the_same_for_any_thread_count_and_sit_on_the_counts() {
+        let ifs = stratus_ifs();
+        let colours: Vec<ColourMap> = (0..ifs.maps().len())
+            .map(|i| ColourMap::new([(i % 2) as f64, 0.5, 1.0 - (i % 2) as f64], 0.5))
+            .collect();
+        let with = |threads| {
+            let mut j = job(&ifs, 600_000, threads);
+            j.warmup = 64;
+            j.colours = Some(&colours);
+            run_chaos(&j, &NoProgress).unwrap()
+        };
+        let one = with(1);
+        assert_eq!(one, with(2));
+        assert_eq!(one, with(3));
+        // The colour run has the same counts as a grey run of the same walk.
+        let mut grey = job(&ifs, 600_000, 1);
+        grey.warmup = 64;
+        assert_eq!(one.counts, run_chaos(&grey, &NoProgress).unwrap().counts);
+        // Green is 0.5 for every map, so every hit adds level 128 (0.5 * 255 rounded).
+        let sums = one.colour.as_ref().unwrap();
+        for (c, s) in one.counts.iter().zip(sums) {
+            assert_eq!(s[1], u64::from(*c) * 128);
+            assert!(s[0] <= u64::from(*c) * 255 && s[2] <= u64::from(*c) * 255);
+        }
     }
 
     #[test]

@@ -14,7 +14,7 @@
 use glam::DAffine3;
 
 use super::chaos::{Alias, BATCH_STEPS, Kernel, Raster, Select, Uniform, flush_counts, run_with};
-use super::chaos_colour::{PackedColour, flush_colour, level};
+use super::chaos_colour::{PackedColour, level};
 use super::{Histogram, LANES, Progress};
 use crate::geom::ColourMap;
 use crate::geom::camera::Projection;
@@ -276,7 +276,8 @@ impl<S: Select> Walk<'_, S> {
                     };
                     if COLOUR {
                         let q = c[l];
-                        colour[s * LANES + l] = level(q[0]) | level(q[1]) << 8 | level(q[2]) << 16;
+                        colour[s * LANES + l] =
+                            (level(q[0]) | level(q[1]) << 8 | level(q[2]) << 16) as u32;
                     }
                 }
             }
@@ -343,6 +344,20 @@ impl<S: Select, const P: bool, const F: bool> Kernel for Kernel3<'_, S, P, F, tr
     fn flush(&self, merged: &mut Histogram, local: &mut Vec<[u32; 4]>) {
         flush_colour(merged, local);
     }
+}
+
+/// Adds a worker's private colour cells (count, r, g, b) into the merged histogram and clears
+/// them (the last cell is the dump slot).
+fn flush_colour(merged: &mut Histogram, local: &mut [[u32; 4]]) {
+    let body = local.len() - 1;
+    let sums = merged.colour.as_mut().expect("a colour histogram");
+    for ((count, sum), cell) in merged.counts.iter_mut().zip(sums).zip(&local[..body]) {
+        *count = count.saturating_add(cell[0]);
+        for ch in 0..3 {
+            sum[ch] += u64::from(cell[ch + 1]);
+        }
+    }
+    local.fill([0; 4]);
 }
 
 /// 2^(-d), 1 for d <= 0: the fog weight from basic IEEE arithmetic only (a platform's `log2` or

@@ -92,6 +92,10 @@ impl Canvas {
     /// Copies `other` (and its colours, when given) into this canvas with its left edge at
     /// column `x0`.
     pub fn blit(&mut self, other: &[f32], colours: Option<&[[f32; 3]]>, other_w: u32, x0: u32) {
+        // A panel 0 px wide (the curves panel of a 1 px wide side-by-side image) draws nothing.
+        if other_w == 0 || x0 >= self.width {
+            return;
+        }
         let w = other_w as usize;
         for (y, row) in other.chunks_exact(w).enumerate().take(self.height as usize) {
             let start = y * self.width as usize + x0 as usize;

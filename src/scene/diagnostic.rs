@@ -1,6 +1,7 @@
 //! Scene diagnostics: an error with the file, a byte span into its text and an optional hint,
 //! built from the spans ron and toml report, and rendered as a snippet with ariadne.
 
+use crate::names::{HINT_MARK, suggest};
 use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -34,14 +35,14 @@ impl SceneError {
             path: path.to_path_buf(),
             text,
             span,
-            message: message.into(),
+            message: capped(message.into()),
             help: None,
         }
     }
 
     /// Adds a hint.
     pub fn with_help(mut self, help: Option<String>) -> Self {
-        self.help = help;
+        self.help = help.map(capped);
         self
     }
 
@@ -53,13 +54,19 @@ impl SceneError {
     /// The diagnostic as a snippet: file, line and column, the offending line with the span
     /// underlined, and the hint.
     pub fn render(&self, colour: bool) -> String {
-        use ariadne::{Config, Label, Report, ReportKind, Source};
+        use ariadne::{Color, Config, Label, Report, ReportKind, Source};
         let name = self.path.display().to_string();
         let span = self.span.clone().unwrap_or(0..0);
+        if let Some(snippet) = self.long_line_snippet(&span) {
+            return snippet;
+        }
         let config = Config::default()
             .with_color(colour)
             .with_index_type(ariadne::IndexType::Byte);
-        let mut report = Report::build(ReportKind::Error, (name.clone(), span.clone()))
+        // `error:` like every other message of the command line (ariadne's own kind says
+        // `Error:`).
+        let kind = ReportKind::Custom("error", Color::Red);
+        let mut report = Report::build(kind, (name.clone(), span.clone()))
             .with_config(config)
             .with_message(self.to_string());
         if self.span.is_some() {
@@ -74,10 +81,71 @@ impl SceneError {
             .finish()
             .write((name, Source::from(&*self.text)), &mut out);
         match written {
+            // ariadne writes a custom kind's colour even with colour off.
+            Ok(()) if !colour => strip_ansi(&String::from_utf8_lossy(&out)),
             Ok(()) => String::from_utf8_lossy(&out).into_owned(),
             Err(_) => self.to_string(),
         }
     }
+}
+
+/// The longest source line a diagnostic echoes whole, in characters; a longer one (a minified
+/// or generated one-line scene) is shown as a window around the error.
+const MAX_ECHOED_LINE: usize = 200;
+
+/// The longest message shown whole (a message may quote a token of the file).
+const MAX_MESSAGE: usize = 400;
+
+impl SceneError {
+    /// A plain snippet for an error on a line longer than [`MAX_ECHOED_LINE`]: the message and
+    /// at most [`MAX_ECHOED_LINE`] characters around the span, underlined.
+    fn long_line_snippet(&self, span: &Range<usize>) -> Option<String> {
+        let text = &*self.text;
+        let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = text[span.start..]
+            .find('\n')
+            .map_or(text.len(), |i| span.start + i);
+        let line = &text[line_start..line_end];
+        if line.chars().count() <= MAX_ECHOED_LINE {
+            return None;
+        }
+        let half = MAX_ECHOED_LINE / 2;
+        let boundary = |mut i: usize, up: bool| {
+            i = i.clamp(line_start, line_end);
+            while !text.is_char_boundary(i) {
+                i = if up { i + 1 } else { i - 1 };
+            }
+            i
+        };
+        let from = boundary(span.start.saturating_sub(half), false);
+        let to = boundary(span.start.saturating_add(half), true);
+        let lead = if from > line_start { "..." } else { "" };
+        let tail = if to < line_end { "..." } else { "" };
+        let offset = lead.len() + text[from..span.start].chars().count();
+        let width = text[span.start..span.end.min(to)].chars().count().max(1);
+        let (line_no, _) = line_col(text, span.start);
+        let mut out = format!(
+            "Error: {self}\n {line_no} | {lead}{}{tail}\n {:w$} | {}{}\n",
+            &text[from..to],
+            "",
+            " ".repeat(offset),
+            "^".repeat(width),
+            w = line_no.to_string().len()
+        );
+        if let Some(help) = &self.help {
+            out += &format!("help: {help}\n");
+        }
+        Some(out)
+    }
+}
+
+/// `message`, cut to [`MAX_MESSAGE`] characters.
+fn capped(message: String) -> String {
+    if message.chars().count() <= MAX_MESSAGE {
+        return message;
+    }
+    let cut: String = message.chars().take(MAX_MESSAGE).collect();
+    format!("{cut}... (message cut)")
 }
 
 impl fmt::Display for SceneError {
@@ -92,6 +160,24 @@ impl fmt::Display for SceneError {
 }
 
 impl std::error::Error for SceneError {}
+
+/// `text` without ANSI colour sequences (`ESC [ ... m`).
+fn strip_ansi(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut chars = text.chars();
+    while let Some(c) = chars.next() {
+        if c == '\u{1b}' {
+            for d in chars.by_ref() {
+                if d == 'm' {
+                    break;
+                }
+            }
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
 
 /// Keeps a span inside the text and on character boundaries, at least one character wide when
 /// the text allows (so the snippet underlines something).
@@ -123,7 +209,7 @@ pub fn line_col(text: &str, at: usize) -> (usize, usize) {
 }
 
 /// Byte offset of a 1-based line and character column (as ron reports them).
-pub fn byte_offset(text: &str, line: usize, col: usize) -> usize {
+pub(super) fn byte_offset(text: &str, line: usize, col: usize) -> usize {
     let mut offset = 0;
     for (i, l) in text.split_inclusive('\n').enumerate() {
         if i + 1 == line {
@@ -137,46 +223,8 @@ pub fn byte_offset(text: &str, line: usize, col: usize) -> usize {
     text.len()
 }
 
-/// The candidate closest to `found` by edit distance, when it is close enough to be a typo.
-pub fn suggest<'a>(found: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
-    let found_lower = found.to_lowercase();
-    candidates
-        .into_iter()
-        .map(|c| (edit_distance(&found_lower, &c.to_lowercase()), c))
-        .filter(|(d, c)| *d <= (c.chars().count().max(2) / 2).max(1))
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, c)| format!("did you mean `{c}`?"))
-}
-
-/// Edit distance counting an adjacent transposition as one edit (optimal string alignment), so
-/// `fsp` is one edit from `fps`.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[0] = i;
-    }
-    for (j, cell) in d[0].iter_mut().enumerate() {
-        *cell = j;
-    }
-    for i in 1..=a.len() {
-        for j in 1..=b.len() {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut v = (d[i - 1][j] + 1)
-                .min(d[i][j - 1] + 1)
-                .min(d[i - 1][j - 1] + cost);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                v = v.min(d[i - 2][j - 2] + 1);
-            }
-            d[i][j] = v;
-        }
-    }
-    d[a.len()][b.len()]
-}
-
 /// Converts a ron error, with its structured variants giving the "did you mean".
-pub fn from_ron(path: &Path, text: Arc<str>, err: &ron::error::SpannedError) -> SceneError {
+pub(super) fn from_ron(path: &Path, text: Arc<str>, err: &ron::error::SpannedError) -> SceneError {
     let start = byte_offset(&text, err.span.start.line, err.span.start.col);
     let end = byte_offset(&text, err.span.end.line, err.span.end.col);
     let help = match &err.code {
@@ -190,34 +238,27 @@ pub fn from_ron(path: &Path, text: Arc<str>, err: &ron::error::SpannedError) -> 
         _ => None,
     };
     let message = match &err.code {
-        ron::Error::Message(m) => strip_hint(m).to_string(),
-        other => other.to_string(),
+        ron::Error::Message(m) => super::plain_words::plain(strip_hint(m)),
+        other => super::plain_words::plain(&other.to_string()),
     };
     SceneError::new(path, text, Some(start..end), message).with_help(help)
 }
 
 /// Converts a toml error; serde's fixed "unknown field `x`, expected one of ..." message gives
 /// the "did you mean".
-pub fn from_toml(path: &Path, text: Arc<str>, err: &toml::de::Error) -> SceneError {
+pub(super) fn from_toml(path: &Path, text: Arc<str>, err: &toml::de::Error) -> SceneError {
     let raw = err.message().trim().to_string();
     let help = unknown_field_hint(&raw).or_else(|| hint_in_message(&raw));
-    SceneError::new(path, text, err.span(), strip_hint(&raw).to_string()).with_help(help)
+    let span = err
+        .span()
+        .map(|s| super::plain_words::unclosed_bracket(&text, &raw, s));
+    let message = super::plain_words::plain(strip_hint(&raw));
+    SceneError::new(path, text, span, message).with_help(help)
 }
 
 fn one_of(expected: &[&str]) -> String {
     let list: Vec<String> = expected.iter().map(|e| format!("`{e}`")).collect();
     format!("expected one of {}", list.join(", "))
-}
-
-/// Our own validation messages carry a hint after " | hint: " so it survives serde's plumbing.
-const HINT_MARK: &str = " | hint: ";
-
-/// Joins a message and a hint for transport through a serde custom error.
-pub fn with_hint(message: impl fmt::Display, hint: Option<String>) -> String {
-    match hint {
-        Some(h) => format!("{message}{HINT_MARK}{h}"),
-        None => message.to_string(),
-    }
 }
 
 fn hint_in_message(m: &str) -> Option<String> {

@@ -30,46 +30,20 @@ use crate::segment::{Distance, Method, SegmentError};
 /// The mesh name that selects the generated molar instead of a file.
 pub const SYNTHETIC_MOLAR: &str = "synthetic:molar";
 
-/// The four algorithms, by their command-line names.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", try_from = "String")]
-pub enum MethodName {
-    /// Bottom-up merging.
-    BottomUp,
-    /// Top-down k representatives.
-    TopDown,
-    /// Curvature watershed.
-    Watershed,
-    /// Lloyd's k-means.
-    Lloyd,
-}
-
-impl MethodName {
-    /// The command-line name.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            MethodName::BottomUp => "bottom-up",
-            MethodName::TopDown => "top-down",
-            MethodName::Watershed => "watershed",
-            MethodName::Lloyd => "lloyd",
-        }
+crate::names::named_enum!(
+    /// The four algorithms, by their command-line names.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum MethodName("method") {
+        /// Bottom-up merging.
+        BottomUp = "bottom-up",
+        /// Top-down k representatives.
+        TopDown = "top-down",
+        /// Curvature watershed.
+        Watershed = "watershed",
+        /// Lloyd's k-means.
+        Lloyd = "lloyd",
     }
-}
-
-impl std::str::FromStr for MethodName {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "bottom-up" => Ok(MethodName::BottomUp),
-            "top-down" => Ok(MethodName::TopDown),
-            "watershed" => Ok(MethodName::Watershed),
-            "lloyd" => Ok(MethodName::Lloyd),
-            _ => Err(format!(
-                "unknown method {s:?} (expected bottom-up, top-down, watershed or lloyd)"
-            )),
-        }
-    }
-}
+);
 
 /// A segment count of at least 1 (checked when a scene file is read).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -114,6 +88,9 @@ impl From<Finite> for f64 {
         v.0
     }
 }
+
+/// Bottom-up's segment count when a job gives neither `k` nor `threshold`.
+pub const DEFAULT_BOTTOM_UP_K: usize = 10;
 
 /// One segmentation job, as written in a scene file's `jobs` list; the fields are named like
 /// `nimbus segment`'s flags.
@@ -196,6 +173,13 @@ impl JobSpec {
         if self.method != MethodName::Watershed && self.smoothing.is_some() {
             return Err(unused("smoothing"));
         }
+        let max = crate::segment::watershed::MAX_SMOOTHING;
+        if let Some(n) = self.smoothing.filter(|&n| n > max) {
+            return Err(SegmentError::Invalid(format!(
+                "smoothing = {n} rounds is over the limit of {max}: each round \
+                 averages over neighbours, so by then the curvature is flat"
+            )));
+        }
         if matches!(self.method, MethodName::BottomUp | MethodName::Watershed)
             && self.distance.is_some()
         {
@@ -208,7 +192,9 @@ impl JobSpec {
         }
         Ok(match self.method {
             MethodName::BottomUp => Method::BottomUp(BottomUpParams {
-                k,
+                // Without k or a threshold, k segments: no single threshold suits a tooth (on
+                // the generated molar 0.05 leaves one segment and 0.02 already 73).
+                k: k.or(self.threshold.is_none().then_some(DEFAULT_BOTTOM_UP_K)),
                 threshold: self.threshold.map(|t| t.0),
                 score: self.score.unwrap_or_default(),
                 compactness: DEFAULT_COMPACTNESS,
@@ -240,7 +226,7 @@ impl JobSpec {
         let mut t = self.method.as_str().to_string();
         if matches!(self.method, MethodName::TopDown | MethodName::Lloyd) {
             t.push('-');
-            t.push_str(self.distance.unwrap_or_default().name());
+            t.push_str(self.distance.unwrap_or_default().as_str());
         }
         if self.score == Some(Score::PlaneFit) {
             t.push_str("-plane-fit");
@@ -265,28 +251,97 @@ impl JobSpec {
         t
     }
 
-    /// The mesh file this job reads, resolved against `base` (the scene's folder); `None` for
-    /// the synthetic molar.
-    pub fn mesh_path(&self, base: &Path) -> Option<PathBuf> {
-        (self.mesh != SYNTHETIC_MOLAR).then(|| base.join(&self.mesh))
+    /// Checks the job (which fields apply to its method, the method's parameter ranges) and
+    /// resolves its mesh against `base` (the scene's folder).
+    ///
+    /// # Errors
+    /// As [`JobSpec::method`] and [`Method::validate`].
+    pub fn resolve(self, base: &Path) -> Result<Job, SegmentError> {
+        let method = self.method()?;
+        method.validate()?;
+        let mesh = MeshSource::resolve(&self.mesh, base);
+        Ok(Job {
+            spec: self,
+            method,
+            mesh,
+        })
     }
 
     /// The stem output files are named after.
     pub fn mesh_stem(&self) -> String {
-        if self.mesh == SYNTHETIC_MOLAR {
-            return "synthetic-molar".into();
-        }
-        Path::new(&self.mesh)
-            .file_stem()
-            .map_or_else(|| "mesh".into(), |s| s.to_string_lossy().into_owned())
+        mesh_stem(&self.mesh)
     }
 }
 
-/// Scene files write the choice as a string in both RON and TOML (RON would otherwise want a
-/// bare identifier, which cannot hold the `-` of the names).
-impl TryFrom<String> for MethodName {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        s.parse()
+/// Where a job's mesh comes from.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum MeshSource {
+    /// The generated crown of [`crate::mesh::synthetic::molar`].
+    Molar,
+    /// A mesh file (resolved against the scene's folder).
+    File(PathBuf),
+}
+
+impl MeshSource {
+    /// The source a job's `mesh` field names, a file resolved against `base`.
+    pub fn resolve(mesh: &str, base: &Path) -> MeshSource {
+        if mesh == SYNTHETIC_MOLAR {
+            MeshSource::Molar
+        } else {
+            MeshSource::File(base.join(mesh))
+        }
+    }
+
+    /// The mesh file, `None` for the synthetic molar.
+    pub fn path(&self) -> Option<&Path> {
+        match self {
+            MeshSource::Molar => None,
+            MeshSource::File(p) => Some(p),
+        }
+    }
+}
+
+/// The stem output files of a job on `mesh` (its `mesh` field) are named after.
+pub fn mesh_stem(mesh: &str) -> String {
+    if mesh == SYNTHETIC_MOLAR {
+        return "synthetic-molar".into();
+    }
+    Path::new(mesh)
+        .file_stem()
+        .map_or_else(|| "mesh".into(), |s| s.to_string_lossy().into_owned())
+}
+
+/// A checked job: its spec as written, the method built from it, and its mesh.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Job {
+    spec: JobSpec,
+    method: Method,
+    mesh: MeshSource,
+}
+
+impl Job {
+    /// The job as written.
+    pub fn spec(&self) -> &JobSpec {
+        &self.spec
+    }
+
+    /// The algorithm with its parameters.
+    pub fn method(&self) -> &Method {
+        &self.method
+    }
+
+    /// The mesh it reads.
+    pub fn mesh(&self) -> &MeshSource {
+        &self.mesh
+    }
+
+    /// The mesh file, `None` for the synthetic molar.
+    pub fn mesh_path(&self) -> Option<&Path> {
+        self.mesh.path()
+    }
+
+    /// The output tag (see the module docs).
+    pub fn tag(&self) -> String {
+        self.spec.tag()
     }
 }

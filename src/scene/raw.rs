@@ -4,19 +4,67 @@
 use glam::{DVec2, DVec3};
 use serde::Deserialize;
 
-use super::diagnostic::{suggest, with_hint};
 use crate::style::{Layout, Rgb};
 use crate::timeline::Ease;
 
+/// Exactly two values, `(a, b)` in RON or `[a, b]` in TOML. A serde tuple reads the first two
+/// elements of a longer TOML array and drops the rest silently; this refuses them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Pair<T>(pub T, pub T);
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Pair<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Two<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for Two<T> {
+            type Value = Pair<T>;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a pair of two values")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Pair<T>, A::Error> {
+                use serde::de::Error;
+                let a = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::invalid_length(0, &self))?;
+                let b = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::invalid_length(1, &self))?;
+                let mut n = 2;
+                while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    n += 1;
+                }
+                if n > 2 {
+                    return Err(A::Error::custom(format!(
+                        "expected 2 values, got {n}: the extra ones would be ignored"
+                    )));
+                }
+                Ok(Pair(a, b))
+            }
+        }
+        d.deserialize_tuple(2, Two(std::marker::PhantomData))
+    }
+}
+
+/// The largest coordinate a scene may use: squares of the coordinates (in the maps and their
+/// products) stay far from overflowing a double.
+pub(super) const MAX_COORDINATE: f64 = 1e12;
+
 /// A finite point: `(x, y)` in RON, `[x, y]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(try_from = "(f64, f64)")]
-pub struct Point(pub DVec2);
+#[serde(try_from = "Pair<f64>")]
+pub(super) struct Point(pub DVec2);
 
-impl TryFrom<(f64, f64)> for Point {
+impl TryFrom<Pair<f64>> for Point {
     type Error = String;
-    fn try_from((x, y): (f64, f64)) -> Result<Self, String> {
-        if x.is_finite() && y.is_finite() {
+    fn try_from(Pair(x, y): Pair<f64>) -> Result<Self, String> {
+        if x.is_finite() && y.is_finite() && x.abs().max(y.abs()) > MAX_COORDINATE {
+            Err(format!(
+                "coordinates must be at most {MAX_COORDINATE:e} in size (the maps' products \
+                 would overflow), got ({x:e}, {y:e}); scale the scene down"
+            ))
+        } else if x.is_finite() && y.is_finite() {
             Ok(Point(DVec2::new(x, y)))
         } else {
             Err(format!(
@@ -30,7 +78,7 @@ impl TryFrom<(f64, f64)> for Point {
 /// `[x, y]` / `[x, y, z]` in TOML. A scene's points must all have the same number (checked by
 /// the validator, which knows the whole scene).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CurvePoint {
+pub(super) struct CurvePoint {
     /// The point (z = 0 for a 2-D point).
     pub at: DVec3,
     /// 2 or 3.
@@ -69,6 +117,12 @@ impl<'de> Deserialize<'de> for CurvePoint {
                         "coordinates must be finite numbers, got {c:?}"
                     )));
                 }
+                if c.iter().any(|v| v.abs() > MAX_COORDINATE) {
+                    return Err(serde::de::Error::custom(format!(
+                        "coordinates must be at most {MAX_COORDINATE:e} in size (the maps' \
+                         products would overflow), got {c:?}; scale the scene down"
+                    )));
+                }
                 Ok(CurvePoint {
                     at: DVec3::new(c[0], c[1], c.get(2).copied().unwrap_or(0.0)),
                     dims: c.len() as u8,
@@ -79,20 +133,21 @@ impl<'de> Deserialize<'de> for CurvePoint {
     }
 }
 
-/// A finite 3-D point: `(x, y, z)` in RON, `[x, y, z]` in TOML (a camera target).
+/// A finite 3-D point: `(x, y, z)` in RON, `[x, y, z]` in TOML (a camera target): exactly three
+/// coordinates, within the bounds of a control point's.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(try_from = "(f64, f64, f64)")]
-pub struct Point3(pub DVec3);
+#[serde(try_from = "CurvePoint")]
+pub(super) struct Point3(pub DVec3);
 
-impl TryFrom<(f64, f64, f64)> for Point3 {
+impl TryFrom<CurvePoint> for Point3 {
     type Error = String;
-    fn try_from((x, y, z): (f64, f64, f64)) -> Result<Self, String> {
-        let p = DVec3::new(x, y, z);
-        if p.is_finite() {
-            Ok(Point3(p))
+    fn try_from(p: CurvePoint) -> Result<Self, String> {
+        if p.dims == 3 {
+            Ok(Point3(p.at))
         } else {
             Err(format!(
-                "coordinates must be finite numbers, got ({x}, {y}, {z})"
+                "a 3-D point needs 3 coordinates (x, y, z), got {}",
+                p.dims
             ))
         }
     }
@@ -102,7 +157,7 @@ impl TryFrom<(f64, f64, f64)> for Point3 {
 /// `[[x, y], ...]` in TOML.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(try_from = "Vec<CurvePoint>")]
-pub struct Control(pub Vec<CurvePoint>);
+pub(super) struct Control(pub Vec<CurvePoint>);
 
 impl TryFrom<Vec<CurvePoint>> for Control {
     type Error = String;
@@ -122,7 +177,7 @@ macro_rules! checked_f64 {
         $(#[$doc])*
         #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
         #[serde(try_from = "f64")]
-        pub struct $name(pub f64);
+        pub(super) struct $name(pub(super) f64);
 
         impl TryFrom<f64> for $name {
             type Error = String;
@@ -147,6 +202,10 @@ checked_f64!(
     Positive, |v| v.is_finite() && v > 0.0, "must be a positive finite number"
 );
 checked_f64!(
+    /// A curve's relative weight: a probability ratio far from the limits of a double.
+    Weight, |v| (1e-9..=1e9).contains(&v), "must be a number between 1e-9 and 1e9 (weights are relative)"
+);
+checked_f64!(
     /// A finite number >= 0.
     NonNegative, |v| v.is_finite() && v >= 0.0, "must be a finite number >= 0"
 );
@@ -159,80 +218,41 @@ checked_f64!(
     Blend, |v| v > 0.0 && v <= 1.0, "blend must lie in (0, 1] (1: a point takes the colour of the last map; small: a long colour memory)"
 );
 
-/// Defines a string-valued enum parsed case-sensitively from a fixed list of names, with a
-/// "did you mean" for typos.
-macro_rules! named {
-    ($(#[$doc:meta])* $name:ident => $target:ty, $what:literal, { $($text:literal => $value:expr),+ $(,)? }) => {
-        $(#[$doc])*
-        #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-        #[serde(try_from = "String")]
-        pub struct $name(pub $target);
-
-        impl $name {
-            /// The accepted names.
-            pub const NAMES: &'static [&'static str] = &[$($text),+];
-        }
-
-        impl TryFrom<String> for $name {
-            type Error = String;
-            fn try_from(s: String) -> Result<Self, String> {
-                match s.as_str() {
-                    $($text => Ok($name($value)),)+
-                    _ => Err(with_hint(
-                        format!(concat!("unknown ", $what, " `{}`, expected one of {}"), s,
-                            Self::NAMES.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")),
-                        suggest(&s, Self::NAMES.iter().copied()),
-                    )),
-                }
-            }
-        }
-    };
-}
-
-named!(
-    /// `"cloud"` or `"side-by-side"`.
-    LayoutName => Layout, "layout", { "cloud" => Layout::Cloud, "side-by-side" => Layout::SideBySide }
-);
-named!(
-    /// `"points"`, `"density"` or `"log"`.
-    ToneName => ToneKind, "tone map", { "points" => ToneKind::Points, "density" => ToneKind::Density, "log" => ToneKind::Log }
-);
-named!(
-    /// An interpolation mode name.
-    EaseName => Ease, "interpolation", {
-        "step" => Ease::Step, "linear" => Ease::Linear, "ease-in-out" => Ease::EaseInOut, "smooth" => Ease::Smooth
+crate::names::named_enum!(
+    /// Which tone map a scene names (its parameters are separate fields).
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum ToneKind("tone map") {
+        /// Every hit pixel lit.
+        Points = "points",
+        /// Linear brightening from a dim floor.
+        Density = "density",
+        /// Log density.
+        Log = "log",
     }
 );
 
-/// Which tone map a scene names (its parameters are separate fields).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ToneKind {
-    /// Every hit pixel lit.
-    Points,
-    /// Linear brightening from a dim floor.
-    Density,
-    /// Log density.
-    Log,
-}
-
-/// `#rrggbb` or `#rgb`.
+/// `#rrggbb`, `#rgb` or a CSS colour name.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "String")]
-pub struct Colour(pub Rgb);
+pub(super) struct Colour(pub Rgb);
 
 impl TryFrom<String> for Colour {
     type Error = String;
     fn try_from(s: String) -> Result<Self, String> {
-        Rgb::parse_hex(&s)
-            .map(Colour)
-            .ok_or_else(|| format!("colour must be written #rrggbb or #rgb, got `{s}`"))
+        Rgb::parse(&s).map(Colour).ok_or_else(|| {
+            let names = crate::style::CSS_COLOURS.iter().map(|(n, _)| *n);
+            crate::names::with_hint(
+                format!("a colour is #rrggbb, #rgb or a CSS name such as `black`, got `{s}`"),
+                crate::names::suggest(&s, names),
+            )
+        })
     }
 }
 
 /// Two colours, for a curve's maps w1 and w2: `["#ff0000", "#0000ff"]`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "Vec<Colour>")]
-pub struct ColourPair(pub [Rgb; 2]);
+pub(super) struct ColourPair(pub(super) [Rgb; 2]);
 
 impl TryFrom<Vec<Colour>> for ColourPair {
     type Error = String;
@@ -250,7 +270,7 @@ impl TryFrom<Vec<Colour>> for ColourPair {
 /// Bits per PNG channel: 8 or 16.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "u32")]
-pub struct Depth(pub u8);
+pub(super) struct Depth(pub(super) u8);
 
 impl TryFrom<u32> for Depth {
     type Error = String;
@@ -265,29 +285,49 @@ impl TryFrom<u32> for Depth {
 
 /// Output size in pixels, each side 1..=16384: `(w, h)` in RON, `[w, h]` in TOML.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(try_from = "(u32, u32)")]
-pub struct Size(pub u32, pub u32);
+#[serde(try_from = "Pair<u32>")]
+pub(super) struct Size(pub u32, pub u32);
 
 /// Largest accepted side of a canvas.
 pub const MAX_SIDE: u32 = 16_384;
 
-impl TryFrom<(u32, u32)> for Size {
+/// The one check of a canvas size, for scene files and `--size` alike.
+///
+/// # Errors
+/// The message when a side is outside `1..=MAX_SIDE`.
+pub fn check_size(w: u32, h: u32) -> Result<(), String> {
+    if (1..=MAX_SIDE).contains(&w) && (1..=MAX_SIDE).contains(&h) {
+        Ok(())
+    } else {
+        Err(format!(
+            "canvas size must be 1..={MAX_SIDE} pixels on each side, got {w}x{h}"
+        ))
+    }
+}
+
+/// The one check of a point count, for `render.points` and `--iterations` alike.
+///
+/// # Errors
+/// The message for zero points.
+pub fn check_points(points: u64) -> Result<(), String> {
+    if points == 0 {
+        Err("points must be at least 1".into())
+    } else {
+        Ok(())
+    }
+}
+
+impl TryFrom<Pair<u32>> for Size {
     type Error = String;
-    fn try_from((w, h): (u32, u32)) -> Result<Self, String> {
-        if (1..=MAX_SIDE).contains(&w) && (1..=MAX_SIDE).contains(&h) {
-            Ok(Size(w, h))
-        } else {
-            Err(format!(
-                "canvas size must be 1..={MAX_SIDE} pixels on each side, got {w}x{h}"
-            ))
-        }
+    fn try_from(Pair(w, h): Pair<u32>) -> Result<Self, String> {
+        check_size(w, h).map(|()| Size(w, h))
     }
 }
 
 /// Supersampling factor per axis, 1..=8.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(try_from = "u32")]
-pub struct Supersample(pub u32);
+pub(super) struct Supersample(pub u32);
 
 impl TryFrom<u32> for Supersample {
     type Error = String;
@@ -303,7 +343,7 @@ impl TryFrom<u32> for Supersample {
 /// The whole scene file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(rename = "Scene", deny_unknown_fields)]
-pub struct RawScene {
+pub(super) struct RawScene {
     /// Output image.
     #[serde(default)]
     pub canvas: RawCanvas,
@@ -319,9 +359,10 @@ pub struct RawScene {
     /// The curves.
     #[serde(default)]
     pub curves: Vec<RawCurve>,
-    /// Mesh segmentation jobs (reserved; see the segmentation docs).
+    /// Mesh segmentation jobs (see [`super::job`]) and measure jobs (see
+    /// [`super::measure_job`]).
     #[serde(default)]
-    pub jobs: Vec<RawJob>,
+    pub jobs: Vec<super::measure_job::JobEntry>,
     /// The camera of a 3-D scene.
     pub camera: Option<RawCamera>,
 }
@@ -346,7 +387,7 @@ checked_f64!(
 /// `camera`: a state, its keyframes and a revolution.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCamera {
+pub(super) struct RawCamera {
     /// The point at the image centre.
     pub target: Option<Point3>,
     /// Degrees around +z (0 looks from -y).
@@ -371,7 +412,7 @@ pub struct RawCamera {
 /// One camera keyframe.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCameraKey {
+pub(super) struct RawCameraKey {
     /// Time in seconds.
     pub time: NonNegative,
     /// The point at the image centre.
@@ -389,13 +430,13 @@ pub struct RawCameraKey {
     /// Fog halving distance.
     pub fog: Option<Positive>,
     /// Interpolation into this keyframe.
-    pub ease: Option<EaseName>,
+    pub ease: Option<Ease>,
 }
 
 /// `canvas`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCanvas {
+pub(super) struct RawCanvas {
     /// Output size in pixels.
     pub size: Option<Size>,
     /// Background colour.
@@ -405,7 +446,7 @@ pub struct RawCanvas {
     /// Supersampling factor.
     pub supersample: Option<Supersample>,
     /// Layout.
-    pub layout: Option<LayoutName>,
+    pub layout: Option<Layout>,
     /// RGBA PNGs whose alpha is the brightness (for compositing).
     pub transparent: Option<bool>,
     /// Bits per PNG channel.
@@ -416,7 +457,7 @@ pub struct RawCanvas {
 /// attractor (`margin` applies to that fit).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawView {
+pub(super) struct RawView {
     /// Window centre.
     #[serde(alias = "center")]
     pub centre: Option<Point>,
@@ -433,13 +474,13 @@ pub struct RawView {
 /// `render`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawRender {
+pub(super) struct RawRender {
     /// Chaos-game points per frame.
     pub points: Option<u64>,
     /// Random seed.
     pub seed: Option<u64>,
     /// Tone map name.
-    pub tone: Option<ToneName>,
+    pub tone: Option<ToneKind>,
     /// Log tone map: exposure.
     pub exposure: Option<Positive>,
     /// Log tone map: gamma.
@@ -460,19 +501,19 @@ pub struct RawRender {
 /// pixels.
 #[derive(Debug, Clone, Copy, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawDensityFilter {
+pub(super) struct RawDensityFilter {
     /// The radius of a pixel hit once.
-    pub max_radius: Option<NonNegative>,
+    pub(super) max_radius: Option<NonNegative>,
     /// The smallest radius.
-    pub min_radius: Option<NonNegative>,
+    pub(super) min_radius: Option<NonNegative>,
     /// How fast the radius shrinks with the hit count.
-    pub curve: Option<NonNegative>,
+    pub(super) curve: Option<NonNegative>,
 }
 
 /// `timeline`.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawTimeline {
+pub(super) struct RawTimeline {
     /// Frames per second.
     pub fps: Option<Positive>,
     /// Duration in seconds (default: the last keyframe's time).
@@ -482,13 +523,13 @@ pub struct RawTimeline {
 /// One curve.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCurve {
+pub(super) struct RawCurve {
     /// Unique name.
     pub name: String,
     /// Start as a copy of this curve (its state at its first keyframe).
     pub copy: Option<String>,
     /// Relative selection weight of the curve's maps.
-    pub weight: Option<Positive>,
+    pub weight: Option<Weight>,
     /// The colour of both maps (until a keyframe changes it).
     #[serde(alias = "color")]
     pub colour: Option<Colour>,
@@ -505,7 +546,7 @@ pub struct RawCurve {
 /// One keyframe: a time and any of the curve's properties.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawKeyframe {
+pub(super) struct RawKeyframe {
     /// Time in seconds.
     pub time: NonNegative,
     /// P0.
@@ -521,7 +562,7 @@ pub struct RawKeyframe {
     /// Split parameter.
     pub u: Option<Split>,
     /// Interpolation from the previous keyframe into this one.
-    pub ease: Option<EaseName>,
+    pub ease: Option<Ease>,
     /// The colour of both maps from this keyframe on.
     #[serde(alias = "color")]
     pub colour: Option<Colour>,
@@ -529,6 +570,3 @@ pub struct RawKeyframe {
     #[serde(alias = "colors")]
     pub colours: Option<ColourPair>,
 }
-
-/// A mesh segmentation job: see [`super::job`].
-pub use super::job::JobSpec as RawJob;

@@ -12,6 +12,7 @@
 //! last state is rendered and intermediate ones may be skipped.
 
 mod jobs;
+pub mod serve;
 mod watcher;
 
 pub use jobs::JobCache;
@@ -20,7 +21,7 @@ pub use watcher::dependencies;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::mpsc;
+use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
 
 use notify_debouncer_full::DebounceEventResult;
@@ -28,13 +29,13 @@ use notify_debouncer_full::DebounceEventResult;
 use watcher::{AnyDebouncer, changed_files, update_watches};
 
 use crate::files::prepare_dir;
-use crate::output::{PngCompression, write_image};
+use crate::output::{PngCompression, write_png};
 use crate::pipeline::{
-    FrameSelection, OutputOptions, Overrides, Reporter, frame_settings, render_animation,
+    FrameSelection, OutputOptions, Overrides, Reporter, Warning, frame_settings, render_animation,
     render_scene_frame,
 };
 use crate::render::{FrameSettings, Progress};
-use crate::scene::load_scene;
+use crate::scene::{Scene, load_scene};
 use crate::{Error, Result};
 
 /// Fewest points of the quick preview.
@@ -61,7 +62,19 @@ pub struct WatchOptions {
     pub debounce: Duration,
 }
 
+/// Which pass of a rebuild wrote the preview.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stage {
+    /// The fast, noisier first pass.
+    Quick,
+    /// The refined pass at the scene's full point count.
+    Full,
+}
+
 /// Receives what the watch does: one status line per event, and errors that do not stop it.
+/// The hooks with a default let the preview server follow each rebuild; `version` numbers a
+/// rebuild and grows with every one.
 pub trait WatchReporter: Sync {
     /// A status line ("what changed, what was rendered, how long it took").
     fn status(&self, line: &str);
@@ -69,6 +82,12 @@ pub trait WatchReporter: Sync {
     fn error(&self, err: &Error);
     /// A warning about the scene.
     fn warn(&self, _message: &str) {}
+    /// A rebuild parsed and validated the scene; `preview` is its quick-preview quality.
+    fn scene(&self, _version: u64, _scene: &Arc<Scene>, _preview: &FrameSettings) {}
+    /// A rebuild wrote the preview file at `path`.
+    fn preview(&self, _stage: Stage, _frame: usize, _time: f64, _version: u64, _path: &Path) {}
+    /// A rebuild's segmentation jobs finished; `images` are the pictures of all of them.
+    fn jobs(&self, _version: u64, _images: &[PathBuf]) {}
 }
 
 /// The preview file in the output directory.
@@ -97,8 +116,8 @@ impl Progress for Generation<'_> {
 }
 
 impl Reporter for Generation<'_> {
-    fn warn(&self, message: &str) {
-        self.reporter.warn(message);
+    fn warn(&self, warning: &Warning) {
+        self.reporter.warn(&warning.to_string());
     }
 }
 
@@ -177,7 +196,7 @@ pub fn run_watch(
 fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobCache) {
     let start = Instant::now();
     let scene = match load_scene(&opts.scene) {
-        Ok(s) => s,
+        Ok(s) => Arc::new(s),
         Err(Error::Read { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
             g.reporter.status(&format!(
                 "{cause}: {} is missing; waiting for it to reappear",
@@ -193,56 +212,7 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
             return;
         }
     };
-    let result = (|| -> Result<String> {
-        // The output directory may have been removed since the last render.
-        prepare_dir(&opts.out_dir)?;
-        let settings = frame_settings(&scene, &opts.overrides)?;
-        let frame = opts
-            .time
-            .map_or(scene.frame_count() - 1, |t| scene.nearest_frame(t));
-        let preview = FrameSettings {
-            points: (settings.points / 10)
-                .max(MIN_PREVIEW_POINTS)
-                .min(settings.points),
-            ..settings.clone()
-        };
-        let path = preview_path(&opts.out_dir);
-        let write = |s: &FrameSettings| -> Result<()> {
-            let (image, _) = render_scene_frame(&scene, s, frame, g)?;
-            if g.stale() {
-                return Err(Error::Interrupted);
-            }
-            write_image(&path, &image, PngCompression::Fast)
-        };
-        write(&preview)?;
-        let quick = start.elapsed();
-        let mut line = format!(
-            "{cause}: preview of frame {frame} (t = {:.2} s) in {:.0} ms",
-            scene.frame_time(frame),
-            quick.as_secs_f64() * 1e3
-        );
-        if preview.points < settings.points {
-            write(&settings)?;
-            line += &format!(", refined in {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
-        }
-        if !scene.jobs.is_empty() {
-            let (run, unchanged) = jobs.run_changed(&scene, &opts.out_dir, &|| g.stale())?;
-            line += &format!(
-                ", segmentation: {run} job{} re-run, {unchanged} unchanged",
-                if run == 1 { "" } else { "s" }
-            );
-        }
-        if opts.all {
-            let out = OutputOptions::new(opts.out_dir.clone(), true, false, PngCompression::Small);
-            let r = render_animation(&scene, &settings, FrameSelection::All, &out, g)?;
-            line += &format!(
-                ", {} frames in {:.2} s",
-                r.frames.len(),
-                start.elapsed().as_secs_f64()
-            );
-        }
-        Ok(line)
-    })();
+    let result = refresh(opts, &scene, cause, start, g, jobs);
     match result {
         Ok(line) => g.reporter.status(&line),
         Err(Error::Interrupted) => g
@@ -255,4 +225,81 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
             ));
         }
     }
+}
+
+/// The renders of one rebuild of a valid scene: the quick preview, the refined one, the
+/// changed segmentation jobs and, with `all`, the whole animation; returns the status line.
+fn refresh(
+    opts: &WatchOptions,
+    scene: &Arc<Scene>,
+    cause: &str,
+    start: Instant,
+    g: &Generation<'_>,
+    jobs: &mut JobCache,
+) -> Result<String> {
+    // The output directory may have been removed since the last render.
+    prepare_dir(&opts.out_dir)?;
+    if scene.curves().is_empty() {
+        // Segmentation jobs alone: nothing to preview.
+        let (run, unchanged) = jobs.run_changed(scene, &opts.out_dir, &|| g.stale())?;
+        return Ok(format!(
+            "{cause}: segmentation: {run} job{} re-run, {unchanged} unchanged",
+            if run == 1 { "" } else { "s" }
+        ));
+    }
+    let settings = frame_settings(scene, &opts.overrides)?;
+    let frame = opts
+        .time
+        .map_or(scene.frame_count() - 1, |t| scene.nearest_frame(t));
+    let preview = FrameSettings {
+        points: (settings.points / 10)
+            .max(MIN_PREVIEW_POINTS)
+            .min(settings.points),
+        ..settings.clone()
+    };
+    g.reporter.scene(g.mine, scene, &preview);
+    let path = preview_path(&opts.out_dir);
+    let write = |s: &FrameSettings, stage: Stage| -> Result<()> {
+        let (image, _) = render_scene_frame(scene, s, frame, g)?;
+        if g.stale() {
+            return Err(Error::Interrupted);
+        }
+        write_png(&path, &image, PngCompression::Fast)?;
+        g.reporter
+            .preview(stage, frame, scene.frame_time(frame), g.mine, &path);
+        Ok(())
+    };
+    write(&preview, Stage::Quick)?;
+    let quick = start.elapsed();
+    let mut line = format!(
+        "{cause}: preview of frame {frame} (t = {:.2} s) in {:.0} ms",
+        scene.frame_time(frame),
+        quick.as_secs_f64() * 1e3
+    );
+    if preview.points < settings.points {
+        write(&settings, Stage::Full)?;
+        line += &format!(", refined in {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
+    } else {
+        // The quick preview was already at full quality: say so, for whoever waits for it.
+        let time = scene.frame_time(frame);
+        g.reporter.preview(Stage::Full, frame, time, g.mine, &path);
+    }
+    if !scene.jobs().is_empty() || !scene.measure_jobs().is_empty() {
+        let (run, unchanged) = jobs.run_changed(scene, &opts.out_dir, &|| g.stale())?;
+        g.reporter.jobs(g.mine, &jobs.images(scene));
+        line += &format!(
+            ", jobs: {run} job{} re-run, {unchanged} unchanged",
+            if run == 1 { "" } else { "s" }
+        );
+    }
+    if opts.all {
+        let out = OutputOptions::new(opts.out_dir.clone(), true, false, PngCompression::Small);
+        let r = render_animation(scene, &settings, FrameSelection::All, &out, g)?;
+        line += &format!(
+            ", {} frames in {:.2} s",
+            r.frames.len(),
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(line)
 }

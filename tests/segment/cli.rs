@@ -1,23 +1,11 @@
 //! `nimbus segment`, `nimbus eval` and scene jobs as a user runs them.
 
-use std::path::Path;
+use nimbus::mesh::{PlyWriteOptions, read_seg, shapes, write_ply, write_seg};
 
-use nimbus::mesh::{PlyWriteOptions, read_seg, shapes, synthetic, write_ply, write_seg};
-
-use crate::util::{run, stderr, write};
+use crate::util::{run, small_molar, stderr, write};
 
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
-}
-
-fn small_molar(dir: &Path) -> String {
-    let p = dir.join("tooth.ply");
-    let m = synthetic::molar(&synthetic::MolarShape {
-        rings: 12,
-        ..Default::default()
-    });
-    write_ply(&p, &m, &PlyWriteOptions::default()).unwrap();
-    p.display().to_string()
 }
 
 #[test]
@@ -147,7 +135,7 @@ fn bad_segment_requests_exit_2_with_a_message() {
         ),
         (
             vec!["--method", "lloyd", "--k", "3", "--distance", "angle"],
-            "expected geometric, geodesic or angular",
+            "expected one of `geometric`, `geodesic`, `angular`",
         ),
     ] {
         let mut a = vec!["segment", mesh.as_str()];
@@ -212,7 +200,8 @@ fn eval_prints_the_metrics_as_json() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
 }
 
-const SCENE_HEAD: &str = r#"
+/// A small TOML scene for job tests (shared with the measure tests).
+pub(crate) const SCENE_HEAD: &str = r#"
 [canvas]
 size = [64, 32]
 
@@ -296,6 +285,40 @@ fn bad_scene_jobs_point_at_the_value() {
         let e = stderr(&o);
         assert!(e.contains(msg), "{job}: {e}");
         assert!(e.contains(marked), "{job}: {e}");
+    }
+}
+
+#[test]
+fn job_parameters_out_of_range_fail_check_at_the_parameter() {
+    let dir = tempfile::tempdir().unwrap();
+    for (job, key) in [
+        (
+            "mesh = \"synthetic:molar\"\nmethod = \"bottom-up\"\nthreshold = 5",
+            "threshold = 5",
+        ),
+        (
+            "mesh = \"synthetic:molar\"\nthreshold = -1\nscore = \"plane-fit\"\nmethod = \"bottom-up\"",
+            "threshold = -1",
+        ),
+    ] {
+        let scene = format!(
+            "{SCENE_HEAD}\n[[jobs]]\nmesh = \"synthetic:molar\"\nmethod = \"lloyd\"\nk = 2\n\n[[jobs]]\n{job}\n"
+        );
+        let line = scene
+            .lines()
+            .position(|l| l == key)
+            .expect("the parameter's line")
+            + 1;
+        let p = write(dir.path(), "range.toml", &scene);
+        let o = run(&["check", p.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{job}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("job 2: threshold") && e.contains("out of range"),
+            "{e}"
+        );
+        assert!(e.contains(&format!("range.toml:{line}:1")), "{job}: {e}");
+        assert!(o.stdout.is_empty(), "nothing checked or rendered");
     }
 }
 

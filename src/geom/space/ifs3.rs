@@ -10,7 +10,40 @@ use super::SpaceCurve;
 use super::cubic::{NEAR_FLAT_CONDITION, SpaceMapKind, SpaceMaps, cubic_maps};
 use super::sym3::operator_norm3;
 use crate::geom::ifs::{largest_norms, sample_chain, top_lyapunov};
-use crate::geom::{ColourMap, DIVERGENCE_THRESHOLD, GeomError, Linear};
+use crate::geom::{ColourMap, DIVERGENCE_THRESHOLD, GeomError, LeastSquaresFit, Linear};
+
+/// Why a space curve's maps may not draw the curve well.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SpaceFit {
+    /// A planar (raised) quadratic whose planar maps are a least-squares fit.
+    Planar(LeastSquaresFit),
+    /// Four coplanar control points that are not a raised quadratic: a least-squares fit.
+    CoplanarCubic,
+    /// An exact cubic whose control frame is nearly flat.
+    NearlyFlat {
+        /// The frame's condition number (above 1e6).
+        condition: f64,
+    },
+}
+
+impl std::fmt::Display for SpaceFit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SpaceFit::Planar(fit) => write!(f, "{fit}"),
+            SpaceFit::CoplanarCubic => f.write_str(
+                "its four control points are coplanar but it is not a raised quadratic, so no \
+                 two affine maps have it as attractor; using a least-squares fit whose attractor \
+                 is not the curve",
+            ),
+            SpaceFit::NearlyFlat { condition } => write!(
+                f,
+                "its control frame is nearly flat (condition number {condition:.2e} > 1e6), so \
+                 its maps shear strongly and the cloud may sprawl; move a control point off the \
+                 plane of the others"
+            ),
+        }
+    }
+}
 
 /// One space curve's contribution to a pooled IFS.
 #[derive(Debug, Clone, PartialEq)]
@@ -131,33 +164,29 @@ impl Ifs3 {
         &self.names
     }
 
-    /// Warnings naming the curves whose maps are least-squares fits (the attractor is not the
-    /// curve) or whose control frame is nearly flat (condition number above 1e6).
-    pub fn warnings(&self) -> Vec<String> {
+    /// The curves whose maps are least-squares fits (the attractor is not the curve) or whose
+    /// control frame is nearly flat (condition number above 1e6), with why.
+    pub fn warnings(&self) -> Vec<(String, SpaceFit)> {
         self.names
             .iter()
             .zip(&self.kinds)
-            .filter_map(|(name, kind)| match *kind {
-                SpaceMapKind::LeastSquares => Some(format!(
-                    "curve '{name}': its four control points are coplanar but it is not a raised \
-                     quadratic, so no two affine maps have it as attractor; using a least-squares \
-                     fit whose attractor is not the curve"
-                )),
-                SpaceMapKind::Exact { condition } if condition > NEAR_FLAT_CONDITION => {
-                    Some(format!(
-                        "curve '{name}': its control frame is nearly flat (condition number \
-                         {condition:.2e} > 1e6), so its maps shear strongly and the cloud may \
-                         sprawl; move a control point off the plane of the others"
-                    ))
-                }
-                SpaceMapKind::Planar {
-                    kind: crate::geom::MapKind::LeastSquares { .. },
-                    ..
-                } => Some(format!(
-                    "curve '{name}': collinear with P1 outside the chord (or P0 = P2); using \
-                         a least-squares fit whose attractor is not the curve"
-                )),
-                _ => None,
+            .filter_map(|(name, kind)| {
+                let fit = match *kind {
+                    SpaceMapKind::LeastSquares => SpaceFit::CoplanarCubic,
+                    SpaceMapKind::Exact { condition } if condition > NEAR_FLAT_CONDITION => {
+                        SpaceFit::NearlyFlat { condition }
+                    }
+                    SpaceMapKind::Planar {
+                        kind: crate::geom::MapKind::LeastSquares { lambda },
+                        ..
+                    } if lambda.is_nan() => SpaceFit::Planar(LeastSquaresFit::CoincidentEnds),
+                    SpaceMapKind::Planar {
+                        kind: crate::geom::MapKind::LeastSquares { lambda },
+                        ..
+                    } => SpaceFit::Planar(LeastSquaresFit::CollinearOutside { lambda }),
+                    _ => return None,
+                };
+                Some((name.clone(), fit))
             })
             .collect()
     }
@@ -341,8 +370,11 @@ mod tests {
         ];
         let w = Ifs3::pool(&curves).unwrap().warnings();
         assert_eq!(w.len(), 2, "{w:?}");
-        assert!(w[0].contains("'flat'") && w[0].contains("least-squares"));
-        assert!(w[1].contains("'thin'") && w[1].contains("nearly flat"));
+        assert_eq!(w[0], ("flat".to_string(), SpaceFit::CoplanarCubic));
+        assert!(w[0].1.to_string().contains("least-squares"));
+        assert_eq!(w[1].0, "thin");
+        assert!(matches!(w[1].1, SpaceFit::NearlyFlat { condition } if condition > 1e6));
+        assert!(w[1].1.to_string().contains("nearly flat"));
     }
 
     #[test]

@@ -8,7 +8,7 @@
 use glam::{DMat3, DVec3};
 
 /// Eigenvalues (descending) and the matching unit eigenvectors of a symmetric matrix.
-pub fn symmetric_eigen(m: DMat3) -> ([f64; 3], [DVec3; 3]) {
+pub(super) fn symmetric_eigen(m: DMat3) -> ([f64; 3], [DVec3; 3]) {
     let mut a = m.to_cols_array_2d();
     let mut v = DMat3::IDENTITY.to_cols_array_2d();
     for _sweep in 0..32 {
@@ -54,7 +54,7 @@ pub fn symmetric_eigen(m: DMat3) -> ([f64; 3], [DVec3; 3]) {
 }
 
 /// The singular values of `m`, largest first.
-pub fn singular_values(m: DMat3) -> [f64; 3] {
+pub(super) fn singular_values(m: DMat3) -> [f64; 3] {
     symmetric_eigen(m.transpose() * m)
         .0
         .map(|l| l.max(0.0).sqrt())
@@ -83,7 +83,7 @@ pub fn operator_norm3(m: DMat3) -> f64 {
 
 /// Pseudo-inverse of a symmetric positive semi-definite matrix: eigenvalues below `1e-12` of the
 /// largest count as zero.
-pub fn symmetric_pinv3(m: DMat3) -> DMat3 {
+pub(super) fn symmetric_pinv3(m: DMat3) -> DMat3 {
     let (vals, vecs) = symmetric_eigen(m);
     let tol = 1e-12 * vals[0].abs().max(f64::MIN_POSITIVE);
     let mut inv = DMat3::ZERO;
@@ -96,7 +96,7 @@ pub fn symmetric_pinv3(m: DMat3) -> DMat3 {
 }
 
 /// The outer product x yᵀ.
-pub fn outer3(x: DVec3, y: DVec3) -> DMat3 {
+pub(super) fn outer3(x: DVec3, y: DVec3) -> DMat3 {
     DMat3::from_cols(x * y.x, x * y.y, x * y.z)
 }
 

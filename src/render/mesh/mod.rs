@@ -7,38 +7,19 @@
 //! frame).
 
 mod camera;
+pub mod legend;
 pub mod palette;
 mod raster;
 
 use glam::Vec3;
+
+use crate::pixmap::Image;
 
 pub use camera::{Framing, UpAxis, View};
 
 use crate::mesh::{
     Mesh, MeshError, Topology, face_areas, face_centroids, face_normals, vertex_normals,
 };
-
-/// An 8-bit RGB image, rows top to bottom.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct RgbImage {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// `width × height × 3` bytes.
-    pub pixels: Vec<u8>,
-}
-
-impl RgbImage {
-    /// The colour of pixel (x, y).
-    ///
-    /// # Panics
-    /// When the pixel is outside the image.
-    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
-        let i = ((y * self.width + x) * 3) as usize;
-        [self.pixels[i], self.pixels[i + 1], self.pixels[i + 2]]
-    }
-}
 
 /// How faces are coloured.
 #[derive(Debug, Clone, Copy, Default)]
@@ -53,6 +34,9 @@ pub struct MeshStyle<'a> {
     /// Override the up axis; by default +z, or −z when the mesh is an open cap whose rim is
     /// above its surface (so "top" shows the side away from the rim).
     pub up: Option<UpAxis>,
+    /// Colours per face (linear RGB in 0..1), overriding the segment colours; with `labels`
+    /// the segment boundary lines are still drawn (e.g. patch outlines on a measure map).
+    pub colors: Option<&'a [[f32; 3]]>,
 }
 
 /// Image settings for [`MeshScene::render`].
@@ -110,7 +94,7 @@ impl MeshScene {
             None => {
                 if style.highlight.is_some() {
                     return Err(MeshError::Invalid(
-                        "--highlight needs a segmentation (--labels)".into(),
+                        "a highlighted segment needs a segmentation (labels)".into(),
                     ));
                 }
                 (vec![IVORY; nf], vec![SLATE; nf], None)
@@ -131,16 +115,44 @@ impl MeshScene {
                 (front, back, Some(labels.to_vec()))
             }
         };
+        let (front, back) = match style.colors {
+            None => (front, back),
+            Some(colors) if colors.len() == nf => {
+                let back = colors
+                    .iter()
+                    .map(|c| c.map(|v| 0.25 * v + 0.75 * 0.38))
+                    .collect();
+                (colors.to_vec(), back)
+            }
+            Some(colors) => {
+                return Err(MeshError::Invalid(format!(
+                    "{} face colours for a mesh of {nf} faces",
+                    colors.len()
+                )));
+            }
+        };
+        // Centred and scaled to a unit radius in f64 before the f32 rasterizer sees it: a mesh
+        // in any unit (1e-20 or 1e20) renders the same.
         let bounds = mesh.bounds();
-        let center = bounds.center().as_vec3();
-        let radius = mesh
+        let centre = bounds.center();
+        let scale = mesh
             .positions()
             .iter()
-            .map(|p| (p.as_vec3() - center).length())
-            .fold(0.0f32, f32::max)
-            .max(f32::MIN_POSITIVE);
+            .map(|p| (*p - centre).length())
+            .fold(0.0f64, f64::max);
+        let scale = if scale.is_finite() && scale > 0.0 {
+            scale
+        } else {
+            1.0
+        };
+        let center = glam::Vec3::ZERO;
+        let radius = 1.0f32;
         Ok(MeshScene {
-            positions: mesh.positions().iter().map(|p| p.as_vec3()).collect(),
+            positions: mesh
+                .positions()
+                .iter()
+                .map(|p| ((*p - centre) / scale).as_vec3())
+                .collect(),
             faces: mesh.faces().to_vec(),
             face_normals: face_normals(mesh).iter().map(|n| n.as_vec3()).collect(),
             vertex_normals: vertex_normals(mesh).iter().map(|n| n.as_vec3()).collect(),
@@ -159,13 +171,7 @@ impl MeshScene {
     }
 
     /// Renders one view into a `width × height` image.
-    pub fn render(
-        &self,
-        view: View,
-        width: u32,
-        height: u32,
-        settings: &RenderSettings,
-    ) -> RgbImage {
+    pub fn render(&self, view: View, width: u32, height: u32, settings: &RenderSettings) -> Image {
         let [right, up, forward] = view.basis(self.up);
         let (w, h) = (width.max(1) as f32, height.max(1) as f32);
         let avail = 1.0 - 2.0 * MARGIN;
@@ -215,11 +221,11 @@ impl MeshScene {
             supersample: settings.supersample.clamp(1, 8) as usize,
             background: settings.background.map(|c| f32::from(c) / 255.0),
         };
-        RgbImage {
-            width: width.max(1),
-            height: height.max(1),
-            pixels: raster::render(&surface, &proj, &target),
-        }
+        Image::rgb(
+            width.max(1),
+            height.max(1),
+            raster::render(&surface, &proj, &target),
+        )
     }
 
     /// Renders `views` side by side into one `width × height` image (each view gets an equal
@@ -230,14 +236,14 @@ impl MeshScene {
         width: u32,
         height: u32,
         settings: &RenderSettings,
-    ) -> RgbImage {
+    ) -> Image {
         let n = views.len().max(1) as u32;
         let width = width.max(n);
-        let mut out = RgbImage {
+        let mut out = Image::rgb(
             width,
-            height: height.max(1),
-            pixels: vec![0; (width * height.max(1) * 3) as usize],
-        };
+            height.max(1),
+            vec![0; (width * height.max(1) * 3) as usize],
+        );
         let mut x0 = 0;
         for (i, &view) in views.iter().enumerate() {
             let x1 = width * (i as u32 + 1) / n;
@@ -245,8 +251,8 @@ impl MeshScene {
             for y in 0..out.height {
                 let src = (y * tile.width * 3) as usize;
                 let dst = ((y * width + x0) * 3) as usize;
-                out.pixels[dst..dst + (tile.width * 3) as usize]
-                    .copy_from_slice(&tile.pixels[src..src + (tile.width * 3) as usize]);
+                out.data[dst..dst + (tile.width * 3) as usize]
+                    .copy_from_slice(&tile.data[src..src + (tile.width * 3) as usize]);
             }
             x0 = x1;
         }
