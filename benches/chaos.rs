@@ -15,16 +15,9 @@ use nimbus::geom::ColourMap;
 use nimbus::render::{ChaosJob, NoProgress, ViewWindow, run_chaos};
 use nimbus::rng::WyRand;
 
-/// User + system CPU seconds of this process, all threads.
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // Fields after the command name, which is in parentheses and may hold spaces.
-    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    // utime and stime are fields 14 and 15 of the file, 12 and 13 after the name.
-    (ticks(11) + ticks(12)) / 100.0
-}
+#[path = "common/cpu.rs"]
+mod cpu;
+use cpu::cpu_time;
 
 /// `n` random contractive maps: rotation, scales in 0.35..0.65, a little shear, spread
 /// translations, so the attractor covers the view.
@@ -113,10 +106,11 @@ fn main() {
                             threads,
                             colours: colour.then_some(colours.as_slice()),
                         };
-                        let (c0, t0) = (cpu_seconds(), Instant::now());
+                        let (c0, t0) =
+                            (cpu_time().unwrap_or_default().as_secs_f64(), Instant::now());
                         let hist = run_chaos(&job, &NoProgress).expect("benchmark render");
                         let wall = t0.elapsed().as_secs_f64();
-                        let cpu = (cpu_seconds() - c0).max(1e-9);
+                        let cpu = (cpu_time().unwrap_or_default().as_secs_f64() - c0).max(1e-9);
                         let hit = 100.0 * hist.hit_pixels() as f64 / f64::from(side * side);
                         let rate = points as f64 / cpu / 1e6;
                         let ratio = if colour {

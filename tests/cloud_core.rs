@@ -25,6 +25,7 @@ pub fn settings(view: ViewWindow, w: u32, h: u32, threads: usize) -> FrameSettin
         transparent: false,
         depth: 8,
         colour: false,
+        rig: None,
     }
 }
 

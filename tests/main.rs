@@ -17,6 +17,7 @@ mod render;
 mod robustness;
 mod segment;
 mod serve;
+mod space;
 mod util;
 mod video;
 mod watch;

@@ -20,8 +20,8 @@ pub(crate) struct RenderArgs {
     /// The scene file (.ron or .toml).
     scene: PathBuf,
     /// Output directory (created if missing).
-    #[arg(short, long)]
-    output: PathBuf,
+    #[arg(short, long, required_unless_present = "points_ply")]
+    output: Option<PathBuf>,
     #[command(flatten)]
     common: CommonArgs,
     /// Render only frame N (0-based).
@@ -61,10 +61,63 @@ pub(crate) struct RenderArgs {
     /// side-by-side row each (the paper's Figures 1 and 2).
     #[arg(long, value_name = "N", conflicts_with_all = ["frame", "time", "frames", "gif"])]
     storyboard: Option<usize>,
+    /// Write N attractor points of the frame given by --frame (or --time) in world coordinates
+    /// with their colours as a PLY point cloud (`x y z` float, `red green blue` uchar) that
+    /// Blender and MeshLab open; a 2-D scene's points get z = 0. Renders no images.
+    #[arg(long, num_args = 2, value_names = ["OUT.ply", "N"], conflicts_with_all = ["frames", "gif", "storyboard"])]
+    points_ply: Option<Vec<String>>,
+}
+
+impl RenderArgs {
+    /// The output directory (clap requires it unless `--points-ply` is given, which returns
+    /// before any use).
+    fn out_dir(&self) -> &std::path::Path {
+        self.output.as_deref().unwrap_or(std::path::Path::new("."))
+    }
+}
+
+/// `--points-ply OUT.ply N`: the frame's attractor points as a PLY point cloud.
+fn points_ply(
+    args: &RenderArgs,
+    scene: &nimbus::scene::Scene,
+    ply: &[String],
+) -> anyhow::Result<()> {
+    let [path, n] = ply else {
+        anyhow::bail!(nimbus::Error::Usage(
+            "--points-ply takes OUT.ply and N".into()
+        ));
+    };
+    let count: usize = n.parse().map_err(|_| {
+        nimbus::Error::Usage(format!(
+            "--points-ply: N must be a whole number of points, got `{n}`"
+        ))
+    })?;
+    let frame = match (args.frame, args.time) {
+        (Some(f), _) => f,
+        (None, Some(t)) => {
+            check_time(t)?;
+            scene.nearest_frame(t)
+        }
+        (None, None) => {
+            anyhow::bail!(nimbus::Error::Usage(
+                "--points-ply needs --frame F (or --time T)".into()
+            ))
+        }
+    };
+    nimbus::pipeline::FrameSelection::single(frame).indices(scene.frame_count())?;
+    let seed = args.common.overrides().seed.unwrap_or(scene.render().seed);
+    let points = nimbus::pipeline::attractor_points(scene, frame, count, seed)?;
+    let path = PathBuf::from(path);
+    nimbus::output::write_ply_points(&path, &points)?;
+    status!("wrote {} ({count} points of frame {frame})", path.display());
+    Ok(())
 }
 
 pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow::Result<()> {
     let scene = nimbus::scene::load_scene(&args.scene)?;
+    if let Some(ply) = &args.points_ply {
+        return points_ply(&args, &scene, ply);
+    }
     // A job its mesh cannot satisfy fails now, not after every frame was rendered.
     nimbus::pipeline::check_jobs(&scene)?;
     if let Some(rows) = args.storyboard {
@@ -72,7 +125,7 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     }
     if scene.curves().is_empty() {
         // Segmentation jobs alone: no cloud frames to render.
-        return run_scene_jobs(&scene, &args.output);
+        return run_scene_jobs(&scene, args.out_dir());
     }
     let settings = frame_settings(&scene, &args.common.overrides())?;
     let selection = if let Some(n) = args.frame {
@@ -104,7 +157,7 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         nimbus::output::check_ffmpeg()?;
     }
     let mut out = OutputOptions::new(
-        args.output.clone(),
+        args.out_dir().to_path_buf(),
         !args.no_png,
         args.gif,
         args.compression,
@@ -129,7 +182,7 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         [first, .., last] => status!(
             "wrote {} frames to {} ({} .. {})",
             report.frames.len(),
-            args.output.display(),
+            args.out_dir().display(),
             file_name(first),
             file_name(last)
         ),
@@ -147,7 +200,10 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     if let Some(video) = &args.video {
         let stem = scene.stem();
         let frames: Vec<PathBuf> = indices
-            .map(|i| args.output.join(nimbus::output::frame_file_name(&stem, i)))
+            .map(|i| {
+                args.out_dir()
+                    .join(nimbus::output::frame_file_name(&stem, i))
+            })
             .collect();
         nimbus::output::encode_video(&frames, scene.fps(), video)?;
         status!(
@@ -169,7 +225,7 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         report.tone.as_secs_f64(),
         report.encode.as_secs_f64()
     );
-    run_scene_jobs(&scene, &args.output)
+    run_scene_jobs(&scene, args.out_dir())
 }
 
 /// Runs the scene's segmentation jobs and prints one result line each.
@@ -211,8 +267,10 @@ fn storyboard(
     let image = render_storyboard(scene, &settings, rows, max_disk, &bar);
     bar.finish();
     let image = image?;
-    nimbus::files::prepare_dir(&args.output)?;
-    let path = args.output.join(format!("{}_storyboard.png", scene.stem()));
+    nimbus::files::prepare_dir(args.out_dir())?;
+    let path = args
+        .out_dir()
+        .join(format!("{}_storyboard.png", scene.stem()));
     nimbus::output::write_png(&path, &image, args.compression)?;
     status!("wrote {}", path.display());
     Ok(())

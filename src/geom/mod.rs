@@ -1,9 +1,11 @@
 //! Geometry: quadratic Bézier curves, the affine maps of the QBCIFS theorem, pooled IFSs.
 
-mod bezier;
+pub(crate) mod bezier;
+pub mod camera;
 mod colour;
 mod ifs;
 mod qbcifs;
+pub mod space;
 
 pub use bezier::{DeCasteljau, QuadBezier};
 pub use colour::{ColourMap, Linear, colour_settle_steps, joint_linear_part};

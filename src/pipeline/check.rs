@@ -86,8 +86,12 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
     if !scene.curves().is_empty() {
         for i in 0..scene.frame_count() {
             crate::interrupt::check()?;
-            let geometry = frame_ifs(scene, i).map_err(|e| super::locate_divergence(scene, e))?;
-            for w in geometry.warnings {
+            let frame_warnings = if scene.camera().is_some() {
+                super::space::frame_ifs3(scene, i).map(|g| g.2)
+            } else {
+                frame_ifs(scene, i).map(|g| g.warnings)
+            };
+            for w in frame_warnings.map_err(|e| super::locate_divergence(scene, e))? {
                 warnings.add(&w);
             }
         }

@@ -8,7 +8,7 @@
 use std::path::Path;
 
 use crate::pixmap::Image;
-use crate::render::{FrameSettings, FrameStats, Progress, render_frame};
+use crate::render::{FrameSettings, FrameStats, Progress};
 use crate::scene::Scene;
 use crate::style::Layout;
 use crate::{Error, Result, Setting};
@@ -20,6 +20,7 @@ mod farm;
 mod frames;
 mod jobs;
 pub mod measure;
+mod space;
 mod storyboard;
 mod turntable;
 mod warnings;
@@ -31,6 +32,10 @@ pub use frames::{FrameGeometry, curves_at, frame_ifs, locate_divergence, resolve
 pub use jobs::{
     DEFAULT_JOB_VIEWS, JobReport, check_jobs, load_job_mesh, run_job, run_job_with_views, run_jobs,
     run_jobs_with_views,
+};
+pub use space::{
+    DEFAULT_AZIMUTH, DEFAULT_ELEVATION, DEFAULT_FOV, attractor_points, attractor_sphere,
+    frame_ifs3, resolve_rig, space_curves_at,
 };
 pub use storyboard::render_storyboard;
 pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
@@ -178,8 +183,20 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         .size
         .unwrap_or((scene.canvas().width, scene.canvas().height));
     let layout = o.layout.unwrap_or(scene.canvas().layout);
-    let view =
-        resolve_view(scene, width, height, layout).map_err(|e| locate_divergence(scene, e))?;
+    let (view, rig) = match scene.camera() {
+        // A 3-D scene has no view window; the curves panel projects through the camera.
+        Some(spec) => (
+            crate::render::ViewWindow::from_centre_width(glam::DVec2::ZERO, 1.0, 1, 1),
+            Some(
+                resolve_rig(scene, spec, width, height, layout)
+                    .map_err(|e| locate_divergence(scene, e))?,
+            ),
+        ),
+        None => (
+            resolve_view(scene, width, height, layout).map_err(|e| locate_divergence(scene, e))?,
+            None,
+        ),
+    };
     Ok(FrameSettings {
         width,
         height,
@@ -199,6 +216,7 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         transparent: scene.canvas().transparent,
         depth: scene.canvas().depth,
         colour: scene.has_colour(),
+        rig,
     })
 }
 
@@ -227,8 +245,13 @@ pub fn render_scene_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<(Image, FrameStats)> {
-    let g = reported_frame_ifs(scene, i, reporter)?;
-    render_frame(&g.curves, &g.ifs, settings, i as u64, reporter)
+    let frame = animation::chaos_frame(scene, settings, i, reporter)?;
+    let mut stats = frame.stats;
+    let start = std::time::Instant::now();
+    let (image, lit) = crate::render::compose(&frame.hist, &frame.sketch, settings);
+    stats.tone = start.elapsed();
+    stats.lit_pixels = lit;
+    Ok((image, stats))
 }
 
 /// [`frame_ifs`], its warnings handed to `reporter`.

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 
 use crate::geom::LeastSquaresFit;
+use crate::geom::space::SpaceFit;
 
 /// What is wrong with a curve at one time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,6 +17,14 @@ pub enum WarningKind {
     },
     /// The curve's maps are a least-squares fit whose attractor is not the curve.
     LeastSquares(LeastSquaresFit),
+    /// A space cubic's four control points are coplanar but it is not a raised quadratic: a
+    /// least-squares fit.
+    CoplanarCubic,
+    /// A space cubic's control frame is nearly flat.
+    NearlyFlat {
+        /// The frame's condition number.
+        condition: f64,
+    },
 }
 
 impl WarningKind {
@@ -27,6 +36,8 @@ impl WarningKind {
             WarningKind::LeastSquares(LeastSquaresFit::CollinearOutside { .. }) => {
                 "collinear_outside_chord"
             }
+            WarningKind::CoplanarCubic => "coplanar_cubic",
+            WarningKind::NearlyFlat { .. } => "nearly_flat",
         }
     }
 
@@ -36,6 +47,8 @@ impl WarningKind {
             WarningKind::UClamped { .. } => 0,
             WarningKind::LeastSquares(LeastSquaresFit::CoincidentEnds) => 1,
             WarningKind::LeastSquares(LeastSquaresFit::CollinearOutside { .. }) => 2,
+            WarningKind::CoplanarCubic => 3,
+            WarningKind::NearlyFlat { .. } => 4,
         }
     }
 }
@@ -60,6 +73,10 @@ impl fmt::Display for Warning {
                 "the smooth spline carries u out of (0, 1); clamped to {u:.3}"
             ),
             WarningKind::LeastSquares(fit) => write!(f, "{fit}"),
+            WarningKind::CoplanarCubic => write!(f, "{}", SpaceFit::CoplanarCubic),
+            WarningKind::NearlyFlat { condition } => {
+                write!(f, "{}", SpaceFit::NearlyFlat { condition })
+            }
         }
     }
 }
@@ -101,7 +118,7 @@ impl WarningLog {
     pub fn add(&mut self, w: &Warning) -> bool {
         let u = match w.kind {
             WarningKind::UClamped { u } => u,
-            WarningKind::LeastSquares(_) => f64::NAN,
+            _ => f64::NAN,
         };
         let key = (w.kind.tag(), w.curve.clone());
         match self.merged.get_mut(&key) {
@@ -172,6 +189,8 @@ impl Merged {
                 )
             }
             WarningKind::LeastSquares(fit) => fit.to_string(),
+            WarningKind::CoplanarCubic => SpaceFit::CoplanarCubic.to_string(),
+            WarningKind::NearlyFlat { condition } => SpaceFit::NearlyFlat { condition }.to_string(),
         };
         format!(
             "curve '{}' from t = {:.3} s to {:.3} s ({} frames): {what}",

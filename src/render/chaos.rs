@@ -72,8 +72,8 @@ pub(super) trait Select: Sync {
 }
 
 /// Equal probabilities: multiply-shift on 32 bits.
-struct Uniform {
-    n: u64,
+pub(super) struct Uniform {
+    pub(super) n: u64,
 }
 
 impl Select for Uniform {
@@ -85,13 +85,13 @@ impl Select for Uniform {
 
 /// Vose's alias table, one packed word per map: the low 32 bits are the threshold on a 32-bit
 /// coin, the high 32 bits the alias.
-struct Alias {
+pub(super) struct Alias {
     n: u64,
     table: Vec<u64>,
 }
 
 impl Alias {
-    fn new(probabilities: &[f64]) -> Self {
+    pub(super) fn new(probabilities: &[f64]) -> Self {
         let n = probabilities.len();
         let total: f64 = probabilities.iter().sum();
         let mut scaled: Vec<f64> = probabilities.iter().map(|p| p * n as f64 / total).collect();
@@ -305,7 +305,7 @@ fn dispatch<S: Select>(
 ) -> Result<Histogram> {
     match job.colours {
         None => run_with(
-            job,
+            &Raster::of(job),
             &CountKernel {
                 job,
                 maps,
@@ -316,7 +316,33 @@ fn dispatch<S: Select>(
         ),
         Some(colours) => {
             let kernel = ColourKernel::new(job, maps, colours, sel);
-            run_with(job, &kernel, progress)
+            run_with(&Raster::of(job), &kernel, progress)
+        }
+    }
+}
+
+/// What the chunked driver needs to know about a frame: shared by the 2-D and 3-D kernels.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Raster {
+    pub(super) width: u32,
+    pub(super) height: u32,
+    pub(super) points: u64,
+    pub(super) seed: u64,
+    pub(super) frame: u64,
+    pub(super) threads: usize,
+    pub(super) colour: bool,
+}
+
+impl Raster {
+    fn of(job: &ChaosJob<'_>) -> Raster {
+        Raster {
+            width: job.width,
+            height: job.height,
+            points: job.points,
+            seed: job.seed,
+            frame: job.frame,
+            threads: job.threads,
+            colour: job.colours.is_some(),
         }
     }
 }
@@ -358,24 +384,29 @@ impl<S: Select> Kernel for CountKernel<'_, S> {
     }
 
     fn flush(&self, merged: &mut Histogram, local: &mut Vec<u32>) {
-        let body = local.len() - 1;
-        merged.add_saturating(&local[..body]);
-        local.fill(0);
+        flush_counts(merged, local);
     }
 }
 
-fn run_with<K: Kernel>(
-    job: &ChaosJob<'_>,
+/// Adds a worker's private counts into the merged histogram and clears them (the last slot is
+/// the dump slot). Shared with the 3-D kernel.
+pub(super) fn flush_counts(merged: &mut Histogram, local: &mut [u32]) {
+    let body = local.len() - 1;
+    merged.add_saturating(&local[..body]);
+    local.fill(0);
+}
+
+/// Runs `kernel` on every chunk of the frame on `threads` workers: each chunk has its own
+/// stream `WyRand::for_chunk(seed, frame, k)` and draws into the worker's private histogram,
+/// merged with integer addition, so the result does not depend on the thread count.
+pub(super) fn run_with<K: Kernel>(
+    job: &Raster,
     kernel: &K,
     progress: &dyn Progress,
 ) -> Result<Histogram> {
     let chunks = job.points.div_ceil(CHUNK_POINTS) as usize;
     let next = AtomicUsize::new(0);
-    let merged = Mutex::new(Histogram::zeroed(
-        job.width,
-        job.height,
-        job.colours.is_some(),
-    ));
+    let merged = Mutex::new(Histogram::zeroed(job.width, job.height, job.colour));
     let interrupted = AtomicBool::new(false);
     let flush = |local: &mut K::Local| {
         let mut m = merged.lock().unwrap_or_else(|p| p.into_inner());

@@ -23,13 +23,13 @@ use crate::rng::WyRand;
 /// A colour map packed for the inner loop: c -> keep * c + add.
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C, align(16))]
-struct PackedColour {
-    keep: f32,
-    add: [f32; 3],
+pub(super) struct PackedColour {
+    pub(super) keep: f32,
+    pub(super) add: [f32; 3],
 }
 
 impl PackedColour {
-    fn new(m: &ColourMap) -> Self {
+    pub(super) fn new(m: &ColourMap) -> Self {
         Self {
             keep: (1.0 - m.blend) as f32,
             add: m.colour.map(|c| (m.blend * c) as f32),
@@ -141,7 +141,7 @@ impl<S: Select> ColourKernel<'_, S> {
 /// rounded integer in the low mantissa bits, which is cheaper than a saturating float-to-int
 /// cast and exact on every IEEE 754 machine.
 #[inline(always)]
-fn level(v: f32) -> u64 {
+pub(super) fn level(v: f32) -> u64 {
     // v <= 1 (a convex combination of colours in [0, 1]), so v * 255 < 255.5.
     u64::from((v * 255.0 + 8_388_608.0).to_bits() & 0xff)
 }

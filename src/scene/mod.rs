@@ -7,6 +7,7 @@ pub mod job;
 pub mod measure_job;
 mod plain_words;
 mod raw;
+mod space;
 mod tracks;
 mod validate;
 
@@ -119,8 +120,35 @@ pub struct CurveTrack {
     pub weight: f64,
     /// Blend of the colour maps, in (0, 1].
     pub blend: f64,
+    /// Whether the curve is a cubic (four control points; 3-D scenes only).
+    pub cubic: bool,
     /// Keyframes, resolved (copies expanded, omitted properties filled in).
     pub track: Track,
+}
+
+/// Camera fields, in the order of [`CameraSpec::fields`] and of a camera keyframe's values.
+pub const CAMERA_FIELDS: [&str; 9] = [
+    "target.x",
+    "target.y",
+    "target.z",
+    "azimuth",
+    "elevation",
+    "distance",
+    "fov",
+    "width",
+    "fog",
+];
+
+/// The camera of a 3-D scene as written. `None` fields are fitted to the attractor (target,
+/// distance, width) or off (fog); the pipeline resolves them once for the whole animation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraSpec {
+    /// The camera's own fields, in [`CAMERA_FIELDS`] order (target split into x, y, z).
+    pub fields: [Option<f64>; 9],
+    /// Keyframes: time, the fields they set, ease.
+    pub keyframes: Vec<(f64, [Option<f64>; 9], crate::timeline::Ease)>,
+    /// Seconds per turn of the azimuth over the whole animation.
+    pub revolution: Option<f64>,
 }
 
 /// A validated scene: every frame can be rendered. Read one with [`load_scene`] or
@@ -136,6 +164,7 @@ pub struct Scene {
     curves: Vec<CurveTrack>,
     jobs: Vec<Job>,
     measure_jobs: Vec<MeasureJob>,
+    camera: Option<CameraSpec>,
 }
 
 /// A scene's timing: frames per second and duration.
@@ -222,6 +251,7 @@ impl Scene {
             curves,
             jobs: Vec::new(),
             measure_jobs: Vec::new(),
+            camera: None,
         })
     }
 
@@ -268,6 +298,12 @@ impl Scene {
     /// The measure jobs, checked.
     pub fn measure_jobs(&self) -> &[MeasureJob] {
         &self.measure_jobs
+    }
+
+    /// The camera, for a 3-D scene (one whose points have three coordinates); `None` for a
+    /// 2-D scene.
+    pub fn camera(&self) -> Option<&CameraSpec> {
+        self.camera.as_ref()
     }
 
     /// The scene file's stem, which names its outputs.

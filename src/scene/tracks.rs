@@ -4,9 +4,10 @@
 use std::collections::HashMap;
 use std::ops::Range;
 
-use glam::DVec2;
+use glam::DVec3;
 
-use super::raw::{RawCurve, RawKeyframe};
+use super::raw::{CurvePoint, RawCurve, RawKeyframe};
+use super::space::field_span;
 use super::validate::{Ctx, DEFAULT_BLEND, DEFAULT_U, colours_of};
 use super::{CurveTrack, SceneError};
 use crate::names::suggest;
@@ -16,7 +17,7 @@ use crate::timeline::{CurveState, Ease, Track};
 #[derive(Clone, Copy)]
 struct Partial {
     time: f64,
-    points: [Option<DVec2>; 3],
+    points: [Option<DVec3>; 4],
     u: Option<f64>,
     colours: Option<[[f64; 3]; 2]>,
     ease: Ease,
@@ -29,17 +30,21 @@ fn partial(
     i: usize,
     k: &RawKeyframe,
 ) -> Result<Partial, SceneError> {
-    let mut points = [k.p0.map(|p| p.0), k.p1.map(|p| p.0), k.p2.map(|p| p.0)];
-    if let Some(c) = k.control {
+    let at = |p: Option<CurvePoint>| p.map(|p| p.at);
+    let mut points = [at(k.p0), at(k.p1), at(k.p2), at(k.p3)];
+    if let Some(c) = &k.control {
         if points.iter().any(Option::is_some) {
             return Err(cx.err(
                 name_span(),
                 format!(
-                    "curve '{curve}', keyframe {i}: give `control` or `p0`/`p1`/`p2`, not both"
+                    "curve '{curve}', keyframe {i}: give `control` or `p0`/`p1`/`p2`/`p3`, not \
+                     both"
                 ),
             ));
         }
-        points = c.0.map(Some);
+        for (slot, p) in points.iter_mut().zip(&c.0) {
+            *slot = Some(p.at);
+        }
     }
     let what = format!("curve '{curve}', keyframe {i}");
     Ok(Partial {
@@ -51,13 +56,50 @@ fn partial(
     })
 }
 
-pub(super) fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, SceneError> {
-    // Where curve i's name is written: searched only for an error, so that loading stays
-    // linear in the number of curves.
-    let name_span = |i: usize| {
-        let nth = raw[..i].iter().filter(|r| r.name == raw[i].name).count();
-        cx.value_of("name", &raw[i].name, nth)
+/// Whether curve `c` is a cubic by its own keyframes (some keyframe gives `p3` or four control
+/// points), checked against the scene's dimension and its other keyframes.
+fn is_cubic(
+    cx: &Ctx<'_>,
+    c: &RawCurve,
+    name: &dyn Fn() -> Option<Range<usize>>,
+    space: bool,
+) -> Result<bool, SceneError> {
+    let sizes = |k: &RawKeyframe| (k.control.as_ref().map(|c| c.0.len()), k.p3.is_some());
+    let cubic_at = c.keyframes.iter().map(sizes).enumerate();
+    let Some((k, (n, _))) = cubic_at.clone().find(|(_, (n, p3))| *n == Some(4) || *p3) else {
+        return Ok(false);
     };
+    let field = if n == Some(4) { "control" } else { "p3" };
+    if !space {
+        return Err(cx.err(
+            field_span(cx, name, k, field),
+            format!(
+                "curve '{}', keyframe {k}: four control points (a cubic) need a 3-D scene; \
+                 give every point three coordinates (x, y, z)",
+                c.name
+            ),
+        ));
+    }
+    if let Some((q, _)) = cubic_at.clone().find(|(_, (n, _))| *n == Some(3)) {
+        return Err(cx.err(
+            field_span(cx, name, q, "control"),
+            format!(
+                "curve '{}' is a cubic (keyframe {k} gives `{field}`), but keyframe {q} gives \
+                 three control points",
+                c.name
+            ),
+        ));
+    }
+    Ok(true)
+}
+
+/// Curve names to indices: names must be non-empty and unique, and every copy must name a
+/// curve.
+fn names<'a>(
+    cx: &Ctx<'_>,
+    raw: &'a [RawCurve],
+    name_span: &dyn Fn(usize) -> Option<Range<usize>>,
+) -> Result<HashMap<&'a str, usize>, SceneError> {
     let mut seen: HashMap<&str, usize> = HashMap::with_capacity(raw.len());
     for (i, c) in raw.iter().enumerate() {
         if c.name.trim().is_empty() {
@@ -85,6 +127,27 @@ pub(super) fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, 
                     .with_help(suggest(src, raw.iter().map(|r| r.name.as_str()))));
             }
         }
+    }
+    Ok(seen)
+}
+
+/// The scene's curve tracks (`space`: a 3-D scene, where a curve may be a cubic).
+pub(super) fn curves(
+    cx: &Ctx<'_>,
+    raw: &[RawCurve],
+    space: bool,
+) -> Result<Vec<CurveTrack>, SceneError> {
+    // Where curve i's name is written: searched only for an error, so that loading stays
+    // linear in the number of curves.
+    let name_span = |i: usize| {
+        let nth = raw[..i].iter().filter(|r| r.name == raw[i].name).count();
+        cx.value_of("name", &raw[i].name, nth)
+    };
+    let seen = names(cx, raw, &name_span)?;
+    // A copy has its source's degree unless its own keyframes say cubic.
+    let mut cubic = Vec::with_capacity(raw.len());
+    for (i, c) in raw.iter().enumerate() {
+        cubic.push(is_cubic(cx, c, &|| name_span(i), space)?);
     }
     // Copy chains are followed with a loop, not recursion: a chain may be as long as the file.
     let mut resolved: Vec<Option<Track>> = vec![None; raw.len()];
@@ -116,21 +179,23 @@ pub(super) fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, 
             }
         }
         for &i in chain.iter().rev() {
-            let copied = raw[i]
-                .copy
-                .as_ref()
-                .and_then(|src| resolved[seen[src.as_str()]].as_ref());
-            resolved[i] = Some(resolve(cx, &raw[i], copied, &|| name_span(i))?);
+            let src = raw[i].copy.as_ref().map(|src| seen[src.as_str()]);
+            cubic[i] |= src.is_some_and(|j| cubic[j]);
+            let copied = src.and_then(|j| resolved[j].as_ref());
+            let span = || name_span(i);
+            resolved[i] = Some(resolve(cx, &raw[i], copied, cubic[i], &span)?);
             on_chain[i] = false;
         }
     }
     Ok(raw
         .iter()
         .zip(resolved)
-        .map(|(c, t)| CurveTrack {
+        .zip(cubic)
+        .map(|((c, t), cubic)| CurveTrack {
             name: c.name.clone(),
             weight: c.weight.map_or(1.0, |w| w.0),
             blend: c.blend.map_or(DEFAULT_BLEND, |b| b.0),
+            cubic,
             track: t.expect("every curve resolved"),
         })
         .collect())
@@ -139,11 +204,13 @@ pub(super) fn curves(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<Vec<CurveTrack>, 
 /// The least time between two keyframes of a curve: a spline's tangents divide by it.
 const MIN_KEY_GAP: f64 = 1e-6;
 
-/// Curve `c`'s track, given the track of the curve it copies (already resolved).
+/// Curve `c`'s track, given the track of the curve it copies (already resolved) and whether it
+/// is a cubic.
 fn resolve(
     cx: &Ctx<'_>,
     c: &RawCurve,
     copied: Option<&Track>,
+    cubic: bool,
     span: &dyn Fn() -> Option<Range<usize>>,
 ) -> Result<Track, SceneError> {
     let what = format!("curve '{}'", c.name);
@@ -198,16 +265,18 @@ fn resolve(
     if let Some(first) = keys.first_mut() {
         first.colours = first.colours.or(own_colours);
     }
-    fill_track(cx, span, &c.name, keys)
+    fill_track(cx, span, &c.name, keys, cubic)
 }
 
-/// The track of resolved keyframes `keys`: the first must give every control point; a property
+/// The track of resolved keyframes `keys`: the first must give every control point (four for
+/// a cubic); a property
 /// a later keyframe leaves out holds its previous value.
 fn fill_track(
     cx: &Ctx<'_>,
     span: &dyn Fn() -> Option<Range<usize>>,
     name: &str,
     keys: Vec<Partial>,
+    cubic: bool,
 ) -> Result<Track, SceneError> {
     let Some(first) = keys.first() else {
         return Err(cx.err(
@@ -215,7 +284,8 @@ fn fill_track(
             format!("curve '{name}' has no keyframes (and copies no other curve)"),
         ));
     };
-    let missing: Vec<&str> = ["p0", "p1", "p2"]
+    let needed = if cubic { 4 } else { 3 };
+    let missing: Vec<&str> = ["p0", "p1", "p2", "p3"][..needed]
         .iter()
         .zip(first.points)
         .filter(|(_, p)| p.is_none())

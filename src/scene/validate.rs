@@ -151,7 +151,8 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
             "the scene has no curves: a cloud needs at least one curve (or give it `jobs`)",
         ));
     }
-    let curves = super::tracks::curves(&cx, &raw.curves)?;
+    let (space, camera) = super::space::space_and_camera(&cx, &raw)?;
+    let curves = super::tracks::curves(&cx, &raw.curves, space)?;
     let last_key = curves
         .iter()
         .filter_map(|c| c.track.times().last().copied())
@@ -175,6 +176,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
         curves,
         jobs,
         measure_jobs,
+        camera,
     })
 }
 

@@ -1,0 +1,176 @@
+//! What makes a scene 3-D: its points' dimension (all the same) and its camera (only in a 3-D
+//! scene, which has no `view`).
+
+use std::ops::Range;
+
+use super::raw::{
+    CurvePoint, Elevation, FieldOfView, Finite, Point3, Positive, RawCurve, RawKeyframe, RawScene,
+};
+use super::validate::Ctx;
+use super::{CameraSpec, SceneError};
+
+/// Where keyframe `k` of the curve whose name is at `name()` gives `field`: the field's first
+/// occurrence after the keyframe's `time` (called only for an error).
+pub(super) fn field_span(
+    cx: &Ctx<'_>,
+    name: &dyn Fn() -> Option<Range<usize>>,
+    k: usize,
+    field: &str,
+) -> Option<Range<usize>> {
+    let name = name();
+    let mut at = name.as_ref()?.start;
+    for _ in 0..=k {
+        at = cx.key("time", at)?.end;
+    }
+    cx.key(field, at).or(name)
+}
+
+/// The points of a keyframe with the field that gives each.
+fn keyframe_points(k: &RawKeyframe) -> Vec<(&'static str, CurvePoint)> {
+    let named = [("p0", k.p0), ("p1", k.p1), ("p2", k.p2), ("p3", k.p3)];
+    let mut out: Vec<_> = named
+        .iter()
+        .filter_map(|(n, p)| p.map(|p| (*n, p)))
+        .collect();
+    if let Some(c) = &k.control {
+        out.extend(c.0.iter().map(|p| ("control", *p)));
+    }
+    out
+}
+
+/// The scene's dimension, 2 or 3, from its points: they must all have the same number of
+/// coordinates.
+fn dimensions(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<u8, SceneError> {
+    let mut first: Option<(u8, String)> = None;
+    for (i, c) in raw.iter().enumerate() {
+        // Searched only for an error, so that loading stays linear in the curves.
+        let name = || {
+            let nth = raw[..i].iter().filter(|r| r.name == c.name).count();
+            cx.value_of("name", &c.name, nth)
+        };
+        for (k, key) in c.keyframes.iter().enumerate() {
+            for (field, p) in keyframe_points(key) {
+                match &first {
+                    None => {
+                        first = Some((
+                            p.dims,
+                            format!("curve '{}', keyframe {k}, `{field}`", c.name),
+                        ))
+                    }
+                    Some((dims, at)) if *dims != p.dims => {
+                        return Err(cx.err(
+                            field_span(cx, &name, k, field),
+                            format!(
+                                "curve '{}', keyframe {k}: `{field}` has {} coordinates but {at} \
+                                 has {dims}; a scene is 2-D (every point (x, y)) or 3-D (every \
+                                 point (x, y, z)), not both",
+                                c.name, p.dims
+                            ),
+                        ));
+                    }
+                    Some(_) => {}
+                }
+            }
+        }
+    }
+    Ok(first.map_or(2, |(d, _)| d))
+}
+
+/// A camera state's fields in [`super::CAMERA_FIELDS`] order.
+fn fields(
+    t: Option<Point3>,
+    a: Option<Finite>,
+    e: Option<Elevation>,
+    d: Option<Positive>,
+    f: Option<FieldOfView>,
+    w: Option<Positive>,
+    g: Option<Positive>,
+) -> [Option<f64>; 9] {
+    [
+        t.map(|t| t.0.x),
+        t.map(|t| t.0.y),
+        t.map(|t| t.0.z),
+        a.map(|a| a.0),
+        e.map(|e| e.0),
+        d.map(|d| d.0),
+        f.map(|f| f.0),
+        w.map(|w| w.0),
+        g.map(|g| g.0),
+    ]
+}
+
+/// Whether the scene is 3-D, with its camera (see [`camera`]).
+pub(super) fn space_and_camera(
+    cx: &Ctx<'_>,
+    raw: &RawScene,
+) -> Result<(bool, Option<CameraSpec>), SceneError> {
+    let space = dimensions(cx, &raw.curves)? == 3;
+    Ok((space, camera(cx, raw, space)?))
+}
+
+/// The camera of a 3-D scene (default: every field fitted or at its default); an error for a
+/// camera in a 2-D scene or a `view` in a 3-D one.
+fn camera(cx: &Ctx<'_>, raw: &RawScene, space: bool) -> Result<Option<CameraSpec>, SceneError> {
+    let v = &raw.view;
+    let has_view = v.centre.is_some() || v.width.is_some() || v.min.is_some() || v.max.is_some();
+    if space && has_view {
+        return Err(cx.err(
+            cx.key("view", 0),
+            "a 3-D scene is framed by `camera` (target, azimuth, elevation, distance, fov, \
+             width), not `view`",
+        ));
+    }
+    let Some(c) = &raw.camera else {
+        return Ok(space.then(|| CameraSpec {
+            fields: [None; 9],
+            keyframes: Vec::new(),
+            revolution: None,
+        }));
+    };
+    if !space {
+        return Err(cx.err(
+            cx.key("camera", 0),
+            "`camera` needs a 3-D scene: give the curves' points three coordinates (x, y, z)",
+        ));
+    }
+    let own = fields(
+        c.target,
+        c.azimuth,
+        c.elevation,
+        c.distance,
+        c.fov,
+        c.width,
+        c.fog,
+    );
+    let camera_at = cx.key("camera", 0).map_or(0, |r| r.start);
+    let mut keyframes = Vec::with_capacity(c.keyframes.len());
+    let mut last = f64::NEG_INFINITY;
+    for (k, key) in c.keyframes.iter().enumerate() {
+        if key.time.0 <= last {
+            return Err(cx.err(
+                cx.key("keyframes", camera_at),
+                format!(
+                    "camera keyframe {k} at t = {} s does not come after the previous one at \
+                     t = {last} s; keyframe times must increase",
+                    key.time.0
+                ),
+            ));
+        }
+        last = key.time.0;
+        let f = fields(
+            key.target,
+            key.azimuth,
+            key.elevation,
+            key.distance,
+            key.fov,
+            key.width,
+            key.fog,
+        );
+        keyframes.push((key.time.0, f, key.ease.unwrap_or_default()));
+    }
+    Ok(Some(CameraSpec {
+        fields: own,
+        keyframes,
+        revolution: c.revolution.map(|r| r.0),
+    }))
+}
