@@ -128,22 +128,7 @@ impl Ifs {
             lyapunov: std::sync::OnceLock::new(),
         };
         for (i, spec) in curves.iter().enumerate() {
-            if !(spec.weight.is_finite() && spec.weight > 0.0) {
-                return Err(GeomError::InvalidWeight {
-                    curve: spec.name.clone(),
-                    weight: spec.weight,
-                });
-            }
-            let colours_ok = spec
-                .colours
-                .iter()
-                .flatten()
-                .all(|c| (0.0..=1.0).contains(c));
-            if !(spec.blend > 0.0 && spec.blend <= 1.0 && colours_ok) {
-                return Err(GeomError::InvalidColour {
-                    curve: spec.name.clone(),
-                });
-            }
+            check_curve_style(&spec.name, spec.weight, spec.blend, &spec.colours)?;
             let CurveMaps { w1, w2, kind } =
                 qbcifs_maps(&spec.curve, spec.u).map_err(|e| GeomError::Curve {
                     curve: spec.name.clone(),
@@ -174,13 +159,12 @@ impl Ifs {
     /// Whether every map carries the same colour: then every point of the attractor has that
     /// colour whatever the blends, and a renderer need not track colour at all.
     pub fn is_monochrome(&self) -> bool {
-        let c0 = self.colour_maps[0].colour;
-        self.colour_maps.iter().all(|m| m.colour == c0)
+        is_monochrome(&self.colour_maps)
     }
 
     /// The smallest blend of any map (it sets how long a walker's colour takes to settle).
     pub fn min_blend(&self) -> f64 {
-        self.colour_maps.iter().map(|m| m.blend).fold(1.0, f64::min)
+        min_blend(&self.colour_maps)
     }
 
     /// The selection probability of each map; they sum to 1.
@@ -312,6 +296,40 @@ impl Tangent for glam::DVec3 {
     fn scaled(self, s: f64) -> Self {
         self * s
     }
+}
+
+/// Checks a curve's weight (finite, positive), blend (in (0, 1]) and colours (in [0, 1]): the
+/// same rules for the 2-D and the 3-D pools.
+pub(crate) fn check_curve_style(
+    name: &str,
+    weight: f64,
+    blend: f64,
+    colours: &[Linear; 2],
+) -> Result<(), GeomError> {
+    if !(weight.is_finite() && weight > 0.0) {
+        return Err(GeomError::InvalidWeight {
+            curve: name.to_string(),
+            weight,
+        });
+    }
+    let colours_ok = colours.iter().flatten().all(|c| (0.0..=1.0).contains(c));
+    if !(blend > 0.0 && blend <= 1.0 && colours_ok) {
+        return Err(GeomError::InvalidColour {
+            curve: name.to_string(),
+        });
+    }
+    Ok(())
+}
+
+/// Whether every colour map carries the same colour.
+pub(crate) fn is_monochrome(colour_maps: &[ColourMap]) -> bool {
+    let c0 = colour_maps[0].colour;
+    colour_maps.iter().all(|m| m.colour == c0)
+}
+
+/// The smallest blend of any colour map.
+pub(crate) fn min_blend(colour_maps: &[ColourMap]) -> f64 {
+    colour_maps.iter().map(|m| m.blend).fold(1.0, f64::min)
 }
 
 /// The top Lyapunov exponent of the random product of linear parts (`apply(i, v)` multiplies `v`

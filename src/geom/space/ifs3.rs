@@ -9,7 +9,9 @@ use glam::{DAffine3, DMat3, DVec3};
 use super::SpaceCurve;
 use super::cubic::{NEAR_FLAT_CONDITION, SpaceMapKind, SpaceMaps, cubic_maps};
 use super::sym3::operator_norm3;
-use crate::geom::ifs::{largest_norms, sample_chain, top_lyapunov};
+use crate::geom::ifs::{
+    check_curve_style, is_monochrome, largest_norms, min_blend, sample_chain, top_lyapunov,
+};
 use crate::geom::{ColourMap, DIVERGENCE_THRESHOLD, GeomError, LeastSquaresFit, Linear};
 
 /// Why a space curve's maps may not draw the curve well.
@@ -95,22 +97,7 @@ impl Ifs3 {
             lyapunov: OnceLock::new(),
         };
         for (i, spec) in curves.iter().enumerate() {
-            if !(spec.weight.is_finite() && spec.weight > 0.0) {
-                return Err(GeomError::InvalidWeight {
-                    curve: spec.name.clone(),
-                    weight: spec.weight,
-                });
-            }
-            let colours_ok = spec
-                .colours
-                .iter()
-                .flatten()
-                .all(|c| (0.0..=1.0).contains(c));
-            if !(spec.blend > 0.0 && spec.blend <= 1.0 && colours_ok) {
-                return Err(GeomError::InvalidColour {
-                    curve: spec.name.clone(),
-                });
-            }
+            check_curve_style(&spec.name, spec.weight, spec.blend, &spec.colours)?;
             let SpaceMaps { w1, w2, kind } =
                 cubic_maps(&spec.curve, spec.u).map_err(|e| GeomError::Curve {
                     curve: spec.name.clone(),
@@ -140,13 +127,12 @@ impl Ifs3 {
 
     /// Whether every map carries the same colour (the renderer then tracks no colour).
     pub fn is_monochrome(&self) -> bool {
-        let c0 = self.colour_maps[0].colour;
-        self.colour_maps.iter().all(|m| m.colour == c0)
+        is_monochrome(&self.colour_maps)
     }
 
     /// The smallest blend of any map (how long a walker's colour takes to settle).
     pub fn min_blend(&self) -> f64 {
-        self.colour_maps.iter().map(|m| m.blend).fold(1.0, f64::min)
+        min_blend(&self.colour_maps)
     }
 
     /// The selection probability of each map; they sum to 1.
