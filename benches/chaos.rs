@@ -4,7 +4,8 @@
 //! case and prints the ratio of their CPU rates (targets: >= 0.6 at 1024², >= 0.5 at 4096², one
 //! thread).
 //!
-//! Run: `cargo bench --bench chaos` (add `-- --quick` for fewer points). CPU time is read from
+//! Run: `cargo bench --bench chaos` (add `-- --quick` for fewer points, `-- --ratios` for the
+//! one-thread uniform cases only, `-- --side 4096` for one histogram size). CPU time is read from
 //! `/proc/self/stat` (user + system, all threads), so on a shared machine the CPU figure is the
 //! one that compares across runs.
 
@@ -40,6 +41,12 @@ fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     // `--ratios`: only the one-thread uniform cases, grey then colour (the targets).
     let ratios = std::env::args().any(|a| a == "--ratios");
+    // `--side N`: only the N x N histograms.
+    let args: Vec<String> = std::env::args().collect();
+    let only_side: Option<u32> = args
+        .iter()
+        .position(|a| a == "--side")
+        .and_then(|i| args.get(i + 1)?.parse().ok());
     let points: u64 = if quick { 10_000_000 } else { 60_000_000 };
     println!("chaos-game kernel: {points} points per case; M points/s (wall) and per CPU-second");
     println!(
@@ -68,6 +75,9 @@ fn main() {
             }
         }
         for &side in &[1024u32, 4096] {
+            if only_side.is_some_and(|s| s != side) {
+                continue;
+            }
             let view = ViewWindow::fit(lo, hi, 0.0, side, side);
             for weighted in [false, true] {
                 if ratios && weighted {

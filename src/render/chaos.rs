@@ -357,8 +357,17 @@ pub(super) trait Kernel: Sync {
     fn local(&self) -> Self::Local;
     /// Draws `n` points of one chunk.
     fn run_chunk(&self, rng: &mut WyRand, n: u64, local: &mut Self::Local);
-    /// Adds a private histogram into the merged one and clears it.
-    fn flush(&self, merged: &mut Histogram, local: &mut Self::Local);
+    /// Adds a finished private histogram into the merged one.
+    fn flush(&self, merged: &mut Histogram, local: Self::Local);
+    /// The merged histogram made of the first finished private one. The default flushes it into
+    /// an empty histogram; a kernel overrides this to reuse its private histogram or rebuild it
+    /// in one sequential pass, which on a one-thread 4096² frame saves a walk over a zeroed
+    /// merged histogram whose fresh pages would be faulted in twice (read, then written).
+    fn first(&self, raster: &Raster, local: Self::Local) -> Histogram {
+        let mut merged = Histogram::zeroed(raster.width, raster.height, raster.colour);
+        self.flush(&mut merged, local);
+        merged
+    }
 }
 
 /// The counting kernel: hit counts only.
@@ -383,17 +392,27 @@ impl<S: Select> Kernel for CountKernel<'_, S> {
         run_chunk(self.job, self.maps, self.starts, self.sel, rng, n, local);
     }
 
-    fn flush(&self, merged: &mut Histogram, local: &mut Vec<u32>) {
-        flush_counts(merged, local);
+    fn flush(&self, merged: &mut Histogram, local: Vec<u32>) {
+        flush_counts(merged, &local);
+    }
+
+    fn first(&self, raster: &Raster, local: Vec<u32>) -> Histogram {
+        counts_histogram(raster, local)
     }
 }
 
-/// Adds a worker's private counts into the merged histogram and clears them (the last slot is
-/// the dump slot). Shared with the 3-D kernel.
-pub(super) fn flush_counts(merged: &mut Histogram, local: &mut [u32]) {
+/// Adds a worker's private counts into the merged histogram (the last slot is the dump slot).
+/// Shared with the 3-D kernel.
+pub(super) fn flush_counts(merged: &mut Histogram, local: &[u32]) {
     let body = local.len() - 1;
     merged.add_saturating(&local[..body]);
-    local.fill(0);
+}
+
+/// A worker's private counts as the merged histogram, without a copy: the dump slot is dropped.
+/// Shared with the 3-D kernel.
+pub(super) fn counts_histogram(raster: &Raster, mut local: Vec<u32>) -> Histogram {
+    local.pop();
+    Histogram::from_counts(raster.width, raster.height, local)
 }
 
 /// Runs `kernel` on every chunk of the frame on `threads` workers: each chunk has its own
@@ -406,11 +425,15 @@ pub(super) fn run_with<K: Kernel>(
 ) -> Result<Histogram> {
     let chunks = job.points.div_ceil(CHUNK_POINTS) as usize;
     let next = AtomicUsize::new(0);
-    let merged = Mutex::new(Histogram::zeroed(job.width, job.height, job.colour));
+    // The first worker to finish hands its private histogram over as the merged one.
+    let merged: Mutex<Option<Histogram>> = Mutex::new(None);
     let interrupted = AtomicBool::new(false);
-    let flush = |local: &mut K::Local| {
+    let flush = |local: K::Local| {
         let mut m = merged.lock().unwrap_or_else(|p| p.into_inner());
-        kernel.flush(&mut m, local);
+        match m.as_mut() {
+            Some(h) => kernel.flush(h, local),
+            None => *m = Some(kernel.first(job, local)),
+        }
     };
     let worker = || {
         let mut local = kernel.local();
@@ -425,8 +448,8 @@ pub(super) fn run_with<K: Kernel>(
                 break;
             }
             let n = CHUNK_POINTS.min(job.points - k as u64 * CHUNK_POINTS);
-            if local_points + n > K::FLUSH_POINTS {
-                flush(&mut local);
+            if local_points.saturating_add(n) > K::FLUSH_POINTS {
+                flush(std::mem::replace(&mut local, kernel.local()));
                 local_points = 0;
             }
             let mut rng = WyRand::for_chunk(job.seed, job.frame, k as u64);
@@ -434,7 +457,10 @@ pub(super) fn run_with<K: Kernel>(
             local_points += n;
             progress.advance(n);
         }
-        flush(&mut local);
+        // An interrupted frame is thrown away: no need to merge it.
+        if !interrupted.load(Ordering::Relaxed) {
+            flush(local);
+        }
     };
     if job.threads <= 1 {
         worker();
@@ -444,7 +470,8 @@ pub(super) fn run_with<K: Kernel>(
     if interrupted.load(Ordering::Relaxed) {
         return Err(Error::Interrupted);
     }
-    Ok(merged.into_inner().unwrap_or_else(|p| p.into_inner()))
+    let merged = merged.into_inner().unwrap_or_else(|p| p.into_inner());
+    Ok(merged.unwrap_or_else(|| Histogram::zeroed(job.width, job.height, job.colour)))
 }
 
 /// A rayon pool of `threads` threads, built once per thread count and kept for the process:

@@ -13,7 +13,9 @@
 
 use glam::DAffine3;
 
-use super::chaos::{Alias, BATCH_STEPS, Kernel, Raster, Select, Uniform, flush_counts, run_with};
+use super::chaos::{
+    Alias, BATCH_STEPS, Kernel, Raster, Select, Uniform, counts_histogram, flush_counts, run_with,
+};
 use super::chaos_colour::{PackedColour, level};
 use super::{Histogram, LANES, Progress};
 use crate::geom::ColourMap;
@@ -313,8 +315,12 @@ impl<S: Select, const P: bool, const F: bool> Kernel for Kernel3<'_, S, P, F, fa
         });
     }
 
-    fn flush(&self, merged: &mut Histogram, local: &mut Vec<u32>) {
-        flush_counts(merged, local);
+    fn flush(&self, merged: &mut Histogram, local: Vec<u32>) {
+        flush_counts(merged, &local);
+    }
+
+    fn first(&self, raster: &Raster, local: Vec<u32>) -> Histogram {
+        counts_histogram(raster, local)
     }
 }
 
@@ -341,14 +347,14 @@ impl<S: Select, const P: bool, const F: bool> Kernel for Kernel3<'_, S, P, F, tr
         });
     }
 
-    fn flush(&self, merged: &mut Histogram, local: &mut Vec<[u32; 4]>) {
-        flush_colour(merged, local);
+    fn flush(&self, merged: &mut Histogram, local: Vec<[u32; 4]>) {
+        flush_colour(merged, &local);
     }
 }
 
-/// Adds a worker's private colour cells (count, r, g, b) into the merged histogram and clears
-/// them (the last cell is the dump slot).
-fn flush_colour(merged: &mut Histogram, local: &mut [[u32; 4]]) {
+/// Adds a worker's private colour cells (count, r, g, b) into the merged histogram (the last
+/// cell is the dump slot).
+fn flush_colour(merged: &mut Histogram, local: &[[u32; 4]]) {
     let body = local.len() - 1;
     let sums = merged.colour.as_mut().expect("a colour histogram");
     for ((count, sum), cell) in merged.counts.iter_mut().zip(sums).zip(&local[..body]) {
@@ -357,7 +363,6 @@ fn flush_colour(merged: &mut Histogram, local: &mut [[u32; 4]]) {
             sum[ch] += u64::from(cell[ch + 1]);
         }
     }
-    local.fill([0; 4]);
 }
 
 /// 2^(-d), 1 for d <= 0: the fog weight from basic IEEE arithmetic only (a platform's `log2` or
