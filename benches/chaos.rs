@@ -37,6 +37,41 @@ fn random_maps(n: usize, seed: u64) -> Vec<DAffine2> {
         .collect()
 }
 
+/// One run's rates (M points per wall second and per CPU second) and hit percentage.
+struct Run {
+    wall: f64,
+    cpu: f64,
+    hit: f64,
+}
+
+fn measure(job: &ChaosJob<'_>, points: u64) -> Run {
+    let (c0, t0) = (cpu_time().unwrap_or_default().as_secs_f64(), Instant::now());
+    let hist = run_chaos(job, &NoProgress).expect("benchmark render");
+    let wall = t0.elapsed().as_secs_f64();
+    let cpu = (cpu_time().unwrap_or_default().as_secs_f64() - c0).max(1e-9);
+    let side = f64::from(job.width) * f64::from(job.height);
+    Run {
+        wall: points as f64 / wall / 1e6,
+        cpu: points as f64 / cpu / 1e6,
+        hit: 100.0 * hist.hit_pixels() as f64 / side,
+    }
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let k = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[k]
+    } else {
+        0.5 * (v[k - 1] + v[k])
+    }
+}
+
+fn min_max(v: &[f64]) -> (f64, f64) {
+    v.iter()
+        .fold((f64::MAX, f64::MIN), |(lo, hi), &x| (lo.min(x), hi.max(x)))
+}
+
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     // `--ratios`: only the one-thread uniform cases, grey then colour (the targets).
@@ -47,10 +82,18 @@ fn main() {
         .iter()
         .position(|a| a == "--side")
         .and_then(|i| args.get(i + 1)?.parse().ok());
+    // `--repeat N`: N alternating grey/colour runs per case, medians printed (default 3 with
+    // `--ratios`, else 1).
+    let repeat: usize = args
+        .iter()
+        .position(|a| a == "--repeat")
+        .and_then(|i| args.get(i + 1)?.parse().ok())
+        .unwrap_or(if ratios { 3 } else { 1 })
+        .max(1);
     let points: u64 = if quick { 10_000_000 } else { 60_000_000 };
     println!("chaos-game kernel: {points} points per case; M points/s (wall) and per CPU-second");
     println!(
-        "{:<5} {:<11} {:<9} {:>7} {:<7} {:>10} {:>10} {:>8} {:>13}",
+        "{:<5} {:<11} {:<9} {:>7} {:<7} {:>10} {:>10} {:>8} {:>17}",
         "maps",
         "histogram",
         "select",
@@ -101,44 +144,53 @@ fn main() {
                     if ratios && threads > 1 {
                         continue;
                     }
-                    let mut grey_rate = 0.0;
-                    for colour in [false, true] {
-                        let job = ChaosJob {
-                            maps: &maps,
-                            probabilities: &probabilities,
-                            world_to_pixel: view.world_to_pixel(side, side),
-                            width: side,
-                            height: side,
-                            points,
-                            warmup: 32,
-                            seed: 3,
-                            frame: 0,
-                            threads,
-                            colours: colour.then_some(colours.as_slice()),
-                        };
-                        let (c0, t0) =
-                            (cpu_time().unwrap_or_default().as_secs_f64(), Instant::now());
-                        let hist = run_chaos(&job, &NoProgress).expect("benchmark render");
-                        let wall = t0.elapsed().as_secs_f64();
-                        let cpu = (cpu_time().unwrap_or_default().as_secs_f64() - c0).max(1e-9);
-                        let hit = 100.0 * hist.hit_pixels() as f64 / f64::from(side * side);
-                        let rate = points as f64 / cpu / 1e6;
-                        let ratio = if colour {
-                            format!("{:.2}", rate / grey_rate)
+                    let job = |colour: bool| ChaosJob {
+                        maps: &maps,
+                        probabilities: &probabilities,
+                        world_to_pixel: view.world_to_pixel(side, side),
+                        width: side,
+                        height: side,
+                        points,
+                        warmup: 32,
+                        seed: 3,
+                        frame: 0,
+                        threads,
+                        colours: colour.then_some(colours.as_slice()),
+                    };
+                    // Grey and colour alternate, so a slow spell of a shared machine hits both.
+                    let mut grey = Vec::new();
+                    let mut colour = Vec::new();
+                    for _ in 0..repeat {
+                        grey.push(measure(&job(false), points));
+                        colour.push(measure(&job(true), points));
+                    }
+                    let mut per_run: Vec<f64> = grey
+                        .iter()
+                        .zip(&colour)
+                        .map(|(g, c)| c.cpu / g.cpu)
+                        .collect();
+                    for (mode, runs) in [("grey", &grey), ("colour", &colour)] {
+                        let ratio = if mode == "colour" {
+                            let (lo, hi) = min_max(&per_run);
+                            let m = median(&mut per_run);
+                            if repeat > 1 {
+                                format!("{m:.2} ({lo:.2}-{hi:.2})")
+                            } else {
+                                format!("{m:.2}")
+                            }
                         } else {
-                            grey_rate = rate;
                             String::new()
                         };
                         println!(
-                            "{:<5} {:<11} {:<9} {:>7} {:<7} {:>10.1} {:>10.1} {:>8.1} {:>13}",
+                            "{:<5} {:<11} {:<9} {:>7} {:<7} {:>10.1} {:>10.1} {:>8.1} {:>17}",
                             n,
                             format!("{side}x{side}"),
                             if weighted { "weighted" } else { "uniform" },
                             threads,
-                            if colour { "colour" } else { "grey" },
-                            points as f64 / wall / 1e6,
-                            rate,
-                            hit,
+                            mode,
+                            median(&mut runs.iter().map(|r| r.wall).collect::<Vec<_>>()),
+                            median(&mut runs.iter().map(|r| r.cpu).collect::<Vec<_>>()),
+                            runs[0].hit,
                             ratio
                         );
                     }
