@@ -90,6 +90,9 @@ fn main() {
         .and_then(|i| args.get(i + 1)?.parse().ok())
         .unwrap_or(if ratios { 3 } else { 1 })
         .max(1);
+    // `--verbose`: every run's rates.
+    let verbose = args.iter().any(|a| a == "--verbose");
+    let same_size = args.iter().any(|a| a == "--same-size-frames");
     let points: u64 = if quick { 10_000_000 } else { 60_000_000 };
     println!("chaos-game kernel: {points} points per case; M points/s (wall) and per CPU-second");
     println!(
@@ -161,8 +164,19 @@ fn main() {
                     let mut grey = Vec::new();
                     let mut colour = Vec::new();
                     for _ in 0..repeat {
-                        grey.push(measure(&job(false), points));
-                        colour.push(measure(&job(true), points));
+                        // `--same-size-frames`: every run twice in a row, the second timed, as
+                        // in an animation whose frames reuse the previous frame's buffers.
+                        for c in [false, true] {
+                            if same_size {
+                                measure(&job(c), points);
+                            }
+                            let run = measure(&job(c), points);
+                            if c { colour.push(run) } else { grey.push(run) }
+                        }
+                        if verbose {
+                            let (g, c) = (&grey[grey.len() - 1], &colour[colour.len() - 1]);
+                            println!("  run: grey {:.1}, colour {:.1} M/s CPU", g.cpu, c.cpu);
+                        }
                     }
                     let mut per_run: Vec<f64> = grey
                         .iter()

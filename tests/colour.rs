@@ -238,7 +238,7 @@ fn a_one_colour_scene_renders_a_grey_ramp_and_a_transparent_one_rgba() {
 #[test]
 fn colour_sums_count_in_the_memory_budget() {
     // 512x256 at supersample 2 with 2 threads: 1024 x 512 cells. Grey needs 4 bytes per cell
-    // per worker plus 4 merged (6 MiB); colour 24 per worker plus 28 merged (38 MiB).
+    // per worker plus 4 merged (6 MiB); colour 24 per worker plus 4 merged (26 MiB).
     let two = r##"(name: "a", colour: "#ff0000", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),
         (name: "b", colour: "#0000ff", keyframes: [(time: 0, p0: (2, 0), p1: (3, 2), p2: (4, 0))]),"##;
     let dir = tempfile::tempdir().unwrap();
@@ -271,7 +271,7 @@ fn colour_sums_count_in_the_memory_budget() {
         assert_eq!(r.status.success(), ok, "{name}: {}", stderr(&r));
         if !ok {
             assert_eq!(r.status.code(), Some(2));
-            assert!(stderr(&r).contains("38.0 MiB"), "{}", stderr(&r));
+            assert!(stderr(&r).contains("26.0 MiB"), "{}", stderr(&r));
         }
     }
 }

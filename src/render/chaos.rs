@@ -20,7 +20,9 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use glam::DAffine2;
 
+use super::cells::Cells;
 use super::chaos_colour::ColourKernel;
+use super::colour_sums::ColourSums;
 use crate::geom::{ColourMap, fixed_point};
 use crate::rng::WyRand;
 use crate::{Error, Result};
@@ -200,7 +202,7 @@ pub struct Histogram {
     pub counts: Vec<u32>,
     /// With colour: per pixel, the sums over its hits of the hits' colours, each channel
     /// quantised to 0..=255 of linear light (so the mean colour is `sum / (255 * count)`).
-    pub colour: Option<Vec<[u64; 3]>>,
+    pub colour: Option<ColourSums>,
 }
 
 impl Histogram {
@@ -210,7 +212,7 @@ impl Histogram {
             width,
             height,
             counts: vec![0; n],
-            colour: colour.then(|| vec![[0; 3]; n]),
+            colour: colour.then(|| ColourSums::zeroed(n)),
         }
     }
 
@@ -241,13 +243,14 @@ impl Histogram {
     }
 }
 
-/// Bytes of histogram memory a job of this raster size uses with `threads` workers (one private
-/// histogram per worker plus the merged one). With colour, a worker keeps a packed u64 and four
-/// u32 per pixel (see `chaos_colour.rs`) and the merged histogram a u32 count and three u64
-/// sums.
+/// Bytes of histogram memory a job of this raster size uses with `threads` workers, at most: one
+/// private histogram per worker plus the merged counts (the first finished worker's histogram
+/// becomes the merged one; grey counts are copied out of it, colour counts read out beside its
+/// sums). With colour, a worker keeps a packed u64 per pixel and, where cells spill, four u32
+/// (see `colour_sums.rs`; counted in full, though only spilled stretches are ever touched).
 pub fn histogram_bytes(width: u32, height: u32, threads: usize, colour: bool) -> u64 {
     let cells = u64::from(width) * u64::from(height) + 1;
-    let (worker, merged) = if colour { (24, 28) } else { (4, 4) };
+    let (worker, merged) = if colour { (24, 4) } else { (4, 4) };
     cells * (worker * threads.max(1) as u64 + merged)
 }
 
@@ -379,24 +382,24 @@ struct CountKernel<'a, S> {
 }
 
 impl<S: Select> Kernel for CountKernel<'_, S> {
-    type Local = Vec<u32>;
+    type Local = Cells<u32>;
     // A private u32 histogram cannot overflow before it has seen u32::MAX points.
     const FLUSH_POINTS: u64 = u32::MAX as u64;
 
-    fn local(&self) -> Vec<u32> {
+    fn local(&self) -> Cells<u32> {
         // One slot past the raster takes the points that fall outside it.
-        vec![0u32; self.job.width as usize * self.job.height as usize + 1]
+        Cells::zeroed(self.job.width as usize * self.job.height as usize + 1)
     }
 
-    fn run_chunk(&self, rng: &mut WyRand, n: u64, local: &mut Vec<u32>) {
+    fn run_chunk(&self, rng: &mut WyRand, n: u64, local: &mut Cells<u32>) {
         run_chunk(self.job, self.maps, self.starts, self.sel, rng, n, local);
     }
 
-    fn flush(&self, merged: &mut Histogram, local: Vec<u32>) {
+    fn flush(&self, merged: &mut Histogram, local: Cells<u32>) {
         flush_counts(merged, &local);
     }
 
-    fn first(&self, raster: &Raster, local: Vec<u32>) -> Histogram {
+    fn first(&self, raster: &Raster, local: Cells<u32>) -> Histogram {
         counts_histogram(raster, local)
     }
 }
@@ -408,11 +411,18 @@ pub(super) fn flush_counts(merged: &mut Histogram, local: &[u32]) {
     merged.add_saturating(&local[..body]);
 }
 
-/// A worker's private counts as the merged histogram, without a copy: the dump slot is dropped.
-/// Shared with the 3-D kernel.
-pub(super) fn counts_histogram(raster: &Raster, mut local: Vec<u32>) -> Histogram {
-    local.pop();
-    Histogram::from_counts(raster.width, raster.height, local)
+/// A worker's private counts as the merged histogram (without the dump slot). Shared with the
+/// 3-D kernel.
+pub(super) fn counts_histogram(raster: &Raster, local: Cells<u32>) -> Histogram {
+    let body = local.len() - 1;
+    let counts = match local.into_vec() {
+        Ok(mut v) => {
+            v.truncate(body);
+            v
+        }
+        Err(cells) => cells[..body].to_vec(),
+    };
+    Histogram::from_counts(raster.width, raster.height, counts)
 }
 
 /// Runs `kernel` on every chunk of the frame on `threads` workers: each chunk has its own
@@ -633,7 +643,7 @@ mod tests {
         assert_eq!(one.counts, run_chaos(&grey, &NoProgress).unwrap().counts);
         // Green is 0.5 for every map, so every hit adds level 128 (0.5 * 255 rounded).
         let sums = one.colour.as_ref().unwrap();
-        for (c, s) in one.counts.iter().zip(sums) {
+        for (c, s) in one.counts.iter().zip(sums.iter()) {
             assert_eq!(s[1], u64::from(*c) * 128);
             assert!(s[0] <= u64::from(*c) * 255 && s[2] <= u64::from(*c) * 255);
         }

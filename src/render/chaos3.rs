@@ -13,10 +13,12 @@
 
 use glam::DAffine3;
 
+use super::cells::Cells;
 use super::chaos::{
     Alias, BATCH_STEPS, Kernel, Raster, Select, Uniform, counts_histogram, flush_counts, run_with,
 };
-use super::chaos_colour::{PackedColour, level};
+use super::chaos_colour::{PackedColour, colour_histogram, flush_colour, level};
+use super::colour_sums::ColourSums;
 use super::{Histogram, LANES, Progress};
 use crate::geom::ColourMap;
 use crate::geom::camera::Projection;
@@ -210,14 +212,14 @@ impl<S: Select> Walk<'_, S> {
     }
 
     /// Draws `n` points of one chunk, handing each batch of pixel indices (the dump slot for
-    /// points outside) and packed 8-bit colours to `hits`.
+    /// points outside) and packed colour increments (see [`ColourSums`]) to `hits`.
     #[inline(always)]
     fn run<const PERSPECTIVE: bool, const FOG: bool, const COLOUR: bool>(
         &self,
         rng: &mut WyRand,
         n: u64,
         dump: u32,
-        mut hits: impl FnMut(&[u32], &[u32]),
+        mut hits: impl FnMut(&[u32], &[u64]),
     ) {
         let job = self.job;
         let w = job.width;
@@ -249,7 +251,7 @@ impl<S: Select> Walk<'_, S> {
             }
         }
         let mut index = [0u32; LANES * BATCH_STEPS];
-        let mut colour = [0u32; LANES * BATCH_STEPS];
+        let mut colour = [0u64; LANES * BATCH_STEPS];
         let mut remaining = n;
         while remaining > 0 {
             let steps = (remaining as usize).div_ceil(LANES).min(BATCH_STEPS);
@@ -279,7 +281,7 @@ impl<S: Select> Walk<'_, S> {
                     if COLOUR {
                         let q = c[l];
                         colour[s * LANES + l] =
-                            (level(q[0]) | level(q[1]) << 8 | level(q[2]) << 16) as u32;
+                            1 | level(q[0]) << 16 | level(q[1]) << 32 | level(q[2]) << 48;
                     }
                 }
             }
@@ -296,16 +298,17 @@ impl<S: Select> Walk<'_, S> {
 }
 
 impl<S: Select, const P: bool, const F: bool> Kernel for Kernel3<'_, S, P, F, false> {
-    type Local = Vec<u32>;
+    type Local = Cells<u32>;
     // A private u32 histogram cannot overflow before it has seen u32::MAX points.
     const FLUSH_POINTS: u64 = u32::MAX as u64;
 
-    fn local(&self) -> Vec<u32> {
-        vec![0; self.0.job.width as usize * self.0.job.height as usize + 1]
+    fn local(&self) -> Cells<u32> {
+        Cells::zeroed(self.0.job.width as usize * self.0.job.height as usize + 1)
     }
 
     #[inline(never)]
-    fn run_chunk(&self, rng: &mut WyRand, n: u64, hist: &mut Vec<u32>) {
+    fn run_chunk(&self, rng: &mut WyRand, n: u64, hist: &mut Cells<u32>) {
+        let hist: &mut [u32] = hist;
         let dump = (hist.len() - 1) as u32;
         self.0.run::<P, F, false>(rng, n, dump, |index, _| {
             for &i in index {
@@ -315,53 +318,37 @@ impl<S: Select, const P: bool, const F: bool> Kernel for Kernel3<'_, S, P, F, fa
         });
     }
 
-    fn flush(&self, merged: &mut Histogram, local: Vec<u32>) {
+    fn flush(&self, merged: &mut Histogram, local: Cells<u32>) {
         flush_counts(merged, &local);
     }
 
-    fn first(&self, raster: &Raster, local: Vec<u32>) -> Histogram {
+    fn first(&self, raster: &Raster, local: Cells<u32>) -> Histogram {
         counts_histogram(raster, local)
     }
 }
 
 impl<S: Select, const P: bool, const F: bool> Kernel for Kernel3<'_, S, P, F, true> {
-    type Local = Vec<[u32; 4]>;
-    // The 8-bit colour sums of a u32 cell could overflow after 2^32 / 255 hits.
-    const FLUSH_POINTS: u64 = 1 << 24;
+    type Local = ColourSums;
+    // Colour sums spill before they could overflow (see `colour_sums.rs`): no flush until the end.
+    const FLUSH_POINTS: u64 = u64::MAX;
 
-    fn local(&self) -> Vec<[u32; 4]> {
-        vec![[0; 4]; self.0.job.width as usize * self.0.job.height as usize + 1]
+    fn local(&self) -> ColourSums {
+        ColourSums::zeroed(self.0.job.width as usize * self.0.job.height as usize)
     }
 
     #[inline(never)]
-    fn run_chunk(&self, rng: &mut WyRand, n: u64, hist: &mut Vec<[u32; 4]>) {
-        let dump = (hist.len() - 1) as u32;
-        self.0.run::<P, F, true>(rng, n, dump, |index, colour| {
-            for (&i, &q) in index.iter().zip(colour) {
-                let cell = &mut hist[i as usize];
-                cell[0] = cell[0].wrapping_add(1);
-                cell[1] = cell[1].wrapping_add(q & 0xff);
-                cell[2] = cell[2].wrapping_add((q >> 8) & 0xff);
-                cell[3] = cell[3].wrapping_add(q >> 16);
-            }
-        });
+    fn run_chunk(&self, rng: &mut WyRand, n: u64, sums: &mut ColourSums) {
+        let dump = sums.len() as u32;
+        self.0
+            .run::<P, F, true>(rng, n, dump, |index, colour| sums.hits(index, colour));
     }
 
-    fn flush(&self, merged: &mut Histogram, local: Vec<[u32; 4]>) {
+    fn flush(&self, merged: &mut Histogram, local: ColourSums) {
         flush_colour(merged, &local);
     }
-}
 
-/// Adds a worker's private colour cells (count, r, g, b) into the merged histogram (the last
-/// cell is the dump slot).
-fn flush_colour(merged: &mut Histogram, local: &[[u32; 4]]) {
-    let body = local.len() - 1;
-    let sums = merged.colour.as_mut().expect("a colour histogram");
-    for ((count, sum), cell) in merged.counts.iter_mut().zip(sums).zip(&local[..body]) {
-        *count = count.saturating_add(cell[0]);
-        for ch in 0..3 {
-            sum[ch] += u64::from(cell[ch + 1]);
-        }
+    fn first(&self, raster: &Raster, local: ColourSums) -> Histogram {
+        colour_histogram(raster, local)
     }
 }
 
@@ -511,6 +498,7 @@ mod tests {
         let counts = run_chaos3(&j, &NoProgress).unwrap();
         assert_eq!(counts.counts, one.counts);
         let sums = one.colour.as_ref().unwrap();
+        let sums: Vec<[u64; 3]> = sums.iter().collect();
         let (r, b): (u64, u64) = sums.iter().fold((0, 0), |(r, b), s| (r + s[0], b + s[2]));
         assert_eq!(sums.iter().map(|s| s[1]).sum::<u64>(), 0);
         assert_eq!(r + b, 255 * one.total());

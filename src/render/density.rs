@@ -121,7 +121,7 @@ pub fn density_filter(hist: &Histogram, ss: u32, filter: &DensityFilter) -> Dens
         let colour = hist
             .colour
             .as_ref()
-            .map(|s| s[i].map(|v| (v as f64 / 255.0) as f32));
+            .map(|s| s.get(i).map(|v| (v as f64 / 255.0) as f32));
         for &(dx, dy, wt) in taps.iter() {
             let (tx, ty) = (x + dx, y + dy);
             if tx < 0 || ty < 0 || tx >= w as i32 || ty >= h as i32 {

@@ -1,8 +1,10 @@
 //! Rendering: the chaos game into density histograms, tone mapping, figure layout.
 
+mod cells;
 mod chaos;
 mod chaos3;
 mod chaos_colour;
+mod colour_sums;
 mod composite;
 mod density;
 mod frame;
@@ -16,6 +18,7 @@ pub use chaos::{
     run_chaos, thread_pool,
 };
 pub use chaos3::{ChaosJob3, Fog, PackedMap3, run_chaos3};
+pub use colour_sums::ColourSums;
 pub use composite::{Look, composite, mono_palette};
 pub use density::{Density, density_filter};
 pub use frame::{
