@@ -68,8 +68,7 @@ impl ColourSums {
 
     /// Cell `i`'s count and r, g, b sums.
     pub(super) fn total(&self, i: usize) -> [u64; 4] {
-        let cell = self.packed[i];
-        let mut t = [0, 16, 32, 48].map(|s| (cell >> s) & 0xffff);
+        let mut t = unpack(self.packed[i]);
         if self.dirty[i / WIDE_BLOCK] {
             for (t, &w) in t.iter_mut().zip(&self.wide[i]) {
                 *t += u64::from(w);
@@ -129,13 +128,42 @@ impl ColourSums {
     }
 
     /// Adds every cell of `other` (a histogram of the same raster) into this one, and each
-    /// cell's count into `counts` (saturating).
+    /// cell's count into `counts` (saturating). Packed cells whose counts sum to at most
+    /// [`SPILL_AT`] stay packed (no field can carry), so merging a second thread's histogram of
+    /// a large, sparse raster does not fault in this one's wide cells.
     pub(super) fn merge(&mut self, other: &ColourSums, counts: &mut [u32]) {
-        for (i, count) in counts.iter_mut().enumerate().take(self.len()) {
-            let t = other.total(i);
-            if t[0] > 0 {
-                *count = count.saturating_add(u32::try_from(t[0]).unwrap_or(u32::MAX));
-                self.add(i, t);
+        let n = self.len().min(counts.len());
+        let theirs: &[u64] = &other.packed;
+        for i in 0..n {
+            let b = theirs[i];
+            if b == 0 {
+                continue;
+            }
+            let a = self.packed[i];
+            if (a & 0xffff) + (b & 0xffff) <= SPILL_AT {
+                self.packed[i] = a + b;
+            } else {
+                self.add(i, unpack(b));
+            }
+            counts[i] = counts[i].saturating_add((b & 0xffff) as u32);
+        }
+        for (block, _) in other.dirty.iter().enumerate().filter(|(_, d)| **d) {
+            let start = block * WIDE_BLOCK;
+            let end = (start + WIDE_BLOCK).min(n);
+            for (i, w) in (start..end).zip(&other.wide[start..end]) {
+                let t = w.map(u64::from);
+                if t[0] > 0 {
+                    counts[i] = counts[i].saturating_add(t[0] as u32);
+                    self.add(i, t);
+                }
+            }
+        }
+        for (&i, t) in other.overflow.range(..n as u32) {
+            let i = i as usize;
+            counts[i] = counts[i].saturating_add(u32::try_from(t[0]).unwrap_or(u32::MAX));
+            let o = self.overflow.entry(i as u32).or_default();
+            for (o, &v) in o.iter_mut().zip(t) {
+                *o += v;
             }
         }
     }
@@ -146,6 +174,11 @@ impl ColourSums {
             .map(|i| u32::try_from(self.total(i)[0]).unwrap_or(u32::MAX))
             .collect()
     }
+}
+
+/// A packed cell's four fields: count, r, g, b.
+fn unpack(cell: u64) -> [u64; 4] {
+    [0, 16, 32, 48].map(|s| (cell >> s) & 0xffff)
 }
 
 /// Spills the full packed `cell` of pixel `i` into its wide cell, moving a wide cell that reached
@@ -236,6 +269,17 @@ mod tests {
         assert_eq!(counts, [520, 1]);
         assert_eq!(a.get(0), [5200, 10400, 15600]);
         assert_eq!(a.get(1), [1, 1, 1]);
+        // Merging a histogram whose cells spilled and overflowed adds every part of them.
+        let mut c = ColourSums::zeroed(2);
+        c.hits(&[1; 300], &[hit(1, 2, 3); 300]);
+        c.add(1, [u64::from(WIDE_LIMIT), 0, 0, 5]);
+        let mut d = ColourSums::zeroed(2);
+        d.hits(&[1; 100], &[hit(1, 1, 1); 100]);
+        let mut dc = d.counts();
+        d.merge(&c, &mut dc);
+        let n = 400 + u64::from(WIDE_LIMIT);
+        assert_eq!(dc, [0, n as u32]);
+        assert_eq!(d.total(1), [n, 400, 700, 1005]);
         // A merge whose count would pass the wide limit goes to the overflow map.
         a.add(1, [u64::from(WIDE_LIMIT), 7, 8, 9]);
         assert_eq!(a.get(1), [8, 9, 10]);
