@@ -170,9 +170,36 @@ impl ColourSums {
 
     /// Every cell's count (saturating at `u32::MAX`), in raster order.
     pub(super) fn counts(&self) -> Vec<u32> {
-        (0..self.len())
-            .map(|i| u32::try_from(self.total(i)[0]).unwrap_or(u32::MAX))
-            .collect()
+        let mut counts = Vec::with_capacity(self.len());
+        self.for_each_total(|t| counts.push(u32::try_from(t[0]).unwrap_or(u32::MAX)));
+        counts
+    }
+
+    /// Calls `f` with every cell's count and sums, in raster order: block by block, reading a
+    /// block's wide cells only if it spilled and walking the overflow map alongside, which is
+    /// several times quicker than [`ColourSums::total`] cell by cell.
+    pub(super) fn for_each_total(&self, mut f: impl FnMut([u64; 4])) {
+        let n = self.len();
+        let packed: &[u64] = &self.packed;
+        let mut overflow = self.overflow.range(..n as u32).peekable();
+        for (b, cells) in packed[..n].chunks(WIDE_BLOCK).enumerate() {
+            let start = b * WIDE_BLOCK;
+            let wide = self.dirty[b].then(|| &self.wide[start..start + cells.len()]);
+            for (k, &cell) in cells.iter().enumerate() {
+                let mut t = unpack(cell);
+                if let Some(wide) = wide {
+                    for (t, &w) in t.iter_mut().zip(&wide[k]) {
+                        *t += u64::from(w);
+                    }
+                }
+                if let Some((_, o)) = overflow.next_if(|(i, _)| **i as usize == start + k) {
+                    for (t, &o) in t.iter_mut().zip(o) {
+                        *t += o;
+                    }
+                }
+                f(t);
+            }
+        }
     }
 }
 
@@ -251,6 +278,9 @@ mod tests {
         assert_eq!(sums.get(0), [0, 0, 510]);
         assert_eq!(sums.get(2), [0; 3]);
         assert_eq!(sums.counts(), [2, n as u32, 0]);
+        let mut all = Vec::new();
+        sums.for_each_total(|t| all.push(t));
+        assert_eq!(all, (0..3).map(|i| sums.total(i)).collect::<Vec<_>>());
     }
 
     #[test]

@@ -38,9 +38,11 @@ impl Density {
             height: h.height,
             counts: h.counts.iter().map(|&c| c as f32).collect(),
             colour: h.colour.as_ref().map(|sums| {
-                sums.iter()
-                    .map(|s| s.map(|v| (v as f64 / 255.0) as f32))
-                    .collect()
+                let mut colour = Vec::with_capacity(sums.len());
+                sums.for_each_total(|[_, r, g, b]| {
+                    colour.push([r, g, b].map(|v| (v as f64 / 255.0) as f32));
+                });
+                colour
             }),
         }
     }
