@@ -4,8 +4,8 @@
 //! A 4096² histogram is 64 to 128 MB of cells hit in random order. With 4 KiB pages almost every
 //! hit also misses the TLB, and the page walk costs about as much as the cache miss; Linux backs
 //! a mapping advised `MADV_HUGEPAGE` with 2 MiB pages (even when transparent huge pages are only
-//! `madvise`), which takes the walks away: the grey kernel at 4096² went from about 80 to about
-//! 95 M points/s on the 2-core development machine. Where mapping or advice fails the buffer is
+//! `madvise`), which takes the walks away: the grey kernel at 4096² went from 68–82 to 85–98
+//! M points/s on the 2-core development machine. Where mapping or advice fails the buffer is
 //! an ordinary vector: the pixels are the same either way. (Keeping released mappings for the
 //! next frame was tried too: it measured no faster, so buffers are simply unmapped.)
 
