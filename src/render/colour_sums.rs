@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 use super::cells::Cells;
 
 /// Hits after which a packed cell must be spilled: one more could carry a colour field.
-pub(super) const SPILL_AT: u64 = 257;
+const SPILL_AT: u64 = 257;
 
 /// Hits at which a wide cell moves to the overflow map: one more spill (at most 257 hits of
 /// colour at most 255) keeps its sums below 2^32, as (2^24 + 257) x 255 < 2^32.
