@@ -121,16 +121,48 @@ fn check_bad(name: &str, text: &str) -> (i32, String) {
     (r.status.code().unwrap_or(-1), stderr(&r))
 }
 
+/// `file:line:col` of byte `at` of `text` (1-based, columns in characters).
+fn place(file: &str, text: &str, at: usize) -> String {
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().unwrap_or("").chars().count() + 1;
+    format!("{file}:{line}:{col}")
+}
+
 #[test]
-fn keyframe_times_going_backwards_name_the_curve() {
+fn keyframe_times_going_backwards_point_at_the_keyframe() {
     let curves = r#"(name: "c", keyframes: [(time: 1, p0: (0, 0), p1: (1, 2), p2: (2, 0)), (time: 0.5, p1: (1, 3))]),"#;
-    let (code, err) = check_bad("back.ron", &ron_scene("", curves));
-    assert_eq!(code, 2);
-    assert!(
-        err.contains("curve 'c'") && err.contains("must increase"),
-        "{err}"
-    );
-    assert!(err.contains("back.ron:6:"), "{err}");
+    let ron = ron_scene("", curves);
+    let toml = "[[curves]]\nname = \"c\"\n\n[[curves.keyframes]]\ntime = 1\np0 = [0, 0]\n\
+                p1 = [1, 2]\np2 = [2, 0]\n\n[[curves.keyframes]]\ntime = 1\np1 = [1, 3]\n"
+        .to_string();
+    let camera_ron = r#"(
+    camera: (azimuth: 20, keyframes: [(time: 0, azimuth: 10), (time: 3), (time: 2, azimuth: 20)]),
+    curves: [(name: "a", keyframes: [(time: 0, p0: (0, 0, 0), p1: (1, 2, 1), p2: (2, 0, 0))])],
+)"#
+    .to_string();
+    let camera_toml = "[camera]\nazimuth = 20\n\n[[camera.keyframes]]\ntime = 1\n\n\
+                       [[camera.keyframes]]\ntime = 1\n\n[[curves]]\nname = \"a\"\n\n\
+                       [[curves.keyframes]]\ntime = 0\np0 = [0, 0, 0]\np1 = [1, 2, 1]\np2 = [2, 0, 0]\n"
+        .to_string();
+    // (file, text, what the message names, which `time` key is the offending keyframe's)
+    let cases = [
+        ("back.ron", ron, "curve 'c'", "time:", 1),
+        ("back.toml", toml, "curve 'c'", "time =", 1),
+        ("camera.ron", camera_ron, "camera keyframe 2", "time:", 2),
+        ("camera.toml", camera_toml, "camera keyframe 1", "time =", 1),
+    ];
+    for (file, text, names, key, nth) in cases {
+        let (code, err) = check_bad(file, &text);
+        assert_eq!(code, 2, "{file}: {err}");
+        assert!(
+            err.contains(names) && err.contains("must increase"),
+            "{file}: {err}"
+        );
+        let at = text.match_indices(key).nth(nth).unwrap().0;
+        let want = place(file, &text, at);
+        assert!(err.contains(&want), "{file}: expected {want}: {err}");
+    }
 }
 
 #[test]

@@ -142,13 +142,19 @@ fn camera(cx: &Ctx<'_>, raw: &RawScene, space: bool) -> Result<Option<CameraSpec
         c.width,
         c.fog,
     );
-    let camera_at = cx.key("camera", 0).map_or(0, |r| r.start);
+    // Where the camera is written: `camera: (...)` in RON, a `[camera]` table in TOML.
+    let camera_at = cx
+        .key("camera", 0)
+        .map(|r| r.start)
+        .or_else(|| cx.table("camera"))
+        .unwrap_or(0);
     let mut keyframes = Vec::with_capacity(c.keyframes.len());
     let mut last = f64::NEG_INFINITY;
     for (k, key) in c.keyframes.iter().enumerate() {
         if key.time.0 <= last {
             return Err(cx.err(
-                cx.key("keyframes", camera_at),
+                cx.nth_key("time", camera_at, k)
+                    .or_else(|| cx.key("keyframes", camera_at)),
                 format!(
                     "camera keyframe {k} at t = {} s does not come after the previous one at \
                      t = {last} s; keyframe times must increase",

@@ -228,6 +228,13 @@ fn resolve(
             ease: Ease::Linear,
         });
     }
+    // Where keyframe k's time is written: its curve's k-th `time` after the curve's name (no
+    // other field of a curve is called `time`), else the name.
+    let key_time = |k: usize| {
+        let name = span();
+        let from = name.as_ref().map_or(0, |r| r.start);
+        cx.nth_key("time", from, k).or(name)
+    };
     for (k, key) in c.keyframes.iter().enumerate() {
         let p = partial(cx, span, &c.name, k, key)?;
         match keys.last_mut() {
@@ -241,7 +248,7 @@ fn resolve(
             }
             Some(last) if p.time > last.time && p.time - last.time < MIN_KEY_GAP => {
                 return Err(cx.err(
-                    span(),
+                    key_time(k),
                     format!(
                         "curve '{}': keyframe {k} at t = {:e} s is only {:e} s after the previous one; keyframes must be at least {MIN_KEY_GAP:e} s apart",
                         c.name,
@@ -252,7 +259,7 @@ fn resolve(
             }
             Some(last) if p.time <= last.time => {
                 return Err(cx.err(
-                    span(),
+                    key_time(k),
                     format!(
                         "curve '{}': keyframe {k} at t = {} s does not come after the previous one at t = {} s; keyframe times must increase",
                         c.name, p.time, last.time

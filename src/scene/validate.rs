@@ -83,6 +83,21 @@ impl Ctx<'_> {
         best
     }
 
+    /// Where a TOML table header `[name]` starts.
+    pub(super) fn table(&self, name: &str) -> Option<usize> {
+        self.text.find(&format!("[{name}]"))
+    }
+
+    /// The `n`-th (0-based) occurrence of a bare key after `from`: keyframe `n`'s `time`, say,
+    /// counted from where its curve or camera is written.
+    pub(super) fn nth_key(&self, key: &str, from: usize, n: usize) -> Option<Range<usize>> {
+        let mut found = self.key(key, from)?;
+        for _ in 0..n {
+            found = self.key(key, found.end)?;
+        }
+        Some(found)
+    }
+
     /// The first occurrence of a bare key (`key:` in RON, `key =` in TOML) after `from`.
     pub(super) fn key(&self, key: &str, from: usize) -> Option<Range<usize>> {
         let text = &self.text[from.min(self.text.len())..];
