@@ -3,12 +3,12 @@
 use std::time::{Duration, Instant};
 
 use super::composite::{Look, composite, mono_palette};
-use super::density::{Density, density_filter};
+use super::density::density_filter;
 use super::frame3::space_panel_curves;
 use super::layout::{Canvas, PanelCurve, draw_panel, plane_panel_curves};
 use super::{
     ChaosJob, Histogram, Progress, ViewWindow, cloud_panel, histogram_bytes, run_chaos, tone_map,
-    tone_map_density, white_point,
+    tone_map_density, tone_map_histogram, white_point,
 };
 use crate::geom::camera::Camera;
 use crate::geom::space::SpaceCurveSpec;
@@ -275,11 +275,13 @@ pub fn compose(hist: &Histogram, curves: &Sketch, s: &FrameSettings) -> (Image, 
         let image = Image::from_levels(levels(&values), s.width, s.height, palette);
         return (image, lit);
     }
-    let density = match &s.density_filter {
-        Some(f) => density_filter(hist, s.supersample, f),
-        None => Density::from_histogram(hist),
+    let layer = match &s.density_filter {
+        Some(f) => {
+            let density = density_filter(hist, s.supersample, f);
+            tone_map_density(&density, s.supersample, &s.tone, white_point(hist))
+        }
+        None => tone_map_histogram(hist, s.supersample, &s.tone),
     };
-    let layer = tone_map_density(&density, s.supersample, &s.tone, white_point(hist));
     let lit = layer.alpha.iter().filter(|&&v| v > 0.0).count();
     let (alpha, colours) = lay_out(&layer.alpha, layer.colour.as_deref(), curves, s);
     let image = composite(&alpha, colours.as_deref(), s.width, s.height, &look);

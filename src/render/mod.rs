@@ -27,7 +27,7 @@ pub use frame::{
 };
 pub use frame3::{CameraRig, FOG_OFF, chaos_pass3, space_panel_curves};
 pub use layout::{Canvas, PanelCurve, cloud_panel, curves_panel, draw_panel, plane_panel_curves};
-pub use tonemap::{Layer, tone_map, tone_map_density, white_point};
+pub use tonemap::{Layer, tone_map, tone_map_density, tone_map_histogram, white_point};
 pub use view::ViewWindow;
 
 pub mod chart;

@@ -98,6 +98,41 @@ pub struct Layer {
 /// `white` (of the unfiltered histogram, so a filter reshapes the cloud without re-exposing it).
 /// Whole counts get exactly the brightness [`tone_map`] gives them.
 pub fn tone_map_density(d: &Density, ss: u32, tone: &ToneMap, white: u32) -> Layer {
+    let colour = d.colour.as_deref().map(|c| move |i: usize| c[i]);
+    tone_map_cells(d.width, d.height, |i| d.counts[i], colour, ss, tone, white)
+}
+
+/// [`tone_map_density`] of [`Density::from_histogram`]`(hist)`, read straight from the histogram:
+/// the same numbers without a 16-byte-per-cell copy of the raster (256 MB at 4096²).
+pub fn tone_map_histogram(hist: &Histogram, ss: u32, tone: &ToneMap) -> Layer {
+    let colour = hist
+        .colour
+        .as_ref()
+        .map(|sums| move |i: usize| sums.get(i).map(|v| (v as f64 / 255.0) as f32));
+    let counts = &hist.counts;
+    let white = white_point(hist);
+    tone_map_cells(
+        hist.width,
+        hist.height,
+        |i| counts[i] as f32,
+        colour,
+        ss,
+        tone,
+        white,
+    )
+}
+
+/// Tone-maps a `width` x `height` raster of real hit counts (and summed colours) rendered at
+/// `ss` x `ss` supersampling.
+fn tone_map_cells(
+    width: u32,
+    height: u32,
+    count: impl Fn(usize) -> f32,
+    sums: Option<impl Fn(usize) -> [f32; 3]>,
+    ss: u32,
+    tone: &ToneMap,
+    white: u32,
+) -> Layer {
     let lut_len = (white as usize + 2).min(MAX_LUT);
     let lut: Vec<f32> = (0..lut_len as u32)
         .map(|c| brightness(tone, white, c))
@@ -111,11 +146,11 @@ pub fn tone_map_density(d: &Density, ss: u32, tone: &ToneMap, white: u32) -> Lay
         }
     };
     let ss = ss.max(1) as usize;
-    let (w, h) = (d.width as usize / ss, d.height as usize / ss);
-    let stride = d.width as usize;
+    let (w, h) = (width as usize / ss, height as usize / ss);
+    let stride = width as usize;
     let norm = 1.0 / (ss * ss) as f32;
     let mut alpha = vec![0f32; w * h];
-    let mut colour = d.colour.as_ref().map(|_| vec![[0f32; 3]; w * h]);
+    let mut colour = sums.as_ref().map(|_| vec![[0f32; 3]; w * h]);
     for y in 0..h {
         for x in 0..w {
             let (mut b_sum, mut c_sum) = (0f32, [0f32; 3]);
@@ -124,13 +159,15 @@ pub fn tone_map_density(d: &Density, ss: u32, tone: &ToneMap, white: u32) -> Lay
                 let mut row = 0f32;
                 for sx in 0..ss {
                     let i = (y * ss + sy) * stride + x * ss + sx;
-                    let b = tone_of(d.counts[i]);
+                    let c = count(i);
+                    let b = tone_of(c);
                     row += b;
-                    if let Some(sums) = &d.colour {
+                    if let Some(sums) = &sums {
                         if b > 0.0 {
-                            let k = b / d.counts[i];
+                            let k = b / c;
+                            let s = sums(i);
                             for ch in 0..3 {
-                                c_sum[ch] += k * sums[i][ch];
+                                c_sum[ch] += k * s[ch];
                             }
                         }
                     }
@@ -200,6 +237,32 @@ mod tests {
             let layer = tone_map_density(&Density::from_histogram(&h), 2, &tone, white_point(&h));
             assert_eq!(ints, layer.alpha);
             assert!(layer.colour.is_none());
+        }
+    }
+
+    #[test]
+    fn a_colour_histogram_tones_as_its_density_does() {
+        let (w, h) = (8u32, 6u32);
+        let counts: Vec<u32> = (0..w * h).map(|i| (i * 7) % 11 + (i % 5) * 300).collect();
+        let mut sums = super::super::ColourSums::zeroed((w * h) as usize);
+        for (i, &c) in counts.iter().enumerate() {
+            let c = u64::from(c);
+            sums.add(i, [c, c * (i as u64 % 256), c * 17 % (255 * c + 1), c * 255]);
+        }
+        let hist = Histogram {
+            width: w,
+            height: h,
+            counts,
+            colour: Some(sums),
+        };
+        for ss in [1, 2] {
+            for tone in [ToneMap::Points, ToneMap::default()] {
+                let direct = tone_map_histogram(&hist, ss, &tone);
+                let density = Density::from_histogram(&hist);
+                let via = tone_map_density(&density, ss, &tone, white_point(&hist));
+                assert_eq!(direct, via);
+                assert!(direct.colour.is_some_and(|c| c.iter().any(|v| v[0] > 0.0)));
+            }
         }
     }
 
