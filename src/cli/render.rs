@@ -128,7 +128,44 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         return run_scene_jobs(&scene, args.out_dir());
     }
     let settings = frame_settings(&scene, &args.common.overrides())?;
-    let selection = if let Some(n) = args.frame {
+    let selection = frame_selection(&args, &scene)?;
+    let indices = selection.indices(scene.frame_count())?;
+    let count = indices.len() as u64;
+    if let Some(video) = &args.video {
+        nimbus::output::VideoFormat::from_path(video)?;
+        nimbus::output::check_ffmpeg()?;
+    }
+    let out = output_options(&args)?;
+    let bar = Bar::new(count * settings.points, count, interrupted);
+    let report = render_animation(&scene, &settings, selection, &out, &bar)
+        .with_context(|| format!("rendering {}", args.scene.display()));
+    bar.finish();
+    let report = report?;
+    say_written(&args, &report);
+    if let Some(video) = &args.video {
+        encode_video(&args, &scene, indices, video)?;
+    }
+    detail!(
+        "{:.2} s wall{}: chaos game {:.2} s, tone map {:.2} s, encoding {:.2} s (overlapped)",
+        report.wall.as_secs_f64(),
+        if report.frames_in_parallel {
+            ", frames in parallel"
+        } else {
+            ""
+        },
+        report.chaos.as_secs_f64(),
+        report.tone.as_secs_f64(),
+        report.encode.as_secs_f64()
+    );
+    run_scene_jobs(&scene, args.out_dir())
+}
+
+/// The frames `--frame`, `--time` or `--frames` ask for (all by default).
+fn frame_selection(
+    args: &RenderArgs,
+    scene: &nimbus::scene::Scene,
+) -> anyhow::Result<FrameSelection> {
+    Ok(if let Some(n) = args.frame {
         FrameSelection::single(n)
     } else if let Some(t) = args.time {
         check_time(t)?;
@@ -149,13 +186,11 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         FrameSelection::parse(f)?
     } else {
         FrameSelection::All
-    };
-    let indices = selection.indices(scene.frame_count())?;
-    let count = indices.len() as u64;
-    if let Some(video) = &args.video {
-        nimbus::output::VideoFormat::from_path(video)?;
-        nimbus::output::check_ffmpeg()?;
-    }
+    })
+}
+
+/// What to write and how, from the flags.
+fn output_options(args: &RenderArgs) -> anyhow::Result<OutputOptions> {
     let mut out = OutputOptions::new(
         args.out_dir().to_path_buf(),
         !args.no_png,
@@ -172,11 +207,11 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     if let Some(d) = args.common.max_disk {
         out.max_disk = d;
     }
-    let bar = Bar::new(count * settings.points, count, interrupted);
-    let report = render_animation(&scene, &settings, selection, &out, &bar)
-        .with_context(|| format!("rendering {}", args.scene.display()));
-    bar.finish();
-    let report = report?;
+    Ok(out)
+}
+
+/// One status line per kind of output written (frames, GIF, skipped frames).
+fn say_written(args: &RenderArgs, report: &nimbus::pipeline::RenderReport) {
     match report.frames.as_slice() {
         [one] => status!("wrote {}", one.display()),
         [first, .., last] => status!(
@@ -197,35 +232,30 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
             report.skipped
         );
     }
-    if let Some(video) = &args.video {
-        let stem = scene.stem();
-        let frames: Vec<PathBuf> = indices
-            .map(|i| {
-                args.out_dir()
-                    .join(nimbus::output::frame_file_name(&stem, i))
-            })
-            .collect();
-        nimbus::output::encode_video(&frames, scene.fps(), video)?;
-        status!(
-            "wrote {} ({} frames at {} fps)",
-            video.display(),
-            frames.len(),
-            scene.fps()
-        );
-    }
-    detail!(
-        "{:.2} s wall{}: chaos game {:.2} s, tone map {:.2} s, encoding {:.2} s (overlapped)",
-        report.wall.as_secs_f64(),
-        if report.frames_in_parallel {
-            ", frames in parallel"
-        } else {
-            ""
-        },
-        report.chaos.as_secs_f64(),
-        report.tone.as_secs_f64(),
-        report.encode.as_secs_f64()
+}
+
+/// Encodes the rendered frames `indices` into `video` through ffmpeg.
+fn encode_video(
+    args: &RenderArgs,
+    scene: &nimbus::scene::Scene,
+    indices: impl Iterator<Item = usize>,
+    video: &std::path::Path,
+) -> anyhow::Result<()> {
+    let stem = scene.stem();
+    let frames: Vec<PathBuf> = indices
+        .map(|i| {
+            args.out_dir()
+                .join(nimbus::output::frame_file_name(&stem, i))
+        })
+        .collect();
+    nimbus::output::encode_video(&frames, scene.fps(), video)?;
+    status!(
+        "wrote {} ({} frames at {} fps)",
+        video.display(),
+        frames.len(),
+        scene.fps()
     );
-    run_scene_jobs(&scene, args.out_dir())
+    Ok(())
 }
 
 /// Runs the scene's segmentation jobs and prints one result line each.

@@ -247,7 +247,10 @@ mod tests {
         let mut sums = super::super::ColourSums::zeroed((w * h) as usize);
         for (i, &c) in counts.iter().enumerate() {
             let c = u64::from(c);
-            sums.add(i, [c, c * (i as u64 % 256), c * 17 % (255 * c + 1), c * 255]);
+            sums.add(
+                i,
+                [c, c * (i as u64 % 256), c * 17 % (255 * c + 1), c * 255],
+            );
         }
         let hist = Histogram {
             width: w,
