@@ -2,10 +2,13 @@
 //! 1024² and 4096² histograms, uniform and weighted selection, 1 and 2 threads, grey (counts)
 //! and colour (counts and colour sums, issue 13). Each colour case runs right after its grey
 //! case and prints the ratio of their CPU rates (targets: >= 0.6 at 1024², >= 0.5 at 4096², one
-//! thread).
+//! thread); with several runs, the median of the per-pair ratios and their range.
 //!
 //! Run: `cargo bench --bench chaos` (add `-- --quick` for fewer points, `-- --ratios` for the
-//! one-thread uniform cases only, `-- --side 4096` for one histogram size). CPU time is read from
+//! one-thread uniform cases only, five alternating runs each with medians, `-- --side 4096` for
+//! one histogram size, `-- --repeat N` for N runs per case, `-- --verbose` for every run's
+//! rates, `-- --same-size-frames` to time each run after an untimed one of the same size, as an
+//! animation's frames follow each other). CPU time is read from
 //! `/proc/self/stat` (user + system, all threads), so on a shared machine the CPU figure is the
 //! one that compares across runs.
 
@@ -82,13 +85,13 @@ fn main() {
         .iter()
         .position(|a| a == "--side")
         .and_then(|i| args.get(i + 1)?.parse().ok());
-    // `--repeat N`: N alternating grey/colour runs per case, medians printed (default 3 with
+    // `--repeat N`: N alternating grey/colour runs per case, medians printed (default 5 with
     // `--ratios`, else 1).
     let repeat: usize = args
         .iter()
         .position(|a| a == "--repeat")
         .and_then(|i| args.get(i + 1)?.parse().ok())
-        .unwrap_or(if ratios { 3 } else { 1 })
+        .unwrap_or(if ratios { 5 } else { 1 })
         .max(1);
     // `--verbose`: every run's rates.
     let verbose = args.iter().any(|a| a == "--verbose");
