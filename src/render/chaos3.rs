@@ -365,10 +365,14 @@ fn exp2_neg(d: f32) -> f32 {
     }
     let k = d as u32;
     let x = (d - k as f32) * std::f32::consts::LN_2;
-    // e^(-x) on [0, ln 2] by its Taylor polynomial to degree 6 (Horner).
-    let p = 1.0
-        - x * (1.0
-            - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0 - x / 720.0)))));
+    // e^(-x) on [0, ln 2] by its Taylor polynomial to degree 6, in Estrin's form: the terms
+    // pair up and the powers are shared, so the chain of dependent operations is four deep
+    // instead of Horner's twelve.
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let p = (1.0 - x)
+        + x2 * (0.5 - x * (1.0 / 6.0))
+        + x4 * ((1.0 / 24.0 - x * (1.0 / 120.0)) + x2 * (1.0 / 720.0));
     p * f32::from_bits((127 - k) << 23)
 }
 
