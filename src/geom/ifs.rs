@@ -174,8 +174,7 @@ impl Ifs {
 
     /// Whether every map has the same probability (the renderer then skips the alias table).
     pub fn is_uniform(&self) -> bool {
-        let p0 = self.probabilities[0];
-        self.probabilities.iter().all(|&p| (p - p0).abs() <= 1e-15)
+        is_uniform(&self.probabilities)
     }
 
     /// How each curve's maps were obtained, in curve order.
@@ -322,6 +321,14 @@ pub(crate) fn check_curve_style(
 }
 
 /// Whether every colour map carries the same colour.
+/// Whether every probability equals the first (within 1e-15): the chaos game then picks maps
+/// by one multiply instead of an alias table. True for an empty list.
+pub fn is_uniform(probabilities: &[f64]) -> bool {
+    probabilities
+        .first()
+        .is_none_or(|&p0| probabilities.iter().all(|&p| (p - p0).abs() <= 1e-15))
+}
+
 pub(crate) fn is_monochrome(colour_maps: &[ColourMap]) -> bool {
     let c0 = colour_maps[0].colour;
     colour_maps.iter().all(|m| m.colour == c0)

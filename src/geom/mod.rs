@@ -9,7 +9,9 @@ pub mod space;
 
 pub use bezier::{DeCasteljau, QuadBezier};
 pub use colour::{ColourMap, Linear, colour_settle_steps, joint_linear_part};
-pub use ifs::{CurveSpec, DIVERGENCE_THRESHOLD, Ifs, LeastSquaresFit, fixed_point, operator_norm};
+pub use ifs::{
+    CurveSpec, DIVERGENCE_THRESHOLD, Ifs, LeastSquaresFit, fixed_point, is_uniform, operator_norm,
+};
 pub use qbcifs::{CurveMaps, MapKind, qbcifs_maps};
 
 use thiserror::Error;

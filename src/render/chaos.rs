@@ -23,7 +23,7 @@ use glam::DAffine2;
 use super::cells::Cells;
 use super::chaos_colour::ColourKernel;
 use super::colour_sums::ColourSums;
-use crate::geom::{ColourMap, fixed_point};
+use crate::geom::{ColourMap, fixed_point, is_uniform};
 use crate::rng::WyRand;
 use crate::{Error, Result};
 
@@ -283,11 +283,7 @@ pub fn run_chaos(job: &ChaosJob<'_>, progress: &dyn Progress) -> Result<Histogra
     } else {
         starts
     };
-    let uniform = job
-        .probabilities
-        .iter()
-        .all(|&p| (p - job.probabilities[0]).abs() <= 1e-15);
-    if uniform {
+    if is_uniform(job.probabilities) {
         let sel = Uniform {
             n: packed.len() as u64,
         };

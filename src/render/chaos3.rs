@@ -20,9 +20,9 @@ use super::chaos::{
 use super::chaos_colour::{PackedColour, colour_histogram, flush_colour, level};
 use super::colour_sums::ColourSums;
 use super::{Histogram, LANES, Progress};
-use crate::geom::ColourMap;
 use crate::geom::camera::Projection;
 use crate::geom::space::fixed_point3;
+use crate::geom::{ColourMap, is_uniform};
 use crate::rng::WyRand;
 use crate::{Error, Result};
 
@@ -151,33 +151,36 @@ pub fn run_chaos3(job: &ChaosJob3<'_>, progress: &dyn Progress) -> Result<Histog
         threads: job.threads,
         colour: job.colours.is_some(),
     };
-    let uniform = job
-        .probabilities
-        .iter()
-        .all(|&p| (p - job.probabilities[0]).abs() <= 1e-15);
-    if uniform {
+    let (maps, colours, starts) = (&maps[..], &colours[..], &starts[..]);
+    if is_uniform(job.probabilities) {
         let sel = Uniform {
             n: maps.len() as u64,
         };
-        let walk = Walk {
-            job,
-            maps: &maps,
-            colours: &colours,
-            starts: &starts,
-            sel: &sel,
-        };
-        walk.dispatch(&raster, progress)
+        walk(job, maps, colours, starts, &sel, &raster, progress)
     } else {
         let sel = Alias::new(job.probabilities);
-        let walk = Walk {
-            job,
-            maps: &maps,
-            colours: &colours,
-            starts: &starts,
-            sel: &sel,
-        };
-        walk.dispatch(&raster, progress)
+        walk(job, maps, colours, starts, &sel, &raster, progress)
     }
+}
+
+/// Runs the walkers of `job` with the map selector `sel`.
+fn walk<S: Select>(
+    job: &ChaosJob3<'_>,
+    maps: &[PackedMap3],
+    colours: &[PackedColour],
+    starts: &[Start],
+    sel: &S,
+    raster: &Raster,
+    progress: &dyn Progress,
+) -> Result<Histogram> {
+    Walk {
+        job,
+        maps,
+        colours,
+        starts,
+        sel,
+    }
+    .dispatch(raster, progress)
 }
 
 /// The walkers of one job; `run` is specialised for the projection, the fog and the colour.
