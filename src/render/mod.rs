@@ -1,5 +1,6 @@
 //! Rendering: the chaos game into density histograms, tone mapping, figure layout.
 
+mod camera_rig;
 mod cells;
 mod chaos;
 mod chaos3;
@@ -25,7 +26,8 @@ pub use frame::{
     DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, Sketch, chaos_pass, check_memory, compose,
     histogram_memory, human_bytes, render_frame, warmup_for, warmup_steps,
 };
-pub use frame3::{CameraRig, FOG_OFF, chaos_pass3, space_panel_curves};
+pub use camera_rig::{CameraRig, FOG_OFF};
+pub use frame3::{chaos_pass3, space_panel_curves};
 pub use layout::{Canvas, PanelCurve, cloud_panel, curves_panel, draw_panel, plane_panel_curves};
 pub use tonemap::{Layer, tone_map, tone_map_density, tone_map_histogram, white_point};
 pub use view::ViewWindow;
