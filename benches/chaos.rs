@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use glam::{DAffine2, DMat2, DVec2};
 use nimbus::geom::ColourMap;
-use nimbus::render::{ChaosJob, NoProgress, ViewWindow, run_chaos};
+use nimbus::render::{ChaosJob, NoProgress, PixelView, ViewWindow, run_chaos};
 use nimbus::rng::WyRand;
 
 #[path = "common/cpu.rs"]
@@ -52,7 +52,7 @@ fn measure(job: &ChaosJob<'_>, points: u64) -> Run {
     let hist = run_chaos(job, &NoProgress).expect("benchmark render");
     let wall = t0.elapsed().as_secs_f64();
     let cpu = (cpu_time().unwrap_or_default().as_secs_f64() - c0).max(1e-9);
-    let side = f64::from(job.width) * f64::from(job.height);
+    let side = f64::from(job.target.width) * f64::from(job.target.height);
     Run {
         wall: points as f64 / wall / 1e6,
         cpu: points as f64 / cpu / 1e6,
@@ -153,9 +153,11 @@ fn main() {
                     let job = |colour: bool| ChaosJob {
                         maps: &maps,
                         probabilities: &probabilities,
-                        world_to_pixel: view.world_to_pixel(side, side),
-                        width: side,
-                        height: side,
+                        target: PixelView {
+                            world_to_pixel: view.world_to_pixel(side, side),
+                            width: side,
+                            height: side,
+                        },
                         points,
                         warmup: 32,
                         seed: 3,

@@ -9,9 +9,9 @@ use std::time::Instant;
 
 use glam::{DAffine2, DAffine3, DMat2, DMat3, DVec2, DVec3};
 use nimbus::geom::camera::Camera;
-use nimbus::geom::space::fixed_point3;
+use nimbus::geom::{Space, Space3};
 use nimbus::render::{
-    ChaosJob, ChaosJob3, Fog, Histogram, NoProgress, ViewWindow, run_chaos, run_chaos3,
+    CameraView, ChaosJob, Fog, Histogram, NoProgress, PixelView, ViewWindow, run_chaos,
 };
 use nimbus::rng::WyRand;
 
@@ -80,9 +80,11 @@ fn main() {
         let job2 = ChaosJob {
             maps: &m2,
             probabilities: &probabilities,
-            world_to_pixel: view.world_to_pixel(side, side),
-            width: side,
-            height: side,
+            target: PixelView {
+                world_to_pixel: view.world_to_pixel(side, side),
+                width: side,
+                height: side,
+            },
             points,
             warmup: 32,
             seed: 3,
@@ -97,7 +99,7 @@ fn main() {
         );
 
         let m3 = maps_3d(n, 11 + n as u64);
-        let mut x = fixed_point3(&m3[0]).unwrap_or(DVec3::ZERO);
+        let mut x = Space3::fixed_point(&m3[0]).unwrap_or(DVec3::ZERO);
         let mut sample = Vec::with_capacity(200_000);
         for i in 0..200_000 {
             x = m3[(r.next_u64() % n as u64) as usize].transform_point3(x);
@@ -141,16 +143,18 @@ fn main() {
             } else {
                 cam.width = 2.0 * extent;
             }
-            let job3 = ChaosJob3 {
+            let job3 = ChaosJob {
                 maps: &m3,
                 probabilities: &probabilities,
-                projection: cam.projection(side, side),
-                fog: fog.then_some(Fog {
-                    reference: cam.distance - radius,
-                    halving: radius,
-                }),
-                width: side,
-                height: side,
+                target: CameraView {
+                    projection: cam.projection(side, side),
+                    fog: fog.then_some(Fog {
+                        reference: cam.distance - radius,
+                        halving: radius,
+                    }),
+                    width: side,
+                    height: side,
+                },
                 points,
                 warmup: 32,
                 seed: 3,
@@ -158,7 +162,7 @@ fn main() {
                 threads: 1,
                 colours: None,
             };
-            let (w3, c3, hit3) = timed(|| run_chaos3(&job3, &NoProgress).unwrap(), points, side);
+            let (w3, c3, hit3) = timed(|| run_chaos(&job3, &NoProgress).unwrap(), points, side);
             println!(
                 "{n:<5} {name:<22} {w3:>9.1} {c3:>9.1} {hit3:>6.1} {:>8.2}x",
                 c3 / c2

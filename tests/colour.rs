@@ -134,7 +134,7 @@ fn colour_keyframes_interpolate_in_linear_light() {
     ],
 )"##;
     let scene = parse_scene(text, Path::new("fade.ron")).unwrap();
-    let (curves, _) = curves_at(&scene, 1.0);
+    let (curves, _) = curves_at::<nimbus::geom::QuadBezier>(&scene, 1.0);
     // Halfway from black to white is 0.5 in linear light: #bcbcbc in sRGB, not #808080.
     assert_eq!(curves[0].colours[0], [0.5; 3]);
     assert_eq!(Rgb::from_linear(curves[0].colours[0]), Rgb([188; 3]));

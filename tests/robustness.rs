@@ -88,8 +88,11 @@ fn check_scene(name: &str, bytes: &[u8]) {
             Ok(scene) => {
                 // Valid after mutation: building the first and last frame must not panic either.
                 if scene.frame_count() <= 10_000 {
-                    let _ = nimbus::pipeline::frame_ifs(&scene, 0);
-                    let _ = nimbus::pipeline::frame_ifs(&scene, scene.frame_count() - 1);
+                    let _ = nimbus::pipeline::frame_ifs::<nimbus::geom::QuadBezier>(&scene, 0);
+                    let _ = nimbus::pipeline::frame_ifs::<nimbus::geom::QuadBezier>(
+                        &scene,
+                        scene.frame_count() - 1,
+                    );
                 }
             }
             Err(e) => {

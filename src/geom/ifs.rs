@@ -4,17 +4,17 @@
 //! The paper gives no selection probabilities; nimbus picks every map with equal probability by
 //! default, and a curve's relative `weight` scales the probability of both of its maps.
 
-use glam::{DAffine2, DMat2, DVec2};
+use super::spaces::{Plane, Space, SplitCurve, SplitMaps};
+use super::{ColourMap, GeomError, Linear, QuadBezier};
 
-use super::{ColourMap, CurveMaps, GeomError, Linear, MapKind, QuadBezier, qbcifs_maps};
-
-/// One curve's contribution to a pooled IFS.
+/// One curve's contribution to a pooled IFS: a quadratic Bézier curve of the plane by default,
+/// or a space curve ([`super::space::SpaceCurveSpec`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct CurveSpec {
+pub struct CurveSpec<C = QuadBezier> {
     /// The curve's name, used in warnings and errors.
     pub name: String,
     /// The control polygon.
-    pub curve: QuadBezier,
+    pub curve: C,
     /// The split parameter, 0 < u < 1.
     pub u: f64,
     /// Relative selection weight of the curve's two maps (> 0).
@@ -25,9 +25,9 @@ pub struct CurveSpec {
     pub blend: f64,
 }
 
-impl CurveSpec {
+impl<C> CurveSpec<C> {
     /// A curve with weight 1 whose maps both carry `colour` with blend 0.5 (the scene default).
-    pub fn new(name: impl Into<String>, curve: QuadBezier, u: f64, colour: Linear) -> Self {
+    pub fn new(name: impl Into<String>, curve: C, u: f64, colour: Linear) -> Self {
         Self {
             name: name.into(),
             curve,
@@ -69,20 +69,21 @@ impl std::fmt::Display for LeastSquaresFit {
     }
 }
 
-/// A pooled IFS: affine maps with selection probabilities, each remembering its curve.
+/// A pooled IFS of the plane (by default) or of space ([`Space3`]): affine maps with selection
+/// probabilities, two per curve in curve order (w1 then w2), each remembering its curve.
 #[derive(Debug, Clone)]
-pub struct Ifs {
-    maps: Vec<DAffine2>,
+pub struct Ifs<S: Space = Plane> {
+    maps: Vec<S::Map>,
     colour_maps: Vec<ColourMap>,
     probabilities: Vec<f64>,
     owners: Vec<usize>,
     names: Vec<String>,
-    kinds: Vec<MapKind>,
+    kinds: Vec<S::Kind>,
     /// The Lyapunov estimate, computed once (the convergence check and the warm-up use it).
     lyapunov: std::sync::OnceLock<f64>,
 }
 
-impl PartialEq for Ifs {
+impl<S: Space> PartialEq for Ifs<S> {
     fn eq(&self, other: &Self) -> bool {
         (
             &self.maps,
@@ -107,13 +108,14 @@ impl PartialEq for Ifs {
 /// gives a chaos game whose points wander far and converge too slowly to draw.
 pub const DIVERGENCE_THRESHOLD: f64 = -1e-3;
 
-impl Ifs {
-    /// Pools the QBCIFS maps of `curves`; each curve's two maps share its weight equally.
+impl<S: Space> Ifs<S> {
+    /// Pools the maps of `curves`; each curve's two maps share its weight equally.
     ///
     /// # Errors
     /// [`GeomError::NoCurves`] for an empty list, [`GeomError::InvalidWeight`] for a weight that
-    /// is not positive and finite, and the errors of [`qbcifs_maps`] named after the curve.
-    pub fn pool(curves: &[CurveSpec]) -> Result<Ifs, GeomError> {
+    /// is not positive and finite, [`GeomError::InvalidColour`], and the errors of the curve's
+    /// [`SplitCurve::split_maps`] named after the curve.
+    pub fn pool<C: SplitCurve<Space = S>>(curves: &[CurveSpec<C>]) -> Result<Self, GeomError> {
         if curves.is_empty() {
             return Err(GeomError::NoCurves);
         }
@@ -129,11 +131,13 @@ impl Ifs {
         };
         for (i, spec) in curves.iter().enumerate() {
             check_curve_style(&spec.name, spec.weight, spec.blend, &spec.colours)?;
-            let CurveMaps { w1, w2, kind } =
-                qbcifs_maps(&spec.curve, spec.u).map_err(|e| GeomError::Curve {
-                    curve: spec.name.clone(),
-                    source: Box::new(e),
-                })?;
+            let SplitMaps { w1, w2, kind } =
+                spec.curve
+                    .split_maps(spec.u)
+                    .map_err(|e| GeomError::Curve {
+                        curve: spec.name.clone(),
+                        source: Box::new(e),
+                    })?;
             let p = 0.5 * spec.weight / total;
             ifs.maps.extend([w1, w2]);
             ifs.colour_maps
@@ -147,7 +151,7 @@ impl Ifs {
     }
 
     /// The maps, two per curve in curve order (w1 then w2).
-    pub fn maps(&self) -> &[DAffine2] {
+    pub fn maps(&self) -> &[S::Map] {
         &self.maps
     }
 
@@ -159,12 +163,13 @@ impl Ifs {
     /// Whether every map carries the same colour: then every point of the attractor has that
     /// colour whatever the blends, and a renderer need not track colour at all.
     pub fn is_monochrome(&self) -> bool {
-        is_monochrome(&self.colour_maps)
+        let c0 = self.colour_maps[0].colour;
+        self.colour_maps.iter().all(|m| m.colour == c0)
     }
 
     /// The smallest blend of any map (it sets how long a walker's colour takes to settle).
     pub fn min_blend(&self) -> f64 {
-        min_blend(&self.colour_maps)
+        self.colour_maps.iter().map(|m| m.blend).fold(1.0, f64::min)
     }
 
     /// The selection probability of each map; they sum to 1.
@@ -178,7 +183,7 @@ impl Ifs {
     }
 
     /// How each curve's maps were obtained, in curve order.
-    pub fn kinds(&self) -> &[MapKind] {
+    pub fn kinds(&self) -> &[S::Kind] {
         &self.kinds
     }
 
@@ -187,22 +192,13 @@ impl Ifs {
         &self.names
     }
 
-    /// The curves whose maps do not have the curve as attractor (least-squares fits), with
-    /// why.
-    pub fn warnings(&self) -> Vec<(String, LeastSquaresFit)> {
+    /// The curves whose maps may not draw the curve (least-squares fits, whose attractor is
+    /// not the curve; nearly flat frames in space), with why.
+    pub fn warnings(&self) -> Vec<(String, S::Fit)> {
         self.names
             .iter()
             .zip(&self.kinds)
-            .filter_map(|(name, kind)| match kind {
-                MapKind::LeastSquares { lambda } if lambda.is_nan() => {
-                    Some((name.clone(), LeastSquaresFit::CoincidentEnds))
-                }
-                MapKind::LeastSquares { lambda } => Some((
-                    name.clone(),
-                    LeastSquaresFit::CollinearOutside { lambda: *lambda },
-                )),
-                _ => None,
-            })
+            .filter_map(|(name, kind)| S::fit(kind).map(|fit| (name.clone(), fit)))
             .collect()
     }
 
@@ -210,15 +206,11 @@ impl Ifs {
     /// the selection probabilities (natural log per step). Negative means the chaos game
     /// contracts on average. Deterministic: it uses a fixed internal random stream.
     pub fn lyapunov_exponent(&self) -> f64 {
-        *self.lyapunov.get_or_init(|| self.estimate_lyapunov())
-    }
-
-    fn estimate_lyapunov(&self) -> f64 {
-        top_lyapunov(
-            &self.probabilities,
-            DVec2::new(1.0, 0.618_033_988_75),
-            |i, v| self.maps[i].matrix2 * v,
-        )
+        *self.lyapunov.get_or_init(|| {
+            top_lyapunov::<S>(&self.probabilities, |i, v| {
+                S::apply_linear(&self.maps[i], v)
+            })
+        })
     }
 
     /// Refuses an IFS whose chaos game would diverge.
@@ -226,13 +218,10 @@ impl Ifs {
     /// # Errors
     /// [`GeomError::Divergent`] naming the curves whose maps have the largest norms.
     pub fn check_convergence(&self) -> Result<(), GeomError> {
+        let norms: Vec<f64> = self.maps.iter().map(S::operator_norm).collect();
         // Every map contracting: the exponent is at most the log of the largest norm, so the
         // estimate (thousands of matrix products) is needed only when some map expands.
-        let largest = self
-            .maps
-            .iter()
-            .map(|m| operator_norm(m.matrix2))
-            .fold(0.0, f64::max);
+        let largest = norms.iter().copied().fold(0.0, f64::max);
         if largest.ln() < DIVERGENCE_THRESHOLD {
             return Ok(());
         }
@@ -240,66 +229,25 @@ impl Ifs {
         if exponent < DIVERGENCE_THRESHOLD {
             return Ok(());
         }
-        let norms: Vec<f64> = self.maps.iter().map(|m| operator_norm(m.matrix2)).collect();
         let culprits = largest_norms(&norms, &self.owners, &self.names);
         Err(GeomError::Divergent { exponent, culprits })
     }
 
-    /// A deterministic sample of attractor points (after a warm-up), for fitting a view window.
-    pub fn sample_points(&self, count: usize, seed: u64) -> Vec<DVec2> {
+    /// A deterministic sample of attractor points (after a warm-up), for fitting a view window
+    /// or a camera.
+    pub fn sample_points(&self, count: usize, seed: u64) -> Vec<S::Point> {
         // Start on the attractor: the fixed point of a map lies on it.
-        let start = fixed_point(&self.maps[0]).unwrap_or(DVec2::ZERO);
+        let start = S::fixed_point(&self.maps[0]).unwrap_or(S::scaled(S::TANGENT, 0.0));
         sample_chain(&self.probabilities, seed, count, start, |i, x| {
-            let y = self.maps[i].transform_point2(x);
-            if y.is_finite() { Some(y) } else { None }
+            let y = S::apply(&self.maps[i], x);
+            S::is_finite(y).then_some(y)
         })
-    }
-}
-
-/// The fixed point of an affine map, when its linear part does not have eigenvalue 1.
-pub fn fixed_point(m: &DAffine2) -> Option<DVec2> {
-    let a = DMat2::IDENTITY - m.matrix2;
-    (a.determinant().abs() > 1e-300).then(|| a.inverse() * m.translation)
-}
-
-/// The largest singular value of a 2x2 matrix.
-pub fn operator_norm(m: DMat2) -> f64 {
-    let ata = m.transpose() * m;
-    let (a, b, d) = (ata.x_axis.x, ata.y_axis.x, ata.y_axis.y);
-    let mean = 0.5 * (a + d);
-    let radius = (0.25 * (a - d) * (a - d) + b * b).sqrt();
-    (mean + radius).sqrt()
-}
-
-/// A tangent vector the Lyapunov estimate renormalises after every step.
-pub(crate) trait Tangent: Copy {
-    /// Euclidean length.
-    fn norm(self) -> f64;
-    /// The vector times `s`.
-    fn scaled(self, s: f64) -> Self;
-}
-
-impl Tangent for DVec2 {
-    fn norm(self) -> f64 {
-        self.length()
-    }
-    fn scaled(self, s: f64) -> Self {
-        self * s
-    }
-}
-
-impl Tangent for glam::DVec3 {
-    fn norm(self) -> f64 {
-        self.length()
-    }
-    fn scaled(self, s: f64) -> Self {
-        self * s
     }
 }
 
 /// Checks a curve's weight (finite, positive), blend (in (0, 1]) and colours (in [0, 1]): the
 /// same rules for the 2-D and the 3-D pools.
-pub(crate) fn check_curve_style(
+fn check_curve_style(
     name: &str,
     weight: f64,
     blend: f64,
@@ -320,7 +268,6 @@ pub(crate) fn check_curve_style(
     Ok(())
 }
 
-/// Whether every colour map carries the same colour.
 /// Whether every probability equals the first (within 1e-15): the chaos game then picks maps
 /// by one multiply instead of an alias table. True for an empty list.
 pub fn is_uniform(probabilities: &[f64]) -> bool {
@@ -329,23 +276,12 @@ pub fn is_uniform(probabilities: &[f64]) -> bool {
         .is_none_or(|&p0| probabilities.iter().all(|&p| (p - p0).abs() <= 1e-15))
 }
 
-pub(crate) fn is_monochrome(colour_maps: &[ColourMap]) -> bool {
-    let c0 = colour_maps[0].colour;
-    colour_maps.iter().all(|m| m.colour == c0)
-}
-
-/// The smallest blend of any colour map.
-pub(crate) fn min_blend(colour_maps: &[ColourMap]) -> f64 {
-    colour_maps.iter().map(|m| m.blend).fold(1.0, f64::min)
-}
-
 /// The top Lyapunov exponent of the random product of linear parts (`apply(i, v)` multiplies `v`
 /// by map i's), maps chosen with `probabilities`: 4 runs of 3000 steps after 100 of warm-up, from
 /// a fixed internal random stream, so the estimate is deterministic.
-pub(crate) fn top_lyapunov<V: Tangent>(
+fn top_lyapunov<S: Space>(
     probabilities: &[f64],
-    start: V,
-    apply: impl Fn(usize, V) -> V,
+    apply: impl Fn(usize, S::Point) -> S::Point,
 ) -> f64 {
     const RUNS: u64 = 4;
     const STEPS: usize = 3000;
@@ -354,12 +290,12 @@ pub(crate) fn top_lyapunov<V: Tangent>(
     let mut sum = 0.0;
     for run in 0..RUNS {
         let mut state = 0x5eed_0000_0000_0000 ^ run;
-        let mut v = start.scaled(1.0 / start.norm());
+        let mut v = S::scaled(S::TANGENT, 1.0 / S::length(S::TANGENT));
         let mut acc = 0.0;
         for step in 0..WARMUP + STEPS {
             let r = splitmix(&mut state);
             v = apply(pick(&cumulative, r), v);
-            let len = v.norm();
+            let len = S::length(v);
             if !(len.is_finite() && len > 0.0) {
                 // A singular or overflowing product: treat as divergent only when it
                 // overflowed; a singular map contracts everything.
@@ -372,7 +308,7 @@ pub(crate) fn top_lyapunov<V: Tangent>(
             if step >= WARMUP {
                 acc += libm::log(len);
             }
-            v = v.scaled(1.0 / len);
+            v = S::scaled(v, 1.0 / len);
         }
         sum += acc / STEPS as f64;
     }
@@ -381,7 +317,7 @@ pub(crate) fn top_lyapunov<V: Tangent>(
 
 /// The three maps with the largest norms, largest first, as "w1 of 'curve' (norm N)"; maps come
 /// two per curve (`owners` gives each map's curve).
-pub(crate) fn largest_norms(norms: &[f64], owners: &[usize], names: &[String]) -> Vec<String> {
+fn largest_norms(norms: &[f64], owners: &[usize], names: &[String]) -> Vec<String> {
     let mut order: Vec<(usize, f64)> = norms.iter().copied().enumerate().collect();
     order.sort_by(|a, b| b.1.total_cmp(&a.1));
     order
@@ -396,7 +332,7 @@ pub(crate) fn largest_norms(norms: &[f64], owners: &[usize], names: &[String]) -
 
 /// `count` points of the chain x -> step(i, x) after 64 discarded steps, maps chosen with
 /// `probabilities` from `seed`; a step returning `None` (a non-finite point) restarts at `start`.
-pub(crate) fn sample_chain<V: Copy>(
+fn sample_chain<V: Copy>(
     probabilities: &[f64],
     seed: u64,
     count: usize,
@@ -451,7 +387,10 @@ fn splitmix(state: &mut u64) -> u64 {
 
 #[cfg(test)]
 mod tests {
+    use glam::{DMat2, DVec2};
+
     use super::*;
+    use crate::geom::{MapKind, operator_norm};
 
     fn spec(name: &str, pts: [(f64, f64); 3], u: f64) -> CurveSpec {
         let [a, b, c] = pts.map(|(x, y)| DVec2::new(x, y));
@@ -521,7 +460,10 @@ mod tests {
 
     #[test]
     fn empty_pool_and_bad_curve_are_errors() {
-        assert!(matches!(Ifs::pool(&[]), Err(GeomError::NoCurves)));
+        assert!(matches!(
+            Ifs::pool::<QuadBezier>(&[]),
+            Err(GeomError::NoCurves)
+        ));
         let bad = vec![spec("x", [(0.0, 0.0), (1.0, 1.0), (2.0, 0.0)], 1.0)];
         let err = Ifs::pool(&bad).unwrap_err();
         assert!(err.to_string().contains("'x'"));
@@ -549,5 +491,171 @@ mod tests {
         let m = DMat2::from_cols(DVec2::new(0.5, 0.0), DVec2::new(2.0, 0.25));
         assert!(operator_norm(m) > 1.0);
         assert!((operator_norm(DMat2::from_diagonal(DVec2::new(0.3, -0.7))) - 0.7).abs() < 1e-12);
+    }
+}
+
+#[cfg(test)]
+mod space_tests {
+    use glam::DVec3;
+
+    use super::*;
+    use crate::geom::space::{SpaceCurve, SpaceCurveSpec, SpaceFit};
+
+    fn spec(name: &str, p: [[f64; 3]; 4], u: f64) -> SpaceCurveSpec {
+        SpaceCurveSpec {
+            name: name.into(),
+            curve: SpaceCurve::Cubic(p.map(DVec3::from)),
+            u,
+            weight: 1.0,
+            colours: [[1.0; 3]; 2],
+            blend: 0.5,
+        }
+    }
+
+    #[test]
+    fn a_pool_of_space_curves_converges_and_stays_in_their_hull() {
+        let curves = [
+            spec(
+                "a",
+                [
+                    [-5.0, 0.0, 0.0],
+                    [-2.0, 3.0, 2.0],
+                    [2.0, -1.0, 3.0],
+                    [5.0, 0.0, 0.0],
+                ],
+                0.5,
+            ),
+            spec(
+                "b",
+                [
+                    [-5.0, 0.0, 4.0],
+                    [-1.0, -2.0, 1.0],
+                    [1.0, 3.0, 0.0],
+                    [5.0, 0.0, 4.0],
+                ],
+                0.5,
+            ),
+        ];
+        let ifs = Ifs::pool(&curves).unwrap();
+        assert_eq!(ifs.maps().len(), 4);
+        assert!(ifs.warnings().is_empty());
+        ifs.check_convergence().unwrap();
+        assert!(ifs.lyapunov_exponent() < -0.1);
+        // Every map sends the convex hull of all control points into itself here? Not in
+        // general; but the attractor stays near the curves: check a generous box.
+        for p in ifs.sample_points(3000, 2) {
+            assert!(p.abs().max_element() < 50.0, "{p}");
+        }
+    }
+
+    #[test]
+    fn one_curve_attractor_is_the_curve() {
+        let c = spec(
+            "c",
+            [
+                [0.0, 0.0, 0.0],
+                [1.0, 2.0, 0.5],
+                [3.0, -1.0, 2.0],
+                [4.0, 1.0, -1.0],
+            ],
+            0.4,
+        );
+        let ifs = Ifs::pool(std::slice::from_ref(&c)).unwrap();
+        for p in ifs.sample_points(2000, 5) {
+            assert!(c.curve.distance_to(p) < 1e-9 * c.curve.diameter());
+        }
+    }
+
+    #[test]
+    fn a_divergent_pool_is_refused_naming_its_curves() {
+        // The 2-D known divergent pair, raised to cubics with one control point lifted off
+        // the plane: by the planar-rule derivation the lifted maps are block triangular (the
+        // in-plane block is the 2-D maps, the normal scale u³), so the pool inherits the 2-D
+        // pair's positive exponent while each curve alone contracts.
+        let lifted = |q: [[f64; 2]; 3], name: &str| {
+            let q = q.map(|[x, y]| DVec3::new(x, y, 0.0));
+            let mut p = SpaceCurve::Quadratic(q).elevated();
+            p[2].z += 0.3;
+            SpaceCurveSpec {
+                name: name.into(),
+                curve: SpaceCurve::Cubic(p),
+                u: 0.5,
+                weight: 1.0,
+                colours: [[1.0; 3]; 2],
+                blend: 0.5,
+            }
+        };
+        let curves = [
+            lifted([[0.0, 0.0], [3.0, 1.0], [1.0, 0.0]], "a"),
+            lifted([[0.0, 0.0], [1.0, 3.0], [0.0, 1.0]], "b"),
+        ];
+        for c in &curves {
+            let single = Ifs::pool(std::slice::from_ref(c)).unwrap();
+            single.check_convergence().unwrap();
+        }
+        match Ifs::pool(&curves).unwrap().check_convergence() {
+            Err(GeomError::Divergent { exponent, culprits }) => {
+                assert!(exponent >= DIVERGENCE_THRESHOLD);
+                let text = culprits.join(", ");
+                assert!(text.contains("'a'") || text.contains("'b'"), "{text}");
+            }
+            other => panic!("expected divergence, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn coplanar_and_nearly_flat_curves_warn_by_name() {
+        let curves = [
+            spec(
+                "flat",
+                [
+                    [0.0, 0.0, 0.0],
+                    [1.0, 2.0, 0.0],
+                    [3.0, 2.0, 0.0],
+                    [3.0, -1.0, 0.0],
+                ],
+                0.5,
+            ),
+            spec(
+                "thin",
+                [
+                    [0.0, 0.0, 0.0],
+                    [1.0, 2.0, 0.0],
+                    [3.0, 2.0, 1e-8],
+                    [3.0, -1.0, 0.0],
+                ],
+                0.5,
+            ),
+        ];
+        let w = Ifs::pool(&curves).unwrap().warnings();
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert_eq!(w[0], ("flat".to_string(), SpaceFit::CoplanarCubic));
+        assert!(w[0].1.to_string().contains("least-squares"));
+        assert_eq!(w[1].0, "thin");
+        assert!(matches!(w[1].1, SpaceFit::NearlyFlat { condition } if condition > 1e6));
+        assert!(w[1].1.to_string().contains("nearly flat"));
+    }
+
+    #[test]
+    fn bad_weight_and_empty_pool_are_errors() {
+        assert!(matches!(
+            Ifs::pool::<SpaceCurve>(&[]),
+            Err(GeomError::NoCurves)
+        ));
+        let mut c = spec(
+            "w",
+            [
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+            ],
+            0.5,
+        );
+        c.weight = -1.0;
+        assert!(matches!(
+            Ifs::pool(&[c]),
+            Err(GeomError::InvalidWeight { .. })
+        ));
     }
 }

@@ -1,4 +1,5 @@
-//! Geometry: quadratic Bézier curves, the affine maps of the QBCIFS theorem, pooled IFSs.
+//! Geometry: quadratic Bézier curves, the affine maps of the QBCIFS theorem, space curves, and
+//! pooled IFSs of either space ([`Space`]).
 
 pub(crate) mod bezier;
 pub mod camera;
@@ -6,13 +7,13 @@ mod colour;
 mod ifs;
 mod qbcifs;
 pub mod space;
+mod spaces;
 
 pub use bezier::{DeCasteljau, QuadBezier};
 pub use colour::{ColourMap, Linear, colour_settle_steps, joint_linear_part};
-pub use ifs::{
-    CurveSpec, DIVERGENCE_THRESHOLD, Ifs, LeastSquaresFit, fixed_point, is_uniform, operator_norm,
-};
+pub use ifs::{CurveSpec, DIVERGENCE_THRESHOLD, Ifs, LeastSquaresFit, is_uniform};
 pub use qbcifs::{CurveMaps, MapKind, qbcifs_maps};
+pub use spaces::{Plane, Space, Space3, SplitCurve, SplitMaps, fixed_point, operator_norm};
 
 use thiserror::Error;
 

@@ -31,6 +31,7 @@
 
 use glam::{DAffine2, DMat2, DVec2};
 
+use super::spaces::check_split;
 use super::{GeomError, QuadBezier};
 
 /// Relative tolerance under which P1 counts as on the line P0P2 (distance over diameter), and
@@ -75,14 +76,9 @@ pub struct CurveMaps {
 /// [`GeomError::InvalidSplit`] when u is not in the open interval (0, 1);
 /// [`GeomError::NonFinite`] when a control point is NaN or infinite.
 pub fn qbcifs_maps(curve: &QuadBezier, u: f64) -> Result<CurveMaps, GeomError> {
-    if !(u > 0.0 && u < 1.0) {
-        return Err(GeomError::InvalidSplit { u });
-    }
-    if !curve.is_finite() {
-        return Err(GeomError::NonFinite {
-            what: format!("control points {:?}", curve.points()),
-        });
-    }
+    check_split(u, curve.is_finite(), || {
+        format!("control points {:?}", curve.points())
+    })?;
     let QuadBezier { p0, p1, p2 } = *curve;
     let diameter = curve.diameter();
     if diameter == 0.0 {

@@ -8,9 +8,11 @@ use std::time::{Duration, Instant};
 use super::farm::{DEFAULT_MAX_DISK, check_disk, frame_key, shard_range};
 use super::{FrameSelection, Reporter};
 use crate::files::prepare_dir;
+use crate::geom::QuadBezier;
+use crate::geom::space::SpaceCurve;
 use crate::output::PngCompression;
 use crate::render::{
-    FrameSettings, FrameStats, Histogram, Sketch, chaos_pass, chaos_pass3, compose,
+    FrameSettings, FrameStats, Histogram, Sketch, camera_pass, chaos_pass, compose,
 };
 use crate::scene::Scene;
 use crate::{Error, Result, Setting};
@@ -221,21 +223,17 @@ pub(super) fn chaos_frame(
     reporter: &dyn Reporter,
 ) -> Result<Chaosed> {
     if let Some(rig) = &settings.rig {
-        let (curves, ifs, warnings) =
-            super::frame_ifs3(scene, i).map_err(|e| super::locate_divergence(scene, e))?;
-        for w in &warnings {
-            reporter.warn(w);
-        }
+        let g = super::reported_frame_ifs::<SpaceCurve>(scene, i, reporter)?;
         let (camera, fog) = rig.camera_at(scene.frame_time(i));
-        let (hist, stats) = chaos_pass3(&ifs, &camera, fog, settings, i as u64, reporter)?;
+        let (hist, stats) = camera_pass(&g.ifs, &camera, fog, settings, i as u64, reporter)?;
         return Ok(Chaosed {
             index: i,
             hist,
-            sketch: Sketch::Space(curves, camera),
+            sketch: Sketch::Space(g.curves, camera),
             stats,
         });
     }
-    let g = super::reported_frame_ifs(scene, i, reporter)?;
+    let g = super::reported_frame_ifs::<QuadBezier>(scene, i, reporter)?;
     let (hist, stats) = chaos_pass(&g.ifs, settings, i as u64, reporter)?;
     Ok(Chaosed {
         index: i,

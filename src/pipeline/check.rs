@@ -5,6 +5,8 @@ use serde::Serialize;
 use super::frames::frame_ifs;
 use super::warnings::{WarningEntry, WarningLog};
 use crate::Result;
+use crate::geom::QuadBezier;
+use crate::geom::space::SpaceCurve;
 use crate::render::histogram_memory;
 use crate::scene::Scene;
 
@@ -87,9 +89,9 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
         for i in 0..scene.frame_count() {
             crate::interrupt::check()?;
             let frame_warnings = if scene.camera().is_some() {
-                super::space::frame_ifs3(scene, i).map(|g| g.2)
+                frame_ifs::<SpaceCurve>(scene, i).map(|g| g.warnings)
             } else {
-                frame_ifs(scene, i).map(|g| g.warnings)
+                frame_ifs::<QuadBezier>(scene, i).map(|g| g.warnings)
             };
             for w in frame_warnings.map_err(|e| super::locate_divergence(scene, e))? {
                 warnings.add(&w);

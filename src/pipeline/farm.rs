@@ -55,7 +55,7 @@ pub fn frame_key(
     let mut key = KeyBytes::default();
     key.text(env!("CARGO_PKG_VERSION"));
     key.u64(i as u64);
-    let (curves, _) = super::curves_at(scene, scene.frame_time(i));
+    let (curves, _) = super::curves_at::<crate::geom::QuadBezier>(scene, scene.frame_time(i));
     key.u64(curves.len() as u64);
     for c in &curves {
         for p in c.curve.points() {

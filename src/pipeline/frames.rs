@@ -1,9 +1,10 @@
-//! A frame's geometry from the scene: the curves at its time, their pooled and
+//! A frame's geometry from the scene, in either space: the curves at its time, their pooled and
 //! convergence-checked IFS, and the world window fixed over the whole animation.
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 
-use crate::geom::{CurveSpec, GeomError, Ifs, QuadBezier};
+use crate::geom::space::{SpaceCurve, SpaceFit};
+use crate::geom::{CurveSpec, GeomError, Ifs, LeastSquaresFit, QuadBezier, Space, SplitCurve};
 use crate::render::{ViewWindow, cloud_panel};
 use crate::scene::{Scene, ViewSpec};
 use crate::style::Layout;
@@ -11,19 +12,64 @@ use crate::style::Layout;
 use super::warnings::{Warning, WarningKind};
 
 /// A frame's geometry: the curves at its time, their pooled and convergence-checked IFS, and
-/// the warnings about them.
+/// the warnings about them; quadratic Bézier curves of the plane by default, or space curves
+/// (`FrameGeometry<SpaceCurve>`) for a 3-D scene.
 #[derive(Debug, Clone)]
-pub struct FrameGeometry {
+pub struct FrameGeometry<C: SceneCurve = QuadBezier> {
     /// The curves, in pool order.
-    pub curves: Vec<CurveSpec>,
+    pub curves: Vec<CurveSpec<C>>,
     /// Their pooled IFS.
-    pub ifs: Ifs,
-    /// Clamped u values and least-squares maps.
+    pub ifs: Ifs<C::Space>,
+    /// Clamped u values and maps that may not draw their curves.
     pub warnings: Vec<Warning>,
 }
 
+/// A curve of a scene's frame in one space: made from a curve track's control points at a time
+/// (a 2-D scene's tracks keep z = 0 and no fourth point).
+pub trait SceneCurve: SplitCurve {
+    /// The curve with these control points (`cubic`: all four are used).
+    fn from_points(points: [DVec3; 4], cubic: bool) -> Self;
+    /// The control points, which the curves panel draws.
+    fn control_points(&self) -> Vec<<Self::Space as Space>::Point>;
+    /// The warning of a curve whose maps may not draw it.
+    fn warning(fit: <Self::Space as Space>::Fit) -> WarningKind;
+}
+
+impl SceneCurve for QuadBezier {
+    fn from_points(points: [DVec3; 4], _cubic: bool) -> Self {
+        let [p0, p1, p2, _] = points.map(|p| p.truncate());
+        QuadBezier::new(p0, p1, p2)
+    }
+    fn control_points(&self) -> Vec<DVec2> {
+        self.points().to_vec()
+    }
+    fn warning(fit: LeastSquaresFit) -> WarningKind {
+        WarningKind::LeastSquares(fit)
+    }
+}
+
+impl SceneCurve for SpaceCurve {
+    fn from_points(p: [DVec3; 4], cubic: bool) -> Self {
+        if cubic {
+            SpaceCurve::Cubic(p)
+        } else {
+            SpaceCurve::Quadratic([p[0], p[1], p[2]])
+        }
+    }
+    fn control_points(&self) -> Vec<DVec3> {
+        self.points().to_vec()
+    }
+    fn warning(fit: SpaceFit) -> WarningKind {
+        match fit {
+            SpaceFit::Planar(fit) => WarningKind::LeastSquares(fit),
+            SpaceFit::CoplanarCubic => WarningKind::CoplanarCubic,
+            SpaceFit::NearlyFlat { condition } => WarningKind::NearlyFlat { condition },
+        }
+    }
+}
+
 /// The curves at time `t`, with warnings for clamped u values.
-pub fn curves_at(scene: &Scene, t: f64) -> (Vec<CurveSpec>, Vec<Warning>) {
+pub fn curves_at<C: SceneCurve>(scene: &Scene, t: f64) -> (Vec<CurveSpec<C>>, Vec<Warning>) {
     let mut warnings = Vec::new();
     let curves = scene
         .curves()
@@ -37,10 +83,9 @@ pub fn curves_at(scene: &Scene, t: f64) -> (Vec<CurveSpec>, Vec<Warning>) {
                     kind: WarningKind::UClamped { u: s.state.u },
                 });
             }
-            let [p0, p1, p2, _] = s.state.points.map(|p| p.truncate());
             CurveSpec {
                 name: c.name.clone(),
-                curve: QuadBezier::new(p0, p1, p2),
+                curve: C::from_points(s.state.points, c.cubic),
                 u: s.state.u,
                 weight: c.weight,
                 colours: s.state.colours,
@@ -51,31 +96,64 @@ pub fn curves_at(scene: &Scene, t: f64) -> (Vec<CurveSpec>, Vec<Warning>) {
     (curves, warnings)
 }
 
-/// The curves and their pooled, convergence-checked IFS at frame `i`, with warnings.
+/// The curves and their pooled, convergence-checked IFS at frame `i`, with warnings, in the
+/// space of `C` (`frame_ifs::<QuadBezier>` for a 2-D scene, `frame_ifs::<SpaceCurve>` for a
+/// 3-D one).
 ///
 /// # Errors
 /// [`GeomError::AtFrame`] naming the frame and its time when the IFS cannot be built or
 /// diverges.
-pub fn frame_ifs(scene: &Scene, i: usize) -> Result<FrameGeometry, GeomError> {
+pub fn frame_ifs<C: SceneCurve>(scene: &Scene, i: usize) -> Result<FrameGeometry<C>, GeomError> {
     let time = scene.frame_time(i);
     let at = |e: GeomError| GeomError::AtFrame {
         frame: i,
         time,
         source: Box::new(e),
     };
-    let (curves, mut warnings) = curves_at(scene, time);
+    let (curves, mut warnings) = curves_at::<C>(scene, time);
     let ifs = Ifs::pool(&curves).map_err(at)?;
     ifs.check_convergence().map_err(at)?;
     warnings.extend(ifs.warnings().into_iter().map(|(curve, fit)| Warning {
         curve,
         time,
-        kind: WarningKind::LeastSquares(fit),
+        kind: C::warning(fit),
     }));
     Ok(FrameGeometry {
         curves,
         ifs,
         warnings,
     })
+}
+
+/// Attractor points of up to 64 frames spread over the animation (`per_frame` of each, from
+/// the scene's seed), and in side-by-side layout the control points too, which the curves
+/// panel draws: what a view window or a camera is fitted to, once for the whole animation.
+///
+/// # Errors
+/// As [`frame_ifs`] for the sampled frames.
+pub fn animation_sample<C: SceneCurve>(
+    scene: &Scene,
+    layout: Layout,
+    per_frame: usize,
+) -> Result<Vec<<C::Space as Space>::Point>, GeomError> {
+    let n = scene.frame_count();
+    let picks = n.min(64);
+    let mut points = Vec::new();
+    for j in 0..picks {
+        let i = if picks == 1 {
+            0
+        } else {
+            j * (n - 1) / (picks - 1)
+        };
+        let FrameGeometry { curves, ifs, .. } = frame_ifs::<C>(scene, i)?;
+        points.extend(ifs.sample_points(per_frame, scene.render().seed));
+        if layout == Layout::SideBySide {
+            for c in &curves {
+                points.extend(c.curve.control_points());
+            }
+        }
+    }
+    Ok(points)
 }
 
 /// The world window for a `width` x `height` image in `layout`, fixed over the
@@ -98,29 +176,11 @@ pub fn resolve_view(
         }
         ViewSpec::Bounds { min, max } => Ok(ViewWindow::fit(min, max, 0.0, pw, ph)),
         ViewSpec::Auto { margin } => {
-            let n = scene.frame_count();
-            let picks = n.min(64);
             let mut lo = DVec2::splat(f64::INFINITY);
             let mut hi = DVec2::splat(f64::NEG_INFINITY);
-            for j in 0..picks {
-                let i = if picks == 1 {
-                    0
-                } else {
-                    j * (n - 1) / (picks - 1)
-                };
-                let FrameGeometry { curves, ifs, .. } = frame_ifs(scene, i)?;
-                for p in ifs.sample_points(4000, scene.render().seed) {
-                    lo = lo.min(p);
-                    hi = hi.max(p);
-                }
-                if layout == Layout::SideBySide {
-                    for c in &curves {
-                        for p in c.curve.points() {
-                            lo = lo.min(p);
-                            hi = hi.max(p);
-                        }
-                    }
-                }
+            for p in animation_sample::<QuadBezier>(scene, layout, 4000)? {
+                lo = lo.min(p);
+                hi = hi.max(p);
             }
             if !(lo.is_finite() && hi.is_finite()) {
                 lo = DVec2::splat(-1.0);

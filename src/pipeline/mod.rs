@@ -28,14 +28,17 @@ mod warnings;
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
 pub use check::{CurveSummary, JobSummary, Summary, summarize};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
-pub use frames::{FrameGeometry, curves_at, frame_ifs, locate_divergence, resolve_view};
+pub use frames::{
+    FrameGeometry, SceneCurve, animation_sample, curves_at, frame_ifs, locate_divergence,
+    resolve_view,
+};
 pub use jobs::{
     DEFAULT_JOB_VIEWS, JobReport, check_jobs, load_job_mesh, run_job, run_job_with_views, run_jobs,
     run_jobs_with_views,
 };
 pub use space::{
     DEFAULT_AZIMUTH, DEFAULT_ELEVATION, DEFAULT_FOV, attractor_points, attractor_sphere,
-    frame_ifs3, resolve_rig, space_curves_at,
+    resolve_rig,
 };
 pub use storyboard::render_storyboard;
 pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};
@@ -255,8 +258,12 @@ pub fn render_scene_frame(
 }
 
 /// [`frame_ifs`], its warnings handed to `reporter`.
-fn reported_frame_ifs(scene: &Scene, i: usize, reporter: &dyn Reporter) -> Result<FrameGeometry> {
-    let g = frame_ifs(scene, i).map_err(|e| locate_divergence(scene, e))?;
+fn reported_frame_ifs<C: SceneCurve>(
+    scene: &Scene,
+    i: usize,
+    reporter: &dyn Reporter,
+) -> Result<FrameGeometry<C>> {
+    let g = frame_ifs::<C>(scene, i).map_err(|e| locate_divergence(scene, e))?;
     for w in &g.warnings {
         reporter.warn(w);
     }

@@ -3,9 +3,9 @@
 
 use glam::DVec3;
 
-use super::warnings::{Warning, WarningKind};
-use crate::geom::space::{Ifs3, SpaceCurve, SpaceCurveSpec, SpaceFit, fixed_point3};
-use crate::geom::{GeomError, colour_settle_steps};
+use super::frames::{animation_sample, frame_ifs};
+use crate::geom::space::SpaceCurve;
+use crate::geom::{GeomError, Ifs, QuadBezier, Space, colour_settle_steps};
 use crate::render::{CameraRig, FOG_OFF, cloud_panel, warmup_steps};
 use crate::rng::WyRand;
 use crate::scene::{CameraSpec, Scene};
@@ -22,84 +22,14 @@ pub const DEFAULT_FOV: f64 = 35.0;
 /// Margin of the fitted camera, as a fraction of the attractor's radius.
 const FIT_MARGIN: f64 = 0.08;
 
-/// The space curves at time `t`, with warnings for clamped u values.
-pub fn space_curves_at(scene: &Scene, t: f64) -> (Vec<SpaceCurveSpec>, Vec<Warning>) {
-    let (plane, warnings) = super::curves_at(scene, t);
-    let curves = scene
-        .curves()
-        .iter()
-        .zip(plane)
-        .map(|(c, flat)| {
-            let p = c.track.sample(t).state.points;
-            SpaceCurveSpec {
-                name: flat.name,
-                curve: if c.cubic {
-                    SpaceCurve::Cubic(p)
-                } else {
-                    SpaceCurve::Quadratic([p[0], p[1], p[2]])
-                },
-                u: flat.u,
-                weight: flat.weight,
-                colours: flat.colours,
-                blend: flat.blend,
-            }
-        })
-        .collect();
-    (curves, warnings)
-}
-
-/// The space curves and their pooled, convergence-checked IFS at frame `i`, with warnings.
-///
-/// # Errors
-/// [`GeomError::AtFrame`] naming the frame and its time when the IFS cannot be built or
-/// diverges.
-pub fn frame_ifs3(
-    scene: &Scene,
-    i: usize,
-) -> Result<(Vec<SpaceCurveSpec>, Ifs3, Vec<Warning>), GeomError> {
-    let time = scene.frame_time(i);
-    let at = |e: GeomError| GeomError::AtFrame {
-        frame: i,
-        time,
-        source: Box::new(e),
-    };
-    let (curves, mut warnings) = space_curves_at(scene, time);
-    let ifs = Ifs3::pool(&curves).map_err(at)?;
-    ifs.check_convergence().map_err(at)?;
-    warnings.extend(ifs.warnings().into_iter().map(|(curve, fit)| Warning {
-        curve,
-        time,
-        kind: match fit {
-            SpaceFit::Planar(fit) => WarningKind::LeastSquares(fit),
-            SpaceFit::CoplanarCubic => WarningKind::CoplanarCubic,
-            SpaceFit::NearlyFlat { condition } => WarningKind::NearlyFlat { condition },
-        },
-    }));
-    Ok((curves, ifs, warnings))
-}
-
 /// The centre and radius of the attractor over the animation: 4000 points of each of up to 64
 /// frames spread over it (and the control points in side-by-side layout); the centre is the
 /// per-axis median, the radius the 99th percentile of the distances from it.
 ///
 /// # Errors
-/// As [`frame_ifs3`] for the sampled frames.
+/// As [`frame_ifs`] for the sampled frames.
 pub fn attractor_sphere(scene: &Scene, layout: Layout) -> Result<(DVec3, f64), GeomError> {
-    let n = scene.frame_count();
-    let picks = n.min(64);
-    let mut points = Vec::new();
-    for j in 0..picks {
-        let i = if picks == 1 {
-            0
-        } else {
-            j * (n - 1) / (picks - 1)
-        };
-        let (curves, ifs, _) = frame_ifs3(scene, i)?;
-        points.extend(ifs.sample_points(4000, scene.render().seed));
-        if layout == Layout::SideBySide {
-            points.extend(curves.iter().flat_map(|c| c.curve.points().to_vec()));
-        }
-    }
+    let mut points = animation_sample::<SpaceCurve>(scene, layout, 4000)?;
     points.retain(|p| p.is_finite());
     if points.is_empty() {
         return Ok((DVec3::ZERO, 1.0));
@@ -124,7 +54,7 @@ pub fn attractor_sphere(scene: &Scene, layout: Layout) -> Result<(DVec3, f64), G
 /// narrower field of view, an orthographic one is as wide as the sphere needs.
 ///
 /// # Errors
-/// As [`frame_ifs3`] for the frames sampled to fit it.
+/// As [`frame_ifs`] for the frames sampled to fit it.
 pub fn resolve_rig(
     scene: &Scene,
     spec: &CameraSpec,
@@ -200,55 +130,39 @@ pub fn attractor_points(
     count: usize,
     seed: u64,
 ) -> Result<Vec<(DVec3, Rgb)>, GeomError> {
-    let (maps, colours, probabilities, lyapunov, min_blend) = if scene.camera().is_some() {
-        let (_, ifs, _) = frame_ifs3(scene, i)?;
-        let e = ifs.lyapunov_exponent();
-        (
-            ifs.maps().to_vec(),
-            ifs.colour_maps().to_vec(),
-            ifs.probabilities().to_vec(),
-            e,
-            ifs.min_blend(),
-        )
+    Ok(if scene.camera().is_some() {
+        walk_points(&frame_ifs::<SpaceCurve>(scene, i)?.ifs, i, count, seed)
     } else {
-        let ifs = super::frame_ifs(scene, i)?.ifs;
-        let lift = |m: &glam::DAffine2| {
-            let a = m.matrix2;
-            glam::DAffine3::from_mat3_translation(
-                glam::DMat3::from_cols(a.x_axis.extend(0.0), a.y_axis.extend(0.0), DVec3::ZERO),
-                m.translation.extend(0.0),
-            )
-        };
-        let e = ifs.lyapunov_exponent();
-        (
-            ifs.maps().iter().map(lift).collect(),
-            ifs.colour_maps().to_vec(),
-            ifs.probabilities().to_vec(),
-            e,
-            ifs.min_blend(),
-        )
-    };
-    let warmup = warmup_steps(lyapunov).max(colour_settle_steps(min_blend).min(1_000_000));
-    let mut cumulative = probabilities.clone();
+        walk_points(&frame_ifs::<QuadBezier>(scene, i)?.ifs, i, count, seed)
+    })
+}
+
+/// `count` points of one walker of `ifs` after its warm-up, lifted to 3-D, with their colours.
+fn walk_points<S: Space>(ifs: &Ifs<S>, i: usize, count: usize, seed: u64) -> Vec<(DVec3, Rgb)> {
+    let (maps, colours) = (ifs.maps(), ifs.colour_maps());
+    let warmup = warmup_steps(ifs.lyapunov_exponent())
+        .max(colour_settle_steps(ifs.min_blend()).min(1_000_000));
+    let mut cumulative = ifs.probabilities().to_vec();
     for k in 1..cumulative.len() {
         cumulative[k] += cumulative[k - 1];
     }
     let total = cumulative.last().copied().unwrap_or(1.0);
     let mut rng = WyRand::for_chunk(seed, i as u64, 0);
-    let mut x = fixed_point3(&maps[0]).unwrap_or(DVec3::ZERO);
+    let start = S::fixed_point(&maps[0]).unwrap_or(S::scaled(S::TANGENT, 0.0));
+    let mut x = start;
     let mut c = colours[0].colour;
     let mut out = Vec::with_capacity(count);
     for step in 0..u64::from(warmup) + count as u64 {
         let r = f64::from(rng.next_f32()) * total;
         let k = cumulative.partition_point(|&v| v <= r).min(maps.len() - 1);
-        x = maps[k].transform_point3(x);
+        x = S::apply(&maps[k], x);
         c = colours[k].apply(c);
-        if !x.is_finite() {
-            x = fixed_point3(&maps[0]).unwrap_or(DVec3::ZERO);
+        if !S::is_finite(x) {
+            x = start;
         }
         if step >= u64::from(warmup) {
-            out.push((x, Rgb::from_linear(c)));
+            out.push((S::to_3d(x), Rgb::from_linear(c)));
         }
     }
-    Ok(out)
+    out
 }

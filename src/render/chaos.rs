@@ -1,4 +1,6 @@
-//! The random iteration algorithm ("chaos game") into a hit-count histogram.
+//! The random iteration algorithm ("chaos game") into a hit-count histogram, for every space
+//! and target: the job, the chunked multi-threaded driver and the merge. The kernel itself is in
+//! `walk.rs`, the targets (a 2-D view, a 3-D camera) in `target.rs`.
 //!
 //! Determinism: the points of a frame are split into chunks of [`CHUNK_POINTS`], a number that
 //! depends on nothing but the point count. Chunk `k` of frame `f` draws from its own stream
@@ -8,22 +10,18 @@
 //!
 //! Colour (the colour IFS of [`crate::geom::ColourMap`]): when [`ChaosJob::colours`] is given,
 //! each walker also carries a linear-light colour, every hit adds the colour quantised to 8
-//! bits per channel into integer sums beside the count (see `chaos_colour.rs`), so colour
+//! bits per channel into integer sums beside the count (see `colour_sums.rs`), so colour
 //! frames are as reproducible as grey ones.
-//!
-//! Speed: maps are conjugated into pixel space and packed as f32 so a step is six multiply-adds;
-//! pixel indices are collected in a small buffer and the increments done in a second tight loop,
-//! which keeps the histogram's cache misses out of the walkers' dependency chains.
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use glam::DAffine2;
-
 use super::cells::Cells;
-use super::chaos_colour::ColourKernel;
 use super::colour_sums::ColourSums;
-use crate::geom::{ColourMap, fixed_point, is_uniform};
+use super::select::{Select, SelectorUser, with_selector};
+use super::target::{Locate, PixelView, Target, Visit};
+use super::walk::{Colours, Counts, Walk, Walkers};
+use crate::geom::{ColourMap, Space};
 use crate::rng::WyRand;
 use crate::{Error, Result};
 
@@ -33,114 +31,6 @@ pub const CHUNK_POINTS: u64 = 1 << 18;
 pub const LANES: usize = 4;
 /// Steps per lane between two histogram flushes (the index buffer holds `LANES` times this).
 pub(super) const BATCH_STEPS: usize = 256;
-
-/// One affine map in pixel space, packed for the inner loop: (x, y) -> (a x + b y + e, c x + d y + f).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[repr(C, align(32))]
-pub struct PackedMap {
-    a: f32,
-    b: f32,
-    c: f32,
-    d: f32,
-    e: f32,
-    f: f32,
-}
-
-impl PackedMap {
-    /// Packs a map (already in pixel space) as f32.
-    pub fn from_affine(m: &DAffine2) -> Self {
-        Self {
-            a: m.matrix2.x_axis.x as f32,
-            b: m.matrix2.y_axis.x as f32,
-            c: m.matrix2.x_axis.y as f32,
-            d: m.matrix2.y_axis.y as f32,
-            e: m.translation.x as f32,
-            f: m.translation.y as f32,
-        }
-    }
-
-    #[inline(always)]
-    pub(super) fn apply(&self, x: f32, y: f32) -> (f32, f32) {
-        (
-            self.a * x + self.b * y + self.e,
-            self.c * x + self.d * y + self.f,
-        )
-    }
-}
-
-/// How a step picks its map from 64 random bits.
-pub(super) trait Select: Sync {
-    fn pick(&self, r: u64) -> usize;
-}
-
-/// Equal probabilities: multiply-shift on 32 bits.
-pub(super) struct Uniform {
-    pub(super) n: u64,
-}
-
-impl Select for Uniform {
-    #[inline(always)]
-    fn pick(&self, r: u64) -> usize {
-        (((r >> 32) * self.n) >> 32) as usize
-    }
-}
-
-/// Vose's alias table, one packed word per map: the low 32 bits are the threshold on a 32-bit
-/// coin, the high 32 bits the alias.
-pub(super) struct Alias {
-    n: u64,
-    table: Vec<u64>,
-}
-
-impl Alias {
-    pub(super) fn new(probabilities: &[f64]) -> Self {
-        let n = probabilities.len();
-        let total: f64 = probabilities.iter().sum();
-        let mut scaled: Vec<f64> = probabilities.iter().map(|p| p * n as f64 / total).collect();
-        let mut alias: Vec<usize> = (0..n).collect();
-        let mut small: Vec<usize> = (0..n).filter(|&i| scaled[i] < 1.0).collect();
-        let mut large: Vec<usize> = (0..n).filter(|&i| scaled[i] >= 1.0).collect();
-        while let (Some(s), Some(&l)) = (small.pop(), large.last()) {
-            alias[s] = l;
-            scaled[l] -= 1.0 - scaled[s];
-            if scaled[l] < 1.0 {
-                large.pop();
-                small.push(l);
-            }
-        }
-        // Whatever is left (rounding) keeps itself with certainty.
-        for i in small.into_iter().chain(large) {
-            scaled[i] = 1.0;
-        }
-        let table = (0..n)
-            .map(|i| {
-                let threshold =
-                    (scaled[i].clamp(0.0, 1.0) * 4_294_967_296.0).min(4_294_967_295.0) as u64;
-                let threshold = if scaled[i] >= 1.0 {
-                    u64::from(u32::MAX)
-                } else {
-                    threshold
-                };
-                threshold | ((alias[i] as u64) << 32)
-            })
-            .collect();
-        Self { n: n as u64, table }
-    }
-}
-
-impl Select for Alias {
-    #[inline(always)]
-    fn pick(&self, r: u64) -> usize {
-        let i = (((r >> 32) * self.n) >> 32) as usize;
-        let entry = self.table[i];
-        // A threshold of u32::MAX means "always keep": the coin is compared with <=.
-        if (r & 0xffff_ffff) <= (entry & 0xffff_ffff) {
-            i
-        } else {
-            (entry >> 32) as usize
-        }
-    }
-}
 
 /// Cooperative cancellation and progress reporting for long renders.
 pub trait Progress: Sync {
@@ -164,19 +54,16 @@ impl Progress for AtomicBool {
     }
 }
 
-/// Everything the chaos game needs for one frame.
+/// Everything the chaos game needs for one frame: the IFS of the target's space, where it
+/// draws, and how many points from which streams.
 #[derive(Debug, Clone)]
-pub struct ChaosJob<'a> {
+pub struct ChaosJob<'a, T: Target = PixelView> {
     /// The maps in world coordinates.
-    pub maps: &'a [DAffine2],
+    pub maps: &'a [<T::Space as Space>::Map],
     /// Their selection probabilities.
     pub probabilities: &'a [f64],
-    /// World to pixel transform of the raster.
-    pub world_to_pixel: DAffine2,
-    /// Raster width in pixels (supersampling included).
-    pub width: u32,
-    /// Raster height in pixels.
-    pub height: u32,
+    /// Where the points are drawn.
+    pub target: T,
     /// Points to plot (after warm-up).
     pub points: u64,
     /// Steps each walker discards before plotting.
@@ -254,73 +141,84 @@ pub fn histogram_bytes(width: u32, height: u32, threads: usize, colour: bool) ->
     cells * (worker * threads.max(1) as u64 + merged)
 }
 
-/// Runs the chaos game and returns the merged histogram.
+/// Runs the chaos game and returns the merged histogram (with colour sums when the job has
+/// colours).
 ///
 /// # Errors
 /// [`Error::Interrupted`] when `progress` reports cancellation; [`Error::Internal`] when the raster
-/// is empty or there are no maps.
-pub fn run_chaos(job: &ChaosJob<'_>, progress: &dyn Progress) -> Result<Histogram> {
-    if job.width == 0 || job.height == 0 || job.maps.is_empty() {
+/// is empty or there are no maps (callers check the canvas first, so either is a bug).
+pub fn run_chaos<T: Target>(job: &ChaosJob<'_, T>, progress: &dyn Progress) -> Result<Histogram> {
+    let (width, height) = job.target.size();
+    if width == 0 || height == 0 || job.maps.is_empty() {
         return Err(Error::Internal("empty raster or no maps".into()));
     }
-    let to_px = job.world_to_pixel;
-    let from_px = to_px.inverse();
-    let packed: Vec<PackedMap> = job
-        .maps
-        .iter()
-        .map(|m| PackedMap::from_affine(&(to_px * *m * from_px)))
-        .collect();
-    // Walkers start on the attractor: the fixed point of a map lies on it.
-    let starts: Vec<(f32, f32)> = job
-        .maps
-        .iter()
-        .filter_map(|m| fixed_point(m).map(|p| to_px.transform_point2(p)))
-        .filter(|p| p.is_finite())
-        .map(|p| (p.x as f32, p.y as f32))
-        .collect();
-    let starts = if starts.is_empty() {
-        vec![(0.0, 0.0)]
-    } else {
-        starts
+    let raster = Raster {
+        width,
+        height,
+        points: job.points,
+        seed: job.seed,
+        frame: job.frame,
+        threads: job.threads,
+        colour: job.colours.is_some(),
     };
-    if is_uniform(job.probabilities) {
-        let sel = Uniform {
-            n: packed.len() as u64,
-        };
-        dispatch(job, &packed, &starts, &sel, progress)
-    } else {
-        let sel = Alias::new(job.probabilities);
-        dispatch(job, &packed, &starts, &sel, progress)
+    with_selector(
+        job.probabilities,
+        Draw {
+            job,
+            raster,
+            progress,
+        },
+    )
+}
+
+/// A job's walkers for one map selector.
+struct Draw<'a, T: Target> {
+    job: &'a ChaosJob<'a, T>,
+    raster: Raster,
+    progress: &'a dyn Progress,
+}
+
+impl<T: Target> SelectorUser<Result<Histogram>> for Draw<'_, T> {
+    fn run<Sel: Select>(self, sel: &Sel) -> Result<Histogram> {
+        let job = self.job;
+        let cells = self.raster.width as usize * self.raster.height as usize;
+        let walkers = Walkers::<T::Space, Sel>::new(
+            job.maps,
+            job.colours,
+            &job.target.to_grid(),
+            sel,
+            job.warmup,
+            cells,
+        );
+        job.target.locate(Drive {
+            walkers: &walkers,
+            raster: self.raster,
+            progress: self.progress,
+        })
     }
 }
 
-/// Runs the counting kernel, or the colour kernel when the job has colours.
-fn dispatch<S: Select>(
-    job: &ChaosJob<'_>,
-    maps: &[PackedMap],
-    starts: &[(f32, f32)],
-    sel: &S,
-    progress: &dyn Progress,
-) -> Result<Histogram> {
-    match job.colours {
-        None => run_with(
-            &Raster::of(job),
-            &CountKernel {
-                job,
-                maps,
-                starts,
-                sel,
-            },
-            progress,
-        ),
-        Some(colours) => {
-            let kernel = ColourKernel::new(job, maps, colours, sel);
-            run_with(&Raster::of(job), &kernel, progress)
+/// The walkers of a job run with the target's locator: the counting or the colour kernel.
+struct Drive<'a, S: Walk, Sel> {
+    walkers: &'a Walkers<'a, S, Sel>,
+    raster: Raster,
+    progress: &'a dyn Progress,
+}
+
+impl<S: Walk, Sel: Select> Visit<S> for Drive<'_, S, Sel> {
+    type Output = Result<Histogram>;
+    fn visit<L: Locate<S::Lane>>(self, locator: &L) -> Result<Histogram> {
+        if self.raster.colour {
+            let kernel = Colours(self.walkers, locator);
+            run_with(&self.raster, &kernel, self.progress)
+        } else {
+            let kernel = Counts(self.walkers, locator);
+            run_with(&self.raster, &kernel, self.progress)
         }
     }
 }
 
-/// What the chunked driver needs to know about a frame: shared by the 2-D and 3-D kernels.
+/// What the chunked driver needs to know about a frame.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Raster {
     pub(super) width: u32,
@@ -330,20 +228,6 @@ pub(super) struct Raster {
     pub(super) frame: u64,
     pub(super) threads: usize,
     pub(super) colour: bool,
-}
-
-impl Raster {
-    fn of(job: &ChaosJob<'_>) -> Raster {
-        Raster {
-            width: job.width,
-            height: job.height,
-            points: job.points,
-            seed: job.seed,
-            frame: job.frame,
-            threads: job.threads,
-            colour: job.colours.is_some(),
-        }
-    }
 }
 
 /// One way of drawing a chunk's points into a worker's private histogram.
@@ -369,46 +253,13 @@ pub(super) trait Kernel: Sync {
     }
 }
 
-/// The counting kernel: hit counts only.
-struct CountKernel<'a, S> {
-    job: &'a ChaosJob<'a>,
-    maps: &'a [PackedMap],
-    starts: &'a [(f32, f32)],
-    sel: &'a S,
-}
-
-impl<S: Select> Kernel for CountKernel<'_, S> {
-    type Local = Cells<u32>;
-    // A private u32 histogram cannot overflow before it has seen u32::MAX points.
-    const FLUSH_POINTS: u64 = u32::MAX as u64;
-
-    fn local(&self) -> Cells<u32> {
-        // One slot past the raster takes the points that fall outside it.
-        Cells::zeroed(self.job.width as usize * self.job.height as usize + 1)
-    }
-
-    fn run_chunk(&self, rng: &mut WyRand, n: u64, local: &mut Cells<u32>) {
-        run_chunk(self.job, self.maps, self.starts, self.sel, rng, n, local);
-    }
-
-    fn flush(&self, merged: &mut Histogram, local: Cells<u32>) {
-        flush_counts(merged, &local);
-    }
-
-    fn first(&self, raster: &Raster, local: Cells<u32>) -> Histogram {
-        counts_histogram(raster, local)
-    }
-}
-
 /// Adds a worker's private counts into the merged histogram (the last slot is the dump slot).
-/// Shared with the 3-D kernel.
 pub(super) fn flush_counts(merged: &mut Histogram, local: &[u32]) {
     let body = local.len() - 1;
     merged.add_saturating(&local[..body]);
 }
 
-/// A worker's private counts as the merged histogram (without the dump slot). Shared with the
-/// 3-D kernel.
+/// A worker's private counts as the merged histogram (without the dump slot).
 pub(super) fn counts_histogram(raster: &Raster, local: Cells<u32>) -> Histogram {
     let body = local.len() - 1;
     let counts = match local.into_vec() {
@@ -505,66 +356,20 @@ pub fn thread_pool(threads: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> 
     Ok(pool)
 }
 
-/// Draws `n` points of one chunk into `hist` (which has a dump slot at the end).
-#[inline(never)]
-fn run_chunk<S: Select>(
-    job: &ChaosJob<'_>,
-    maps: &[PackedMap],
-    starts: &[(f32, f32)],
-    sel: &S,
-    rng: &mut WyRand,
-    n: u64,
-    hist: &mut [u32],
-) {
-    let w = job.width;
-    let (wf, hf) = (job.width as f32, job.height as f32);
-    let dump = (hist.len() - 1) as u32;
-    let mut xs = [0f32; LANES];
-    let mut ys = [0f32; LANES];
-    let restart = |rng: &mut WyRand, x: &mut f32, y: &mut f32| {
-        let s = starts[(rng.next_u64() % starts.len() as u64) as usize];
-        *x = s.0;
-        *y = s.1;
-    };
-    for l in 0..LANES {
-        restart(rng, &mut xs[l], &mut ys[l]);
-    }
-    for _ in 0..job.warmup {
-        for l in 0..LANES {
-            let m = &maps[sel.pick(rng.next_u64())];
-            (xs[l], ys[l]) = m.apply(xs[l], ys[l]);
-        }
-    }
-    let mut buf = [0u32; LANES * BATCH_STEPS];
-    let mut remaining = n;
-    while remaining > 0 {
-        let steps = (remaining as usize).div_ceil(LANES).min(BATCH_STEPS);
-        for s in 0..steps {
-            for l in 0..LANES {
-                let m = &maps[sel.pick(rng.next_u64())];
-                let (x, y) = m.apply(xs[l], ys[l]);
-                xs[l] = x;
-                ys[l] = y;
-                // NaN fails every comparison, so a non-finite point goes to the dump slot.
-                let inside = x >= 0.0 && x < wf && y >= 0.0 && y < hf;
-                buf[s * LANES + l] = if inside {
-                    (y as u32) * w + (x as u32)
-                } else {
-                    dump
-                };
-            }
-        }
-        let take = (steps * LANES).min(remaining as usize);
-        for &i in &buf[..take] {
-            let c = &mut hist[i as usize];
-            *c = c.wrapping_add(1);
-        }
-        remaining -= take as u64;
-        for l in 0..LANES {
-            if !(xs[l].is_finite() && ys[l].is_finite()) {
-                restart(rng, &mut xs[l], &mut ys[l]);
-            }
-        }
+/// Adds a worker's colour sums (and their counts) into the merged histogram.
+pub(super) fn flush_colour(merged: &mut Histogram, local: &ColourSums) {
+    let sums = merged.colour.as_mut().expect("a colour histogram");
+    sums.merge(local, &mut merged.counts);
+}
+
+/// A worker's colour sums as the merged histogram: its counts are read out, its sums kept as they
+/// are.
+pub(super) fn colour_histogram(raster: &Raster, local: ColourSums) -> Histogram {
+    Histogram {
+        width: raster.width,
+        height: raster.height,
+        counts: local.counts(),
+        colour: Some(local),
     }
 }
 
@@ -573,7 +378,7 @@ mod tests {
     use super::*;
     use crate::geom::{CurveSpec, Ifs, QuadBezier};
     use crate::render::ViewWindow;
-    use glam::DVec2;
+    use glam::{DAffine2, DVec2};
 
     fn stratus_ifs() -> Ifs {
         let c = |pts: [(f64, f64); 3], name: &str| {
@@ -594,9 +399,11 @@ mod tests {
         ChaosJob {
             maps: ifs.maps(),
             probabilities: ifs.probabilities(),
-            world_to_pixel: view.world_to_pixel(96, 48),
-            width: 96,
-            height: 48,
+            target: PixelView {
+                world_to_pixel: view.world_to_pixel(96, 48),
+                width: 96,
+                height: 48,
+            },
             points,
             warmup: 32,
             seed: 9,
@@ -665,28 +472,12 @@ mod tests {
         let mut j = job(&ifs, 50_000, 1);
         // A window covering only the right half of the cloud.
         let view = ViewWindow::from_centre_width(DVec2::new(6.0, -1.5), 12.0, 96, 48);
-        j.world_to_pixel = view.world_to_pixel(96, 48);
+        j.target.world_to_pixel = view.world_to_pixel(96, 48);
         let h = run_chaos(&j, &NoProgress).unwrap();
         assert!(h.total() < 50_000 && h.total() > 10_000);
         // Left columns of this window (x in [0, 2]) are still covered, nothing lands in pixel 0
         // by accident: pixel 0 is the top-left corner, far above the cloud.
         assert_eq!(h.counts[0], 0);
-    }
-
-    #[test]
-    fn alias_table_matches_probabilities() {
-        let p = [0.5, 0.25, 0.125, 0.125];
-        let alias = Alias::new(&p);
-        let mut counts = [0u64; 4];
-        let mut rng = WyRand::new(5);
-        let n = 400_000;
-        for _ in 0..n {
-            counts[alias.pick(rng.next_u64())] += 1;
-        }
-        for (c, p) in counts.iter().zip(p) {
-            let f = *c as f64 / n as f64;
-            assert!((f - p).abs() < 0.005, "frequency {f} for probability {p}");
-        }
     }
 
     #[test]
@@ -707,9 +498,11 @@ mod tests {
         let j = ChaosJob {
             maps: &maps,
             probabilities: &[1.0],
-            world_to_pixel: DAffine2::IDENTITY,
-            width: 8,
-            height: 8,
+            target: PixelView {
+                world_to_pixel: DAffine2::IDENTITY,
+                width: 8,
+                height: 8,
+            },
             points: 10_000,
             warmup: 0,
             seed: 1,

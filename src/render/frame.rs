@@ -4,15 +4,15 @@ use std::time::{Duration, Instant};
 
 use super::composite::{Look, composite, mono_palette};
 use super::density::density_filter;
-use super::frame3::space_panel_curves;
-use super::layout::{Canvas, PanelCurve, draw_panel, plane_panel_curves};
+use super::layout::{Canvas, PanelCurve, draw_panel, plane_panel_curves, space_panel_curves};
+use super::target::{CameraView, Fog, PixelView, Target};
 use super::{
     ChaosJob, Histogram, Progress, ViewWindow, cloud_panel, histogram_bytes, run_chaos, tone_map,
     tone_map_density, tone_map_histogram, white_point,
 };
 use crate::geom::camera::Camera;
 use crate::geom::space::SpaceCurveSpec;
-use crate::geom::{CurveSpec, Ifs, colour_settle_steps};
+use crate::geom::{CurveSpec, Ifs, Space3, colour_settle_steps};
 use crate::pixmap::Image;
 use crate::style::{DensityFilter, Layout, Rgb, ToneMap};
 use crate::{Error, Result};
@@ -105,15 +105,15 @@ pub fn warmup_for(ifs: &Ifs) -> u32 {
 
 /// A frame's warm-up: the scene's, or [`warmup_steps`] of the IFS's exponent; with colour
 /// (`min_blend` given) long enough for the walkers' colours to settle too, within half a level
-/// of the attractor's. Shared by the 2-D and 3-D chaos passes.
-pub(super) fn frame_warmup(s: &FrameSettings, lyapunov: f64, min_blend: Option<f64>) -> u32 {
+/// of the attractor's.
+fn frame_warmup(s: &FrameSettings, lyapunov: f64, min_blend: Option<f64>) -> u32 {
     let warmup = s.warmup.unwrap_or_else(|| warmup_steps(lyapunov));
     min_blend.map_or(warmup, |b| {
         warmup.max(colour_settle_steps(b).min(1_000_000))
     })
 }
 
-/// [`warmup_for`] from the exponent itself (shared by the 2-D and 3-D IFSs).
+/// [`warmup_for`] from the exponent itself.
 pub fn warmup_steps(lyap: f64) -> u32 {
     if lyap.is_nan() || lyap >= 0.0 {
         return 100_000;
@@ -217,9 +217,9 @@ pub fn render_frame(
     Ok((image, stats))
 }
 
-/// The chaos game of one frame into its (supersampled) cloud-panel histogram. The returned
-/// stats have the chaos time, the points inside and the warm-up; tone time and lit pixels are
-/// filled in by [`compose`]'s caller.
+/// The chaos game of one frame of a 2-D scene into its (supersampled) cloud-panel histogram,
+/// through the settings' view window. The returned stats have the chaos time, the points inside
+/// and the warm-up; tone time and lit pixels are filled in by [`compose`]'s caller.
 ///
 /// # Errors
 /// As [`render_frame`].
@@ -228,6 +228,44 @@ pub fn chaos_pass(
     s: &FrameSettings,
     frame: u64,
     progress: &dyn Progress,
+) -> Result<(Histogram, FrameStats)> {
+    draw_frame(ifs, s, frame, progress, |w, h| PixelView {
+        world_to_pixel: s.view.world_to_pixel(w, h),
+        width: w,
+        height: h,
+    })
+}
+
+/// The chaos game of one frame of a 3-D scene, seen by `camera` with optional `fog`, as
+/// [`chaos_pass`].
+///
+/// # Errors
+/// As [`render_frame`].
+pub fn camera_pass(
+    ifs: &Ifs<Space3>,
+    camera: &Camera,
+    fog: Option<Fog>,
+    s: &FrameSettings,
+    frame: u64,
+    progress: &dyn Progress,
+) -> Result<(Histogram, FrameStats)> {
+    draw_frame(ifs, s, frame, progress, |w, h| CameraView {
+        projection: camera.projection(w, h),
+        fog,
+        width: w,
+        height: h,
+    })
+}
+
+/// The chaos game of one frame into the target that `target(width, height)` makes for the
+/// supersampled cloud panel: the memory check, the warm-up (contraction and colour), the run and
+/// its stats, the same for every space.
+fn draw_frame<T: Target>(
+    ifs: &Ifs<T::Space>,
+    s: &FrameSettings,
+    frame: u64,
+    progress: &dyn Progress,
+    target: impl FnOnce(u32, u32) -> T,
 ) -> Result<(Histogram, FrameStats)> {
     check_memory(s)?;
     let ss = s.supersample.max(1);
@@ -238,9 +276,7 @@ pub fn chaos_pass(
     let job = ChaosJob {
         maps: ifs.maps(),
         probabilities: ifs.probabilities(),
-        world_to_pixel: s.view.world_to_pixel(cw * ss, ch * ss),
-        width: cw * ss,
-        height: ch * ss,
+        target: target(cw * ss, ch * ss),
         points: s.points,
         warmup,
         seed: s.seed,

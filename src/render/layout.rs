@@ -1,8 +1,10 @@
 //! Figure layout: the cloud alone, or the paper's figure layout with the curves and their
 //! control polygons in a left panel beside the cloud, both in the same view window.
 
-use glam::{DAffine2, DVec2};
+use glam::{DAffine2, DVec2, DVec3};
 
+use crate::geom::camera::Camera;
+use crate::geom::space::SpaceCurveSpec;
 use crate::geom::{CurveSpec, Linear};
 use crate::style::Layout;
 
@@ -181,6 +183,22 @@ pub fn plane_panel_curves(curves: &[CurveSpec], world_to_pixel: DAffine2) -> Vec
                 c.colours,
             )
         })
+        .collect()
+}
+
+/// The space curves projected by `camera` onto a `w` x `h` panel (points behind the camera are
+/// not drawn).
+pub fn space_panel_curves(
+    curves: &[SpaceCurveSpec],
+    camera: &Camera,
+    w: u32,
+    h: u32,
+) -> Vec<PanelCurve> {
+    let projection = camera.projection(w, h);
+    let to_px = |p: DVec3| projection.project(p).unwrap_or(DVec2::splat(f64::NAN));
+    curves
+        .iter()
+        .map(|c| PanelCurve::new(c.curve.points(), |t| c.curve.eval(t), to_px, c.u, c.colours))
         .collect()
 }
 

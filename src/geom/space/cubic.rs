@@ -31,7 +31,8 @@ use super::SpaceCurve;
 use super::fit::fit_affine3;
 use super::planar::planar_maps;
 use super::sym3::condition_number;
-use crate::geom::{GeomError, MapKind};
+use crate::geom::spaces::check_split;
+use crate::geom::{GeomError, LeastSquaresFit, MapKind};
 
 /// Condition number of the control frame above which the cubic counts as coplanar.
 pub const COPLANAR_CONDITION: f64 = 1e12;
@@ -60,6 +61,39 @@ pub enum SpaceMapKind {
     LeastSquares,
 }
 
+/// Why a space curve's maps may not draw the curve well.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SpaceFit {
+    /// A planar (raised) quadratic whose planar maps are a least-squares fit.
+    Planar(LeastSquaresFit),
+    /// Four coplanar control points that are not a raised quadratic: a least-squares fit.
+    CoplanarCubic,
+    /// An exact cubic whose control frame is nearly flat.
+    NearlyFlat {
+        /// The frame's condition number (above 1e6).
+        condition: f64,
+    },
+}
+
+impl std::fmt::Display for SpaceFit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SpaceFit::Planar(fit) => write!(f, "{fit}"),
+            SpaceFit::CoplanarCubic => f.write_str(
+                "its four control points are coplanar but it is not a raised quadratic, so no \
+                 two affine maps have it as attractor; using a least-squares fit whose attractor \
+                 is not the curve",
+            ),
+            SpaceFit::NearlyFlat { condition } => write!(
+                f,
+                "its control frame is nearly flat (condition number {condition:.2e} > 1e6), so \
+                 its maps shear strongly and the cloud may sprawl; move a control point off the \
+                 plane of the others"
+            ),
+        }
+    }
+}
+
 /// The two maps of a space curve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpaceMaps {
@@ -77,14 +111,9 @@ pub struct SpaceMaps {
 /// [`GeomError::InvalidSplit`] when u is not in (0, 1), [`GeomError::NonFinite`] for NaN or
 /// infinite control points.
 pub fn cubic_maps(curve: &SpaceCurve, u: f64) -> Result<SpaceMaps, GeomError> {
-    if !(u > 0.0 && u < 1.0) {
-        return Err(GeomError::InvalidSplit { u });
-    }
-    if !curve.is_finite() {
-        return Err(GeomError::NonFinite {
-            what: format!("control points {:?}", curve.points()),
-        });
-    }
+    check_split(u, curve.is_finite(), || {
+        format!("control points {:?}", curve.points())
+    })?;
     let p = match *curve {
         SpaceCurve::Quadratic(q) => return planar(q, u, false),
         SpaceCurve::Cubic(p) => p,
