@@ -31,7 +31,7 @@
 
 use glam::{DAffine2, DMat2, DVec2};
 
-use super::spaces::check_split;
+use super::spaces::{Plane, SplitMaps, check_split};
 use super::{GeomError, QuadBezier};
 
 /// Relative tolerance under which P1 counts as on the line P0P2 (distance over diameter), and
@@ -59,16 +59,8 @@ pub enum MapKind {
     },
 }
 
-/// The two maps of the QBCIFS theorem for one curve.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CurveMaps {
-    /// Sends the curve onto its part for t in [0, u]; fixes P0.
-    pub w1: DAffine2,
-    /// Sends the curve onto its part for t in [u, 1]; fixes P2.
-    pub w2: DAffine2,
-    /// How the maps were obtained.
-    pub kind: MapKind,
-}
+/// The two maps of the QBCIFS theorem for one curve: w1 fixes P0, w2 fixes P2.
+pub type CurveMaps = SplitMaps<Plane>;
 
 /// Builds the QBCIFS maps of `curve` split at `u`.
 ///

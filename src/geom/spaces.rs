@@ -191,24 +191,14 @@ impl Space for Space3 {
 impl SplitCurve for QuadBezier {
     type Space = Plane;
     fn split_maps(&self, u: f64) -> Result<SplitMaps<Plane>, GeomError> {
-        let m = qbcifs_maps(self, u)?;
-        Ok(SplitMaps {
-            w1: m.w1,
-            w2: m.w2,
-            kind: m.kind,
-        })
+        qbcifs_maps(self, u)
     }
 }
 
 impl SplitCurve for SpaceCurve {
     type Space = Space3;
     fn split_maps(&self, u: f64) -> Result<SplitMaps<Space3>, GeomError> {
-        let m = cubic_maps(self, u)?;
-        Ok(SplitMaps {
-            w1: m.w1,
-            w2: m.w2,
-            kind: m.kind,
-        })
+        cubic_maps(self, u)
     }
 }
 

@@ -31,7 +31,7 @@ use super::SpaceCurve;
 use super::fit::fit_affine3;
 use super::planar::planar_maps;
 use super::sym3::condition_number;
-use crate::geom::spaces::check_split;
+use crate::geom::spaces::{Space3, SplitMaps, check_split};
 use crate::geom::{GeomError, LeastSquaresFit, MapKind};
 
 /// Condition number of the control frame above which the cubic counts as coplanar.
@@ -94,16 +94,8 @@ impl std::fmt::Display for SpaceFit {
     }
 }
 
-/// The two maps of a space curve.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SpaceMaps {
-    /// Sends the curve onto its part for t in [0, u]; fixes B(0).
-    pub w1: DAffine3,
-    /// Sends the curve onto its part for t in [u, 1]; fixes B(1).
-    pub w2: DAffine3,
-    /// How they were obtained.
-    pub kind: SpaceMapKind,
-}
+/// The two maps of a space curve: w1 fixes B(0), w2 fixes B(1).
+pub type SpaceMaps = SplitMaps<Space3>;
 
 /// Builds the maps of `curve` split at `u`.
 ///
