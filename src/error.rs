@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+pub use nimbus_base::{Budget, Setting};
+
 /// Result with the crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -116,60 +118,52 @@ impl Error {
     }
 }
 
-/// A resource budget a run is held to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Budget {
-    /// Histogram memory.
-    Memory,
-    /// Disk space of the outputs.
-    Disk,
-}
-
-impl std::fmt::Display for Budget {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Budget::Memory => "memory",
-            Budget::Disk => "disk",
-        })
-    }
-}
-
-/// A run option that can be given a bad value (see [`Error::Option`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Setting {
-    /// The frames to render.
-    Frames,
-    /// The output size.
-    Size,
-    /// The block of frames of a render farm.
-    Shard,
-    /// Skipping frames already rendered.
-    Resume,
-    /// The rows of a storyboard.
-    Storyboard,
-    /// The frame rate of an assembled GIF.
-    Fps,
-    /// Which scene's frames to assemble.
-    Stem,
-}
-
-impl Setting {
-    /// The option's name, as it appears in messages.
-    pub fn name(self) -> &'static str {
-        match self {
-            Setting::Frames => "frames",
-            Setting::Size => "size",
-            Setting::Shard => "shard",
-            Setting::Resume => "resume",
-            Setting::Storyboard => "storyboard",
-            Setting::Fps => "fps",
-            Setting::Stem => "stem",
+/// A lower layer's failure as the same failure of the whole program (same message, same exit
+/// code).
+impl From<nimbus_base::Error> for Error {
+    fn from(e: nimbus_base::Error) -> Self {
+        use nimbus_base::Error as Base;
+        match e {
+            Base::Budget {
+                what,
+                estimate,
+                limit,
+                budget,
+            } => Error::Budget {
+                what,
+                estimate,
+                limit,
+                budget,
+            },
+            Base::Option { option, message } => Error::Option { option, message },
+            Base::Usage(m) => Error::Usage(m),
+            Base::Internal(m) => Error::Internal(m),
+            Base::Read { path, source } => Error::Read { path, source },
+            Base::Write {
+                path,
+                source,
+                user_fixable,
+            } => Error::Write {
+                path,
+                source,
+                user_fixable,
+            },
+            Base::Encode { path, message } => Error::Encode { path, message },
+            Base::Interrupted => Error::Interrupted,
+            // `nimbus_base::Error` is non-exhaustive for other crates; a new kind of failure
+            // added there without a mapping here is a bug, reported as such.
+            other => Error::Internal(other.to_string()),
         }
     }
 }
 
-impl std::fmt::Display for Setting {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+/// A scene that cannot be loaded, as the program's error (same message, same exit code).
+impl From<crate::scene::LoadError> for Error {
+    fn from(e: crate::scene::LoadError) -> Self {
+        match e {
+            crate::scene::LoadError::Base(e) => e.into(),
+            crate::scene::LoadError::Scene(e) => Error::Scene(e),
+            other => Error::Internal(other.to_string()),
+        }
     }
 }

@@ -31,24 +31,13 @@
 #![warn(unreachable_pub)]
 
 pub mod error;
-pub mod files;
-pub mod interrupt;
-pub mod names;
-pub mod pixmap;
-pub mod rng;
-pub mod style;
 
-pub mod geom;
-pub mod measure;
-pub mod mesh;
-pub mod timeline;
-
-pub mod render;
-pub mod segment;
-
-pub mod output;
-
-pub mod scene;
+pub use nimbus_base::{files, interrupt, names, pixmap, rng, style};
+pub use nimbus_geom::{geom, timeline};
+pub use nimbus_mesh::{measure, mesh, segment};
+pub use nimbus_output::output;
+pub use nimbus_render::render;
+pub use nimbus_scene::scene;
 
 pub mod pipeline;
 

@@ -164,7 +164,7 @@ fn a_write_failing_midway_is_an_internal_error_and_leaves_nothing() {
             nimbus::output::PngCompression::Fast,
         )?;
         w.write_all(b"unreachable")
-            .map_err(|source| nimbus::Error::Write {
+            .map_err(|source| nimbus_base::Error::Write {
                 path: target.clone(),
                 source,
                 user_fixable: false,

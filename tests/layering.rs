@@ -1,93 +1,63 @@
-//! The layer rule, read from the code: every `crate::<module>` path in `src/**/*.rs` must name
-//! a module the table below lets the file's top-level module import. Run
-//! `cargo test layering -- --nocapture` to print the table of top-level modules and the
-//! modules each one imports.
+//! The layer rule. Between layers it is Cargo's: each layer group is a crate of the workspace
+//! (`crates/`), so an import from a higher layer does not build. Two things Cargo cannot see are
+//! checked here: that no crate's manifest names a crate of a higher (or a sibling) layer, and
+//! that the modules inside one crate import each other only as the table below allows. Run
+//! `cargo test layering -- --nocapture` to print what each module imports.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// Layers, lowest first. A module may import modules of lower layers only, except where
-/// [`RESTRICTED`] narrows it further and where [`SAME_LAYER`] allows a sibling.
-const LAYERS: &[(&str, u8)] = &[
-    // L0 leaves: atomic files, the RNG, style types, the image type, and the error hub.
-    ("error", 0),
-    ("names", 0),
-    ("files", 0),
-    ("interrupt", 0),
-    ("rng", 0),
-    ("style", 0),
-    ("pixmap", 0),
-    // L1 maths and data.
-    ("timeline", 1),
-    ("geom", 1),
-    ("mesh", 1),
-    // L2 algorithms, siblings that never import each other.
-    ("render", 2),
-    ("segment", 2),
-    ("measure", 2),
-    // L3 encoders, L4 the document, L5 the wiring, L6 live.
-    ("output", 3),
-    ("scene", 4),
-    ("pipeline", 5),
-    ("watch", 6),
-];
-
-/// Imports within one layer that the table allows (importer, imported).
-const SAME_LAYER: &[(&str, &str)] = &[
-    // An image is pixels of the style's colours.
-    ("pixmap", "style"),
-    // Colours and layouts are chosen by name.
-    ("style", "names"),
-    // A mesh's geometry may use the plane geometry helpers.
-    ("mesh", "geom"),
-];
-
-/// Modules that may import less than their layer allows: (module, the only modules it may
-/// import besides `error`).
-const RESTRICTED: &[(&str, &[&str])] = &[
+/// Each crate with the nimbus crates its manifest may depend on (lowest layers first).
+const CRATES: &[(&str, &[&str])] = &[
+    ("nimbus-base", &[]),
+    ("nimbus-geom", &["nimbus-base"]),
+    ("nimbus-mesh", &["nimbus-base"]),
+    ("nimbus-output", &["nimbus-base"]),
     (
-        "output",
-        &["names", "files", "interrupt", "rng", "style", "pixmap"],
+        "nimbus-render",
+        &["nimbus-base", "nimbus-geom", "nimbus-mesh"],
     ),
-    // scene builds the parameters of segmentation and measure jobs when a scene is read.
     (
-        "scene",
-        &[
-            "names", "files", "rng", "style", "pixmap", "timeline", "geom", "segment", "measure",
-        ],
+        "nimbus-scene",
+        &["nimbus-base", "nimbus-geom", "nimbus-mesh"],
     ),
 ];
 
-/// `error` aggregates every stage's error type: the one hub whose own imports are not checked.
-const HUB: &str = "error";
+/// Within one crate: (crate, module, the crate's own modules it may import).
+const MODULES: &[(&str, &str, &[&str])] = &[
+    // The leaves import almost nothing of each other: an image is pixels of the style's
+    // colours, colours are chosen by name, and every leaf may fail with the shared error.
+    ("nimbus-base", "error", &["interrupt"]),
+    ("nimbus-base", "files", &["error"]),
+    ("nimbus-base", "interrupt", &["error"]),
+    ("nimbus-base", "names", &[]),
+    ("nimbus-base", "rng", &[]),
+    ("nimbus-base", "style", &["names", "error"]),
+    ("nimbus-base", "pixmap", &["style", "error"]),
+    // Keyframes and geometry are siblings.
+    ("nimbus-geom", "timeline", &[]),
+    ("nimbus-geom", "geom", &[]),
+    // Segmentation and measures work on meshes and never on each other.
+    ("nimbus-mesh", "mesh", &[]),
+    ("nimbus-mesh", "segment", &["mesh"]),
+    ("nimbus-mesh", "measure", &["mesh"]),
+    ("nimbus-render", "render", &[]),
+    ("nimbus-output", "output", &[]),
+    ("nimbus-scene", "scene", &[]),
+    // The program: wiring, then the live preview, then the command line over both.
+    ("nimbus-clouds", "error", &[]),
+    ("nimbus-clouds", "pipeline", &["error"]),
+    ("nimbus-clouds", "watch", &["pipeline", "error"]),
+    ("nimbus-clouds", "cli", &["watch", "pipeline", "error"]),
+    ("nimbus-clouds", "main", &["cli"]),
+];
 
-fn layer(module: &str) -> Option<u8> {
-    LAYERS.iter().find(|(m, _)| *m == module).map(|&(_, l)| l)
-}
-
-/// Whether `from` may import `to` under the table, or why not.
-fn allowed(from: &str, to: &str) -> Result<(), String> {
-    if from == to || to == HUB || from == HUB {
-        return Ok(());
-    }
-    let (Some(lf), Some(lt)) = (layer(from), layer(to)) else {
-        return Err(format!(
-            "`{from}` or `{to}` is not in the layer table (tests/layering.rs): add it"
-        ));
-    };
-    if let Some((_, only)) = RESTRICTED.iter().find(|(m, _)| *m == from) {
-        if !only.contains(&to) {
-            return Err(format!("`{from}` may import only {}", only.join(", ")));
-        }
-    }
-    if lt < lf || SAME_LAYER.contains(&(from, to)) {
-        Ok(())
-    } else if lt == lf {
-        Err(format!("`{from}` and `{to}` are siblings in layer L{lf}"))
-    } else {
-        Err(format!(
-            "`{from}` (L{lf}) imports `{to}` (L{lt}) from above"
-        ))
+/// Names a crate-root path may start with that are items, not modules (re-exported errors).
+fn module_of(ident: &str) -> Option<&str> {
+    match ident {
+        "Error" | "Result" | "Budget" | "Setting" => Some("error"),
+        "self" | "" => None,
+        other => Some(other),
     }
 }
 
@@ -106,89 +76,191 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// The top-level modules named by the `crate::` paths of `code` (comments left out). A path
-/// to a crate-root item (`crate::Error`, `crate::{Error, Result}`) names `error`, which the
-/// root re-exports.
-fn crate_imports(code: &str) -> Vec<(usize, String)> {
-    let mut found = Vec::new();
-    for (n, line) in code.lines().enumerate() {
-        let line = match line.find("//") {
-            Some(i) => &line[..i],
-            None => line,
-        };
-        let mut rest = line;
-        while let Some(i) = rest.find("crate::") {
-            rest = &rest[i + "crate::".len()..];
-            let names: Vec<&str> = if let Some(group) = rest.strip_prefix('{') {
-                let end = group.find('}').unwrap_or(group.len());
-                group[..end].split(',').collect()
-            } else {
-                vec![rest]
-            };
-            for name in names {
-                let ident: String = name
-                    .trim()
-                    .chars()
-                    .take_while(|c| c.is_alphanumeric() || *c == '_')
-                    .collect();
-                if ident.is_empty() || ident == "self" {
-                    continue;
+/// The first identifier of `s`.
+fn ident(s: &str) -> &str {
+    let s = s.trim_start();
+    let end = s
+        .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .unwrap_or(s.len());
+    &s[..end]
+}
+
+/// The body of the brace group that `s` starts with (`s` starts after the `{`), balanced.
+fn group(s: &str) -> &str {
+    let mut depth = 1;
+    for (i, c) in s.char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' => {
+                depth -= 1;
+                if depth == 0 {
+                    return &s[..i];
                 }
-                let module = if ident.starts_with(char::is_uppercase) {
-                    HUB.to_string()
-                } else {
-                    ident
-                };
-                found.push((n + 1, module));
             }
+            _ => {}
+        }
+    }
+    s
+}
+
+/// The top-level items of a use group, split at commas outside nested braces.
+fn items(body: &str) -> Vec<&str> {
+    let (mut out, mut depth, mut start) = (Vec::new(), 0, 0);
+    for (i, c) in body.char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' => depth -= 1,
+            ',' if depth == 0 => {
+                out.push(&body[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    out.push(&body[start..]);
+    out
+}
+
+/// The crate-root modules that `code` names through `crate::` paths, with their line numbers:
+/// plain paths, and groups (`crate::{a::X, b::{Y, Z}}`) spread over any number of lines and
+/// nested to any depth. Line comments are left out.
+fn crate_imports(code: &str) -> Vec<(usize, String)> {
+    let code: String = code
+        .lines()
+        .map(|l| l.find("//").map_or(l, |i| &l[..i]))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let line_of = |at: usize| code[..at].matches('\n').count() + 1;
+    let mut found = Vec::new();
+    let mut from = 0;
+    while let Some(i) = code[from..].find("crate::") {
+        let at = from + i;
+        let rest = &code[at + "crate::".len()..];
+        from = at + "crate::".len();
+        // `$crate::` in a macro and `nimbus_crate::` are not this crate's root.
+        let before = code[..at].chars().next_back();
+        if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == '$') {
+            continue;
+        }
+        if let Some(body) = rest.strip_prefix('{') {
+            for item in items(group(body)) {
+                if let Some(m) = module_of(ident(item)) {
+                    found.push((line_of(at), m.to_string()));
+                }
+            }
+        } else if let Some(m) = module_of(ident(rest)) {
+            found.push((line_of(at), m.to_string()));
         }
     }
     found
 }
 
-#[test]
-fn layering_every_import_follows_the_table() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut files = Vec::new();
-    rust_files(&src, &mut files);
-    let mut table: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    let mut broken = Vec::new();
-    for file in &files {
-        let rel = file.strip_prefix(&src).expect("under src");
-        let first = rel.components().next().expect("a path");
-        let top = first.as_os_str().to_string_lossy();
-        let top = top.strip_suffix(".rs").unwrap_or(&top).to_string();
-        // The binary (main.rs, cli/) sits above every layer; lib.rs only declares modules.
-        if matches!(top.as_str(), "main" | "cli" | "lib") {
-            continue;
+/// The nimbus crates named in a manifest's `[dependencies]` table.
+fn nimbus_dependencies(manifest: &str) -> Vec<String> {
+    let mut deps = Vec::new();
+    let mut in_deps = false;
+    for line in manifest.lines() {
+        let line = line.trim();
+        if line.starts_with('[') {
+            in_deps = line == "[dependencies]";
+        } else if in_deps && line.starts_with("nimbus-") {
+            deps.push(ident(&line.replace('-', "_")).replace('_', "-"));
         }
-        let code = std::fs::read_to_string(file).expect("readable source");
-        let imports = table.entry(top.clone()).or_default();
-        for (line, module) in crate_imports(&code) {
-            if module != top {
-                imports.insert(module.clone());
+    }
+    deps
+}
+
+#[test]
+fn layering_no_crate_depends_on_a_higher_or_sibling_layer() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (krate, allowed) in CRATES {
+        let path = root.join("crates").join(krate).join("Cargo.toml");
+        let manifest = std::fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+        for dep in nimbus_dependencies(&manifest) {
+            assert!(
+                allowed.contains(&dep.as_str()),
+                "{} depends on {dep}, which is not below it in the layer table",
+                path.display()
+            );
+        }
+    }
+    let mut listed: Vec<String> = std::fs::read_dir(root.join("crates"))
+        .expect("crates/")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    listed.sort();
+    let mut known: Vec<String> = CRATES.iter().map(|(c, _)| c.to_string()).collect();
+    known.sort();
+    assert_eq!(
+        listed, known,
+        "every crate of crates/ is in the layer table"
+    );
+}
+
+#[test]
+fn layering_modules_inside_a_crate_follow_the_table() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut table: BTreeMap<(String, String), BTreeSet<String>> = BTreeMap::new();
+    let mut broken = Vec::new();
+    let mut krates: Vec<&str> = MODULES.iter().map(|(c, _, _)| *c).collect();
+    krates.dedup();
+    for krate in krates {
+        let src = if krate == "nimbus-clouds" {
+            root.join("src")
+        } else {
+            root.join("crates").join(krate).join("src")
+        };
+        let mut files = Vec::new();
+        rust_files(&src, &mut files);
+        let own: Vec<&str> = MODULES
+            .iter()
+            .filter(|(c, _, _)| *c == krate)
+            .map(|(_, m, _)| *m)
+            .collect();
+        for file in &files {
+            let rel = file.strip_prefix(&src).expect("under src");
+            let first = rel.components().next().expect("a path");
+            let top = first.as_os_str().to_string_lossy();
+            let top = top.strip_suffix(".rs").unwrap_or(&top).to_string();
+            if top == "lib" {
+                continue;
             }
-            if let Err(why) = allowed(&top, &module) {
-                broken.push(format!(
-                    "src/{}:{line}: imports crate::{module}: {why}",
-                    rel.display()
-                ));
+            let Some((_, _, may)) = MODULES.iter().find(|(c, m, _)| *c == krate && *m == top)
+            else {
+                broken.push(format!("{krate}: module `{top}` is not in the layer table"));
+                continue;
+            };
+            let code = std::fs::read_to_string(file).expect("readable source");
+            for (line, module) in crate_imports(&code) {
+                // Paths to other crates' modules re-exported at this crate's root are Cargo's
+                // to check.
+                if module == top || !own.contains(&module.as_str()) {
+                    continue;
+                }
+                table
+                    .entry((krate.to_string(), top.clone()))
+                    .or_default()
+                    .insert(module.clone());
+                if !may.contains(&module.as_str()) {
+                    broken.push(format!(
+                        "{}:{line}: `{top}` imports crate::{module}, which the layer table does \
+                         not allow",
+                        file.display()
+                    ));
+                }
             }
         }
     }
-    println!("top-level module -> modules it imports (`error` is the hub)");
-    let mut rows: Vec<_> = table.iter().collect();
-    rows.sort_by_key(|(m, _)| (layer(m).unwrap_or(u8::MAX), m.as_str()));
-    for (module, imports) in rows {
-        let layer = layer(module).map_or("?".into(), |l| format!("L{l}"));
+    println!("crate / module -> modules of the same crate it imports");
+    for ((krate, module), imports) in &table {
         let list: Vec<&str> = imports.iter().map(String::as_str).collect();
-        println!("  {layer} {module:<9} -> {}", list.join(", "));
+        println!("  {krate:<14} {module:<9} -> {}", list.join(", "));
     }
     assert!(
-        table.len() >= 10,
-        "only {} modules found under {}",
-        table.len(),
-        src.display()
+        table.len() >= 6,
+        "only {} importing modules found",
+        table.len()
     );
     assert!(
         broken.is_empty(),
@@ -198,25 +270,22 @@ fn layering_every_import_follows_the_table() {
 }
 
 #[test]
-fn layering_table_rejects_upward_and_sibling_imports() {
-    assert!(allowed("render", "pipeline").is_err());
-    assert!(allowed("render", "segment").is_err());
-    assert!(allowed("output", "render").is_err());
-    assert!(allowed("scene", "render").is_err());
-    assert!(allowed("mesh", "output").is_err());
-    assert!(allowed("geom", "mesh").is_err());
-    assert!(allowed("pipeline", "scene").is_ok());
-    assert!(allowed("segment", "rng").is_ok());
-    assert!(allowed("scene", "segment").is_ok());
+fn layering_reads_groups_over_lines_and_nested() {
+    let code = "use crate::{Error, Result};\n// crate::pipeline\nuse crate::{\n    geom::{A, B},\n    pipeline::X,\n};\nlet x = crate::render::f();\nlet y = nimbus_crate::z; $crate::names::q";
     assert_eq!(
-        crate_imports(
-            "use crate::{Error, Result};\n// crate::pipeline\nuse crate::geom::Ifs; let x = crate::render::f();"
-        ),
+        crate_imports(code),
         vec![
             (1, "error".to_string()),
             (1, "error".to_string()),
             (3, "geom".to_string()),
-            (3, "render".to_string())
+            (3, "pipeline".to_string()),
+            (7, "render".to_string()),
         ]
+    );
+    assert_eq!(
+        nimbus_dependencies(
+            "[dependencies]\nnimbus-base = { path = \"../nimbus-base\" }\nglam = \"1\"\n\n[dev-dependencies]\nnimbus-scene = { path = \"x\" }"
+        ),
+        vec!["nimbus-base".to_string()]
     );
 }

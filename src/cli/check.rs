@@ -21,6 +21,7 @@ pub(crate) struct CheckArgs {
 
 pub(crate) fn run(args: CheckArgs) -> anyhow::Result<()> {
     let checked = nimbus::scene::load_scene(&args.scene)
+        .map_err(nimbus::Error::from)
         .and_then(|scene| nimbus::pipeline::summarize(&scene));
     let s = match checked {
         Ok(s) => s,

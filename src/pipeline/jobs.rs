@@ -261,7 +261,7 @@ fn render_png(
     )?;
     let tiles = views.len().max(1) as u32;
     let img = scene.render_views(views, 600 * tiles, 600, &RenderSettings::default());
-    write_png(path, &img, PngCompression::Small)
+    Ok(write_png(path, &img, PngCompression::Small)?)
 }
 
 /// Runs `jobs` (a scene's, whose meshes are resolved against the scene file's folder),

@@ -65,5 +65,6 @@ pub fn write_turntable(
         palette: None,
         rgb_speed: 10,
     };
-    write_gif(path, &spec, frames).map(|_| ())
+    write_gif(path, &spec, frames)?;
+    Ok(())
 }

@@ -195,7 +195,7 @@ pub fn run_watch(
 /// One rebuild: parse, quick preview, refined preview, and the whole animation with `all`.
 fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobCache) {
     let start = Instant::now();
-    let scene = match load_scene(&opts.scene) {
+    let scene = match load_scene(&opts.scene).map_err(Error::from) {
         Ok(s) => Arc::new(s),
         Err(Error::Read { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
             g.reporter.status(&format!(

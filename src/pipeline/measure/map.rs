@@ -86,7 +86,7 @@ pub fn write_map(mesh_path: &Path, kind: MapKind, out: &Path, params: &Params) -
             unwelded: true,
             ..Default::default()
         };
-        return write_ply(out, &mesh, &opts);
+        return Ok(write_ply(out, &mesh, &opts)?);
     }
     let style = MeshStyle {
         labels: map.outlines.as_deref(),
@@ -101,7 +101,7 @@ pub fn write_map(mesh_path: &Path, kind: MapKind, out: &Path, params: &Params) -
         &RenderSettings::default(),
     );
     let img = with_legend(&views, &map.title, &map.legend);
-    write_png(out, &img, PngCompression::Small)
+    Ok(write_png(out, &img, PngCompression::Small)?)
 }
 
 fn build(surface: &Surface<'_>, kind: MapKind, params: &Params) -> Result<Map, String> {

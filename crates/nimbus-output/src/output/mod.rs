@@ -1,0 +1,23 @@
+//! Output: frame naming, PNG and GIF encoding (written atomically through [`nimbus_base::files`]).
+
+mod assemble;
+pub mod gif;
+pub mod manifest;
+mod ply;
+mod png;
+pub mod quantise;
+pub mod video;
+
+pub use assemble::assemble_gif;
+pub use gif::{GifSequence, gif_delays};
+pub use ply::{encode_ply_points, write_ply_points};
+pub use png::{
+    PngCompression, PngImage, encode_image, encode_png, encode_png_with_text, write_png,
+};
+pub use video::{VideoFormat, check_ffmpeg, encode_video};
+
+/// The file name of frame `index` of a scene whose file stem is `stem`: `<stem>_NNNNN.png`,
+/// zero-padded to 5 digits, 0-based.
+pub fn frame_file_name(stem: &str, index: usize) -> String {
+    format!("{stem}_{index:05}.png")
+}

@@ -1,0 +1,8 @@
+//! nimbus's renderers (L2): [`render`] (the chaos game into density histograms for any space
+//! and target, tone mapping, figure layout, the mesh rasterizer). Depends on `nimbus-base`,
+//! `nimbus-geom` and `nimbus-mesh`; never on the encoders, the scene or the pipeline.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+#![warn(unreachable_pub)]
+
+pub mod render;

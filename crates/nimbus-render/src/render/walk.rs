@@ -1,0 +1,385 @@
+//! The chaos-game kernel, written once for every space and target: [`LANES`] interleaved
+//! walkers per chunk step through maps packed as f32 in the target's grid coordinates, with or
+//! without a colour (the colour IFS: each step also applies the map's colour part
+//! c -> (1 - s) c + s C with the same random draw), and each batch of cell indices (and packed
+//! colour increments) is added into the worker's private cells in a second tight loop, which
+//! keeps the histogram's cache misses out of the walkers' dependency chains.
+//!
+//! A hit adds 1 to its cell's count and, with colour, the colour rounded to 0..=255 per channel
+//! to the cell's three sums ([`ColourSums`]). Integer sums do not depend on the order of
+//! addition, so a frame is the same for any thread count.
+
+use glam::{DAffine2, DAffine3};
+
+use super::cells::Cells;
+use super::chaos::{
+    BATCH_STEPS, Histogram, Kernel, LANES, Raster, colour_histogram, counts_histogram,
+    flush_colour, flush_counts,
+};
+use super::colour_sums::ColourSums;
+use super::select::Select;
+use super::target::Locate;
+use nimbus_base::rng::WyRand;
+use nimbus_geom::geom::{ColourMap, Plane, Space, Space3};
+
+/// A space the kernel walks in: its maps packed as f32 and a walker's point as f32 lanes.
+pub trait Walk: Space {
+    /// A walker's point in grid coordinates.
+    type Lane: Copy + Default + Send + Sync;
+    /// A map in grid coordinates, packed for the inner loop.
+    type Packed: Copy + Send + Sync;
+    /// Packs a map (already in grid coordinates) as f32.
+    fn pack(m: &Self::Map) -> Self::Packed;
+    /// The packed map applied to a point.
+    fn step(m: &Self::Packed, p: Self::Lane) -> Self::Lane;
+    /// A point (already in grid coordinates) as f32.
+    fn lane(p: Self::Point) -> Self::Lane;
+    /// Whether every coordinate of a walker is finite.
+    fn lane_finite(p: Self::Lane) -> bool;
+}
+
+/// A map of the plane packed for the inner loop: (x, y) -> (a x + b y + e, c x + d y + f).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[repr(C, align(32))]
+pub struct PackedMap {
+    a: f32,
+    b: f32,
+    c: f32,
+    d: f32,
+    e: f32,
+    f: f32,
+}
+
+impl Walk for Plane {
+    type Lane = [f32; 2];
+    type Packed = PackedMap;
+
+    fn pack(m: &DAffine2) -> PackedMap {
+        PackedMap {
+            a: m.matrix2.x_axis.x as f32,
+            b: m.matrix2.y_axis.x as f32,
+            c: m.matrix2.x_axis.y as f32,
+            d: m.matrix2.y_axis.y as f32,
+            e: m.translation.x as f32,
+            f: m.translation.y as f32,
+        }
+    }
+
+    #[inline(always)]
+    fn step(m: &PackedMap, [x, y]: [f32; 2]) -> [f32; 2] {
+        [m.a * x + m.b * y + m.e, m.c * x + m.d * y + m.f]
+    }
+
+    fn lane(p: glam::DVec2) -> [f32; 2] {
+        [p.x as f32, p.y as f32]
+    }
+
+    #[inline(always)]
+    fn lane_finite([x, y]: [f32; 2]) -> bool {
+        x.is_finite() && y.is_finite()
+    }
+}
+
+/// A map of space packed as f32: (x, y, z) -> M (x, y, z) + t.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[repr(C, align(64))]
+pub struct PackedMap3 {
+    m: [f32; 9],
+    t: [f32; 3],
+}
+
+impl Walk for Space3 {
+    type Lane = [f32; 3];
+    type Packed = PackedMap3;
+
+    fn pack(a: &DAffine3) -> PackedMap3 {
+        PackedMap3 {
+            m: a.matrix3.to_cols_array().map(|v| v as f32),
+            t: a.translation.to_array().map(|v| v as f32),
+        }
+    }
+
+    #[inline(always)]
+    fn step(p: &PackedMap3, [x, y, z]: [f32; 3]) -> [f32; 3] {
+        let m = &p.m;
+        [
+            m[0] * x + m[3] * y + m[6] * z + p.t[0],
+            m[1] * x + m[4] * y + m[7] * z + p.t[1],
+            m[2] * x + m[5] * y + m[8] * z + p.t[2],
+        ]
+    }
+
+    fn lane(p: glam::DVec3) -> [f32; 3] {
+        p.to_array().map(|v| v as f32)
+    }
+
+    #[inline(always)]
+    fn lane_finite(p: [f32; 3]) -> bool {
+        p.iter().all(|v| v.is_finite())
+    }
+}
+
+/// A colour map packed for the inner loop: c -> keep * c + add.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(16))]
+struct PackedColour {
+    keep: f32,
+    add: [f32; 3],
+}
+
+impl PackedColour {
+    fn new(m: &ColourMap) -> Self {
+        Self {
+            keep: (1.0 - m.blend) as f32,
+            add: m.colour.map(|c| (m.blend * c) as f32),
+        }
+    }
+}
+
+/// A joint map, its spatial and colour parts side by side: one lookup per colour step.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct Joint<M> {
+    spatial: M,
+    colour: PackedColour,
+}
+
+/// A walker's starting state: the fixed point of one map (in grid coordinates) and that map's
+/// colour, a point of the joint attractor.
+#[derive(Debug, Clone, Copy)]
+struct Start<P> {
+    p: P,
+    colour: [f32; 3],
+}
+
+/// A channel in [0, 1] rounded to 0..=255 (to nearest, ties to even): adding 2^23 leaves the
+/// rounded integer in the low mantissa bits, which is cheaper than a saturating float-to-int
+/// cast and exact on every IEEE 754 machine.
+#[inline(always)]
+fn level(v: f32) -> u64 {
+    // v <= 1 (a convex combination of colours in [0, 1]), so v * 255 < 255.5.
+    u64::from((v * 255.0 + 8_388_608.0).to_bits() & 0xff)
+}
+
+/// The walkers of one frame: its maps in grid coordinates, their colours, where walkers start,
+/// the map selector and the warm-up.
+pub(super) struct Walkers<'a, S: Walk, Sel> {
+    maps: Vec<S::Packed>,
+    joint: Vec<Joint<S::Packed>>,
+    starts: Vec<Start<S::Lane>>,
+    sel: &'a Sel,
+    warmup: u32,
+    cells: usize,
+}
+
+impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
+    /// The walkers of `maps` (world coordinates) conjugated by `to_grid`, with `colours` when
+    /// the frame tracks colour, drawing into `cells` cells.
+    pub(super) fn new(
+        maps: &[S::Map],
+        colours: Option<&[ColourMap]>,
+        to_grid: &S::Map,
+        sel: &'a Sel,
+        warmup: u32,
+        cells: usize,
+    ) -> Self {
+        let from_grid = S::inverse(to_grid);
+        let packed: Vec<S::Packed> = maps
+            .iter()
+            .map(|m| S::pack(&S::compose(&S::compose(to_grid, m), &from_grid)))
+            .collect();
+        let colour_of = |i: usize| {
+            colours
+                .and_then(|c| c.get(i))
+                .map_or([1.0; 3], |c| c.colour.map(|v| v as f32))
+        };
+        // Walkers start on the attractor: the fixed point of a map lies on it.
+        let mut starts: Vec<Start<S::Lane>> = maps
+            .iter()
+            .enumerate()
+            .filter_map(|(i, m)| {
+                let p = S::apply(to_grid, S::fixed_point(m)?);
+                S::is_finite(p).then(|| Start {
+                    p: S::lane(p),
+                    colour: colour_of(i),
+                })
+            })
+            .collect();
+        if starts.is_empty() {
+            starts.push(Start {
+                p: S::Lane::default(),
+                colour: colour_of(0),
+            });
+        }
+        let joint = colours.map_or_else(Vec::new, |c| {
+            packed
+                .iter()
+                .zip(c)
+                .map(|(&spatial, c)| Joint {
+                    spatial,
+                    colour: PackedColour::new(c),
+                })
+                .collect()
+        });
+        Self {
+            maps: packed,
+            joint,
+            starts,
+            sel,
+            warmup,
+            cells,
+        }
+    }
+
+    fn restart(&self, rng: &mut WyRand, p: &mut S::Lane, c: &mut [f32; 3]) {
+        let s = self.starts[(rng.next_u64() % self.starts.len() as u64) as usize];
+        (*p, *c) = (s.p, s.colour);
+    }
+
+    #[inline(always)]
+    fn step<const COLOUR: bool>(&self, rng: &mut WyRand, p: &mut S::Lane, c: &mut [f32; 3]) {
+        let k = self.sel.pick(rng.next_u64());
+        if COLOUR {
+            let joint = &self.joint[k];
+            *p = S::step(&joint.spatial, *p);
+            let m = &joint.colour;
+            *c = [
+                m.keep * c[0] + m.add[0],
+                m.keep * c[1] + m.add[1],
+                m.keep * c[2] + m.add[2],
+            ];
+        } else {
+            *p = S::step(&self.maps[k], *p);
+        }
+    }
+
+    /// Draws `n` points of one chunk, handing each batch of cell indices (`dump` for points not
+    /// drawn) and packed colour increments (see [`ColourSums`]; unset without colour) to `hits`.
+    #[inline(always)]
+    fn run<L: Locate<S::Lane>, const COLOUR: bool>(
+        &self,
+        locator: &L,
+        rng: &mut WyRand,
+        n: u64,
+        dump: u32,
+        mut hits: impl FnMut(&[u32], &[u64]),
+    ) {
+        let mut p = [S::Lane::default(); LANES];
+        let mut c = [[0f32; 3]; LANES];
+        for l in 0..LANES {
+            self.restart(rng, &mut p[l], &mut c[l]);
+        }
+        for _ in 0..self.warmup {
+            for l in 0..LANES {
+                self.step::<COLOUR>(rng, &mut p[l], &mut c[l]);
+            }
+        }
+        let mut index = [0u32; LANES * BATCH_STEPS];
+        let mut colour = [0u64; LANES * BATCH_STEPS];
+        let mut remaining = n;
+        while remaining > 0 {
+            let steps = (remaining as usize).div_ceil(LANES).min(BATCH_STEPS);
+            for s in 0..steps {
+                for l in 0..LANES {
+                    self.step::<COLOUR>(rng, &mut p[l], &mut c[l]);
+                    index[s * LANES + l] = locator.cell(p[l], rng, dump);
+                    if COLOUR {
+                        let q = c[l];
+                        colour[s * LANES + l] =
+                            1 | level(q[0]) << 16 | level(q[1]) << 32 | level(q[2]) << 48;
+                    }
+                }
+            }
+            let take = (steps * LANES).min(remaining as usize);
+            hits(&index[..take], &colour[..take]);
+            remaining -= take as u64;
+            for l in 0..LANES {
+                if !S::lane_finite(p[l]) {
+                    self.restart(rng, &mut p[l], &mut c[l]);
+                }
+            }
+        }
+    }
+}
+
+/// The counting kernel: hit counts only.
+pub(super) struct Counts<'a, S: Walk, Sel, L>(pub(super) &'a Walkers<'a, S, Sel>, pub(super) &'a L);
+
+impl<S: Walk, Sel: Select, L: Locate<S::Lane>> Kernel for Counts<'_, S, Sel, L> {
+    type Local = Cells<u32>;
+    // A private u32 histogram cannot overflow before it has seen u32::MAX points.
+    const FLUSH_POINTS: u64 = u32::MAX as u64;
+
+    fn local(&self) -> Cells<u32> {
+        // One slot past the raster takes the points that are not drawn.
+        Cells::zeroed(self.0.cells + 1)
+    }
+
+    #[inline(never)]
+    fn run_chunk(&self, rng: &mut WyRand, n: u64, hist: &mut Cells<u32>) {
+        let hist: &mut [u32] = hist;
+        let dump = (hist.len() - 1) as u32;
+        self.0.run::<L, false>(self.1, rng, n, dump, |index, _| {
+            for &i in index {
+                let c = &mut hist[i as usize];
+                *c = c.wrapping_add(1);
+            }
+        });
+    }
+
+    fn flush(&self, merged: &mut Histogram, local: Cells<u32>) {
+        flush_counts(merged, &local);
+    }
+
+    fn first(&self, raster: &Raster, local: Cells<u32>) -> Histogram {
+        counts_histogram(raster, local)
+    }
+}
+
+/// The colour kernel: counts and colour sums in one packed u64 per cell.
+pub(super) struct Colours<'a, S: Walk, Sel, L>(
+    pub(super) &'a Walkers<'a, S, Sel>,
+    pub(super) &'a L,
+);
+
+impl<S: Walk, Sel: Select, L: Locate<S::Lane>> Kernel for Colours<'_, S, Sel, L> {
+    type Local = ColourSums;
+    // Colour sums spill before they could overflow (see `colour_sums.rs`): no flush until the end.
+    const FLUSH_POINTS: u64 = u64::MAX;
+
+    fn local(&self) -> ColourSums {
+        ColourSums::zeroed(self.0.cells)
+    }
+
+    #[inline(never)]
+    fn run_chunk(&self, rng: &mut WyRand, n: u64, sums: &mut ColourSums) {
+        let dump = sums.len() as u32;
+        self.0
+            .run::<L, true>(self.1, rng, n, dump, |index, colour| {
+                sums.hits(index, colour)
+            });
+    }
+
+    fn flush(&self, merged: &mut Histogram, local: ColourSums) {
+        flush_colour(merged, &local);
+    }
+
+    fn first(&self, raster: &Raster, local: ColourSums) -> Histogram {
+        colour_histogram(raster, local)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn levels_round_to_nearest() {
+        assert_eq!(level(0.0), 0);
+        assert_eq!(level(1.0), 255);
+        assert_eq!(level(0.5), 128);
+        assert_eq!(level(0.2 / 255.0), 0);
+        assert_eq!(level(0.6 / 255.0), 1);
+        assert_eq!(level(254.6 / 255.0), 255);
+    }
+}

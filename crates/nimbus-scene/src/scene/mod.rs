@@ -1,0 +1,359 @@
+//! Scene files: RON or TOML (by extension), parsed and validated into a [`Scene`] whose every
+//! frame can be rendered. Parse and validation errors are [`SceneError`]s with file, span and
+//! hint. The schema is documented in `docs/scene-format.md`.
+
+mod diagnostic;
+pub mod job;
+pub mod measure_job;
+mod plain_words;
+mod raw;
+mod space;
+mod tracks;
+mod validate;
+
+pub use diagnostic::{SceneError, line_col};
+pub use job::{
+    DEFAULT_BOTTOM_UP_K, Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR,
+    SegmentCount,
+};
+pub use measure_job::{JobEntry, MeasureJob, MeasureJobSpec};
+pub use raw::{MAX_SIDE, ToneKind, check_points, check_size};
+pub use validate::job_error;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::DVec2;
+
+use nimbus_base::style::{DensityFilter, Layout, Rgb, ToneMap};
+use nimbus_base::{Error, Result};
+use nimbus_geom::timeline::Track;
+
+/// The scene file syntax.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Syntax {
+    /// Rusty Object Notation (`.ron`).
+    Ron,
+    /// TOML (`.toml`).
+    Toml,
+}
+
+impl Syntax {
+    /// The syntax for a file name, by extension.
+    pub fn from_path(path: &Path) -> Option<Syntax> {
+        match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
+            "ron" => Some(Syntax::Ron),
+            "toml" => Some(Syntax::Toml),
+            _ => None,
+        }
+    }
+}
+
+/// The output image.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CanvasSpec {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Background colour.
+    pub background: Rgb,
+    /// Foreground colour.
+    pub foreground: Rgb,
+    /// Supersampling factor per axis.
+    pub supersample: u32,
+    /// Layout.
+    pub layout: Layout,
+    /// RGBA output (alpha = brightness).
+    pub transparent: bool,
+    /// Bits per PNG channel, 8 or 16.
+    pub depth: u8,
+}
+
+/// How the world window is chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ViewSpec {
+    /// Fitted to the attractor over the whole animation, with a margin (fraction of its size).
+    Auto {
+        /// Margin on each side.
+        margin: f64,
+    },
+    /// Centre and width; the height follows the panel's aspect ratio.
+    Window {
+        /// Centre.
+        centre: DVec2,
+        /// Width in world units.
+        width: f64,
+    },
+    /// Explicit bounds, widened to the panel's aspect ratio about their centre.
+    Bounds {
+        /// Lower-left corner.
+        min: DVec2,
+        /// Upper-right corner.
+        max: DVec2,
+    },
+}
+
+/// Chaos game and tone map settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RenderSpec {
+    /// Points per frame.
+    pub points: u64,
+    /// Seed.
+    pub seed: u64,
+    /// Tone map.
+    pub tone: ToneMap,
+    /// Walker warm-up steps (`None`: derived from the IFS).
+    pub warmup: Option<u32>,
+    /// Log tone map: 1 scales each pixel's colour as a whole, 0 applies the gamma per channel.
+    pub vibrancy: f64,
+    /// Density estimation, when on.
+    pub density_filter: Option<DensityFilter>,
+}
+
+/// One animated curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurveTrack {
+    /// Unique name.
+    pub name: String,
+    /// Relative selection weight.
+    pub weight: f64,
+    /// Blend of the colour maps, in (0, 1].
+    pub blend: f64,
+    /// Whether the curve is a cubic (four control points; 3-D scenes only).
+    pub cubic: bool,
+    /// Keyframes, resolved (copies expanded, omitted properties filled in).
+    pub track: Track,
+}
+
+/// Camera fields, in the order of [`CameraSpec::fields`] and of a camera keyframe's values.
+pub const CAMERA_FIELDS: [&str; 9] = [
+    "target.x",
+    "target.y",
+    "target.z",
+    "azimuth",
+    "elevation",
+    "distance",
+    "fov",
+    "width",
+    "fog",
+];
+
+/// The camera of a 3-D scene as written. `None` fields are fitted to the attractor (target,
+/// distance, width) or off (fog); the pipeline resolves them once for the whole animation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraSpec {
+    /// The camera's own fields, in [`CAMERA_FIELDS`] order (target split into x, y, z).
+    pub fields: [Option<f64>; 9],
+    /// Keyframes: time, the fields they set, ease.
+    pub keyframes: Vec<(f64, [Option<f64>; 9], nimbus_geom::timeline::Ease)>,
+    /// Seconds per turn of the azimuth over the whole animation.
+    pub revolution: Option<f64>,
+}
+
+/// A validated scene: every frame can be rendered. Read one with [`load_scene`] or
+/// [`parse_scene`], or assemble one with [`Scene::new`].
+#[derive(Debug, Clone)]
+pub struct Scene {
+    path: PathBuf,
+    canvas: CanvasSpec,
+    view: ViewSpec,
+    render: RenderSpec,
+    fps: f64,
+    duration: f64,
+    curves: Vec<CurveTrack>,
+    jobs: Vec<Job>,
+    measure_jobs: Vec<MeasureJob>,
+    camera: Option<CameraSpec>,
+}
+
+/// A scene's timing: frames per second and duration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Frames per second (> 0).
+    pub fps: f64,
+    /// Duration in seconds (>= 0).
+    pub duration: f64,
+}
+
+/// Why a scene file cannot be loaded: it cannot be read, or something inside it is wrong.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LoadError {
+    /// The file cannot be read (or another failure shared by every layer).
+    #[error(transparent)]
+    Base(#[from] Error),
+    /// The text does not parse or validate; the payload carries the span for diagnostics.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+}
+
+/// Reads and validates a scene file.
+///
+/// # Errors
+/// [`LoadError::Base`] with [`Error::Read`] when the file cannot be read, [`LoadError::Scene`]
+/// for anything wrong inside it.
+pub fn load_scene(path: &Path) -> Result<Scene, LoadError> {
+    let text =
+        nimbus_base::files::read_input_text(path, nimbus_base::files::MAX_SCENE_BYTES, "scene")
+            .map_err(|source| Error::Read {
+                path: path.to_path_buf(),
+                source,
+            })?;
+    Ok(parse_scene(&text, path)?)
+}
+
+/// Parses and validates scene text; `path` picks the syntax by extension and names diagnostics.
+///
+/// # Errors
+/// A [`SceneError`] pointing into `text`.
+pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part of the scene.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let shared: Arc<str> = text.into();
+    let raw = match Syntax::from_path(path) {
+        Some(Syntax::Ron) => ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+            .from_str::<raw::RawScene>(text)
+            .map_err(|e| diagnostic::from_ron(path, shared.clone(), &e))?,
+        Some(Syntax::Toml) => toml::from_str::<raw::RawScene>(text)
+            .map_err(|e| diagnostic::from_toml(path, shared.clone(), &e))?,
+        None => {
+            return Err(SceneError::new(
+                path,
+                shared,
+                None,
+                "unknown scene format: the file name must end in .ron or .toml",
+            ));
+        }
+    };
+    validate::validate(raw, path, shared)
+}
+
+impl Scene {
+    /// A scene from parts already checked by the caller (no jobs).
+    ///
+    /// # Errors
+    /// [`Error::Usage`] when the timing is not positive and finite, there are no curves, or
+    /// the canvas is empty.
+    pub fn new(
+        path: PathBuf,
+        canvas: CanvasSpec,
+        view: ViewSpec,
+        render: RenderSpec,
+        timing: Timing,
+        curves: Vec<CurveTrack>,
+    ) -> Result<Scene> {
+        let Timing { fps, duration } = timing;
+        if !(fps.is_finite() && fps > 0.0 && duration.is_finite() && duration >= 0.0) {
+            return Err(Error::Usage(format!(
+                "a scene needs fps > 0 and a duration >= 0, got {fps} fps over {duration} s"
+            )));
+        }
+        if curves.is_empty() || canvas.width == 0 || canvas.height == 0 {
+            return Err(Error::Usage(
+                "a scene needs at least one curve and a canvas of at least 1x1".into(),
+            ));
+        }
+        Ok(Scene {
+            path,
+            canvas,
+            view,
+            render,
+            fps,
+            duration,
+            curves,
+            jobs: Vec::new(),
+            measure_jobs: Vec::new(),
+            camera: None,
+        })
+    }
+
+    /// Where it was read from (names outputs and diagnostics).
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The output image.
+    pub fn canvas(&self) -> CanvasSpec {
+        self.canvas
+    }
+
+    /// How the world window is chosen.
+    pub fn view(&self) -> ViewSpec {
+        self.view
+    }
+
+    /// Chaos game and tone map settings.
+    pub fn render(&self) -> RenderSpec {
+        self.render
+    }
+
+    /// Frames per second.
+    pub fn fps(&self) -> f64 {
+        self.fps
+    }
+
+    /// Duration in seconds.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// The curves, in the order their maps are pooled.
+    pub fn curves(&self) -> &[CurveTrack] {
+        &self.curves
+    }
+
+    /// The segmentation jobs, checked.
+    pub fn jobs(&self) -> &[Job] {
+        &self.jobs
+    }
+
+    /// The measure jobs, checked.
+    pub fn measure_jobs(&self) -> &[MeasureJob] {
+        &self.measure_jobs
+    }
+
+    /// The camera, for a 3-D scene (one whose points have three coordinates); `None` for a
+    /// 2-D scene.
+    pub fn camera(&self) -> Option<&CameraSpec> {
+        self.camera.as_ref()
+    }
+
+    /// The scene file's stem, which names its outputs.
+    pub fn stem(&self) -> String {
+        self.path
+            .file_stem()
+            .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned())
+    }
+
+    /// Number of frames: `round(duration * fps) + 1`, both ends included.
+    pub fn frame_count(&self) -> usize {
+        (self.duration * self.fps).round() as usize + 1
+    }
+
+    /// Time of frame `i`: `i / fps`, except that the last frame sits exactly at the duration.
+    pub fn frame_time(&self, i: usize) -> f64 {
+        if i + 1 >= self.frame_count() {
+            self.duration
+        } else {
+            i as f64 / self.fps
+        }
+    }
+
+    /// The frame nearest to time `t`.
+    pub fn nearest_frame(&self, t: f64) -> usize {
+        ((t * self.fps).round().max(0.0) as usize).min(self.frame_count() - 1)
+    }
+
+    /// Whether any frame can carry colour: some keyframe of some curve gives a map a colour
+    /// other than another map's (a scene in one colour renders as a grey ramp to it).
+    pub fn has_colour(&self) -> bool {
+        let mut all = self
+            .curves
+            .iter()
+            .flat_map(|c| c.track.states().iter().flat_map(|s| s.colours));
+        let first = all.next();
+        all.any(|c| Some(c) != first)
+    }
+}
