@@ -5,6 +5,7 @@ mod bad_input;
 mod cloud_core;
 mod colour;
 mod conventions;
+mod document;
 mod errors;
 mod eval_dataset;
 mod farm;

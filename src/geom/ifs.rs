@@ -379,17 +379,23 @@ pub(crate) fn top_lyapunov<V: Tangent>(
     sum / RUNS as f64
 }
 
-/// The three maps with the largest norms, largest first, as "w1 of 'curve' (norm N)"; maps come
-/// two per curve (`owners` gives each map's curve).
-pub(crate) fn largest_norms(norms: &[f64], owners: &[usize], names: &[String]) -> Vec<String> {
+/// The three maps with the largest norms, largest first; maps come two per curve (`owners`
+/// gives each map's curve).
+pub(crate) fn largest_norms(
+    norms: &[f64],
+    owners: &[usize],
+    names: &[String],
+) -> Vec<super::Culprit> {
     let mut order: Vec<(usize, f64)> = norms.iter().copied().enumerate().collect();
     order.sort_by(|a, b| b.1.total_cmp(&a.1));
     order
         .iter()
         .take(3)
-        .map(|&(i, norm)| {
-            let which = if i % 2 == 0 { "w1" } else { "w2" };
-            format!("{which} of '{}' (norm {norm:.3})", names[owners[i]])
+        .map(|&(i, norm)| super::Culprit {
+            curve: owners[i],
+            name: names[owners[i]].clone(),
+            map: if i % 2 == 0 { 1 } else { 2 },
+            norm,
         })
         .collect()
 }
@@ -497,7 +503,8 @@ mod tests {
         match ifs.check_convergence() {
             Err(GeomError::Divergent { exponent, culprits }) => {
                 assert!(exponent > 0.0);
-                let text = culprits.join(", ");
+                let text: Vec<String> = culprits.iter().map(ToString::to_string).collect();
+                let text = text.join(", ");
                 assert!(text.contains("'a'") || text.contains("'b'"));
             }
             other => panic!("expected divergence, got {other:?}"),

@@ -62,14 +62,14 @@ pub enum GeomError {
         "the pooled IFS diverges (top Lyapunov exponent {exponent:+.3} per step, needs to be \
          below {threshold}); the maps with the largest norms are {}; move those curves' middle \
          control points towards their chords or change their u",
-        culprits.join(", "),
+        culprits.iter().map(Culprit::to_string).collect::<Vec<_>>().join(", "),
         threshold = DIVERGENCE_THRESHOLD
     )]
     Divergent {
         /// The estimated exponent.
         exponent: f64,
-        /// Descriptions of the maps with the largest norms, largest first.
-        culprits: Vec<String>,
+        /// The maps with the largest norms, largest first.
+        culprits: Vec<Culprit>,
     },
     /// An error at one frame of an animation.
     #[error("at t = {time} s (frame {frame}): {source}")]
@@ -81,4 +81,28 @@ pub enum GeomError {
         /// Why.
         source: Box<GeomError>,
     },
+}
+
+/// One map a divergence blames: the curve it comes from, by index in pool order (so a caller
+/// can locate the curve without reading its name back out of a message) and by name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Culprit {
+    /// The curve's index in pool order.
+    pub curve: usize,
+    /// The curve's name.
+    pub name: String,
+    /// Which of the curve's two maps: 1 for w1, 2 for w2.
+    pub map: u8,
+    /// The map's operator norm.
+    pub norm: f64,
+}
+
+impl std::fmt::Display for Culprit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "w{} of '{}' (norm {:.3})",
+            self.map, self.name, self.norm
+        )
+    }
 }

@@ -129,12 +129,11 @@ pub fn render_animation(
     manifest.selection = Some((selected.start, selected.end));
     // `nimbus assemble` builds the GIF at the frames' own rate.
     manifest.fps = Some(scene.fps());
-    // The file the frames were rendered from, for their PNG text chunks.
-    let scene_sha256 =
-        crate::files::read_input(scene.path(), crate::files::MAX_SCENE_BYTES, "scene").map_or_else(
-            |_| String::new(),
-            |b| crate::output::manifest::sha256_hex(&b),
-        );
+    // The document the frames were rendered from, for their PNG text chunks (hashed when it was
+    // parsed: the file may have changed since).
+    let scene_sha256 = scene
+        .source()
+        .map_or_else(String::new, |s| s.sha256().to_string());
     let keys: std::collections::HashMap<usize, String> = indices
         .clone()
         .map(|i| (i, frame_key(scene, settings, i, out.compression)))

@@ -3,7 +3,7 @@
 
 use glam::DVec2;
 
-use crate::geom::{CurveSpec, GeomError, Ifs, QuadBezier};
+use crate::geom::{Culprit, CurveSpec, GeomError, Ifs, QuadBezier};
 use crate::render::{ViewWindow, cloud_panel};
 use crate::scene::{Scene, ViewSpec};
 use crate::style::Layout;
@@ -132,8 +132,9 @@ pub fn resolve_view(
 }
 
 /// A frame whose pooled IFS diverges, as a scene diagnostic like every other: the file, a span
-/// at the name of the first curve it blames, and the blamed curves as help. Other errors, or a
-/// scene file that can no longer be read, pass through unchanged.
+/// at the name of the first curve it blames (by curve index, from the scene's span index), and
+/// the blamed curves as help. Other errors, or a scene with no source document (assembled in
+/// code), pass through unchanged.
 pub fn locate_divergence(scene: &Scene, err: GeomError) -> crate::Error {
     let GeomError::AtFrame { source, .. } = &err else {
         return err.into();
@@ -141,38 +142,30 @@ pub fn locate_divergence(scene: &Scene, err: GeomError) -> crate::Error {
     let GeomError::Divergent { culprits, .. } = source.as_ref() else {
         return err.into();
     };
-    let Ok(text) =
-        crate::files::read_input_text(scene.path(), crate::files::MAX_SCENE_BYTES, "scene")
+    let Some(document) = scene.source() else {
+        return err.into();
+    };
+    // Each blamed curve once (both its maps may be blamed), in the order blamed.
+    let mut blamed: Vec<&Culprit> = Vec::new();
+    for c in culprits {
+        if !blamed.iter().any(|b| b.curve == c.curve) {
+            blamed.push(c);
+        }
+    }
+    let Some(span) = blamed
+        .iter()
+        .find_map(|c| document.spans().curve_name(c.curve))
     else {
         return err.into();
     };
-    let mut names: Vec<&str> = Vec::new();
-    for name in culprits.iter().filter_map(|c| c.split('\'').nth(1)) {
-        if !names.contains(&name) {
-            names.push(name);
-        }
-    }
-    let Some(span) = names.iter().find_map(|n| curve_name_span(&text, n)) else {
-        return err.into();
-    };
-    let blamed: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
-    let help = format!("the curves blamed: {}", blamed.join(", "));
-    crate::scene::SceneError::new(scene.path(), text.into(), Some(span), err.to_string())
-        .with_help(Some(help))
-        .into()
-}
-
-/// The span of `"NAME"` where it is given as a curve's `name` (RON `name: "c"`, TOML
-/// `name = "c"`).
-fn curve_name_span(text: &str, name: &str) -> Option<std::ops::Range<usize>> {
-    let quoted = format!("\"{name}\"");
-    text.match_indices(&quoted).find_map(|(i, _)| {
-        let before = text[..i].trim_end();
-        let key = before
-            .strip_suffix(':')
-            .or_else(|| before.strip_suffix('='))?;
-        key.trim_end()
-            .ends_with("name")
-            .then_some(i..i + quoted.len())
-    })
+    let names: Vec<String> = blamed.iter().map(|c| format!("'{}'", c.name)).collect();
+    let help = format!("the curves blamed: {}", names.join(", "));
+    crate::scene::SceneError::new(
+        scene.path(),
+        document.text().clone(),
+        Some(span),
+        err.to_string(),
+    )
+    .with_help(Some(help))
+    .into()
 }

@@ -85,12 +85,13 @@ pub fn check_jobs(scene: &Scene) -> crate::Result<Vec<usize>> {
         let n = load_job_mesh(job)?.face_count();
         if let Some(k) = job.spec().k.map(|k| k.0).filter(|&k| k > n) {
             let path = scene.path();
-            let text = crate::files::read_input_text(path, crate::files::MAX_SCENE_BYTES, "scene")
-                .unwrap_or_default();
+            let text = scene
+                .source()
+                .map_or_else(|| "".into(), |s| s.text().clone());
             let specs: Vec<JobSpec> = scene.jobs().iter().map(|j| j.spec().clone()).collect();
             return Err(crate::scene::job_error(
                 path,
-                text.into(),
+                text,
                 &specs,
                 i,
                 "k",

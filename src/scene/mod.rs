@@ -8,6 +8,7 @@ pub mod measure_job;
 mod plain_words;
 mod raw;
 mod space;
+mod spans;
 mod tracks;
 mod validate;
 
@@ -18,6 +19,7 @@ pub use job::{
 };
 pub use measure_job::{JobEntry, MeasureJob, MeasureJobSpec};
 pub use raw::{MAX_SIDE, ToneKind, check_points, check_size};
+pub use spans::SpanIndex;
 pub use validate::job_error;
 
 use std::path::{Path, PathBuf};
@@ -151,11 +153,40 @@ pub struct CameraSpec {
     pub revolution: Option<f64>,
 }
 
+/// The document a scene was parsed from, kept whole so that no later stage reads the file again
+/// (it may have changed or gone since): its text, its hash and where things are written in it.
+#[derive(Debug, Clone)]
+pub struct SceneSource {
+    text: Arc<str>,
+    sha256: String,
+    spans: SpanIndex,
+}
+
+impl SceneSource {
+    /// The text (without a leading byte-order mark), which diagnostics quote.
+    pub fn text(&self) -> &Arc<str> {
+        &self.text
+    }
+
+    /// The SHA-256 (lowercase hex) of the text as given, a byte-order mark included: for a
+    /// scene read with [`load_scene`], the hash of the file's bytes.
+    pub fn sha256(&self) -> &str {
+        &self.sha256
+    }
+
+    /// Where the curves' names and other parts are written in [`SceneSource::text`].
+    pub fn spans(&self) -> &SpanIndex {
+        &self.spans
+    }
+}
+
 /// A validated scene: every frame can be rendered. Read one with [`load_scene`] or
 /// [`parse_scene`], or assemble one with [`Scene::new`].
 #[derive(Debug, Clone)]
 pub struct Scene {
     path: PathBuf,
+    /// `None` for a scene assembled in code.
+    source: Option<SceneSource>,
     canvas: CanvasSpec,
     view: ViewSpec,
     render: RenderSpec,
@@ -194,16 +225,36 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
 /// # Errors
 /// A [`SceneError`] pointing into `text`.
 pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
+    use serde::Deserialize;
+    let sha256 = {
+        use sha2::Digest;
+        let digest = sha2::Sha256::digest(text.as_bytes());
+        digest
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect::<String>()
+    };
     // A UTF-8 byte-order mark (some Windows editors write one) is not part of the scene.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let shared: Arc<str> = text.into();
-    let raw = match Syntax::from_path(path) {
-        Some(Syntax::Ron) => ron::Options::default()
-            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
-            .from_str::<raw::RawScene>(text)
-            .map_err(|e| diagnostic::from_ron(path, shared.clone(), &e))?,
-        Some(Syntax::Toml) => toml::from_str::<raw::RawScene>(text)
-            .map_err(|e| diagnostic::from_toml(path, shared.clone(), &e))?,
+    let (raw, spans) = match Syntax::from_path(path) {
+        Some(Syntax::Ron) => {
+            let raw = ron::Options::default()
+                .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+                .from_str::<raw::RawScene>(text)
+                .map_err(|e| diagnostic::from_ron(path, shared.clone(), &e))?;
+            (raw, SpanIndex::ron(text))
+        }
+        Some(Syntax::Toml) => {
+            // One parse gives both the spans and the document serde reads (what
+            // `toml::from_str` does, with the parsed table kept long enough to index it).
+            let to_error = |e: toml::de::Error| diagnostic::from_toml(path, shared.clone(), &e);
+            let document = toml::de::DeTable::parse(text).map_err(to_error)?;
+            let spans = SpanIndex::toml(document.get_ref());
+            let raw = raw::RawScene::deserialize(toml::de::Deserializer::from(document))
+                .map_err(to_error)?;
+            (raw, spans)
+        }
         None => {
             return Err(SceneError::new(
                 path,
@@ -213,7 +264,12 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
             ));
         }
     };
-    validate::validate(raw, path, shared)
+    let source = SceneSource {
+        text: shared,
+        sha256,
+        spans,
+    };
+    validate::validate(raw, path, source)
 }
 
 impl Scene {
@@ -243,6 +299,7 @@ impl Scene {
         }
         Ok(Scene {
             path,
+            source: None,
             canvas,
             view,
             render,
@@ -258,6 +315,11 @@ impl Scene {
     /// Where it was read from (names outputs and diagnostics).
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// The document it was parsed from; `None` for a scene assembled with [`Scene::new`].
+    pub fn source(&self) -> Option<&SceneSource> {
+        self.source.as_ref()
     }
 
     /// The output image.

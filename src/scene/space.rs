@@ -43,11 +43,7 @@ fn keyframe_points(k: &RawKeyframe) -> Vec<(&'static str, CurvePoint)> {
 fn dimensions(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<u8, SceneError> {
     let mut first: Option<(u8, String)> = None;
     for (i, c) in raw.iter().enumerate() {
-        // Searched only for an error, so that loading stays linear in the curves.
-        let name = || {
-            let nth = raw[..i].iter().filter(|r| r.name == c.name).count();
-            cx.value_of("name", &c.name, nth)
-        };
+        let name = || cx.spans.curve_name(i);
         for (k, key) in c.keyframes.iter().enumerate() {
             for (field, p) in keyframe_points(key) {
                 match &first {

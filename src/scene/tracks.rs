@@ -137,12 +137,9 @@ pub(super) fn curves(
     raw: &[RawCurve],
     space: bool,
 ) -> Result<Vec<CurveTrack>, SceneError> {
-    // Where curve i's name is written: searched only for an error, so that loading stays
-    // linear in the number of curves.
-    let name_span = |i: usize| {
-        let nth = raw[..i].iter().filter(|r| r.name == raw[i].name).count();
-        cx.value_of("name", &raw[i].name, nth)
-    };
+    // Where curve i's name is written, from the span index (a name's text may hold quotes or
+    // escapes, which a search for it would miss).
+    let name_span = |i: usize| cx.spans.curve_name(i);
     let seen = names(cx, raw, &name_span)?;
     // A copy has its source's degree unless its own keyframes say cubic.
     let mut cubic = Vec::with_capacity(raw.len());

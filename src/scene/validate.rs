@@ -28,6 +28,8 @@ pub(super) const DEFAULT_MARGIN: f64 = 0.05;
 pub(super) struct Ctx<'a> {
     path: &'a Path,
     text: Arc<str>,
+    /// Where the curves' names are written (empty for a [`job_error`]).
+    pub(super) spans: &'a super::SpanIndex,
     /// The colour of curves that name none (linear light).
     pub(super) foreground: [f64; 3],
 }
@@ -114,11 +116,16 @@ impl Ctx<'_> {
     }
 }
 
-pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Scene, SceneError> {
+pub(super) fn validate(
+    raw: RawScene,
+    path: &Path,
+    source: super::SceneSource,
+) -> Result<Scene, SceneError> {
     let foreground = raw.canvas.foreground.map_or(Rgb::WHITE, |c| c.0);
     let cx = Ctx {
         path,
-        text,
+        text: source.text.clone(),
+        spans: &source.spans,
         foreground: foreground.to_linear(),
     };
     let canvas = CanvasSpec {
@@ -183,6 +190,7 @@ pub(super) fn validate(raw: RawScene, path: &Path, text: Arc<str>) -> Result<Sce
     let (jobs, measure_jobs) = jobs(&cx, path, raw.jobs)?;
     Ok(Scene {
         path: path.to_path_buf(),
+        source: Some(source),
         canvas,
         view,
         render,
@@ -389,6 +397,7 @@ pub fn job_error(
     let cx = Ctx {
         path,
         text,
+        spans: &super::SpanIndex::default(),
         foreground: [1.0; 3],
     };
     let mesh = &jobs[index].mesh;

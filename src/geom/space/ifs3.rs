@@ -323,7 +323,8 @@ mod tests {
         match Ifs3::pool(&curves).unwrap().check_convergence() {
             Err(GeomError::Divergent { exponent, culprits }) => {
                 assert!(exponent >= DIVERGENCE_THRESHOLD);
-                let text = culprits.join(", ");
+                let text: Vec<String> = culprits.iter().map(ToString::to_string).collect();
+                let text = text.join(", ");
                 assert!(text.contains("'a'") || text.contains("'b'"), "{text}");
             }
             other => panic!("expected divergence, got {other:?}"),
