@@ -333,3 +333,23 @@ fn space_toml_points_take_three_coordinates_but_not_four_and_stay_bounded() {
         "{err}"
     );
 }
+
+#[test]
+fn space_fog_keyframed_from_off_rolls_in_as_the_keyframes_say() {
+    use nimbus::pipeline::{Overrides, frame_settings};
+    // No fog at t = 0, a halving distance of 2 at t = 4: linear in the fog's rate, so half the
+    // rate (twice the distance) halfway, and a quarter of it at t = 1.
+    let text = format!(
+        "Scene(\n canvas: (size: (64, 48), supersample: 1),\n render: (points: 20000, seed: 3),\n \
+         camera: (azimuth: 40, keyframes: [(time: 4, fog: 2)]),\n curves: [\n{CUBIC}\n ],\n)\n"
+    );
+    let scene = nimbus::scene::parse_scene(&text, std::path::Path::new("fog.ron")).unwrap();
+    let settings = frame_settings(&scene, &Overrides::default()).unwrap();
+    let rig = settings.rig.unwrap();
+    let halving = |t: f64| rig.camera_at(t).1.map(|f| f.halving);
+    assert_eq!(halving(0.0), None);
+    for (t, want) in [(1.0, 8.0), (2.0, 4.0), (4.0, 2.0), (5.0, 2.0)] {
+        let got = halving(t).unwrap();
+        assert!((got - want).abs() < 1e-9, "t = {t}: {got}, want {want}");
+    }
+}

@@ -6,12 +6,12 @@ use glam::DVec3;
 use super::warnings::{Warning, WarningKind};
 use crate::geom::space::{Ifs3, SpaceCurve, SpaceCurveSpec, SpaceFit, fixed_point3};
 use crate::geom::{GeomError, colour_settle_steps};
-use crate::render::{CameraRig, FOG_OFF, cloud_panel, warmup_steps};
+use crate::render::{CameraRig, CameraState, cloud_panel, warmup_steps};
 use crate::rng::WyRand;
-use crate::scene::{CameraSpec, Scene};
+use crate::scene::{CameraFields, CameraSpec, Scene};
 use crate::style::Layout;
 use crate::style::Rgb;
-use crate::timeline::{Ease, ValueTrack};
+use crate::timeline::Ease;
 
 /// Default azimuth of a 3-D scene's camera, degrees.
 pub const DEFAULT_AZIMUTH: f64 = 30.0;
@@ -134,16 +134,15 @@ pub fn resolve_rig(
 ) -> Result<CameraRig, GeomError> {
     let (pw, ph, _) = cloud_panel(layout, width, height);
     let aspect = f64::from(pw.max(1)) / f64::from(ph.max(1));
-    let needs_fit = spec.fields[..3].iter().any(Option::is_none)
-        || spec.fields[5].is_none()
-        || spec.fields[7].is_none();
+    let own = &spec.fields;
+    let needs_fit = own.target.is_none() || own.distance.is_none() || own.width.is_none();
     let (centre, radius) = if needs_fit {
         attractor_sphere(scene, layout)?
     } else {
         (DVec3::ZERO, 1.0)
     };
     let reach = radius * (1.0 + FIT_MARGIN);
-    let fov = spec.fields[6].unwrap_or(DEFAULT_FOV);
+    let fov = own.fov.unwrap_or(DEFAULT_FOV);
     // The narrower of the two half-angles must hold the sphere.
     let half = (0.5 * fov.to_radians()).tan();
     let narrow = half.min(half / aspect).atan();
@@ -152,39 +151,35 @@ pub fn resolve_rig(
     } else {
         3.0 * reach
     };
-    let defaults = [
-        centre.x,
-        centre.y,
-        centre.z,
-        DEFAULT_AZIMUTH,
-        DEFAULT_ELEVATION,
-        fitted_distance,
-        DEFAULT_FOV,
-        2.0 * reach * aspect.max(1.0),
-        FOG_OFF,
-    ];
-    let fill = |base: &mut [f64; 9], f: &[Option<f64>; 9]| {
-        for (b, v) in base.iter_mut().zip(f) {
-            if let Some(v) = v {
-                *b = *v;
-            }
-        }
+    let defaults = CameraState {
+        target: centre,
+        azimuth: DEFAULT_AZIMUTH,
+        elevation: DEFAULT_ELEVATION,
+        distance: fitted_distance,
+        fov: DEFAULT_FOV,
+        width: 2.0 * reach * aspect.max(1.0),
+        fog: None,
     };
-    let mut state = defaults;
-    fill(&mut state, &spec.fields);
+    // A keyframe sets the fields it gives; the others hold from the state before it.
+    let fill = |s: &CameraState, f: &CameraFields| CameraState {
+        target: f.target.unwrap_or(s.target),
+        azimuth: f.azimuth.unwrap_or(s.azimuth),
+        elevation: f.elevation.unwrap_or(s.elevation),
+        distance: f.distance.unwrap_or(s.distance),
+        fov: f.fov.unwrap_or(s.fov),
+        width: f.width.unwrap_or(s.width),
+        fog: f.fog.or(s.fog),
+    };
+    let mut state = fill(&defaults, own);
     let mut keys = Vec::with_capacity(spec.keyframes.len() + 1);
-    if spec.keyframes.first().is_none_or(|k| k.0 > 0.0) {
-        keys.push((0.0, state.to_vec(), Ease::Linear));
+    if spec.keyframes.first().is_none_or(|k| k.time > 0.0) {
+        keys.push((0.0, state, Ease::Linear));
     }
-    for (t, f, ease) in &spec.keyframes {
-        fill(&mut state, f);
-        keys.push((*t, state.to_vec(), *ease));
+    for k in &spec.keyframes {
+        state = fill(&state, &k.fields);
+        keys.push((k.time, state, k.ease));
     }
-    Ok(CameraRig {
-        keys: ValueTrack::new(keys),
-        revolution: spec.revolution,
-        fog_start: radius,
-    })
+    Ok(CameraRig::new(keys, spec.revolution, radius))
 }
 
 /// `count` attractor points of frame `i` in world coordinates with their colours (sRGB), for a

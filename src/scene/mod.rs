@@ -128,27 +128,46 @@ pub struct CurveTrack {
     pub track: Track,
 }
 
-/// Camera fields, in the order of [`CameraSpec::fields`] and of a camera keyframe's values.
-pub const CAMERA_FIELDS: [&str; 9] = [
-    "target.x",
-    "target.y",
-    "target.z",
-    "azimuth",
-    "elevation",
-    "distance",
-    "fov",
-    "width",
-    "fog",
-];
+/// A camera's fields as a scene writes them, at the camera itself or at a keyframe: `None` where
+/// not given.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CameraFields {
+    /// The point at the image centre.
+    pub target: Option<glam::DVec3>,
+    /// Degrees around +z (0 looks from -y).
+    pub azimuth: Option<f64>,
+    /// Degrees above the x-y plane.
+    pub elevation: Option<f64>,
+    /// Distance from the target to the eye.
+    pub distance: Option<f64>,
+    /// Horizontal field of view in degrees (0: orthographic).
+    pub fov: Option<f64>,
+    /// Orthographic: world units across the image.
+    pub width: Option<f64>,
+    /// Distance over which a point's weight halves.
+    pub fog: Option<f64>,
+}
+
+/// A camera keyframe: the fields it sets from its time on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraKeyframe {
+    /// Time in seconds.
+    pub time: f64,
+    /// The fields it sets (the others hold from the keyframe before).
+    pub fields: CameraFields,
+    /// Interpolation from the previous keyframe into this one.
+    pub ease: crate::timeline::Ease,
+}
 
 /// The camera of a 3-D scene as written. `None` fields are fitted to the attractor (target,
-/// distance, width) or off (fog); the pipeline resolves them once for the whole animation.
+/// distance, width), at their defaults (azimuth, elevation, fov) or off (fog); the pipeline
+/// resolves them once for the whole animation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CameraSpec {
-    /// The camera's own fields, in [`CAMERA_FIELDS`] order (target split into x, y, z).
-    pub fields: [Option<f64>; 9],
-    /// Keyframes: time, the fields they set, ease.
-    pub keyframes: Vec<(f64, [Option<f64>; 9], crate::timeline::Ease)>,
+    /// The camera's own fields.
+    pub fields: CameraFields,
+    /// Keyframes, in increasing time.
+    pub keyframes: Vec<CameraKeyframe>,
     /// Seconds per turn of the azimuth over the whole animation.
     pub revolution: Option<f64>,
 }

@@ -7,7 +7,7 @@ use super::raw::{
     CurvePoint, Elevation, FieldOfView, Finite, Point3, Positive, RawCurve, RawKeyframe, RawScene,
 };
 use super::validate::Ctx;
-use super::{CameraSpec, SceneError};
+use super::{CameraFields, CameraKeyframe, CameraSpec, SceneError};
 
 /// Where keyframe `k` of the curve whose name is at `name()` gives `field`: the field's first
 /// occurrence after the keyframe's `time` (called only for an error).
@@ -72,7 +72,7 @@ fn dimensions(cx: &Ctx<'_>, raw: &[RawCurve]) -> Result<u8, SceneError> {
     Ok(first.map_or(2, |(d, _)| d))
 }
 
-/// A camera state's fields in [`super::CAMERA_FIELDS`] order.
+/// A camera state's fields as written.
 fn fields(
     t: Option<Point3>,
     a: Option<Finite>,
@@ -81,18 +81,16 @@ fn fields(
     f: Option<FieldOfView>,
     w: Option<Positive>,
     g: Option<Positive>,
-) -> [Option<f64>; 9] {
-    [
-        t.map(|t| t.0.x),
-        t.map(|t| t.0.y),
-        t.map(|t| t.0.z),
-        a.map(|a| a.0),
-        e.map(|e| e.0),
-        d.map(|d| d.0),
-        f.map(|f| f.0),
-        w.map(|w| w.0),
-        g.map(|g| g.0),
-    ]
+) -> CameraFields {
+    CameraFields {
+        target: t.map(|t| t.0),
+        azimuth: a.map(|a| a.0),
+        elevation: e.map(|e| e.0),
+        distance: d.map(|d| d.0),
+        fov: f.map(|f| f.0),
+        width: w.map(|w| w.0),
+        fog: g.map(|g| g.0),
+    }
 }
 
 /// Whether the scene is 3-D, with its camera (see [`camera`]).
@@ -118,7 +116,7 @@ fn camera(cx: &Ctx<'_>, raw: &RawScene, space: bool) -> Result<Option<CameraSpec
     }
     let Some(c) = &raw.camera else {
         return Ok(space.then(|| CameraSpec {
-            fields: [None; 9],
+            fields: CameraFields::default(),
             keyframes: Vec::new(),
             revolution: None,
         }));
@@ -168,7 +166,11 @@ fn camera(cx: &Ctx<'_>, raw: &RawScene, space: bool) -> Result<Option<CameraSpec
             key.width,
             key.fog,
         );
-        keyframes.push((key.time.0, f, key.ease.unwrap_or_default()));
+        keyframes.push(CameraKeyframe {
+            time: key.time.0,
+            fields: f,
+            ease: key.ease.unwrap_or_default(),
+        });
     }
     Ok(Some(CameraSpec {
         fields: own,
