@@ -202,3 +202,50 @@ fn png_text(path: &Path, keyword: &str) -> Option<String> {
         .find(|c| c.keyword == keyword)
         .map(|c| c.text.clone())
 }
+
+#[test]
+fn validation_points_at_curve_names_and_copies_with_quotes_in_them() {
+    let key = r#"keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]"#;
+    let escaped = r#""say \"hi\"""#;
+    // A name used twice: the error is at its second use.
+    let twice = ron_scene(
+        "",
+        &format!("        (name: {escaped}, {key}),\n        (name: {escaped}, {key}),"),
+    );
+    let second = twice.rfind(escaped).unwrap();
+    // A copy of a curve that does not exist: the error is at the copied name.
+    let missing = ron_scene(
+        "",
+        &format!("        (name: \"o'brien\", copy: {escaped}, {key}),"),
+    );
+    let toml_missing = "[[curves]]\nname = \"o'brien\"\ncopy = 'say \"hi\"'\n[[curves.keyframes]]\n\
+                        time = 0\np0 = [0, 0]\np1 = [1, 2]\np2 = [2, 0]\n";
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text, at, message) in [
+        ("twice.ron", twice.as_str(), second, "is used twice"),
+        (
+            "missing.ron",
+            &missing,
+            missing.find(escaped).unwrap(),
+            "which does not exist",
+        ),
+        (
+            "missing.toml",
+            toml_missing,
+            toml_missing.find("'say").unwrap(),
+            "which does not exist",
+        ),
+    ] {
+        let p = write(dir.path(), name, text);
+        let line = text[..at].matches('\n').count() + 1;
+        let col = text[..at].rsplit('\n').next().unwrap().chars().count() + 1;
+        let o = run(&["check", p.to_str().unwrap()]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.starts_with(&format!("error: {}:{line}:{col}: ", p.display())),
+            "{name}: {err}"
+        );
+        assert!(err.contains(message), "{name}: {err}");
+    }
+}

@@ -1,8 +1,8 @@
-//! The span index of a scene's source: where each curve's `name` is written, found once at parse
-//! time from the syntax itself (RON tokens, the TOML parser's own spans). A diagnostic found
-//! after validation (a divergent frame) then points into the document by curve index: searching
-//! the text for a name fails for a name with a quote or an escape in it, and re-reading the file
-//! may find another file.
+//! The span index of a scene's source: where each curve's `name` and `copy` are written, found
+//! once at parse time from the syntax itself (RON tokens, the TOML parser's own spans). A
+//! diagnostic found after validation (a divergent frame) then points into the document by curve
+//! index: searching the text for a name fails for a name with a quote or an escape in it, and
+//! re-reading the file may find another file.
 
 use std::ops::Range;
 
@@ -11,6 +11,8 @@ use std::ops::Range;
 pub struct SpanIndex {
     /// The span of each curve's `name` value (quotes included), by curve index.
     curve_names: Vec<Option<Range<usize>>>,
+    /// The span of each curve's `copy` value, by curve index.
+    curve_copies: Vec<Option<Range<usize>>>,
 }
 
 impl SpanIndex {
@@ -20,29 +22,35 @@ impl SpanIndex {
         self.curve_names.get(curve).cloned().flatten()
     }
 
+    /// Where curve `curve` names the curve it copies, when it copies one.
+    pub fn curve_copy(&self, curve: usize) -> Option<Range<usize>> {
+        self.curve_copies.get(curve).cloned().flatten()
+    }
+
     /// The index of a TOML document, from the spans its parser keeps.
     pub(super) fn toml(root: &toml::de::DeTable<'_>) -> SpanIndex {
-        let curve_names = root
+        let curves = root
             .get("curves")
             .and_then(|c| c.get_ref().as_array())
-            .map(|curves| {
-                curves
-                    .iter()
-                    .map(|c| {
-                        let name = c.get_ref().as_table()?.get("name")?;
-                        Some(name.span())
-                    })
-                    .collect()
-            })
-            .unwrap_or_default();
-        SpanIndex { curve_names }
+            .map_or(&[][..], |a| &a[..]);
+        let field = |key: &str| -> Vec<Option<Range<usize>>> {
+            curves
+                .iter()
+                .map(|c| Some(c.get_ref().as_table()?.get(key)?.span()))
+                .collect()
+        };
+        SpanIndex {
+            curve_names: field("name"),
+            curve_copies: field("copy"),
+        }
     }
 
     /// The index of a RON document (one ron has accepted): ron keeps no spans, so its tokens
-    /// are walked for `curves: [ (name: "..."), ... ]` directly inside the top-level struct.
+    /// are walked for `curves: [ (name: "...", copy: "..."), ... ]` directly inside the
+    /// top-level struct.
     pub(super) fn ron(text: &str) -> SpanIndex {
         let tokens = ron_tokens(text);
-        let mut curve_names = Vec::new();
+        let mut index = SpanIndex::default();
         let mut depth = 0usize;
         // The depth of the curve list's elements while inside it.
         let mut list: Option<usize> = None;
@@ -56,7 +64,8 @@ impl SpanIndex {
                     depth += 1;
                     // An element of the curve list opens (after its optional struct name).
                     if list == Some(depth - 1) {
-                        curve_names.push(None);
+                        index.curve_names.push(None);
+                        index.curve_copies.push(None);
                     }
                 }
                 Tok::Close => {
@@ -76,11 +85,17 @@ impl SpanIndex {
                 }
                 Tok::Ident(_)
                     if list.is_some_and(|l| depth == l + 1)
-                        && ident(i, "name")
                         && tokens.get(i + 1) == Some(&Tok::Colon) =>
                 {
+                    let slots = if ident(i, "name") {
+                        &mut index.curve_names
+                    } else if ident(i, "copy") {
+                        &mut index.curve_copies
+                    } else {
+                        continue;
+                    };
                     if let (Some(Tok::Str(r)), Some(slot @ None)) =
-                        (tokens.get(i + 2), curve_names.last_mut())
+                        (tokens.get(i + 2), slots.last_mut())
                     {
                         *slot = Some(r.clone());
                     }
@@ -88,7 +103,7 @@ impl SpanIndex {
                 _ => {}
             }
         }
-        SpanIndex { curve_names }
+        index
     }
 }
 
@@ -262,14 +277,18 @@ Scene(
             ]
         );
         assert_eq!(index.curve_name(4), None);
+        assert_eq!(index.curve_copy(0), None);
+        assert_eq!(index.curve_copy(1).map(|r| &text[r]), Some(r#""o'brien""#));
     }
 
     #[test]
     fn toml_names_by_curve_index() {
         let text = "[render]\nseed = 1\n\n[[curves]]\nname = \"o'brien\"\n\n[[curves.keyframes]]\n\
-                    time = 0\n\n[[curves]]\nweight = 2\nname = 'say \"hi\"'\n";
+                    time = 0\n\n[[curves]]\nweight = 2\ncopy = 'o'\nname = 'say \"hi\"'\n";
         let root = toml::de::DeTable::parse(text).unwrap();
         let index = SpanIndex::toml(root.get_ref());
+        assert_eq!(index.curve_copy(0), None);
+        assert_eq!(index.curve_copy(1).map(|r| &text[r]), Some("'o'"));
         assert_eq!(
             names(&index, text),
             [Some("\"o'brien\"".into()), Some("'say \"hi\"'".into())]

@@ -116,12 +116,12 @@ fn names<'a>(
         }
         seen.insert(&c.name, i);
     }
-    for c in raw {
+    for (i, c) in raw.iter().enumerate() {
         if let Some(src) = &c.copy {
             if !seen.contains_key(src.as_str()) {
                 return Err(cx
                     .err(
-                        cx.value_of("copy", src, 0),
+                        cx.spans.curve_copy(i),
                         format!("curve '{}' copies '{src}', which does not exist", c.name),
                     )
                     .with_help(suggest(src, raw.iter().map(|r| r.name.as_str()))));
