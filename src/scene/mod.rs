@@ -193,7 +193,7 @@ impl SceneSource {
         &self.sha256
     }
 
-    /// Where the curves' names and other parts are written in [`SceneSource::text`].
+    /// Where the curves' names and copies are written in [`SceneSource::text`].
     pub fn spans(&self) -> &SpanIndex {
         &self.spans
     }
