@@ -84,11 +84,6 @@ impl CameraRig {
         }
     }
 
-    /// Seconds per turn of the azimuth, if it turns.
-    pub fn revolution(&self) -> Option<f64> {
-        self.revolution
-    }
-
     /// The camera and its fog at time `t`. Fields a smooth spline carries out of range are
     /// clamped (elevation to [-90, 90], fov to [0, 178.9], distance, width and fog above zero).
     pub fn camera_at(&self, t: f64) -> (Camera, Option<Fog>) {
