@@ -15,7 +15,7 @@ mod tonemap;
 mod view;
 mod walk;
 
-pub use camera_rig::{CameraRig, FOG_OFF};
+pub use camera_rig::{CameraRig, CameraState};
 pub use chaos::{
     CHUNK_POINTS, ChaosJob, Histogram, LANES, NoProgress, Progress, histogram_bytes, run_chaos,
     thread_pool,

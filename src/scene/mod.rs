@@ -8,6 +8,7 @@ pub mod measure_job;
 mod plain_words;
 mod raw;
 mod space;
+mod spans;
 mod tracks;
 mod validate;
 
@@ -18,6 +19,7 @@ pub use job::{
 };
 pub use measure_job::{JobEntry, MeasureJob, MeasureJobSpec};
 pub use raw::{MAX_SIDE, ToneKind, check_points, check_size};
+pub use spans::SpanIndex;
 pub use validate::job_error;
 
 use std::path::{Path, PathBuf};
@@ -126,29 +128,75 @@ pub struct CurveTrack {
     pub track: Track,
 }
 
-/// Camera fields, in the order of [`CameraSpec::fields`] and of a camera keyframe's values.
-pub const CAMERA_FIELDS: [&str; 9] = [
-    "target.x",
-    "target.y",
-    "target.z",
-    "azimuth",
-    "elevation",
-    "distance",
-    "fov",
-    "width",
-    "fog",
-];
+/// A camera's fields as a scene writes them, at the camera itself or at a keyframe: `None` where
+/// not given.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CameraFields {
+    /// The point at the image centre.
+    pub target: Option<glam::DVec3>,
+    /// Degrees around +z (0 looks from -y).
+    pub azimuth: Option<f64>,
+    /// Degrees above the x-y plane.
+    pub elevation: Option<f64>,
+    /// Distance from the target to the eye.
+    pub distance: Option<f64>,
+    /// Horizontal field of view in degrees (0: orthographic).
+    pub fov: Option<f64>,
+    /// Orthographic: world units across the image.
+    pub width: Option<f64>,
+    /// Distance over which a point's weight halves.
+    pub fog: Option<f64>,
+}
+
+/// A camera keyframe: the fields it sets from its time on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraKeyframe {
+    /// Time in seconds.
+    pub time: f64,
+    /// The fields it sets (the others hold from the keyframe before).
+    pub fields: CameraFields,
+    /// Interpolation from the previous keyframe into this one.
+    pub ease: crate::timeline::Ease,
+}
 
 /// The camera of a 3-D scene as written. `None` fields are fitted to the attractor (target,
-/// distance, width) or off (fog); the pipeline resolves them once for the whole animation.
+/// distance, width), at their defaults (azimuth, elevation, fov) or off (fog); the pipeline
+/// resolves them once for the whole animation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CameraSpec {
-    /// The camera's own fields, in [`CAMERA_FIELDS`] order (target split into x, y, z).
-    pub fields: [Option<f64>; 9],
-    /// Keyframes: time, the fields they set, ease.
-    pub keyframes: Vec<(f64, [Option<f64>; 9], crate::timeline::Ease)>,
+    /// The camera's own fields.
+    pub fields: CameraFields,
+    /// Keyframes, in increasing time.
+    pub keyframes: Vec<CameraKeyframe>,
     /// Seconds per turn of the azimuth over the whole animation.
     pub revolution: Option<f64>,
+}
+
+/// The document a scene was parsed from, kept whole so that no later stage reads the file again
+/// (it may have changed or gone since): its text, its hash and where things are written in it.
+#[derive(Debug, Clone)]
+pub struct SceneSource {
+    text: Arc<str>,
+    sha256: String,
+    spans: SpanIndex,
+}
+
+impl SceneSource {
+    /// The text (without a leading byte-order mark), which diagnostics quote.
+    pub fn text(&self) -> &Arc<str> {
+        &self.text
+    }
+
+    /// The SHA-256 (lowercase hex) of the text as given, a byte-order mark included: for a
+    /// scene read with [`load_scene`], the hash of the file's bytes.
+    pub fn sha256(&self) -> &str {
+        &self.sha256
+    }
+
+    /// Where the curves' names and copies are written in [`SceneSource::text`].
+    pub fn spans(&self) -> &SpanIndex {
+        &self.spans
+    }
 }
 
 /// A validated scene: every frame can be rendered. Read one with [`load_scene`] or
@@ -156,6 +204,8 @@ pub struct CameraSpec {
 #[derive(Debug, Clone)]
 pub struct Scene {
     path: PathBuf,
+    /// `None` for a scene assembled in code.
+    source: Option<SceneSource>,
     canvas: CanvasSpec,
     view: ViewSpec,
     render: RenderSpec,
@@ -194,16 +244,36 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
 /// # Errors
 /// A [`SceneError`] pointing into `text`.
 pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
+    use serde::Deserialize;
+    let sha256 = {
+        use sha2::Digest;
+        let digest = sha2::Sha256::digest(text.as_bytes());
+        digest
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect::<String>()
+    };
     // A UTF-8 byte-order mark (some Windows editors write one) is not part of the scene.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let shared: Arc<str> = text.into();
-    let raw = match Syntax::from_path(path) {
-        Some(Syntax::Ron) => ron::Options::default()
-            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
-            .from_str::<raw::RawScene>(text)
-            .map_err(|e| diagnostic::from_ron(path, shared.clone(), &e))?,
-        Some(Syntax::Toml) => toml::from_str::<raw::RawScene>(text)
-            .map_err(|e| diagnostic::from_toml(path, shared.clone(), &e))?,
+    let (raw, spans) = match Syntax::from_path(path) {
+        Some(Syntax::Ron) => {
+            let raw = ron::Options::default()
+                .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+                .from_str::<raw::RawScene>(text)
+                .map_err(|e| diagnostic::from_ron(path, shared.clone(), &e))?;
+            (raw, SpanIndex::ron(text))
+        }
+        Some(Syntax::Toml) => {
+            // One parse gives both the spans and the document serde reads (what
+            // `toml::from_str` does, with the parsed table kept long enough to index it).
+            let to_error = |e: toml::de::Error| diagnostic::from_toml(path, shared.clone(), &e);
+            let document = toml::de::DeTable::parse(text).map_err(to_error)?;
+            let spans = SpanIndex::toml(document.get_ref());
+            let raw = raw::RawScene::deserialize(toml::de::Deserializer::from(document))
+                .map_err(to_error)?;
+            (raw, spans)
+        }
         None => {
             return Err(SceneError::new(
                 path,
@@ -213,7 +283,12 @@ pub fn parse_scene(text: &str, path: &Path) -> Result<Scene, SceneError> {
             ));
         }
     };
-    validate::validate(raw, path, shared)
+    let source = SceneSource {
+        text: shared,
+        sha256,
+        spans,
+    };
+    validate::validate(raw, path, source)
 }
 
 impl Scene {
@@ -243,6 +318,7 @@ impl Scene {
         }
         Ok(Scene {
             path,
+            source: None,
             canvas,
             view,
             render,
@@ -258,6 +334,11 @@ impl Scene {
     /// Where it was read from (names outputs and diagnostics).
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// The document it was parsed from; `None` for a scene assembled with [`Scene::new`].
+    pub fn source(&self) -> Option<&SceneSource> {
+        self.source.as_ref()
     }
 
     /// The output image.
