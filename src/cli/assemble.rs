@@ -24,7 +24,8 @@ pub(crate) struct AssembleArgs {
 
 pub(crate) fn run(args: AssembleArgs) -> anyhow::Result<()> {
     let (n, fps) =
-        nimbus::output::assemble_gif(&args.dir, &args.output, args.fps, args.stem.as_deref())?;
+        nimbus::output::assemble_gif(&args.dir, &args.output, args.fps, args.stem.as_deref())
+            .map_err(nimbus::Error::from)?;
     status!("wrote {} ({n} frames at {fps} fps)", args.output.display());
     Ok(())
 }

@@ -199,6 +199,7 @@ fn write_plot(r: &DatasetEvaluation, metric: Metric, out: &Path) -> anyhow::Resu
         .collect();
     let title = format!("{} per category (lower is better)", metric.title());
     let img = bar_chart(&title, ("predicted", "human"), &rows);
-    nimbus::output::write_png(out, &img, nimbus::output::PngCompression::Small)?;
+    nimbus::output::write_png(out, &img, nimbus::output::PngCompression::Small)
+        .map_err(nimbus::Error::from)?;
     Ok(())
 }

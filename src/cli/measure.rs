@@ -152,7 +152,8 @@ pub(crate) fn run(args: &MeasureArgs) -> anyhow::Result<()> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else if let Some(csv) = &args.csv {
-        nimbus::files::write_file_atomic(csv, to_csv(&rows, &params, &which).as_bytes())?;
+        nimbus::files::write_file_atomic(csv, to_csv(&rows, &params, &which).as_bytes())
+            .map_err(nimbus::Error::from)?;
         status!("wrote {} ({} rows)", csv.display(), rows.len());
     } else {
         print_table(&rows);

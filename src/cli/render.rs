@@ -108,13 +108,13 @@ fn points_ply(
     let seed = args.common.overrides().seed.unwrap_or(scene.render().seed);
     let points = nimbus::pipeline::attractor_points(scene, frame, count, seed)?;
     let path = PathBuf::from(path);
-    nimbus::output::write_ply_points(&path, &points)?;
+    nimbus::output::write_ply_points(&path, &points).map_err(nimbus::Error::from)?;
     status!("wrote {} ({count} points of frame {frame})", path.display());
     Ok(())
 }
 
 pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow::Result<()> {
-    let scene = nimbus::scene::load_scene(&args.scene)?;
+    let scene = nimbus::scene::load_scene(&args.scene).map_err(nimbus::Error::from)?;
     if let Some(ply) = &args.points_ply {
         return points_ply(&args, &scene, ply);
     }
@@ -132,8 +132,8 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     let indices = selection.indices(scene.frame_count())?;
     let count = indices.len() as u64;
     if let Some(video) = &args.video {
-        nimbus::output::VideoFormat::from_path(video)?;
-        nimbus::output::check_ffmpeg()?;
+        nimbus::output::VideoFormat::from_path(video).map_err(nimbus::Error::from)?;
+        nimbus::output::check_ffmpeg().map_err(nimbus::Error::from)?;
     }
     let out = output_options(&args)?;
     let bar = Bar::new(count * settings.points, count, interrupted);
@@ -248,7 +248,7 @@ fn encode_video(
                 .join(nimbus::output::frame_file_name(&stem, i))
         })
         .collect();
-    nimbus::output::encode_video(&frames, scene.fps(), video)?;
+    nimbus::output::encode_video(&frames, scene.fps(), video).map_err(nimbus::Error::from)?;
     status!(
         "wrote {} ({} frames at {} fps)",
         video.display(),
@@ -297,11 +297,11 @@ fn storyboard(
     let image = render_storyboard(scene, &settings, rows, max_disk, &bar);
     bar.finish();
     let image = image?;
-    nimbus::files::prepare_dir(args.out_dir())?;
+    nimbus::files::prepare_dir(args.out_dir()).map_err(nimbus::Error::from)?;
     let path = args
         .out_dir()
         .join(format!("{}_storyboard.png", scene.stem()));
-    nimbus::output::write_png(&path, &image, args.compression)?;
+    nimbus::output::write_png(&path, &image, args.compression).map_err(nimbus::Error::from)?;
     status!("wrote {}", path.display());
     Ok(())
 }
