@@ -81,13 +81,14 @@ fn points_ply(
     args: &RenderArgs,
     scene: &nimbus::scene::Scene,
     ply: &[String],
+    interrupted: &AtomicBool,
 ) -> anyhow::Result<()> {
     let [path, n] = ply else {
         anyhow::bail!(nimbus::Error::Usage(
             "--points-ply takes OUT.ply and N".into()
         ));
     };
-    let count: usize = n.parse().map_err(|_| {
+    let count: u64 = n.parse().map_err(|_| {
         nimbus::Error::Usage(format!(
             "--points-ply: N must be a whole number of points, got `{n}`"
         ))
@@ -106,9 +107,8 @@ fn points_ply(
     };
     nimbus::pipeline::FrameSelection::single(frame).indices(scene.frame_count())?;
     let seed = args.common.overrides().seed.unwrap_or(scene.render().seed);
-    let points = nimbus::pipeline::attractor_points(scene, frame, count, seed)?;
     let path = PathBuf::from(path);
-    nimbus::output::write_ply_points(&path, &points).map_err(nimbus::Error::from)?;
+    nimbus::pipeline::write_attractor_points(scene, frame, count, seed, &path, interrupted)?;
     status!("wrote {} ({count} points of frame {frame})", path.display());
     Ok(())
 }
@@ -116,7 +116,7 @@ fn points_ply(
 pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow::Result<()> {
     let scene = nimbus::scene::load_scene(&args.scene).map_err(nimbus::Error::from)?;
     if let Some(ply) = &args.points_ply {
-        return points_ply(&args, &scene, ply);
+        return points_ply(&args, &scene, ply, interrupted);
     }
     // A job its mesh cannot satisfy fails now, not after every frame was rendered.
     nimbus::pipeline::check_jobs(&scene)?;

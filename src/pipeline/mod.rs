@@ -37,8 +37,8 @@ pub use jobs::{
     run_jobs_with_views,
 };
 pub use space::{
-    DEFAULT_AZIMUTH, DEFAULT_ELEVATION, DEFAULT_FOV, attractor_points, attractor_sphere,
-    resolve_rig,
+    DEFAULT_AZIMUTH, DEFAULT_ELEVATION, DEFAULT_FOV, attractor_sphere, resolve_rig,
+    write_attractor_points,
 };
 pub use storyboard::render_storyboard;
 pub use turntable::{MAX_TURNTABLE_FRAMES, turntable_view, write_turntable};

@@ -1,13 +1,19 @@
 //! A 3-D scene's frames: its space curves at a frame's time, their pooled and
 //! convergence-checked IFS, and the camera rig fitted once for the whole animation.
 
+use std::path::Path;
+
 use glam::DVec3;
 
 use super::frames::{animation_sample, frame_ifs};
+use crate::Result;
 use crate::geom::space::SpaceCurve;
-use crate::geom::{GeomError, Ifs, QuadBezier, Space, colour_settle_steps};
-use crate::render::{CameraRig, CameraState, cloud_panel, warmup_steps};
-use crate::rng::WyRand;
+use crate::geom::{GeomError, Ifs, QuadBezier, colour_settle_steps};
+use crate::output::write_ply_points;
+use crate::render::{
+    CameraRig, CameraState, ChaosJob, PointList, Progress, Walk, cloud_panel, run_points,
+    warmup_steps,
+};
 use crate::scene::{CameraFields, CameraSpec, Scene};
 use crate::style::Layout;
 use crate::style::Rgb;
@@ -112,52 +118,77 @@ pub fn resolve_rig(
     Ok(CameraRig::new(keys, spec.revolution, radius))
 }
 
-/// `count` attractor points of frame `i` in world coordinates with their colours (sRGB), for a
-/// PLY point cloud: a 2-D scene's points get z = 0. One walker from the fixed point of the first
-/// map, warmed up as the renderer's walkers are (contraction and colour), drawing from the
-/// stream of (seed, frame, chunk 0): deterministic.
+/// Writes `count` attractor points of frame `i` in world coordinates with their colours (sRGB)
+/// to `path` as a PLY point cloud; a 2-D scene's points get z = 0. The points are the chaos
+/// game's own walk (the render's chunk streams of (seed, frame, chunk), warm-up and lanes, in
+/// world coordinates), streamed into the file batch by batch.
 ///
 /// # Errors
-/// As [`frame_ifs3`] / [`super::frame_ifs`] for the frame.
-pub fn attractor_points(
+/// As [`frame_ifs`] for the frame (located in the scene), [`crate::Error::Write`] when the file cannot
+/// be written, [`crate::Error::Interrupted`] on cancellation.
+pub fn write_attractor_points(
     scene: &Scene,
     i: usize,
-    count: usize,
+    count: u64,
     seed: u64,
-) -> Result<Vec<(DVec3, Rgb)>, GeomError> {
-    Ok(if scene.camera().is_some() {
-        walk_points(&frame_ifs::<SpaceCurve>(scene, i)?.ifs, i, count, seed)
+    path: &Path,
+    progress: &dyn Progress,
+) -> Result<()> {
+    let located = |e| super::locate_divergence(scene, e);
+    if scene.camera().is_some() {
+        let ifs = frame_ifs::<SpaceCurve>(scene, i).map_err(located)?.ifs;
+        write_points(scene, &ifs, i, count, seed, path, progress)
     } else {
-        walk_points(&frame_ifs::<QuadBezier>(scene, i)?.ifs, i, count, seed)
-    })
+        let ifs = frame_ifs::<QuadBezier>(scene, i).map_err(located)?.ifs;
+        write_points(scene, &ifs, i, count, seed, path, progress)
+    }
 }
 
-/// `count` points of one walker of `ifs` after its warm-up, lifted to 3-D, with their colours.
-fn walk_points<S: Space>(ifs: &Ifs<S>, i: usize, count: usize, seed: u64) -> Vec<(DVec3, Rgb)> {
-    let (maps, colours) = (ifs.maps(), ifs.colour_maps());
-    let warmup = warmup_steps(ifs.lyapunov_exponent())
-        .max(colour_settle_steps(ifs.min_blend()).min(1_000_000));
-    let mut cumulative = ifs.probabilities().to_vec();
-    for k in 1..cumulative.len() {
-        cumulative[k] += cumulative[k - 1];
-    }
-    let total = cumulative.last().copied().unwrap_or(1.0);
-    let mut rng = WyRand::for_chunk(seed, i as u64, 0);
-    let start = S::fixed_point(&maps[0]).unwrap_or(S::scaled(S::TANGENT, 0.0));
-    let mut x = start;
-    let mut c = colours[0].colour;
-    let mut out = Vec::with_capacity(count);
-    for step in 0..u64::from(warmup) + count as u64 {
-        let r = f64::from(rng.next_f32()) * total;
-        let k = cumulative.partition_point(|&v| v <= r).min(maps.len() - 1);
-        x = S::apply(&maps[k], x);
-        c = colours[k].apply(c);
-        if !S::is_finite(x) {
-            x = start;
-        }
-        if step >= u64::from(warmup) {
-            out.push((S::to_3d(x), Rgb::from_linear(c)));
-        }
-    }
-    out
+/// [`write_attractor_points`] for the pooled IFS of the frame, in its space.
+fn write_points<S: Walk>(
+    scene: &Scene,
+    ifs: &Ifs<S>,
+    i: usize,
+    count: u64,
+    seed: u64,
+    path: &Path,
+    progress: &dyn Progress,
+) -> Result<()> {
+    let colour = !ifs.is_monochrome();
+    let warmup = scene
+        .render()
+        .warmup
+        .unwrap_or_else(|| warmup_steps(ifs.lyapunov_exponent()));
+    let warmup = if colour {
+        warmup.max(colour_settle_steps(ifs.min_blend()).min(1_000_000))
+    } else {
+        warmup
+    };
+    let job = ChaosJob {
+        maps: ifs.maps(),
+        probabilities: ifs.probabilities(),
+        target: PointList::<S>::new(),
+        points: count,
+        warmup,
+        seed,
+        frame: i as u64,
+        threads: 1,
+        colours: colour.then(|| ifs.colour_maps()),
+    };
+    // Without colour tracking every point has the maps' one colour.
+    let one = Rgb::from_linear(ifs.colour_maps()[0].colour);
+    write_ply_points(path, count, |ply| {
+        run_points(&job, progress, &mut |points, colours| {
+            for (p, c) in points.iter().zip(colours) {
+                let rgb = if colour {
+                    Rgb::from_linear(c.map(f64::from))
+                } else {
+                    one
+                };
+                ply.push(S::lane_3d(*p), rgb)?;
+            }
+            Ok(())
+        })
+    })?;
+    Ok(())
 }

@@ -27,6 +27,8 @@ pub trait Space: Copy + Debug + Default + Send + Sync + 'static {
     type Fit: Copy + Debug + PartialEq + Display;
     /// The space's dimension.
     const DIM: usize;
+    /// The identity map.
+    const IDENTITY: Self::Map;
     /// The start of the Lyapunov estimate's tangent vector (not along any axis, so no map's
     /// invariant subspace holds it by accident).
     const TANGENT: Self::Point;
@@ -93,6 +95,7 @@ impl Space for Plane {
     type Kind = MapKind;
     type Fit = LeastSquaresFit;
     const DIM: usize = 2;
+    const IDENTITY: DAffine2 = DAffine2::IDENTITY;
     const TANGENT: DVec2 = DVec2::new(1.0, 0.618_033_988_75);
 
     fn apply(m: &DAffine2, p: DVec2) -> DVec2 {
@@ -143,6 +146,7 @@ impl Space for Space3 {
     type Kind = SpaceMapKind;
     type Fit = SpaceFit;
     const DIM: usize = 3;
+    const IDENTITY: DAffine3 = DAffine3::IDENTITY;
     const TANGENT: DVec3 = DVec3::new(1.0, 0.618_033_988_75, 0.381_966_011_25);
 
     fn apply(m: &DAffine3, p: DVec3) -> DVec3 {

@@ -10,7 +10,7 @@ pub mod video;
 
 pub use assemble::assemble_gif;
 pub use gif::{GifSequence, gif_delays};
-pub use ply::{encode_ply_points, write_ply_points};
+pub use ply::{PlyPoints, write_ply_points};
 pub use png::{
     PngCompression, PngImage, encode_image, encode_png, encode_png_with_text, write_png,
 };

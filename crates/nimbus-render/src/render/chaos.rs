@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use super::cells::Cells;
 use super::colour_sums::ColourSums;
 use super::select::{Select, SelectorUser, with_selector};
-use super::target::{Locate, PixelView, Target, Visit};
+use super::target::{Locate, PixelView, PointList, Sink, Target, Visit};
 use super::walk::{Colours, Counts, Walk, Walkers};
 use nimbus_base::rng::WyRand;
 use nimbus_base::{Error, Result};
@@ -57,12 +57,12 @@ impl Progress for AtomicBool {
 /// Everything the chaos game needs for one frame: the IFS of the target's space, where it
 /// draws, and how many points from which streams.
 #[derive(Debug, Clone)]
-pub struct ChaosJob<'a, T: Target = PixelView> {
+pub struct ChaosJob<'a, T: Sink = PixelView> {
     /// The maps in world coordinates.
     pub maps: &'a [<T::Space as Space>::Map],
     /// Their selection probabilities.
     pub probabilities: &'a [f64],
-    /// Where the points are drawn.
+    /// Where the points go.
     pub target: T,
     /// Points to plot (after warm-up).
     pub points: u64,
@@ -169,6 +169,63 @@ pub fn run_chaos<T: Target>(job: &ChaosJob<'_, T>, progress: &dyn Progress) -> R
             progress,
         },
     )
+}
+
+/// Where a point list's batches go: the points (world coordinates) and their linear-light
+/// colours; an error stops the walk.
+pub type PointBatches<'o, P> = dyn FnMut(&[P], &[[f32; 3]]) -> Result<()> + 'o;
+
+/// Walks a point list's job: `job.points` attractor points in world coordinates with their
+/// colours (linear light; the start map's colour throughout when the job has no colours),
+/// chunk by chunk in order on the calling thread with each chunk's own stream, as a raster's
+/// walkers do, handed to `out` a batch at a time, so no list of all the points is ever held.
+///
+/// # Errors
+/// [`Error::Interrupted`] on cancellation, [`Error::Internal`] without maps, and the first error
+/// of `out` (the walk stops there).
+pub fn run_points<S: Walk>(
+    job: &ChaosJob<'_, PointList<S>>,
+    progress: &dyn Progress,
+    out: &mut PointBatches<'_, S::Lane>,
+) -> Result<()> {
+    if job.maps.is_empty() {
+        return Err(Error::Internal("no maps".into()));
+    }
+    with_selector(job.probabilities, List { job, progress, out })
+}
+
+/// A point list's walkers for one map selector.
+struct List<'a, 'o, S: Walk> {
+    job: &'a ChaosJob<'a, PointList<S>>,
+    progress: &'a dyn Progress,
+    out: &'o mut PointBatches<'o, S::Lane>,
+}
+
+impl<S: Walk> SelectorUser<Result<()>> for List<'_, '_, S> {
+    fn run<Sel: Select>(self, sel: &Sel) -> Result<()> {
+        let job = self.job;
+        // Points in world coordinates: the maps are not conjugated.
+        let walkers =
+            Walkers::<S, Sel>::new(job.maps, job.colours, &S::IDENTITY, sel, job.warmup, 0);
+        let mut failed = None;
+        for k in 0..job.points.div_ceil(CHUNK_POINTS) {
+            if self.progress.cancelled() || nimbus_base::interrupt::requested() {
+                return Err(Error::Interrupted);
+            }
+            let n = CHUNK_POINTS.min(job.points - k * CHUNK_POINTS);
+            let mut rng = WyRand::for_chunk(job.seed, job.frame, k);
+            walkers.list(&mut rng, n, job.colours.is_some(), |points, colours| {
+                if failed.is_none() {
+                    failed = (self.out)(points, colours).err();
+                }
+            });
+            if let Some(e) = failed {
+                return Err(e);
+            }
+            self.progress.advance(n);
+        }
+        Ok(())
+    }
 }
 
 /// A job's walkers for one map selector.

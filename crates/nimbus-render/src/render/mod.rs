@@ -17,8 +17,8 @@ mod walk;
 
 pub use camera_rig::{CameraRig, CameraState};
 pub use chaos::{
-    CHUNK_POINTS, ChaosJob, Histogram, LANES, NoProgress, Progress, histogram_bytes, run_chaos,
-    thread_pool,
+    CHUNK_POINTS, ChaosJob, Histogram, LANES, NoProgress, PointBatches, Progress, histogram_bytes,
+    run_chaos, run_points, thread_pool,
 };
 pub use colour_sums::ColourSums;
 pub use composite::{Look, composite, mono_palette};
@@ -31,7 +31,7 @@ pub use layout::{
     Canvas, PanelCurve, cloud_panel, curves_panel, draw_panel, plane_panel_curves,
     space_panel_curves,
 };
-pub use target::{CameraView, Fog, Locate, PixelView, Target, Visit};
+pub use target::{CameraView, Fog, Locate, PixelView, PointList, Sink, Target, Visit};
 pub use tonemap::{Layer, tone_map, tone_map_density, tone_map_histogram, white_point};
 pub use view::ViewWindow;
 pub use walk::{PackedMap, PackedMap3, Walk};

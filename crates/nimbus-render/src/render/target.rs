@@ -16,10 +16,15 @@ use nimbus_base::rng::WyRand;
 use nimbus_geom::geom::camera::Projection;
 use nimbus_geom::geom::{Plane, Space, Space3};
 
-/// A grid of cells over a space that the chaos game draws into.
-pub trait Target: Sync {
+/// Where the chaos game's points go, in one space: a [`Target`] grid of cells, or a
+/// [`PointList`].
+pub trait Sink: Sync {
     /// The space of the walkers.
     type Space: Walk;
+}
+
+/// A grid of cells over a space that the chaos game draws into.
+pub trait Target: Sink {
     /// World coordinates to the grid's coordinates (maps are conjugated by it).
     fn to_grid(&self) -> <Self::Space as Space>::Map;
     /// The raster's width and height in cells.
@@ -55,8 +60,11 @@ pub struct PixelView {
     pub height: u32,
 }
 
-impl Target for PixelView {
+impl Sink for PixelView {
     type Space = Plane;
+}
+
+impl Target for PixelView {
     fn to_grid(&self) -> DAffine2 {
         self.world_to_pixel
     }
@@ -96,8 +104,11 @@ pub struct CameraView {
     pub height: u32,
 }
 
-impl Target for CameraView {
+impl Sink for CameraView {
     type Space = Space3;
+}
+
+impl Target for CameraView {
     fn to_grid(&self) -> DAffine3 {
         self.projection.to_clip
     }
@@ -127,6 +138,22 @@ impl Target for CameraView {
             (true, true) => go!(true, true),
         }
     }
+}
+
+/// The points themselves, in world coordinates, with their colours (a point cloud for a PLY
+/// file): see [`super::run_points`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PointList<S>(std::marker::PhantomData<S>);
+
+impl<S> PointList<S> {
+    /// The point list of space `S`.
+    pub fn new() -> Self {
+        Self(std::marker::PhantomData)
+    }
+}
+
+impl<S: Walk> Sink for PointList<S> {
+    type Space = S;
 }
 
 /// The pixel of a point already in pixel coordinates.

@@ -36,6 +36,8 @@ pub trait Walk: Space {
     fn lane(p: Self::Point) -> Self::Lane;
     /// Whether every coordinate of a walker is finite.
     fn lane_finite(p: Self::Lane) -> bool;
+    /// A walker's point in 3-D (z = 0 in the plane).
+    fn lane_3d(p: Self::Lane) -> [f32; 3];
 }
 
 /// A map of the plane packed for the inner loop: (x, y) -> (a x + b y + e, c x + d y + f).
@@ -78,6 +80,10 @@ impl Walk for Plane {
     fn lane_finite([x, y]: [f32; 2]) -> bool {
         x.is_finite() && y.is_finite()
     }
+
+    fn lane_3d([x, y]: [f32; 2]) -> [f32; 3] {
+        [x, y, 0.0]
+    }
 }
 
 /// A map of space packed as f32: (x, y, z) -> M (x, y, z) + t.
@@ -116,6 +122,10 @@ impl Walk for Space3 {
     #[inline(always)]
     fn lane_finite(p: [f32; 3]) -> bool {
         p.iter().all(|v| v.is_finite())
+    }
+
+    fn lane_3d(p: [f32; 3]) -> [f32; 3] {
+        p
     }
 }
 
@@ -253,16 +263,15 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
         }
     }
 
-    /// Draws `n` points of one chunk, handing each batch of cell indices (`dump` for points not
-    /// drawn) and packed colour increments (see [`ColourSums`]; unset without colour) to `hits`.
+    /// Walks `n` points of one chunk: every step's point and colour go to `record`, which is
+    /// told when a batch of [`LANES`] x [`BATCH_STEPS`] (or the chunk's last, shorter one) is
+    /// complete.
     #[inline(always)]
-    fn run<L: Locate<S::Lane>, const COLOUR: bool>(
+    fn run<R: Record<S::Lane>, const COLOUR: bool>(
         &self,
-        locator: &L,
+        record: &mut R,
         rng: &mut WyRand,
         n: u64,
-        dump: u32,
-        mut hits: impl FnMut(&[u32], &[u64]),
     ) {
         let mut p = [S::Lane::default(); LANES];
         let mut c = [[0f32; 3]; LANES];
@@ -274,30 +283,113 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
                 self.step::<COLOUR>(rng, &mut p[l], &mut c[l]);
             }
         }
-        let mut index = [0u32; LANES * BATCH_STEPS];
-        let mut colour = [0u64; LANES * BATCH_STEPS];
         let mut remaining = n;
         while remaining > 0 {
             let steps = (remaining as usize).div_ceil(LANES).min(BATCH_STEPS);
             for s in 0..steps {
                 for l in 0..LANES {
                     self.step::<COLOUR>(rng, &mut p[l], &mut c[l]);
-                    index[s * LANES + l] = locator.cell(p[l], rng, dump);
-                    if COLOUR {
-                        let q = c[l];
-                        colour[s * LANES + l] =
-                            1 | level(q[0]) << 16 | level(q[1]) << 32 | level(q[2]) << 48;
-                    }
+                    record.put(s * LANES + l, p[l], &c[l], rng);
                 }
             }
             let take = (steps * LANES).min(remaining as usize);
-            hits(&index[..take], &colour[..take]);
+            record.batch(take);
             remaining -= take as u64;
             for l in 0..LANES {
                 if !S::lane_finite(p[l]) {
                     self.restart(rng, &mut p[l], &mut c[l]);
                 }
             }
+        }
+    }
+}
+
+/// What a walk does with its points: a batch of slots, filled one step at a time.
+trait Record<P> {
+    /// The point and colour of step `slot` of the batch (the rng is the chunk's, for a fog coin).
+    fn put(&mut self, slot: usize, p: P, c: &[f32; 3], rng: &mut WyRand);
+    /// The first `take` slots are complete.
+    fn batch(&mut self, take: usize);
+}
+
+/// A raster's record: each step's cell index (`dump` for points not drawn) and, with colour,
+/// its packed colour increment (see [`ColourSums`]), handed to `hits` batch by batch.
+struct Located<'a, L, F, const COLOUR: bool> {
+    locator: &'a L,
+    dump: u32,
+    index: [u32; LANES * BATCH_STEPS],
+    colour: [u64; LANES * BATCH_STEPS],
+    hits: F,
+}
+
+impl<'a, L, F, const COLOUR: bool> Located<'a, L, F, COLOUR> {
+    fn new(locator: &'a L, dump: u32, hits: F) -> Self {
+        Self {
+            locator,
+            dump,
+            index: [0; LANES * BATCH_STEPS],
+            colour: [0; LANES * BATCH_STEPS],
+            hits,
+        }
+    }
+}
+
+impl<P, L: Locate<P>, F: FnMut(&[u32], &[u64]), const COLOUR: bool> Record<P>
+    for Located<'_, L, F, COLOUR>
+{
+    #[inline(always)]
+    fn put(&mut self, slot: usize, p: P, c: &[f32; 3], rng: &mut WyRand) {
+        self.index[slot] = self.locator.cell(p, rng, self.dump);
+        if COLOUR {
+            self.colour[slot] = 1 | level(c[0]) << 16 | level(c[1]) << 32 | level(c[2]) << 48;
+        }
+    }
+
+    #[inline(always)]
+    fn batch(&mut self, take: usize) {
+        (self.hits)(&self.index[..take], &self.colour[..take]);
+    }
+}
+
+/// A point list's record: each step's point (in world coordinates: the walkers of a point list
+/// are not conjugated) and colour, handed to `out` batch by batch.
+struct Listed<P, F> {
+    points: [P; LANES * BATCH_STEPS],
+    colours: [[f32; 3]; LANES * BATCH_STEPS],
+    out: F,
+}
+
+impl<P: Copy, F: FnMut(&[P], &[[f32; 3]])> Record<P> for Listed<P, F> {
+    #[inline(always)]
+    fn put(&mut self, slot: usize, p: P, c: &[f32; 3], _rng: &mut WyRand) {
+        self.points[slot] = p;
+        self.colours[slot] = *c;
+    }
+
+    fn batch(&mut self, take: usize) {
+        (self.out)(&self.points[..take], &self.colours[..take]);
+    }
+}
+
+impl<S: Walk, Sel: Select> Walkers<'_, S, Sel> {
+    /// Walks `n` points of one chunk, handing each batch of points (world coordinates) and
+    /// their colours to `out`: the same walk as a raster's, for a point list.
+    pub(super) fn list(
+        &self,
+        rng: &mut WyRand,
+        n: u64,
+        colour: bool,
+        out: impl FnMut(&[S::Lane], &[[f32; 3]]),
+    ) {
+        let mut listed = Listed {
+            points: [S::Lane::default(); LANES * BATCH_STEPS],
+            colours: [[0.0; 3]; LANES * BATCH_STEPS],
+            out,
+        };
+        if colour {
+            self.run::<_, true>(&mut listed, rng, n);
+        } else {
+            self.run::<_, false>(&mut listed, rng, n);
         }
     }
 }
@@ -319,12 +411,13 @@ impl<S: Walk, Sel: Select, L: Locate<S::Lane>> Kernel for Counts<'_, S, Sel, L> 
     fn run_chunk(&self, rng: &mut WyRand, n: u64, hist: &mut Cells<u32>) {
         let hist: &mut [u32] = hist;
         let dump = (hist.len() - 1) as u32;
-        self.0.run::<L, false>(self.1, rng, n, dump, |index, _| {
+        let mut record = Located::<L, _, false>::new(self.1, dump, |index: &[u32], _: &[u64]| {
             for &i in index {
                 let c = &mut hist[i as usize];
                 *c = c.wrapping_add(1);
             }
         });
+        self.0.run::<_, false>(&mut record, rng, n);
     }
 
     fn flush(&self, merged: &mut Histogram, local: Cells<u32>) {
@@ -354,10 +447,11 @@ impl<S: Walk, Sel: Select, L: Locate<S::Lane>> Kernel for Colours<'_, S, Sel, L>
     #[inline(never)]
     fn run_chunk(&self, rng: &mut WyRand, n: u64, sums: &mut ColourSums) {
         let dump = sums.len() as u32;
-        self.0
-            .run::<L, true>(self.1, rng, n, dump, |index, colour| {
+        let mut record =
+            Located::<L, _, true>::new(self.1, dump, |index: &[u32], colour: &[u64]| {
                 sums.hits(index, colour)
             });
+        self.0.run::<_, true>(&mut record, rng, n);
     }
 
     fn flush(&self, merged: &mut Histogram, local: ColourSums) {
