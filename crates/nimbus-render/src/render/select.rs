@@ -2,11 +2,14 @@
 //! probabilities, Vose's alias table otherwise.
 
 /// How a step picks its map from 64 random bits.
-pub(super) trait Select: Sync {
+/// Clone: a walk copies its selector into a local, so its fields stay in registers across the
+/// histogram's stores instead of being reloaded through a pointer every step.
+pub(super) trait Select: Sync + Clone {
     fn pick(&self, r: u64) -> usize;
 }
 
 /// Equal probabilities: multiply-shift on 32 bits.
+#[derive(Clone, Copy)]
 pub(super) struct Uniform {
     pub(super) n: u64,
 }
@@ -20,6 +23,7 @@ impl Select for Uniform {
 
 /// Vose's alias table, one packed word per map: the low 32 bits are the threshold on a 32-bit
 /// coin, the high 32 bits the alias.
+#[derive(Clone)]
 pub(super) struct Alias {
     n: u64,
     table: Vec<u64>,

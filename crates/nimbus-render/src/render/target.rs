@@ -33,8 +33,9 @@ pub trait Target: Sink {
     fn locate<V: Visit<Self::Space>>(&self, visit: V) -> V::Output;
 }
 
-/// How a walker's point, in grid coordinates, becomes a cell.
-pub trait Locate<P>: Sync {
+/// How a walker's point, in grid coordinates, becomes a cell. Copy: a walk keeps its locator
+/// in a local, so its fields stay in registers.
+pub trait Locate<P>: Sync + Copy {
     /// The cell index of `p`, or `dump` when it is not drawn (outside the grid, non-finite, or
     /// thinned by fog, for which it may draw from `rng`).
     fn cell(&self, p: P, rng: &mut WyRand, dump: u32) -> u32;

@@ -246,6 +246,65 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
         (*p, *c) = (s.p, s.colour);
     }
 
+    /// Walks `n` points of one chunk: every step's point and colour go to `record`, which is
+    /// told when a batch of [`LANES`] x [`BATCH_STEPS`] (or the chunk's last, shorter one) is
+    /// complete.
+    #[inline(always)]
+    fn run<R: Record<S::Lane>, const COLOUR: bool>(
+        &self,
+        record: &mut R,
+        rng: &mut WyRand,
+        n: u64,
+    ) {
+        let hot = Hot::<S, Sel> {
+            maps: &self.maps,
+            joint: &self.joint,
+            sel: self.sel.clone(),
+        };
+        let mut p = [S::Lane::default(); LANES];
+        let mut c = [[0f32; 3]; LANES];
+        for l in 0..LANES {
+            self.restart(rng, &mut p[l], &mut c[l]);
+        }
+        for _ in 0..self.warmup {
+            for l in 0..LANES {
+                hot.step::<COLOUR>(rng, &mut p[l], &mut c[l]);
+            }
+        }
+        let mut cells = [R::Cell::default(); LANES * BATCH_STEPS];
+        let mut colours = [R::Colour::default(); LANES * BATCH_STEPS];
+        let mut remaining = n;
+        while remaining > 0 {
+            let steps = (remaining as usize).div_ceil(LANES).min(BATCH_STEPS);
+            for s in 0..steps {
+                for l in 0..LANES {
+                    hot.step::<COLOUR>(rng, &mut p[l], &mut c[l]);
+                    (cells[s * LANES + l], colours[s * LANES + l]) = record.put(p[l], &c[l], rng);
+                }
+            }
+            let take = (steps * LANES).min(remaining as usize);
+            record.batch(&cells[..take], &colours[..take]);
+            remaining -= take as u64;
+            for l in 0..LANES {
+                if !S::lane_finite(p[l]) {
+                    self.restart(rng, &mut p[l], &mut c[l]);
+                }
+            }
+        }
+    }
+}
+
+/// What a step reads, copied out of the walkers into a local for the walk: slices and a
+/// selector held by value stay in registers, where fields read through the walkers' pointer
+/// would be reloaded after every store into the histogram (the compiler cannot tell that the
+/// histogram does not overlap them).
+struct Hot<'a, S: Walk, Sel> {
+    maps: &'a [S::Packed],
+    joint: &'a [Joint<S::Packed>],
+    sel: Sel,
+}
+
+impl<S: Walk, Sel: Select> Hot<'_, S, Sel> {
     #[inline(always)]
     fn step<const COLOUR: bool>(&self, rng: &mut WyRand, p: &mut S::Lane, c: &mut [f32; 3]) {
         let k = self.sel.pick(rng.next_u64());
@@ -262,112 +321,87 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
             *p = S::step(&self.maps[k], *p);
         }
     }
-
-    /// Walks `n` points of one chunk: every step's point and colour go to `record`, which is
-    /// told when a batch of [`LANES`] x [`BATCH_STEPS`] (or the chunk's last, shorter one) is
-    /// complete.
-    #[inline(always)]
-    fn run<R: Record<S::Lane>, const COLOUR: bool>(
-        &self,
-        record: &mut R,
-        rng: &mut WyRand,
-        n: u64,
-    ) {
-        let mut p = [S::Lane::default(); LANES];
-        let mut c = [[0f32; 3]; LANES];
-        for l in 0..LANES {
-            self.restart(rng, &mut p[l], &mut c[l]);
-        }
-        for _ in 0..self.warmup {
-            for l in 0..LANES {
-                self.step::<COLOUR>(rng, &mut p[l], &mut c[l]);
-            }
-        }
-        let mut remaining = n;
-        while remaining > 0 {
-            let steps = (remaining as usize).div_ceil(LANES).min(BATCH_STEPS);
-            for s in 0..steps {
-                for l in 0..LANES {
-                    self.step::<COLOUR>(rng, &mut p[l], &mut c[l]);
-                    record.put(s * LANES + l, p[l], &c[l], rng);
-                }
-            }
-            let take = (steps * LANES).min(remaining as usize);
-            record.batch(take);
-            remaining -= take as u64;
-            for l in 0..LANES {
-                if !S::lane_finite(p[l]) {
-                    self.restart(rng, &mut p[l], &mut c[l]);
-                }
-            }
-        }
-    }
 }
 
-/// What a walk does with its points: a batch of slots, filled one step at a time.
+/// What a walk does with its points: each step becomes a cell and a colour in the walk's
+/// batch buffers (locals of the walk, apart from the record, so that storing into them cannot
+/// be taken for a change of the record's fields), and each full batch is handed over.
 trait Record<P> {
-    /// The point and colour of step `slot` of the batch (the rng is the chunk's, for a fog coin).
-    fn put(&mut self, slot: usize, p: P, c: &[f32; 3], rng: &mut WyRand);
-    /// The first `take` slots are complete.
-    fn batch(&mut self, take: usize);
+    /// What a step leaves in the first buffer.
+    type Cell: Copy + Default;
+    /// What a step leaves in the second buffer (`()` when nothing).
+    type Colour: Copy + Default;
+    /// A step's point and colour (the rng is the chunk's, for a fog coin).
+    fn put(&self, p: P, c: &[f32; 3], rng: &mut WyRand) -> (Self::Cell, Self::Colour);
+    /// A complete batch.
+    fn batch(&mut self, cells: &[Self::Cell], colours: &[Self::Colour]);
 }
 
-/// A raster's record: each step's cell index (`dump` for points not drawn) and, with colour,
-/// its packed colour increment (see [`ColourSums`]), handed to `hits` batch by batch.
-struct Located<'a, L, F, const COLOUR: bool> {
-    locator: &'a L,
+/// A grey raster's record: each step's cell index (`dump` for points not drawn), handed to
+/// `hits` batch by batch.
+struct Counted<L, F> {
+    locator: L,
     dump: u32,
-    index: [u32; LANES * BATCH_STEPS],
-    colour: [u64; LANES * BATCH_STEPS],
     hits: F,
 }
 
-impl<'a, L, F, const COLOUR: bool> Located<'a, L, F, COLOUR> {
-    fn new(locator: &'a L, dump: u32, hits: F) -> Self {
-        Self {
-            locator,
-            dump,
-            index: [0; LANES * BATCH_STEPS],
-            colour: [0; LANES * BATCH_STEPS],
-            hits,
-        }
+impl<P, L: Locate<P>, F: FnMut(&[u32])> Record<P> for Counted<L, F> {
+    type Cell = u32;
+    type Colour = ();
+
+    #[inline(always)]
+    fn put(&self, p: P, _c: &[f32; 3], rng: &mut WyRand) -> (u32, ()) {
+        (self.locator.cell(p, rng, self.dump), ())
+    }
+
+    #[inline(always)]
+    fn batch(&mut self, cells: &[u32], _: &[()]) {
+        (self.hits)(cells);
     }
 }
 
-impl<P, L: Locate<P>, F: FnMut(&[u32], &[u64]), const COLOUR: bool> Record<P>
-    for Located<'_, L, F, COLOUR>
-{
+/// A colour raster's record: each step's cell index and its packed colour increment (see
+/// [`ColourSums`]), handed to `hits` batch by batch.
+struct Coloured<L, F> {
+    locator: L,
+    dump: u32,
+    hits: F,
+}
+
+impl<P, L: Locate<P>, F: FnMut(&[u32], &[u64])> Record<P> for Coloured<L, F> {
+    type Cell = u32;
+    type Colour = u64;
+
     #[inline(always)]
-    fn put(&mut self, slot: usize, p: P, c: &[f32; 3], rng: &mut WyRand) {
-        self.index[slot] = self.locator.cell(p, rng, self.dump);
-        if COLOUR {
-            self.colour[slot] = 1 | level(c[0]) << 16 | level(c[1]) << 32 | level(c[2]) << 48;
-        }
+    fn put(&self, p: P, c: &[f32; 3], rng: &mut WyRand) -> (u32, u64) {
+        let cell = self.locator.cell(p, rng, self.dump);
+        (
+            cell,
+            1 | level(c[0]) << 16 | level(c[1]) << 32 | level(c[2]) << 48,
+        )
     }
 
     #[inline(always)]
-    fn batch(&mut self, take: usize) {
-        (self.hits)(&self.index[..take], &self.colour[..take]);
+    fn batch(&mut self, cells: &[u32], colours: &[u64]) {
+        (self.hits)(cells, colours);
     }
 }
 
 /// A point list's record: each step's point (in world coordinates: the walkers of a point list
 /// are not conjugated) and colour, handed to `out` batch by batch.
-struct Listed<P, F> {
-    points: [P; LANES * BATCH_STEPS],
-    colours: [[f32; 3]; LANES * BATCH_STEPS],
-    out: F,
-}
+struct Listed<F>(F);
 
-impl<P: Copy, F: FnMut(&[P], &[[f32; 3]])> Record<P> for Listed<P, F> {
+impl<P: Copy + Default, F: FnMut(&[P], &[[f32; 3]])> Record<P> for Listed<F> {
+    type Cell = P;
+    type Colour = [f32; 3];
+
     #[inline(always)]
-    fn put(&mut self, slot: usize, p: P, c: &[f32; 3], _rng: &mut WyRand) {
-        self.points[slot] = p;
-        self.colours[slot] = *c;
+    fn put(&self, p: P, c: &[f32; 3], _rng: &mut WyRand) -> (P, [f32; 3]) {
+        (p, *c)
     }
 
-    fn batch(&mut self, take: usize) {
-        (self.out)(&self.points[..take], &self.colours[..take]);
+    fn batch(&mut self, points: &[P], colours: &[[f32; 3]]) {
+        (self.0)(points, colours);
     }
 }
 
@@ -381,11 +415,7 @@ impl<S: Walk, Sel: Select> Walkers<'_, S, Sel> {
         colour: bool,
         out: impl FnMut(&[S::Lane], &[[f32; 3]]),
     ) {
-        let mut listed = Listed {
-            points: [S::Lane::default(); LANES * BATCH_STEPS],
-            colours: [[0.0; 3]; LANES * BATCH_STEPS],
-            out,
-        };
+        let mut listed = Listed(out);
         if colour {
             self.run::<_, true>(&mut listed, rng, n);
         } else {
@@ -411,12 +441,16 @@ impl<S: Walk, Sel: Select, L: Locate<S::Lane>> Kernel for Counts<'_, S, Sel, L> 
     fn run_chunk(&self, rng: &mut WyRand, n: u64, hist: &mut Cells<u32>) {
         let hist: &mut [u32] = hist;
         let dump = (hist.len() - 1) as u32;
-        let mut record = Located::<L, _, false>::new(self.1, dump, |index: &[u32], _: &[u64]| {
-            for &i in index {
-                let c = &mut hist[i as usize];
-                *c = c.wrapping_add(1);
-            }
-        });
+        let mut record = Counted {
+            locator: *self.1,
+            dump,
+            hits: |index: &[u32]| {
+                for &i in index {
+                    let c = &mut hist[i as usize];
+                    *c = c.wrapping_add(1);
+                }
+            },
+        };
         self.0.run::<_, false>(&mut record, rng, n);
     }
 
@@ -447,10 +481,11 @@ impl<S: Walk, Sel: Select, L: Locate<S::Lane>> Kernel for Colours<'_, S, Sel, L>
     #[inline(never)]
     fn run_chunk(&self, rng: &mut WyRand, n: u64, sums: &mut ColourSums) {
         let dump = sums.len() as u32;
-        let mut record =
-            Located::<L, _, true>::new(self.1, dump, |index: &[u32], colour: &[u64]| {
-                sums.hits(index, colour)
-            });
+        let mut record = Coloured {
+            locator: *self.1,
+            dump,
+            hits: |index: &[u32], colour: &[u64]| sums.hits(index, colour),
+        };
         self.0.run::<_, true>(&mut record, rng, n);
     }
 
