@@ -26,6 +26,15 @@ pub enum Error {
     /// Segmentation parameters the mesh cannot satisfy (k out of range, bad threshold).
     #[error(transparent)]
     Segment(#[from] crate::segment::SegmentError),
+    /// A mesh that was read cannot be measured: no face has area, or the one measure a map
+    /// shows fails on it.
+    #[error("{}: {source}", mesh.display())]
+    Measure {
+        /// The mesh, as the row or the job names it.
+        mesh: PathBuf,
+        /// Why.
+        source: crate::measure::MeasureError,
+    },
     /// A requested resource exceeds a configured budget.
     #[error("{what} needs about {estimate}, over the {budget} budget of {limit}")]
     Budget {
@@ -104,6 +113,7 @@ impl Error {
             Error::Read { .. } => 2,
             Error::Mesh(_) => 2,
             Error::Segment(_) => 2,
+            Error::Measure { .. } => 2,
             Error::BatchFailed { .. } => 2,
             Error::Write { user_fixable, .. } => {
                 if *user_fixable {

@@ -6,7 +6,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use super::verbosity::{self, detail, status};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use nimbus::measure::{BoundaryDiscard, Fixes, MeasureName, OutlierScope, Params, PatchRule};
+use nimbus::measure::{
+    BoundaryDiscard, Fixes, MeasureError, MeasureName, OutlierScope, Params, PatchRule,
+};
 use nimbus::pipeline::measure::{
     BatchRow, MapKind, collect_inputs, measure_batch, measure_errors, to_csv, write_map,
 };
@@ -79,7 +81,7 @@ enum Map {
 }
 
 impl MeasureArgs {
-    fn params(&self) -> Result<Params, String> {
+    fn params(&self) -> Result<Params, MeasureError> {
         Ok(Params {
             outliers: self.outliers,
             kappa: self.kappa,

@@ -10,7 +10,7 @@ pub use map::{MapKind, write_map};
 use rayon::prelude::*;
 
 use crate::measure::{self, Fixes, MeasureName, Measures, Params, Surface};
-use crate::mesh::{Mesh, MeshError, Topology, load_mesh, synthetic};
+use crate::mesh::{Mesh, Topology, load_mesh, synthetic};
 use crate::scene::{MeasureJob, MeshSource, SYNTHETIC_MOLAR};
 use crate::{Error, Result};
 
@@ -101,7 +101,8 @@ impl BatchRow {
 /// Reads `path` and runs the measures in `which`.
 ///
 /// # Errors
-/// [`Error::Mesh`] when the file cannot be read or holds no measurable mesh.
+/// [`Error::Mesh`] when the file cannot be read, [`Error::Measure`] when it holds no
+/// measurable mesh.
 pub fn measure_file(path: &Path, params: &Params, which: &[MeasureName]) -> Result<MeasureRow> {
     let file = load_mesh(path)?;
     measure_mesh(path, &file.mesh, params, which)
@@ -110,15 +111,17 @@ pub fn measure_file(path: &Path, params: &Params, which: &[MeasureName]) -> Resu
 /// Runs the measures in `which` on `mesh`; `label` names it in the row and in errors.
 ///
 /// # Errors
-/// [`Error::Mesh`] when no face has area.
+/// [`Error::Measure`] when no face has area.
 pub fn measure_mesh(
     label: &Path,
     mesh: &Mesh,
     params: &Params,
     which: &[MeasureName],
 ) -> Result<MeasureRow> {
-    let bad = |message: String| MeshError::Invalid(format!("{}: {message}", label.display()));
-    let cleaned = measure::clean(mesh).map_err(bad)?;
+    let cleaned = measure::clean(mesh).map_err(|source| Error::Measure {
+        mesh: label.to_path_buf(),
+        source,
+    })?;
     let mesh = &cleaned.mesh;
     let topology = Topology::new(mesh);
     let surface = Surface::new(mesh, &topology, params.fixes.size);

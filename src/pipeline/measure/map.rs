@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::measure::{self, Params, Surface};
+use crate::measure::{self, MeasureError, Params, Surface};
 use crate::mesh::{PlyWriteOptions, Topology, load_mesh, write_ply};
 use crate::output::{PngCompression, write_png};
 use crate::render::mesh::legend::{LegendItem, sample, with_legend};
@@ -67,8 +67,10 @@ pub fn write_map(mesh_path: &Path, kind: MapKind, out: &Path, params: &Params) -
         )));
     }
     let file = load_mesh(mesh_path)?;
-    let failed =
-        |e: String| crate::mesh::MeshError::Invalid(format!("{}: {e}", mesh_path.display()));
+    let failed = |source| Error::Measure {
+        mesh: mesh_path.to_path_buf(),
+        source,
+    };
     let mesh = measure::clean(&file.mesh).map_err(failed)?.mesh;
     let topology = Topology::new(&mesh);
     let surface = Surface::new(&mesh, &topology, params.fixes.size);
@@ -104,7 +106,7 @@ pub fn write_map(mesh_path: &Path, kind: MapKind, out: &Path, params: &Params) -
     Ok(write_png(out, &img, PngCompression::Small)?)
 }
 
-fn build(surface: &Surface<'_>, kind: MapKind, params: &Params) -> Result<Map, String> {
+fn build(surface: &Surface<'_>, kind: MapKind, params: &Params) -> Result<Map, MeasureError> {
     match kind {
         MapKind::Dne => dne_map(surface, params),
         MapKind::Opc => opc_map(surface, params),
@@ -157,7 +159,7 @@ fn build(surface: &Surface<'_>, kind: MapKind, params: &Params) -> Result<Map, S
 }
 
 /// DNE density on a log scale between the 1st and 99th percentile of the non-zero faces.
-fn dne_map(surface: &Surface<'_>, params: &Params) -> Result<Map, String> {
+fn dne_map(surface: &Surface<'_>, params: &Params) -> Result<Map, MeasureError> {
     let d = measure::dne::dne(surface, &params.dne())?;
     let mut logs: Vec<f64> = d
         .density
@@ -201,7 +203,7 @@ fn dne_map(surface: &Surface<'_>, params: &Params) -> Result<Map, String> {
 }
 
 /// OPC bins in 8 colours, uncounted patches faded, patch outlines drawn.
-fn opc_map(surface: &Surface<'_>, params: &Params) -> Result<Map, String> {
+fn opc_map(surface: &Surface<'_>, params: &Params) -> Result<Map, MeasureError> {
     let o = measure::opc::opc(surface, params.rotation, &params.patches)?;
     let bin_color = |b: u8| palette::qualitative(u32::from(b));
     let colors = o

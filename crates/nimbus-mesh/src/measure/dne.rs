@@ -3,6 +3,7 @@
 
 use glam::DVec3;
 
+use super::MeasureError;
 use super::surface::{BoundaryDiscard, Surface, quantile7};
 
 nimbus_base::names::named_enum!(
@@ -102,8 +103,9 @@ pub struct DneFaces {
 /// Computes DNE on `surface`.
 ///
 /// # Errors
-/// A message when the split outlier scope meets an empty convex or concave group.
-pub fn dne(surface: &Surface<'_>, params: &DneParams) -> Result<DneFaces, String> {
+/// [`MeasureError::SplitScopeOneSided`] when the split outlier scope meets an empty convex or
+/// concave group.
+pub fn dne(surface: &Surface<'_>, params: &DneParams) -> Result<DneFaces, MeasureError> {
     let mesh = surface.mesh;
     let k = surface.scale();
     let q: Vec<DVec3> = mesh.positions().iter().map(|&p| p * k).collect();
@@ -150,7 +152,7 @@ pub fn dne(surface: &Surface<'_>, params: &DneParams) -> Result<DneFaces, String
         OutlierScope::Combined => zero_above_quantile(&mut e, |_| true, keep),
         OutlierScope::Split => {
             if convex.iter().all(|&c| c) || convex.iter().all(|&c| !c) {
-                return Err("the split outlier scope needs both convex and concave faces".into());
+                return Err(MeasureError::SplitScopeOneSided);
             }
             zero_above_quantile(&mut e, |f| convex[f], keep)
                 + zero_above_quantile(&mut e, |f| !convex[f], keep)

@@ -10,6 +10,7 @@
 pub mod alpha_hull;
 pub mod arc;
 pub mod dne;
+mod error;
 pub mod opc;
 pub mod rfi;
 pub mod slope;
@@ -19,6 +20,7 @@ use crate::mesh::Mesh;
 
 pub use arc::Arc;
 pub use dne::{Dne, DneParams, KappaRule, LoneVertexNormal, OutlierScope};
+pub use error::MeasureError;
 pub use opc::{Opc, Opcr, PatchRule};
 pub use rfi::Rfi;
 pub use slope::{Slope, SlopeRounding};
@@ -75,10 +77,10 @@ impl Fixes {
     /// The fixes named in `names` (any of [`Fixes::NAMES`]); molaR's behaviour elsewhere.
     ///
     /// # Errors
-    /// A message for an unknown name.
-    pub fn named(names: &[String]) -> Result<Fixes, String> {
+    /// [`MeasureError::UnknownFix`] for the first unknown name.
+    pub fn named(names: &[String]) -> Result<Fixes, MeasureError> {
         if let Some(bad) = names.iter().find(|n| !Self::NAMES.contains(&n.as_str())) {
-            return Err(format!("{bad:?}: expected {}", Self::NAMES.join(", ")));
+            return Err(MeasureError::UnknownFix { name: bad.clone() });
         }
         let on = |name: &str| names.iter().any(|n| n == name || n == "all");
         Ok(Fixes {
@@ -167,13 +169,14 @@ impl Params {
     /// Checks ranges a user can get wrong.
     ///
     /// # Errors
-    /// A message naming the parameter.
-    pub fn validate(&self) -> Result<(), String> {
-        let finite = |name: &str, v: f64| {
-            if v.is_finite() {
+    /// [`MeasureError::NotFinite`], [`MeasureError::OutOfRange`] or [`MeasureError::TooFew`],
+    /// naming the parameter ([`MeasureError::parameter`]).
+    pub fn validate(&self) -> Result<(), MeasureError> {
+        let finite = |name: &'static str, value: f64| {
+            if value.is_finite() {
                 Ok(())
             } else {
-                Err(format!("{name} must be a finite number, not {v}"))
+                Err(MeasureError::NotFinite { name, value })
             }
         };
         finite("outliers", self.outliers)?;
@@ -183,22 +186,31 @@ impl Params {
         finite("step-size", self.step_size)?;
         finite("rotation", self.rotation)?;
         if !(0.0..100.0).contains(&self.outliers) {
-            return Err(format!(
-                "outliers is a percentage in [0, 100), not {}",
-                self.outliers
-            ));
+            return Err(MeasureError::OutOfRange {
+                name: "outliers",
+                value: self.outliers,
+                expected: "is a percentage in [0, 100)",
+            });
         }
         if self.alpha <= 0.0 {
-            return Err(format!("alpha must be positive, not {}", self.alpha));
+            return Err(MeasureError::OutOfRange {
+                name: "alpha",
+                value: self.alpha,
+                expected: "must be positive",
+            });
         }
         if !(0.0..1.0).contains(&self.patches.min_area) {
-            return Err(format!(
-                "min-area is a fraction of the surface area in [0, 1), not {}",
-                self.patches.min_area
-            ));
+            return Err(MeasureError::OutOfRange {
+                name: "min-area",
+                value: self.patches.min_area,
+                expected: "is a fraction of the surface area in [0, 1)",
+            });
         }
         if self.steps == 0 {
-            return Err("steps must be at least 1".into());
+            return Err(MeasureError::TooFew {
+                name: "steps",
+                min: 1,
+            });
         }
         Ok(())
     }
@@ -219,10 +231,13 @@ pub enum Outcome<T> {
 }
 
 impl<T> Outcome<T> {
-    fn from_result(r: Result<T, String>) -> Self {
+    /// The error becomes its message: `Outcome` is output data, serialized as written.
+    fn from_result(r: Result<T, MeasureError>) -> Self {
         match r {
             Ok(v) => Outcome::Value(v),
-            Err(error) => Outcome::Failed { error },
+            Err(e) => Outcome::Failed {
+                error: e.to_string(),
+            },
         }
     }
 
@@ -305,8 +320,8 @@ pub struct Cleaned {
 /// Drops zero-area faces.
 ///
 /// # Errors
-/// A message when no face has area.
-pub fn clean(mesh: &Mesh) -> Result<Cleaned, String> {
+/// [`MeasureError::ZeroArea`] when no face has area.
+pub fn clean(mesh: &Mesh) -> Result<Cleaned, MeasureError> {
     let areas = crate::mesh::face_areas(mesh);
     let keep: Vec<[u32; 3]> = mesh
         .faces()
@@ -317,7 +332,9 @@ pub fn clean(mesh: &Mesh) -> Result<Cleaned, String> {
         .collect();
     let dropped = mesh.face_count() - keep.len();
     if keep.is_empty() {
-        return Err(format!("all {} faces have zero area", mesh.face_count()));
+        return Err(MeasureError::ZeroArea {
+            faces: mesh.face_count(),
+        });
     }
     if dropped == 0 {
         return Ok(Cleaned {
@@ -339,7 +356,7 @@ pub fn clean(mesh: &Mesh) -> Result<Cleaned, String> {
             })
         })
         .collect();
-    let mesh = Mesh::new(positions, faces).map_err(|e| e.to_string())?;
+    let mesh = Mesh::new(positions, faces)?;
     Ok(Cleaned {
         mesh,
         zero_area_faces: dropped,
@@ -350,4 +367,75 @@ pub fn clean(mesh: &Mesh) -> Result<Cleaned, String> {
 pub fn faces_mostly_down(surface: &Surface<'_>) -> bool {
     let down = surface.normals.iter().filter(|n| n.z < 0.0).count();
     2 * down > surface.normals.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    // Users read these texts in the CLI's stderr, in `{"error": "..."}` and in CSV cells, and
+    // tests of the binary match them: a typed error must not reword them.
+    #[test]
+    fn errors_keep_their_texts() {
+        let bad = |edit: fn(&mut Params)| {
+            let mut p = Params::default();
+            edit(&mut p);
+            p.validate().map_err(|e| (e.to_string(), e.parameter()))
+        };
+        assert_eq!(
+            bad(|p| p.outliers = 100.0),
+            Err((
+                "outliers is a percentage in [0, 100), not 100".to_string(),
+                Some("outliers")
+            ))
+        );
+        assert_eq!(
+            bad(|p| p.step_size = f64::NAN),
+            Err((
+                "step-size must be a finite number, not NaN".to_string(),
+                Some("step-size")
+            ))
+        );
+        assert_eq!(
+            bad(|p| p.alpha = -0.5),
+            Err((
+                "alpha must be positive, not -0.5".to_string(),
+                Some("alpha")
+            ))
+        );
+        assert_eq!(
+            bad(|p| p.patches.min_area = 1.5),
+            Err((
+                "min-area is a fraction of the surface area in [0, 1), not 1.5".to_string(),
+                Some("min-area")
+            ))
+        );
+        assert_eq!(
+            bad(|p| p.steps = 0),
+            Err(("steps must be at least 1".to_string(), Some("steps")))
+        );
+        assert_eq!(bad(|_| {}), Ok(()));
+
+        let fixes = Fixes::named(&["size".into(), "sise".into()]).map_err(|e| e.to_string());
+        assert_eq!(
+            fixes,
+            Err("\"sise\": expected size, kappa, lone-normal, slope, all".to_string())
+        );
+
+        // Three collinear vertices: the one face has no area.
+        let flat = Mesh::new(vec![DVec3::ZERO, DVec3::X, 2.0 * DVec3::X], vec![[0, 1, 2]])
+            .map_err(|e| e.to_string());
+        let cleaned = flat.map(|m| clean(&m).map(|_| ()).map_err(|e| e.to_string()));
+        assert_eq!(cleaned, Ok(Err("all 1 faces have zero area".to_string())));
+
+        // A wrapped error shows its source's text unchanged.
+        let hull = MeasureError::from(alpha_hull::HullError::Trimmed);
+        assert_eq!(
+            hull.to_string(),
+            "alpha adjustment required (an arc of the alpha hull would be trimmed)"
+        );
+        assert!(std::error::Error::source(&hull).is_some());
+        assert_eq!(hull.parameter(), None);
+    }
 }

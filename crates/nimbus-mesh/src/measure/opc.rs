@@ -4,6 +4,7 @@
 
 use std::f64::consts::PI;
 
+use super::MeasureError;
 use super::surface::{Surface, round_half_even};
 use crate::mesh::UnionFind;
 
@@ -60,8 +61,13 @@ pub struct Opcr {
 /// OPC with the normals rotated `rotation` degrees counter-clockwise about +z.
 ///
 /// # Errors
-/// A message when no face has a defined direction (every normal vertical or degenerate).
-pub fn opc(surface: &Surface<'_>, rotation: f64, rule: &PatchRule) -> Result<OpcFaces, String> {
+/// [`MeasureError::NoDirection`] when no face has a defined direction (every normal vertical
+/// or degenerate).
+pub fn opc(
+    surface: &Surface<'_>,
+    rotation: f64,
+    rule: &PatchRule,
+) -> Result<OpcFaces, MeasureError> {
     let bin = bins(surface, rotation)?;
     let (patch, patch_count) = patches(surface, &bin);
     let mut faces = vec![0usize; patch_count];
@@ -106,7 +112,7 @@ pub fn opcr(
     steps: u32,
     step_size: f64,
     rule: &PatchRule,
-) -> Result<Opcr, String> {
+) -> Result<Opcr, MeasureError> {
     let runs = (0..steps)
         .map(|j| opc(surface, f64::from(j) * step_size, rule).map(|o| o.summary.patches))
         .collect::<Result<Vec<_>, _>>()?;
@@ -120,7 +126,7 @@ pub fn opcr(
 /// The bin (0 to 7) of each face; a face whose direction is undefined (NaN or exactly −180°)
 /// takes the bin of the next defined face, wrapping from the last face to the second as
 /// molaR's loop does.
-fn bins(surface: &Surface<'_>, rotation: f64) -> Result<Vec<u8>, String> {
+fn bins(surface: &Surface<'_>, rotation: f64) -> Result<Vec<u8>, MeasureError> {
     let theta = rotation * PI / 180.0;
     let (sin, cos) = theta.sin_cos();
     let breaks: Vec<f64> = (0..=8)
@@ -157,7 +163,7 @@ fn bins(surface: &Surface<'_>, rotation: f64) -> Result<Vec<u8>, String> {
         .collect();
     let n = raw.len();
     if raw.iter().all(Option::is_none) {
-        return Err("no face has a defined xy-direction".into());
+        return Err(MeasureError::NoDirection);
     }
     Ok((0..n)
         .map(|f| {

@@ -6,6 +6,7 @@ use std::collections::HashSet;
 
 use glam::{DVec2, DVec3};
 
+use super::MeasureError;
 use super::alpha_hull::{HullArc, hull_arcs};
 use super::surface::Surface;
 
@@ -35,11 +36,11 @@ pub struct RfiFootprint {
 /// Computes RFI with α the radius of the hull's empty discs in units of molaR's scaled copy.
 ///
 /// # Errors
-/// A message where molaR stops: a closed surface (no footprint), a degenerate footprint, an
-/// α that needs adjusting, a degenerate fan triangle.
-pub fn rfi(surface: &Surface<'_>, alpha: f64) -> Result<RfiFootprint, String> {
+/// Where molaR stops: [`MeasureError::ClosedSurface`] (no footprint), [`MeasureError::Hull`]
+/// (a degenerate footprint, an α that needs adjusting), [`MeasureError::DegenerateFan`].
+pub fn rfi(surface: &Surface<'_>, alpha: f64) -> Result<RfiFootprint, MeasureError> {
     if !surface.has_boundary {
-        return Err("the footprint of a closed surface is undefined".into());
+        return Err(MeasureError::ClosedSurface);
     }
     let positions = surface.mesh.positions();
     let k = surface.scale();
@@ -55,7 +56,7 @@ pub fn rfi(surface: &Surface<'_>, alpha: f64) -> Result<RfiFootprint, String> {
     let kept = molar_unique(&scaled);
     let p: Vec<DVec2> = kept.iter().map(|&i| original[i]).collect();
     let q: Vec<DVec2> = kept.iter().map(|&i| scaled[i]).collect();
-    let arcs = hull_arcs(&q, alpha).map_err(|e| e.to_string())?;
+    let arcs = hull_arcs(&q, alpha)?;
     let area_2d: f64 = arcs
         .iter()
         .map(|a| 0.5 * p[a.end1].perp_dot(p[a.end2]).abs())
@@ -102,15 +103,15 @@ fn molar_unique(points: &[DVec2]) -> Vec<usize> {
 /// Whether some arc end lies strictly inside some fan triangle (centroid, end1, end2).
 ///
 /// # Errors
-/// When a fan triangle is degenerate: R's test meets a NaN there and stops.
-fn alpha_warning(q: &[DVec2], arcs: &[HullArc]) -> Result<bool, String> {
+/// [`MeasureError::DegenerateFan`]: R's test meets a NaN there and stops.
+fn alpha_warning(q: &[DVec2], arcs: &[HullArc]) -> Result<bool, MeasureError> {
     let origin = DVec2::ZERO;
     let ends: Vec<DVec2> = arcs.iter().flat_map(|a| [q[a.end1], q[a.end2]]).collect();
     for a in arcs {
         let (b, c) = (q[a.end1] - origin, q[a.end2] - origin);
         let det = b.perp_dot(c);
         if det == 0.0 {
-            return Err("missing value where TRUE/FALSE needed (a degenerate fan triangle)".into());
+            return Err(MeasureError::DegenerateFan);
         }
         let (lo, hi) = (b.min(c).min(DVec2::ZERO), b.max(c).max(DVec2::ZERO));
         for &e in &ends {

@@ -1,6 +1,7 @@
 //! Average surface slope (molaR's `Slope`): the area-weighted mean angle between the face
 //! normals and +z.
 
+use super::MeasureError;
 use super::surface::{Surface, round_half_even};
 
 /// How each face's slope is taken before averaging.
@@ -33,8 +34,8 @@ pub struct SlopeFaces {
 /// Computes the slope of `surface`.
 ///
 /// # Errors
-/// A message when the surface has no area.
-pub fn slope(surface: &Surface<'_>, rounding: SlopeRounding) -> Result<SlopeFaces, String> {
+/// [`MeasureError::NoArea`] when the surface has no area.
+pub fn slope(surface: &Surface<'_>, rounding: SlopeRounding) -> Result<SlopeFaces, MeasureError> {
     let angle: Vec<f64> = surface
         .normals
         .iter()
@@ -48,7 +49,7 @@ pub fn slope(surface: &Surface<'_>, rounding: SlopeRounding) -> Result<SlopeFace
         .collect();
     let area = surface.area();
     if area <= 0.0 {
-        return Err("the surface has no area".into());
+        return Err(MeasureError::NoArea);
     }
     let weighted: f64 = angle.iter().zip(&surface.areas).map(|(s, a)| s * a).sum();
     Ok(SlopeFaces {

@@ -16,10 +16,46 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::job::{Finite, JobSpec, MeshSource, MethodName, SegmentCount};
-use nimbus_mesh::measure::{BoundaryDiscard, Fixes, MeasureName, OutlierScope, Params, PatchRule};
+use nimbus_base::names::UnknownName;
+use nimbus_mesh::measure::{
+    BoundaryDiscard, Fixes, MeasureError, MeasureName, OutlierScope, Params, PatchRule,
+};
 use nimbus_mesh::segment::Distance;
 use nimbus_mesh::segment::bottom_up::Score;
 use nimbus_mesh::segment::lloyd::{Centre, Init};
+
+/// Why a measure job's fields cannot be used; the message starts with the field's name.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MeasureJobError {
+    /// `boundary_discard` or `oex` names no choice.
+    #[error("{field} {source}")]
+    UnknownName {
+        /// The field, as written in the scene.
+        field: &'static str,
+        /// The name and the choices.
+        source: UnknownName,
+    },
+    /// `fix` names an unknown fix.
+    #[error("fix {0}")]
+    Fix(#[source] MeasureError),
+    /// A parameter is out of range (its message names it as the command line does).
+    #[error("{0}")]
+    Params(#[from] MeasureError),
+}
+
+impl MeasureJobError {
+    /// The field the error is about, for pointing at it in the scene; `None` for an error
+    /// that is not about one field. A parameter out of range is named in the command line's
+    /// spelling (`min-area`, `step-size`), as its message names it.
+    pub fn field(&self) -> Option<&'static str> {
+        match self {
+            MeasureJobError::UnknownName { field, .. } => Some(field),
+            MeasureJobError::Fix(_) => Some("fix"),
+            MeasureJobError::Params(e) => e.parameter(),
+        }
+    }
+}
 
 /// One measure job as written in a scene file.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
@@ -56,20 +92,21 @@ impl MeasureJobSpec {
     /// The measure parameters, molaR's defaults where a field is absent.
     ///
     /// # Errors
-    /// A message naming the field that is unknown or out of range.
-    pub fn params(&self) -> Result<Params, String> {
+    /// A [`MeasureJobError`] naming the field that is unknown or out of range.
+    pub fn params(&self) -> Result<Params, MeasureJobError> {
         let d = Params::default();
+        let unknown = |field| move |source| MeasureJobError::UnknownName { field, source };
         let boundary = self
             .boundary_discard
             .as_deref()
             .map_or(Ok(d.boundary), str::parse::<BoundaryDiscard>)
-            .map_err(|e| format!("boundary_discard {e}"))?;
+            .map_err(unknown("boundary_discard"))?;
         let scope = self
             .oex
             .as_deref()
             .map_or(Ok(d.scope), str::parse::<OutlierScope>)
-            .map_err(|e| format!("oex {e}"))?;
-        let fixes = Fixes::named(&self.fix).map_err(|e| format!("fix {e}"))?;
+            .map_err(unknown("oex"))?;
+        let fixes = Fixes::named(&self.fix).map_err(MeasureJobError::Fix)?;
         let or = |v: Option<Finite>, default: f64| v.map_or(default, |f| f.0);
         let params = Params {
             outliers: or(self.outliers, d.outliers),
@@ -95,7 +132,7 @@ impl MeasureJobSpec {
     ///
     /// # Errors
     /// As [`MeasureJobSpec::params`].
-    pub fn resolve(self, base: &Path) -> Result<MeasureJob, String> {
+    pub fn resolve(self, base: &Path) -> Result<MeasureJob, MeasureJobError> {
         let params = self.params()?;
         let which = if self.measure.is_empty() {
             MeasureName::ALL.to_vec()

@@ -17,7 +17,7 @@ pub use job::{
     DEFAULT_BOTTOM_UP_K, Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR,
     SegmentCount,
 };
-pub use measure_job::{JobEntry, MeasureJob, MeasureJobSpec};
+pub use measure_job::{JobEntry, MeasureJob, MeasureJobError, MeasureJobSpec};
 pub use raw::{MAX_SIDE, ToneKind, check_points, check_size};
 pub use spans::SpanIndex;
 pub use validate::job_error;

@@ -276,9 +276,11 @@ fn jobs(
             }
             JobEntry::Measure(spec) => {
                 let resolved = spec.clone().resolve(base).map_err(|e| {
-                    let field = e.split([' ', ':']).next().unwrap_or_default();
+                    // The field nearest to the job's mesh; a parameter named in the command
+                    // line's spelling (`min-area`) is no key, and points at the mesh.
                     let span = mesh_span()
-                        .and_then(|m| cx.key_near(field, m.start))
+                        .zip(e.field())
+                        .and_then(|(m, field)| cx.key_near(field, m.start))
                         .or_else(mesh_span);
                     cx.err(span, format!("job {}: {e}", i + 1))
                 })?;
