@@ -13,7 +13,8 @@ use nimbus::pipeline::measure::{
     BatchRow, MapKind, collect_inputs, measure_batch, measure_errors, to_csv, write_map,
 };
 
-/// Arguments of `nimbus measure`.
+/// Arguments of `nimbus measure`. The defaults are read from [`Params::default`], where each
+/// is written once; the help shows them.
 #[derive(Debug, Args)]
 pub(crate) struct MeasureArgs {
     /// Mesh files (.ply, .obj, .stl, .off) or directories to walk for them.
@@ -29,36 +30,36 @@ pub(crate) struct MeasureArgs {
     #[arg(long, value_delimiter = ',', value_name = "dne,rfi,opc,opcr,slope,arc")]
     only: Vec<MeasureName>,
     /// DNE: percentage of the highest energy densities dropped.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = Params::default().outliers)]
     outliers: f64,
     /// DNE: kappa threshold between concave (<=) and convex (>) faces.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = Params::default().kappa, allow_negative_numbers = true)]
     kappa: f64,
     /// DNE and ARC: the faces zeroed at the boundary: vertex, leg or none.
-    #[arg(long, default_value = "vertex")]
+    #[arg(long, default_value_t = Params::default().boundary)]
     boundary_discard: BoundaryDiscard,
     /// DNE: outlier quantile over all faces (c) or within convex and concave (s).
-    #[arg(long, default_value = "c")]
+    #[arg(long, default_value_t = Params::default().scope)]
     oex: OutlierScope,
     /// RFI: radius of the alpha hull's empty discs, in molaR's scaled units (molaR 6.0's code
     /// default; its help says 0.06).
-    #[arg(long, default_value_t = 0.075)]
+    #[arg(long, default_value_t = Params::default().alpha)]
     alpha: f64,
     /// OPC/OPCR: a patch counts with at least this many faces (when --min-area is 0).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = Params::default().patches.min_faces)]
     min_faces: usize,
     /// OPC/OPCR: a patch counts when its area exceeds this fraction of the total (replaces
     /// --min-faces when positive).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = Params::default().patches.min_area)]
     min_area: f64,
     /// OPC: rotation of the normals about +z in degrees.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = Params::default().rotation, allow_negative_numbers = true)]
     rotation: f64,
     /// OPCR: number of rotations.
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = Params::default().steps)]
     steps: u32,
     /// OPCR: degrees between rotations.
-    #[arg(long, default_value_t = 5.625)]
+    #[arg(long, default_value_t = Params::default().step_size)]
     step_size: f64,
     /// Corrected variants of molaR quirks: size (true centroid size), kappa (three edges),
     /// lone-normal (a one-face vertex keeps its face's normal), slope (no rounding), or all.
@@ -239,5 +240,28 @@ fn print_table(rows: &[BatchRow]) {
             parts.push(format!("ARC {:.4}", x.mean));
         }
         println!("{}: {}", r.mesh.display(), parts.join(", "));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Debug, Parser)]
+    struct Measure {
+        #[command(flatten)]
+        args: MeasureArgs,
+    }
+
+    // The flags' defaults come from `Params::default()`; a flag added without one, or given a
+    // literal default that drifts, shows here.
+    #[test]
+    fn flags_default_to_the_measure_defaults() {
+        let parsed = Measure::try_parse_from(["measure", "molar.ply"]).map(|m| m.args.params());
+        assert!(
+            matches!(&parsed, Ok(Ok(p)) if *p == Params::default()),
+            "{parsed:?}"
+        );
     }
 }

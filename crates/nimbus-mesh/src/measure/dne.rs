@@ -57,16 +57,10 @@ pub struct DneParams {
     pub lone_normal: LoneVertexNormal,
 }
 
+/// DNE's share of [`super::Params::default`], so each default is written once.
 impl Default for DneParams {
     fn default() -> Self {
-        DneParams {
-            outliers: 0.1,
-            kappa: 0.0,
-            boundary: BoundaryDiscard::Vertex,
-            scope: OutlierScope::Combined,
-            kappa_rule: KappaRule::Molar,
-            lone_normal: LoneVertexNormal::Zero,
-        }
+        super::Params::default().dne()
     }
 }
 

@@ -135,13 +135,16 @@ pub struct Params {
     pub fixes: Fixes,
 }
 
+/// The one place the numeric defaults are written: [`DneParams::default`], `nimbus measure`'s
+/// flags and a scene's measure jobs all read them from here (the enums' defaults are their
+/// `#[default]` variants, the patch rule's [`PatchRule::default`]).
 impl Default for Params {
     fn default() -> Self {
         Params {
             outliers: 0.1,
             kappa: 0.0,
-            boundary: BoundaryDiscard::Vertex,
-            scope: OutlierScope::Combined,
+            boundary: BoundaryDiscard::default(),
+            scope: OutlierScope::default(),
             alpha: 0.075,
             patches: PatchRule::default(),
             rotation: 0.0,

@@ -64,32 +64,34 @@ pub struct MeasureJobSpec {
     pub mesh: String,
     /// The measures to compute (empty: all six).
     pub measure: Vec<MeasureName>,
-    /// DNE: percentage of outliers dropped (0.1).
+    // An absent field takes `Params::default()`'s value (see `params`), so no default is
+    // repeated here.
+    /// DNE: percentage of outliers dropped.
     pub outliers: Option<Finite>,
-    /// DNE: kappa threshold (0).
+    /// DNE: kappa threshold.
     pub kappa: Option<Finite>,
-    /// DNE and ARC: `vertex` (default), `leg` or `none`.
+    /// DNE and ARC: `vertex`, `leg` or `none`.
     pub boundary_discard: Option<String>,
-    /// DNE: `c` (default) or `s`.
+    /// DNE: `c` or `s`.
     pub oex: Option<String>,
-    /// RFI: α (0.075).
+    /// RFI: α.
     pub alpha: Option<Finite>,
-    /// OPC: minimum faces per patch (3).
+    /// OPC: minimum faces per patch.
     pub min_faces: Option<u32>,
-    /// OPC: minimum patch area as a fraction of the total (0).
+    /// OPC: minimum patch area as a fraction of the total.
     pub min_area: Option<Finite>,
-    /// OPC: rotation in degrees (0).
+    /// OPC: rotation in degrees.
     pub rotation: Option<Finite>,
-    /// OPCR: rotations (8).
+    /// OPCR: rotations.
     pub steps: Option<u32>,
-    /// OPCR: degrees between rotations (5.625).
+    /// OPCR: degrees between rotations.
     pub step_size: Option<Finite>,
     /// Corrected quirks: `size`, `kappa`, `lone-normal`, `slope` or `all`.
     pub fix: Vec<String>,
 }
 
 impl MeasureJobSpec {
-    /// The measure parameters, molaR's defaults where a field is absent.
+    /// The measure parameters, molaR's defaults ([`Params::default`]) where a field is absent.
     ///
     /// # Errors
     /// A [`MeasureJobError`] naming the field that is unknown or out of range.
