@@ -3,6 +3,7 @@
 
 use glam::DVec3;
 
+use super::MeasureError;
 use super::surface::{BoundaryDiscard, Surface, quantile7};
 
 nimbus_base::names::named_enum!(
@@ -56,16 +57,10 @@ pub struct DneParams {
     pub lone_normal: LoneVertexNormal,
 }
 
+/// DNE's share of [`super::Params::default`], so each default is written once.
 impl Default for DneParams {
     fn default() -> Self {
-        DneParams {
-            outliers: 0.1,
-            kappa: 0.0,
-            boundary: BoundaryDiscard::Vertex,
-            scope: OutlierScope::Combined,
-            kappa_rule: KappaRule::Molar,
-            lone_normal: LoneVertexNormal::Zero,
-        }
+        super::Params::default().dne()
     }
 }
 
@@ -102,8 +97,9 @@ pub struct DneFaces {
 /// Computes DNE on `surface`.
 ///
 /// # Errors
-/// A message when the split outlier scope meets an empty convex or concave group.
-pub fn dne(surface: &Surface<'_>, params: &DneParams) -> Result<DneFaces, String> {
+/// [`MeasureError::SplitScopeOneSided`] when the split outlier scope meets an empty convex or
+/// concave group.
+pub fn dne(surface: &Surface<'_>, params: &DneParams) -> Result<DneFaces, MeasureError> {
     let mesh = surface.mesh;
     let k = surface.scale();
     let q: Vec<DVec3> = mesh.positions().iter().map(|&p| p * k).collect();
@@ -150,7 +146,7 @@ pub fn dne(surface: &Surface<'_>, params: &DneParams) -> Result<DneFaces, String
         OutlierScope::Combined => zero_above_quantile(&mut e, |_| true, keep),
         OutlierScope::Split => {
             if convex.iter().all(|&c| c) || convex.iter().all(|&c| !c) {
-                return Err("the split outlier scope needs both convex and concave faces".into());
+                return Err(MeasureError::SplitScopeOneSided);
             }
             zero_above_quantile(&mut e, |f| convex[f], keep)
                 + zero_above_quantile(&mut e, |f| !convex[f], keep)

@@ -16,10 +16,46 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::job::{Finite, JobSpec, MeshSource, MethodName, SegmentCount};
-use nimbus_mesh::measure::{BoundaryDiscard, Fixes, MeasureName, OutlierScope, Params, PatchRule};
+use nimbus_base::names::UnknownName;
+use nimbus_mesh::measure::{
+    BoundaryDiscard, Fixes, MeasureError, MeasureName, OutlierScope, Params, PatchRule,
+};
 use nimbus_mesh::segment::Distance;
 use nimbus_mesh::segment::bottom_up::Score;
 use nimbus_mesh::segment::lloyd::{Centre, Init};
+
+/// Why a measure job's fields cannot be used; the message starts with the field's name.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MeasureJobError {
+    /// `boundary_discard` or `oex` names no choice.
+    #[error("{field} {source}")]
+    UnknownName {
+        /// The field, as written in the scene.
+        field: &'static str,
+        /// The name and the choices.
+        source: UnknownName,
+    },
+    /// `fix` names an unknown fix.
+    #[error("fix {0}")]
+    Fix(#[source] MeasureError),
+    /// A parameter is out of range (its message names it as the command line does).
+    #[error("{0}")]
+    Params(#[from] MeasureError),
+}
+
+impl MeasureJobError {
+    /// The field the error is about, for pointing at it in the scene; `None` for an error
+    /// that is not about one field. A parameter out of range is named in the command line's
+    /// spelling (`min-area`, `step-size`), as its message names it.
+    pub fn field(&self) -> Option<&'static str> {
+        match self {
+            MeasureJobError::UnknownName { field, .. } => Some(field),
+            MeasureJobError::Fix(_) => Some("fix"),
+            MeasureJobError::Params(e) => e.parameter(),
+        }
+    }
+}
 
 /// One measure job as written in a scene file.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
@@ -28,48 +64,51 @@ pub struct MeasureJobSpec {
     pub mesh: String,
     /// The measures to compute (empty: all six).
     pub measure: Vec<MeasureName>,
-    /// DNE: percentage of outliers dropped (0.1).
+    // An absent field takes `Params::default()`'s value (see `params`), so no default is
+    // repeated here.
+    /// DNE: percentage of outliers dropped.
     pub outliers: Option<Finite>,
-    /// DNE: kappa threshold (0).
+    /// DNE: kappa threshold.
     pub kappa: Option<Finite>,
-    /// DNE and ARC: `vertex` (default), `leg` or `none`.
+    /// DNE and ARC: `vertex`, `leg` or `none`.
     pub boundary_discard: Option<String>,
-    /// DNE: `c` (default) or `s`.
+    /// DNE: `c` or `s`.
     pub oex: Option<String>,
-    /// RFI: α (0.075).
+    /// RFI: α.
     pub alpha: Option<Finite>,
-    /// OPC: minimum faces per patch (3).
+    /// OPC: minimum faces per patch.
     pub min_faces: Option<u32>,
-    /// OPC: minimum patch area as a fraction of the total (0).
+    /// OPC: minimum patch area as a fraction of the total.
     pub min_area: Option<Finite>,
-    /// OPC: rotation in degrees (0).
+    /// OPC: rotation in degrees.
     pub rotation: Option<Finite>,
-    /// OPCR: rotations (8).
+    /// OPCR: rotations.
     pub steps: Option<u32>,
-    /// OPCR: degrees between rotations (5.625).
+    /// OPCR: degrees between rotations.
     pub step_size: Option<Finite>,
     /// Corrected quirks: `size`, `kappa`, `lone-normal`, `slope` or `all`.
     pub fix: Vec<String>,
 }
 
 impl MeasureJobSpec {
-    /// The measure parameters, molaR's defaults where a field is absent.
+    /// The measure parameters, molaR's defaults ([`Params::default`]) where a field is absent.
     ///
     /// # Errors
-    /// A message naming the field that is unknown or out of range.
-    pub fn params(&self) -> Result<Params, String> {
+    /// A [`MeasureJobError`] naming the field that is unknown or out of range.
+    pub fn params(&self) -> Result<Params, MeasureJobError> {
         let d = Params::default();
+        let unknown = |field| move |source| MeasureJobError::UnknownName { field, source };
         let boundary = self
             .boundary_discard
             .as_deref()
             .map_or(Ok(d.boundary), str::parse::<BoundaryDiscard>)
-            .map_err(|e| format!("boundary_discard {e}"))?;
+            .map_err(unknown("boundary_discard"))?;
         let scope = self
             .oex
             .as_deref()
             .map_or(Ok(d.scope), str::parse::<OutlierScope>)
-            .map_err(|e| format!("oex {e}"))?;
-        let fixes = Fixes::named(&self.fix).map_err(|e| format!("fix {e}"))?;
+            .map_err(unknown("oex"))?;
+        let fixes = Fixes::named(&self.fix).map_err(MeasureJobError::Fix)?;
         let or = |v: Option<Finite>, default: f64| v.map_or(default, |f| f.0);
         let params = Params {
             outliers: or(self.outliers, d.outliers),
@@ -95,7 +134,7 @@ impl MeasureJobSpec {
     ///
     /// # Errors
     /// As [`MeasureJobSpec::params`].
-    pub fn resolve(self, base: &Path) -> Result<MeasureJob, String> {
+    pub fn resolve(self, base: &Path) -> Result<MeasureJob, MeasureJobError> {
         let params = self.params()?;
         let which = if self.measure.is_empty() {
             MeasureName::ALL.to_vec()
