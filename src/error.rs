@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+/// The failures every layer shares, under the name the program's code uses for them.
+pub use nimbus_base::Error as Failure;
 pub use nimbus_base::{Budget, Setting};
 
 /// Result with the crate's [`Error`].
@@ -35,61 +37,10 @@ pub enum Error {
         /// Why.
         source: crate::measure::MeasureError,
     },
-    /// A requested resource exceeds a configured budget.
-    #[error("{what} needs about {estimate}, over the {budget} budget of {limit}")]
-    Budget {
-        /// What would be allocated or written.
-        what: String,
-        /// Human-readable estimate.
-        estimate: String,
-        /// Human-readable limit.
-        limit: String,
-        /// Which budget (the command line names the flag that raises it).
-        budget: Budget,
-    },
-    /// A run option (a command-line flag, or a caller's setting) has an unusable value. The
-    /// message follows the option's name; the command line puts its flag there.
-    #[error("{option} {message}")]
-    Option {
-        /// The option.
-        option: Setting,
-        /// What is wrong with its value.
-        message: String,
-    },
-    /// Invalid arguments or options that do not come from a file.
-    #[error("{0}")]
-    Usage(String),
-    /// A failure that is not the input's fault: a bug, a panicked thread, the system refusing
-    /// threads or a file watcher.
-    #[error("internal error: {0}")]
-    Internal(String),
-    /// An input file could not be read.
-    #[error("cannot read {}: {source}", path.display())]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// The OS error.
-        source: std::io::Error,
-    },
-    /// An output could not be written.
-    #[error("cannot write {}: {source}", path.display())]
-    Write {
-        /// The file or directory.
-        path: PathBuf,
-        /// The OS error.
-        source: std::io::Error,
-        /// Whether the user can fix it (missing or unwritable directory) rather than a failure
-        /// in the middle of a write.
-        user_fixable: bool,
-    },
-    /// Image or GIF encoding failed.
-    #[error("encoding {} failed: {message}", path.display())]
-    Encode {
-        /// The output file.
-        path: PathBuf,
-        /// The encoder's message.
-        message: String,
-    },
+    /// A failure every layer can meet (a budget, an option, a file, an encoder, an interrupt,
+    /// a bug), with its own message and exit code.
+    #[error(transparent)]
+    Base(#[from] Failure),
     /// Some meshes of a batch could not be read or measured (each is reported in its row).
     #[error("{failed} of {total} meshes could not be measured")]
     BatchFailed {
@@ -98,71 +49,16 @@ pub enum Error {
         /// How many there were.
         total: usize,
     },
-    /// The operation was cancelled (Ctrl-C or a newer watch event).
-    #[error("interrupted")]
-    Interrupted,
 }
 
 impl Error {
-    /// The process exit code for this error: 2 for bad input, 130 for an interrupt, 1 otherwise.
+    /// The process exit code for this error: 2 for bad input, 130 or 143 after an interrupt, 1
+    /// for internal failures (see [`Failure::exit_code`]).
     pub fn exit_code(&self) -> u8 {
         match self {
-            Error::Scene(_) | Error::Geom(_) | Error::Budget { .. } | Error::Usage(_) => 2,
-            Error::Option { .. } => 2,
-            Error::Internal(_) => 1,
-            Error::Read { .. } => 2,
-            Error::Mesh(_) => 2,
-            Error::Segment(_) => 2,
-            Error::Measure { .. } => 2,
-            Error::BatchFailed { .. } => 2,
-            Error::Write { user_fixable, .. } => {
-                if *user_fixable {
-                    2
-                } else {
-                    1
-                }
-            }
-            Error::Encode { .. } => 1,
-            Error::Interrupted => crate::interrupt::exit_code(),
-        }
-    }
-}
-
-/// A lower layer's failure as the same failure of the whole program (same message, same exit
-/// code).
-impl From<nimbus_base::Error> for Error {
-    fn from(e: nimbus_base::Error) -> Self {
-        use nimbus_base::Error as Base;
-        match e {
-            Base::Budget {
-                what,
-                estimate,
-                limit,
-                budget,
-            } => Error::Budget {
-                what,
-                estimate,
-                limit,
-                budget,
-            },
-            Base::Option { option, message } => Error::Option { option, message },
-            Base::Usage(m) => Error::Usage(m),
-            Base::Internal(m) => Error::Internal(m),
-            Base::Read { path, source } => Error::Read { path, source },
-            Base::Write {
-                path,
-                source,
-                user_fixable,
-            } => Error::Write {
-                path,
-                source,
-                user_fixable,
-            },
-            Base::Encode { path, message } => Error::Encode { path, message },
-            Base::Interrupted => Error::Interrupted,
-            // `nimbus_base::Error` is non-exhaustive for other crates; a new kind of failure
-            // added there without a mapping here is a bug, reported as such.
-            other => Error::Internal(other.to_string()),
+            Error::Scene(_) | Error::Geom(_) | Error::Mesh(_) | Error::Segment(_) => 2,
+            Error::Measure { .. } | Error::BatchFailed { .. } => 2,
+            Error::Base(failure) => failure.exit_code(),
         }
     }
 }
@@ -171,9 +67,9 @@ impl From<nimbus_base::Error> for Error {
 impl From<crate::scene::LoadError> for Error {
     fn from(e: crate::scene::LoadError) -> Self {
         match e {
-            crate::scene::LoadError::Base(e) => e.into(),
+            crate::scene::LoadError::Base(e) => Error::Base(e),
             crate::scene::LoadError::Scene(e) => Error::Scene(e),
-            other => Error::Internal(other.to_string()),
+            other => Error::Base(Failure::Internal(other.to_string())),
         }
     }
 }

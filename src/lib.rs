@@ -43,4 +43,4 @@ pub mod pipeline;
 
 pub mod watch;
 
-pub use error::{Budget, Error, Result, Setting};
+pub use error::{Budget, Error, Failure, Result, Setting};

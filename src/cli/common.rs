@@ -140,9 +140,9 @@ pub(crate) fn check_time(t: f64) -> Result<(), nimbus::Error> {
     if t.is_finite() && t >= 0.0 {
         Ok(())
     } else {
-        Err(nimbus::Error::Usage(format!(
+        Err(nimbus::Error::Base(nimbus::Failure::Usage(format!(
             "--time must be a time in seconds >= 0, got {t}"
-        )))
+        ))))
     }
 }
 

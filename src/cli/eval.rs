@@ -136,7 +136,7 @@ pub(crate) fn run(args: &EvalArgs) -> anyhow::Result<()> {
 }
 
 fn usage(message: &str) -> anyhow::Error {
-    nimbus::Error::Usage(message.to_string()).into()
+    nimbus::Error::Base(nimbus::Failure::Usage(message.to_string())).into()
 }
 
 fn run_dataset(args: &EvalArgs, dataset: &Path, pred: &Path) -> anyhow::Result<()> {

@@ -107,7 +107,7 @@ pub(crate) fn run(args: &MeasureArgs) -> anyhow::Result<()> {
     let params = args
         .params()
         .and_then(|p| p.validate().map(|()| p))
-        .map_err(|e| nimbus::Error::Usage(format!("--{e}")))?;
+        .map_err(|e| nimbus::Error::Base(nimbus::Failure::Usage(format!("--{e}"))))?;
     let which: Vec<MeasureName> = if args.only.is_empty() {
         MeasureName::ALL.to_vec()
     } else {
@@ -119,10 +119,10 @@ pub(crate) fn run(args: &MeasureArgs) -> anyhow::Result<()> {
     let files = collect_inputs(&args.meshes)?;
     if let (Some(kind), Some(out)) = (args.map, &args.output) {
         let [mesh] = files.as_slice() else {
-            return Err(nimbus::Error::Usage(format!(
+            return Err(nimbus::Error::Base(nimbus::Failure::Usage(format!(
                 "--map renders one mesh; got {} files",
                 files.len()
-            ))
+            )))
             .into());
         };
         let kind = match kind {
@@ -136,7 +136,10 @@ pub(crate) fn run(args: &MeasureArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     if files.is_empty() {
-        return Err(nimbus::Error::Usage("no .ply, .obj, .stl or .off files found".into()).into());
+        return Err(nimbus::Error::Base(nimbus::Failure::Usage(
+            "no .ply, .obj, .stl or .off files found".into(),
+        ))
+        .into());
     }
     let bar = progress_bar(files.len());
     let started = std::time::Instant::now();

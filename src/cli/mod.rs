@@ -119,9 +119,18 @@ pub(crate) fn interrupted_exit_code() -> u8 {
 /// The exit code for an error: the library's own classification when it is a nimbus error,
 /// 1 (internal) otherwise.
 pub(crate) fn exit_code(err: &anyhow::Error) -> u8 {
+    // A lower layer's failure that reached here without becoming a `nimbus::Error` is
+    // classified the same way.
     err.chain()
-        .find_map(|e| e.downcast_ref::<nimbus::Error>())
-        .map_or(1, nimbus::Error::exit_code)
+        .find_map(|e| {
+            e.downcast_ref::<nimbus::Error>()
+                .map(nimbus::Error::exit_code)
+                .or_else(|| {
+                    e.downcast_ref::<nimbus::Failure>()
+                        .map(nimbus::Failure::exit_code)
+                })
+        })
+        .unwrap_or(1)
 }
 
 /// Prints an error to stderr: a scene diagnostic as a snippet of the file, anything else with
@@ -139,9 +148,13 @@ pub(crate) fn report(err: &anyhow::Error) {
     // error named in the message and also kept as its source).
     let mut text = String::new();
     for cause in err.chain() {
-        let c = match cause.downcast_ref::<nimbus::Error>() {
-            Some(e) => message(e),
-            None => cause.to_string(),
+        let c = match (
+            cause.downcast_ref::<nimbus::Error>(),
+            cause.downcast_ref::<nimbus::Failure>(),
+        ) {
+            (Some(e), _) => message(e),
+            (None, Some(f)) => failure_message(f),
+            (None, None) => cause.to_string(),
         };
         if text.is_empty() {
             text = c;
@@ -155,8 +168,16 @@ pub(crate) fn report(err: &anyhow::Error) {
 /// A library error in the command line's words: options and budgets are named by their flags.
 pub(crate) fn message(err: &nimbus::Error) -> String {
     match err {
-        nimbus::Error::Option { option, message } => format!("{} {message}", flag(*option)),
-        nimbus::Error::Budget {
+        nimbus::Error::Base(failure) => failure_message(failure),
+        other => other.to_string(),
+    }
+}
+
+/// A shared failure in the command line's words (see [`message`]).
+fn failure_message(failure: &nimbus::Failure) -> String {
+    match failure {
+        nimbus::Failure::Option { option, message } => format!("{} {message}", flag(*option)),
+        nimbus::Failure::Budget {
             what,
             estimate,
             limit,

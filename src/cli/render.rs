@@ -84,14 +84,14 @@ fn points_ply(
     interrupted: &AtomicBool,
 ) -> anyhow::Result<()> {
     let [path, n] = ply else {
-        anyhow::bail!(nimbus::Error::Usage(
+        anyhow::bail!(nimbus::Error::Base(nimbus::Failure::Usage(
             "--points-ply takes OUT.ply and N".into()
-        ));
+        )));
     };
     let count: u64 = n.parse().map_err(|_| {
-        nimbus::Error::Usage(format!(
+        nimbus::Error::Base(nimbus::Failure::Usage(format!(
             "--points-ply: N must be a whole number of points, got `{n}`"
-        ))
+        )))
     })?;
     let frame = match (args.frame, args.time) {
         (Some(f), _) => f,
@@ -100,9 +100,9 @@ fn points_ply(
             scene.nearest_frame(t)
         }
         (None, None) => {
-            anyhow::bail!(nimbus::Error::Usage(
+            anyhow::bail!(nimbus::Error::Base(nimbus::Failure::Usage(
                 "--points-ply needs --frame F (or --time T)".into()
-            ))
+            )))
         }
     };
     nimbus::pipeline::FrameSelection::single(frame).indices(scene.frame_count())?;
@@ -173,12 +173,12 @@ fn frame_selection(
         // slack: the nearest frame is then the last).
         let end = scene.duration() + 0.5 / scene.fps();
         if t > end {
-            return Err(nimbus::Error::Usage(format!(
+            return Err(nimbus::Error::Base(nimbus::Failure::Usage(format!(
                 "--time {t} is past the end of the animation: it lasts {} s ({} frames at {} fps)",
                 scene.duration(),
                 scene.frame_count(),
                 scene.fps()
-            ))
+            )))
             .into());
         }
         FrameSelection::single(scene.nearest_frame(t))

@@ -70,7 +70,7 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         .threshold
         .map(Finite::try_from)
         .transpose()
-        .map_err(|e| nimbus::Error::Usage(format!("--threshold: {e}")))?;
+        .map_err(|e| nimbus::Error::Base(nimbus::Failure::Usage(format!("--threshold: {e}"))))?;
     let spec = JobSpec {
         k: args.k.map(SegmentCount),
         distance: args.distance,

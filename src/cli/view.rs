@@ -84,7 +84,7 @@ fn parse_colour(s: &str) -> Result<Rgb, String> {
 
 /// Renders the picture or animation.
 pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
-    let usage = |m: String| nimbus::Error::Usage(m);
+    let usage = |m: String| nimbus::Error::Base(nimbus::Failure::Usage(m));
     let ext = args
         .output
         .extension()

@@ -61,7 +61,7 @@ impl WatchReporter for Terminal {
 fn clone_error(err: &nimbus::Error) -> nimbus::Error {
     match err {
         nimbus::Error::Scene(s) => nimbus::Error::Scene(s.clone()),
-        other => nimbus::Error::Usage(super::message(other)),
+        other => nimbus::Error::Base(nimbus::Failure::Usage(super::message(other))),
     }
 }
 

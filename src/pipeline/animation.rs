@@ -91,7 +91,7 @@ pub fn frames_in_parallel(points: u64, threads: usize, frames: usize) -> bool {
 /// with the rendering of later frames.
 ///
 /// # Errors
-/// [`Error::Write`] when `dir` cannot be created or an output cannot be written; the errors of
+/// [`crate::Failure::Write`] when `dir` cannot be created or an output cannot be written; the errors of
 /// [`render_scene_frame`]. Outputs already written stay (each is complete); a GIF is written
 /// only when every frame succeeded.
 pub fn render_animation(
@@ -106,18 +106,18 @@ pub fn render_animation(
     let selected = indices.clone();
     if let Some(shard) = out.shard {
         if out.gif {
-            return Err(Error::Option {
+            return Err(Error::Base(crate::Failure::Option {
                 option: Setting::Shard,
                 message: "renders part of the frames: build the GIF with `nimbus assemble`".into(),
-            });
+            }));
         }
         indices = shard_range(indices, shard);
     }
     if out.resume && out.gif {
-        return Err(Error::Option {
+        return Err(Error::Base(crate::Failure::Option {
             option: Setting::Resume,
             message: "skips frames a GIF would need: build the GIF with `nimbus assemble`".into(),
-        });
+        }));
     }
     crate::render::check_memory(settings)?;
     check_disk(settings, indices.len(), out)?;
@@ -176,9 +176,11 @@ pub fn render_animation(
             tx.send(frame).is_ok()
         });
         drop(tx);
-        let encoded = encoder
-            .join()
-            .unwrap_or_else(|_| Err(Error::Internal("the encoder thread panicked".into())));
+        let encoded = encoder.join().unwrap_or_else(|_| {
+            Err(Error::Base(crate::Failure::Internal(
+                "the encoder thread panicked".into(),
+            )))
+        });
         let chaos = rendered?;
         let (mut report, gif) = encoded?;
         // The GIF replaces an earlier one only when it holds every frame: a failed or
@@ -186,10 +188,10 @@ pub fn render_animation(
         crate::interrupt::check()?;
         if let Some(g) = gif {
             if g.frames() != todo_len {
-                return Err(Error::Internal(format!(
+                return Err(Error::Base(crate::Failure::Internal(format!(
                     "the GIF got {} of {todo_len} frames; it was not written",
                     g.frames()
-                )));
+                ))));
             }
             let t = Instant::now();
             g.finish()?;

@@ -103,8 +103,8 @@ pub struct DatasetEvaluation {
 /// Scores the predictions in `predictions` against the benchmark in `dataset`.
 ///
 /// # Errors
-/// [`Error::Usage`] when `dataset` has no `off/` folder of `.off` meshes or a mesh has no
-/// reference; [`Error::Read`] for unreadable folders; [`Error::Mesh`] for a mesh or a `.seg`
+/// [`crate::Failure::Usage`] when `dataset` has no `off/` folder of `.off` meshes or a mesh has no
+/// reference; [`crate::Failure::Read`] for unreadable folders; [`Error::Mesh`] for a mesh or a `.seg`
 /// that does not read or does not match the mesh's face count.
 pub fn evaluate_dataset(
     dataset: &Path,
@@ -157,9 +157,11 @@ fn group(name: String, of: &[&MeshEvaluation]) -> GroupMean {
 /// The ids of `dataset/off/*.off`, numerically when they are numbers.
 fn mesh_ids(dataset: &Path) -> Result<Vec<String>> {
     let off = dataset.join("off");
-    let entries = std::fs::read_dir(&off).map_err(|source| Error::Read {
-        path: off.clone(),
-        source,
+    let entries = std::fs::read_dir(&off).map_err(|source| {
+        Error::Base(crate::Failure::Read {
+            path: off.clone(),
+            source,
+        })
     })?;
     let mut ids: Vec<String> = entries
         .filter_map(|e| e.ok())
@@ -170,10 +172,10 @@ fn mesh_ids(dataset: &Path) -> Result<Vec<String>> {
         })
         .collect();
     if ids.is_empty() {
-        return Err(Error::Usage(format!(
+        return Err(Error::Base(crate::Failure::Usage(format!(
             "{} holds no .off meshes (a benchmark directory has off/<id>.off and seg/<id>/*.seg)",
             off.display()
-        )));
+        ))));
     }
     ids.sort_by_key(|id| (id.parse::<u64>().unwrap_or(u64::MAX), id.clone()));
     Ok(ids)
@@ -220,9 +222,11 @@ fn evaluate_mesh(
 
 /// The `.seg` files of one mesh, sorted by name.
 fn references(dir: &Path) -> Result<Vec<PathBuf>> {
-    let entries = std::fs::read_dir(dir).map_err(|source| Error::Read {
-        path: dir.to_path_buf(),
-        source,
+    let entries = std::fs::read_dir(dir).map_err(|source| {
+        Error::Base(crate::Failure::Read {
+            path: dir.to_path_buf(),
+            source,
+        })
     })?;
     let mut refs: Vec<PathBuf> = entries
         .filter_map(|e| e.ok())
@@ -231,10 +235,10 @@ fn references(dir: &Path) -> Result<Vec<PathBuf>> {
         .collect();
     refs.sort();
     if refs.is_empty() {
-        return Err(Error::Usage(format!(
+        return Err(Error::Base(crate::Failure::Usage(format!(
             "{} holds no reference .seg files",
             dir.display()
-        )));
+        ))));
     }
     Ok(refs)
 }

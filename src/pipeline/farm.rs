@@ -14,11 +14,13 @@ pub const DEFAULT_MAX_DISK: u64 = 64 << 30;
 /// Parses `I/N` with 1 <= I <= N.
 ///
 /// # Errors
-/// [`Error::Usage`] for anything else.
+/// [`crate::Failure::Usage`] for anything else.
 pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
-    let bad = || Error::Option {
-        option: Setting::Shard,
-        message: format!("expects I/N with 1 <= I <= N, got `{s}`"),
+    let bad = || {
+        Error::Base(crate::Failure::Option {
+            option: Setting::Shard,
+            message: format!("expects I/N with 1 <= I <= N, got `{s}`"),
+        })
     };
     let (i, n) = s.split_once('/').ok_or_else(bad)?;
     let (i, n): (usize, usize) = (
@@ -125,13 +127,13 @@ impl KeyBytes {
 /// Refuses outputs that would exceed the disk budget (uncompressed size as the upper bound).
 ///
 /// # Errors
-/// [`Error::Budget`] with the estimate and the budget it exceeds.
+/// [`crate::Failure::Budget`] with the estimate and the budget it exceeds.
 pub fn check_disk(settings: &FrameSettings, frames: usize, out: &OutputOptions) -> Result<()> {
     let frame_bytes = u64::from(settings.width) * u64::from(settings.height) * 3;
     let per_frame = frame_bytes * (u64::from(out.png) + u64::from(out.gif));
     let total = per_frame.saturating_mul(frames as u64);
     if total > out.max_disk {
-        return Err(Error::Budget {
+        return Err(Error::Base(crate::Failure::Budget {
             what: format!(
                 "{frames} frames of {}x{} pixels",
                 settings.width, settings.height
@@ -139,7 +141,7 @@ pub fn check_disk(settings: &FrameSettings, frames: usize, out: &OutputOptions) 
             estimate: crate::render::human_bytes(total),
             limit: crate::render::human_bytes(out.max_disk),
             budget: Budget::Disk,
-        });
+        }));
     }
     Ok(())
 }

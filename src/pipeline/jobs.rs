@@ -108,7 +108,7 @@ pub fn check_jobs(scene: &Scene) -> crate::Result<Vec<usize>> {
 /// exist). The job's mesh file is never overwritten.
 ///
 /// # Errors
-/// [`crate::Error::Segment`] for parameters the mesh cannot satisfy, [`crate::Error::Usage`]
+/// [`crate::Error::Segment`] for parameters the mesh cannot satisfy, [`crate::Failure::Usage`]
 /// when an output would overwrite the input, write errors.
 pub fn run_job(job: &Job, mesh: &Mesh, out_dir: &Path) -> crate::Result<JobReport> {
     run_job_with_views(job, mesh, out_dir, &DEFAULT_JOB_VIEWS)
@@ -141,10 +141,10 @@ pub fn run_job_with_views(
         let canon = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
         let inp = canon(input);
         if let Some(o) = outputs.iter().find(|o| canon(o) == inp) {
-            return Err(crate::Error::Usage(format!(
+            return Err(crate::Error::Base(crate::Failure::Usage(format!(
                 "{} would overwrite the input mesh; choose another output directory",
                 o.display()
-            )));
+            ))));
         }
     }
     let topology = Topology::new(mesh);

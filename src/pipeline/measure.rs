@@ -171,11 +171,11 @@ pub fn run_measure_jobs(jobs: &[MeasureJob], out_dir: &Path) -> Result<Vec<PathB
         .collect();
     for (i, o) in outputs.iter().enumerate() {
         if outputs[..i].contains(o) {
-            return Err(Error::Usage(format!(
+            return Err(Error::Base(crate::Failure::Usage(format!(
                 "two measure jobs would both write {}: measure one mesh once, or use \
                  meshes with different names",
                 o.display()
-            )));
+            ))));
         }
     }
     crate::files::prepare_dir(out_dir)?;
@@ -188,9 +188,11 @@ pub fn run_measure_jobs(jobs: &[MeasureJob], out_dir: &Path) -> Result<Vec<PathB
             MeshSource::File(p) => (p.clone(), load_mesh(p)?.mesh),
         };
         let row = measure_mesh(&label, &mesh, job.params(), job.which())?;
-        let json = serde_json::to_string_pretty(&row).map_err(|e| Error::Encode {
-            path: out.clone(),
-            message: e.to_string(),
+        let json = serde_json::to_string_pretty(&row).map_err(|e| {
+            Error::Base(crate::Failure::Encode {
+                path: out.clone(),
+                message: e.to_string(),
+            })
         })?;
         crate::files::write_file_atomic(out, json.as_bytes())?;
     }
@@ -225,13 +227,15 @@ pub fn measure_batch(
 /// and .off files under it (recursively, symlinks followed, sorted) when it is a directory.
 ///
 /// # Errors
-/// [`Error::Read`] when an argument does not exist or a directory cannot be listed.
+/// [`crate::Failure::Read`] when an argument does not exist or a directory cannot be listed.
 pub fn collect_inputs(args: &[PathBuf]) -> Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     for arg in args {
-        let meta = std::fs::metadata(arg).map_err(|source| Error::Read {
-            path: arg.clone(),
-            source,
+        let meta = std::fs::metadata(arg).map_err(|source| {
+            Error::Base(crate::Failure::Read {
+                path: arg.clone(),
+                source,
+            })
         })?;
         if meta.is_dir() {
             let mut found = Vec::new();
@@ -248,9 +252,11 @@ pub fn collect_inputs(args: &[PathBuf]) -> Result<Vec<PathBuf>> {
 /// Collects mesh files under `dir`; `visiting` holds the canonical directories on the current
 /// path, so a symlink loop is walked once.
 fn walk(dir: &Path, found: &mut Vec<PathBuf>, visiting: &mut Vec<PathBuf>) -> Result<()> {
-    let read_err = |source| Error::Read {
-        path: dir.to_path_buf(),
-        source,
+    let read_err = |source| {
+        Error::Base(crate::Failure::Read {
+            path: dir.to_path_buf(),
+            source,
+        })
     };
     let canonical = dir.canonicalize().map_err(read_err)?;
     if visiting.contains(&canonical) {

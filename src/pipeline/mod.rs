@@ -63,11 +63,15 @@ impl FrameSelection {
     /// Parses `A..B` (half-open), `A..=B` (inclusive), `A..` (to the end) or a single `N`.
     ///
     /// # Errors
-    /// [`Error::Usage`] for anything else or an empty range.
+    /// [`crate::Failure::Usage`] for anything else or an empty range.
     pub fn parse(s: &str) -> Result<FrameSelection> {
-        let bad = || Error::Option {
-            option: Setting::Frames,
-            message: format!("expects A..B, A..=B, A.. or N (0-based frame indices), got `{s}`"),
+        let bad = || {
+            Error::Base(crate::Failure::Option {
+                option: Setting::Frames,
+                message: format!(
+                    "expects A..B, A..=B, A.. or N (0-based frame indices), got `{s}`"
+                ),
+            })
         };
         let num = |t: &str| t.trim().parse::<usize>().map_err(|_| bad());
         let (start, end) = if let Some((a, b)) = s.split_once("..=") {
@@ -86,10 +90,10 @@ impl FrameSelection {
             (n, n + 1)
         };
         if start >= end {
-            return Err(Error::Option {
+            return Err(Error::Base(crate::Failure::Option {
                 option: Setting::Frames,
                 message: format!("{s} selects no frame"),
-            });
+            }));
         }
         Ok(FrameSelection::Range { start, end })
     }
@@ -105,16 +109,16 @@ impl FrameSelection {
     /// The selected frame indices of an animation of `count` frames.
     ///
     /// # Errors
-    /// [`Error::Usage`] when the selection starts past the last frame.
+    /// [`crate::Failure::Usage`] when the selection starts past the last frame.
     pub fn indices(&self, count: usize) -> Result<std::ops::Range<usize>> {
         match *self {
             FrameSelection::All => Ok(0..count),
             FrameSelection::Range { start, end } => {
                 if start >= count {
-                    Err(Error::Usage(format!(
+                    Err(Error::Base(crate::Failure::Usage(format!(
                         "frame {start} does not exist: the animation has {count} frame{} (0..{count})",
                         if count == 1 { "" } else { "s" }
-                    )))
+                    ))))
                 } else {
                     Ok(start..end.min(count))
                 }
@@ -174,13 +178,16 @@ pub fn cap_threads(requested: usize) -> (usize, Option<String>) {
 pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
     // The flags pass the checks the scene's own values passed.
     if let Some((w, h)) = o.size {
-        crate::scene::check_size(w, h).map_err(|message| Error::Option {
-            option: Setting::Size,
-            message,
+        crate::scene::check_size(w, h).map_err(|message| {
+            Error::Base(crate::Failure::Option {
+                option: Setting::Size,
+                message,
+            })
         })?;
     }
     if let Some(p) = o.points {
-        crate::scene::check_points(p).map_err(|e| Error::Usage(format!("--iterations: {e}")))?;
+        crate::scene::check_points(p)
+            .map_err(|e| Error::Base(crate::Failure::Usage(format!("--iterations: {e}"))))?;
     }
     let (width, height) = o
         .size
@@ -304,16 +311,19 @@ mod tests {
         let e = FrameSelection::parse("5..2").unwrap_err();
         assert!(matches!(
             e,
-            Error::Option {
+            Error::Base(crate::Failure::Option {
                 option: crate::Setting::Frames,
                 ..
-            }
+            })
         ));
         assert_eq!(e.to_string(), "frames 5..2 selects no frame");
         assert_eq!(e.exit_code(), 2);
         let e = parse_shard("4/3").unwrap_err();
         assert!(!e.to_string().contains("--"), "{e}");
-        assert_eq!(Error::Internal("x".into()).exit_code(), 1);
+        assert_eq!(
+            Error::Base(crate::Failure::Internal("x".into())).exit_code(),
+            1
+        );
     }
 
     #[test]

@@ -124,8 +124,8 @@ pub fn resolve_rig(
 /// world coordinates), streamed into the file batch by batch.
 ///
 /// # Errors
-/// As [`frame_ifs`] for the frame (located in the scene), [`crate::Error::Write`] when the file cannot
-/// be written, [`crate::Error::Interrupted`] on cancellation.
+/// As [`frame_ifs`] for the frame (located in the scene), [`crate::Failure::Write`] when the file cannot
+/// be written, [`crate::Failure::Interrupted`] on cancellation.
 pub fn write_attractor_points(
     scene: &Scene,
     i: usize,

@@ -12,7 +12,7 @@ use crate::{Error, Result, Setting};
 /// Figures 1 and 2. `settings` should have been resolved with the side-by-side layout.
 ///
 /// # Errors
-/// [`Error::Option`] for zero rows or more rows than frames; [`Error::Budget`] when the image
+/// [`crate::Failure::Option`] for zero rows or more rows than frames; [`crate::Failure::Budget`] when the image
 /// would exceed `settings.max_memory` in memory or `max_disk` on disk; the errors of
 /// [`render_scene_frame`].
 pub fn render_storyboard(
@@ -23,10 +23,10 @@ pub fn render_storyboard(
     reporter: &dyn Reporter,
 ) -> Result<Image> {
     if rows == 0 {
-        return Err(Error::Option {
+        return Err(Error::Base(crate::Failure::Option {
             option: Setting::Storyboard,
             message: "needs at least 1 row".into(),
-        });
+        }));
     }
     check_budgets(settings, rows, max_disk)?;
     let count = scene.frame_count();
@@ -37,10 +37,10 @@ pub fn render_storyboard(
         } else {
             format!("the animation has {count} frames")
         };
-        return Err(Error::Option {
+        return Err(Error::Base(crate::Failure::Option {
             option: Setting::Storyboard,
             message: format!("{rows} asks for more rows than there are frames: {what}"),
-        });
+        }));
     }
     let mut images = Vec::with_capacity(rows);
     for r in 0..rows {
@@ -107,21 +107,21 @@ fn check_budgets(settings: &FrameSettings, rows: usize, max_disk: u64) -> Result
     let memory = pixels.saturating_mul(4);
     let histograms = crate::render::histogram_memory(settings);
     if memory.saturating_add(histograms) > settings.max_memory {
-        return Err(Error::Budget {
+        return Err(Error::Base(crate::Failure::Budget {
             what: what(),
             estimate: crate::render::human_bytes(memory.saturating_add(histograms)),
             limit: crate::render::human_bytes(settings.max_memory),
             budget: crate::Budget::Memory,
-        });
+        }));
     }
     let disk = pixels.saturating_mul(3);
     if disk > max_disk {
-        return Err(Error::Budget {
+        return Err(Error::Base(crate::Failure::Budget {
             what: what(),
             estimate: crate::render::human_bytes(disk),
             limit: crate::render::human_bytes(max_disk),
             budget: crate::Budget::Disk,
-        });
+        }));
     }
     Ok(())
 }

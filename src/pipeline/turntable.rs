@@ -26,7 +26,7 @@ pub fn turntable_view(start: View, i: u32, n: u32) -> View {
 /// a looping GIF. The camera frames the bounding sphere so the scale holds still.
 ///
 /// # Errors
-/// [`crate::Error::Usage`] when `n` is 0 or above [`MAX_TURNTABLE_FRAMES`] or `seconds` is not
+/// [`crate::Failure::Usage`] when `n` is 0 or above [`MAX_TURNTABLE_FRAMES`] or `seconds` is not
 /// a positive time of at most an hour; the errors of [`write_gif`].
 pub fn write_turntable(
     path: &Path,
@@ -37,18 +37,18 @@ pub fn write_turntable(
     settings: &RenderSettings,
 ) -> crate::Result<()> {
     if n == 0 || n > MAX_TURNTABLE_FRAMES {
-        return Err(crate::Error::Usage(format!(
+        return Err(crate::Error::Base(crate::Failure::Usage(format!(
             "a turntable needs 1..={MAX_TURNTABLE_FRAMES} frames, not {n}"
-        )));
+        ))));
     }
     let orbit = RenderSettings {
         framing: Framing::Sphere,
         ..*settings
     };
     if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
-        return Err(crate::Error::Usage(format!(
+        return Err(crate::Error::Base(crate::Failure::Usage(format!(
             "a turn must take between 0 and 3600 seconds, not {seconds}"
-        )));
+        ))));
     }
     // GIF delays are in 1/100 s; at least 2: browsers slow down anything faster.
     let delay = ((seconds * 100.0 / f64::from(n)).round() as u16).max(2);

@@ -28,7 +28,7 @@ impl JobCache {
         let (mut run, mut unchanged) = (0, 0);
         for job in scene.jobs() {
             if stale() {
-                return Err(Error::Interrupted);
+                return Err(Error::Base(crate::Failure::Interrupted));
             }
             let params = serde_json::to_string(job.spec()).unwrap_or_default();
             let key = input_key(&params, job.mesh_path());
@@ -48,7 +48,7 @@ impl JobCache {
         }
         for job in scene.measure_jobs() {
             if stale() {
-                return Err(Error::Interrupted);
+                return Err(Error::Base(crate::Failure::Interrupted));
             }
             let key = input_key(&format!("{:?}", job.spec()), job.mesh_path());
             let id = format!("{}|measure", job.spec().mesh);

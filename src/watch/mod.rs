@@ -197,7 +197,9 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
     let start = Instant::now();
     let scene = match load_scene(&opts.scene).map_err(Error::from) {
         Ok(s) => Arc::new(s),
-        Err(Error::Read { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
+        Err(Error::Base(crate::Failure::Read { source, .. }))
+            if source.kind() == std::io::ErrorKind::NotFound =>
+        {
             g.reporter.status(&format!(
                 "{cause}: {} is missing; waiting for it to reappear",
                 opts.scene.display()
@@ -215,7 +217,7 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
     let result = refresh(opts, &scene, cause, start, g, jobs);
     match result {
         Ok(line) => g.reporter.status(&line),
-        Err(Error::Interrupted) => g
+        Err(Error::Base(crate::Failure::Interrupted)) => g
             .reporter
             .status(&format!("{cause}: superseded by a newer change")),
         Err(e) => {
@@ -262,7 +264,7 @@ fn refresh(
     let write = |s: &FrameSettings, stage: Stage| -> Result<()> {
         let (image, _) = render_scene_frame(scene, s, frame, g)?;
         if g.stale() {
-            return Err(Error::Interrupted);
+            return Err(Error::Base(crate::Failure::Interrupted));
         }
         write_png(&path, &image, PngCompression::Fast)?;
         g.reporter

@@ -25,8 +25,11 @@ impl AnyDebouncer {
         debounce: Duration,
         tx: mpsc::Sender<DebounceEventResult>,
     ) -> Result<AnyDebouncer> {
-        let setup =
-            |e: notify::Error| Error::Internal(format!("cannot set up the file watcher: {e}"));
+        let setup = |e: notify::Error| {
+            Error::Base(crate::Failure::Internal(format!(
+                "cannot set up the file watcher: {e}"
+            )))
+        };
         if poll {
             let config = notify_debouncer_full::Config::default()
                 .with_timeout(debounce)
@@ -109,9 +112,12 @@ pub(super) fn update_watches(
         watched.remove(&gone);
     }
     for dir in dirs.difference(watched).cloned().collect::<Vec<_>>() {
-        debouncer
-            .watch(&dir)
-            .map_err(|e| Error::Internal(format!("cannot watch {}: {e}", dir.display())))?;
+        debouncer.watch(&dir).map_err(|e| {
+            Error::Base(crate::Failure::Internal(format!(
+                "cannot watch {}: {e}",
+                dir.display()
+            )))
+        })?;
         watched.insert(dir);
     }
     Ok(())
@@ -148,7 +154,9 @@ pub(super) fn changed_files(
         }
         Err(errors) => {
             for e in errors {
-                reporter.error(&Error::Internal(format!("file watcher: {e}")));
+                reporter.error(&Error::Base(crate::Failure::Internal(format!(
+                    "file watcher: {e}"
+                ))));
             }
         }
     }

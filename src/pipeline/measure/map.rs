@@ -54,17 +54,17 @@ struct Map {
 ///
 /// # Errors
 /// The mesh cannot be read, the measure fails on it, or the output cannot be written;
-/// [`Error::Usage`] for an output that is neither .png nor .ply.
+/// [`crate::Failure::Usage`] for an output that is neither .png nor .ply.
 pub fn write_map(mesh_path: &Path, kind: MapKind, out: &Path, params: &Params) -> Result<()> {
     let ext = out
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     if !matches!(ext.as_deref(), Some("png" | "ply")) {
-        return Err(Error::Usage(format!(
+        return Err(Error::Base(crate::Failure::Usage(format!(
             "{}: a map is written as .png or .ply",
             out.display()
-        )));
+        ))));
     }
     let file = load_mesh(mesh_path)?;
     let failed = |source| Error::Measure {

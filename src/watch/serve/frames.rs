@@ -65,7 +65,7 @@ pub(super) fn frame_index(
 /// The PNG of frame `index` of `current`, from the cache or rendered now.
 ///
 /// # Errors
-/// [`Error::Interrupted`] when a newer scene arrived meanwhile; a render or encode error.
+/// [`crate::Failure::Interrupted`] when a newer scene arrived meanwhile; a render or encode error.
 pub(super) fn frame_png(
     live: &Live,
     cache: &Mutex<FrameCache>,
@@ -78,14 +78,14 @@ pub(super) fn frame_png(
     };
     // Checked first, so a late request for an old version cannot empty the newer cache.
     if stale.cancelled() {
-        return Err(Error::Interrupted);
+        return Err(Error::Base(crate::Failure::Interrupted));
     }
     // Holding the lock while rendering is the point: one render at a time.
     let mut cache = cache
         .lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
     if stale.cancelled() {
-        return Err(Error::Interrupted); // a save came while this request waited its turn
+        return Err(Error::Base(crate::Failure::Interrupted)); // a save came while this request waited its turn
     }
     if cache.version != current.version {
         cache.version = current.version;
@@ -149,13 +149,13 @@ mod tests {
         let v2 = scene_version(&live, 2, 2);
         assert!(matches!(
             frame_png(&live, &cache, &v1, 0),
-            Err(Error::Interrupted)
+            Err(Error::Base(crate::Failure::Interrupted))
         ));
         let second = frame_png(&live, &cache, &v2, 1).unwrap();
         assert!(!Arc::ptr_eq(&first, &second));
         assert!(matches!(
             frame_png(&live, &cache, &v1, 1),
-            Err(Error::Interrupted)
+            Err(Error::Base(crate::Failure::Interrupted))
         ));
         assert!(Arc::ptr_eq(
             &second,
@@ -166,7 +166,7 @@ mod tests {
         live.shut_down();
         assert!(matches!(
             frame_png(&live, &cache, &v2, 0),
-            Err(Error::Interrupted)
+            Err(Error::Base(crate::Failure::Interrupted))
         ));
     }
 

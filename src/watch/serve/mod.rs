@@ -52,12 +52,12 @@ pub struct Server {
 /// Parses `--serve`'s ADDR: `HOST:PORT`, `[IPv6]:PORT`, or a bare port on loopback.
 ///
 /// # Errors
-/// [`Error::Usage`] naming the address.
+/// [`crate::Failure::Usage`] naming the address.
 pub fn parse_addr(text: &str) -> Result<SocketAddr> {
     if let Ok(port) = text.parse::<u16>() {
         return Ok(SocketAddr::from((Ipv4Addr::LOCALHOST, port)));
     }
-    let bad = |why: String| Error::Usage(format!("--serve {text}: {why}"));
+    let bad = |why: String| Error::Base(crate::Failure::Usage(format!("--serve {text}: {why}")));
     text.to_socket_addrs()
         .map_err(|e| bad(format!("not an address to listen on (HOST:PORT): {e}")))?
         .next()
@@ -68,13 +68,18 @@ impl Server {
     /// Listens on `addr`.
     ///
     /// # Errors
-    /// [`Error::Usage`] when the address cannot be bound (in use, not this machine's).
+    /// [`crate::Failure::Usage`] when the address cannot be bound (in use, not this machine's).
     pub fn bind(addr: SocketAddr) -> Result<Server> {
-        let listener = TcpListener::bind(addr)
-            .map_err(|e| Error::Usage(format!("cannot listen on {addr}: {e}")))?;
-        let addr = listener
-            .local_addr()
-            .map_err(|e| Error::Usage(format!("cannot listen on {addr}: {e}")))?;
+        let listener = TcpListener::bind(addr).map_err(|e| {
+            Error::Base(crate::Failure::Usage(format!(
+                "cannot listen on {addr}: {e}"
+            )))
+        })?;
+        let addr = listener.local_addr().map_err(|e| {
+            Error::Base(crate::Failure::Usage(format!(
+                "cannot listen on {addr}: {e}"
+            )))
+        })?;
         Ok(Server {
             listener,
             addr,
@@ -199,7 +204,7 @@ impl WatchReporter for Tee<'_> {
     }
     fn error(&self, err: &Error) {
         self.inner.error(err);
-        if !matches!(err, Error::Interrupted) {
+        if !matches!(err, Error::Base(crate::Failure::Interrupted)) {
             self.live.error(err);
         }
     }
@@ -237,17 +242,23 @@ pub fn run_watch_serving(
         inner: reporter,
         live: &server.shared.live,
     };
-    let listener = server
-        .listener
-        .try_clone()
-        .map_err(|e| Error::Internal(format!("cannot serve on {}: {e}", server.addr)))?;
+    let listener = server.listener.try_clone().map_err(|e| {
+        Error::Base(crate::Failure::Internal(format!(
+            "cannot serve on {}: {e}",
+            server.addr
+        )))
+    })?;
     let shared = server.shared.clone();
     // Not joined: a connection thread may still be writing to a slow client when the watch
     // stops, and nothing it does touches the disk.
     std::thread::Builder::new()
         .name("nimbus-accept".into())
         .spawn(move || accept_loop(&listener, &shared))
-        .map_err(|e| Error::Internal(format!("cannot start the preview server: {e}")))?;
+        .map_err(|e| {
+            Error::Base(crate::Failure::Internal(format!(
+                "cannot start the preview server: {e}"
+            )))
+        })?;
     let result = run_watch(opts, &tee, stop);
     server.stop();
     result
@@ -273,6 +284,9 @@ mod tests {
         let all = exposure_warning(parse_addr("0.0.0.0:9000").unwrap()).unwrap();
         assert!(all.contains("visible to the network"), "{all}");
         assert!(exposure_warning(parse_addr("192.168.1.20:80").unwrap()).is_some());
-        assert!(matches!(parse_addr("no port"), Err(Error::Usage(_))));
+        assert!(matches!(
+            parse_addr("no port"),
+            Err(Error::Base(crate::Failure::Usage(_)))
+        ));
     }
 }

@@ -114,7 +114,9 @@ fn frame(shared: &Shared, stream: &mut TcpStream, req: &Request) {
         };
         match frames::frame_png(&shared.live, &shared.frames, &current, index) {
             Ok(png) => return respond(stream, 200, "image/png", &png, req.head_only),
-            Err(Error::Interrupted) if !shared.live.is_shut_down() => continue,
+            Err(Error::Base(crate::Failure::Interrupted)) if !shared.live.is_shut_down() => {
+                continue;
+            }
             Err(e) => return respond_text(stream, 409, &e.to_string()),
         }
     }
