@@ -4,7 +4,9 @@
 use nimbus::mesh::io::MeshFormat;
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
-    let Some((&pick, rest)) = data.split_first() else { return };
+    let Some((&pick, rest)) = data.split_first() else {
+        return;
+    };
     let (name, format) = match pick % 4 {
         0 => ("f.ply", MeshFormat::Ply),
         1 => ("f.obj", MeshFormat::Obj),

@@ -1,18 +1,37 @@
 //! What the fuzz targets share: each entry point must return a value or an error, never panic.
+//!
+//! The targets use the library only through scene parsing, the mesh readers and one call into
+//! the pipeline's frame building ([`frame`]), so that a change inside the geometry or the
+//! renderer does not break them.
 
 use std::path::Path;
 
 use nimbus::mesh::io::{MeshFormat, parse_mesh};
+use nimbus::scene::Scene;
+
+/// Scenes with more frames than this are parsed and validated only: building every frame of a
+/// long animation would slow the fuzzer down without reaching new code.
+const MAX_FRAMES: usize = 1000;
 
 /// Parses and validates a scene, then builds its first and last frame's pooled IFS.
 pub fn scene(data: &[u8], name: &str) {
-    let Ok(text) = std::str::from_utf8(data) else { return };
-    if let Ok(scene) = nimbus::scene::parse_scene(text, Path::new(name)) {
-        if scene.frame_count() <= 1000 {
-            let _ = scene.frame_ifs(0);
-            let _ = scene.frame_ifs(scene.frame_count() - 1);
-        }
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    if let Ok(scene) = nimbus::scene::parse_scene(text, Path::new(name))
+        && scene.frame_count() <= MAX_FRAMES
+    {
+        frame(&scene, 0);
+        frame(&scene, scene.frame_count() - 1);
     }
+}
+
+/// Builds frame `i`'s pooled, convergence-checked IFS; an error is a fine outcome.
+///
+/// The fuzz crate's only call into frame building: when the pipeline's entry point moves, this
+/// is the line to change.
+fn frame(scene: &Scene, i: usize) {
+    let _ = nimbus::pipeline::frame_ifs(scene, i);
 }
 
 /// Reads a mesh in `format`, then builds the topology of whatever parses.
