@@ -14,6 +14,7 @@ mod layout;
 mod tonemap;
 mod view;
 
+pub use camera_rig::{CameraRig, FOG_OFF};
 pub use chaos::{
     CHUNK_POINTS, ChaosJob, Histogram, LANES, NoProgress, PackedMap, Progress, histogram_bytes,
     run_chaos, thread_pool,
@@ -26,7 +27,6 @@ pub use frame::{
     DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, Sketch, chaos_pass, check_memory, compose,
     histogram_memory, human_bytes, render_frame, warmup_for, warmup_steps,
 };
-pub use camera_rig::{CameraRig, FOG_OFF};
 pub use frame3::{chaos_pass3, space_panel_curves};
 pub use layout::{Canvas, PanelCurve, cloud_panel, curves_panel, draw_panel, plane_panel_curves};
 pub use tonemap::{Layer, tone_map, tone_map_density, tone_map_histogram, white_point};
