@@ -178,10 +178,10 @@ pub fn cap_threads(requested: usize) -> (usize, Option<String>) {
 pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
     // The flags pass the checks the scene's own values passed.
     if let Some((w, h)) = o.size {
-        crate::scene::check_size(w, h).map_err(|message| {
+        crate::scene::check_size(w, h).map_err(|e| {
             Error::Base(crate::Failure::Option {
                 option: Setting::Size,
-                message,
+                message: e.to_string(),
             })
         })?;
     }

@@ -18,7 +18,7 @@ pub use job::{
     SegmentCount,
 };
 pub use measure_job::{JobEntry, MeasureJob, MeasureJobError, MeasureJobSpec};
-pub use raw::{MAX_SIDE, ToneKind, check_points, check_size};
+pub use raw::{LimitError, MAX_SIDE, ToneKind, check_points, check_size};
 pub use spans::SpanIndex;
 pub use validate::job_error;
 

@@ -291,27 +291,46 @@ pub(super) struct Size(pub u32, pub u32);
 /// Largest accepted side of a canvas.
 pub const MAX_SIDE: u32 = 16_384;
 
+/// A canvas size or a point count outside what nimbus renders, in a scene or on the command
+/// line (the same limits for both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LimitError {
+    /// A side outside `1..=MAX_SIDE`.
+    #[error("canvas size must be 1..={MAX_SIDE} pixels on each side, got {width}x{height}")]
+    Size {
+        /// The width given.
+        width: u32,
+        /// The height given.
+        height: u32,
+    },
+    /// No points.
+    #[error("points must be at least 1")]
+    NoPoints,
+}
+
 /// The one check of a canvas size, for scene files and `--size` alike.
 ///
 /// # Errors
-/// The message when a side is outside `1..=MAX_SIDE`.
-pub fn check_size(w: u32, h: u32) -> Result<(), String> {
+/// [`LimitError::Size`] when a side is outside `1..=MAX_SIDE`.
+pub fn check_size(w: u32, h: u32) -> Result<(), LimitError> {
     if (1..=MAX_SIDE).contains(&w) && (1..=MAX_SIDE).contains(&h) {
         Ok(())
     } else {
-        Err(format!(
-            "canvas size must be 1..={MAX_SIDE} pixels on each side, got {w}x{h}"
-        ))
+        Err(LimitError::Size {
+            width: w,
+            height: h,
+        })
     }
 }
 
 /// The one check of a point count, for `render.points` and `--iterations` alike.
 ///
 /// # Errors
-/// The message for zero points.
-pub fn check_points(points: u64) -> Result<(), String> {
+/// [`LimitError::NoPoints`] for zero points.
+pub fn check_points(points: u64) -> Result<(), LimitError> {
     if points == 0 {
-        Err("points must be at least 1".into())
+        Err(LimitError::NoPoints)
     } else {
         Ok(())
     }
@@ -320,7 +339,9 @@ pub fn check_points(points: u64) -> Result<(), String> {
 impl TryFrom<Pair<u32>> for Size {
     type Error = String;
     fn try_from(Pair(w, h): Pair<u32>) -> Result<Self, String> {
-        check_size(w, h).map(|()| Size(w, h))
+        check_size(w, h)
+            .map(|()| Size(w, h))
+            .map_err(|e| e.to_string())
     }
 }
 

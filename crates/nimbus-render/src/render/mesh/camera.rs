@@ -49,10 +49,29 @@ impl UpAxis {
     }
 }
 
-impl FromStr for UpAxis {
-    type Err = String;
+/// Why a view or an up axis written as text was not understood (the command line's `--views`
+/// and `--up`).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ViewParseError {
+    /// Not one of the six axes.
+    #[error("unknown axis {0:?}: expected x, y, z, -x, -y or -z")]
+    UnknownAxis(String),
+    /// Not a named view nor `AZIMUTH:ELEVATION`.
+    #[error(
+        "unknown view {0:?}: expected top, bottom, front, back, left, right, iso or \
+         AZIMUTH:ELEVATION in degrees"
+    )]
+    UnknownView(String),
+    /// An elevation outside -90..=90 (or an azimuth that is not finite).
+    #[error("view {0:?}: elevation must be within -90..=90")]
+    Elevation(String),
+}
 
-    fn from_str(s: &str) -> Result<Self, String> {
+impl FromStr for UpAxis {
+    type Err = ViewParseError;
+
+    fn from_str(s: &str) -> Result<Self, ViewParseError> {
         Ok(match s.trim().to_ascii_lowercase().as_str() {
             "x" | "+x" => UpAxis::PosX,
             "-x" => UpAxis::NegX,
@@ -60,11 +79,7 @@ impl FromStr for UpAxis {
             "-y" => UpAxis::NegY,
             "z" | "+z" => UpAxis::PosZ,
             "-z" => UpAxis::NegZ,
-            _ => {
-                return Err(format!(
-                    "unknown axis {s:?}: expected x, y, z, -x, -y or -z"
-                ));
-            }
+            _ => return Err(ViewParseError::UnknownAxis(s.to_string())),
         })
     }
 }
@@ -157,10 +172,10 @@ impl View {
 }
 
 impl FromStr for View {
-    type Err = String;
+    type Err = ViewParseError;
 
     /// `top`, `bottom`, `front`, `back`, `left`, `right`, `iso`, or `AZ:EL` in degrees.
-    fn from_str(s: &str) -> Result<Self, String> {
+    fn from_str(s: &str) -> Result<Self, ViewParseError> {
         let s = s.trim();
         Ok(match s.to_ascii_lowercase().as_str() {
             "top" => View::TOP,
@@ -171,17 +186,12 @@ impl FromStr for View {
             "right" => View::RIGHT,
             "iso" => View::ISO,
             _ => {
-                let bad = || {
-                    format!(
-                        "unknown view {s:?}: expected top, bottom, front, back, left, right, iso \
-                         or AZIMUTH:ELEVATION in degrees"
-                    )
-                };
+                let bad = || ViewParseError::UnknownView(s.to_string());
                 let (a, e) = s.split_once(':').ok_or_else(bad)?;
                 let azimuth: f32 = a.trim().parse().map_err(|_| bad())?;
                 let elevation: f32 = e.trim().parse().map_err(|_| bad())?;
                 if !azimuth.is_finite() || !(-90.0..=90.0).contains(&elevation) {
-                    return Err(format!("view {s:?}: elevation must be within -90..=90"));
+                    return Err(ViewParseError::Elevation(s.to_string()));
                 }
                 View { azimuth, elevation }
             }
@@ -202,6 +212,31 @@ pub enum Framing {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn unknown_views_and_axes_say_what_is_accepted() {
+        let err = |s: &str| s.parse::<View>().unwrap_err().to_string();
+        assert_eq!(
+            err("sideways"),
+            "unknown view \"sideways\": expected top, bottom, front, back, left, right, iso or \
+             AZIMUTH:ELEVATION in degrees"
+        );
+        assert_eq!(
+            err("30:95"),
+            "view \"30:95\": elevation must be within -90..=90"
+        );
+        assert_eq!(
+            "w".parse::<UpAxis>().unwrap_err().to_string(),
+            "unknown axis \"w\": expected x, y, z, -x, -y or -z"
+        );
+        assert_eq!(
+            "45:-30".parse::<View>().unwrap(),
+            View {
+                azimuth: 45.0,
+                elevation: -30.0
+            }
+        );
+    }
 
     #[test]
     fn named_views_look_along_the_axes() {

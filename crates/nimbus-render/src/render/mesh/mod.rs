@@ -15,7 +15,7 @@ use glam::Vec3;
 
 use nimbus_base::pixmap::Image;
 
-pub use camera::{Framing, UpAxis, View};
+pub use camera::{Framing, UpAxis, View, ViewParseError};
 
 use nimbus_mesh::mesh::{
     Mesh, MeshError, Topology, face_areas, face_centroids, face_normals, vertex_normals,
