@@ -436,6 +436,55 @@ mod camera_tests {
     }
 
     #[test]
+    fn a_point_list_of_one_curve_lies_on_the_curve_and_repeats() {
+        let spec = cubic(
+            "one",
+            [
+                [-4.0, 1.0, 0.0],
+                [-1.0, 5.0, 3.0],
+                [2.0, -3.0, 4.0],
+                [4.0, 0.0, 1.0],
+            ],
+        );
+        let ifs = Ifs::pool(std::slice::from_ref(&spec)).unwrap();
+        let job = ChaosJob {
+            maps: ifs.maps(),
+            probabilities: ifs.probabilities(),
+            target: PointList::<Space3>::new(),
+            points: 300_000,
+            warmup: 40,
+            seed: 3,
+            frame: 2,
+            threads: 1,
+            colours: None,
+        };
+        let list = |job: &ChaosJob<'_, PointList<Space3>>| {
+            let mut all = Vec::new();
+            crate::render::run_points(job, &NoProgress, &mut |points, _| {
+                all.extend_from_slice(points);
+                Ok(())
+            })
+            .unwrap();
+            all
+        };
+        let points = list(&job);
+        // Every point: a chunk's worth of batches, in order, with nothing left out.
+        assert_eq!(points.len(), 300_000);
+        assert_eq!(points, list(&job));
+        // The attractor of one curve's two maps is the curve (f32 walkers: within 1e-4 of it).
+        let tol = 1e-4 * spec.curve.diameter();
+        for p in points.iter().step_by(997) {
+            let p = DVec3::from(p.map(f64::from));
+            assert!(spec.curve.distance_to(p) < tol, "{p} is off the curve");
+        }
+        // An error from the consumer stops the walk and comes back.
+        let err = crate::render::run_points(&job, &NoProgress, &mut |_, _| {
+            Err(nimbus_base::Error::Usage("stop".into()))
+        });
+        assert!(matches!(err, Err(nimbus_base::Error::Usage(_))));
+    }
+
+    #[test]
     fn one_curve_stays_within_a_pixel_of_its_projection() {
         let spec = cubic(
             "one",
