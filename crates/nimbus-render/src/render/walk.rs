@@ -38,6 +38,12 @@ pub trait Walk: Space {
     fn lane_finite(p: Self::Lane) -> bool;
     /// A walker's point in 3-D (z = 0 in the plane).
     fn lane_3d(p: Self::Lane) -> [f32; 3];
+    /// The points of a chunk's [`LANES`] walkers, as the kernel keeps them.
+    type Lanes: Copy + Default;
+    /// Walker `l`'s point.
+    fn get(lanes: &Self::Lanes, l: usize) -> Self::Lane;
+    /// Sets walker `l`'s point.
+    fn set(lanes: &mut Self::Lanes, l: usize, p: Self::Lane);
 }
 
 /// A map of the plane packed for the inner loop: (x, y) -> (a x + b y + e, c x + d y + f).
@@ -84,6 +90,21 @@ impl Walk for Plane {
     fn lane_3d([x, y]: [f32; 2]) -> [f32; 3] {
         [x, y, 0.0]
     }
+
+    // One array per coordinate: an `[f32; 2]` per walker is moved around as one 64-bit integer
+    // and unpacked into float registers at every step (measured: 6 more instructions a step).
+    type Lanes = [[f32; LANES]; 2];
+
+    #[inline(always)]
+    fn get(lanes: &Self::Lanes, l: usize) -> [f32; 2] {
+        [lanes[0][l], lanes[1][l]]
+    }
+
+    #[inline(always)]
+    fn set(lanes: &mut Self::Lanes, l: usize, [x, y]: [f32; 2]) {
+        lanes[0][l] = x;
+        lanes[1][l] = y;
+    }
 }
 
 /// A map of space packed as f32: (x, y, z) -> M (x, y, z) + t.
@@ -126,6 +147,18 @@ impl Walk for Space3 {
 
     fn lane_3d(p: [f32; 3]) -> [f32; 3] {
         p
+    }
+
+    type Lanes = [[f32; 3]; LANES];
+
+    #[inline(always)]
+    fn get(lanes: &Self::Lanes, l: usize) -> [f32; 3] {
+        lanes[l]
+    }
+
+    #[inline(always)]
+    fn set(lanes: &mut Self::Lanes, l: usize, p: [f32; 3]) {
+        lanes[l] = p;
     }
 }
 
@@ -261,14 +294,18 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
             joint: &self.joint,
             sel: self.sel.clone(),
         };
-        let mut p = [S::Lane::default(); LANES];
+        let mut p = S::Lanes::default();
         let mut c = [[0f32; 3]; LANES];
-        for l in 0..LANES {
-            self.restart(rng, &mut p[l], &mut c[l]);
+        for (l, cl) in c.iter_mut().enumerate() {
+            let mut q = S::get(&p, l);
+            self.restart(rng, &mut q, cl);
+            S::set(&mut p, l, q);
         }
         for _ in 0..self.warmup {
-            for l in 0..LANES {
-                hot.step::<COLOUR>(rng, &mut p[l], &mut c[l]);
+            for (l, cl) in c.iter_mut().enumerate() {
+                let mut q = S::get(&p, l);
+                hot.step::<COLOUR>(rng, &mut q, cl);
+                S::set(&mut p, l, q);
             }
         }
         let mut cells = [R::Cell::default(); LANES * BATCH_STEPS];
@@ -278,16 +315,20 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
             let steps = (remaining as usize).div_ceil(LANES).min(BATCH_STEPS);
             for s in 0..steps {
                 for l in 0..LANES {
-                    hot.step::<COLOUR>(rng, &mut p[l], &mut c[l]);
-                    (cells[s * LANES + l], colours[s * LANES + l]) = record.put(p[l], &c[l], rng);
+                    let mut q = S::get(&p, l);
+                    hot.step::<COLOUR>(rng, &mut q, &mut c[l]);
+                    S::set(&mut p, l, q);
+                    (cells[s * LANES + l], colours[s * LANES + l]) = record.put(q, &c[l], rng);
                 }
             }
             let take = (steps * LANES).min(remaining as usize);
             record.batch(&cells[..take], &colours[..take]);
             remaining -= take as u64;
-            for l in 0..LANES {
-                if !S::lane_finite(p[l]) {
-                    self.restart(rng, &mut p[l], &mut c[l]);
+            for (l, cl) in c.iter_mut().enumerate() {
+                let mut q = S::get(&p, l);
+                if !S::lane_finite(q) {
+                    self.restart(rng, &mut q, cl);
+                    S::set(&mut p, l, q);
                 }
             }
         }
