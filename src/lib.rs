@@ -3,29 +3,23 @@
 //! # Overview
 //!
 //! Data flows `scene -> timeline -> geom -> render -> output` and `mesh -> segment ->
-//! render/output`; only [`pipeline`] wires one stage's result into the next. The modules, by
-//! layer, lowest first (a module imports only modules of lower layers; `tests/layering.rs`
-//! checks it):
+//! render/output`; only [`pipeline`] wires one stage's result into the next. Each layer group is
+//! a crate of the workspace, lowest first, and a crate depends only on lower ones (Cargo refuses
+//! the rest; `tests/layering.rs` checks the manifests and the modules inside each crate):
 //!
-//! - L0 leaves: [`error`] (the crate's error type, the one hub that aggregates the stages'
-//!   errors), [`files`] (atomic writes, output directories, the bounded input reader),
-//!   [`interrupt`] (signals), [`names`] (choices written by name, with "did you mean"), [`rng`]
-//!   (the seeded random
-//!   streams), [`style`] (colours, layout, tone map), [`pixmap`] (the 8-bit image type);
-//! - L1 maths and data: [`timeline`] (keyframes and easing), [`geom`] (quadratic Bézier
-//!   curves, the QBCIFS maps, pooled IFSs and their convergence check), [`mesh`] (triangle
-//!   meshes: reading, writing, topology, curvature);
-//! - L2 algorithms, siblings that never import each other: [`render`] (the chaos game into a
-//!   density histogram, tone mapping, figure layout, the mesh rasterizer), [`segment`] (the
-//!   paper's four mesh segmentation algorithms and the Princeton benchmark's metrics);
-//! - L3 encoders: [`output`] (PNG and GIF encoding, frame naming, the resume manifest);
-//! - L4 the document: [`scene`] (scene files in RON/TOML, parsed and validated with
-//!   diagnostics, segmentation jobs included);
-//! - L5 wiring: [`pipeline`] (a scene's frames, animations, storyboards, render farms,
-//!   `check`'s summary, segmentation jobs, turntables);
-//! - L6 live: [`watch`] (re-render on every save; `watch --serve`'s preview page).
+//! - `nimbus-base`, the leaves: [`files`], [`interrupt`], [`names`], [`rng`], [`style`],
+//!   [`pixmap`] and the failures every layer shares ([`Failure`]);
+//! - `nimbus-geom`: [`timeline`] and [`geom`] (curves, the QBCIFS maps, pooled IFSs of the plane
+//!   and of space behind one `geom::Space` trait);
+//! - `nimbus-mesh`: [`mesh`], and the algorithms on meshes, [`segment`] and [`measure`];
+//! - `nimbus-render`: [`render`] (one chaos-game kernel for every space and target, tone
+//!   mapping, layout, the mesh rasterizer); `nimbus-output`: [`output`] (the encoders);
+//! - `nimbus-scene`: [`scene`] (the scene document: text, hash, spans, validated content);
+//! - this crate: [`error`] (the program's error, gathering every stage's), [`pipeline`] (frames,
+//!   animations, storyboards, farms, `check`, jobs, turntables) and [`watch`].
 //!
-//! The binary (`src/main.rs`, `src/cli/`) is a thin command-line front over these modules.
+//! The modules keep their names here, re-exported from their crates. The binary (`src/main.rs`,
+//! `src/cli/`) is a thin command-line front over them.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 #![warn(unreachable_pub)]
