@@ -7,12 +7,13 @@ use glam::DVec3;
 
 use super::frames::{animation_sample, frame_ifs};
 use crate::Result;
+use crate::geom::camera::Camera;
 use crate::geom::space::SpaceCurve;
-use crate::geom::{GeomError, Ifs, QuadBezier, colour_settle_steps};
+use crate::geom::{GeomError, Ifs, QuadBezier};
 use crate::output::write_ply_points;
 use crate::render::{
     CameraRig, CameraState, ChaosJob, PointList, Progress, Walk, cloud_panel, run_points,
-    warmup_steps,
+    walk_warmup,
 };
 use crate::scene::{CameraFields, CameraSpec, Scene};
 use crate::style::Layout;
@@ -88,23 +89,30 @@ pub fn resolve_rig(
         3.0 * reach
     };
     let defaults = CameraState {
-        target: centre,
-        azimuth: DEFAULT_AZIMUTH,
-        elevation: DEFAULT_ELEVATION,
-        distance: fitted_distance,
-        fov: DEFAULT_FOV,
-        width: 2.0 * reach * aspect.max(1.0),
+        camera: Camera {
+            target: centre,
+            azimuth: DEFAULT_AZIMUTH,
+            elevation: DEFAULT_ELEVATION,
+            distance: fitted_distance,
+            fov: DEFAULT_FOV,
+            width: 2.0 * reach * aspect.max(1.0),
+        },
         fog: None,
     };
     // A keyframe sets the fields it gives; the others hold from the state before it.
-    let fill = |s: &CameraState, f: &CameraFields| CameraState {
-        target: f.target.unwrap_or(s.target),
-        azimuth: f.azimuth.unwrap_or(s.azimuth),
-        elevation: f.elevation.unwrap_or(s.elevation),
-        distance: f.distance.unwrap_or(s.distance),
-        fov: f.fov.unwrap_or(s.fov),
-        width: f.width.unwrap_or(s.width),
-        fog: f.fog.or(s.fog),
+    let fill = |s: &CameraState, f: &CameraFields| {
+        let c = &s.camera;
+        CameraState {
+            camera: Camera {
+                target: f.target.unwrap_or(c.target),
+                azimuth: f.azimuth.unwrap_or(c.azimuth),
+                elevation: f.elevation.unwrap_or(c.elevation),
+                distance: f.distance.unwrap_or(c.distance),
+                fov: f.fov.unwrap_or(c.fov),
+                width: f.width.unwrap_or(c.width),
+            },
+            fog: f.fog.or(s.fog),
+        }
     };
     let mut state = fill(&defaults, own);
     let mut keys = Vec::with_capacity(spec.keyframes.len() + 1);
@@ -155,15 +163,7 @@ fn write_points<S: Walk>(
     progress: &dyn Progress,
 ) -> Result<()> {
     let colour = !ifs.is_monochrome();
-    let warmup = scene
-        .render()
-        .warmup
-        .unwrap_or_else(|| warmup_steps(ifs.lyapunov_exponent()));
-    let warmup = if colour {
-        warmup.max(colour_settle_steps(ifs.min_blend()).min(1_000_000))
-    } else {
-        warmup
-    };
+    let warmup = walk_warmup(ifs, scene.render().warmup);
     let job = ChaosJob {
         maps: ifs.maps(),
         probabilities: ifs.probabilities(),

@@ -25,8 +25,6 @@ pub trait Space: Copy + Debug + Default + Send + Sync + 'static {
     type Kind: Copy + Debug + PartialEq + Send + Sync;
     /// Why a curve's maps may not draw the curve well (a warning).
     type Fit: Copy + Debug + PartialEq + Display;
-    /// The space's dimension.
-    const DIM: usize;
     /// The identity map.
     const IDENTITY: Self::Map;
     /// The start of the Lyapunov estimate's tangent vector (not along any axis, so no map's
@@ -50,8 +48,6 @@ pub trait Space: Copy + Debug + Default + Send + Sync + 'static {
     fn scaled(v: Self::Point, s: f64) -> Self::Point;
     /// Whether every coordinate is finite.
     fn is_finite(p: Self::Point) -> bool;
-    /// The point's coordinates, z = 0 in the plane.
-    fn to_3d(p: Self::Point) -> DVec3;
     /// The warning a curve's maps deserve, if any.
     fn fit(kind: &Self::Kind) -> Option<Self::Fit>;
 }
@@ -94,7 +90,6 @@ impl Space for Plane {
     type Map = DAffine2;
     type Kind = MapKind;
     type Fit = LeastSquaresFit;
-    const DIM: usize = 2;
     const IDENTITY: DAffine2 = DAffine2::IDENTITY;
     const TANGENT: DVec2 = DVec2::new(1.0, 0.618_033_988_75);
 
@@ -126,9 +121,6 @@ impl Space for Plane {
     fn is_finite(p: DVec2) -> bool {
         p.is_finite()
     }
-    fn to_3d(p: DVec2) -> DVec3 {
-        p.extend(0.0)
-    }
     fn fit(kind: &MapKind) -> Option<LeastSquaresFit> {
         match *kind {
             MapKind::LeastSquares { lambda } if lambda.is_nan() => {
@@ -145,7 +137,6 @@ impl Space for Space3 {
     type Map = DAffine3;
     type Kind = SpaceMapKind;
     type Fit = SpaceFit;
-    const DIM: usize = 3;
     const IDENTITY: DAffine3 = DAffine3::IDENTITY;
     const TANGENT: DVec3 = DVec3::new(1.0, 0.618_033_988_75, 0.381_966_011_25);
 
@@ -176,9 +167,6 @@ impl Space for Space3 {
     }
     fn is_finite(p: DVec3) -> bool {
         p.is_finite()
-    }
-    fn to_3d(p: DVec3) -> DVec3 {
-        p
     }
     fn fit(kind: &SpaceMapKind) -> Option<SpaceFit> {
         match *kind {

@@ -6,39 +6,30 @@ use super::Fog;
 use nimbus_geom::geom::camera::Camera;
 use nimbus_geom::timeline::{Ease, ValueTrack};
 
-/// A camera with every field known, as at a keyframe.
+/// A camera with every field known, and its fog, as at a keyframe.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CameraState {
-    /// The point at the image centre.
-    pub target: DVec3,
-    /// Degrees around +z (0 looks from -y).
-    pub azimuth: f64,
-    /// Degrees above the x-y plane.
-    pub elevation: f64,
-    /// Distance from the target to the eye.
-    pub distance: f64,
-    /// Horizontal field of view in degrees (0: orthographic).
-    pub fov: f64,
-    /// Orthographic: world units across the image.
-    pub width: f64,
+    /// The camera.
+    pub camera: Camera,
     /// Distance over which a point's weight halves; `None`: no fog.
     pub fog: Option<f64>,
 }
 
 impl CameraState {
-    /// The fields that interpolate as plain numbers, in the order [`CameraRig::camera_at`]
-    /// reads them back.
+    /// The camera's fields, which interpolate as plain numbers, in the order
+    /// [`CameraRig::camera_at`] reads them back.
     fn numbers(&self) -> Vec<f64> {
-        let t = self.target;
+        let c = &self.camera;
+        let t = c.target;
         vec![
             t.x,
             t.y,
             t.z,
-            self.azimuth,
-            self.elevation,
-            self.distance,
-            self.fov,
-            self.width,
+            c.azimuth,
+            c.elevation,
+            c.distance,
+            c.fov,
+            c.width,
         ]
     }
 }
@@ -196,12 +187,14 @@ mod tests {
 
     fn state(fog: Option<f64>) -> CameraState {
         CameraState {
-            target: DVec3::ZERO,
-            azimuth: 30.0,
-            elevation: 20.0,
-            distance: 10.0,
-            fov: 35.0,
-            width: 4.0,
+            camera: Camera {
+                target: DVec3::ZERO,
+                azimuth: 30.0,
+                elevation: 20.0,
+                distance: 10.0,
+                fov: 35.0,
+                width: 4.0,
+            },
             fog,
         }
     }

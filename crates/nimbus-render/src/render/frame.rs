@@ -15,7 +15,7 @@ use nimbus_base::style::{DensityFilter, Layout, Rgb, ToneMap};
 use nimbus_base::{Error, Result};
 use nimbus_geom::geom::camera::Camera;
 use nimbus_geom::geom::space::SpaceCurveSpec;
-use nimbus_geom::geom::{CurveSpec, Ifs, Space3, colour_settle_steps};
+use nimbus_geom::geom::{CurveSpec, Ifs, Space, Space3, colour_settle_steps};
 
 /// Settings of one frame, resolved from the scene and the command line.
 #[derive(Debug, Clone, PartialEq)]
@@ -103,14 +103,16 @@ pub fn warmup_for(ifs: &Ifs) -> u32 {
     warmup_steps(ifs.lyapunov_exponent())
 }
 
-/// A frame's warm-up: the scene's, or [`warmup_steps`] of the IFS's exponent; with colour
-/// (`min_blend` given) long enough for the walkers' colours to settle too, within half a level
-/// of the attractor's.
-fn frame_warmup(s: &FrameSettings, lyapunov: f64, min_blend: Option<f64>) -> u32 {
-    let warmup = s.warmup.unwrap_or_else(|| warmup_steps(lyapunov));
-    min_blend.map_or(warmup, |b| {
-        warmup.max(colour_settle_steps(b).min(1_000_000))
-    })
+/// The warm-up of the walkers of `ifs`, rasters and point lists alike: `given` (the scene's), or
+/// [`warmup_steps`] of the IFS's exponent; when the IFS has colours (it is not monochrome), long
+/// enough for the walkers' colours to settle too, within half a level of the attractor's.
+pub fn walk_warmup<S: Space>(ifs: &Ifs<S>, given: Option<u32>) -> u32 {
+    let warmup = given.unwrap_or_else(|| warmup_steps(ifs.lyapunov_exponent()));
+    if ifs.is_monochrome() {
+        warmup
+    } else {
+        warmup.max(colour_settle_steps(ifs.min_blend()).min(1_000_000))
+    }
 }
 
 /// [`warmup_for`] from the exponent itself.
@@ -271,7 +273,7 @@ fn draw_frame<T: Target>(
     let ss = s.supersample.max(1);
     let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
     let colour = !ifs.is_monochrome();
-    let warmup = frame_warmup(s, ifs.lyapunov_exponent(), colour.then(|| ifs.min_blend()));
+    let warmup = walk_warmup(ifs, s.warmup);
     let start = Instant::now();
     let job = ChaosJob {
         maps: ifs.maps(),

@@ -435,9 +435,9 @@ mod camera_tests {
         assert!(r > one.total() * 255 / 4 && b > one.total() * 255 / 4);
     }
 
-    #[test]
-    fn a_point_list_of_one_curve_lies_on_the_curve_and_repeats() {
-        let spec = cubic(
+    /// A single non-planar cubic, whose attractor is the curve itself.
+    fn one_cubic() -> SpaceCurveSpec {
+        cubic(
             "one",
             [
                 [-4.0, 1.0, 0.0],
@@ -445,7 +445,12 @@ mod camera_tests {
                 [2.0, -3.0, 4.0],
                 [4.0, 0.0, 1.0],
             ],
-        );
+        )
+    }
+
+    #[test]
+    fn a_point_list_of_one_curve_lies_on_the_curve_and_repeats() {
+        let spec = one_cubic();
         let ifs = Ifs::pool(std::slice::from_ref(&spec)).unwrap();
         let job = ChaosJob {
             maps: ifs.maps(),
@@ -486,15 +491,7 @@ mod camera_tests {
 
     #[test]
     fn one_curve_stays_within_a_pixel_of_its_projection() {
-        let spec = cubic(
-            "one",
-            [
-                [-4.0, 1.0, 0.0],
-                [-1.0, 5.0, 3.0],
-                [2.0, -3.0, 4.0],
-                [4.0, 0.0, 1.0],
-            ],
-        );
+        let spec = one_cubic();
         let ifs = Ifs::pool(std::slice::from_ref(&spec)).unwrap();
         for fov in [0.0, 40.0] {
             let cam = camera(fov);
