@@ -9,6 +9,7 @@ mod composite;
 mod density;
 mod frame;
 mod layout;
+pub mod light;
 mod select;
 mod target;
 mod tonemap;

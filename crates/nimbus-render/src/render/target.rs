@@ -235,7 +235,7 @@ impl<const PERSPECTIVE: bool, const FOG: bool> Locate<[f32; 3]> for Seen<PERSPEC
 /// `exp2` may round differently, which would break byte-identical frames across machines).
 /// Relative error below 2e-5, far under the coin's resolution that matters for a weight.
 #[inline(always)]
-fn exp2_neg(d: f32) -> f32 {
+pub(crate) fn exp2_neg(d: f32) -> f32 {
     if d.is_nan() || d >= 126.0 {
         return 0.0;
     }

@@ -1,0 +1,382 @@
+//! The view march: each pixel's ray through the density volume, gathering the sunlight and
+//! skylight its voxels scatter toward the eye (single scattering with the shadow volumes, plus
+//! a few octaves of multiple scattering), attenuated on the way, over the sky behind.
+//!
+//! Per step of length Δ through extinction σ, the exact segment form (Hillaire 2016) adds
+//! `T · S · (1 − e^(−σΔ))` to the radiance, `S` being the in-scattered radiance per unit of
+//! extinction, and multiplies the view transmittance `T` by `e^(−σΔ)`, so the result does not
+//! depend on the step length where σ is constant. Empty bricks of the volume are skipped.
+
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+use super::phase::Phase;
+use super::volume::{Field, Volume};
+use crate::render::target::exp2_neg;
+
+/// How each pixel's ray leaves the eye: pixel (x, y)'s centre is at (x + 0.5, y + 0.5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rays {
+    /// Parallel rays along `dir` (an orthographic camera): pixel (px, py) lies on the line
+    /// through `corner + px * dx + py * dy`.
+    Parallel {
+        /// Where the image's top-left corner is, world units.
+        corner: DVec3,
+        /// One pixel to the right.
+        dx: DVec3,
+        /// One pixel down.
+        dy: DVec3,
+        /// The direction every ray travels (unit).
+        dir: DVec3,
+    },
+    /// Rays from `eye` (a perspective camera) along `corner + px * dx + py * dy`, normalised.
+    Perspective {
+        /// The eye.
+        eye: DVec3,
+        /// The direction of the image's top-left corner (not unit).
+        corner: DVec3,
+        /// One pixel to the right.
+        dx: DVec3,
+        /// One pixel down.
+        dy: DVec3,
+    },
+}
+
+impl Rays {
+    /// The ray through pixel position (px, py): its origin and unit direction, and whether it
+    /// extends behind the origin (parallel rays see the whole line, as the unlit projection
+    /// does).
+    fn ray(&self, px: f64, py: f64) -> (DVec3, DVec3, bool) {
+        match *self {
+            Rays::Parallel {
+                corner,
+                dx,
+                dy,
+                dir,
+            } => (corner + px * dx + py * dy, dir, true),
+            Rays::Perspective {
+                eye,
+                corner,
+                dx,
+                dy,
+            } => (eye, (corner + px * dx + py * dy).normalize(), false),
+        }
+    }
+}
+
+/// The light at one frame, in linear radiance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lighting {
+    /// Unit direction toward the sun, world.
+    pub to_sun: DVec3,
+    /// The sun's irradiance per channel (intensity times colour).
+    pub sun: [f64; 3],
+    /// The ambient (sky) radiance each point receives before the cloud above dims it.
+    pub ambient: [f64; 3],
+    /// The sky behind the cloud at the top and at the bottom of the image.
+    pub zenith: [f64; 3],
+    /// The sky at the bottom of the image.
+    pub horizon: [f64; 3],
+    /// Scattering over extinction, in [0, 1].
+    pub albedo: f64,
+    /// The phase function.
+    pub phase: Phase,
+    /// Scattering octaves (1: single scattering only).
+    pub octaves: u32,
+}
+
+/// A marched image: per pixel the radiance the cloud sends toward the eye (sky excluded) and
+/// the transmittance along the ray.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marched {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Radiance scattered toward the eye, linear.
+    pub radiance: Vec<[f32; 3]>,
+    /// Transmittance along the ray, in [0, 1].
+    pub transmittance: Vec<f32>,
+}
+
+impl Marched {
+    /// The sky behind pixel row `y` of an image `height` rows tall: the zenith colour at the
+    /// top, the horizon's at the bottom.
+    pub fn sky(light: &Lighting, y: u32, height: u32) -> [f32; 3] {
+        let s = 1.0 - (f64::from(y) + 0.5) / f64::from(height.max(1));
+        std::array::from_fn(|c| {
+            (light.horizon[c] + (light.zenith[c] - light.horizon[c]) * s) as f32
+        })
+    }
+}
+
+/// Steps per voxel of the view march.
+const STEPS_PER_VOXEL: f32 = 2.0;
+/// Voxels per side of a brick of the empty-space skip.
+const BRICK: usize = 8;
+/// The view transmittance below which a ray stops: what lies behind adds under 1e-4.
+const OPAQUE: f32 = 1e-4;
+
+/// The shadow volumes and the skip grid the march reads.
+pub(super) struct Lit<'a> {
+    /// The extinction and tint.
+    pub(super) volume: &'a Volume,
+    /// Optical depth toward the sun.
+    pub(super) to_sun: &'a Field,
+    /// Optical depth toward the zenith (the cloud above).
+    pub(super) above: &'a Field,
+}
+
+/// Marches every pixel of a `width` x `height` image, on the current rayon pool.
+pub(super) fn march(
+    lit: &Lit<'_>,
+    light: &Lighting,
+    rays: &Rays,
+    width: u32,
+    height: u32,
+) -> Marched {
+    let bricks = Bricks::new(&lit.volume.sigma);
+    let n = width as usize * height as usize;
+    let mut radiance = vec![[0f32; 3]; n];
+    let mut transmittance = vec![1f32; n];
+    radiance
+        .par_chunks_mut(width as usize)
+        .zip(transmittance.par_chunks_mut(width as usize))
+        .enumerate()
+        .for_each(|(y, (rad, tr))| {
+            for x in 0..width as usize {
+                let (o, d, both) = rays.ray(x as f64 + 0.5, y as f64 + 0.5);
+                let (l, t) = march_ray(lit, &bricks, light, o, d, both);
+                rad[x] = l;
+                tr[x] = t;
+            }
+        });
+    Marched {
+        width,
+        height,
+        radiance,
+        transmittance,
+    }
+}
+
+/// Per brick of voxels, whether any extinction reaches into it (trilinear reads reach one voxel
+/// beyond a brick).
+struct Bricks {
+    dims: [usize; 3],
+    occupied: Vec<bool>,
+}
+
+impl Bricks {
+    fn new(sigma: &Field) -> Bricks {
+        let [nx, ny, nz] = sigma.grid.dims;
+        let dims = [nx, ny, nz].map(|n| n.div_ceil(BRICK));
+        let mut occupied = vec![false; dims.iter().product()];
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    if sigma.values[(k * ny + j) * nx + i] <= 0.0 {
+                        continue;
+                    }
+                    // Mark every brick whose trilinear reads can see this voxel.
+                    for kk in k.saturating_sub(1) / BRICK..=((k + 1) / BRICK).min(dims[2] - 1) {
+                        for jj in j.saturating_sub(1) / BRICK..=((j + 1) / BRICK).min(dims[1] - 1) {
+                            for ii in
+                                i.saturating_sub(1) / BRICK..=((i + 1) / BRICK).min(dims[0] - 1)
+                            {
+                                occupied[(kk * dims[1] + jj) * dims[0] + ii] = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Bricks { dims, occupied }
+    }
+
+    /// Whether the brick holding grid point `p` (voxel units) may have extinction.
+    fn occupied(&self, p: Vec3) -> bool {
+        let b = [p.x, p.y, p.z].map(|v| (v.max(0.0) as usize) / BRICK);
+        let [bx, by, bz] = [0, 1, 2].map(|a| b[a].min(self.dims[a] - 1));
+        self.occupied[(bz * self.dims[1] + by) * self.dims[0] + bx]
+    }
+}
+
+/// e^(-x) for x >= 0 from basic IEEE arithmetic (the same on every machine).
+#[inline(always)]
+fn exp_neg(x: f32) -> f32 {
+    exp2_neg(x * std::f32::consts::LOG2_E)
+}
+
+/// Trilinear read of a field at grid point `p` (voxel units; voxel centres at i + 0.5), with
+/// indices clamped to the box so a uniform box stays uniform up to its faces.
+#[inline(always)]
+fn sample(f: &[f32], dims: [usize; 3], p: Vec3) -> f32 {
+    let q = p - Vec3::splat(0.5);
+    let mut i0 = [0usize; 3];
+    let mut i1 = [0usize; 3];
+    let mut w = [0f32; 3];
+    for a in 0..3 {
+        let n = dims[a] as f32;
+        let v = q[a].clamp(0.0, n - 1.0);
+        let fl = v.floor();
+        i0[a] = fl as usize;
+        i1[a] = (i0[a] + 1).min(dims[a] - 1);
+        w[a] = v - fl;
+    }
+    let (nx, ny) = (dims[0], dims[1]);
+    let at = |i: usize, j: usize, k: usize| f[(k * ny + j) * nx + i];
+    let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
+    let x00 = lerp(at(i0[0], i0[1], i0[2]), at(i1[0], i0[1], i0[2]), w[0]);
+    let x10 = lerp(at(i0[0], i1[1], i0[2]), at(i1[0], i1[1], i0[2]), w[0]);
+    let x01 = lerp(at(i0[0], i0[1], i1[2]), at(i1[0], i0[1], i1[2]), w[0]);
+    let x11 = lerp(at(i0[0], i1[1], i1[2]), at(i1[0], i1[1], i1[2]), w[0]);
+    lerp(lerp(x00, x10, w[1]), lerp(x01, x11, w[1]), w[2])
+}
+
+/// The tint (mean colour) at `p`: the nearest voxel's.
+#[inline(always)]
+fn tint_at(t: &[[f32; 3]], dims: [usize; 3], p: Vec3) -> [f32; 3] {
+    let [i, j, k] = [0, 1, 2].map(|a| (p[a].max(0.0) as usize).min(dims[a] - 1));
+    t[(k * dims[1] + j) * dims[0] + i]
+}
+
+/// Where a line `o + t d` (grid units) is inside the box [0, n) on every axis: `(t0, t1)`, or
+/// `None` when it misses.
+fn clip(o: Vec3, d: Vec3, dims: [usize; 3], both: bool) -> Option<(f32, f32)> {
+    let (mut t0, mut t1) = (if both { f32::NEG_INFINITY } else { 0.0 }, f32::INFINITY);
+    for a in 0..3 {
+        let n = dims[a] as f32;
+        if d[a].abs() < 1e-12 {
+            if o[a] < 0.0 || o[a] >= n {
+                return None;
+            }
+            continue;
+        }
+        let (mut lo, mut hi) = ((0.0 - o[a]) / d[a], (n - o[a]) / d[a]);
+        if lo > hi {
+            std::mem::swap(&mut lo, &mut hi);
+        }
+        t0 = t0.max(lo);
+        t1 = t1.min(hi);
+    }
+    (t0 < t1).then_some((t0, t1))
+}
+
+/// Where a ray at `p` going `d` leaves the brick that holds `p` (grid units along the ray).
+fn brick_exit(p: Vec3, d: Vec3) -> f32 {
+    let mut t = f32::INFINITY;
+    for a in 0..3 {
+        if d[a].abs() < 1e-12 {
+            continue;
+        }
+        let b = (p[a] / BRICK as f32).floor() * BRICK as f32;
+        let face = if d[a] > 0.0 { b + BRICK as f32 } else { b };
+        t = t.min((face - p[a]) / d[a]);
+    }
+    t.max(0.0)
+}
+
+/// One ray: the radiance it gathers and its transmittance.
+fn march_ray(
+    lit: &Lit<'_>,
+    bricks: &Bricks,
+    light: &Lighting,
+    o: DVec3,
+    d: DVec3,
+    both: bool,
+) -> ([f32; 3], f32) {
+    let sigma = &lit.volume.sigma;
+    let g = sigma.grid;
+    let dims = g.dims;
+    let og = ((o - g.origin) / g.voxel).as_vec3();
+    let dg = d.as_vec3();
+    let Some((t0, t1)) = clip(og, dg, dims, both) else {
+        return ([0.0; 3], 1.0);
+    };
+    // The phase of each octave for this ray: cos theta between the sun's travel (-to_sun) and
+    // the direction toward the eye (-d).
+    let cos = light.to_sun.dot(d);
+    let octaves = light.octaves.clamp(1, 8) as usize;
+    let mut phase = [0f32; 8];
+    let mut scale = 1.0;
+    for p in phase.iter_mut().take(octaves) {
+        *p = light.phase.eval(cos, scale) as f32;
+        scale *= 0.5;
+    }
+    let sun = light.sun.map(|v| v as f32);
+    let ambient = light.ambient.map(|v| v as f32);
+    let albedo = light.albedo as f32;
+    let h = 1.0 / STEPS_PER_VOXEL;
+    let world = g.voxel as f32;
+    let (mut l, mut tr) = ([0f32; 3], 1f32);
+    let mut t = t0;
+    while t < t1 {
+        let p = og + dg * t;
+        if !bricks.occupied(p) {
+            t += brick_exit(p, dg).max(h * 0.25) + 1e-3;
+            continue;
+        }
+        let len = h.min(t1 - t);
+        let mid = og + dg * (t + 0.5 * len);
+        t += h;
+        let s = sample(&sigma.values, dims, mid);
+        if s <= 0.0 {
+            continue;
+        }
+        // Octave i: shadow extinction and scattered energy halved i times, the lobes flattened
+        // by 2^-i; e^(-tau / 2) is the square root of e^(-tau), exact in IEEE arithmetic.
+        let mut shadow = exp_neg(sample(&lit.to_sun.values, dims, mid));
+        let (mut sunlit, mut energy) = (0f32, 1f32);
+        for &p in phase.iter().take(octaves) {
+            sunlit += energy * shadow * p;
+            shadow = shadow.sqrt();
+            energy *= 0.5;
+        }
+        let sky = exp_neg(sample(&lit.above.values, dims, mid));
+        let tint = lit
+            .volume
+            .tint
+            .as_ref()
+            .map_or([1.0; 3], |tt| tint_at(tt, dims, mid));
+        let absorbed = 1.0 - exp_neg(s * len * world);
+        for c in 0..3 {
+            let source = albedo * tint[c] * (sun[c] * sunlit + ambient[c] * sky);
+            l[c] += tr * source * absorbed;
+        }
+        tr *= 1.0 - absorbed;
+        if tr < OPAQUE {
+            break;
+        }
+    }
+    (l, tr)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::volume::VoxelBox;
+    use super::*;
+
+    #[test]
+    fn a_line_through_the_box_is_clipped_to_its_faces() {
+        let (t0, t1) = clip(Vec3::new(-2.0, 1.0, 1.0), Vec3::X, [4, 2, 2], false).unwrap();
+        assert_eq!((t0, t1), (2.0, 6.0));
+        assert!(clip(Vec3::new(-2.0, 5.0, 1.0), Vec3::X, [4, 2, 2], true).is_none());
+        let (t0, _) = clip(Vec3::new(1.0, 1.0, 1.0), Vec3::X, [4, 2, 2], true).unwrap();
+        assert_eq!(t0, -1.0);
+    }
+
+    #[test]
+    fn a_trilinear_read_of_a_uniform_box_is_uniform_to_its_faces() {
+        let f = Field {
+            grid: VoxelBox {
+                dims: [3, 3, 3],
+                origin: DVec3::ZERO,
+                voxel: 1.0,
+            },
+            values: vec![2.0; 27],
+        };
+        for p in [[0.0, 0.0, 0.0], [2.99, 1.5, 0.2], [1.2, 2.7, 2.99]] {
+            assert_eq!(sample(&f.values, f.grid.dims, Vec3::from(p)), 2.0);
+        }
+    }
+}
