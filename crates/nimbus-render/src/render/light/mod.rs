@@ -473,3 +473,6 @@ pub fn tone_lit(
     }
     (alpha, colour)
 }
+
+#[cfg(test)]
+mod tests;

@@ -233,8 +233,8 @@ pub fn extrude(volume: Volume, layers: usize, z0: f64) -> Volume {
 mod tests {
     use super::*;
     use crate::render::NoProgress;
-    use nimbus_geom::geom::space::{SpaceCurve, SpaceCurveSpec};
     use nimbus_geom::geom::Ifs;
+    use nimbus_geom::geom::space::{SpaceCurve, SpaceCurveSpec};
 
     #[test]
     fn a_box_takes_the_longest_side_in_voxels() {
