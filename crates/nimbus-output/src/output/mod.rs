@@ -1,4 +1,5 @@
-//! Output: frame naming, PNG and GIF encoding (written atomically through [`nimbus_base::files`]).
+//! Output: frame naming, PNG, GIF, PLY and OpenVDB encoding (written atomically through
+//! [`nimbus_base::files`]).
 
 mod assemble;
 pub mod gif;
@@ -6,6 +7,7 @@ pub mod manifest;
 mod ply;
 mod png;
 pub mod quantise;
+mod vdb;
 pub mod video;
 
 pub use assemble::assemble_gif;
@@ -14,6 +16,7 @@ pub use ply::{PlyPoints, write_ply_points};
 pub use png::{
     PngCompression, PngImage, encode_image, encode_png, encode_png_with_text, write_png,
 };
+pub use vdb::{DenseGrid, write_vdb};
 pub use video::{VideoFormat, check_ffmpeg, encode_video};
 
 /// The file name of frame `index` of a scene whose file stem is `stem`: `<stem>_NNNNN.png`,
