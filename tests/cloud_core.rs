@@ -26,6 +26,7 @@ pub fn settings(view: ViewWindow, w: u32, h: u32, threads: usize) -> FrameSettin
         depth: 8,
         colour: false,
         rig: None,
+        light: None,
     }
 }
 

@@ -11,8 +11,9 @@ use crate::files::prepare_dir;
 use crate::geom::QuadBezier;
 use crate::geom::space::SpaceCurve;
 use crate::output::PngCompression;
+use crate::pixmap::Image;
 use crate::render::{
-    FrameSettings, FrameStats, Histogram, Sketch, camera_pass, chaos_pass, compose,
+    FrameSettings, FrameStats, Histogram, Sketch, camera_pass, chaos_pass, compose, compose_lit,
 };
 use crate::scene::Scene;
 use crate::{Error, Result, Setting};
@@ -210,9 +211,27 @@ pub fn render_animation(
 /// and encodes it (so that work overlaps with the next frames' chaos games).
 pub(super) struct Chaosed {
     index: usize,
-    pub(super) hist: Histogram,
+    pub(super) drawn: Drawn,
     pub(super) sketch: Sketch,
     pub(super) stats: FrameStats,
+}
+
+/// What a frame's chaos game made: a histogram to tone-map, or a lit cloud panel.
+pub(super) enum Drawn {
+    /// The histogram of an unlit frame.
+    Counts(Histogram),
+    /// A lit frame's cloud panel, already shaded and tone-mapped.
+    Lit(super::light::LitPanel),
+}
+
+impl Drawn {
+    /// The frame's image (laid out with the curves panel) and its lit cloud pixels.
+    pub(super) fn compose(&self, sketch: &Sketch, settings: &FrameSettings) -> (Image, usize) {
+        match self {
+            Drawn::Counts(hist) => compose(hist, sketch, settings),
+            Drawn::Lit(panel) => compose_lit(&panel.alpha, &panel.colour, sketch, settings),
+        }
+    }
 }
 
 /// Frame `i`'s chaos game (2-D, or 3-D through the rig's camera at the frame's time), with what
@@ -223,13 +242,22 @@ pub(super) fn chaos_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<Chaosed> {
+    if let Some(light) = &settings.light {
+        let (panel, sketch, stats) = super::light::lit_frame(scene, settings, light, i, reporter)?;
+        return Ok(Chaosed {
+            index: i,
+            drawn: Drawn::Lit(panel),
+            sketch,
+            stats,
+        });
+    }
     if let Some(rig) = &settings.rig {
         let g = super::reported_frame_ifs::<SpaceCurve>(scene, i, reporter)?;
         let (camera, fog) = rig.camera_at(scene.frame_time(i));
         let (hist, stats) = camera_pass(&g.ifs, &camera, fog, settings, i as u64, reporter)?;
         return Ok(Chaosed {
             index: i,
-            hist,
+            drawn: Drawn::Counts(hist),
             sketch: Sketch::Space(g.curves, camera),
             stats,
         });
@@ -238,7 +266,7 @@ pub(super) fn chaos_frame(
     let (hist, stats) = chaos_pass(&g.ifs, settings, i as u64, reporter)?;
     Ok(Chaosed {
         index: i,
-        hist,
+        drawn: Drawn::Counts(hist),
         sketch: Sketch::Plane(g.curves),
         stats,
     })
@@ -332,13 +360,13 @@ fn encode_frames(
     for (n, frame) in rx.into_iter().enumerate() {
         let Chaosed {
             index: i,
-            hist,
+            drawn,
             sketch,
             mut stats,
         } = frame;
         let t = Instant::now();
-        let (image, lit) = compose(&hist, &sketch, settings);
-        drop(hist);
+        let (image, lit) = drawn.compose(&sketch, settings);
+        drop(drawn);
         stats.tone = t.elapsed();
         stats.lit_pixels = lit;
         report.tone += stats.tone;

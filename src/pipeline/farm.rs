@@ -100,6 +100,16 @@ pub fn frame_key(
         PngCompression::Fast => 0,
         PngCompression::Small => 1,
     });
+    // A lit frame's light (an unlit frame's key is as it always was).
+    if let Some(l) = &s.light {
+        let at = l.at(scene.frame_time(i));
+        key.text(&format!(
+            "light {at:?} {} {} {:?}",
+            l.volume, l.octaves, l.bounds
+        ));
+        key.u64(u64::from(s.transparent));
+        key.u64(u64::from(s.depth));
+    }
     crate::output::manifest::sha256_hex(&key.0)
 }
 

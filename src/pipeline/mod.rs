@@ -19,6 +19,7 @@ mod check;
 mod farm;
 mod frames;
 mod jobs;
+mod light;
 pub mod measure;
 mod space;
 mod storyboard;
@@ -36,6 +37,7 @@ pub use jobs::{
     DEFAULT_JOB_VIEWS, JobReport, check_jobs, load_job_mesh, run_job, run_job_with_views, run_jobs,
     run_jobs_with_views,
 };
+pub use light::{resolve_light, write_frame_volume};
 pub use space::{
     DEFAULT_AZIMUTH, DEFAULT_ELEVATION, DEFAULT_FOV, attractor_sphere, resolve_rig,
     write_attractor_points,
@@ -207,6 +209,11 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
             None,
         ),
     };
+    let light = scene
+        .light()
+        .map(|spec| resolve_light(scene, spec, layout, view.size().x))
+        .transpose()
+        .map_err(|e| locate_divergence(scene, e))?;
     Ok(FrameSettings {
         width,
         height,
@@ -227,6 +234,7 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         depth: scene.canvas().depth,
         colour: scene.has_colour(),
         rig,
+        light,
     })
 }
 
@@ -258,7 +266,7 @@ pub fn render_scene_frame(
     let frame = animation::chaos_frame(scene, settings, i, reporter)?;
     let mut stats = frame.stats;
     let start = std::time::Instant::now();
-    let (image, lit) = crate::render::compose(&frame.hist, &frame.sketch, settings);
+    let (image, lit) = frame.drawn.compose(&frame.sketch, settings);
     stats.tone = start.elapsed();
     stats.lit_pixels = lit;
     Ok((image, stats))

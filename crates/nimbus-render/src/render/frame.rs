@@ -60,6 +60,8 @@ pub struct FrameSettings {
     pub colour: bool,
     /// A 3-D scene's camera over time (`view` is unused then).
     pub rig: Option<super::CameraRig>,
+    /// The light over time, when the cloud is lit as a volume.
+    pub light: Option<super::light::LightRig>,
 }
 
 impl FrameSettings {
@@ -322,6 +324,26 @@ pub fn compose(hist: &Histogram, curves: &Sketch, s: &FrameSettings) -> (Image, 
     };
     let lit = layer.alpha.iter().filter(|&&v| v > 0.0).count();
     let (alpha, colours) = lay_out(&layer.alpha, layer.colour.as_deref(), curves, s);
+    let image = composite(&alpha, colours.as_deref(), s.width, s.height, &look);
+    (image, lit)
+}
+
+/// Lays out a lit frame's cloud panel (opacity and display-linear colour, see
+/// [`super::light::tone_lit`]) with the curves panel in side-by-side layout, and composites it.
+/// Returns the image and the number of cloud pixels with any opacity.
+pub fn compose_lit(
+    alpha: &[f32],
+    colour: &[[f32; 3]],
+    curves: &Sketch,
+    s: &FrameSettings,
+) -> (Image, usize) {
+    // The panel's colours are already tone-mapped: shown as they are, with no vibrancy mix.
+    let look = Look {
+        gamma: None,
+        ..s.look()
+    };
+    let lit = alpha.iter().filter(|&&v| v > 0.0).count();
+    let (alpha, colours) = lay_out(alpha, Some(colour), curves, s);
     let image = composite(&alpha, colours.as_deref(), s.width, s.height, &look);
     (image, lit)
 }

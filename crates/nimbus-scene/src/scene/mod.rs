@@ -4,6 +4,7 @@
 
 mod diagnostic;
 pub mod job;
+mod light;
 pub mod measure_job;
 mod plain_words;
 mod raw;
@@ -17,6 +18,7 @@ pub use job::{
     DEFAULT_BOTTOM_UP_K, Finite, Job, JobSpec, MeshSource, MethodName, SYNTHETIC_MOLAR,
     SegmentCount,
 };
+pub use light::{LightFields, LightKeyframe, LightSpec};
 pub use measure_job::{JobEntry, MeasureJob, MeasureJobError, MeasureJobSpec};
 pub use raw::{LimitError, MAX_SIDE, ToneKind, check_points, check_size};
 pub use spans::SpanIndex;
@@ -215,6 +217,7 @@ pub struct Scene {
     jobs: Vec<Job>,
     measure_jobs: Vec<MeasureJob>,
     camera: Option<CameraSpec>,
+    light: Option<LightSpec>,
 }
 
 /// A scene's timing: frames per second and duration.
@@ -342,7 +345,20 @@ impl Scene {
             jobs: Vec::new(),
             measure_jobs: Vec::new(),
             camera: None,
+            light: None,
         })
+    }
+
+    /// The scene's light, when its cloud is lit as a volume.
+    pub fn light(&self) -> Option<&LightSpec> {
+        self.light.as_ref()
+    }
+
+    /// The same scene lit by `light` (or unlit, with `None`).
+    #[must_use]
+    pub fn with_light(mut self, light: Option<LightSpec>) -> Scene {
+        self.light = light;
+        self
     }
 
     /// Where it was read from (names outputs and diagnostics).

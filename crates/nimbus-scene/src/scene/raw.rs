@@ -386,6 +386,8 @@ pub(super) struct RawScene {
     pub jobs: Vec<super::measure_job::JobEntry>,
     /// The camera of a 3-D scene.
     pub camera: Option<RawCamera>,
+    /// Light the cloud as a volume.
+    pub light: Option<super::light::RawLight>,
 }
 
 checked_f64!(
@@ -403,6 +405,49 @@ checked_f64!(
 checked_f64!(
     /// A finite non-zero number (seconds per turn; negative turns the other way).
     Revolution, |v| v.is_finite() && v != 0.0, "revolution must be a finite, non-zero number of seconds per turn"
+);
+
+checked_f64!(
+    /// A phase lobe's asymmetry g: strictly between -1 and 1.
+    Asymmetry, |v| v > -1.0 && v < 1.0, "a phase lobe's asymmetry must lie strictly between -1 and 1 (0 scatters evenly, 0.8 strongly forward)"
+);
+checked_f64!(
+    /// The smoothing of a lit volume, voxels: 0..=32.
+    Smoothing, |v| (0.0..=32.0).contains(&v), "smoothing must lie in [0, 32] voxels"
+);
+checked_f64!(
+    /// A finite number >= 0 and at most 1e9 (an intensity, an extinction).
+    Amount, |v| (0.0..=1e9).contains(&v), "must be a number in [0, 1e9]"
+);
+
+/// Defines a u32 newtype whose range is checked during deserialization.
+macro_rules! checked_u32 {
+    ($(#[$doc:meta])* $name:ident, $range:expr, $what:literal) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+        #[serde(try_from = "u32")]
+        pub(super) struct $name(pub(super) u32);
+
+        impl TryFrom<u32> for $name {
+            type Error = String;
+            fn try_from(v: u32) -> Result<Self, String> {
+                if $range.contains(&v) {
+                    Ok($name(v))
+                } else {
+                    Err(format!(concat!($what, ", got {}"), v))
+                }
+            }
+        }
+    };
+}
+
+checked_u32!(
+    /// A lit volume's longest side in voxels.
+    VolumeSide, 8..=1024, "light.volume must be 8..=1024 voxels along the longest side"
+);
+checked_u32!(
+    /// Scattering octaves.
+    Octaves, 1..=8, "light.octaves must be 1..=8 (1: single scattering only)"
 );
 
 /// `camera`: a state, its keyframes and a revolution.

@@ -187,6 +187,7 @@ pub(super) fn validate(
             format!("{duration} s at {fps} fps is over a million frames"),
         ));
     }
+    let light = super::light::light(&cx, raw.light.as_ref(), space)?;
     let (jobs, measure_jobs) = jobs(&cx, path, raw.jobs)?;
     Ok(Scene {
         path: path.to_path_buf(),
@@ -200,6 +201,7 @@ pub(super) fn validate(
         jobs,
         measure_jobs,
         camera,
+        light,
     })
 }
 

@@ -7,7 +7,7 @@
 //! extinction, and multiplies the view transmittance `T` by `e^(−σΔ)`, so the result does not
 //! depend on the step length where σ is constant. Empty bricks of the volume are skipped.
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::phase::Phase;
@@ -111,7 +111,7 @@ impl Marched {
 }
 
 /// Steps per voxel of the view march.
-const STEPS_PER_VOXEL: f32 = 2.0;
+const STEPS_PER_VOXEL: f32 = 1.0;
 /// Voxels per side of a brick of the empty-space skip.
 const BRICK: usize = 8;
 /// The view transmittance below which a ray stops: what lies behind adds under 1e-4.
@@ -127,6 +127,27 @@ pub(super) struct Lit<'a> {
     pub(super) above: &'a Field,
 }
 
+/// Per voxel, the three fields a step reads, side by side (extinction, optical depth toward
+/// the sun, optical depth toward the zenith): one trilinear read fetches all three.
+struct Packed {
+    dims: [usize; 3],
+    cells: Vec<Vec4>,
+}
+
+impl Packed {
+    fn new(lit: &Lit<'_>) -> Packed {
+        let s = &lit.volume.sigma.values;
+        let cells = (0..s.len())
+            .into_par_iter()
+            .map(|i| Vec4::new(s[i], lit.to_sun.values[i], lit.above.values[i], 0.0))
+            .collect();
+        Packed {
+            dims: lit.volume.sigma.grid.dims,
+            cells,
+        }
+    }
+}
+
 /// Marches every pixel of a `width` x `height` image, on the current rayon pool.
 pub(super) fn march(
     lit: &Lit<'_>,
@@ -136,6 +157,7 @@ pub(super) fn march(
     height: u32,
 ) -> Marched {
     let bricks = Bricks::new(&lit.volume.sigma);
+    let packed = Packed::new(lit);
     let n = width as usize * height as usize;
     let mut radiance = vec![[0f32; 3]; n];
     let mut transmittance = vec![1f32; n];
@@ -146,7 +168,7 @@ pub(super) fn march(
         .for_each(|(y, (rad, tr))| {
             for x in 0..width as usize {
                 let (o, d, both) = rays.ray(x as f64 + 0.5, y as f64 + 0.5);
-                let (l, t) = march_ray(lit, &bricks, light, o, d, both);
+                let (l, t) = march_ray(lit, &packed, &bricks, light, o, d, both);
                 rad[x] = l;
                 tr[x] = t;
             }
@@ -207,30 +229,28 @@ fn exp_neg(x: f32) -> f32 {
     exp2_neg(x * std::f32::consts::LOG2_E)
 }
 
-/// Trilinear read of a field at grid point `p` (voxel units; voxel centres at i + 0.5), with
-/// indices clamped to the box so a uniform box stays uniform up to its faces.
+/// Trilinear read at grid point `p` (voxel units; voxel centres at i + 0.5), with indices
+/// clamped to the box so a uniform box stays uniform up to its faces.
 #[inline(always)]
-fn sample(f: &[f32], dims: [usize; 3], p: Vec3) -> f32 {
+fn sample(f: &Packed, p: Vec3) -> Vec4 {
+    let [nx, ny, nz] = f.dims;
     let q = p - Vec3::splat(0.5);
-    let mut i0 = [0usize; 3];
-    let mut i1 = [0usize; 3];
-    let mut w = [0f32; 3];
-    for a in 0..3 {
-        let n = dims[a] as f32;
-        let v = q[a].clamp(0.0, n - 1.0);
-        let fl = v.floor();
-        i0[a] = fl as usize;
-        i1[a] = (i0[a] + 1).min(dims[a] - 1);
-        w[a] = v - fl;
-    }
-    let (nx, ny) = (dims[0], dims[1]);
-    let at = |i: usize, j: usize, k: usize| f[(k * ny + j) * nx + i];
-    let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
-    let x00 = lerp(at(i0[0], i0[1], i0[2]), at(i1[0], i0[1], i0[2]), w[0]);
-    let x10 = lerp(at(i0[0], i1[1], i0[2]), at(i1[0], i1[1], i0[2]), w[0]);
-    let x01 = lerp(at(i0[0], i0[1], i1[2]), at(i1[0], i0[1], i1[2]), w[0]);
-    let x11 = lerp(at(i0[0], i1[1], i1[2]), at(i1[0], i1[1], i1[2]), w[0]);
-    lerp(lerp(x00, x10, w[1]), lerp(x01, x11, w[1]), w[2])
+    let hi = Vec3::new((nx - 1) as f32, (ny - 1) as f32, (nz - 1) as f32);
+    let v = q.clamp(Vec3::ZERO, hi);
+    let fl = v.floor();
+    let w = v - fl;
+    let (x0, y0, z0) = (fl.x as usize, fl.y as usize, fl.z as usize);
+    let dx = usize::from(x0 + 1 < nx);
+    let dy = if y0 + 1 < ny { nx } else { 0 };
+    let dz = if z0 + 1 < nz { nx * ny } else { 0 };
+    let base = (z0 * ny + y0) * nx + x0;
+    let c = &f.cells;
+    let lerp = |a: Vec4, b: Vec4, t: f32| a + (b - a) * t;
+    let x00 = lerp(c[base], c[base + dx], w.x);
+    let x10 = lerp(c[base + dy], c[base + dy + dx], w.x);
+    let x01 = lerp(c[base + dz], c[base + dz + dx], w.x);
+    let x11 = lerp(c[base + dz + dy], c[base + dz + dy + dx], w.x);
+    lerp(lerp(x00, x10, w.y), lerp(x01, x11, w.y), w.z)
 }
 
 /// The tint (mean colour) at `p`: the nearest voxel's.
@@ -279,6 +299,7 @@ fn brick_exit(p: Vec3, d: Vec3) -> f32 {
 /// One ray: the radiance it gathers and its transmittance.
 fn march_ray(
     lit: &Lit<'_>,
+    packed: &Packed,
     bricks: &Bricks,
     light: &Lighting,
     o: DVec3,
@@ -319,20 +340,21 @@ fn march_ray(
         let len = h.min(t1 - t);
         let mid = og + dg * (t + 0.5 * len);
         t += h;
-        let s = sample(&sigma.values, dims, mid);
+        let read = sample(packed, mid);
+        let s = read.x;
         if s <= 0.0 {
             continue;
         }
         // Octave i: shadow extinction and scattered energy halved i times, the lobes flattened
         // by 2^-i; e^(-tau / 2) is the square root of e^(-tau), exact in IEEE arithmetic.
-        let mut shadow = exp_neg(sample(&lit.to_sun.values, dims, mid));
+        let mut shadow = exp_neg(read.y);
         let (mut sunlit, mut energy) = (0f32, 1f32);
         for &p in phase.iter().take(octaves) {
             sunlit += energy * shadow * p;
             shadow = shadow.sqrt();
             energy *= 0.5;
         }
-        let sky = exp_neg(sample(&lit.above.values, dims, mid));
+        let sky = exp_neg(read.z);
         let tint = lit
             .volume
             .tint
@@ -375,8 +397,26 @@ mod tests {
             },
             values: vec![2.0; 27],
         };
-        for p in [[0.0, 0.0, 0.0], [2.99, 1.5, 0.2], [1.2, 2.7, 2.99]] {
-            assert_eq!(sample(&f.values, f.grid.dims, Vec3::from(p)), 2.0);
+        let volume = Volume {
+            sigma: f.clone(),
+            tint: None,
+        };
+        let lit = Lit {
+            volume: &volume,
+            to_sun: &f,
+            above: &f,
+        };
+        let packed = Packed::new(&lit);
+        for p in [
+            [0.0, 0.0, 0.0],
+            [2.99, 1.5, 0.2],
+            [1.2, 2.7, 2.99],
+            [-1.0, 9.0, 1.0],
+        ] {
+            assert_eq!(
+                sample(&packed, Vec3::from(p)),
+                Vec4::new(2.0, 2.0, 2.0, 0.0)
+            );
         }
     }
 }

@@ -220,7 +220,10 @@ fn a_red_sun_reddens_the_lit_side() {
     let mut ratio = 0.0;
     for &i in &lit {
         let (w, r) = (white.radiance[i], red.radiance[i]);
-        assert!((w[0] - w[1]).abs() < 1e-6 * w[0].max(1e-6), "grey under a white sun");
+        assert!(
+            (w[0] - w[1]).abs() < 1e-6 * w[0].max(1e-6),
+            "grey under a white sun"
+        );
         assert!(r[0] > r[1] && r[1] > r[2], "pixel {i}: {r:?}");
         ratio += f64::from(r[0] / r[1]);
     }
