@@ -48,7 +48,7 @@ fn every_lit_pixel_of_a_single_curve_lies_on_the_curve() {
         &NoProgress,
     )
     .unwrap();
-    assert_eq!(img.channels, 1);
+    assert_eq!(img.channels(), 1);
     assert!(
         stats.lit_pixels > 200,
         "only {} pixels lit",
@@ -58,7 +58,7 @@ fn every_lit_pixel_of_a_single_curve_lies_on_the_curve() {
     let to_world = view.world_to_pixel(w, h).inverse();
     for y in 0..h {
         for x in 0..w {
-            if img.data[(y * w + x) as usize] > 0 {
+            if img.data()[(y * w + x) as usize] > 0 {
                 let centre =
                     to_world.transform_point2(DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5));
                 // A point inside the pixel is on the curve: the centre is within half a diagonal.
@@ -77,7 +77,7 @@ fn every_lit_pixel_of_a_single_curve_lies_on_the_curve() {
         .filter(|i| {
             let p = to_px.transform_point2(curve.eval(f64::from(*i) / 100.0));
             let (x, y) = ((p.x as u32).min(w - 1), (p.y as u32).min(h - 1));
-            img.data[(y * w + x) as usize] > 0
+            img.data()[(y * w + x) as usize] > 0
         })
         .count();
     assert!(lit >= 98, "only {lit}/101 curve samples lit");

@@ -52,10 +52,10 @@ fn blend_one_colours_each_half_of_a_curve_by_its_map() {
     let view = ViewWindow::fit(DVec2::new(-4.0, -2.0), DVec2::new(4.0, 2.5), 0.05, w, h);
     let s = settings(view, w, h);
     let (img, _) = render_frame(std::slice::from_ref(&spec), &ifs, &s, 0, &NoProgress).unwrap();
-    assert_eq!(img.channels, 3);
+    assert_eq!(img.channels(), 3);
     let to_world = view.world_to_pixel(w, h).inverse();
     let (mut red, mut blue) = (0, 0);
-    for (i, px) in img.data.chunks_exact(3).enumerate() {
+    for (i, px) in img.data().chunks_exact(3).enumerate() {
         if px == [0, 0, 0] {
             continue;
         }
@@ -104,7 +104,7 @@ fn two_far_curves_keep_mostly_their_own_colours_at_blend_half() {
     let pixel = view.size().x / f64::from(w);
     // Per curve: summed red and blue of the lit pixels within two pixels of it.
     let mut sums = [[0u64; 2]; 2];
-    for (i, px) in img.data.chunks_exact(3).enumerate() {
+    for (i, px) in img.data().chunks_exact(3).enumerate() {
         let (x, y) = (i as u32 % w, i as u32 / w);
         let p = to_world.transform_point2(DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5));
         for (k, c) in [left, right].iter().enumerate() {
@@ -167,8 +167,8 @@ fn stratus_frame(points: u64, seed: u64, filter: Option<DensityFilter>) -> Vec<u
     s.density_filter = filter;
     let last = scene.frame_count() - 1;
     let (img, _) = render_scene_frame(&scene, &s, last, &Silent).unwrap();
-    assert_eq!(img.channels, 1, "the stratus is grey");
-    img.data
+    assert_eq!(img.channels(), 1, "the stratus is grey");
+    img.into_data()
 }
 
 const FILTER: DensityFilter = DensityFilter {

@@ -419,12 +419,11 @@ fn add_gif_frame(
 ) -> Result<()> {
     if gif.is_none() {
         let palette = image
-            .indexed
-            .as_ref()
-            .map(|ix| ix.palette.clone())
+            .indexed()
+            .map(|ix| ix.palette().to_vec())
             .unwrap_or_default();
         *gif = Some(
-            crate::output::GifSequence::create(gif_path, image.width, image.height, &palette)?
+            crate::output::GifSequence::create(gif_path, image.width(), image.height(), &palette)?
                 .with_dither(dither),
         );
     }

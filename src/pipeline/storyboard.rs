@@ -2,7 +2,7 @@
 //! layout of the paper's Figures 1 and 2).
 
 use super::{Reporter, render_scene_frame};
-use crate::pixmap::Image;
+use crate::pixmap::{Image, Indexed};
 use crate::render::FrameSettings;
 use crate::scene::Scene;
 use crate::{Error, Result, Setting};
@@ -60,10 +60,10 @@ const SEPARATOR: u8 = 64;
 /// Rows stacked top to bottom with a dim line between them: indexed when every row is indexed
 /// with one palette (grey scenes), RGB otherwise.
 fn stack(images: &[Image], width: u32) -> Image {
-    let palette = images[0].indexed.as_ref().map(|ix| &ix.palette);
+    let palette = images[0].indexed().map(Indexed::palette);
     let indexed = images
         .iter()
-        .all(|im| im.indexed.as_ref().map(|ix| &ix.palette) == palette && palette.is_some());
+        .all(|im| im.indexed().map(Indexed::palette) == palette && palette.is_some());
     let row_px = width as usize;
     if let (true, Some(palette)) = (indexed, palette) {
         let mut levels = Vec::new();
@@ -71,19 +71,19 @@ fn stack(images: &[Image], width: u32) -> Image {
             if r > 0 {
                 levels.extend(std::iter::repeat_n(SEPARATOR, row_px));
             }
-            levels.extend_from_slice(&im.indexed.as_ref().expect("checked").levels);
+            levels.extend_from_slice(im.indexed().expect("checked").levels());
         }
         let height = (levels.len() / row_px) as u32;
-        return Image::from_levels(levels, width, height, palette.clone());
+        return Image::from_levels(levels, width, height, palette.to_vec());
     }
     let mut data = Vec::new();
     for (r, im) in images.iter().enumerate() {
         if r > 0 {
             data.extend(std::iter::repeat_n(SEPARATOR, row_px * 3));
         }
-        match im.channels {
-            1 => data.extend(im.data.iter().flat_map(|&v| [v; 3])),
-            _ => data.extend_from_slice(&im.data),
+        match im.channels() {
+            1 => data.extend(im.data().iter().flat_map(|&v| [v; 3])),
+            _ => data.extend_from_slice(&im.data()),
         }
     }
     let height = (data.len() / (row_px * 3)) as u32;

@@ -55,7 +55,7 @@ pub fn write_turntable(
     let frames = (0..n).map(|i| {
         let img = scene.render(turntable_view(start, i, n), width, height, &orbit);
         Ok(GifFrame {
-            pixels: GifPixels::Rgb(img.data),
+            pixels: GifPixels::Rgb(img.into_data()),
             delay,
         })
     });

@@ -23,7 +23,7 @@ fn mesh_is_framed_and_background_shows_around_it() {
     let m = shapes::icosphere(2);
     let img = render(&m, &MeshStyle::default(), View::ISO, 64, 48);
     assert_eq!(
-        (img.width, img.height, img.data.len()),
+        (img.width(), img.height(), img.data().len()),
         (64, 48, 64 * 48 * 3)
     );
     assert_ne!(img.pixel(32, 24), BACKGROUND);
@@ -149,7 +149,7 @@ fn several_views_side_by_side() {
     let scene = MeshScene::new(&m, &t, &MeshStyle::default()).unwrap();
     let s = RenderSettings::default();
     let row = scene.render_views(&[View::TOP, View::ISO], 120, 50, &s);
-    assert_eq!((row.width, row.height), (120, 50));
+    assert_eq!((row.width(), row.height()), (120, 50));
     let single = scene.render(View::ISO, 60, 50, &s);
     for y in 0..50 {
         for x in 0..60 {

@@ -10,18 +10,18 @@ use crate::style::Rgb;
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Image {
     /// Width in pixels.
-    pub width: u32,
+    width: u32,
     /// Height in pixels.
-    pub height: u32,
+    height: u32,
     /// 1 (grey) or 3 (RGB).
-    pub channels: usize,
+    channels: usize,
     /// Interleaved pixel bytes.
-    pub data: Vec<u8>,
+    data: Vec<u8>,
     /// Per-pixel level and its palette, when the image is a brightness ramp.
-    pub indexed: Option<Indexed>,
+    indexed: Option<Indexed>,
     /// The PNG's samples when they are not `data` (RGBA / grey-alpha or 16 bits per channel);
     /// `data` then stays the opaque 8-bit composite that GIFs and storyboards use.
-    pub png: Option<Samples>,
+    png: Option<Samples>,
 }
 
 /// PNG samples: 1 (grey), 2 (grey, alpha), 3 (RGB) or 4 (RGBA) interleaved channels of 8 or
@@ -52,9 +52,23 @@ impl Samples {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Indexed {
     /// One palette index per pixel.
-    pub levels: Vec<u8>,
+    levels: Vec<u8>,
     /// 256 colours.
-    pub palette: Vec<Rgb>,
+    palette: Vec<Rgb>,
+}
+
+impl Indexed {
+    /// One palette index per pixel.
+    #[must_use]
+    pub fn levels(&self) -> &[u8] {
+        &self.levels
+    }
+
+    /// The 256 colours the levels index.
+    #[must_use]
+    pub fn palette(&self) -> &[Rgb] {
+        &self.palette
+    }
 }
 
 /// The ramp from `bg` (level 0) to `fg` (level 255).
@@ -71,6 +85,60 @@ pub fn ramp(bg: Rgb, fg: Rgb) -> Vec<Rgb> {
 }
 
 impl Image {
+    /// Width in pixels.
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// 1 (grey) or 3 (RGB).
+    #[must_use]
+    pub fn channels(&self) -> usize {
+        self.channels
+    }
+
+    /// Interleaved pixel bytes, `width × height × channels` of them.
+    #[must_use]
+    pub fn data(&self) -> &[u8] {
+        &self.data
+    }
+
+    /// The pixel bytes, taken out of the image.
+    #[must_use]
+    pub fn into_data(self) -> Vec<u8> {
+        self.data
+    }
+
+    /// The pixel bytes, to draw into (their count stays the image's).
+    #[must_use]
+    pub fn data_mut(&mut self) -> &mut [u8] {
+        &mut self.data
+    }
+
+    /// Per-pixel level and its palette, when the image is a brightness ramp.
+    #[must_use]
+    pub fn indexed(&self) -> Option<&Indexed> {
+        self.indexed.as_ref()
+    }
+
+    /// The PNG's samples when they are not [`data`](Image::data) (RGBA / grey-alpha or 16 bits
+    /// per channel); `data` then stays the opaque 8-bit composite that GIFs and storyboards use.
+    #[must_use]
+    pub fn png(&self) -> Option<&Samples> {
+        self.png.as_ref()
+    }
+
+    /// Sets the PNG's samples (see [`png`](Image::png)).
+    pub fn set_png(&mut self, samples: Samples) {
+        self.png = Some(samples);
+    }
+
     /// An RGB image from interleaved bytes (`width × height × 3`), not indexed.
     ///
     /// # Panics

@@ -99,10 +99,10 @@ pub(super) fn frame_png(
     encode_png(
         &mut png,
         std::path::Path::new("frame.png"),
-        &image.data,
-        image.width,
-        image.height,
-        image.channels,
+        &image.data(),
+        image.width(),
+        image.height(),
+        image.channels(),
         PngCompression::Fast,
     )?;
     let png = Arc::new(png);

@@ -298,26 +298,29 @@ impl GifSequence {
     /// # Errors
     /// [`Error::Encode`] when its size differs or the write fails.
     pub fn add(&mut self, image: &Image, delay: u16) -> Result<()> {
-        if (image.width, image.height)
+        if (image.width(), image.height())
             != (u32::from(self.writer.width), u32::from(self.writer.height))
         {
             return Err(self.writer.fail(format!(
                 "frame is {}x{}, the animation {}x{}",
-                image.width, image.height, self.writer.width, self.writer.height
+                image.width(),
+                image.height(),
+                self.writer.width,
+                self.writer.height
             )));
         }
-        let pixels = match &image.indexed {
-            Some(ix) if ix.palette == self.palette => GifPixels::Indexed(ix.levels.clone()),
+        let pixels = match &image.indexed() {
+            Some(ix) if ix.palette() == self.palette => GifPixels::Indexed(ix.levels().to_vec()),
             Some(ix) => GifPixels::Local {
-                indices: ix.levels.clone(),
-                palette: ix.palette.iter().map(|c| c.0).collect(),
+                indices: ix.levels().to_vec(),
+                palette: ix.palette().iter().map(|c| c.0).collect(),
             },
             None => {
-                let rgb: Vec<u8> = match image.channels {
-                    1 => image.data.iter().flat_map(|&v| [v; 3]).collect(),
-                    _ => image.data.clone(),
+                let rgb: Vec<u8> = match image.channels() {
+                    1 => image.data().iter().flat_map(|&v| [v; 3]).collect(),
+                    _ => image.data().to_vec(),
                 };
-                let width = image.width as usize;
+                let width = image.width() as usize;
                 let q = super::quantise::quantise(&rgb, width, DEFAULT_SPEED, self.dither);
                 GifPixels::Local {
                     indices: q.indices,

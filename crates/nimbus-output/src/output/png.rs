@@ -45,13 +45,13 @@ pub fn encode_image(
     compression: PngCompression,
     text: &[(&str, String)],
 ) -> Result<()> {
-    let samples = image.png.as_ref().map(|s| s.bytes());
+    let samples = image.png().map(|s| s.bytes());
     let png = PngImage {
-        pixels: samples.as_deref().unwrap_or(&image.data),
-        width: image.width,
-        height: image.height,
-        channels: image.png.as_ref().map_or(image.channels, |s| s.channels),
-        bits: image.png.as_ref().map_or(8, |s| s.bits),
+        pixels: samples.as_deref().unwrap_or(&image.data()),
+        width: image.width(),
+        height: image.height(),
+        channels: image.png().map_or(image.channels(), |s| s.channels),
+        bits: image.png().map_or(8, |s| s.bits),
     };
     encode_png_with_text(w, path, &png, compression, text)
 }

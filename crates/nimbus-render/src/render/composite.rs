@@ -82,7 +82,7 @@ pub fn composite(
         let mut image = Image::from_values(alpha, width, height, look.background, fg);
         if look.needs_samples() {
             let fg_lin = fg.0.map(|c| f32::from(c) / 255.0);
-            image.png = Some(samples(alpha, None, fg_lin, look));
+            image.set_png(samples(alpha, None, fg_lin, look));
         }
         return image;
     };
@@ -111,7 +111,7 @@ pub fn composite(
     let fg_lin = fg.0.map(|c| f32::from(c) / 255.0);
     let mut image = Image::rgb(width, height, data);
     if look.needs_samples() {
-        image.png = Some(samples(alpha, Some(&shown), fg_lin, look));
+        image.set_png(samples(alpha, Some(&shown), fg_lin, look));
     }
     image
 }
@@ -180,8 +180,8 @@ mod tests {
         let lin = fg.to_linear().map(|v| v as f32);
         let colour = vec![lin; 256];
         let coloured = composite(&alpha, Some(&colour), 256, 1, &l);
-        assert_eq!(mono.data, coloured.data);
-        assert!(coloured.indexed.is_none() && mono.indexed.is_some());
+        assert_eq!(mono.data(), coloured.data());
+        assert!(coloured.indexed().is_none() && mono.indexed().is_some());
     }
 
     #[test]
@@ -198,9 +198,12 @@ mod tests {
                 ..look()
             },
         );
-        assert_eq!(vivid.data, Rgb::from_linear([0.5, 0.02, 0.02]).0.to_vec());
+        assert_eq!(vivid.data(), Rgb::from_linear([0.5, 0.02, 0.02]).0.to_vec());
         // Gamma per channel lifts the dim channels far more than the sRGB curve does.
-        assert!(washed.data[1] > vivid.data[1] + 20, "{washed:?} {vivid:?}");
+        assert!(
+            washed.data()[1] > vivid.data()[1] + 20,
+            "{washed:?} {vivid:?}"
+        );
     }
 
     #[test]
@@ -211,7 +214,7 @@ mod tests {
             ..look()
         };
         let img = composite(&[0.0, 0.5, 1.0], Some(&[[1.0, 0.0, 0.0]; 3]), 3, 1, &l);
-        let s = img.png.unwrap();
+        let s = img.png().unwrap();
         assert_eq!((s.channels, s.bits), (4, 16));
         // Straight alpha: the colour is red at every opacity, alpha is the brightness.
         assert_eq!(&s.data[4..8], &[65535, 0, 0, 32768]);
@@ -227,7 +230,7 @@ mod tests {
                 ..l
             },
         );
-        let s = grey.png.unwrap();
+        let s = grey.png().unwrap();
         assert_eq!((s.channels, s.data.clone()), (2, vec![255, 128]));
         assert_eq!(s.bytes(), vec![255, 128]);
     }

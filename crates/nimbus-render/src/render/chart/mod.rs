@@ -149,8 +149,8 @@ mod tests {
 
     /// The number of pixels of `rgb` in row `y`.
     fn run_in_row(img: &Image, y: u32, rgb: [u8; 3]) -> usize {
-        let w = img.width as usize;
-        let row = &img.data[3 * w * y as usize..3 * w * (y as usize + 1)];
+        let w = img.width() as usize;
+        let row = &img.data()[3 * w * y as usize..3 * w * (y as usize + 1)];
         row.chunks(3).filter(|p| *p == rgb).count()
     }
 

@@ -28,7 +28,7 @@ pub fn with_legend(img: &Image, title: &str, items: &[LegendItem]) -> Image {
     let mut x = pad + text_width(title) + 24;
     for item in items {
         let w = item_width(item);
-        if x + w + pad > img.width && !rows.last().is_none_or(Vec::is_empty) {
+        if x + w + pad > img.width() && !rows.last().is_none_or(Vec::is_empty) {
             rows.push(Vec::new());
             x = pad;
         }
@@ -36,10 +36,10 @@ pub fn with_legend(img: &Image, title: &str, items: &[LegendItem]) -> Image {
         x += w + 24;
     }
     let strip = ROW_H * rows.len() as u32 + 8;
-    let mut pixels = img.data.clone();
-    pixels.resize((img.width * (img.height + strip) * 3) as usize, 255);
-    let mut out = Image::rgb(img.width, img.height + strip, pixels);
-    let top = img.height + 6;
+    let mut pixels = img.data().to_vec();
+    pixels.resize((img.width() * (img.height() + strip) * 3) as usize, 255);
+    let mut out = Image::rgb(img.width(), img.height() + strip, pixels);
+    let top = img.height() + 6;
     draw_text(&mut out, pad, top + (ROW_H - GLYPH_H) / 2, title);
     for (r, row) in rows.iter().enumerate() {
         let y = top + ROW_H * r as u32;
@@ -96,10 +96,10 @@ fn to_u8(c: [f32; 3]) -> [u8; 3] {
 }
 
 fn fill(img: &mut Image, x: u32, y: u32, w: u32, h: u32, c: [u8; 3]) {
-    for yy in y..(y + h).min(img.height) {
-        for xx in x..(x + w).min(img.width) {
-            let i = ((yy * img.width + xx) * 3) as usize;
-            img.data[i..i + 3].copy_from_slice(&c);
+    for yy in y..(y + h).min(img.height()) {
+        for xx in x..(x + w).min(img.width()) {
+            let i = ((yy * img.width() + xx) * 3) as usize;
+            img.data_mut()[i..i + 3].copy_from_slice(&c);
         }
     }
 }
@@ -196,9 +196,9 @@ mod tests {
             LegendItem::Ramp(vec![[0.0; 3], [1.0; 3]], "0".into(), "90 deg".into()),
         ];
         let out = with_legend(&img, "slope", &items);
-        assert!(out.height > img.height);
-        assert_eq!(&out.data[..img.data.len()], &img.data[..]);
-        let strip = &out.data[img.data.len()..];
+        assert!(out.height() > img.height());
+        assert_eq!(&out.data()[..img.data().len()], &img.data()[..]);
+        let strip = &out.data()[img.data().len()..];
         assert!(strip.chunks(3).any(|p| p == INK), "text drawn");
         assert!(strip.chunks(3).any(|p| p == [255, 0, 0]), "swatch drawn");
     }

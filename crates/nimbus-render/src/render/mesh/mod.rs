@@ -247,12 +247,12 @@ impl MeshScene {
         let mut x0 = 0;
         for (i, &view) in views.iter().enumerate() {
             let x1 = width * (i as u32 + 1) / n;
-            let tile = self.render(view, x1 - x0, out.height, settings);
-            for y in 0..out.height {
-                let src = (y * tile.width * 3) as usize;
+            let tile = self.render(view, x1 - x0, out.height(), settings);
+            for y in 0..out.height() {
+                let src = (y * tile.width() * 3) as usize;
                 let dst = ((y * width + x0) * 3) as usize;
-                out.data[dst..dst + (tile.width * 3) as usize]
-                    .copy_from_slice(&tile.data[src..src + (tile.width * 3) as usize]);
+                out.data_mut()[dst..dst + (tile.width() * 3) as usize]
+                    .copy_from_slice(&tile.data()[src..src + (tile.width() * 3) as usize]);
             }
             x0 = x1;
         }
