@@ -176,7 +176,7 @@ fn write_points<S: Walk>(
         colours: colour.then(|| ifs.colour_maps()),
     };
     // Without colour tracking every point has the maps' one colour.
-    let one = Rgb::from_linear(ifs.colour_maps()[0].colour);
+    let one = Rgb::from_linear(ifs.colour_maps()[0].colour());
     write_ply_points(path, count, |ply| {
         run_points(&job, progress, &mut |points, colours| {
             for (p, c) in points.iter().zip(colours) {

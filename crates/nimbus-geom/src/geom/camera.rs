@@ -38,11 +38,31 @@ pub struct Camera {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Projection {
     /// World to homogeneous pixel coordinates.
-    pub to_clip: DAffine3,
+    to_clip: DAffine3,
     /// Whether pixels divide by Z.
-    pub perspective: bool,
+    perspective: bool,
     /// Nearest depth drawn (perspective: points behind it are dropped).
-    pub near: f64,
+    near: f64,
+}
+
+impl Projection {
+    /// World to homogeneous pixel coordinates.
+    #[must_use]
+    pub fn to_clip(&self) -> DAffine3 {
+        self.to_clip
+    }
+
+    /// Whether pixels divide by Z.
+    #[must_use]
+    pub fn perspective(&self) -> bool {
+        self.perspective
+    }
+
+    /// Nearest depth drawn (perspective: points behind it are dropped).
+    #[must_use]
+    pub fn near(&self) -> f64 {
+        self.near
+    }
 }
 
 impl Camera {

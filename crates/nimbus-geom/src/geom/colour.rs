@@ -28,15 +28,27 @@ pub type Linear = [f64; 3];
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ColourMap {
     /// C, the map's colour (linear light).
-    pub colour: Linear,
+    colour: Linear,
     /// s, the blend, in (0, 1].
-    pub blend: f64,
+    blend: f64,
 }
 
 impl ColourMap {
     /// The colour map towards `colour` with blend `blend`.
     pub fn new(colour: Linear, blend: f64) -> Self {
         Self { colour, blend }
+    }
+
+    /// C, the map's colour (linear light).
+    #[must_use]
+    pub fn colour(&self) -> Linear {
+        self.colour
+    }
+
+    /// s, the blend, in (0, 1].
+    #[must_use]
+    pub fn blend(&self) -> f64 {
+        self.blend
     }
 
     /// Applies the map to a colour.

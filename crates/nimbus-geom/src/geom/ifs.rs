@@ -163,13 +163,16 @@ impl<S: Space> Ifs<S> {
     /// Whether every map carries the same colour: then every point of the attractor has that
     /// colour whatever the blends, and a renderer need not track colour at all.
     pub fn is_monochrome(&self) -> bool {
-        let c0 = self.colour_maps[0].colour;
-        self.colour_maps.iter().all(|m| m.colour == c0)
+        let c0 = self.colour_maps[0].colour();
+        self.colour_maps.iter().all(|m| m.colour() == c0)
     }
 
     /// The smallest blend of any map (it sets how long a walker's colour takes to settle).
     pub fn min_blend(&self) -> f64 {
-        self.colour_maps.iter().map(|m| m.blend).fold(1.0, f64::min)
+        self.colour_maps
+            .iter()
+            .map(|m| m.blend())
+            .fold(1.0, f64::min)
     }
 
     /// The selection probability of each map; they sum to 1.

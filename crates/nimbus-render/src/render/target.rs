@@ -111,14 +111,14 @@ impl Sink for CameraView {
 
 impl Target for CameraView {
     fn to_grid(&self) -> DAffine3 {
-        self.projection.to_clip
+        self.projection.to_clip()
     }
     fn size(&self) -> (u32, u32) {
         (self.width, self.height)
     }
     fn locate<V: Visit<Space3>>(&self, visit: V) -> V::Output {
         let pixels = Pixels::new(self.width, self.height);
-        let near = self.projection.near.max(-f64::from(f32::MAX)) as f32;
+        let near = self.projection.near().max(-f64::from(f32::MAX)) as f32;
         let (fog_ref, fog_rate) = self.fog.map_or((0.0, 0.0), |f| {
             (f.reference as f32, (1.0 / f.halving) as f32)
         });
@@ -132,7 +132,7 @@ impl Target for CameraView {
                 })
             };
         }
-        match (self.projection.perspective, self.fog.is_some()) {
+        match (self.projection.perspective(), self.fog.is_some()) {
             (false, false) => go!(false, false),
             (false, true) => go!(false, true),
             (true, false) => go!(true, false),

@@ -173,8 +173,8 @@ struct PackedColour {
 impl PackedColour {
     fn new(m: &ColourMap) -> Self {
         Self {
-            keep: (1.0 - m.blend) as f32,
-            add: m.colour.map(|c| (m.blend * c) as f32),
+            keep: (1.0 - m.blend()) as f32,
+            add: m.colour().map(|c| (m.blend() * c) as f32),
         }
     }
 }
@@ -234,7 +234,7 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
         let colour_of = |i: usize| {
             colours
                 .and_then(|c| c.get(i))
-                .map_or([1.0; 3], |c| c.colour.map(|v| v as f32))
+                .map_or([1.0; 3], |c| c.colour().map(|v| v as f32))
         };
         // Walkers start on the attractor: the fixed point of a map lies on it.
         let mut starts: Vec<Start<S::Lane>> = maps
