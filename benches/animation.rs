@@ -76,7 +76,7 @@ fn quantisation() {
         for speed in [10, 30] {
             for dither in [false, true] {
                 let (wall, cpu) = per_call_ms(20, || {
-                    let q = nimbus::output::quantise::quantise(&image.data(), 512, speed, dither);
+                    let q = nimbus::output::quantise(image.data(), 512, speed, dither);
                     std::hint::black_box(q);
                 });
                 println!("{frame:<6} {speed:>6} {dither:>7} {wall:>16.1} {cpu:>15.1}");

@@ -278,7 +278,7 @@ fn frames_carry_their_recipe_and_assemble_takes_the_fps_from_the_manifest() {
         .iter()
         .map(|c| (c.keyword.clone(), c.text.clone()))
         .collect();
-    let sha = nimbus::output::manifest::sha256_hex(text.as_bytes());
+    let sha = nimbus::output::sha256_hex(text.as_bytes());
     assert_eq!(chunks.get("nimbus-scene-sha256"), Some(&sha), "{chunks:?}");
     assert_eq!(chunks.get("nimbus-seed").map(String::as_str), Some("42"));
     assert_eq!(chunks.get("nimbus-frame").map(String::as_str), Some("3"));

@@ -153,7 +153,7 @@ fn a_render_reads_the_scene_once_and_keeps_its_hash_and_diagnostics() {
     let out = dir.path().join("o");
     let options = OutputOptions::new(&out, true, false, PngCompression::Fast);
     render_animation(&scene, &settings, FrameSelection::All, &options, &Silent).unwrap();
-    let sha = nimbus::output::manifest::sha256_hex(text.as_bytes());
+    let sha = nimbus::output::sha256_hex(text.as_bytes());
     assert_eq!(scene.source().map(|s| s.sha256()), Some(sha.as_str()));
     assert_eq!(
         png_text(&out.join("once_00000.png"), "nimbus-scene-sha256"),

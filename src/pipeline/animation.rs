@@ -126,11 +126,11 @@ pub fn render_animation(
         crate::files::remove_stale_temp_files(&out.dir);
     }
     let stem = scene.stem();
-    let manifest_path = crate::output::manifest::Manifest::path(&out.dir, &stem, out.shard);
-    let mut manifest = crate::output::manifest::Manifest::load(&manifest_path);
-    manifest.selection = Some((selected.start, selected.end));
+    let manifest_path = crate::output::Manifest::path(&out.dir, &stem, out.shard);
+    let mut manifest = crate::output::Manifest::load(&manifest_path);
+    manifest.set_selection(selected.start, selected.end);
     // `nimbus assemble` builds the GIF at the frames' own rate.
-    manifest.fps = Some(scene.fps());
+    manifest.set_fps(scene.fps());
     // The document the frames were rendered from, for their PNG text chunks (hashed when it was
     // parsed: the file may have changed since).
     let scene_sha256 = scene
@@ -296,7 +296,7 @@ struct FrameSink<'a> {
     gif_path: &'a Path,
     delays: &'a [u16],
     keys: &'a std::collections::HashMap<usize, String>,
-    manifest: crate::output::manifest::Manifest,
+    manifest: crate::output::Manifest,
     manifest_path: &'a Path,
     scene_sha256: &'a str,
     seed: u64,
@@ -396,7 +396,7 @@ fn write_png_frame(
     let text = frame_text(sink.scene_sha256, sink.seed, i);
     crate::output::encode_image(&mut bytes, path, image, sink.out.compression, &text)?;
     crate::files::write_file_atomic(path, &bytes)?;
-    let hash = crate::output::manifest::sha256_hex(&bytes);
+    let hash = crate::output::sha256_hex(&bytes);
     sink.manifest.record(name, sink.keys[&i].clone(), hash);
     pacer.unsaved = true;
     if pacer.last_save.elapsed() > pacer.save_cost * 20 {

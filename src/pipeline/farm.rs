@@ -100,7 +100,7 @@ pub fn frame_key(
         PngCompression::Fast => 0,
         PngCompression::Small => 1,
     });
-    crate::output::manifest::sha256_hex(&key.0)
+    crate::output::sha256_hex(&key.0)
 }
 
 /// The bytes a resume key hashes: fixed-width little-endian numbers, length-prefixed text.

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::output::gif::{GifFrame, GifPixels, GifSpec, write_gif};
+use crate::output::{GifFrame, GifPixels, GifSpec, write_gif};
 use crate::render::mesh::{Framing, MeshScene, RenderSettings, View};
 
 /// Most frames a turntable may have.

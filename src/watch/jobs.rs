@@ -84,5 +84,5 @@ fn input_key(params: &str, mesh: Option<&Path>) -> String {
     let bytes = mesh
         .map(|p| crate::files::read_input(p, u64::MAX, "mesh").unwrap_or_default())
         .unwrap_or_default();
-    crate::output::manifest::sha256_hex(&[params.as_bytes(), &bytes].concat())
+    crate::output::sha256_hex(&[params.as_bytes(), &bytes].concat())
 }

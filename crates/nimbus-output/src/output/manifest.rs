@@ -16,27 +16,27 @@ use nimbus_base::Result;
 
 /// One completed frame.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct FrameRecord {
+pub(crate) struct FrameRecord {
     /// Hash of what the frame was rendered from.
-    pub key: String,
+    key: String,
     /// Hash of the frame file's bytes.
-    pub sha256: String,
+    sha256: String,
 }
 
 /// The manifest of one output directory and scene.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
     /// Format version.
-    pub version: u32,
+    version: u32,
     /// Completed frames by file name.
-    pub frames: BTreeMap<String, FrameRecord>,
+    frames: BTreeMap<String, FrameRecord>,
     /// The scene's frame rate (for `nimbus assemble`); absent in manifests of older versions.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fps: Option<f64>,
+    fps: Option<f64>,
     /// The frames the render was asked for, `start..end` before any shard split: what
     /// `assemble` needs to tell a complete set of frames from the part of it one shard wrote.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub selection: Option<(usize, usize)>,
+    selection: Option<(usize, usize)>,
 }
 
 /// Hex SHA-256 of `bytes`.
@@ -106,6 +106,16 @@ impl Manifest {
             .into_iter()
             .filter_map(|(name, m)| Some((name, m.selection?)))
             .collect()
+    }
+
+    /// Records the scene's frame rate (for `nimbus assemble`).
+    pub fn set_fps(&mut self, fps: f64) {
+        self.fps = Some(fps);
+    }
+
+    /// Records the frames the render was asked for, `start..end` before any shard split.
+    pub fn set_selection(&mut self, start: usize, end: usize) {
+        self.selection = Some((start, end));
     }
 
     /// Whether `file` in `dir` is complete for `key`.

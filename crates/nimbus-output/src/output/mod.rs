@@ -1,19 +1,21 @@
 //! Output: frame naming, PNG and GIF encoding (written atomically through [`nimbus_base::files`]).
 
 mod assemble;
-pub mod gif;
-pub mod manifest;
+mod gif;
+mod manifest;
 mod ply;
 mod png;
-pub mod quantise;
-pub mod video;
+mod quantise;
+mod video;
 
 pub use assemble::assemble_gif;
-pub use gif::{GifSequence, gif_delays};
+pub use gif::{GifFrame, GifPixels, GifSequence, GifSpec, encode_gif, gif_delays, write_gif};
+pub use manifest::{Manifest, sha256_hex};
 pub use ply::{PlyPoints, write_ply_points};
 pub use png::{
     PngCompression, PngImage, encode_image, encode_png, encode_png_with_text, write_png,
 };
+pub use quantise::{DEFAULT_SPEED, Quantised, quantise};
 pub use video::{VideoFormat, check_ffmpeg, encode_video};
 
 /// The file name of frame `index` of a scene whose file stem is `stem`: `<stem>_NNNNN.png`,

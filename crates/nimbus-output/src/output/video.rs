@@ -69,7 +69,7 @@ impl VideoFormat {
 }
 
 /// The program `render --video` runs.
-pub const FFMPEG: &str = "ffmpeg";
+const FFMPEG: &str = "ffmpeg";
 
 /// Checks that ffmpeg can be started, before any frame is rendered.
 ///
