@@ -230,8 +230,8 @@ fn psb(filter: Option<&str>) {
             let t = Instant::now();
             let seg = m.run(&sm).expect("segmentation");
             time[i] += t.elapsed();
-            let s = eval.score_all(&seg.labels, &humans, RandIndex::Benchmark);
-            print!(" {:.3} ({}) |", s.ri, seg.count);
+            let s = eval.score_all(seg.labels(), &humans, RandIndex::Benchmark);
+            print!(" {:.3} ({}) |", s.ri, seg.count());
             per_method[i].push(s);
         }
         println!();
@@ -333,7 +333,7 @@ fn seeds() {
                 let seg = Method::Lloyd(p).run(&sm).expect("segmentation");
                 let ri: f64 = humans
                     .iter()
-                    .map(|h| rand_error(&seg.labels, h, RandIndex::Benchmark))
+                    .map(|h| rand_error(seg.labels(), h, RandIndex::Benchmark))
                     .sum();
                 total += ri / humans.len() as f64;
             }

@@ -160,8 +160,8 @@ pub fn run_job_with_views(
     let runtime = start.elapsed();
     // A segmentation the interrupt cut short is never written.
     crate::interrupt::check()?;
-    write_seg(&outputs[0], &seg.labels)?;
-    let colors = face_colors(sm.topology(), &seg.labels, None)?;
+    write_seg(&outputs[0], seg.labels())?;
+    let colors = face_colors(sm.topology(), seg.labels(), None)?;
     write_ply(
         &outputs[1],
         mesh,
@@ -170,13 +170,13 @@ pub fn run_job_with_views(
             ..Default::default()
         },
     )?;
-    render_png(&outputs[2], mesh, sm.topology(), &seg.labels, views)?;
+    render_png(&outputs[2], mesh, sm.topology(), seg.labels(), views)?;
     if let Some(w) = &ws {
         render_png(
             &outputs[4],
             mesh,
             sm.topology(),
-            &w.face_markers.labels,
+            w.face_markers.labels(),
             views,
         )?;
     }
@@ -187,7 +187,7 @@ pub fn run_job_with_views(
         method: spec.method.as_str(),
         parameters: effective_parameters(method, ws.as_ref().map(|w| w.threshold)),
         nimbus_version: env!("CARGO_PKG_VERSION"),
-        segments: seg.count,
+        segments: seg.count(),
         runtime_ms: runtime.as_secs_f64() * 1e3,
         watershed: ws.as_ref().map(|w| WatershedSummary {
             threshold: w.threshold,
@@ -200,13 +200,13 @@ pub fn run_job_with_views(
     Ok(JobReport {
         tag,
         outputs,
-        segments: seg.count,
+        segments: seg.count(),
         runtime,
     })
 }
 
 fn segment_summaries(sm: &SegmentMesh<'_>, seg: &Segmentation) -> Vec<SegmentSummary> {
-    let mut out: Vec<SegmentSummary> = (0..seg.count as u32)
+    let mut out: Vec<SegmentSummary> = (0..seg.count() as u32)
         .map(|label| SegmentSummary {
             label,
             faces: 0,
@@ -214,8 +214,8 @@ fn segment_summaries(sm: &SegmentMesh<'_>, seg: &Segmentation) -> Vec<SegmentSum
             centroid: [0.0; 3],
         })
         .collect();
-    let mut weighted = vec![glam::DVec3::ZERO; seg.count];
-    for (f, &l) in seg.labels.iter().enumerate() {
+    let mut weighted = vec![glam::DVec3::ZERO; seg.count()];
+    for (f, &l) in seg.labels().iter().enumerate() {
         let s = &mut out[l as usize];
         s.faces += 1;
         s.area += sm.areas()[f];

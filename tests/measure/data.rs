@@ -19,7 +19,7 @@ fn tooth_matches_molar_published_values() {
     let mesh = load_mesh(&dir.join("molar-chlorocebus.ply")).unwrap().mesh;
     let topology = Topology::new(&mesh);
     let surface = Surface::new(&mesh, &topology, SizeRule::Molar);
-    close(surface.size, 144.8899, 1e-6, "molaR size S");
+    close(surface.size(), 144.8899, 1e-6, "molaR size S");
     let m = measure::measure(&surface, &Params::default(), &MeasureName::ALL);
     eprintln!("{m:?}");
     let dne = m.dne.unwrap().value().cloned().unwrap();
@@ -106,7 +106,7 @@ fn tooth_other_settings_match_molar() {
     assert_eq!(split.summary.outlier_faces, 11);
     // The vignette's per-face printout: density · 100/S of the first faces.
     let d = measure::dne::dne(&surface, &Default::default()).unwrap();
-    let s = surface.size;
+    let s = surface.size();
     let k = 100.0 / s;
     let printed: Vec<f64> = d.density[..5].iter().map(|e| e / (k * k) * k).collect();
     for (got, want) in printed
@@ -139,14 +139,14 @@ fn tooth_size_quirk_follows_the_mesh_position() {
     let moved = nimbus::mesh::Mesh::new(moved, mesh.faces().to_vec()).unwrap();
     let t = Topology::new(&moved);
     let s = Surface::new(&moved, &t, SizeRule::Molar);
-    close(s.size, 353.13, 1e-4, "S after moving +5 in x");
+    close(s.size(), 353.13, 1e-4, "S after moving +5 in x");
     let r = measure::rfi::rfi(&s, 0.08).unwrap().summary;
     close(r.rfi, 0.5905376, 1e-6, "RFI after moving");
     // The corrected size does not move with the mesh.
     let t0 = Topology::new(&mesh);
     let a = Surface::new(&mesh, &t0, SizeRule::Centroid);
     let b = Surface::new(&moved, &t, SizeRule::Centroid);
-    close(a.size, 175.0909, 1e-6, "centroid size");
+    close(a.size(), 175.0909, 1e-6, "centroid size");
     let (ra, rb) = (
         measure::rfi::rfi(&a, 0.08).unwrap().summary.rfi,
         measure::rfi::rfi(&b, 0.08).unwrap().summary.rfi,

@@ -83,7 +83,7 @@ fn dne_of_a_sphere_patch_converges_to_twice_its_area_over_r_squared() {
         let d = measure::dne::dne(&s, &interior).unwrap().summary;
         let kept: f64 = (0..cap.face_count())
             .filter(|&f| !s.discarded(BoundaryDiscard::Vertex, f))
-            .map(|f| s.areas[f])
+            .map(|f| s.areas()[f])
             .sum();
         let exact = 2.0 * kept / (r * r);
         errors.push(((d.total - exact) / exact).abs());

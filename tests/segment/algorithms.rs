@@ -60,9 +60,13 @@ fn cube_bottom_up_finds_its_six_faces() {
         },
     ] {
         let s = bottom_up::segment(&sm, &p).unwrap();
-        assert_eq!(s.count, 6, "{p:?}");
+        assert_eq!(s.count(), 6, "{p:?}");
         // The cube's faces are listed as consecutive triangle pairs.
-        assert_eq!(s.labels, vec![0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5], "{p:?}");
+        assert_eq!(
+            s.labels(),
+            vec![0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5],
+            "{p:?}"
+        );
     }
     // Threshold 0: only exactly coplanar pairs (score 0) merge, and every pair on a face is.
     let s = bottom_up::segment(
@@ -73,7 +77,7 @@ fn cube_bottom_up_finds_its_six_faces() {
         },
     )
     .unwrap();
-    assert_eq!(s.count, 6);
+    assert_eq!(s.count(), 6);
     // Threshold 1 merges across the right angles too.
     let s = bottom_up::segment(
         &sm,
@@ -83,7 +87,7 @@ fn cube_bottom_up_finds_its_six_faces() {
         },
     )
     .unwrap();
-    assert_eq!(s.count, 1);
+    assert_eq!(s.count(), 1);
 }
 
 #[test]
@@ -101,7 +105,7 @@ fn flipped_face_is_scored_as_if_oriented() {
         },
     )
     .unwrap();
-    assert_eq!(s.count, 6);
+    assert_eq!(s.count(), 6);
 }
 
 #[test]
@@ -112,7 +116,7 @@ fn two_blobs_split_into_their_components() {
     let expect: Vec<u32> = (0..m.face_count()).map(|f| u32::from(f >= half)).collect();
     for method in all_methods(2) {
         let s = method.run(&sm).unwrap();
-        assert_eq!(s.labels, expect, "{method:?}");
+        assert_eq!(s.labels(), expect, "{method:?}");
     }
     // Merges never cross components: asking for one segment still leaves two.
     let s = bottom_up::segment(
@@ -123,7 +127,7 @@ fn two_blobs_split_into_their_components() {
         },
     )
     .unwrap();
-    assert_eq!(s.labels, expect);
+    assert_eq!(s.labels(), expect);
 }
 
 #[test]
@@ -135,8 +139,8 @@ fn geodesic_methods_with_fewer_segments_than_components_label_everything() {
         Method::Lloyd(LloydParams::new(1, Distance::Geodesic)),
     ] {
         let s = method.run(&sm).unwrap();
-        assert_eq!(s.count, 1, "{method:?}");
-        assert!(s.labels.iter().all(|&l| l == 0));
+        assert_eq!(s.count(), 1, "{method:?}");
+        assert!(s.labels().iter().all(|&l| l == 0));
     }
 }
 
@@ -151,9 +155,9 @@ fn labels_are_canonical_and_runs_deterministic() {
         let a = method.run(&sm).unwrap();
         let b = method.run(&SegmentMesh::new(&m)).unwrap();
         assert_eq!(a, b, "{method:?}");
-        assert_eq!(a.labels.len(), m.face_count());
-        assert!(is_canonical(&a.labels), "{method:?}");
-        assert_eq!(a.count, 5, "{method:?}");
+        assert_eq!(a.labels().len(), m.face_count());
+        assert!(is_canonical(a.labels()), "{method:?}");
+        assert_eq!(a.count(), 5, "{method:?}");
     }
 }
 
@@ -211,8 +215,8 @@ fn innermost_centres_split_a_strip_into_equal_halves() {
         };
         let s = lloyd::segment(&sm, &p).unwrap();
         let c = sm.centroids();
-        let left = s.labels[0];
-        for (x, &l) in c.iter().zip(&s.labels) {
+        let left = s.labels()[0];
+        for (x, &l) in c.iter().zip(s.labels()) {
             // One cell of slack either side of x = 20.
             if x.x < 19.0 {
                 assert_eq!(l, left, "seed {seed}");
@@ -235,7 +239,7 @@ fn geodesic_segments_are_connected() {
         Method::TopDown(TopDownParams::new(6, Distance::Angular)),
     ] {
         let s = method.run(&sm).unwrap();
-        assert!(segments_connected(&m, &s.labels), "{method:?}");
+        assert!(segments_connected(&m, s.labels()), "{method:?}");
     }
 }
 
@@ -264,13 +268,13 @@ fn angular_distance_cuts_at_the_concave_crease() {
         }),
     ] {
         let s = method.run(&sm).unwrap();
-        assert_eq!(s.count, 2);
-        assert!(cut_at_crease(&s.labels), "{method:?}: {:?}", s.labels);
+        assert_eq!(s.count(), 2);
+        assert!(cut_at_crease(s.labels()), "{method:?}: {:?}", s.labels());
     }
     // The plain geodesic distance ignores the crease: its cut falls where the path lengths
     // balance, so the test above is not passed by any two-way split.
     let s = top_down::segment(&sm, &TopDownParams::new(2, Distance::Geodesic)).unwrap();
-    assert!(!cut_at_crease(&s.labels));
+    assert!(!cut_at_crease(s.labels()));
 }
 
 #[test]
@@ -285,7 +289,7 @@ fn angular_distance_is_not_fooled_by_a_few_flipped_faces() {
     let p = TopDownParams::new(2, Distance::Angular);
     let a = top_down::segment(&SegmentMesh::new(&m), &p).unwrap();
     let b = top_down::segment(&SegmentMesh::new(&flipped), &p).unwrap();
-    assert_eq!(a.labels, b.labels);
+    assert_eq!(a.labels(), b.labels());
 }
 
 #[test]
@@ -323,7 +327,7 @@ fn sampled_first_pick_is_close_to_the_exact_one() {
 }
 
 fn l_of(r: &watershed::WatershedResult, f: usize) -> u32 {
-    r.segmentation.labels[f]
+    r.segmentation.labels()[f]
 }
 
 #[test]
@@ -343,18 +347,18 @@ fn watershed_separates_two_bumps() {
         },
     )
     .unwrap();
-    assert_eq!(r.segmentation.count, 2);
+    assert_eq!(r.segmentation.count(), 2);
     assert_eq!(r.markers, 2);
     // Faces at the two peaks (cells (8, 8) and (24, 8)) are in different basins.
     let face_at = |i: usize, j: usize| 2 * (j * 32 + i);
-    let l = &r.segmentation.labels;
+    let l = r.segmentation.labels();
     assert_ne!(l[face_at(8, 8)], l[face_at(24, 8)]);
     // Each peak's convex cap is in its own basin.
     assert_eq!(l[face_at(7, 8)], l[face_at(8, 8)]);
     assert_eq!(l[face_at(25, 8)], l[face_at(24, 8)]);
     // The markers sit on the bumps, not in the valley.
-    assert_ne!(r.face_markers.labels[face_at(8, 8)], 0);
-    assert_eq!(r.face_markers.labels[face_at(16, 8)], 0);
+    assert_ne!(r.face_markers.labels()[face_at(8, 8)], 0);
+    assert_eq!(r.face_markers.labels()[face_at(16, 8)], 0);
     // The default persistence rule: the two peaks seed the basins, and each peak's marker is
     // its region above the saddle between them (the other's, here the whole rest of the grid
     // above that level, includes the valley).
@@ -367,11 +371,11 @@ fn watershed_separates_two_bumps() {
     )
     .unwrap();
     assert_eq!(r.markers, 2);
-    assert_eq!(r.segmentation.count, 2);
+    assert_eq!(r.segmentation.count(), 2);
     assert_ne!(l_of(&r, face_at(8, 8)), l_of(&r, face_at(24, 8)));
     assert_eq!(l_of(&r, face_at(7, 8)), l_of(&r, face_at(8, 8)));
     assert_eq!(l_of(&r, face_at(25, 8)), l_of(&r, face_at(24, 8)));
-    let fm = &r.face_markers.labels;
+    let fm = r.face_markers.labels();
     assert_ne!(fm[face_at(8, 8)], fm[face_at(24, 8)]);
     assert!(
         r.threshold < 0.0,
@@ -388,10 +392,10 @@ fn watershed_separates_two_bumps() {
         },
     )
     .unwrap();
-    assert_eq!(merged.segmentation.count, 2);
+    assert_eq!(merged.segmentation.count(), 2);
     assert_ne!(
-        merged.segmentation.labels[face_at(8, 8)],
-        merged.segmentation.labels[face_at(24, 8)]
+        merged.segmentation.labels()[face_at(8, 8)],
+        merged.segmentation.labels()[face_at(24, 8)]
     );
 }
 
@@ -401,7 +405,7 @@ fn a_plane_has_no_markers_and_is_one_basin() {
     let sm = SegmentMesh::new(&m);
     let r = watershed::segment(&sm, &WatershedParams::default()).unwrap();
     assert_eq!(r.markers, 0);
-    assert_eq!(r.segmentation.count, 1);
+    assert_eq!(r.segmentation.count(), 1);
 }
 
 #[test]
@@ -459,9 +463,13 @@ fn degenerate_faces_get_valid_labels() {
     assert!(sm.normals().contains(&DVec3::ZERO));
     for method in all_methods(4) {
         let s = method.run(&sm).unwrap();
-        assert_eq!(s.labels.len(), m.face_count());
-        assert!(is_canonical(&s.labels), "{method:?}");
-        assert!(s.count >= 1 && s.count <= 5, "{method:?}: {}", s.count);
+        assert_eq!(s.labels().len(), m.face_count());
+        assert!(is_canonical(s.labels()), "{method:?}");
+        assert!(
+            s.count() >= 1 && s.count() <= 5,
+            "{method:?}: {}",
+            s.count()
+        );
     }
 }
 
@@ -474,7 +482,7 @@ fn k_equal_to_the_face_count_gives_one_face_per_segment() {
         // Watershed cannot find 4 convex regions on a tetrahedron's 4 vertices; the others
         // reach exactly k.
         if !matches!(method, Method::Watershed(_)) {
-            assert_eq!(s.labels, vec![0, 1, 2, 3], "{method:?}");
+            assert_eq!(s.labels(), vec![0, 1, 2, 3], "{method:?}");
         }
     }
 }
@@ -532,7 +540,10 @@ fn watershed_and_quadric_fit_ignore_the_thread_count() {
                         curvature,
                         ..Default::default()
                     };
-                    watershed::segment(&sm, &p).unwrap().segmentation.labels
+                    watershed::segment(&sm, &p)
+                        .unwrap()
+                        .segmentation
+                        .into_labels()
                 })
                 .collect();
             (c.k1, c.k2, labels)
@@ -572,6 +583,6 @@ fn bottom_up_threshold_of_negative_zero_is_zero() {
         };
         let zero = at(0.0);
         assert_eq!(at(-0.0), zero, "{score:?}");
-        assert!(zero.count > 1, "{score:?}: {}", zero.count);
+        assert!(zero.count() > 1, "{score:?}: {}", zero.count());
     }
 }

@@ -31,11 +31,11 @@ fn every_algorithm_segments_the_real_teeth() {
             Method::Lloyd(LloydParams::new(10, Distance::Geometric)),
         ] {
             let s = method.run(&sm).unwrap();
-            assert_eq!(s.count, 10, "{name} {method:?}");
-            assert!(is_canonical(&s.labels));
+            assert_eq!(s.count(), 10, "{name} {method:?}");
+            assert!(is_canonical(s.labels()));
             // No giant segment: the largest holds under half the faces.
-            let mut sizes = vec![0usize; s.count];
-            for &l in &s.labels {
+            let mut sizes = vec![0usize; s.count()];
+            for &l in s.labels() {
                 sizes[l as usize] += 1;
             }
             let big = sizes.iter().max().unwrap();
@@ -56,8 +56,8 @@ fn paper_normal_score_leaves_a_giant_segment_on_a_tooth() {
     })
     .run(&sm)
     .unwrap();
-    let mut sizes = vec![0usize; s.count];
-    for &l in &s.labels {
+    let mut sizes = vec![0usize; s.count()];
+    for &l in s.labels() {
         sizes[l as usize] += 1;
     }
     assert!(

@@ -12,17 +12,17 @@ use glam::DVec2;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HullArc {
     /// The end reached by turning the axis clockwise (`end1` in alphahull).
-    pub end1: usize,
+    pub(crate) end1: usize,
     /// The other end.
-    pub end2: usize,
+    pub(crate) end2: usize,
     /// The disc's centre.
-    pub centre: DVec2,
+    centre: DVec2,
     /// The disc's radius.
-    pub radius: f64,
+    radius: f64,
     /// Unit vector from the centre towards the chord's midpoint.
-    pub axis: DVec2,
+    axis: DVec2,
     /// Half the angle the arc spans, seen from the centre.
-    pub half_angle: f64,
+    half_angle: f64,
 }
 
 /// Why no footprint could be built.

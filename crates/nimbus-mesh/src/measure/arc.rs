@@ -31,7 +31,7 @@ pub struct ArcFaces {
 /// Computes ARC with faces zeroed by `boundary` and values outside the type-7 quantiles
 /// `range` (molaR's `Range`, 0.01 and 0.99) set to zero.
 pub fn arc(surface: &Surface<'_>, boundary: BoundaryDiscard, range: (f64, f64)) -> ArcFaces {
-    let mesh = surface.mesh;
+    let mesh = surface.mesh();
     let k = surface.scale();
     let q: Vec<DVec3> = mesh.positions().iter().map(|&p| p * k).collect();
     let h = mean_curvature(&q, mesh.faces(), &crate::mesh::vertex_normals(mesh));

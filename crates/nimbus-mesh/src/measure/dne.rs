@@ -100,7 +100,7 @@ pub struct DneFaces {
 /// [`MeasureError::SplitScopeOneSided`] when the split outlier scope meets an empty convex or
 /// concave group.
 pub fn dne(surface: &Surface<'_>, params: &DneParams) -> Result<DneFaces, MeasureError> {
-    let mesh = surface.mesh;
+    let mesh = surface.mesh();
     let k = surface.scale();
     let q: Vec<DVec3> = mesh.positions().iter().map(|&p| p * k).collect();
     let energy_normals = equal_weight_normals(surface, params.lone_normal);
@@ -166,10 +166,10 @@ pub fn dne(surface: &Surface<'_>, params: &DneParams) -> Result<DneFaces, Measur
         summary.total += energy;
         if convex[f] {
             summary.convex += energy;
-            summary.convex_area += surface.areas[f];
+            summary.convex_area += surface.areas()[f];
         } else {
             summary.concave += energy;
-            summary.concave_area += surface.areas[f];
+            summary.concave_area += surface.areas()[f];
         }
     }
     // Densities were computed on the copy scaled by k: in the mesh's units they are k² larger.
@@ -198,12 +198,12 @@ fn zero_above_quantile(e: &mut [f64], group: impl Fn(usize) -> bool, p: f64) -> 
 
 /// The normalised unweighted mean of the unit normals of each vertex's faces.
 fn equal_weight_normals(surface: &Surface<'_>, lone: LoneVertexNormal) -> Vec<DVec3> {
-    let nv = surface.mesh.vertex_count();
+    let nv = surface.mesh().vertex_count();
     let mut sum = vec![DVec3::ZERO; nv];
     let mut count = vec![0u32; nv];
-    for (f, face) in surface.mesh.faces().iter().enumerate() {
+    for (f, face) in surface.mesh().faces().iter().enumerate() {
         for &v in face {
-            sum[v as usize] += surface.normals[f];
+            sum[v as usize] += surface.normals()[f];
             count[v as usize] += 1;
         }
     }

@@ -368,8 +368,8 @@ pub fn clean(mesh: &Mesh) -> Result<Cleaned, MeasureError> {
 
 /// Whether most face normals point down (−z), as molaR's orientation guess would flag.
 pub fn faces_mostly_down(surface: &Surface<'_>) -> bool {
-    let down = surface.normals.iter().filter(|n| n.z < 0.0).count();
-    2 * down > surface.normals.len()
+    let down = surface.normals().iter().filter(|n| n.z < 0.0).count();
+    2 * down > surface.normals().len()
 }
 
 #[cfg(test)]

@@ -75,7 +75,7 @@ pub fn opc(
     let mut patch_bin = vec![0u8; patch_count];
     for (f, &p) in patch.iter().enumerate() {
         faces[p as usize] += 1;
-        area[p as usize] += surface.areas[f];
+        area[p as usize] += surface.areas()[f];
         patch_bin[p as usize] = bin[f];
     }
     let total_area = surface.area();
@@ -137,7 +137,7 @@ fn bins(surface: &Surface<'_>, rotation: f64) -> Result<Vec<u8>, MeasureError> {
         })
         .collect();
     let raw: Vec<Option<u8>> = surface
-        .normals
+        .normals()
         .iter()
         .map(|n| {
             let (x, y) = if rotation == 0.0 {
@@ -182,7 +182,7 @@ fn bins(surface: &Surface<'_>, rotation: f64) -> Result<Vec<u8>, MeasureError> {
 /// (a union-find over the edges' face pairs). Returns each face's patch, numbered in order of
 /// each patch's first face, and the patch count.
 fn patches(surface: &Surface<'_>, bin: &[u8]) -> (Vec<u32>, usize) {
-    let t = surface.topology;
+    let t = surface.topology();
     let nf = bin.len();
     let mut sets = UnionFind::new(nf);
     let mut join = |f: u32, g: u32| {

@@ -39,10 +39,10 @@ pub struct RfiFootprint {
 /// Where molaR stops: [`MeasureError::ClosedSurface`] (no footprint), [`MeasureError::Hull`]
 /// (a degenerate footprint, an α that needs adjusting), [`MeasureError::DegenerateFan`].
 pub fn rfi(surface: &Surface<'_>, alpha: f64) -> Result<RfiFootprint, MeasureError> {
-    if !surface.has_boundary {
+    if !surface.has_boundary() {
         return Err(MeasureError::ClosedSurface);
     }
-    let positions = surface.mesh.positions();
+    let positions = surface.mesh().positions();
     let k = surface.scale();
     let centred = |ps: &mut dyn Iterator<Item = DVec3>| -> Vec<DVec2> {
         let ps: Vec<DVec3> = ps.collect();

@@ -37,7 +37,7 @@ pub struct SlopeFaces {
 /// [`MeasureError::NoArea`] when the surface has no area.
 pub fn slope(surface: &Surface<'_>, rounding: SlopeRounding) -> Result<SlopeFaces, MeasureError> {
     let angle: Vec<f64> = surface
-        .normals
+        .normals()
         .iter()
         .map(|n| {
             let deg = n.z.clamp(-1.0, 1.0).acos().to_degrees();
@@ -51,7 +51,7 @@ pub fn slope(surface: &Surface<'_>, rounding: SlopeRounding) -> Result<SlopeFace
     if area <= 0.0 {
         return Err(MeasureError::NoArea);
     }
-    let weighted: f64 = angle.iter().zip(&surface.areas).map(|(s, a)| s * a).sum();
+    let weighted: f64 = angle.iter().zip(surface.areas()).map(|(s, a)| s * a).sum();
     Ok(SlopeFaces {
         summary: Slope {
             mean: (weighted / area).abs(),

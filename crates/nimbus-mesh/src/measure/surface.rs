@@ -35,23 +35,23 @@ nimbus_base::names::named_enum!(
 #[derive(Debug, Clone)]
 pub struct Surface<'a> {
     /// The mesh as read (or as cleaned by the caller).
-    pub mesh: &'a Mesh,
+    mesh: &'a Mesh,
     /// Unnormalised face normals `(b − a) × (c − a)` (length twice the area).
-    pub cross: Vec<DVec3>,
+    cross: Vec<DVec3>,
     /// Unit face normals following the winding (zero for a degenerate face).
-    pub normals: Vec<DVec3>,
+    normals: Vec<DVec3>,
     /// Face areas in the mesh's units.
-    pub areas: Vec<f64>,
+    areas: Vec<f64>,
     /// Faces with at least one boundary vertex.
-    pub vertex_boundary: Vec<bool>,
+    vertex_boundary: Vec<bool>,
     /// Faces with at least one boundary edge.
-    pub edge_boundary: Vec<bool>,
+    edge_boundary: Vec<bool>,
     /// Whether the mesh has any boundary edge.
-    pub has_boundary: bool,
+    has_boundary: bool,
     /// The size `S` of [`SizeRule`]; coordinates are rescaled by `100/S`.
-    pub size: f64,
+    size: f64,
     /// The mesh's edges (smaller vertex first) with the faces that use each one.
-    pub topology: &'a Topology,
+    topology: &'a Topology,
 }
 
 impl<'a> Surface<'a> {
@@ -99,6 +99,48 @@ impl<'a> Surface<'a> {
             size,
             topology,
         }
+    }
+
+    /// The mesh as read (or as cleaned by the caller).
+    #[must_use]
+    pub fn mesh(&self) -> &'a Mesh {
+        self.mesh
+    }
+
+    /// Unnormalised face normals `(b − a) × (c − a)` (length twice the area).
+    #[must_use]
+    pub fn cross(&self) -> &[DVec3] {
+        &self.cross
+    }
+
+    /// Unit face normals following the winding (zero for a degenerate face).
+    #[must_use]
+    pub fn normals(&self) -> &[DVec3] {
+        &self.normals
+    }
+
+    /// Face areas in the mesh's units.
+    #[must_use]
+    pub fn areas(&self) -> &[f64] {
+        &self.areas
+    }
+
+    /// Whether the mesh has any boundary edge.
+    #[must_use]
+    pub fn has_boundary(&self) -> bool {
+        self.has_boundary
+    }
+
+    /// The size `S` of [`SizeRule`]; coordinates are rescaled by `100/S`.
+    #[must_use]
+    pub fn size(&self) -> f64 {
+        self.size
+    }
+
+    /// The mesh's edges (smaller vertex first) with the faces that use each one.
+    #[must_use]
+    pub fn topology(&self) -> &'a Topology {
+        self.topology
     }
 
     /// The factor `100/S` molaR rescales a copy of the mesh by.

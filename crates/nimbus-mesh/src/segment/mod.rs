@@ -67,9 +67,9 @@ pub type Result<T, E = SegmentError> = std::result::Result<T, E>;
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Segmentation {
     /// One label per face.
-    pub labels: Vec<u32>,
+    labels: Vec<u32>,
     /// The number of segments (the largest label + 1).
-    pub count: usize,
+    count: usize,
 }
 
 impl Segmentation {
@@ -77,6 +77,25 @@ impl Segmentation {
     pub fn from_labels(mut labels: Vec<u32>) -> Self {
         let count = labels::canonicalize(&mut labels);
         Segmentation { labels, count }
+    }
+
+    /// One label per face, canonical: labels number the segments 0, 1, ... in order of first
+    /// appearance.
+    #[must_use]
+    pub fn labels(&self) -> &[u32] {
+        &self.labels
+    }
+
+    /// The labels, taken out of the segmentation.
+    #[must_use]
+    pub fn into_labels(self) -> Vec<u32> {
+        self.labels
+    }
+
+    /// The number of segments (the largest label + 1).
+    #[must_use]
+    pub fn count(&self) -> usize {
+        self.count
     }
 }
 

@@ -19,9 +19,9 @@ use crate::mesh::UnionFind;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Peak {
     /// The vertex at the top.
-    pub vertex: u32,
+    pub(crate) vertex: u32,
     /// The height at the saddle where it dies.
-    pub saddle: f64,
+    pub(crate) saddle: f64,
 }
 
 /// The `k` most persistent local maxima of `h` over the vertex graph given by `neighbors`
