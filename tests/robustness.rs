@@ -7,7 +7,7 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 
-use nimbus::mesh::io::{MeshFormat, encode_ply, parse_mesh};
+use nimbus::mesh::{MeshFormat, encode_ply, parse_mesh};
 use nimbus::mesh::{PlyEncoding, PlyWriteOptions, shapes};
 
 use crate::util::{Gen, root};

@@ -1,7 +1,7 @@
 //! Fuzz target: every mesh reader at once; the first byte picks PLY, OBJ, STL or OFF.
 #![no_main]
 
-use nimbus::mesh::io::MeshFormat;
+use nimbus::mesh::MeshFormat;
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     let Some((&pick, rest)) = data.split_first() else {

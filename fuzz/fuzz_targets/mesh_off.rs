@@ -1,6 +1,6 @@
 //! Fuzz target: the OFF reader alone (ascii and binary where the format has both).
 #![no_main]
 
-use nimbus::mesh::io::MeshFormat;
+use nimbus::mesh::MeshFormat;
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| nimbus_fuzz::mesh(data, "f.off", MeshFormat::Off));

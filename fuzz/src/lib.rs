@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use nimbus::mesh::io::{MeshFormat, parse_mesh};
+use nimbus::mesh::{MeshFormat, parse_mesh};
 use nimbus::scene::Scene;
 
 /// Scenes with more frames than this are parsed and validated only: building every frame of a

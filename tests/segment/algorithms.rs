@@ -3,7 +3,7 @@
 use glam::DVec3;
 use nimbus::mesh::{Mesh, shapes, synthetic};
 use nimbus::segment::bottom_up::{self, BottomUpParams, Score};
-use nimbus::segment::labels::is_canonical;
+use nimbus::segment::is_canonical;
 use nimbus::segment::lloyd::{self, Centre, Init, LloydParams};
 use nimbus::segment::top_down::{self, TopDownParams};
 use nimbus::segment::watershed::{self, Height, MarkerRule, WatershedParams};

@@ -2,7 +2,7 @@
 
 use nimbus::mesh::{load_mesh, read_seg};
 use nimbus::segment::bottom_up::{BottomUpParams, Score};
-use nimbus::segment::labels::is_canonical;
+use nimbus::segment::is_canonical;
 use nimbus::segment::lloyd::LloydParams;
 use nimbus::segment::metrics::{EvalMesh, RandIndex};
 use nimbus::segment::top_down::TopDownParams;

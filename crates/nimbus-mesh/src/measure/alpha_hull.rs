@@ -10,7 +10,7 @@ use glam::DVec2;
 
 /// One boundary arc: the indices of its two ends and the disc it lies on.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HullArc {
+pub(crate) struct HullArc {
     /// The end reached by turning the axis clockwise (`end1` in alphahull).
     pub(crate) end1: usize,
     /// The other end.
@@ -53,7 +53,7 @@ struct DelaunayEdge {
 ///
 /// # Errors
 /// [`HullError`] where molaR's RFI stops.
-pub fn hull_arcs(points: &[DVec2], alpha: f64) -> Result<Vec<HullArc>, HullError> {
+pub(crate) fn hull_arcs(points: &[DVec2], alpha: f64) -> Result<Vec<HullArc>, HullError> {
     let edges = delaunay_edges(points)?;
     let geometry: Vec<EdgeGeometry> = edges.iter().map(|e| EdgeGeometry::new(points, e)).collect();
     let extreme = alpha_extremes(points.len(), &edges, &geometry, alpha);

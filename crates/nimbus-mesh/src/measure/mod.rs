@@ -7,17 +7,18 @@
 //! errors. Everything takes a [`Surface`] (a mesh with its shared per-face data) and returns
 //! plain values; [`measure`] runs the selected measures on one mesh.
 
-pub mod alpha_hull;
+mod alpha_hull;
 pub mod arc;
 pub mod dne;
 mod error;
 pub mod opc;
 pub mod rfi;
 pub mod slope;
-pub mod surface;
+mod surface;
 
 use crate::mesh::Mesh;
 
+pub use alpha_hull::HullError;
 pub use arc::Arc;
 pub use dne::{Dne, DneParams, KappaRule, LoneVertexNormal, OutlierScope};
 pub use error::MeasureError;

@@ -165,7 +165,7 @@ impl<'a> Surface<'a> {
 
 /// molaR's size: the root of the summed squared distances of the vertices from the line
 /// through the origin along (1, 1, 1) (R's `scale()` centres each vertex's own coordinates).
-pub fn molar_size(positions: &[DVec3]) -> f64 {
+pub(crate) fn molar_size(positions: &[DVec3]) -> f64 {
     positions
         .iter()
         .map(|p| {
@@ -177,7 +177,7 @@ pub fn molar_size(positions: &[DVec3]) -> f64 {
 }
 
 /// The centroid size: the root of the summed squared distances from the vertex mean.
-pub fn centroid_size(positions: &[DVec3]) -> f64 {
+pub(crate) fn centroid_size(positions: &[DVec3]) -> f64 {
     let mean = positions.iter().copied().sum::<DVec3>() / positions.len().max(1) as f64;
     positions
         .iter()
@@ -187,7 +187,7 @@ pub fn centroid_size(positions: &[DVec3]) -> f64 {
 }
 
 /// R's default (type 7) quantile of `values` at `p` in [0, 1]; `NaN` when empty.
-pub fn quantile7(values: &[f64], p: f64) -> f64 {
+pub(crate) fn quantile7(values: &[f64], p: f64) -> f64 {
     if values.is_empty() {
         return f64::NAN;
     }
@@ -201,7 +201,7 @@ pub fn quantile7(values: &[f64], p: f64) -> f64 {
 }
 
 /// Rounds to the nearest integer, halves to even (R's `round`).
-pub fn round_half_even(x: f64) -> f64 {
+pub(crate) fn round_half_even(x: f64) -> f64 {
     let r = x.round();
     if (x - x.trunc()).abs() == 0.5 {
         2.0 * (x / 2.0).round()

@@ -12,9 +12,9 @@ mod dual;
 mod error;
 mod geometry;
 mod info;
-pub mod io;
+mod io;
 pub mod orient;
-pub mod quality;
+mod quality;
 pub mod shapes;
 pub mod synthetic;
 mod topology;
@@ -25,8 +25,10 @@ pub use error::{MeshError, Position};
 pub use geometry::{Aabb, face_areas, face_centroids, face_normals, vertex_normals};
 pub use info::{MeshInfo, Orientation};
 pub use io::{
-    MeshFile, MeshFormat, PlyEncoding, PlyWriteOptions, load_mesh, read_seg, write_ply, write_seg,
+    MeshFile, MeshFormat, PlyEncoding, PlyWriteOptions, encode_ply, load_mesh, parse_mesh,
+    parse_seg, read_seg, write_ply, write_seg,
 };
+pub use quality::EdgeLengths;
 pub use topology::{NO_EDGE, Topology};
 pub use union_find::UnionFind;
 

@@ -15,7 +15,7 @@ pub struct EdgeLengths {
 }
 
 /// Edge length statistics over the unique edges (zeros for a mesh without edges).
-pub fn edge_lengths(mesh: &Mesh, topology: &Topology) -> EdgeLengths {
+pub(crate) fn edge_lengths(mesh: &Mesh, topology: &Topology) -> EdgeLengths {
     let p = mesh.positions();
     let (mut min, mut max, mut sum) = (f64::INFINITY, 0.0f64, 0.0);
     for &[a, b] in topology.edges() {
@@ -40,7 +40,7 @@ pub fn edge_lengths(mesh: &Mesh, topology: &Topology) -> EdgeLengths {
 }
 
 /// The smallest interior angle of each face, in degrees (0 for degenerate faces).
-pub fn min_angles(mesh: &Mesh) -> Vec<f64> {
+pub(crate) fn min_angles(mesh: &Mesh) -> Vec<f64> {
     (0..mesh.face_count())
         .map(|f| {
             let [a, b, c] = mesh.triangle(f);
@@ -55,7 +55,7 @@ pub fn min_angles(mesh: &Mesh) -> Vec<f64> {
 }
 
 /// Vertices at exactly the same position as an earlier vertex (−0 and +0 alike).
-pub fn duplicate_vertices(mesh: &Mesh) -> usize {
+pub(crate) fn duplicate_vertices(mesh: &Mesh) -> usize {
     let mut keys: Vec<[u64; 3]> = mesh
         .positions()
         .iter()

@@ -19,10 +19,10 @@
 
 pub mod angular;
 pub mod bottom_up;
-pub mod labels;
+mod labels;
 pub mod lloyd;
 pub mod metrics;
-pub mod peaks;
+mod peaks;
 pub mod top_down;
 pub mod watershed;
 
@@ -31,6 +31,8 @@ use std::sync::OnceLock;
 use glam::DVec3;
 
 use crate::mesh::{DualGraph, Mesh, Topology, face_areas, face_centroids, face_normals};
+
+pub use labels::{canonicalize, is_canonical};
 
 /// A segmentation request that cannot be carried out; always the caller's input at fault.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

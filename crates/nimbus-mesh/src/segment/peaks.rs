@@ -17,7 +17,7 @@ use crate::mesh::UnionFind;
 /// A selected maximum: its vertex and the level of the saddle where its region merged with
 /// a more convex one (`-inf` for the highest peak of a mesh component).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Peak {
+pub(crate) struct Peak {
     /// The vertex at the top.
     pub(crate) vertex: u32,
     /// The height at the saddle where it dies.
@@ -30,7 +30,7 @@ pub struct Peak {
 /// death is under `min_area` (a spike too small to be a part) is only taken when fewer than
 /// `k` regions reach it, and then the largest such regions go first (on a noisy scan the
 /// most persistent specks are single vertices, whose basins would hold no face).
-pub fn persistent_peaks<'a>(
+pub(crate) fn persistent_peaks<'a>(
     h: &[f64],
     area: &[f64],
     used: &[bool],

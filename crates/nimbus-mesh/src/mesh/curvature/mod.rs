@@ -4,8 +4,8 @@
 //! - [`tensor`]: Rusinkiewicz's per-face tensor over the 1-ring ([`principal_curvatures`]);
 //! - [`fit`]: a quadric fitted over k rings, a larger-scale estimate ([`quadric_curvatures`]).
 
-pub mod fit;
-pub mod tensor;
+mod fit;
+mod tensor;
 
 pub use fit::quadric_curvatures;
 pub use tensor::{Curvature, corner_areas, max_weighted_normals, principal_curvatures};
