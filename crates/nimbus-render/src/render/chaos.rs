@@ -82,14 +82,14 @@ pub struct ChaosJob<'a, T: Sink = PixelView> {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Histogram {
     /// Raster width.
-    pub width: u32,
+    pub(crate) width: u32,
     /// Raster height.
-    pub height: u32,
+    pub(crate) height: u32,
     /// Hit counts, saturating at `u32::MAX`.
-    pub counts: Vec<u32>,
+    pub(crate) counts: Vec<u32>,
     /// With colour: per pixel, the sums over its hits of the hits' colours, each channel
     /// quantised to 0..=255 of linear light (so the mean colour is `sum / (255 * count)`).
-    pub colour: Option<ColourSums>,
+    pub(crate) colour: Option<ColourSums>,
 }
 
 impl Histogram {

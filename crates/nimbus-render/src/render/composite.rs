@@ -24,17 +24,17 @@ use nimbus_base::style::{Rgb, linear_to_srgb};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Look {
     /// Brightness 0.
-    pub background: Rgb,
+    pub(crate) background: Rgb,
     /// The colour of pixels that carry none (mono clouds, unlit transparent pixels).
-    pub foreground: Rgb,
+    pub(crate) foreground: Rgb,
     /// The vibrancy in [0, 1].
-    pub vibrancy: f64,
+    pub(crate) vibrancy: f64,
     /// The log tone map's gamma, when the vibrancy applies (`None` for other tones).
-    pub gamma: Option<f64>,
+    pub(crate) gamma: Option<f64>,
     /// RGBA (grey-alpha) PNG samples.
-    pub transparent: bool,
+    pub(crate) transparent: bool,
     /// Bits per PNG channel.
-    pub depth: u8,
+    pub(crate) depth: u8,
 }
 
 impl Look {

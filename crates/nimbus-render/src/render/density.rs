@@ -21,13 +21,13 @@ use nimbus_base::style::DensityFilter;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Density {
     /// Raster width.
-    pub width: u32,
+    pub(crate) width: u32,
     /// Raster height.
-    pub height: u32,
+    pub(crate) height: u32,
     /// Hits per cell.
-    pub counts: Vec<f32>,
+    pub(crate) counts: Vec<f32>,
     /// Summed colours per cell.
-    pub colour: Option<Vec<[f32; 3]>>,
+    pub(crate) colour: Option<Vec<[f32; 3]>>,
 }
 
 impl Density {

@@ -33,15 +33,15 @@ pub fn cloud_panel(layout: Layout, w: u32, h: u32) -> (u32, u32, u32) {
 #[derive(Debug, Clone)]
 pub struct Canvas {
     /// Width in pixels.
-    pub width: u32,
+    width: u32,
     /// Height in pixels.
-    pub height: u32,
+    height: u32,
     /// Brightness per pixel, row-major.
-    pub values: Vec<f32>,
+    pub(crate) values: Vec<f32>,
     /// Colour per pixel, row-major.
-    pub colours: Vec<[f32; 3]>,
+    pub(crate) colours: Vec<[f32; 3]>,
     /// The colour shapes are drawn in.
-    pub pen: [f32; 3],
+    pub(crate) pen: [f32; 3],
 }
 
 impl Canvas {
@@ -140,13 +140,13 @@ fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PanelCurve {
     /// The control polygon (3 or 4 points).
-    pub polygon: Vec<DVec2>,
+    polygon: Vec<DVec2>,
     /// B(t) at t = i / CURVE_SEGMENTS, i = 0..=CURVE_SEGMENTS.
-    pub samples: Vec<DVec2>,
+    samples: Vec<DVec2>,
     /// The split parameter.
-    pub u: f64,
+    u: f64,
     /// The colours of the parts for t in [0, u] and [u, 1].
-    pub colours: [Linear; 2],
+    pub(crate) colours: [Linear; 2],
 }
 
 impl PanelCurve {

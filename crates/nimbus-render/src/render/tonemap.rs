@@ -89,9 +89,9 @@ fn brightness_real(tone: &ToneMap, white: u32, c: f64) -> f32 {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layer {
     /// Brightness in [0, 1].
-    pub alpha: Vec<f32>,
+    pub(crate) alpha: Vec<f32>,
     /// Mean colour, linear light; black where the brightness is 0.
-    pub colour: Option<Vec<[f32; 3]>>,
+    pub(crate) colour: Option<Vec<[f32; 3]>>,
 }
 
 /// Tone-maps real-valued densities rendered at `ss` x `ss` supersampling, with the white point

@@ -16,35 +16,35 @@ const BAND: usize = 16;
 
 /// Everything the rasterizer needs about the mesh, prepared once per scene.
 pub(super) struct Surface<'a> {
-    pub positions: &'a [Vec3],
-    pub faces: &'a [[u32; 3]],
-    pub face_normals: &'a [Vec3],
-    pub vertex_normals: &'a [Vec3],
+    pub(crate) positions: &'a [Vec3],
+    pub(crate) faces: &'a [[u32; 3]],
+    pub(crate) face_normals: &'a [Vec3],
+    pub(crate) vertex_normals: &'a [Vec3],
     /// Front-face colour of each face.
-    pub front: &'a [[f32; 3]],
+    pub(crate) front: &'a [[f32; 3]],
     /// Back-face colour of each face.
-    pub back: &'a [[f32; 3]],
+    pub(crate) back: &'a [[f32; 3]],
     /// Segment of each face, when boundaries are drawn.
-    pub segments: Option<&'a [u32]>,
+    pub(crate) segments: Option<&'a [u32]>,
 }
 
 /// A camera ready to project: basis, world point at the image centre, samples per unit.
 pub(super) struct Projection {
-    pub right: Vec3,
-    pub up: Vec3,
-    pub forward: Vec3,
-    pub center: Vec3,
-    pub scale: f32,
+    pub(crate) right: Vec3,
+    pub(crate) up: Vec3,
+    pub(crate) forward: Vec3,
+    pub(crate) center: Vec3,
+    pub(crate) scale: f32,
     /// Unit vector towards the light (near the eye direction: a headlight).
-    pub light: Vec3,
+    pub(crate) light: Vec3,
 }
 
 /// Rendering parameters of one image.
 pub(super) struct Target {
-    pub width: usize,
-    pub height: usize,
-    pub supersample: usize,
-    pub background: [f32; 3],
+    pub(crate) width: usize,
+    pub(crate) height: usize,
+    pub(crate) supersample: usize,
+    pub(crate) background: [f32; 3],
 }
 
 const AMBIENT: f32 = 0.22;
