@@ -129,7 +129,7 @@ fn blamed_first(path: &Path) -> String {
     let Err(nimbus::Error::Scene(e)) = summarize(&scene) else {
         panic!("expected a located divergence");
     };
-    let help = e.help.unwrap();
+    let help = e.help().unwrap();
     let rest = help.strip_prefix("the curves blamed: '").unwrap();
     // Both names are known: the first one listed is one of them.
     ["o'brien", r#"say "hi""#]
@@ -180,11 +180,7 @@ fn a_render_reads_the_scene_once_and_keeps_its_hash_and_diagnostics() {
             panic!("expected a located divergence, got {result:?}");
         };
         assert_eq!(e.line_col(), Some((line, col)), "{e}");
-        assert_eq!(
-            e.help.as_deref(),
-            Some("the curves blamed: 'wide', 'tall'"),
-            "{e}"
-        );
+        assert_eq!(e.help(), Some("the curves blamed: 'wide', 'tall'"), "{e}");
         assert!(e.render(false).contains(r#"(name: "wide""#), "{e}");
     }
 }

@@ -96,7 +96,7 @@ fn check_scene(name: &str, bytes: &[u8]) {
                 }
             }
             Err(e) => {
-                if let Some(span) = &e.span {
+                if let Some(span) = e.span() {
                     assert!(
                         span.start <= span.end && span.end <= text.len(),
                         "span {span:?} outside the text"

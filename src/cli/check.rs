@@ -46,13 +46,13 @@ pub(crate) fn run(args: CheckArgs) -> anyhow::Result<()> {
 fn diagnostic(err: &nimbus::Error, scene: &Path) -> Value {
     let (file, message, help, start, end) = match err {
         nimbus::Error::Scene(e) => {
-            let at = |i: usize| nimbus::scene::line_col(&e.text, i);
+            let at = |i: usize| nimbus::scene::line_col(e.text(), i);
             (
-                e.path.display().to_string(),
-                e.message.clone(),
-                e.help.clone(),
-                e.span.as_ref().map(|s| at(s.start)),
-                e.span.as_ref().map(|s| at(s.end)),
+                e.path().display().to_string(),
+                e.message().to_string(),
+                e.help().map(str::to_string),
+                e.span().map(|s| at(s.start)),
+                e.span().map(|s| at(s.end)),
             )
         }
         other => (

@@ -11,18 +11,48 @@ use std::sync::Arc;
 #[derive(Debug, Clone)]
 pub struct SceneError {
     /// The scene file.
-    pub path: PathBuf,
+    path: PathBuf,
     /// Its text (shared, for the snippet).
-    pub text: Arc<str>,
+    text: Arc<str>,
     /// Byte range of the offending text, when known.
-    pub span: Option<Range<usize>>,
+    span: Option<Range<usize>>,
     /// What is wrong.
-    pub message: String,
+    message: String,
     /// What to do about it ("did you mean ...").
-    pub help: Option<String>,
+    help: Option<String>,
 }
 
 impl SceneError {
+    /// The scene file.
+    #[must_use]
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Its text (shared, for the snippet).
+    #[must_use]
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// Byte range of the offending text in [`text`](SceneError::text), when known.
+    #[must_use]
+    pub fn span(&self) -> Option<Range<usize>> {
+        self.span.clone()
+    }
+
+    /// What is wrong.
+    #[must_use]
+    pub fn message(&self) -> &str {
+        &self.message
+    }
+
+    /// What to do about it ("did you mean ...").
+    #[must_use]
+    pub fn help(&self) -> Option<&str> {
+        self.help.as_deref()
+    }
+
     /// An error at `span` of `text`.
     pub fn new(
         path: &Path,

@@ -80,9 +80,9 @@ impl TryFrom<Pair<f64>> for Point {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct CurvePoint {
     /// The point (z = 0 for a 2-D point).
-    pub at: DVec3,
+    pub(crate) at: DVec3,
     /// 2 or 3.
-    pub dims: u8,
+    pub(crate) dims: u8,
 }
 
 impl<'de> Deserialize<'de> for CurvePoint {
@@ -367,25 +367,25 @@ impl TryFrom<u32> for Supersample {
 pub(super) struct RawScene {
     /// Output image.
     #[serde(default)]
-    pub canvas: RawCanvas,
+    pub(crate) canvas: RawCanvas,
     /// World window.
     #[serde(default)]
-    pub view: RawView,
+    pub(crate) view: RawView,
     /// Chaos game and tone map.
     #[serde(default)]
-    pub render: RawRender,
+    pub(crate) render: RawRender,
     /// Frame rate and duration.
     #[serde(default)]
-    pub timeline: RawTimeline,
+    pub(crate) timeline: RawTimeline,
     /// The curves.
     #[serde(default)]
-    pub curves: Vec<RawCurve>,
+    pub(crate) curves: Vec<RawCurve>,
     /// Mesh segmentation jobs (see [`super::job`]) and measure jobs (see
     /// [`super::measure_job`]).
     #[serde(default)]
-    pub jobs: Vec<super::measure_job::JobEntry>,
+    pub(crate) jobs: Vec<super::measure_job::JobEntry>,
     /// The camera of a 3-D scene.
-    pub camera: Option<RawCamera>,
+    pub(crate) camera: Option<RawCamera>,
 }
 
 checked_f64!(
@@ -410,24 +410,24 @@ checked_f64!(
 #[serde(deny_unknown_fields)]
 pub(super) struct RawCamera {
     /// The point at the image centre.
-    pub target: Option<Point3>,
+    pub(crate) target: Option<Point3>,
     /// Degrees around +z (0 looks from -y).
-    pub azimuth: Option<Finite>,
+    pub(crate) azimuth: Option<Finite>,
     /// Degrees above the x-y plane.
-    pub elevation: Option<Elevation>,
+    pub(crate) elevation: Option<Elevation>,
     /// Distance from the target to the eye.
-    pub distance: Option<Positive>,
+    pub(crate) distance: Option<Positive>,
     /// Horizontal field of view in degrees (0: orthographic).
-    pub fov: Option<FieldOfView>,
+    pub(crate) fov: Option<FieldOfView>,
     /// Orthographic: world units across the image.
-    pub width: Option<Positive>,
+    pub(crate) width: Option<Positive>,
     /// Distance over which a point's weight halves.
-    pub fog: Option<Positive>,
+    pub(crate) fog: Option<Positive>,
     /// Seconds per turn of the azimuth, over the whole animation.
-    pub revolution: Option<Revolution>,
+    pub(crate) revolution: Option<Revolution>,
     /// Keyframes of the camera's fields.
     #[serde(default)]
-    pub keyframes: Vec<RawCameraKey>,
+    pub(crate) keyframes: Vec<RawCameraKey>,
 }
 
 /// One camera keyframe.
@@ -435,23 +435,23 @@ pub(super) struct RawCamera {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawCameraKey {
     /// Time in seconds.
-    pub time: NonNegative,
+    pub(crate) time: NonNegative,
     /// The point at the image centre.
-    pub target: Option<Point3>,
+    pub(crate) target: Option<Point3>,
     /// Degrees around +z.
-    pub azimuth: Option<Finite>,
+    pub(crate) azimuth: Option<Finite>,
     /// Degrees above the x-y plane.
-    pub elevation: Option<Elevation>,
+    pub(crate) elevation: Option<Elevation>,
     /// Distance from the target to the eye.
-    pub distance: Option<Positive>,
+    pub(crate) distance: Option<Positive>,
     /// Horizontal field of view in degrees.
-    pub fov: Option<FieldOfView>,
+    pub(crate) fov: Option<FieldOfView>,
     /// Orthographic width.
-    pub width: Option<Positive>,
+    pub(crate) width: Option<Positive>,
     /// Fog halving distance.
-    pub fog: Option<Positive>,
+    pub(crate) fog: Option<Positive>,
     /// Interpolation into this keyframe.
-    pub ease: Option<Ease>,
+    pub(crate) ease: Option<Ease>,
 }
 
 /// `canvas`.
@@ -459,19 +459,19 @@ pub(super) struct RawCameraKey {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawCanvas {
     /// Output size in pixels.
-    pub size: Option<Size>,
+    pub(crate) size: Option<Size>,
     /// Background colour.
-    pub background: Option<Colour>,
+    pub(crate) background: Option<Colour>,
     /// Foreground colour.
-    pub foreground: Option<Colour>,
+    pub(crate) foreground: Option<Colour>,
     /// Supersampling factor.
-    pub supersample: Option<Supersample>,
+    pub(crate) supersample: Option<Supersample>,
     /// Layout.
-    pub layout: Option<Layout>,
+    pub(crate) layout: Option<Layout>,
     /// RGBA PNGs whose alpha is the brightness (for compositing).
-    pub transparent: Option<bool>,
+    pub(crate) transparent: Option<bool>,
     /// Bits per PNG channel.
-    pub depth: Option<Depth>,
+    pub(crate) depth: Option<Depth>,
 }
 
 /// `view`: give `centre` + `width`, or `min` + `max`, or neither for a window fitted to the
@@ -481,15 +481,15 @@ pub(super) struct RawCanvas {
 pub(super) struct RawView {
     /// Window centre.
     #[serde(alias = "center")]
-    pub centre: Option<Point>,
+    pub(crate) centre: Option<Point>,
     /// Window width in world units (height follows the aspect).
-    pub width: Option<Positive>,
+    pub(crate) width: Option<Positive>,
     /// Lower-left corner.
-    pub min: Option<Point>,
+    pub(crate) min: Option<Point>,
     /// Upper-right corner.
-    pub max: Option<Point>,
+    pub(crate) max: Option<Point>,
     /// Margin of the automatic fit, as a fraction of the attractor's size.
-    pub margin: Option<NonNegative>,
+    pub(crate) margin: Option<NonNegative>,
 }
 
 /// `render`.
@@ -497,25 +497,25 @@ pub(super) struct RawView {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawRender {
     /// Chaos-game points per frame.
-    pub points: Option<u64>,
+    pub(crate) points: Option<u64>,
     /// Random seed.
-    pub seed: Option<u64>,
+    pub(crate) seed: Option<u64>,
     /// Tone map name.
-    pub tone: Option<ToneKind>,
+    pub(crate) tone: Option<ToneKind>,
     /// Log tone map: exposure.
-    pub exposure: Option<Positive>,
+    pub(crate) exposure: Option<Positive>,
     /// Log tone map: gamma.
-    pub gamma: Option<Positive>,
+    pub(crate) gamma: Option<Positive>,
     /// Density tone map: brightness of a single hit.
-    pub floor: Option<Unit>,
+    pub(crate) floor: Option<Unit>,
     /// Density tone map: count at full brightness.
-    pub saturation: Option<u32>,
+    pub(crate) saturation: Option<u32>,
     /// Steps each walker discards before plotting.
-    pub warmup: Option<u32>,
+    pub(crate) warmup: Option<u32>,
     /// Log tone map: 1 keeps colours saturated, 0 applies the gamma per channel.
-    pub vibrancy: Option<Unit>,
+    pub(crate) vibrancy: Option<Unit>,
     /// Density estimation: spread sparse pixels' hits with a kernel that shrinks with density.
-    pub density_filter: Option<RawDensityFilter>,
+    pub(crate) density_filter: Option<RawDensityFilter>,
 }
 
 /// `render.density_filter`: radius = max(min_radius, max_radius / hits ^ curve), in output
@@ -536,9 +536,9 @@ pub(super) struct RawDensityFilter {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawTimeline {
     /// Frames per second.
-    pub fps: Option<Positive>,
+    pub(crate) fps: Option<Positive>,
     /// Duration in seconds (default: the last keyframe's time).
-    pub duration: Option<NonNegative>,
+    pub(crate) duration: Option<NonNegative>,
 }
 
 /// One curve.
@@ -546,22 +546,22 @@ pub(super) struct RawTimeline {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawCurve {
     /// Unique name.
-    pub name: String,
+    pub(crate) name: String,
     /// Start as a copy of this curve (its state at its first keyframe).
-    pub copy: Option<String>,
+    pub(crate) copy: Option<String>,
     /// Relative selection weight of the curve's maps.
-    pub weight: Option<Weight>,
+    pub(crate) weight: Option<Weight>,
     /// The colour of both maps (until a keyframe changes it).
     #[serde(alias = "color")]
-    pub colour: Option<Colour>,
+    pub(crate) colour: Option<Colour>,
     /// The colours of w1 and w2.
     #[serde(alias = "colors")]
-    pub colours: Option<ColourPair>,
+    pub(crate) colours: Option<ColourPair>,
     /// The blend s of the colour maps.
-    pub blend: Option<Blend>,
+    pub(crate) blend: Option<Blend>,
     /// Keyframes, in increasing time.
     #[serde(default)]
-    pub keyframes: Vec<RawKeyframe>,
+    pub(crate) keyframes: Vec<RawKeyframe>,
 }
 
 /// One keyframe: a time and any of the curve's properties.
@@ -569,25 +569,25 @@ pub(super) struct RawCurve {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawKeyframe {
     /// Time in seconds.
-    pub time: NonNegative,
+    pub(crate) time: NonNegative,
     /// P0.
-    pub p0: Option<CurvePoint>,
+    pub(crate) p0: Option<CurvePoint>,
     /// P1.
-    pub p1: Option<CurvePoint>,
+    pub(crate) p1: Option<CurvePoint>,
     /// P2.
-    pub p2: Option<CurvePoint>,
+    pub(crate) p2: Option<CurvePoint>,
     /// P3: makes the curve a cubic.
-    pub p3: Option<CurvePoint>,
+    pub(crate) p3: Option<CurvePoint>,
     /// All three (or, for a cubic, four) control points at once.
-    pub control: Option<Control>,
+    pub(crate) control: Option<Control>,
     /// Split parameter.
-    pub u: Option<Split>,
+    pub(crate) u: Option<Split>,
     /// Interpolation from the previous keyframe into this one.
-    pub ease: Option<Ease>,
+    pub(crate) ease: Option<Ease>,
     /// The colour of both maps from this keyframe on.
     #[serde(alias = "color")]
-    pub colour: Option<Colour>,
+    pub(crate) colour: Option<Colour>,
     /// The colours of w1 and w2 from this keyframe on.
     #[serde(alias = "colors")]
-    pub colours: Option<ColourPair>,
+    pub(crate) colours: Option<ColourPair>,
 }
