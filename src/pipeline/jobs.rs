@@ -1,6 +1,6 @@
 //! Running segmentation jobs: load the mesh, segment it, write `.seg`, `.ply`, `.png` and
 //! `.json` (and the watershed's `.markers.png`). The job schema and its output names are in
-//! [`crate::scene::job`].
+//! [`crate::scene::JobSpec`].
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};

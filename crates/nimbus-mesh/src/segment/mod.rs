@@ -1,5 +1,5 @@
 //! Mesh segmentation: the paper's four algorithms (Section III) and the Princeton Segmentation
-//! Benchmark's metrics. (Jobs in scene files are [`nimbus_scene::scene::job`]; running them is
+//! Benchmark's metrics. (Jobs in scene files are `nimbus_scene::scene::JobSpec`; running them is
 //! [`crate::pipeline`]'s.)
 //!
 //! Every algorithm takes a [`SegmentMesh`] (a mesh with the per-face data the algorithms share:

@@ -302,7 +302,7 @@ impl MeshSource {
 }
 
 /// The stem output files of a job on `mesh` (its `mesh` field) are named after.
-pub fn mesh_stem(mesh: &str) -> String {
+pub(crate) fn mesh_stem(mesh: &str) -> String {
     if mesh == SYNTHETIC_MOLAR {
         return "synthetic-molar".into();
     }

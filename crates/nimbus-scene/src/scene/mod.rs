@@ -3,8 +3,8 @@
 //! hint. The schema is documented in `docs/scene-format.md`.
 
 mod diagnostic;
-pub mod job;
-pub mod measure_job;
+mod job;
+mod measure_job;
 mod plain_words;
 mod raw;
 mod space;
