@@ -19,11 +19,11 @@ use super::warnings::{Warning, WarningKind};
 #[derive(Debug, Clone)]
 pub struct FrameGeometry<C: SceneCurve = QuadBezier> {
     /// The curves, in pool order.
-    pub curves: Vec<CurveSpec<C>>,
+    pub(crate) curves: Vec<CurveSpec<C>>,
     /// Their pooled IFS.
-    pub ifs: Ifs<C::Space>,
+    pub(crate) ifs: Ifs<C::Space>,
     /// Clamped u values and maps that may not draw their curves.
-    pub warnings: Vec<Warning>,
+    pub(crate) warnings: Vec<Warning>,
 }
 
 /// A curve of a scene's frame in one space: made from a curve track's control points at a time

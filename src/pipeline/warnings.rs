@@ -57,11 +57,11 @@ impl WarningKind {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Warning {
     /// The curve's name.
-    pub curve: String,
+    pub(crate) curve: String,
     /// The frame's time in seconds.
-    pub time: f64,
+    pub(crate) time: f64,
     /// What is wrong.
-    pub kind: WarningKind,
+    pub(crate) kind: WarningKind,
 }
 
 impl fmt::Display for Warning {
