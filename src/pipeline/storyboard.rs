@@ -83,7 +83,7 @@ fn stack(images: &[Image], width: u32) -> Image {
         }
         match im.channels() {
             1 => data.extend(im.data().iter().flat_map(|&v| [v; 3])),
-            _ => data.extend_from_slice(&im.data()),
+            _ => data.extend_from_slice(im.data()),
         }
     }
     let height = (data.len() / (row_px * 3)) as u32;

@@ -99,7 +99,7 @@ pub(super) fn frame_png(
     encode_png(
         &mut png,
         std::path::Path::new("frame.png"),
-        &image.data(),
+        image.data(),
         image.width(),
         image.height(),
         image.channels(),

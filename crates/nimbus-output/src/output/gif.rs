@@ -309,7 +309,7 @@ impl GifSequence {
                 self.writer.height
             )));
         }
-        let pixels = match &image.indexed() {
+        let pixels = match image.indexed() {
             Some(ix) if ix.palette() == self.palette => GifPixels::Indexed(ix.levels().to_vec()),
             Some(ix) => GifPixels::Local {
                 indices: ix.levels().to_vec(),

@@ -47,7 +47,7 @@ pub fn encode_image(
 ) -> Result<()> {
     let samples = image.png().map(|s| s.bytes());
     let png = PngImage {
-        pixels: samples.as_deref().unwrap_or(&image.data()),
+        pixels: samples.as_deref().unwrap_or(image.data()),
         width: image.width(),
         height: image.height(),
         channels: image.png().map_or(image.channels(), |s| s.channels),

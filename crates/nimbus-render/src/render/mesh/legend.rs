@@ -197,7 +197,7 @@ mod tests {
         ];
         let out = with_legend(&img, "slope", &items);
         assert!(out.height() > img.height());
-        assert_eq!(&out.data()[..img.data().len()], &img.data()[..]);
+        assert_eq!(&out.data()[..img.data().len()], img.data());
         let strip = &out.data()[img.data().len()..];
         assert!(strip.chunks(3).any(|p| p == INK), "text drawn");
         assert!(strip.chunks(3).any(|p| p == [255, 0, 0]), "swatch drawn");
