@@ -1,6 +1,6 @@
 //! Curvature watershed (paper Section III-C, after Page et al.).
 //!
-//! 1. Principal curvatures per vertex ([`crate::mesh::curvature::tensor`]); the height thresholded and
+//! 1. Principal curvatures per vertex ([`principal_curvatures`]); the height thresholded and
 //!    flooded is by default the **minimum principal curvature** k2 ([`Height`]; the mean
 //!    curvature H = (k1 + k2) / 2 is the alternative), positive where the surface is convex
 //!    with respect to the outward normal (on a closed mesh wound inward, the sign is corrected
@@ -18,7 +18,7 @@
 //!    its corners (ties to the lowest label).
 //!
 //! With `k` and no threshold, by default ([`MarkerRule::Persistence`]) the k most persistent
-//! maxima of the height seed the flood ([`super::peaks`]): the convex regions that stand highest above
+//! maxima of the height seed the flood (`segment::peaks`): the convex regions that stand highest above
 //! the concave valleys separating them from more convex ones, among those reaching a minimum
 //! area; each marker is then the peak's region above its saddle. With
 //! [`MarkerRule::Threshold`], the threshold is chosen among 24 quantiles of the height: the one whose
@@ -30,7 +30,7 @@
 //! curvature").
 //!
 //! The curvature is Rusinkiewicz's 1-ring estimate by default; [`CurvatureEstimate::Quadric`]
-//! uses the k-ring quadric fit of [`crate::mesh::curvature::fit`] instead (for the markers, the flood
+//! uses the k-ring quadric fit of [`quadric_curvatures`] instead (for the markers, the flood
 //! or both).
 //!
 //! A component of the mesh with no marker gets one basin, seeded at its most convex vertex;
@@ -79,9 +79,9 @@ pub struct WatershedParams {
 /// Which per-vertex curvature the watershed uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CurvatureEstimate {
-    /// Rusinkiewicz's 1-ring tensor ([`crate::mesh::curvature::tensor`]).
+    /// Rusinkiewicz's 1-ring tensor ([`principal_curvatures`]).
     Tensor,
-    /// A quadric fitted over the given number of vertex rings ([`crate::mesh::curvature::fit`]).
+    /// A quadric fitted over the given number of vertex rings ([`quadric_curvatures`]).
     Quadric(usize),
 }
 
@@ -115,7 +115,7 @@ pub enum MarkerRule {
     /// The threshold (of 24 quantiles) whose k-th largest cleaned marker is largest, then
     /// the k largest markers.
     Threshold,
-    /// The k most persistent maxima of the height, each a one-vertex marker ([`super::peaks`]);
+    /// The k most persistent maxima of the height, each a one-vertex marker (`segment::peaks`);
     /// maxima whose region, where it merges with a more convex one, has less than
     /// `min_area` (a fraction of the total area) come last.
     Persistence {
