@@ -129,7 +129,7 @@ fn blamed_first(path: &Path) -> String {
     let Err(nimbus::Error::Scene(e)) = summarize(&scene) else {
         panic!("expected a located divergence");
     };
-    let help = e.help.unwrap();
+    let help = e.help().unwrap();
     let rest = help.strip_prefix("the curves blamed: '").unwrap();
     // Both names are known: the first one listed is one of them.
     ["o'brien", r#"say "hi""#]
@@ -153,7 +153,7 @@ fn a_render_reads_the_scene_once_and_keeps_its_hash_and_diagnostics() {
     let out = dir.path().join("o");
     let options = OutputOptions::new(&out, true, false, PngCompression::Fast);
     render_animation(&scene, &settings, FrameSelection::All, &options, &Silent).unwrap();
-    let sha = nimbus::output::manifest::sha256_hex(text.as_bytes());
+    let sha = nimbus::output::sha256_hex(text.as_bytes());
     assert_eq!(scene.source().map(|s| s.sha256()), Some(sha.as_str()));
     assert_eq!(
         png_text(&out.join("once_00000.png"), "nimbus-scene-sha256"),
@@ -180,11 +180,7 @@ fn a_render_reads_the_scene_once_and_keeps_its_hash_and_diagnostics() {
             panic!("expected a located divergence, got {result:?}");
         };
         assert_eq!(e.line_col(), Some((line, col)), "{e}");
-        assert_eq!(
-            e.help.as_deref(),
-            Some("the curves blamed: 'wide', 'tall'"),
-            "{e}"
-        );
+        assert_eq!(e.help(), Some("the curves blamed: 'wide', 'tall'"), "{e}");
         assert!(e.render(false).contains(r#"(name: "wide""#), "{e}");
     }
 }

@@ -7,7 +7,7 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 
-use nimbus::mesh::io::{MeshFormat, encode_ply, parse_mesh};
+use nimbus::mesh::{MeshFormat, encode_ply, parse_mesh};
 use nimbus::mesh::{PlyEncoding, PlyWriteOptions, shapes};
 
 use crate::util::{Gen, root};
@@ -96,7 +96,7 @@ fn check_scene(name: &str, bytes: &[u8]) {
                 }
             }
             Err(e) => {
-                if let Some(span) = &e.span {
+                if let Some(span) = e.span() {
                     assert!(
                         span.start <= span.end && span.end <= text.len(),
                         "span {span:?} outside the text"

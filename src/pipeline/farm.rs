@@ -110,7 +110,7 @@ pub fn frame_key(
         key.u64(u64::from(s.transparent));
         key.u64(u64::from(s.depth));
     }
-    crate::output::manifest::sha256_hex(&key.0)
+    crate::output::sha256_hex(&key.0)
 }
 
 /// The bytes a resume key hashes: fixed-width little-endian numbers, length-prefixed text.

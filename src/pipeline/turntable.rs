@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::output::gif::{GifFrame, GifPixels, GifSpec, write_gif};
+use crate::output::{GifFrame, GifPixels, GifSpec, write_gif};
 use crate::render::mesh::{Framing, MeshScene, RenderSettings, View};
 
 /// Most frames a turntable may have.
@@ -55,7 +55,7 @@ pub fn write_turntable(
     let frames = (0..n).map(|i| {
         let img = scene.render(turntable_view(start, i, n), width, height, &orbit);
         Ok(GifFrame {
-            pixels: GifPixels::Rgb(img.data),
+            pixels: GifPixels::Rgb(img.into_data()),
             delay,
         })
     });

@@ -10,19 +10,19 @@ use glam::DVec2;
 
 /// One boundary arc: the indices of its two ends and the disc it lies on.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HullArc {
+pub(crate) struct HullArc {
     /// The end reached by turning the axis clockwise (`end1` in alphahull).
-    pub end1: usize,
+    pub(crate) end1: usize,
     /// The other end.
-    pub end2: usize,
+    pub(crate) end2: usize,
     /// The disc's centre.
-    pub centre: DVec2,
+    centre: DVec2,
     /// The disc's radius.
-    pub radius: f64,
+    radius: f64,
     /// Unit vector from the centre towards the chord's midpoint.
-    pub axis: DVec2,
+    axis: DVec2,
     /// Half the angle the arc spans, seen from the centre.
-    pub half_angle: f64,
+    half_angle: f64,
 }
 
 /// Why no footprint could be built.
@@ -53,7 +53,7 @@ struct DelaunayEdge {
 ///
 /// # Errors
 /// [`HullError`] where molaR's RFI stops.
-pub fn hull_arcs(points: &[DVec2], alpha: f64) -> Result<Vec<HullArc>, HullError> {
+pub(crate) fn hull_arcs(points: &[DVec2], alpha: f64) -> Result<Vec<HullArc>, HullError> {
     let edges = delaunay_edges(points)?;
     let geometry: Vec<EdgeGeometry> = edges.iter().map(|e| EdgeGeometry::new(points, e)).collect();
     let extreme = alpha_extremes(points.len(), &edges, &geometry, alpha);

@@ -35,23 +35,23 @@ nimbus_base::names::named_enum!(
 #[derive(Debug, Clone)]
 pub struct Surface<'a> {
     /// The mesh as read (or as cleaned by the caller).
-    pub mesh: &'a Mesh,
+    mesh: &'a Mesh,
     /// Unnormalised face normals `(b − a) × (c − a)` (length twice the area).
-    pub cross: Vec<DVec3>,
+    cross: Vec<DVec3>,
     /// Unit face normals following the winding (zero for a degenerate face).
-    pub normals: Vec<DVec3>,
+    normals: Vec<DVec3>,
     /// Face areas in the mesh's units.
-    pub areas: Vec<f64>,
+    areas: Vec<f64>,
     /// Faces with at least one boundary vertex.
-    pub vertex_boundary: Vec<bool>,
+    vertex_boundary: Vec<bool>,
     /// Faces with at least one boundary edge.
-    pub edge_boundary: Vec<bool>,
+    edge_boundary: Vec<bool>,
     /// Whether the mesh has any boundary edge.
-    pub has_boundary: bool,
+    has_boundary: bool,
     /// The size `S` of [`SizeRule`]; coordinates are rescaled by `100/S`.
-    pub size: f64,
+    size: f64,
     /// The mesh's edges (smaller vertex first) with the faces that use each one.
-    pub topology: &'a Topology,
+    topology: &'a Topology,
 }
 
 impl<'a> Surface<'a> {
@@ -101,6 +101,48 @@ impl<'a> Surface<'a> {
         }
     }
 
+    /// The mesh as read (or as cleaned by the caller).
+    #[must_use]
+    pub fn mesh(&self) -> &'a Mesh {
+        self.mesh
+    }
+
+    /// Unnormalised face normals `(b − a) × (c − a)` (length twice the area).
+    #[must_use]
+    pub fn cross(&self) -> &[DVec3] {
+        &self.cross
+    }
+
+    /// Unit face normals following the winding (zero for a degenerate face).
+    #[must_use]
+    pub fn normals(&self) -> &[DVec3] {
+        &self.normals
+    }
+
+    /// Face areas in the mesh's units.
+    #[must_use]
+    pub fn areas(&self) -> &[f64] {
+        &self.areas
+    }
+
+    /// Whether the mesh has any boundary edge.
+    #[must_use]
+    pub fn has_boundary(&self) -> bool {
+        self.has_boundary
+    }
+
+    /// The size `S` of [`SizeRule`]; coordinates are rescaled by `100/S`.
+    #[must_use]
+    pub fn size(&self) -> f64 {
+        self.size
+    }
+
+    /// The mesh's edges (smaller vertex first) with the faces that use each one.
+    #[must_use]
+    pub fn topology(&self) -> &'a Topology {
+        self.topology
+    }
+
     /// The factor `100/S` molaR rescales a copy of the mesh by.
     pub fn scale(&self) -> f64 {
         100.0 / self.size
@@ -123,7 +165,7 @@ impl<'a> Surface<'a> {
 
 /// molaR's size: the root of the summed squared distances of the vertices from the line
 /// through the origin along (1, 1, 1) (R's `scale()` centres each vertex's own coordinates).
-pub fn molar_size(positions: &[DVec3]) -> f64 {
+pub(crate) fn molar_size(positions: &[DVec3]) -> f64 {
     positions
         .iter()
         .map(|p| {
@@ -135,7 +177,7 @@ pub fn molar_size(positions: &[DVec3]) -> f64 {
 }
 
 /// The centroid size: the root of the summed squared distances from the vertex mean.
-pub fn centroid_size(positions: &[DVec3]) -> f64 {
+pub(crate) fn centroid_size(positions: &[DVec3]) -> f64 {
     let mean = positions.iter().copied().sum::<DVec3>() / positions.len().max(1) as f64;
     positions
         .iter()
@@ -145,7 +187,7 @@ pub fn centroid_size(positions: &[DVec3]) -> f64 {
 }
 
 /// R's default (type 7) quantile of `values` at `p` in [0, 1]; `NaN` when empty.
-pub fn quantile7(values: &[f64], p: f64) -> f64 {
+pub(crate) fn quantile7(values: &[f64], p: f64) -> f64 {
     if values.is_empty() {
         return f64::NAN;
     }
@@ -159,7 +201,7 @@ pub fn quantile7(values: &[f64], p: f64) -> f64 {
 }
 
 /// Rounds to the nearest integer, halves to even (R's `round`).
-pub fn round_half_even(x: f64) -> f64 {
+pub(crate) fn round_half_even(x: f64) -> f64 {
     let r = x.round();
     if (x - x.trunc()).abs() == 0.5 {
         2.0 * (x / 2.0).round()

@@ -1,5 +1,5 @@
 //! Mesh segmentation: the paper's four algorithms (Section III) and the Princeton Segmentation
-//! Benchmark's metrics. (Jobs in scene files are [`nimbus_scene::scene::job`]; running them is
+//! Benchmark's metrics. (Jobs in scene files are `nimbus_scene::scene::JobSpec`; running them is
 //! [`crate::pipeline`]'s.)
 //!
 //! Every algorithm takes a [`SegmentMesh`] (a mesh with the per-face data the algorithms share:
@@ -19,10 +19,10 @@
 
 pub mod angular;
 pub mod bottom_up;
-pub mod labels;
+mod labels;
 pub mod lloyd;
 pub mod metrics;
-pub mod peaks;
+mod peaks;
 pub mod top_down;
 pub mod watershed;
 
@@ -31,6 +31,8 @@ use std::sync::OnceLock;
 use glam::DVec3;
 
 use crate::mesh::{DualGraph, Mesh, Topology, face_areas, face_centroids, face_normals};
+
+pub use labels::{canonicalize, is_canonical};
 
 /// A segmentation request that cannot be carried out; always the caller's input at fault.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -67,9 +69,9 @@ pub type Result<T, E = SegmentError> = std::result::Result<T, E>;
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Segmentation {
     /// One label per face.
-    pub labels: Vec<u32>,
+    labels: Vec<u32>,
     /// The number of segments (the largest label + 1).
-    pub count: usize,
+    count: usize,
 }
 
 impl Segmentation {
@@ -77,6 +79,25 @@ impl Segmentation {
     pub fn from_labels(mut labels: Vec<u32>) -> Self {
         let count = labels::canonicalize(&mut labels);
         Segmentation { labels, count }
+    }
+
+    /// One label per face, canonical: labels number the segments 0, 1, ... in order of first
+    /// appearance.
+    #[must_use]
+    pub fn labels(&self) -> &[u32] {
+        &self.labels
+    }
+
+    /// The labels, taken out of the segmentation.
+    #[must_use]
+    pub fn into_labels(self) -> Vec<u32> {
+        self.labels
+    }
+
+    /// The number of segments (the largest label + 1).
+    #[must_use]
+    pub fn count(&self) -> usize {
+        self.count
     }
 }
 

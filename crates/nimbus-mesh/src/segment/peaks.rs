@@ -17,11 +17,11 @@ use crate::mesh::UnionFind;
 /// A selected maximum: its vertex and the level of the saddle where its region merged with
 /// a more convex one (`-inf` for the highest peak of a mesh component).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Peak {
+pub(crate) struct Peak {
     /// The vertex at the top.
-    pub vertex: u32,
+    pub(crate) vertex: u32,
     /// The height at the saddle where it dies.
-    pub saddle: f64,
+    pub(crate) saddle: f64,
 }
 
 /// The `k` most persistent local maxima of `h` over the vertex graph given by `neighbors`
@@ -30,7 +30,7 @@ pub struct Peak {
 /// death is under `min_area` (a spike too small to be a part) is only taken when fewer than
 /// `k` regions reach it, and then the largest such regions go first (on a noisy scan the
 /// most persistent specks are single vertices, whose basins would hold no face).
-pub fn persistent_peaks<'a>(
+pub(crate) fn persistent_peaks<'a>(
     h: &[f64],
     area: &[f64],
     used: &[bool],

@@ -2,20 +2,22 @@
 //! [`nimbus_base::files`]).
 
 mod assemble;
-pub mod gif;
-pub mod manifest;
+mod gif;
+mod manifest;
 mod ply;
 mod png;
-pub mod quantise;
+mod quantise;
 mod vdb;
-pub mod video;
+mod video;
 
 pub use assemble::assemble_gif;
-pub use gif::{GifSequence, gif_delays};
+pub use gif::{GifFrame, GifPixels, GifSequence, GifSpec, encode_gif, gif_delays, write_gif};
+pub use manifest::{Manifest, sha256_hex};
 pub use ply::{PlyPoints, write_ply_points};
 pub use png::{
     PngCompression, PngImage, encode_image, encode_png, encode_png_with_text, write_png,
 };
+pub use quantise::{DEFAULT_SPEED, Quantised, quantise};
 pub use vdb::{DenseGrid, write_vdb};
 pub use video::{VideoFormat, check_ffmpeg, encode_video};
 

@@ -3,9 +3,9 @@
 //! hint. The schema is documented in `docs/scene-format.md`.
 
 mod diagnostic;
-pub mod job;
+mod job;
 mod light;
-pub mod measure_job;
+mod measure_job;
 mod plain_words;
 mod raw;
 mod space;
