@@ -20,5 +20,6 @@ mod segment;
 mod serve;
 mod space;
 mod util;
+mod vdb;
 mod video;
 mod watch;
