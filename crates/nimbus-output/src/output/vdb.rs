@@ -1,6 +1,6 @@
-//! Float grids as OpenVDB files (file format 224, which OpenVDB 5 and later, Blender and Houdini
-//! read): one grid of type `Tree_float_5_4_3`, a fog volume, stored uncompressed, written
-//! atomically.
+//! Float grids as OpenVDB files (file format 224, as OpenVDB 10 writes it and the OpenVDB inside
+//! Blender and Houdini reads it): one grid of type `Tree_float_5_4_3`, a fog volume, stored
+//! uncompressed, written atomically.
 //!
 //! The tree is OpenVDB's standard one: a root holding 4096³-voxel upper nodes (32³ children
 //! each), 128³-voxel lower nodes (16³ children each) and 8³-voxel leaves. Only leaves that hold a
@@ -32,7 +32,7 @@ pub struct DenseGrid<'a> {
 
 /// `OPENVDB_MAGIC`, stored as a 64-bit integer.
 const MAGIC: i64 = 0x5644_4220;
-/// File format 224 (multi-pass I/O): what OpenVDB 5 to 10 write, and later versions still read.
+/// File format 224 (multi-pass I/O), what OpenVDB 10 writes; later releases still read it.
 const FILE_VERSION: u32 = 224;
 /// The OpenVDB release whose writer this layout follows (and which reads it back in the tests).
 const LIBRARY_VERSION: [u32; 2] = [10, 0];
