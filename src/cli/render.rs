@@ -20,7 +20,7 @@ pub(crate) struct RenderArgs {
     /// The scene file (.ron or .toml).
     scene: PathBuf,
     /// Output directory (created if missing).
-    #[arg(short, long, required_unless_present = "points_ply")]
+    #[arg(short, long, required_unless_present_any = ["points_ply", "volume"])]
     output: Option<PathBuf>,
     #[command(flatten)]
     common: CommonArgs,
@@ -66,6 +66,12 @@ pub(crate) struct RenderArgs {
     /// Blender and MeshLab open; a 2-D scene's points get z = 0. Renders no images.
     #[arg(long, num_args = 2, value_names = ["OUT.ply", "N"], conflicts_with_all = ["frames", "gif", "storyboard"])]
     points_ply: Option<Vec<String>>,
+    /// Write the lit density volume (extinction per world unit) of the frame given by --frame
+    /// (or --time) as an OpenVDB file: a float grid named `density` with the voxel size and
+    /// position in world units, which Blender and Houdini import. Needs a scene with `light`.
+    /// Renders no images.
+    #[arg(long, value_name = "OUT.vdb", conflicts_with_all = ["frames", "gif", "storyboard", "video", "shard", "resume", "points_ply"])]
+    volume: Option<PathBuf>,
 }
 
 impl RenderArgs {
@@ -93,19 +99,7 @@ fn points_ply(
             "--points-ply: N must be a whole number of points, got `{n}`"
         )))
     })?;
-    let frame = match (args.frame, args.time) {
-        (Some(f), _) => f,
-        (None, Some(t)) => {
-            check_time(t)?;
-            scene.nearest_frame(t)
-        }
-        (None, None) => {
-            anyhow::bail!(nimbus::Error::Base(nimbus::Failure::Usage(
-                "--points-ply needs --frame F (or --time T)".into()
-            )))
-        }
-    };
-    nimbus::pipeline::FrameSelection::single(frame).indices(scene.frame_count())?;
+    let frame = one_frame(args, scene, "--points-ply")?;
     let seed = args.common.overrides().seed.unwrap_or(scene.render().seed);
     let path = PathBuf::from(path);
     nimbus::pipeline::write_attractor_points(scene, frame, count, seed, &path, interrupted)?;
@@ -113,10 +107,51 @@ fn points_ply(
     Ok(())
 }
 
+/// The one frame `--frame` or `--time` names, which `flag` needs.
+fn one_frame(args: &RenderArgs, scene: &nimbus::scene::Scene, flag: &str) -> anyhow::Result<usize> {
+    let frame = match (args.frame, args.time) {
+        (Some(f), _) => f,
+        (None, Some(t)) => {
+            check_time(t)?;
+            scene.nearest_frame(t)
+        }
+        (None, None) => {
+            anyhow::bail!(nimbus::Error::Base(nimbus::Failure::Usage(format!(
+                "{flag} needs --frame F (or --time T)"
+            ))))
+        }
+    };
+    nimbus::pipeline::FrameSelection::single(frame).indices(scene.frame_count())?;
+    Ok(frame)
+}
+
+/// `--volume OUT.vdb`: the frame's lit density volume as an OpenVDB file.
+fn volume(
+    args: &RenderArgs,
+    scene: &nimbus::scene::Scene,
+    path: &std::path::Path,
+    interrupted: &'static AtomicBool,
+) -> anyhow::Result<()> {
+    let frame = one_frame(args, scene, "--volume")?;
+    let settings = frame_settings(scene, &args.common.overrides())?;
+    let bar = Bar::new(settings.points, 1, interrupted);
+    let written = nimbus::pipeline::write_frame_volume(scene, &settings, frame, path, &bar);
+    bar.finish();
+    written?;
+    status!(
+        "wrote {} (the density volume of frame {frame})",
+        path.display()
+    );
+    Ok(())
+}
+
 pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow::Result<()> {
     let scene = nimbus::scene::load_scene(&args.scene).map_err(nimbus::Error::from)?;
     if let Some(ply) = &args.points_ply {
         return points_ply(&args, &scene, ply, interrupted);
+    }
+    if let Some(path) = &args.volume {
+        return volume(&args, &scene, path, interrupted);
     }
     // A job its mesh cannot satisfy fails now, not after every frame was rendered.
     nimbus::pipeline::check_jobs(&scene)?;

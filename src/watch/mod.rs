@@ -253,10 +253,12 @@ fn refresh(
     let frame = opts
         .time
         .map_or(scene.frame_count() - 1, |t| scene.nearest_frame(t));
+    // A lit preview also draws on a coarser volume (half the voxels along each side).
     let preview = FrameSettings {
         points: (settings.points / 10)
             .max(MIN_PREVIEW_POINTS)
             .min(settings.points),
+        light: settings.light.as_ref().map(|l| l.coarser(l.volume / 2)),
         ..settings.clone()
     };
     g.reporter.scene(g.mine, scene, &preview);
@@ -278,7 +280,7 @@ fn refresh(
         scene.frame_time(frame),
         quick.as_secs_f64() * 1e3
     );
-    if preview.points < settings.points {
+    if preview.points < settings.points || preview.light != settings.light {
         write(&settings, Stage::Full)?;
         line += &format!(", refined in {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
     } else {

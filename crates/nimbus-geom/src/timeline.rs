@@ -219,6 +219,11 @@ impl ValueTrack {
         }
     }
 
+    /// The keyframes' values, in time order.
+    pub fn values(&self) -> &[Vec<f64>] {
+        &self.values
+    }
+
     /// The values at time `t` (held before the first and after the last keyframe).
     pub fn sample(&self, t: f64) -> Vec<f64> {
         let n = self.times.len();

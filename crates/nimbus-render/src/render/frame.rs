@@ -131,6 +131,10 @@ pub fn warmup_steps(lyap: f64) -> u32 {
 pub fn histogram_memory(s: &FrameSettings) -> u64 {
     let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
     let ss = u64::from(s.supersample.max(1));
+    if let Some(light) = &s.light {
+        let pixels = u64::from(cw) * u64::from(ch) * ss * ss;
+        return super::light::lit_memory(light.cells(&s.view), pixels, s.threads, s.colour);
+    }
     let (rw, rh) = (u64::from(cw) * ss, u64::from(ch) * ss);
     let too_big = rw > u64::from(u32::MAX) / 2 || rh > u64::from(u32::MAX) / 2;
     if too_big {

@@ -183,6 +183,27 @@ impl LightRig {
         LightState::from_numbers(&self.keys.sample(t))
     }
 
+    /// The voxels of its volume: a 3-D scene's box, or a 2-D scene's slab under `view` (at
+    /// its thickest).
+    pub fn cells(&self, view: &ViewWindow) -> usize {
+        match self.bounds {
+            Some((lo, hi)) => VoxelBox::over(lo, hi, self.volume).cells(),
+            None => {
+                let size = view.size();
+                let voxel = size.x.max(size.y) / self.volume.max(1) as f64;
+                let thickest = self
+                    .keys
+                    .values()
+                    .iter()
+                    .map(|v| LightState::from_numbers(v).thickness)
+                    .fold(0.0, f64::max);
+                let layers = ((thickest / voxel).ceil() as usize).clamp(1, self.volume.max(1));
+                let side = |s: f64| ((s / voxel).ceil() as usize).max(1);
+                side(size.x) * side(size.y) * layers
+            }
+        }
+    }
+
     /// The same rig on a coarser volume (a quick preview).
     pub fn coarser(&self, volume: usize) -> LightRig {
         LightRig {
@@ -292,6 +313,7 @@ pub fn plane_volume(
         ((size.y / voxel).ceil() as usize).max(1),
     );
     let layers = ((job.light.thickness / voxel).ceil() as usize).clamp(1, job.volume.max(1));
+    // (LightRig::cells counts the same slab for the memory estimate.)
     let colour = !ifs.is_monochrome();
     check_budget(job, gw * gh * layers, pixels, colour)?;
     let top = view.min.y + gh as f64 * voxel;
