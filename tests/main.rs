@@ -10,6 +10,7 @@ mod errors;
 mod eval_dataset;
 mod farm;
 mod layering;
+mod light;
 mod measure;
 mod mesh;
 mod mesh_flags;

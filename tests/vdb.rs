@@ -9,7 +9,7 @@ use nimbus::output::{DenseGrid, write_vdb};
 
 /// Debian's interpreter, which python3-openvdb installs into (a `python3` earlier on PATH, such
 /// as a pyenv build, does not have the module).
-const PYTHON: &str = "/usr/bin/python3";
+pub(crate) const PYTHON: &str = "/usr/bin/python3";
 
 /// Reads the grid `density` of the file argv[1] and prints what the test checks, as JSON, with
 /// the values and active states at the coordinates in argv[2]. `{module}` is OpenVDB's Python
@@ -34,7 +34,7 @@ print(json.dumps({
 
 /// The OpenVDB module that /usr/bin/python3 imports; `None` (after saying so) when there is
 /// none, which fails the test in CI.
-fn openvdb_module() -> Option<&'static str> {
+pub(crate) fn openvdb_module() -> Option<&'static str> {
     let imports = |m: &str| {
         Command::new(PYTHON)
             .args(["-c", &format!("import {m}")])
