@@ -166,7 +166,13 @@ pub(super) fn lit_frame(
     let space = matches!(sketch, Sketch::Space(..));
     let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
     let ss = s.supersample.max(1);
-    let (rw, rh) = (cw * ss, ch * ss);
+    // A quick preview marches a ray every `coarseness` pixels (without supersampling).
+    let (rw, rh) = if rig.coarseness > 1 {
+        let c = rig.coarseness;
+        (cw.div_ceil(c), ch.div_ceil(c))
+    } else {
+        (cw * ss, ch * ss)
+    };
     let (rays, up) = match &sketch {
         Sketch::Space(_, camera) => (camera_rays(camera, rw, rh), DVec3::Z),
         Sketch::Plane(_) => (face_on_rays(&s.view, rw, rh), DVec3::Y),
@@ -174,7 +180,7 @@ pub(super) fn lit_frame(
     let light = lighting(&state, space, rig.octaves);
     crate::interrupt::check()?;
     let marched = shade(&volume, &light, up, &rays, (rw, rh), s.threads)?;
-    let (alpha, colour) = tone_lit(&marched, &light, state.exposure, ss, s.transparent);
+    let (alpha, colour) = tone_lit(&marched, &light, state.exposure, (cw, ch), s.transparent);
     let stats = FrameStats {
         chaos: start.elapsed(),
         warmup,

@@ -7,7 +7,7 @@
 //! extinction, and multiplies the view transmittance `T` by `e^(−σΔ)`, so the result does not
 //! depend on the step length where σ is constant. Empty bricks of the volume are skipped.
 
-use glam::{DVec3, Vec3, Vec4};
+use glam::{DVec3, Vec3, Vec4, Vec4Swizzles};
 use rayon::prelude::*;
 
 use super::phase::Phase;
@@ -127,22 +127,110 @@ pub(super) struct Lit<'a> {
     pub(super) above: &'a Field,
 }
 
-/// Per voxel, the three fields a step reads, side by side (extinction, optical depth toward
-/// the sun, optical depth toward the zenith): one trilinear read fetches all three.
-struct Packed {
+/// Per voxel, what a step of the march reads: the extinction, and the radiance the voxel
+/// scatters toward the eye per unit of extinction (sunlight through its shadow, in a few
+/// octaves, and skylight through the cloud above, tinted by its colour): one trilinear read.
+///
+/// The direction toward the eye is fixed per voxel (the parallel rays' direction, or the
+/// direction from the voxel to a perspective camera's eye), so the in-scattered light is
+/// computed once per voxel instead of once per step of every ray that crosses it.
+struct Source {
     dims: [usize; 3],
     cells: Vec<Vec4>,
 }
 
-impl Packed {
-    fn new(lit: &Lit<'_>) -> Packed {
-        let s = &lit.volume.sigma.values;
-        let cells = (0..s.len())
-            .into_par_iter()
-            .map(|i| Vec4::new(s[i], lit.to_sun.values[i], lit.above.values[i], 0.0))
-            .collect();
-        Packed {
-            dims: lit.volume.sigma.grid.dims,
+/// Entries of the phase table of a perspective camera, over cos theta in [-1, 1].
+const PHASE_TABLE: usize = 4096;
+
+/// Phase times octave energy, per octave: one row for parallel rays, a table over cos theta for
+/// a perspective camera.
+struct Phases {
+    octaves: usize,
+    rows: Vec<[f32; 8]>,
+}
+
+impl Phases {
+    fn new(light: &Lighting, cos: Option<f64>) -> Phases {
+        let octaves = light.octaves.clamp(1, 8) as usize;
+        let row = |c: f64| {
+            let mut r = [0f32; 8];
+            let (mut scale, mut energy) = (1.0, 1.0);
+            for v in r.iter_mut().take(octaves) {
+                *v = (energy * light.phase.eval(c, scale)) as f32;
+                scale *= 0.5;
+                energy *= 0.5;
+            }
+            r
+        };
+        let rows = match cos {
+            Some(c) => vec![row(c)],
+            None => (0..PHASE_TABLE)
+                .map(|i| row(-1.0 + 2.0 * i as f64 / (PHASE_TABLE - 1) as f64))
+                .collect(),
+        };
+        Phases { octaves, rows }
+    }
+
+    /// The row for cos theta `c` (linear between table entries).
+    #[inline(always)]
+    fn at(&self, c: f32) -> [f32; 8] {
+        if self.rows.len() == 1 {
+            return self.rows[0];
+        }
+        let x = ((c.clamp(-1.0, 1.0) + 1.0) * 0.5 * (PHASE_TABLE - 1) as f32)
+            .min((PHASE_TABLE - 1) as f32);
+        let i = (x as usize).min(PHASE_TABLE - 2);
+        let w = x - i as f32;
+        let (a, b) = (&self.rows[i], &self.rows[i + 1]);
+        std::array::from_fn(|k| a[k] + (b[k] - a[k]) * w)
+    }
+}
+
+impl Source {
+    fn new(lit: &Lit<'_>, light: &Lighting, rays: &Rays, bricks: &Bricks) -> Source {
+        let sigma = &lit.volume.sigma;
+        let g = sigma.grid;
+        let [nx, ny, _] = g.dims;
+        let to_sun = light.to_sun.as_vec3();
+        let (parallel, eye) = match *rays {
+            Rays::Parallel { dir, .. } => (Some(dir.as_vec3()), Vec3::ZERO),
+            Rays::Perspective { eye, .. } => (None, ((eye - g.origin) / g.voxel).as_vec3()),
+        };
+        let phases = Phases::new(light, parallel.map(|d| f64::from(to_sun.dot(d))));
+        let sun = Vec3::from(light.sun.map(|v| v as f32));
+        let ambient = Vec3::from(light.ambient.map(|v| v as f32));
+        let albedo = light.albedo as f32;
+        let mut cells = vec![Vec4::ZERO; sigma.values.len()];
+        cells.par_chunks_mut(nx).enumerate().for_each(|(row, out)| {
+            let (k, j) = (row / ny, row % ny);
+            for (i, cell) in out.iter_mut().enumerate() {
+                let centre = Vec3::new(i as f32 + 0.5, j as f32 + 0.5, k as f32 + 0.5);
+                if !bricks.occupied(centre) {
+                    continue;
+                }
+                let at = row * nx + i;
+                let d = parallel.unwrap_or_else(|| (centre - eye).normalize_or_zero());
+                let p = phases.at(to_sun.dot(d));
+                // Octave i: shadow extinction halved i times (e^(-tau / 2) is the square root
+                // of e^(-tau), exact in IEEE arithmetic); energy and lobes are in the row.
+                let mut shadow = exp_neg(lit.to_sun.values[at]);
+                let mut sunlit = 0f32;
+                for &pk in p.iter().take(phases.octaves) {
+                    sunlit += shadow * pk;
+                    shadow = shadow.sqrt();
+                }
+                let sky = exp_neg(lit.above.values[at]);
+                let tint = lit
+                    .volume
+                    .tint
+                    .as_ref()
+                    .map_or(Vec3::ONE, |t| Vec3::from(t.at(i, j, k)));
+                let j = albedo * tint * (sun * sunlit + ambient * sky);
+                *cell = Vec4::new(sigma.values[at], j.x, j.y, j.z);
+            }
+        });
+        Source {
+            dims: g.dims,
             cells,
         }
     }
@@ -157,7 +245,8 @@ pub(super) fn march(
     height: u32,
 ) -> Marched {
     let bricks = Bricks::new(&lit.volume.sigma);
-    let packed = Packed::new(lit);
+    let source = Source::new(lit, light, rays, &bricks);
+    let g = lit.volume.sigma.grid;
     let n = width as usize * height as usize;
     let mut radiance = vec![[0f32; 3]; n];
     let mut transmittance = vec![1f32; n];
@@ -168,7 +257,8 @@ pub(super) fn march(
         .for_each(|(y, (rad, tr))| {
             for x in 0..width as usize {
                 let (o, d, both) = rays.ray(x as f64 + 0.5, y as f64 + 0.5);
-                let (l, t) = march_ray(lit, &packed, &bricks, light, o, d, both);
+                let og = ((o - g.origin) / g.voxel).as_vec3();
+                let (l, t) = march_ray(&source, &bricks, g.voxel as f32, og, d.as_vec3(), both);
                 rad[x] = l;
                 tr[x] = t;
             }
@@ -181,8 +271,12 @@ pub(super) fn march(
     }
 }
 
-/// Per brick of voxels, whether any extinction reaches into it (trilinear reads reach one voxel
-/// beyond a brick).
+/// The optical depth across one voxel below which the skip treats it as empty space: a brick
+/// of such voxels dims a ray by under 0.1 %, and the smoothing's far tails are skipped.
+const NEGLIGIBLE: f64 = 1e-4;
+
+/// Per brick of voxels, whether any extinction worth marching reaches into it (trilinear reads
+/// reach one voxel beyond a brick).
 struct Bricks {
     dims: [usize; 3],
     occupied: Vec<bool>,
@@ -192,26 +286,26 @@ impl Bricks {
     fn new(sigma: &Field) -> Bricks {
         let [nx, ny, nz] = sigma.grid.dims;
         let dims = [nx, ny, nz].map(|n| n.div_ceil(BRICK));
-        let mut occupied = vec![false; dims.iter().product()];
-        for k in 0..nz {
-            for j in 0..ny {
-                for i in 0..nx {
-                    if sigma.values[(k * ny + j) * nx + i] <= 0.0 {
-                        continue;
-                    }
-                    // Mark every brick whose trilinear reads can see this voxel.
-                    for kk in k.saturating_sub(1) / BRICK..=((k + 1) / BRICK).min(dims[2] - 1) {
-                        for jj in j.saturating_sub(1) / BRICK..=((j + 1) / BRICK).min(dims[1] - 1) {
-                            for ii in
-                                i.saturating_sub(1) / BRICK..=((i + 1) / BRICK).min(dims[0] - 1)
-                            {
-                                occupied[(kk * dims[1] + jj) * dims[0] + ii] = true;
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        let floor = (NEGLIGIBLE / sigma.grid.voxel) as f32;
+        // A brick is occupied when a voxel it holds, or one a voxel beyond its faces (what its
+        // trilinear reads reach), has extinction above the floor.
+        let span = |b: usize, n: usize| (b * BRICK).saturating_sub(1)..((b + 1) * BRICK + 1).min(n);
+        let occupied = (0..dims.iter().product::<usize>())
+            .into_par_iter()
+            .map(|b| {
+                let (bx, by, bz) = (
+                    b % dims[0],
+                    (b / dims[0]) % dims[1],
+                    b / (dims[0] * dims[1]),
+                );
+                span(bz, nz).any(|k| {
+                    span(by, ny).any(|j| {
+                        let row = &sigma.values[(k * ny + j) * nx..][..nx];
+                        row[span(bx, nx)].iter().any(|&v| v > floor)
+                    })
+                })
+            })
+            .collect();
         Bricks { dims, occupied }
     }
 
@@ -232,14 +326,14 @@ fn exp_neg(x: f32) -> f32 {
 /// Trilinear read at grid point `p` (voxel units; voxel centres at i + 0.5), with indices
 /// clamped to the box so a uniform box stays uniform up to its faces.
 #[inline(always)]
-fn sample(f: &Packed, p: Vec3) -> Vec4 {
+fn sample(f: &Source, p: Vec3) -> Vec4 {
     let [nx, ny, nz] = f.dims;
     let q = p - Vec3::splat(0.5);
     let hi = Vec3::new((nx - 1) as f32, (ny - 1) as f32, (nz - 1) as f32);
     let v = q.clamp(Vec3::ZERO, hi);
-    let fl = v.floor();
-    let w = v - fl;
-    let (x0, y0, z0) = (fl.x as usize, fl.y as usize, fl.z as usize);
+    // v >= 0: truncation is the floor (and, unlike `floor` on baseline x86-64, no libm call).
+    let (x0, y0, z0) = (v.x as usize, v.y as usize, v.z as usize);
+    let w = v - Vec3::new(x0 as f32, y0 as f32, z0 as f32);
     let dx = usize::from(x0 + 1 < nx);
     let dy = if y0 + 1 < ny { nx } else { 0 };
     let dz = if z0 + 1 < nz { nx * ny } else { 0 };
@@ -251,13 +345,6 @@ fn sample(f: &Packed, p: Vec3) -> Vec4 {
     let x01 = lerp(c[base + dz], c[base + dz + dx], w.x);
     let x11 = lerp(c[base + dz + dy], c[base + dz + dy + dx], w.x);
     lerp(lerp(x00, x10, w.y), lerp(x01, x11, w.y), w.z)
-}
-
-/// The tint (mean colour) at `p`: the nearest voxel's.
-#[inline(always)]
-fn tint_at(t: &[[f32; 3]], dims: [usize; 3], p: Vec3) -> [f32; 3] {
-    let [i, j, k] = [0, 1, 2].map(|a| (p[a].max(0.0) as usize).min(dims[a] - 1));
-    t[(k * dims[1] + j) * dims[0] + i]
 }
 
 /// Where a line `o + t d` (grid units) is inside the box [0, n) on every axis: `(t0, t1)`, or
@@ -296,40 +383,21 @@ fn brick_exit(p: Vec3, d: Vec3) -> f32 {
     t.max(0.0)
 }
 
-/// One ray: the radiance it gathers and its transmittance.
+/// One ray from `og` along `dg` (grid units, unit direction) through voxels of side `world`:
+/// the radiance it gathers and its transmittance.
 fn march_ray(
-    lit: &Lit<'_>,
-    packed: &Packed,
+    source: &Source,
     bricks: &Bricks,
-    light: &Lighting,
-    o: DVec3,
-    d: DVec3,
+    world: f32,
+    og: Vec3,
+    dg: Vec3,
     both: bool,
 ) -> ([f32; 3], f32) {
-    let sigma = &lit.volume.sigma;
-    let g = sigma.grid;
-    let dims = g.dims;
-    let og = ((o - g.origin) / g.voxel).as_vec3();
-    let dg = d.as_vec3();
-    let Some((t0, t1)) = clip(og, dg, dims, both) else {
+    let Some((t0, t1)) = clip(og, dg, source.dims, both) else {
         return ([0.0; 3], 1.0);
     };
-    // The phase of each octave for this ray: cos theta between the sun's travel (-to_sun) and
-    // the direction toward the eye (-d).
-    let cos = light.to_sun.dot(d);
-    let octaves = light.octaves.clamp(1, 8) as usize;
-    let mut phase = [0f32; 8];
-    let mut scale = 1.0;
-    for p in phase.iter_mut().take(octaves) {
-        *p = light.phase.eval(cos, scale) as f32;
-        scale *= 0.5;
-    }
-    let sun = light.sun.map(|v| v as f32);
-    let ambient = light.ambient.map(|v| v as f32);
-    let albedo = light.albedo as f32;
     let h = 1.0 / STEPS_PER_VOXEL;
-    let world = g.voxel as f32;
-    let (mut l, mut tr) = ([0f32; 3], 1f32);
+    let (mut l, mut tr) = (Vec3::ZERO, 1f32);
     let mut t = t0;
     while t < t1 {
         let p = og + dg * t;
@@ -338,44 +406,23 @@ fn march_ray(
             continue;
         }
         let len = h.min(t1 - t);
-        let mid = og + dg * (t + 0.5 * len);
+        let read = sample(source, og + dg * (t + 0.5 * len));
         t += h;
-        let read = sample(packed, mid);
-        let s = read.x;
-        if s <= 0.0 {
+        if read.x <= 0.0 {
             continue;
         }
-        // Octave i: shadow extinction and scattered energy halved i times, the lobes flattened
-        // by 2^-i; e^(-tau / 2) is the square root of e^(-tau), exact in IEEE arithmetic.
-        let mut shadow = exp_neg(read.y);
-        let (mut sunlit, mut energy) = (0f32, 1f32);
-        for &p in phase.iter().take(octaves) {
-            sunlit += energy * shadow * p;
-            shadow = shadow.sqrt();
-            energy *= 0.5;
-        }
-        let sky = exp_neg(read.z);
-        let tint = lit
-            .volume
-            .tint
-            .as_ref()
-            .map_or([1.0; 3], |tt| tint_at(tt, dims, mid));
-        let absorbed = 1.0 - exp_neg(s * len * world);
-        for c in 0..3 {
-            let source = albedo * tint[c] * (sun[c] * sunlit + ambient[c] * sky);
-            l[c] += tr * source * absorbed;
-        }
+        let absorbed = 1.0 - exp_neg(read.x * len * world);
+        l += (tr * absorbed) * read.yzw();
         tr *= 1.0 - absorbed;
         if tr < OPAQUE {
             break;
         }
     }
-    (l, tr)
+    (l.to_array(), tr)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::volume::VoxelBox;
     use super::*;
 
     #[test]
@@ -389,24 +436,10 @@ mod tests {
 
     #[test]
     fn a_trilinear_read_of_a_uniform_box_is_uniform_to_its_faces() {
-        let f = Field {
-            grid: VoxelBox {
-                dims: [3, 3, 3],
-                origin: DVec3::ZERO,
-                voxel: 1.0,
-            },
-            values: vec![2.0; 27],
+        let source = Source {
+            dims: [3, 3, 3],
+            cells: vec![Vec4::new(2.0, 1.0, 0.5, 0.25); 27],
         };
-        let volume = Volume {
-            sigma: f.clone(),
-            tint: None,
-        };
-        let lit = Lit {
-            volume: &volume,
-            to_sun: &f,
-            above: &f,
-        };
-        let packed = Packed::new(&lit);
         for p in [
             [0.0, 0.0, 0.0],
             [2.99, 1.5, 0.2],
@@ -414,8 +447,8 @@ mod tests {
             [-1.0, 9.0, 1.0],
         ] {
             assert_eq!(
-                sample(&packed, Vec3::from(p)),
-                Vec4::new(2.0, 2.0, 2.0, 0.0)
+                sample(&source, Vec3::from(p)),
+                Vec4::new(2.0, 1.0, 0.5, 0.25)
             );
         }
     }

@@ -14,7 +14,9 @@ mod volume;
 pub use march::{Lighting, Marched, Rays};
 pub use phase::{Phase, henyey_greenstein};
 pub use shadow::optical_depth;
-pub use volume::{Field, Volume, VoxelBox, VoxelView, count_voxels, density_volume, extrude};
+pub use volume::{
+    Field, Tint, Volume, VoxelBox, VoxelView, count_voxels, density_volume, extrude, halved,
+};
 
 use glam::{DAffine2, DVec2, DVec3};
 
@@ -152,6 +154,9 @@ pub struct LightRig {
     /// A 3-D scene's volume box (world units), fitted once for the whole animation; `None` for
     /// a 2-D scene, whose slab lies under its view window.
     pub bounds: Option<(DVec3, DVec3)>,
+    /// Output pixels per marched ray along each side: 1, or 2 for a quick preview whose rays
+    /// are spread twice as far apart.
+    pub coarseness: u32,
 }
 
 impl LightRig {
@@ -175,6 +180,7 @@ impl LightRig {
             volume,
             octaves,
             bounds,
+            coarseness: 1,
         }
     }
 
@@ -204,10 +210,11 @@ impl LightRig {
         }
     }
 
-    /// The same rig on a coarser volume (a quick preview).
+    /// The same rig on a coarser volume, marching a ray every two pixels (a quick preview).
     pub fn coarser(&self, volume: usize) -> LightRig {
         LightRig {
             volume: volume.min(self.volume).max(8),
+            coarseness: 2,
             ..self.clone()
         }
     }
@@ -241,8 +248,18 @@ pub struct LitJob<'a> {
 /// the colour channels), and the march's radiance and transmittance.
 pub fn lit_memory(cells: usize, pixels: u64, threads: usize, colour: bool) -> u64 {
     let cells = cells as u64;
-    let chaos = histogram_bytes(u32::try_from(cells).unwrap_or(u32::MAX), 1, threads, colour);
-    let fields = cells * if colour { 4 * 4 + 4 * 3 + 12 } else { 4 * 4 };
+    let at = |cells: u64, colour| {
+        histogram_bytes(u32::try_from(cells).unwrap_or(u32::MAX), 1, threads, colour)
+    };
+    // Counts, and a coloured cloud's colour sums on a box with an eighth of the cells (the
+    // first pass's histograms are freed before the second's).
+    let chaos = if colour {
+        at(cells, false).max(at(cells.div_ceil(8), true))
+    } else {
+        at(cells, false)
+    };
+    // The density, the two shadow volumes and the blur's buffer; the march's packed source.
+    let fields = cells * (4 * 4 + 16) + if colour { cells.div_ceil(8) * 28 } else { 0 };
     chaos.saturating_add(fields).saturating_add(pixels * 16)
 }
 
@@ -277,7 +294,9 @@ pub fn space_volume(
     let grid = VoxelBox::over(bounds.0, bounds.1, job.volume);
     let colour = !ifs.is_monochrome();
     check_budget(job, grid.cells(), pixels, colour)?;
-    let chaos = ChaosJob {
+    // Counts on the volume's box; a coloured cloud's colour sums on a box twice as coarse, from
+    // the same walk (the same chunk streams), in a second pass.
+    let walk = |grid: VoxelBox, colours: bool| ChaosJob {
         maps: ifs.maps(),
         probabilities: ifs.probabilities(),
         target: VoxelView { grid },
@@ -286,12 +305,27 @@ pub fn space_volume(
         seed: job.seed,
         frame: job.frame,
         threads: job.threads,
-        colours: colour.then(|| ifs.colour_maps()),
+        colours: colours.then(|| ifs.colour_maps()),
     };
-    let hist = count_voxels(&chaos, progress)?;
+    let hist = count_voxels(&walk(grid, false), progress)?;
+    let coarse = halved(grid);
+    let sums = if colour {
+        Some(count_voxels(&walk(coarse, true), progress)?)
+    } else {
+        None
+    };
     let light = job.light;
-    Ok(thread_pool(job.threads)?
-        .install(|| density_volume(&hist, grid, light.smoothing, light.extinction, false)))
+    let colour = sums.as_ref().map(|h| (h, coarse, 1));
+    Ok(thread_pool(job.threads)?.install(|| {
+        density_volume(
+            &hist,
+            grid,
+            colour,
+            light.smoothing,
+            light.extinction,
+            false,
+        )
+    }))
 }
 
 /// The density slab of a 2-D frame seen through `view`: the picture's density on a grid whose
@@ -342,8 +376,9 @@ pub fn plane_volume(
         voxel,
     };
     let light = job.light;
+    let colour = hist.colour.is_some().then_some((&hist, grid, 0));
     let flat = thread_pool(job.threads)?
-        .install(|| density_volume(&hist, grid, light.smoothing, light.extinction, true));
+        .install(|| density_volume(&hist, grid, colour, light.smoothing, light.extinction, true));
     let depth = layers as f64 * voxel;
     Ok(extrude(flat, layers, -0.5 * depth))
 }
@@ -445,30 +480,32 @@ pub fn filmic(x: f64) -> f64 {
     ((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0)
 }
 
-/// A marched raster as a tone-mapped layer of `ss`-times smaller size: per output pixel the
-/// opacity and the display-linear colour (straight when `transparent`, else composited over
-/// the sky and opaque).
+/// A marched raster as a tone-mapped `w` x `h` layer: per output pixel the opacity and the
+/// display-linear colour (straight when `transparent`, else composited over the sky and
+/// opaque). A finer raster (supersampled) is box-filtered; a coarser one (a quick preview) is
+/// read at the nearest ray.
 pub fn tone_lit(
     m: &Marched,
     light: &Lighting,
     exposure: f64,
-    ss: u32,
+    (w, h): (u32, u32),
     transparent: bool,
 ) -> (Vec<f32>, Vec<[f32; 3]>) {
-    let ss = ss.max(1);
-    let (w, h) = (m.width / ss, m.height / ss);
+    use rayon::prelude::*;
+    let ss = (m.width / w.max(1)).max(1);
     let n = w as usize * h as usize;
     let mut alpha = vec![0f32; n];
     let mut colour = vec![[0f32; 3]; n];
     let inv = 1.0 / f64::from(ss * ss);
-    for y in 0..h {
+    let row = |y: u32, alpha: &mut [f32], colour: &mut [[f32; 3]]| {
         for x in 0..w {
             let (mut l, mut t, mut c) = ([0f64; 3], 0f64, [0f64; 3]);
             for sy in 0..ss {
-                let row = y * ss + sy;
-                let sky = Marched::sky(light, row, m.height);
+                let my = (y * m.height / h.max(1) + sy).min(m.height - 1);
+                let sky = Marched::sky(light, my, m.height);
                 for sx in 0..ss {
-                    let i = (row * m.width + x * ss + sx) as usize;
+                    let mx = (x * m.width / w.max(1) + sx).min(m.width - 1);
+                    let i = (my * m.width + mx) as usize;
                     let tr = f64::from(m.transmittance[i]);
                     t += tr;
                     for ch in 0..3 {
@@ -478,7 +515,7 @@ pub fn tone_lit(
                     }
                 }
             }
-            let o = (y * w + x) as usize;
+            let o = x as usize;
             let opacity = 1.0 - t * inv;
             if transparent {
                 alpha[o] = opacity as f32;
@@ -492,7 +529,12 @@ pub fn tone_lit(
                 colour[o] = c.map(|v| filmic(exposure * v * inv) as f32);
             }
         }
-    }
+    };
+    alpha
+        .par_chunks_mut(w as usize)
+        .zip(colour.par_chunks_mut(w as usize))
+        .enumerate()
+        .for_each(|(y, (a, c))| row(y as u32, a, c));
     (alpha, colour)
 }
 

@@ -74,7 +74,7 @@ fn a_uniform_box_with_albedo_zero_passes_the_sky_times_beer_lambert() {
                 sigma * depth
             );
         }
-        let (_, colour) = tone_lit(&m, &light, 1.0, 1, false);
+        let (_, colour) = tone_lit(&m, &light, 1.0, (8, 8), false);
         let sky = filmic(0.5 * want) as f32;
         assert!((colour[0][1] - sky).abs() < 2e-3);
     }

@@ -3,6 +3,7 @@
 //! extinction coefficient.
 
 use glam::{DAffine3, DVec3};
+use rayon::prelude::*;
 
 use super::super::chaos::{ChaosJob, Histogram, Progress, run_chaos};
 use super::super::target::{Locate, Sink, Target, Visit};
@@ -117,13 +118,49 @@ pub struct Field {
 }
 
 /// The density volume of a lit frame: extinction per world unit, and, for a coloured cloud,
-/// each voxel's mean colour (linear light), which tints what it scatters.
+/// the mean colour (linear light) of the points near each voxel, which tints what it scatters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Volume {
     /// Extinction coefficient per world unit.
     pub sigma: Field,
-    /// Per voxel, the mean colour of its points (white without colour).
-    pub tint: Option<Vec<[f32; 3]>>,
+    /// The colours, on the same box or a coarser one.
+    pub tint: Option<Tint>,
+}
+
+/// Mean colours on a grid `2^shift` times coarser than the volume's (colour varies slowly, and
+/// colour sums cost six times the memory of counts); voxel (i, j, k) reads cell
+/// (i >> shift, j >> shift, k >> shift), clamped to the grid (a slab's one layer serves all).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tint {
+    /// Cells along x, y and z.
+    pub dims: [usize; 3],
+    /// Voxels per cell along each side, as a power of two.
+    pub shift: u32,
+    /// The mean colour per cell, linear.
+    pub values: Vec<[f32; 3]>,
+}
+
+impl Tint {
+    /// The colour of voxel (i, j, k) of the volume.
+    #[inline(always)]
+    pub fn at(&self, i: usize, j: usize, k: usize) -> [f32; 3] {
+        let [tx, ty, tz] = self.dims;
+        let (a, b, c) = (
+            (i >> self.shift).min(tx - 1),
+            (j >> self.shift).min(ty - 1),
+            (k >> self.shift).min(tz - 1),
+        );
+        self.values[(c * ty + b) * tx + a]
+    }
+}
+
+/// The box of `grid` with cells twice as large (the same corner).
+pub fn halved(grid: VoxelBox) -> VoxelBox {
+    VoxelBox {
+        dims: grid.dims.map(|d| d.div_ceil(2)),
+        origin: grid.origin,
+        voxel: 2.0 * grid.voxel,
+    }
 }
 
 /// Counts the chaos game's points of `job` per voxel (colour sums beside them when the job has
@@ -135,19 +172,11 @@ pub fn count_voxels(job: &ChaosJob<'_, VoxelView>, progress: &dyn Progress) -> R
     run_chaos(job, progress)
 }
 
-/// A histogram's counts (and mean colours) as a density field on `grid`, smoothed by a
-/// Gaussian of `smoothing` voxels and scaled so that the mean over the voxels hit at least once
-/// is `extinction`: the look does not depend on the point count. `flip_rows`: the histogram is
-/// a picture (top row first), whose rows are y from the top, while fields count y upwards.
-pub fn density_volume(
-    hist: &Histogram,
-    grid: VoxelBox,
-    smoothing: f64,
-    extinction: f64,
-    flip_rows: bool,
-) -> Volume {
-    let [nx, ny, nz] = grid.dims;
-    let cell = |i: usize| {
+/// The cell order of a histogram on `dims` as a field's: a picture's rows (top row first) are y
+/// from the top, a field's from the bottom.
+fn field_cell(dims: [usize; 3], flip_rows: bool) -> impl Fn(usize) -> usize {
+    let [nx, ny, _] = dims;
+    move |i| {
         if flip_rows {
             let (row, x) = (i / nx, i % nx);
             let (k, j) = (row / ny, row % ny);
@@ -155,52 +184,38 @@ pub fn density_volume(
         } else {
             i
         }
-    };
-    let mut counts = vec![0f32; nx * ny * nz];
-    let (mut total, mut hit) = (0u64, 0u64);
+    }
+}
+
+/// A histogram's counts as a density field on `grid`, smoothed by a Gaussian of `smoothing`
+/// voxels and scaled so that the mean over the voxels hit at least once is `extinction`: the
+/// look does not depend on the point count. `colour`: a histogram with colour sums (on `grid`
+/// or a coarser box, `2^shift` voxels per cell) whose smoothed sums over smoothed counts are
+/// the tint. `flip_rows`: the histograms are pictures (see [`field_cell`]).
+pub fn density_volume(
+    hist: &Histogram,
+    grid: VoxelBox,
+    colour: Option<(&Histogram, VoxelBox, u32)>,
+    smoothing: f64,
+    extinction: f64,
+    flip_rows: bool,
+) -> Volume {
+    let cell = field_cell(grid.dims, flip_rows);
+    let mut counts = vec![0f32; grid.cells()];
     for (i, &c) in hist.counts.iter().enumerate() {
         counts[cell(i)] = c as f32;
-        total += u64::from(c);
-        hit += u64::from(c > 0);
     }
+    let total: u64 = hist.counts.par_iter().map(|&c| u64::from(c)).sum();
+    let hit = hist.counts.par_iter().filter(|&&c| c > 0).count() as u64;
     let mean = if hit == 0 {
         1.0
     } else {
         total as f64 / hit as f64
     };
-    let tint = hist.colour.as_ref().map(|sums| {
-        let mut tint = vec![[0f32; 3]; nx * ny * nz];
-        for (i, s) in sums.iter().enumerate() {
-            tint[cell(i)] = s.map(|v| v as f32 / 255.0);
-        }
-        // Smoothed sums over smoothed counts: the mean colour of the points near a voxel.
-        let channels: Vec<Vec<f32>> = (0..3)
-            .map(|c| {
-                let mut v: Vec<f32> = tint.iter().map(|t| t[c]).collect();
-                super::smooth::gaussian(&mut v, grid.dims, smoothing);
-                v
-            })
-            .collect();
-        channels
-    });
+    let tint = colour.and_then(|(h, box_, shift)| tint(h, box_, shift, smoothing, flip_rows));
     super::smooth::gaussian(&mut counts, grid.dims, smoothing);
-    let tint = tint.map(|ch| {
-        counts
-            .iter()
-            .enumerate()
-            .map(|(i, &n)| {
-                if n > 0.0 {
-                    [ch[0][i] / n, ch[1][i] / n, ch[2][i] / n].map(|v| v.clamp(0.0, 1.0))
-                } else {
-                    [1.0; 3]
-                }
-            })
-            .collect()
-    });
     let scale = (extinction / mean) as f32;
-    for v in &mut counts {
-        *v *= scale;
-    }
+    counts.par_iter_mut().for_each(|v| *v *= scale);
     Volume {
         sigma: Field {
             grid,
@@ -210,12 +225,48 @@ pub fn density_volume(
     }
 }
 
+/// The mean colours of a colour histogram on `grid`: its sums and counts smoothed alike (by
+/// `smoothing` voxels of the volume, so `smoothing / 2^shift` cells), the one over the other.
+fn tint(hist: &Histogram, grid: VoxelBox, shift: u32, smoothing: f64, flip: bool) -> Option<Tint> {
+    let sums = hist.colour.as_ref()?;
+    let cell = field_cell(grid.dims, flip);
+    let n = grid.cells();
+    let mut channels = vec![vec![0f32; n]; 4];
+    for (i, (s, &c)) in sums.iter().zip(&hist.counts).enumerate() {
+        let at = cell(i);
+        for ch in 0..3 {
+            channels[ch][at] = s[ch] as f32 / 255.0;
+        }
+        channels[3][at] = c as f32;
+    }
+    let sigma = smoothing / f64::from(1u32 << shift);
+    channels
+        .par_iter_mut()
+        .for_each(|v| super::smooth::gaussian(v, grid.dims, sigma));
+    let values = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let count = channels[3][i];
+            if count > 0.0 {
+                [0, 1, 2].map(|ch| (channels[ch][i] / count).clamp(0.0, 1.0))
+            } else {
+                [1.0; 3]
+            }
+        })
+        .collect();
+    Some(Tint {
+        dims: grid.dims,
+        shift,
+        values,
+    })
+}
+
 /// A 2-D density (a field with one layer) as the slab `z0 <= z < z0 + layers * voxel` whose
-/// density is the same at every depth: a 2-D scene lit as a volume.
+/// density is the same at every depth: a 2-D scene lit as a volume. The tint keeps its one
+/// layer, which every depth reads.
 pub fn extrude(volume: Volume, layers: usize, z0: f64) -> Volume {
     let layers = layers.max(1);
     let g = volume.sigma.grid;
-    let repeat = |v: &[f32]| v.repeat(layers);
     Volume {
         sigma: Field {
             grid: VoxelBox {
@@ -223,9 +274,9 @@ pub fn extrude(volume: Volume, layers: usize, z0: f64) -> Volume {
                 origin: DVec3::new(g.origin.x, g.origin.y, z0),
                 voxel: g.voxel,
             },
-            values: repeat(&volume.sigma.values),
+            values: volume.sigma.values.repeat(layers),
         },
-        tint: volume.tint.map(|t| t.repeat(layers)),
+        tint: volume.tint,
     }
 }
 
@@ -308,7 +359,7 @@ mod tests {
         assert_eq!(one, count_voxels(&job(2), &NoProgress).unwrap());
         assert_eq!(one, count_voxels(&job(3), &NoProgress).unwrap());
         assert_eq!(one.total(), 300_000);
-        let v = density_volume(&one, grid, 0.0, 2.5, false);
+        let v = density_volume(&one, grid, None, 0.0, 2.5, false);
         let hit: Vec<f32> = v
             .sigma
             .values
@@ -319,7 +370,7 @@ mod tests {
         let mean = hit.iter().map(|&s| f64::from(s)).sum::<f64>() / hit.len() as f64;
         assert!((mean - 2.5).abs() < 1e-4, "mean {mean}");
         // Smoothing keeps the total (the kernel is normalised, the box has room around it).
-        let smooth = density_volume(&one, grid, 1.5, 2.5, false);
+        let smooth = density_volume(&one, grid, None, 1.5, 2.5, false);
         let sum = |v: &Volume| v.sigma.values.iter().map(|&s| f64::from(s)).sum::<f64>();
         assert!((sum(&smooth) / sum(&v) - 1.0).abs() < 1e-2);
     }
