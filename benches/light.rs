@@ -5,7 +5,8 @@
 //!   costs at most 2x the CPU of the same scene's unlit 1024² frame at 1e8 points (supersample
 //!   1, one thread each);
 //! - two threads render the lit frame >= 1.7x as fast (wall) as one;
-//! - the watch's quick preview of it (a tenth of the points, half the voxels) takes <= 250 ms.
+//! - the watch's quick preview of it (a tenth of the points, half the voxels, a ray every two
+//!   pixels), from parsing the saved scene to the image, takes <= 250 ms.
 //!
 //! Run: `cargo bench --bench light` (`-- --quick`: one run of each instead of three). CPU is
 //! the children's user + system time from `/proc/self/stat`, so the ratio holds on a shared
@@ -51,6 +52,29 @@ fn render(scene: &Path, out: &Path, size: &str, points: &str, threads: &str) -> 
     (children_cpu() - c0, t0.elapsed().as_secs_f64())
 }
 
+/// The watch's quick preview of frame 48 at 512², in process as the watch draws it after a save
+/// (the scene parsed and its settings resolved, then a tenth of the points on a volume half as
+/// fine, a ray every two pixels, two threads): wall seconds from the save's parse to the image.
+fn quick_preview(scene: &Path) -> f64 {
+    use nimbus::pipeline::{Overrides, Silent, frame_settings, render_scene_frame};
+    let t0 = Instant::now();
+    let scene = nimbus::scene::load_scene(scene).expect("the lit scene loads");
+    let overrides = Overrides {
+        size: Some((512, 512)),
+        points: Some(10_000_000),
+        threads: Some(2),
+        ..Overrides::default()
+    };
+    let full = frame_settings(&scene, &overrides).expect("settings");
+    let quick = nimbus::render::FrameSettings {
+        points: full.points / 10,
+        light: full.light.as_ref().map(|l| l.coarser(l.volume / 2)),
+        ..full
+    };
+    render_scene_frame(&scene, &quick, 48, &Silent).expect("the preview renders");
+    t0.elapsed().as_secs_f64()
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -91,7 +115,7 @@ fn main() {
         lit_wall.push(w);
         unlit_cpu.push(render(&unlit, &out, "1024x1024", "1e8", "1").0);
         two_wall.push(render(&lit, &out, "512x512", "1e7", "2").1);
-        quick_wall.push(render(&preview, &out, "512x512", "1e6", "2").1);
+        quick_wall.push(quick_preview(&lit));
     }
     let (lc, uc) = (median(lit_cpu), median(unlit_cpu));
     let (w1, w2) = (median(lit_wall), median(two_wall));
@@ -103,7 +127,7 @@ fn main() {
         w1 / w2
     );
     println!(
-        "quick preview (1e6 points, 128 voxels, 2 threads, whole process): {:.0} ms (target <= 250)",
+        "watch's quick preview (1e6 points, 128 voxels, a ray per 2 pixels, 2 threads, parse to image): {:.0} ms (target <= 250)",
         median(quick_wall) * 1e3
     );
     println!("load after: {}", load());

@@ -462,8 +462,11 @@ pub fn shade(
 ) -> Result<Marched> {
     let pool = thread_pool(threads)?;
     Ok(pool.install(|| {
-        let to_sun = optical_depth(&volume.sigma, lighting.to_sun);
-        let above = optical_depth(&volume.sigma, up);
+        // The two sweeps are independent; each is parallel only within a slice.
+        let (to_sun, above) = rayon::join(
+            || optical_depth(&volume.sigma, lighting.to_sun),
+            || optical_depth(&volume.sigma, up),
+        );
         let lit = march::Lit {
             volume,
             to_sun: &to_sun,
