@@ -236,3 +236,27 @@ fn the_density_volume_is_written_as_openvdb_and_read_back_by_openvdb() {
     assert!((30..=40).contains(&span), "{text}");
     assert!(f[3].parse::<u64>().unwrap() > 1000, "{text}");
 }
+
+#[test]
+fn a_lit_volume_over_the_memory_budget_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "m.ron", &lit(CUBICS, "volume: 1024"));
+    let out = dir.path().join("o");
+    let r = run(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--frame",
+        "0",
+        "--max-memory",
+        "64M",
+    ]);
+    let err = stderr(&r);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("light.volume 1024") && err.contains("--max-memory"),
+        "{err}"
+    );
+    assert!(entries(&out).iter().all(|f| !f.ends_with(".png")));
+}

@@ -158,11 +158,24 @@ pub fn check_memory(s: &FrameSettings) -> Result<()> {
     let bytes = histogram_memory(s);
     let ss = s.supersample.max(1);
     if bytes > s.max_memory {
-        return Err(Error::Budget {
-            what: format!(
+        let what = match &s.light {
+            Some(l) => format!(
+                "a lit frame's volume of {} voxels (light.volume {}) and its view march of a \
+                 {}x{} canvas at {}x supersampling with {} threads",
+                l.cells(&s.view),
+                l.volume,
+                s.width,
+                s.height,
+                ss,
+                s.threads
+            ),
+            None => format!(
                 "the histograms of a {}x{} canvas at {}x supersampling with {} threads",
                 s.width, s.height, ss, s.threads
             ),
+        };
+        return Err(Error::Budget {
+            what,
             estimate: human_bytes(bytes),
             limit: human_bytes(s.max_memory),
             budget: nimbus_base::Budget::Memory,
