@@ -106,6 +106,14 @@ fn print_summary(s: &Summary) {
             s.total_points,
             human_bytes(s.histogram_memory)
         );
+        if let Some(l) = &s.light {
+            println!(
+                "  lit as a volume: {} voxels along its longest side ({} in all), {}",
+                l.volume,
+                l.voxels,
+                plural(l.octaves as usize, "scattering octave")
+            );
+        }
     } else {
         println!("  no curves: segmentation jobs only");
     }

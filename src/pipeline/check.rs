@@ -37,11 +37,24 @@ pub struct Summary {
     pub total_points: u64,
     /// Histogram memory per frame at the machine's thread count, in bytes (0 without curves).
     pub histogram_memory: u64,
+    /// A lit scene's volume.
+    pub light: Option<LightSummary>,
     /// Warnings over every frame (clamped u, least-squares maps), one per kind and curve with
     /// the time range it covers.
     pub warnings: Vec<WarningEntry>,
     /// The segmentation jobs.
     pub jobs: Vec<JobSummary>,
+}
+
+/// A lit scene's volume in a [`Summary`].
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct LightSummary {
+    /// Voxels along the volume's longest side.
+    pub volume: usize,
+    /// Voxels in all (a 2-D scene's slab at its thickest).
+    pub voxels: usize,
+    /// Scattering octaves.
+    pub octaves: u32,
 }
 
 /// One segmentation job in a [`Summary`].
@@ -101,11 +114,19 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
     let frames = scene.frame_count();
     let c = &scene.canvas();
     // The figure the memory budget checks: the cloud panel only, at this machine's threads.
-    let histogram_memory = if scene.curves().is_empty() {
-        0
+    let settings = if scene.curves().is_empty() {
+        None
     } else {
-        histogram_memory(&super::frame_settings(scene, &super::Overrides::default())?)
+        Some(super::frame_settings(scene, &super::Overrides::default())?)
     };
+    let histogram_memory = settings.as_ref().map_or(0, histogram_memory);
+    let light = settings.as_ref().and_then(|s| {
+        s.light.as_ref().map(|l| LightSummary {
+            volume: l.volume,
+            voxels: l.cells(&s.view),
+            octaves: l.octaves,
+        })
+    });
     Ok(Summary {
         path: scene.path().display().to_string(),
         frames,
@@ -127,6 +148,7 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
         points_per_frame: scene.render().points,
         total_points: scene.render().points.saturating_mul(frames as u64),
         histogram_memory,
+        light,
         warnings: warnings.entries(),
         jobs: scene
             .jobs()

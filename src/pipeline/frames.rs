@@ -138,22 +138,32 @@ pub fn animation_sample<C: SceneCurve>(
     layout: Layout,
     per_frame: usize,
 ) -> Result<Vec<<C::Space as Space>::Point>, GeomError> {
+    use rayon::prelude::*;
     let n = scene.frame_count();
     let picks = n.min(64);
-    let mut points = Vec::new();
-    for j in 0..picks {
-        let i = if picks == 1 {
-            0
-        } else {
-            j * (n - 1) / (picks - 1)
-        };
-        let FrameGeometry { curves, ifs, .. } = frame_ifs::<C>(scene, i)?;
-        points.extend(ifs.sample_points(per_frame, scene.render().seed));
-        if layout == Layout::SideBySide {
-            for c in &curves {
-                points.extend(c.curve.control_points());
+    // The frames are sampled in parallel and joined in frame order (the first failing frame's
+    // error is the one returned), so the sample is the same on any machine.
+    let frames: Vec<Result<Vec<_>, GeomError>> = (0..picks)
+        .into_par_iter()
+        .map(|j| {
+            let i = if picks == 1 {
+                0
+            } else {
+                j * (n - 1) / (picks - 1)
+            };
+            let FrameGeometry { curves, ifs, .. } = frame_ifs::<C>(scene, i)?;
+            let mut points = ifs.sample_points(per_frame, scene.render().seed);
+            if layout == Layout::SideBySide {
+                for c in &curves {
+                    points.extend(c.curve.control_points());
+                }
             }
-        }
+            Ok(points)
+        })
+        .collect();
+    let mut points = Vec::new();
+    for f in frames {
+        points.extend(f?);
     }
     Ok(points)
 }

@@ -24,54 +24,80 @@ pub fn optical_depth(sigma: &Field, toward: DVec3) -> Field {
     let a = (0..3)
         .max_by(|&x, &y| d[x].abs().total_cmp(&d[y].abs()))
         .unwrap_or(2);
-    let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+    // b, the slice's fast axis, is the lower of the other two, so that the transposes read
+    // whole runs of x wherever the sweep is not along x.
+    let (b, c) = match a {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    };
     let da = d[a].abs();
     let (db, dc) = (d[b] / da, d[c] / da);
     let step = (g.voxel / da) as f32;
     let (nb, nc) = (dims[b], dims[c]);
-    let slice_of = |field: &[f32], s: usize| -> Vec<f32> {
-        let mut out = vec![0f32; nb * nc];
-        for (cc, row) in out.chunks_mut(nb).enumerate() {
+    let slice = nb * nc;
+    // Cell (s, bb, cc) of the sweep's layout: slice s along the sweep axis, contiguous, so a
+    // slice is one chunk; the volume is transposed into it and back in parallel passes.
+    let cell =
+        move |s: usize, bb: usize, cc: usize| s * strides[a] + bb * strides[b] + cc * strides[c];
+    // Along z (a high sun, the zenith in 3-D) the sweep's layout is the volume's own.
+    let along_z = a == 2;
+    let mut swept = if along_z {
+        sigma.values.clone()
+    } else {
+        let mut swept = vec![0f32; sigma.values.len()];
+        swept.par_chunks_mut(nb).enumerate().for_each(|(r, row)| {
+            let (s, cc) = (r / nc, r % nc);
             for (bb, v) in row.iter_mut().enumerate() {
-                *v = field[s * strides[a] + bb * strides[b] + cc * strides[c]];
+                *v = sigma.values[cell(s, bb, cc)];
             }
-        }
-        out
+        });
+        swept
     };
-    let mut tau = vec![0f32; sigma.values.len()];
     let order: Vec<usize> = if d[a] > 0.0 {
         (0..dims[a]).rev().collect()
     } else {
         (0..dims[a]).collect()
     };
+    // Sweeping replaces each slice's extinction by its optical depth, in place: a slice reads
+    // the previous slice's depths and extinctions (kept aside) and its own extinctions.
     let mut prev_tau: Vec<f32> = Vec::new();
     let mut prev_sigma: Vec<f32> = Vec::new();
     for (n, &s) in order.iter().enumerate() {
-        let here = slice_of(&sigma.values, s);
-        let cur: Vec<f32> = if n == 0 {
+        let here = &mut swept[s * slice..][..slice];
+        let own = here.to_vec();
+        if n == 0 {
             // Half a step from the centre to the box's face.
-            here.iter().map(|&v| 0.5 * step * v).collect()
+            here.par_iter_mut().for_each(|v| *v *= 0.5 * step);
         } else {
-            let mut cur = vec![0f32; nb * nc];
-            cur.par_chunks_mut(nb).enumerate().for_each(|(cc, row)| {
+            here.par_chunks_mut(nb).enumerate().for_each(|(cc, row)| {
                 for (bb, out) in row.iter_mut().enumerate() {
                     let qb = bb as f64 + db;
                     let qc = cc as f64 + dc;
                     let t = bilinear(&prev_tau, nb, nc, qb, qc);
                     let sq = bilinear(&prev_sigma, nb, nc, qb, qc);
-                    *out = t + step * 0.5 * (here[cc * nb + bb] + sq);
+                    *out = t + step * 0.5 * (own[cc * nb + bb] + sq);
                 }
             });
-            cur
-        };
-        for (cc, row) in cur.chunks(nb).enumerate() {
-            for (bb, &v) in row.iter().enumerate() {
-                tau[s * strides[a] + bb * strides[b] + cc * strides[c]] = v;
-            }
         }
-        prev_tau = cur;
-        prev_sigma = here;
+        prev_tau = here.to_vec();
+        prev_sigma = own;
     }
+    if along_z {
+        return Field {
+            grid: g,
+            values: swept,
+        };
+    }
+    let [nx, ny, _] = dims;
+    let mut tau = vec![0f32; sigma.values.len()];
+    tau.par_chunks_mut(nx).enumerate().for_each(|(r, row)| {
+        let (k, j) = (r / ny, r % ny);
+        for (i, v) in row.iter_mut().enumerate() {
+            let at = [i, j, k];
+            *v = swept[(at[a] * nc + at[c]) * nb + at[b]];
+        }
+    });
     Field {
         grid: g,
         values: tau,
