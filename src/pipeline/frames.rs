@@ -70,6 +70,28 @@ impl SceneCurve for SpaceCurve {
     }
 }
 
+/// The states of something keyframed (a camera, a light): `state` at t = 0 unless a keyframe
+/// is there, then at each keyframe `fill` of the state before it and the fields the keyframe
+/// sets (the others hold).
+pub(super) fn keyframe_states<S: Copy, F>(
+    mut state: S,
+    keyframes: impl IntoIterator<Item = (f64, F, crate::timeline::Ease)>,
+    fill: impl Fn(&S, &F) -> S,
+) -> Vec<(f64, S, crate::timeline::Ease)> {
+    let mut keys = Vec::new();
+    for (time, fields, ease) in keyframes {
+        if keys.is_empty() && time > 0.0 {
+            keys.push((0.0, state, crate::timeline::Ease::Linear));
+        }
+        state = fill(&state, &fields);
+        keys.push((time, state, ease));
+    }
+    if keys.is_empty() {
+        keys.push((0.0, state, crate::timeline::Ease::Linear));
+    }
+    keys
+}
+
 /// The curves at time `t`, with warnings for clamped u values.
 pub fn curves_at<C: SceneCurve>(scene: &Scene, t: f64) -> (Vec<CurveSpec<C>>, Vec<Warning>) {
     let mut warnings = Vec::new();

@@ -17,7 +17,6 @@ use crate::render::light::{
 use crate::render::{FrameSettings, FrameStats, Sketch, cloud_panel, walk_warmup};
 use crate::scene::{LightFields, LightSpec, Scene};
 use crate::style::Layout;
-use crate::timeline::Ease;
 
 use super::Reporter;
 
@@ -73,15 +72,9 @@ pub fn resolve_light(
         n.exposure = f.exposure.unwrap_or(s.exposure);
         n
     };
-    let mut state = fill(&LightState::defaults(size), &spec.fields);
-    let mut keys = Vec::with_capacity(spec.keyframes.len() + 1);
-    if spec.keyframes.first().is_none_or(|k| k.time > 0.0) {
-        keys.push((0.0, state, Ease::Linear));
-    }
-    for k in &spec.keyframes {
-        state = fill(&state, &k.fields);
-        keys.push((k.time, state, k.ease));
-    }
+    let state = fill(&LightState::defaults(size), &spec.fields);
+    let keyframes = spec.keyframes.iter().map(|k| (k.time, k.fields, k.ease));
+    let keys = super::frames::keyframe_states(state, keyframes, fill);
     let octaves = spec.octaves.unwrap_or(DEFAULT_OCTAVES);
     Ok(LightRig::new(keys, volume, octaves, bounds))
 }

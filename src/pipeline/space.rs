@@ -18,7 +18,6 @@ use crate::render::{
 use crate::scene::{CameraFields, CameraSpec, Scene};
 use crate::style::Layout;
 use crate::style::Rgb;
-use crate::timeline::Ease;
 
 /// Default azimuth of a 3-D scene's camera, degrees.
 pub const DEFAULT_AZIMUTH: f64 = 30.0;
@@ -114,15 +113,9 @@ pub fn resolve_rig(
             fog: f.fog.or(s.fog),
         }
     };
-    let mut state = fill(&defaults, own);
-    let mut keys = Vec::with_capacity(spec.keyframes.len() + 1);
-    if spec.keyframes.first().is_none_or(|k| k.time > 0.0) {
-        keys.push((0.0, state, Ease::Linear));
-    }
-    for k in &spec.keyframes {
-        state = fill(&state, &k.fields);
-        keys.push((k.time, state, k.ease));
-    }
+    let state = fill(&defaults, own);
+    let keyframes = spec.keyframes.iter().map(|k| (k.time, k.fields, k.ease));
+    let keys = super::frames::keyframe_states(state, keyframes, fill);
     Ok(CameraRig::new(keys, spec.revolution, radius))
 }
 
