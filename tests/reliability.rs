@@ -295,6 +295,11 @@ fn every_command_stops_soon_after_a_signal() {
     write(d, "grid.obj", &grid_obj(150));
     let labels: String = (0..2 * 150 * 150).map(|f| format!("{}\n", f % 7)).collect();
     write(d, "grid.seg", &labels);
+    // `eval` of the 150 grid can finish right at the signal (0.3 s) on a fast machine, which
+    // races the check; four times the faces keeps it running past it.
+    write(d, "big.obj", &grid_obj(300));
+    let big: String = (0..2 * 300 * 300).map(|f| format!("{}\n", f % 7)).collect();
+    write(d, "big.seg", &big);
     let many = std::fs::read_to_string(stratus())
         .unwrap()
         .replace("fps: 24, duration: 4.0", "fps: 1e6, duration: 1.0");
@@ -332,7 +337,7 @@ fn every_command_stops_soon_after_a_signal() {
             "--iterations",
             "1000",
         ],
-        vec!["eval", "grid.obj", "grid.seg", "grid.seg"],
+        vec!["eval", "big.obj", "big.seg", "big.seg"],
     ];
     let mut checked = 0;
     for args in &commands {

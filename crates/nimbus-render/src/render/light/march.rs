@@ -134,9 +134,57 @@ pub(super) struct Lit<'a> {
 /// The direction toward the eye is fixed per voxel (the parallel rays' direction, or the
 /// direction from the voxel to a perspective camera's eye), so the in-scattered light is
 /// computed once per voxel instead of once per step of every ray that crosses it.
+///
+/// The cells are stored in tiles of 4³ (a tile is 1 KiB), tiles in x, y, z order, so the
+/// eight corners of a read, and the reads of neighbouring rays, mostly share a few cache lines
+/// whatever the direction of the rays.
 struct Source {
     dims: [usize; 3],
+    /// Tiles along x and y.
+    tiles: [usize; 2],
     cells: Vec<Vec4>,
+}
+
+/// Voxels per side of a tile of [`Source`].
+const TILE: usize = 4;
+
+impl Source {
+    /// The position in `cells` of voxel (i, j, k): a sum of one term per axis, so a neighbour's
+    /// position is this one's plus a per-axis offset.
+    #[inline(always)]
+    fn index(&self, i: usize, j: usize, k: usize) -> usize {
+        let [tx, ty] = self.tiles;
+        let t3 = TILE * TILE * TILE;
+        (i / TILE) * t3
+            + i % TILE
+            + (j / TILE) * tx * t3
+            + (j % TILE) * TILE
+            + (k / TILE) * tx * ty * t3
+            + (k % TILE) * TILE * TILE
+    }
+
+    /// The offsets from voxel (x0, y0, z0) to its +x, +y and +z neighbours (0 at the last
+    /// voxel of an axis: reads clamp to the box).
+    #[inline(always)]
+    fn steps(&self, x0: usize, y0: usize, z0: usize) -> (usize, usize, usize) {
+        let [nx, ny, nz] = self.dims;
+        let [tx, ty] = self.tiles;
+        let t3 = TILE * TILE * TILE;
+        let step = |v: usize, n: usize, within: usize, across: usize| {
+            if v + 1 >= n {
+                0
+            } else if v % TILE != TILE - 1 {
+                within
+            } else {
+                across - (TILE - 1) * within
+            }
+        };
+        (
+            step(x0, nx, 1, t3),
+            step(y0, ny, TILE, tx * t3),
+            step(z0, nz, TILE * TILE, tx * ty * t3),
+        )
+    }
 }
 
 /// Entries of the phase table of a perspective camera, over cos theta in [-1, 1].
@@ -200,37 +248,57 @@ impl Source {
         let sun = Vec3::from(light.sun.map(|v| v as f32));
         let ambient = Vec3::from(light.ambient.map(|v| v as f32));
         let albedo = light.albedo as f32;
-        let mut cells = vec![Vec4::ZERO; sigma.values.len()];
-        cells.par_chunks_mut(nx).enumerate().for_each(|(row, out)| {
-            let (k, j) = (row / ny, row % ny);
-            for (i, cell) in out.iter_mut().enumerate() {
-                let centre = Vec3::new(i as f32 + 0.5, j as f32 + 0.5, k as f32 + 0.5);
-                if !bricks.occupied(centre) {
-                    continue;
+        let nz = g.dims[2];
+        let tiles = [nx.div_ceil(TILE), ny.div_ceil(TILE)];
+        let tz = nz.div_ceil(TILE);
+        let t3 = TILE * TILE * TILE;
+        let mut cells = vec![Vec4::ZERO; tiles[0] * tiles[1] * tz * t3];
+        cells
+            .par_chunks_mut(t3)
+            .enumerate()
+            .for_each(|(tile, out)| {
+                let (bx, by, bz) = (
+                    tile % tiles[0],
+                    (tile / tiles[0]) % tiles[1],
+                    tile / (tiles[0] * tiles[1]),
+                );
+                for (l, cell) in out.iter_mut().enumerate() {
+                    let (i, j, k) = (
+                        bx * TILE + l % TILE,
+                        by * TILE + (l / TILE) % TILE,
+                        bz * TILE + l / (TILE * TILE),
+                    );
+                    if i >= nx || j >= ny || k >= nz {
+                        continue;
+                    }
+                    let centre = Vec3::new(i as f32 + 0.5, j as f32 + 0.5, k as f32 + 0.5);
+                    if !bricks.occupied(centre) {
+                        continue;
+                    }
+                    let at = (k * ny + j) * nx + i;
+                    let d = parallel.unwrap_or_else(|| (centre - eye).normalize_or_zero());
+                    let p = phases.at(to_sun.dot(d));
+                    // Octave i: shadow extinction halved i times (e^(-tau / 2) is the square root
+                    // of e^(-tau), exact in IEEE arithmetic); energy and lobes are in the row.
+                    let mut shadow = exp_neg(lit.to_sun.values[at]);
+                    let mut sunlit = 0f32;
+                    for &pk in p.iter().take(phases.octaves) {
+                        sunlit += shadow * pk;
+                        shadow = shadow.sqrt();
+                    }
+                    let sky = exp_neg(lit.above.values[at]);
+                    let tint = lit
+                        .volume
+                        .tint
+                        .as_ref()
+                        .map_or(Vec3::ONE, |t| Vec3::from(t.at(i, j, k)));
+                    let j = albedo * tint * (sun * sunlit + ambient * sky);
+                    *cell = Vec4::new(sigma.values[at], j.x, j.y, j.z);
                 }
-                let at = row * nx + i;
-                let d = parallel.unwrap_or_else(|| (centre - eye).normalize_or_zero());
-                let p = phases.at(to_sun.dot(d));
-                // Octave i: shadow extinction halved i times (e^(-tau / 2) is the square root
-                // of e^(-tau), exact in IEEE arithmetic); energy and lobes are in the row.
-                let mut shadow = exp_neg(lit.to_sun.values[at]);
-                let mut sunlit = 0f32;
-                for &pk in p.iter().take(phases.octaves) {
-                    sunlit += shadow * pk;
-                    shadow = shadow.sqrt();
-                }
-                let sky = exp_neg(lit.above.values[at]);
-                let tint = lit
-                    .volume
-                    .tint
-                    .as_ref()
-                    .map_or(Vec3::ONE, |t| Vec3::from(t.at(i, j, k)));
-                let j = albedo * tint * (sun * sunlit + ambient * sky);
-                *cell = Vec4::new(sigma.values[at], j.x, j.y, j.z);
-            }
-        });
+            });
         Source {
             dims: g.dims,
+            tiles,
             cells,
         }
     }
@@ -334,10 +402,8 @@ fn sample(f: &Source, p: Vec3) -> Vec4 {
     // v >= 0: truncation is the floor (and, unlike `floor` on baseline x86-64, no libm call).
     let (x0, y0, z0) = (v.x as usize, v.y as usize, v.z as usize);
     let w = v - Vec3::new(x0 as f32, y0 as f32, z0 as f32);
-    let dx = usize::from(x0 + 1 < nx);
-    let dy = if y0 + 1 < ny { nx } else { 0 };
-    let dz = if z0 + 1 < nz { nx * ny } else { 0 };
-    let base = (z0 * ny + y0) * nx + x0;
+    let (dx, dy, dz) = f.steps(x0, y0, z0);
+    let base = f.index(x0, y0, z0);
     let c = &f.cells;
     let lerp = |a: Vec4, b: Vec4, t: f32| a + (b - a) * t;
     let x00 = lerp(c[base], c[base + dx], w.x);
@@ -438,7 +504,8 @@ mod tests {
     fn a_trilinear_read_of_a_uniform_box_is_uniform_to_its_faces() {
         let source = Source {
             dims: [3, 3, 3],
-            cells: vec![Vec4::new(2.0, 1.0, 0.5, 0.25); 27],
+            tiles: [1, 1],
+            cells: vec![Vec4::new(2.0, 1.0, 0.5, 0.25); 64],
         };
         for p in [
             [0.0, 0.0, 0.0],
@@ -450,6 +517,30 @@ mod tests {
                 sample(&source, Vec3::from(p)),
                 Vec4::new(2.0, 1.0, 0.5, 0.25)
             );
+        }
+    }
+
+    #[test]
+    fn tiled_positions_are_one_to_one_and_neighbours_are_one_step_away() {
+        let source = Source {
+            dims: [9, 6, 5],
+            tiles: [3, 2],
+            cells: Vec::new(),
+        };
+        let mut seen = std::collections::HashSet::new();
+        for k in 0..5 {
+            for j in 0..6 {
+                for i in 0..9 {
+                    let at = source.index(i, j, k);
+                    assert!(at < 3 * 2 * 2 * 64 && seen.insert(at));
+                    let (dx, dy, dz) = source.steps(i, j, k);
+                    let n =
+                        |a: usize, b: usize, c: usize| source.index(a.min(8), b.min(5), c.min(4));
+                    assert_eq!(at + dx, n(i + 1, j, k));
+                    assert_eq!(at + dy, n(i, j + 1, k));
+                    assert_eq!(at + dz, n(i, j, k + 1));
+                }
+            }
         }
     }
 }
