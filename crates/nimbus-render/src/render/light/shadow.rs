@@ -42,46 +42,56 @@ pub fn optical_depth(sigma: &Field, toward: DVec3) -> Field {
         move |s: usize, bb: usize, cc: usize| s * strides[a] + bb * strides[b] + cc * strides[c];
     // Along z (a high sun, the zenith in 3-D) the sweep's layout is the volume's own.
     let along_z = a == 2;
-    let mut swept = if along_z {
-        sigma.values.clone()
+    let transposed;
+    let sig: &[f32] = if along_z {
+        &sigma.values
     } else {
-        let mut swept = vec![0f32; sigma.values.len()];
-        swept.par_chunks_mut(nb).enumerate().for_each(|(r, row)| {
+        let mut t = vec![0f32; sigma.values.len()];
+        t.par_chunks_mut(nb).enumerate().for_each(|(r, row)| {
             let (s, cc) = (r / nc, r % nc);
             for (bb, v) in row.iter_mut().enumerate() {
                 *v = sigma.values[cell(s, bb, cc)];
             }
         });
-        swept
+        transposed = t;
+        &transposed
     };
     let order: Vec<usize> = if d[a] > 0.0 {
         (0..dims[a]).rev().collect()
     } else {
         (0..dims[a]).collect()
     };
-    // Sweeping replaces each slice's extinction by its optical depth, in place: a slice reads
-    // the previous slice's depths and extinctions (kept aside) and its own extinctions.
-    let mut prev_tau: Vec<f32> = Vec::new();
-    let mut prev_sigma: Vec<f32> = Vec::new();
+    // Each slice's optical depths from its extinctions and the previous slice's depths and
+    // extinctions (read in place: no slice is copied).
+    let mut swept = vec![0f32; sigma.values.len()];
     for (n, &s) in order.iter().enumerate() {
-        let here = &mut swept[s * slice..][..slice];
-        let own = here.to_vec();
+        let own = &sig[s * slice..][..slice];
         if n == 0 {
             // Half a step from the centre to the box's face.
-            here.par_iter_mut().for_each(|v| *v *= 0.5 * step);
-        } else {
-            here.par_chunks_mut(nb).enumerate().for_each(|(cc, row)| {
-                for (bb, out) in row.iter_mut().enumerate() {
-                    let qb = bb as f64 + db;
-                    let qc = cc as f64 + dc;
-                    let t = bilinear(&prev_tau, nb, nc, qb, qc);
-                    let sq = bilinear(&prev_sigma, nb, nc, qb, qc);
-                    *out = t + step * 0.5 * (own[cc * nb + bb] + sq);
-                }
-            });
+            let here = &mut swept[s * slice..][..slice];
+            here.par_iter_mut()
+                .zip(own.par_iter())
+                .for_each(|(t, &v)| *t = 0.5 * step * v);
+            continue;
         }
-        prev_tau = here.to_vec();
-        prev_sigma = own;
+        let p = order[n - 1];
+        let prev_sigma = &sig[p * slice..][..slice];
+        let (prev_tau, here): (&[f32], &mut [f32]) = if p < s {
+            let (lo, hi) = swept.split_at_mut(s * slice);
+            (&lo[p * slice..][..slice], &mut hi[..slice])
+        } else {
+            let (lo, hi) = swept.split_at_mut(p * slice);
+            (&hi[..slice], &mut lo[s * slice..][..slice])
+        };
+        here.par_chunks_mut(nb).enumerate().for_each(|(cc, row)| {
+            for (bb, out) in row.iter_mut().enumerate() {
+                let qb = bb as f64 + db;
+                let qc = cc as f64 + dc;
+                let t = bilinear(prev_tau, nb, nc, qb, qc);
+                let sq = bilinear(prev_sigma, nb, nc, qb, qc);
+                *out = t + step * 0.5 * (own[cc * nb + bb] + sq);
+            }
+        });
     }
     if along_z {
         return Field {

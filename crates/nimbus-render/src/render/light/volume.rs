@@ -200,11 +200,16 @@ pub fn density_volume(
     extinction: f64,
     flip_rows: bool,
 ) -> Volume {
-    let cell = field_cell(grid.dims, flip_rows);
+    let [nx, ny, _] = grid.dims;
     let mut counts = vec![0f32; grid.cells()];
-    for (i, &c) in hist.counts.iter().enumerate() {
-        counts[cell(i)] = c as f32;
-    }
+    // Row by row (a picture's rows reversed within each layer), in parallel.
+    counts.par_chunks_mut(nx).enumerate().for_each(|(r, row)| {
+        let (k, j) = (r / ny, r % ny);
+        let src = if flip_rows { k * ny + (ny - 1 - j) } else { r };
+        for (v, &c) in row.iter_mut().zip(&hist.counts[src * nx..][..nx]) {
+            *v = c as f32;
+        }
+    });
     let total: u64 = hist.counts.par_iter().map(|&c| u64::from(c)).sum();
     let hit = hist.counts.par_iter().filter(|&&c| c > 0).count() as u64;
     let mean = if hit == 0 {
