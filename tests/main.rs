@@ -24,3 +24,4 @@ mod util;
 mod vdb;
 mod video;
 mod watch;
+mod wind;

@@ -100,6 +100,12 @@ pub fn frame_key(
         PngCompression::Fast => 0,
         PngCompression::Small => 1,
     });
+    // A wind's shear (a calm frame's key is as it always was).
+    let shear = scene.shear_at(scene.frame_time(i));
+    if shear != 0.0 {
+        key.text("wind");
+        key.f64(shear);
+    }
     // A lit frame's light (an unlit frame's key is as it always was).
     if let Some(l) = &s.light {
         let at = l.at(scene.frame_time(i));

@@ -35,6 +35,9 @@ pub trait SceneCurve: SplitCurve {
     fn control_points(&self) -> Vec<<Self::Space as Space>::Point>;
     /// The warning of a curve whose maps may not draw it.
     fn warning(fit: <Self::Space as Space>::Fit) -> WarningKind;
+    /// The curve moved by the affine map `h` (a Bézier curve's image is the curve of its
+    /// control points' images).
+    fn moved(&self, h: &<Self::Space as Space>::Map) -> Self;
 }
 
 impl SceneCurve for QuadBezier {
@@ -47,6 +50,10 @@ impl SceneCurve for QuadBezier {
     }
     fn warning(fit: LeastSquaresFit) -> WarningKind {
         WarningKind::LeastSquares(fit)
+    }
+    fn moved(&self, h: &glam::DAffine2) -> Self {
+        let [a, b, c] = self.points().map(|p| h.transform_point2(p));
+        QuadBezier::new(a, b, c)
     }
 }
 
@@ -66,6 +73,12 @@ impl SceneCurve for SpaceCurve {
             SpaceFit::Planar(fit) => WarningKind::LeastSquares(fit),
             SpaceFit::CoplanarCubic => WarningKind::CoplanarCubic,
             SpaceFit::NearlyFlat { condition } => WarningKind::NearlyFlat { condition },
+        }
+    }
+    fn moved(&self, h: &glam::DAffine3) -> Self {
+        match self {
+            SpaceCurve::Cubic(p) => SpaceCurve::Cubic(p.map(|q| h.transform_point3(q))),
+            SpaceCurve::Quadratic(p) => SpaceCurve::Quadratic(p.map(|q| h.transform_point3(q))),
         }
     }
 }
@@ -134,14 +147,24 @@ pub fn frame_ifs<C: SceneCurve>(scene: &Scene, i: usize) -> Result<FrameGeometry
         time,
         source: Box::new(e),
     };
-    let (curves, mut warnings) = curves_at::<C>(scene, time);
-    let ifs = Ifs::pool(&curves).map_err(at)?;
+    let (mut curves, mut warnings) = curves_at::<C>(scene, time);
+    let mut ifs = Ifs::pool(&curves).map_err(at)?;
     ifs.check_convergence().map_err(at)?;
     warnings.extend(ifs.warnings().into_iter().map(|(curve, fit)| Warning {
         curve,
         time,
         kind: C::warning(fit),
     }));
+    // The wind leans the cloud: the IFS conjugated by its shear (whose attractor is the
+    // sheared attractor), and the curves the panel draws sheared alike.
+    let shear = scene.shear_at(time);
+    if shear != 0.0 {
+        let h = C::Space::shear(shear);
+        ifs = ifs.conjugated(&h);
+        for c in &mut curves {
+            c.curve = c.curve.moved(&h);
+        }
+    }
     Ok(FrameGeometry {
         curves,
         ifs,

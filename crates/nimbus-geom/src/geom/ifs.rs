@@ -150,6 +150,32 @@ impl<S: Space> Ifs<S> {
         Ok(ifs)
     }
 
+    /// The IFS conjugated by the affine map `h`: each map w becomes h ∘ w ∘ h⁻¹, so the
+    /// attractor is the image under h of this one's (a wind's shear leans the cloud exactly).
+    /// Probabilities, colours and names are kept, and so is the Lyapunov exponent when it was
+    /// computed: a fixed change of coordinates does not change it.
+    #[must_use]
+    pub fn conjugated(&self, h: &S::Map) -> Ifs<S> {
+        let inv = S::inverse(h);
+        let lyapunov = std::sync::OnceLock::new();
+        if let Some(&l) = self.lyapunov.get() {
+            let _ = lyapunov.set(l);
+        }
+        Ifs {
+            maps: self
+                .maps
+                .iter()
+                .map(|m| S::compose(&S::compose(h, m), &inv))
+                .collect(),
+            colour_maps: self.colour_maps.clone(),
+            probabilities: self.probabilities.clone(),
+            owners: self.owners.clone(),
+            names: self.names.clone(),
+            kinds: self.kinds.clone(),
+            lyapunov,
+        }
+    }
+
     /// The maps, two per curve in curve order (w1 then w2).
     pub fn maps(&self) -> &[S::Map] {
         &self.maps
@@ -411,6 +437,34 @@ mod tests {
         ]
     }
 
+    /// Conjugating by a shear H leans the attractor: each map's fixed point is H of the
+    /// original's, and the conjugated map takes H p to H w(p).
+    #[test]
+    fn a_shear_conjugates_fixed_points_and_images_exactly() {
+        let ifs = Ifs::pool(&stratus_final()).unwrap();
+        for s in [0.35, -1.2] {
+            let h = Plane::shear(s);
+            let leaned = ifs.conjugated(&h);
+            assert_eq!(leaned.probabilities(), ifs.probabilities());
+            for (w, v) in ifs.maps().iter().zip(leaned.maps()) {
+                let (f, g) = (
+                    Plane::fixed_point(w).unwrap(),
+                    Plane::fixed_point(v).unwrap(),
+                );
+                assert!((Plane::apply(&h, f) - g).length() < 1e-9, "{f} {g}");
+                for p in [DVec2::new(3.0, -2.0), DVec2::new(-7.5, 0.25)] {
+                    let want = Plane::apply(&h, Plane::apply(w, p));
+                    assert!((Plane::apply(v, Plane::apply(&h, p)) - want).length() < 1e-9);
+                }
+            }
+            // The shear moves x by s times the height and keeps the height.
+            assert_eq!(
+                Plane::apply(&h, DVec2::new(1.0, 2.0)),
+                DVec2::new(1.0 + 2.0 * s, 2.0)
+            );
+        }
+    }
+
     #[test]
     fn stratus_pools_eight_maps_and_converges() {
         let ifs = Ifs::pool(&stratus_final()).unwrap();
@@ -505,7 +559,51 @@ mod space_tests {
     use glam::DVec3;
 
     use super::*;
+    use crate::geom::Space3;
     use crate::geom::space::{SpaceCurve, SpaceCurveSpec, SpaceFit};
+
+    #[test]
+    fn a_shear_in_space_leans_x_by_the_height_z() {
+        let ifs = Ifs::pool(&[
+            spec(
+                "a",
+                [
+                    [-5.0, 0.0, 0.0],
+                    [-2.0, 3.0, 2.0],
+                    [2.0, -1.0, 3.0],
+                    [5.0, 0.0, 0.0],
+                ],
+                0.45,
+            ),
+            spec(
+                "b",
+                [
+                    [-5.0, 0.0, 4.0],
+                    [-1.0, -2.0, 1.0],
+                    [1.0, 3.0, 0.0],
+                    [5.0, 0.0, 4.0],
+                ],
+                0.45,
+            ),
+        ])
+        .unwrap();
+        let h = Space3::shear(0.6);
+        assert_eq!(
+            Space3::apply(&h, DVec3::new(1.0, 2.0, 3.0)),
+            DVec3::new(2.8, 2.0, 3.0)
+        );
+        let leaned = ifs.conjugated(&h);
+        for (w, v) in ifs.maps().iter().zip(leaned.maps()) {
+            let (f, g) = (
+                Space3::fixed_point(w).unwrap(),
+                Space3::fixed_point(v).unwrap(),
+            );
+            assert!((Space3::apply(&h, f) - g).length() < 1e-9);
+            let p = DVec3::new(0.5, -1.0, 2.0);
+            let want = Space3::apply(&h, Space3::apply(w, p));
+            assert!((Space3::apply(v, Space3::apply(&h, p)) - want).length() < 1e-9);
+        }
+    }
 
     fn spec(name: &str, p: [[f64; 3]; 4], u: f64) -> SpaceCurveSpec {
         SpaceCurveSpec {

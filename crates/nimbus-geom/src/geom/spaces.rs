@@ -38,6 +38,9 @@ pub trait Space: Copy + Debug + Default + Send + Sync + 'static {
     fn compose(a: &Self::Map, b: &Self::Map) -> Self::Map;
     /// The inverse of `m`.
     fn inverse(m: &Self::Map) -> Self::Map;
+    /// The wind's shear of the space: (x, h) -> (x + s h, h), h the height (y in the plane, z
+    /// in space); the other coordinates are kept.
+    fn shear(s: f64) -> Self::Map;
     /// The largest singular value of `m`'s linear part.
     fn operator_norm(m: &Self::Map) -> f64;
     /// The fixed point of `m`, when its linear part does not have eigenvalue 1.
@@ -105,6 +108,9 @@ impl Space for Plane {
     fn inverse(m: &DAffine2) -> DAffine2 {
         m.inverse()
     }
+    fn shear(s: f64) -> DAffine2 {
+        DAffine2::from_mat2(glam::DMat2::from_cols(DVec2::X, DVec2::new(s, 1.0)))
+    }
     fn operator_norm(m: &DAffine2) -> f64 {
         operator_norm(m.matrix2)
     }
@@ -151,6 +157,13 @@ impl Space for Space3 {
     }
     fn inverse(m: &DAffine3) -> DAffine3 {
         m.inverse()
+    }
+    fn shear(s: f64) -> DAffine3 {
+        DAffine3::from_mat3(glam::DMat3::from_cols(
+            DVec3::X,
+            DVec3::Y,
+            DVec3::new(s, 0.0, 1.0),
+        ))
     }
     fn operator_norm(m: &DAffine3) -> f64 {
         operator_norm3(m.matrix3)

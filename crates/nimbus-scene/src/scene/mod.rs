@@ -12,6 +12,7 @@ mod space;
 mod spans;
 mod tracks;
 mod validate;
+mod wind;
 
 pub use diagnostic::{SceneError, line_col};
 pub use job::{
@@ -23,6 +24,7 @@ pub use measure_job::{JobEntry, MeasureJob, MeasureJobError, MeasureJobSpec};
 pub use raw::{LimitError, MAX_SIDE, ToneKind, check_points, check_size};
 pub use spans::SpanIndex;
 pub use validate::job_error;
+pub use wind::Wind;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -218,6 +220,7 @@ pub struct Scene {
     measure_jobs: Vec<MeasureJob>,
     camera: Option<CameraSpec>,
     light: Option<LightSpec>,
+    wind: Option<Wind>,
 }
 
 /// A scene's timing: frames per second and duration.
@@ -346,12 +349,18 @@ impl Scene {
             measure_jobs: Vec::new(),
             camera: None,
             light: None,
+            wind: None,
         })
     }
 
     /// The scene's light, when its cloud is lit as a volume.
     pub fn light(&self) -> Option<&LightSpec> {
         self.light.as_ref()
+    }
+
+    /// The wind's shear at time `t`: 0 without a `wind`.
+    pub fn shear_at(&self, t: f64) -> f64 {
+        self.wind.as_ref().map_or(0.0, |w| w.shear_at(t))
     }
 
     /// The same scene lit by `light` (or unlit, with `None`).

@@ -388,6 +388,8 @@ pub(super) struct RawScene {
     pub(crate) camera: Option<RawCamera>,
     /// Light the cloud as a volume.
     pub(crate) light: Option<super::light::RawLight>,
+    /// Lean the cloud by a wind's shear.
+    pub(crate) wind: Option<super::wind::RawWind>,
 }
 
 checked_f64!(
@@ -418,6 +420,11 @@ checked_f64!(
 checked_f64!(
     /// A finite number >= 0 and at most 1e9 (an intensity, an extinction).
     Amount, |v| (0.0..=1e9).contains(&v), "must be a number in [0, 1e9]"
+);
+
+checked_f64!(
+    /// A wind's shear: the horizontal lean per unit of height, at most 100 either way.
+    Shear, |v| (-100.0..=100.0).contains(&v), "wind.shear must lie in [-100, 100] (the lean in world units per unit of height)"
 );
 
 /// Defines a u32 newtype whose range is checked during deserialization.

@@ -188,6 +188,7 @@ pub(super) fn validate(
         ));
     }
     let light = super::light::light(&cx, raw.light.as_ref(), space)?;
+    let wind = super::wind::wind(&cx, raw.wind.as_ref())?;
     let (jobs, measure_jobs) = jobs(&cx, path, raw.jobs)?;
     Ok(Scene {
         path: path.to_path_buf(),
@@ -202,6 +203,7 @@ pub(super) fn validate(
         measure_jobs,
         camera,
         light,
+        wind,
     })
 }
 
