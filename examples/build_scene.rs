@@ -59,6 +59,7 @@ fn main() -> Result<(), nimbus::Error> {
         blend: 0.5,
         cubic: false,
         track,
+        scatter: None,
     };
     let scene = Scene::new(
         PathBuf::from("example.ron"),

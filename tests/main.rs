@@ -17,6 +17,7 @@ mod mesh_flags;
 mod reliability;
 mod render;
 mod robustness;
+mod scatter;
 mod segment;
 mod serve;
 mod space;

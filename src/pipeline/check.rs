@@ -133,7 +133,7 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
         duration: scene.duration(),
         fps: scene.fps(),
         curves: scene.curves().len(),
-        maps: 2 * scene.curves().len(),
+        maps: 2 * super::frames::curve_origins(scene).len(),
         curve_details: scene
             .curves()
             .iter()

@@ -106,31 +106,51 @@ pub(super) fn keyframe_states<S: Copy, F>(
 }
 
 /// The curves at time `t`, with warnings for clamped u values.
+///
+/// A curve with `scatter` is followed by its copies (named `name~1`, `name~2`, ...), and the
+/// curve and its copies share its weight equally; [`curve_origins`] maps each back to its
+/// scene curve.
 pub fn curves_at<C: SceneCurve>(scene: &Scene, t: f64) -> (Vec<CurveSpec<C>>, Vec<Warning>) {
     let mut warnings = Vec::new();
-    let curves = scene
+    let mut curves = Vec::with_capacity(scene.curves().len());
+    for c in scene.curves() {
+        let s = c.track.sample(t);
+        if s.u_clamped {
+            warnings.push(Warning {
+                curve: c.name.clone(),
+                time: t,
+                kind: WarningKind::UClamped { u: s.state.u },
+            });
+        }
+        let copies = c.scatter.as_ref().map_or(0, |sc| sc.copies());
+        let spec = |name: String, points| CurveSpec {
+            name,
+            curve: C::from_points(points, c.cubic),
+            u: s.state.u,
+            weight: c.weight / (copies + 1) as f64,
+            colours: s.state.colours,
+            blend: c.blend,
+        };
+        curves.push(spec(c.name.clone(), s.state.points));
+        if let Some(sc) = &c.scatter {
+            for k in 0..copies {
+                let points = sc.copy_points(k, s.state.points, t);
+                curves.push(spec(format!("{}~{}", c.name, k + 1), points));
+            }
+        }
+    }
+    (curves, warnings)
+}
+
+/// For each curve of [`curves_at`], the index of the scene curve it is (or is a scattered copy
+/// of).
+pub(super) fn curve_origins(scene: &Scene) -> Vec<usize> {
+    scene
         .curves()
         .iter()
-        .map(|c| {
-            let s = c.track.sample(t);
-            if s.u_clamped {
-                warnings.push(Warning {
-                    curve: c.name.clone(),
-                    time: t,
-                    kind: WarningKind::UClamped { u: s.state.u },
-                });
-            }
-            CurveSpec {
-                name: c.name.clone(),
-                curve: C::from_points(s.state.points, c.cubic),
-                u: s.state.u,
-                weight: c.weight,
-                colours: s.state.colours,
-                blend: c.blend,
-            }
-        })
-        .collect();
-    (curves, warnings)
+        .enumerate()
+        .flat_map(|(i, c)| std::iter::repeat_n(i, 1 + c.scatter.as_ref().map_or(0, |s| s.copies())))
+        .collect()
 }
 
 /// The curves and their pooled, convergence-checked IFS at frame `i`, with warnings, in the
@@ -149,7 +169,8 @@ pub fn frame_ifs<C: SceneCurve>(scene: &Scene, i: usize) -> Result<FrameGeometry
     };
     let (mut curves, mut warnings) = curves_at::<C>(scene, time);
     let mut ifs = Ifs::pool(&curves).map_err(at)?;
-    ifs.check_convergence().map_err(at)?;
+    ifs.check_convergence()
+        .map_err(|e| at(to_scene_curves(scene, e)))?;
     warnings.extend(ifs.warnings().into_iter().map(|(curve, fit)| Warning {
         curve,
         time,
@@ -170,6 +191,25 @@ pub fn frame_ifs<C: SceneCurve>(scene: &Scene, i: usize) -> Result<FrameGeometry
         ifs,
         warnings,
     })
+}
+
+/// A divergence blamed on pooled curves, blamed on the scene curves they come from (a
+/// scattered copy is its curve's): its diagnostic points at a name the scene writes.
+fn to_scene_curves(scene: &Scene, err: GeomError) -> GeomError {
+    match err {
+        GeomError::Divergent { exponent, culprits } => {
+            let origins = curve_origins(scene);
+            let culprits = culprits
+                .into_iter()
+                .map(|mut c| {
+                    c.curve = origins.get(c.curve).copied().unwrap_or(c.curve);
+                    c
+                })
+                .collect();
+            GeomError::Divergent { exponent, culprits }
+        }
+        other => other,
+    }
 }
 
 /// Attractor points of up to 64 frames spread over the animation (`per_frame` of each, from

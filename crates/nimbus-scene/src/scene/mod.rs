@@ -8,6 +8,7 @@ mod light;
 mod measure_job;
 mod plain_words;
 mod raw;
+mod scatter;
 mod space;
 mod spans;
 mod tracks;
@@ -22,6 +23,7 @@ pub use job::{
 pub use light::{LightFields, LightKeyframe, LightSpec};
 pub use measure_job::{JobEntry, MeasureJob, MeasureJobError, MeasureJobSpec};
 pub use raw::{LimitError, MAX_SIDE, ToneKind, check_points, check_size};
+pub use scatter::Scatter;
 pub use spans::SpanIndex;
 pub use validate::job_error;
 pub use wind::Wind;
@@ -130,6 +132,8 @@ pub struct CurveTrack {
     pub cubic: bool,
     /// Keyframes, resolved (copies expanded, omitted properties filled in).
     pub track: Track,
+    /// Seeded, jittered copies beside the curve (turbulence), sharing its weight.
+    pub scatter: Option<Scatter>,
 }
 
 /// A camera's fields as a scene writes them, at the camera itself or at a keyframe: `None` where

@@ -453,6 +453,10 @@ checked_u32!(
     VolumeSide, 8..=1024, "light.volume must be 8..=1024 voxels along the longest side"
 );
 checked_u32!(
+    /// A curve's scattered copies.
+    ScatterCopies, 1..=64, "scatter.copies must be 1..=64"
+);
+checked_u32!(
     /// Scattering octaves.
     Octaves, 1..=8, "light.octaves must be 1..=8 (1: single scattering only)"
 );
@@ -611,9 +615,23 @@ pub(super) struct RawCurve {
     pub(crate) colours: Option<ColourPair>,
     /// The blend s of the colour maps.
     pub(crate) blend: Option<Blend>,
+    /// Seeded, jittered copies of the curve beside it (turbulence).
+    pub(crate) scatter: Option<RawScatter>,
     /// Keyframes, in increasing time.
     #[serde(default)]
     pub(crate) keyframes: Vec<RawKeyframe>,
+}
+
+/// `scatter: (copies: N, jitter: J, seed: S)` on a curve.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawScatter {
+    /// How many copies.
+    pub(crate) copies: ScatterCopies,
+    /// How far (world units) each control point of a copy may lie from the curve's.
+    pub(crate) jitter: Option<NonNegative>,
+    /// The copies' seed.
+    pub(crate) seed: Option<u64>,
 }
 
 /// One keyframe: a time and any of the curve's properties.
@@ -642,4 +660,6 @@ pub(super) struct RawKeyframe {
     /// The colours of w1 and w2 from this keyframe on.
     #[serde(alias = "colors")]
     pub(crate) colours: Option<ColourPair>,
+    /// The scatter's jitter from this keyframe on.
+    pub(crate) jitter: Option<NonNegative>,
 }

@@ -184,18 +184,20 @@ pub(super) fn curves(
             on_chain[i] = false;
         }
     }
-    Ok(raw
-        .iter()
-        .zip(resolved)
-        .zip(cubic)
-        .map(|((c, t), cubic)| CurveTrack {
+    let mut tracks = Vec::with_capacity(raw.len());
+    for (i, ((c, t), cubic)) in raw.iter().zip(resolved).zip(cubic).enumerate() {
+        let track = t.expect("every curve resolved");
+        let scatter = super::scatter::scatter(cx, i, c, &track, &|| name_span(i))?;
+        tracks.push(CurveTrack {
             name: c.name.clone(),
             weight: c.weight.map_or(1.0, |w| w.0),
             blend: c.blend.map_or(DEFAULT_BLEND, |b| b.0),
             cubic,
-            track: t.expect("every curve resolved"),
-        })
-        .collect())
+            track,
+            scatter,
+        });
+    }
+    Ok(tracks)
 }
 
 /// The least time between two keyframes of a curve: a spline's tangents divide by it.
