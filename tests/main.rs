@@ -1,5 +1,6 @@
 //! The single integration-test binary: one link step on a 2-core CI machine.
 
+mod analyse;
 mod animation;
 mod bad_input;
 mod cloud_core;

@@ -1,5 +1,6 @@
 //! Subcommands, one module each, and the mapping from errors to messages and exit codes.
 
+mod analyse;
 mod assemble;
 mod check;
 mod common;
@@ -55,6 +56,8 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Dental topography measures as molaR computes them (DNE, RFI, OPC, OPCR, slope, ARC).
     Measure(measure::MeasureArgs),
+    /// Statistics of cloud pictures: spectral slope, outline dimension, fill, mirror score.
+    Analyse(analyse::AnalyseArgs),
     /// Print a shell completion script on stdout (e.g. `nimbus completions bash > nimbus.bash`).
     Completions {
         /// The shell.
@@ -83,6 +86,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Segment(args) => segment::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Measure(args) => measure::run(&args),
+        Command::Analyse(args) => analyse::run(&args),
         Command::Completions { shell } => {
             let mut text = Vec::new();
             clap_complete::generate(shell, &mut Cli::command(), "nimbus", &mut text);

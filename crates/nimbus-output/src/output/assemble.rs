@@ -222,6 +222,23 @@ fn refuse_own_input(dir: &Path, out: &Path, frames: &BTreeMap<usize, PathBuf>) -
     Ok(())
 }
 
+/// A picture's 8-bit pixels: width, height, channels (1 grey, 2 grey-alpha, 3 RGB, 4 RGBA, as
+/// the file has them) and the interleaved samples (16-bit files are read at 8 bits).
+///
+/// # Errors
+/// [`Error::Read`] naming the file when it cannot be read or decoded.
+pub fn read_picture(p: &Path) -> Result<(u32, u32, usize, Vec<u8>)> {
+    let img = decode(p)?;
+    let (w, h) = (img.width(), img.height());
+    let colour = img.color();
+    Ok(match (colour.has_color(), colour.has_alpha()) {
+        (false, false) => (w, h, 1, img.into_luma8().into_raw()),
+        (false, true) => (w, h, 2, img.into_luma_alpha8().into_raw()),
+        (true, false) => (w, h, 3, img.into_rgb8().into_raw()),
+        (true, true) => (w, h, 4, img.into_rgba8().into_raw()),
+    })
+}
+
 /// An image file, decoded.
 fn decode(p: &Path) -> Result<image::DynamicImage> {
     image::open(p).map_err(|e| Error::Read {

@@ -10,7 +10,7 @@ mod quantise;
 mod vdb;
 mod video;
 
-pub use assemble::assemble_gif;
+pub use assemble::{assemble_gif, read_picture};
 pub use gif::{GifFrame, GifPixels, GifSequence, GifSpec, encode_gif, gif_delays, write_gif};
 pub use manifest::{Manifest, sha256_hex};
 pub use ply::{PlyPoints, write_ply_points};

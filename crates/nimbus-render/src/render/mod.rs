@@ -38,5 +38,6 @@ pub use tonemap::{Layer, tone_map, tone_map_density, tone_map_histogram, white_p
 pub use view::ViewWindow;
 pub use walk::{PackedMap, PackedMap3, Walk};
 
+pub mod analyse;
 pub mod chart;
 pub mod mesh;
