@@ -564,29 +564,7 @@ mod space_tests {
 
     #[test]
     fn a_shear_in_space_leans_x_by_the_height_z() {
-        let ifs = Ifs::pool(&[
-            spec(
-                "a",
-                [
-                    [-5.0, 0.0, 0.0],
-                    [-2.0, 3.0, 2.0],
-                    [2.0, -1.0, 3.0],
-                    [5.0, 0.0, 0.0],
-                ],
-                0.45,
-            ),
-            spec(
-                "b",
-                [
-                    [-5.0, 0.0, 4.0],
-                    [-1.0, -2.0, 1.0],
-                    [1.0, 3.0, 0.0],
-                    [5.0, 0.0, 4.0],
-                ],
-                0.45,
-            ),
-        ])
-        .unwrap();
+        let ifs = Ifs::pool(&two_cubics(0.45)).unwrap();
         let h = Space3::shear(0.6);
         assert_eq!(
             Space3::apply(&h, DVec3::new(1.0, 2.0, 3.0)),
@@ -616,9 +594,9 @@ mod space_tests {
         }
     }
 
-    #[test]
-    fn a_pool_of_space_curves_converges_and_stays_in_their_hull() {
-        let curves = [
+    /// Two non-planar cubics split at `u`.
+    fn two_cubics(u: f64) -> [SpaceCurveSpec; 2] {
+        [
             spec(
                 "a",
                 [
@@ -627,7 +605,7 @@ mod space_tests {
                     [2.0, -1.0, 3.0],
                     [5.0, 0.0, 0.0],
                 ],
-                0.5,
+                u,
             ),
             spec(
                 "b",
@@ -637,9 +615,14 @@ mod space_tests {
                     [1.0, 3.0, 0.0],
                     [5.0, 0.0, 4.0],
                 ],
-                0.5,
+                u,
             ),
-        ];
+        ]
+    }
+
+    #[test]
+    fn a_pool_of_space_curves_converges_and_stays_in_their_hull() {
+        let curves = two_cubics(0.5);
         let ifs = Ifs::pool(&curves).unwrap();
         assert_eq!(ifs.maps().len(), 4);
         assert!(ifs.warnings().is_empty());
