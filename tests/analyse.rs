@@ -43,6 +43,26 @@ fn analyse_reports_pictures_and_scene_frames_as_json() {
         text.contains("(frame 0)") && text.contains("spectral slope"),
         "{text}"
     );
+    // The charts of one picture; --plot with two is refused.
+    let chart = dir.path().join("chart.png");
+    let r = run(&[
+        "analyse",
+        png.to_str().unwrap(),
+        "--plot",
+        chart.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let (w, h, _, _) = decode_png(&chart);
+    assert_eq!((w, h), (840, 320));
+    let r = run(&[
+        "analyse",
+        png.to_str().unwrap(),
+        png.to_str().unwrap(),
+        "--plot",
+        chart.to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(stderr(&r).contains("--plot draws one picture"));
     // A picture that is not there: exit 2, naming it.
     let r = run(&["analyse", "/nonexistent/cloud.png"]);
     assert_eq!(r.status.code(), Some(2));

@@ -5,7 +5,9 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use nimbus::render::analyse::{Field2, Fit, fill, mirror, outline_dimension, spectral_slope};
+use nimbus::render::analyse::{
+    Field2, Fit, box_counts, fill, mirror, outline_dimension, spectral_slope, spectrum,
+};
 
 /// Arguments of `nimbus analyse`.
 #[derive(Debug, Args)]
@@ -22,6 +24,10 @@ pub(crate) struct AnalyseArgs {
     /// Print one JSON array with an object per picture.
     #[arg(long)]
     json: bool,
+    /// Also draw the picture's log-log spectrum (with its fit and the -5/3 line) and its
+    /// outline's box counts (with the 1.35 line) to OUT.png (one picture only).
+    #[arg(long, value_name = "OUT.png")]
+    plot: Option<PathBuf>,
 }
 
 /// One picture's statistics.
@@ -69,16 +75,49 @@ fn scene_field(path: &std::path::Path, frame: Option<usize>) -> anyhow::Result<(
     Ok((name, Field2::of_image(w, h, c, &bytes)))
 }
 
+/// The picture's two charts: its spectrum and its outline's box counts.
+fn plot(field: &Field2, s: &Stats, out: &std::path::Path) -> anyhow::Result<()> {
+    use nimbus::render::chart::{LogLog, loglog_chart};
+    let e = spectrum(field);
+    let spectrum: Vec<(f64, f64)> = (1..e.len()).map(|k| (k as f64, e[k])).collect();
+    let boxes = box_counts(field);
+    let image = loglog_chart(&[
+        LogLog {
+            title: "SPECTRUM E(K)",
+            points: &spectrum,
+            fit: (s.spectrum.slope, s.spectrum.range),
+            reference: (-5.0 / 3.0, "REAL -5/3"),
+        },
+        LogLog {
+            title: "OUTLINE BOXES N(SIZE)",
+            points: &boxes,
+            fit: (-s.outline.slope, s.outline.range),
+            reference: (-1.35, "REAL -1.35"),
+        },
+    ]);
+    nimbus::output::write_png(out, &image, nimbus::output::PngCompression::Small)?;
+    Ok(())
+}
+
 pub(crate) fn run(args: &AnalyseArgs) -> anyhow::Result<()> {
-    let mut all = Vec::new();
+    let count = args.images.len() + usize::from(args.scene.is_some());
+    if args.plot.is_some() && count != 1 {
+        anyhow::bail!(nimbus::Error::Base(nimbus::Failure::Usage(format!(
+            "--plot draws one picture's charts, and {count} were given; give one IMAGE (or --scene)"
+        ))));
+    }
+    let mut fields = Vec::new();
     if let Some(scene) = &args.scene {
-        let (name, field) = scene_field(scene, args.frame)?;
-        all.push(stats(name, &field));
+        fields.push(scene_field(scene, args.frame)?);
     }
     for path in &args.images {
         let (w, h, c, data) = nimbus::output::read_picture(path).map_err(nimbus::Error::from)?;
         let field = Field2::of_image(w as usize, h as usize, c, &data);
-        all.push(stats(path.display().to_string(), &field));
+        fields.push((path.display().to_string(), field));
+    }
+    let all: Vec<Stats> = fields.iter().map(|(n, f)| stats(n.clone(), f)).collect();
+    if let (Some(out), Some((_, field))) = (&args.plot, fields.first()) {
+        plot(field, &all[0], out)?;
     }
     if args.json {
         let rows: Vec<serde_json::Value> = all

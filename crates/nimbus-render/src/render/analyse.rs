@@ -160,10 +160,10 @@ pub fn mask(f: &Field2) -> Vec<bool> {
     f.values.iter().map(|&v| v > 0.1 * p99).collect()
 }
 
-/// The outline's box-counting dimension: the boundary pixels of the mask (mask pixels with a
+/// The box counts of the outline: the boundary pixels of the mask (mask pixels with a
 /// 4-neighbour outside it, the picture's edge counting as outside), counted in boxes of 2, 4,
-/// ... up to n/16 pixels; the fit's slope of ln count against ln (1 / size).
-pub fn outline_dimension(f: &Field2) -> Fit {
+/// ... up to n/16 pixels: (box size, boxes holding a boundary pixel).
+pub fn box_counts(f: &Field2) -> Vec<(f64, f64)> {
     let n = f.n;
     let m = mask(f);
     let inside = |x: i64, y: i64| {
@@ -179,7 +179,7 @@ pub fn outline_dimension(f: &Field2) -> Fit {
             }
         }
     }
-    let mut points = Vec::new();
+    let mut counts = Vec::new();
     let mut size = 2;
     while size <= n / 16 {
         let cells = n.div_ceil(size);
@@ -187,12 +187,22 @@ pub fn outline_dimension(f: &Field2) -> Fit {
         for &(x, y) in &boundary {
             hit[(y / size) * cells + x / size] = true;
         }
-        let count = hit.iter().filter(|&&h| h).count();
-        points.push((1.0 / size as f64, count as f64));
+        counts.push((size as f64, hit.iter().filter(|&&h| h).count() as f64));
         size *= 2;
     }
+    counts
+}
+
+/// The outline's box-counting dimension: the slope of ln count against ln (1 / size) over the
+/// [`box_counts`]; the fit's range is the box sizes.
+pub fn outline_dimension(f: &Field2) -> Fit {
+    let counts = box_counts(f);
+    let points: Vec<(f64, f64)> = counts.iter().map(|&(s, c)| (1.0 / s, c)).collect();
     let mut fit = log_fit(&points);
-    fit.range = [2.0, (size / 2) as f64];
+    fit.range = [
+        counts.first().map_or(f64::NAN, |c| c.0),
+        counts.last().map_or(f64::NAN, |c| c.0),
+    ];
     fit
 }
 

@@ -2,8 +2,11 @@
 //! drawn into an RGB pixmap with the 3x5 font: plain numbers in, pixels out.
 
 mod font;
+mod loglog;
 
 use nimbus_base::pixmap::Image;
+
+pub use loglog::{LogLog, loglog_chart};
 
 /// One row of the chart: a label, the value, and the baseline's value when there is one.
 #[derive(Debug, Clone, PartialEq)]
