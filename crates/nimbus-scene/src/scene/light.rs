@@ -9,7 +9,7 @@ use super::raw::{
     Amount, Asymmetry, Colour, Elevation, Finite, NonNegative, Octaves, Positive, Smoothing, Unit,
     VolumeSide,
 };
-use super::validate::Ctx;
+use super::validate::{Ctx, Keyed};
 use nimbus_base::style::Rgb;
 use nimbus_geom::timeline::Ease;
 
@@ -173,66 +173,29 @@ pub(super) fn light(
     let Some(l) = raw else {
         return Ok(None);
     };
-    let at = cx
-        .key("light", 0)
-        .map(|r| r.start)
-        .or_else(|| cx.table("light"))
-        .unwrap_or(0);
-    let misplaced = |key: &str, msg: String| Err(cx.err(cx.key(key, at), msg));
-    if l.time.is_some() || l.ease.is_some() {
-        let key = if l.time.is_some() { "time" } else { "ease" };
-        return misplaced(
-            key,
-            format!(
-                "`light.{key}` belongs in a keyframe: write `keyframes: [(time: T, ...)]` inside \
-                 `light`"
-            ),
-        );
-    }
+    let block = Keyed::new(cx, "light", l.time.is_some(), l.ease.is_some())?;
     let thick = l.thickness.is_some() || l.keyframes.iter().any(|k| k.thickness.is_some());
     if space && thick {
-        return misplaced(
+        return Err(block.err_at(
             "thickness",
             "`light.thickness` is the depth of a 2-D scene's slab; a 3-D scene's volume is as \
-             deep as its cloud"
-                .into(),
-        );
+             deep as its cloud",
+        ));
     }
+    let times = block.times(l.keyframes.iter().map(|k| k.time.map(|t| t.0)))?;
     let mut keyframes = Vec::with_capacity(l.keyframes.len());
-    let mut last = f64::NEG_INFINITY;
-    for (k, key) in l.keyframes.iter().enumerate() {
-        let here = || {
-            cx.nth_key("time", at, k)
-                .or_else(|| cx.key("keyframes", at))
-        };
-        let Some(time) = key.time else {
-            return Err(cx.err(
-                cx.key("keyframes", at),
-                format!("light keyframe {k} has no `time`"),
-            ));
-        };
+    for (k, (key, time)) in l.keyframes.iter().zip(times).enumerate() {
         if key.volume.is_some() || key.octaves.is_some() || !key.keyframes.is_empty() {
-            return Err(cx.err(
-                here(),
+            return Err(block.err_in(
+                k,
                 format!(
                     "light keyframe {k}: `volume`, `octaves` and `keyframes` are set once, on \
                      the light itself, not per keyframe"
                 ),
             ));
         }
-        if time.0 <= last {
-            return Err(cx.err(
-                here(),
-                format!(
-                    "light keyframe {k} at t = {} s does not come after the previous one at t = \
-                     {last} s; keyframe times must increase",
-                    time.0
-                ),
-            ));
-        }
-        last = time.0;
         keyframes.push(LightKeyframe {
-            time: time.0,
+            time,
             fields: key.fields(),
             ease: key.ease.unwrap_or_default(),
         });

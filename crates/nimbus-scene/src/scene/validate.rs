@@ -116,6 +116,81 @@ impl Ctx<'_> {
     }
 }
 
+/// A block written once with keyframes of its own fields (`light`, `wind`): where it is
+/// written, and its keyframes' times checked the same way for every such block.
+pub(super) struct Keyed<'c, 'a> {
+    cx: &'c Ctx<'a>,
+    block: &'static str,
+    at: usize,
+}
+
+impl<'c, 'a> Keyed<'c, 'a> {
+    /// The block `block`, refusing `time` and `ease` on the block itself (they belong in a
+    /// keyframe).
+    pub(super) fn new(
+        cx: &'c Ctx<'a>,
+        block: &'static str,
+        time: bool,
+        ease: bool,
+    ) -> Result<Self, SceneError> {
+        let at = cx
+            .key(block, 0)
+            .map(|r| r.start)
+            .or_else(|| cx.table(block))
+            .unwrap_or(0);
+        if time || ease {
+            let key = if time { "time" } else { "ease" };
+            return Err(cx.err(
+                cx.key(key, at),
+                format!(
+                    "`{block}.{key}` belongs in a keyframe: write `keyframes: [(time: T, ...)]` \
+                     inside `{block}`"
+                ),
+            ));
+        }
+        Ok(Keyed { cx, block, at })
+    }
+
+    /// An error at the first `key` after the block's start.
+    pub(super) fn err_at(&self, key: &str, msg: impl Into<String>) -> SceneError {
+        self.cx.err(self.cx.key(key, self.at), msg)
+    }
+
+    /// An error at keyframe `k` (its `time`).
+    pub(super) fn err_in(&self, k: usize, msg: impl Into<String>) -> SceneError {
+        let span = self
+            .cx
+            .nth_key("time", self.at, k)
+            .or_else(|| self.cx.key("keyframes", self.at));
+        self.cx.err(span, msg)
+    }
+
+    /// The keyframes' times, each given and each after the one before.
+    pub(super) fn times(
+        &self,
+        times: impl IntoIterator<Item = Option<f64>>,
+    ) -> Result<Vec<f64>, SceneError> {
+        let mut out: Vec<f64> = Vec::new();
+        for (k, t) in times.into_iter().enumerate() {
+            let block = self.block;
+            let Some(t) = t else {
+                return Err(self.err_at("keyframes", format!("{block} keyframe {k} has no `time`")));
+            };
+            if let Some(&last) = out.last().filter(|&&last| t <= last) {
+                return Err(self.err_in(
+                    k,
+                    format!(
+                        "{block} keyframe {k} at t = {t} s does not come after the previous one \
+                         at t = {last} s; keyframe times must increase"
+                    ),
+                ));
+            }
+            out.push(t);
+        }
+        Ok(out)
+    }
+}
+
 pub(super) fn validate(
     raw: RawScene,
     path: &Path,

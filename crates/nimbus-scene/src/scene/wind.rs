@@ -7,7 +7,7 @@ use serde::Deserialize;
 
 use super::SceneError;
 use super::raw::{NonNegative, Shear};
-use super::validate::Ctx;
+use super::validate::{Ctx, Keyed};
 use nimbus_geom::timeline::{Ease, ValueTrack};
 
 /// `wind: (...)` as written, or one of its keyframes.
@@ -44,57 +44,22 @@ pub(super) fn wind(cx: &Ctx<'_>, raw: Option<&RawWind>) -> Result<Option<Wind>, 
     let Some(w) = raw else {
         return Ok(None);
     };
-    let at = cx
-        .key("wind", 0)
-        .map(|r| r.start)
-        .or_else(|| cx.table("wind"))
-        .unwrap_or(0);
-    if w.time.is_some() || w.ease.is_some() {
-        let key = if w.time.is_some() { "time" } else { "ease" };
-        return Err(cx.err(
-            cx.key(key, at),
-            format!(
-                "`wind.{key}` belongs in a keyframe: write `keyframes: [(time: T, shear: S)]` \
-                 inside `wind`"
-            ),
-        ));
-    }
+    let block = Keyed::new(cx, "wind", w.time.is_some(), w.ease.is_some())?;
+    let times = block.times(w.keyframes.iter().map(|k| k.time.map(|t| t.0)))?;
     let mut shear = w.shear.map_or(0.0, |s| s.0);
     let mut keys = Vec::with_capacity(w.keyframes.len() + 1);
-    let mut last = f64::NEG_INFINITY;
-    for (k, key) in w.keyframes.iter().enumerate() {
-        let here = || {
-            cx.nth_key("time", at, k)
-                .or_else(|| cx.key("keyframes", at))
-        };
-        let Some(time) = key.time else {
-            return Err(cx.err(
-                cx.key("keyframes", at),
-                format!("wind keyframe {k} has no `time`"),
-            ));
-        };
+    for (k, (key, time)) in w.keyframes.iter().zip(times).enumerate() {
         if !key.keyframes.is_empty() {
-            return Err(cx.err(
-                here(),
+            return Err(block.err_in(
+                k,
                 format!("wind keyframe {k}: `keyframes` belong on the wind itself"),
             ));
         }
-        if time.0 <= last {
-            return Err(cx.err(
-                here(),
-                format!(
-                    "wind keyframe {k} at t = {} s does not come after the previous one at t = \
-                     {last} s; keyframe times must increase",
-                    time.0
-                ),
-            ));
-        }
-        if keys.is_empty() && time.0 > 0.0 {
+        if keys.is_empty() && time > 0.0 {
             keys.push((0.0, vec![shear], Ease::Linear));
         }
-        last = time.0;
         shear = key.shear.map_or(shear, |s| s.0);
-        keys.push((time.0, vec![shear], key.ease.unwrap_or_default()));
+        keys.push((time, vec![shear], key.ease.unwrap_or_default()));
     }
     if keys.is_empty() {
         keys.push((0.0, vec![shear], Ease::Linear));
