@@ -33,12 +33,11 @@ const BOX_TAIL: f64 = 0.0002;
 pub fn resolve_light(
     scene: &Scene,
     spec: &LightSpec,
-    layout: Layout,
     view_width: f64,
 ) -> Result<LightRig, GeomError> {
     let volume = spec.volume.map_or(DEFAULT_VOLUME, |v| v as usize);
     let (bounds, size) = if scene.camera().is_some() {
-        let (lo, hi) = space_box(scene, layout)?;
+        let (lo, hi) = space_box(scene)?;
         // Room for three smoothing radii (at the largest smoothing any keyframe asks) and a
         // voxel, so the blur is not cut by the box's faces.
         let smoothing = std::iter::once(spec.fields.smoothing)
@@ -81,9 +80,8 @@ pub fn resolve_light(
 
 /// The box of a 3-D scene's attractor over the animation: per axis, the range of the sampled
 /// points without their farthest [`BOX_TAIL`] on each side.
-fn space_box(scene: &Scene, layout: Layout) -> Result<(DVec3, DVec3), GeomError> {
-    // The curves panel's control points do not belong in the volume.
-    let _ = layout;
+fn space_box(scene: &Scene) -> Result<(DVec3, DVec3), GeomError> {
+    // Sampled as in cloud layout: the curves panel's control points do not belong in the volume.
     let mut points = animation_sample::<SpaceCurve>(scene, Layout::Cloud, 4000)?;
     points.retain(|p| p.is_finite());
     if points.is_empty() {
@@ -127,7 +125,6 @@ fn frame_volume(
         max_memory: s.max_memory,
         light: &state,
         volume: rig.volume,
-        octaves: rig.octaves,
     };
     if let (Some(cameras), Some(bounds)) = (&s.rig, rig.bounds) {
         let g = super::reported_frame_ifs::<SpaceCurve>(scene, i, reporter)?;

@@ -211,7 +211,7 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
     };
     let light = scene
         .light()
-        .map(|spec| resolve_light(scene, spec, layout, view.size().x))
+        .map(|spec| resolve_light(scene, spec, view.size().x))
         .transpose()
         .map_err(|e| locate_divergence(scene, e))?;
     Ok(FrameSettings {

@@ -112,20 +112,7 @@ pub fn spectrum(f: &Field2) -> Vec<f64> {
     let mut grid: Vec<Complex<f64>> = (0..n * n)
         .map(|i| Complex::new((f.values[i] - mean) * hann[i / n] * hann[i % n], 0.0))
         .collect();
-    let fft = FftPlanner::new().plan_fft_forward(n);
-    for row in grid.chunks_mut(n) {
-        fft.process(row);
-    }
-    let mut column = vec![Complex::new(0.0, 0.0); n];
-    for x in 0..n {
-        for y in 0..n {
-            column[y] = grid[y * n + x];
-        }
-        fft.process(&mut column);
-        for y in 0..n {
-            grid[y * n + x] = column[y];
-        }
-    }
+    fft2(&mut grid, n, false);
     let mut e = vec![0.0; n / 2 + 1];
     let freq = |i: usize| {
         if i <= n / 2 {
@@ -143,6 +130,30 @@ pub fn spectrum(f: &Field2) -> Vec<f64> {
         }
     }
     e
+}
+
+/// The 2-D discrete Fourier transform of an `n` x `n` row-major grid, in place (unnormalised;
+/// `inverse` for the inverse transform): the rows' transforms, then the columns'.
+pub(crate) fn fft2(grid: &mut [Complex<f64>], n: usize, inverse: bool) {
+    let mut planner = FftPlanner::new();
+    let fft = if inverse {
+        planner.plan_fft_inverse(n)
+    } else {
+        planner.plan_fft_forward(n)
+    };
+    for row in grid.chunks_mut(n) {
+        fft.process(row);
+    }
+    let mut column = vec![Complex::new(0.0, 0.0); n];
+    for x in 0..n {
+        for y in 0..n {
+            column[y] = grid[y * n + x];
+        }
+        fft.process(&mut column);
+        for y in 0..n {
+            grid[y * n + x] = column[y];
+        }
+    }
 }
 
 /// The spectral slope: E(k) fitted on k in [4, n/8).
@@ -306,20 +317,7 @@ mod tests {
                 }
             })
             .collect();
-        let ifft = FftPlanner::new().plan_fft_inverse(n);
-        for row in grid.chunks_mut(n) {
-            ifft.process(row);
-        }
-        let mut column = vec![Complex::new(0.0, 0.0); n];
-        for x in 0..n {
-            for y in 0..n {
-                column[y] = grid[y * n + x];
-            }
-            ifft.process(&mut column);
-            for y in 0..n {
-                grid[y * n + x] = column[y];
-            }
-        }
+        fft2(&mut grid, n, true);
         Field2 {
             n,
             values: grid.iter().map(|c| c.re).collect(),

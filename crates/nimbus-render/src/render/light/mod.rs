@@ -1,5 +1,5 @@
 //! Clouds lit as volumes: the frame's attractor counted into a voxel grid by the chaos game
-//! (the engine's kernel, [`VoxelView`]), smoothed and scaled to an extinction coefficient,
+//! (the engine's kernel into [`VoxelView`]), smoothed and scaled to an extinction coefficient,
 //! shadowed toward the sun and the zenith once per frame, and ray-marched from the camera with
 //! single scattering, a two-lobe Henyey–Greenstein phase and a few octaves of multiple
 //! scattering, over a sky gradient; then a filmic tone curve. A 2-D scene is lit as the slab
@@ -14,13 +14,11 @@ mod volume;
 pub use march::{Lighting, Marched, Rays};
 pub use phase::{Phase, henyey_greenstein};
 pub use shadow::optical_depth;
-pub use volume::{
-    Field, Tint, Volume, VoxelBox, VoxelView, count_voxels, density_volume, extrude, halved,
-};
+pub use volume::{Field, Tint, Volume, VoxelBox, VoxelView, density_volume, extrude, halved};
 
 use glam::{DAffine2, DVec2, DVec3};
 
-use super::chaos::{ChaosJob, Progress, histogram_bytes, thread_pool};
+use super::chaos::{ChaosJob, Progress, histogram_bytes, run_chaos, thread_pool};
 use super::target::PixelView;
 use super::view::ViewWindow;
 use nimbus_base::{Error, Result};
@@ -239,8 +237,6 @@ pub struct LitJob<'a> {
     pub light: &'a LightState,
     /// Voxels along the longest side.
     pub volume: usize,
-    /// Octaves.
-    pub octaves: u32,
 }
 
 /// The bytes a lit frame of `cells` voxels and a `pixels`-pixel march allocates at most: the
@@ -307,10 +303,10 @@ pub fn space_volume(
         threads: job.threads,
         colours: colours.then(|| ifs.colour_maps()),
     };
-    let hist = count_voxels(&walk(grid, false), progress)?;
+    let hist = run_chaos(&walk(grid, false), progress)?;
     let coarse = halved(grid);
     let sums = if colour {
-        Some(count_voxels(&walk(coarse, true), progress)?)
+        Some(run_chaos(&walk(coarse, true), progress)?)
     } else {
         None
     };

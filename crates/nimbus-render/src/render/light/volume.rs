@@ -5,9 +5,8 @@
 use glam::{DAffine3, DVec3};
 use rayon::prelude::*;
 
-use super::super::chaos::{ChaosJob, Histogram, Progress, run_chaos};
+use super::super::chaos::Histogram;
 use super::super::target::{Locate, Sink, Target, Visit};
-use nimbus_base::Result;
 use nimbus_base::rng::WyRand;
 use nimbus_geom::geom::Space3;
 
@@ -163,15 +162,6 @@ pub fn halved(grid: VoxelBox) -> VoxelBox {
     }
 }
 
-/// Counts the chaos game's points of `job` per voxel (colour sums beside them when the job has
-/// colours): the engine's kernel into [`VoxelView`], so a volume is as reproducible as a frame.
-///
-/// # Errors
-/// As [`run_chaos`].
-pub fn count_voxels(job: &ChaosJob<'_, VoxelView>, progress: &dyn Progress) -> Result<Histogram> {
-    run_chaos(job, progress)
-}
-
 /// The cell order of a histogram on `dims` as a field's: a picture's rows (top row first) are y
 /// from the top, a field's from the bottom.
 fn field_cell(dims: [usize; 3], flip_rows: bool) -> impl Fn(usize) -> usize {
@@ -288,7 +278,7 @@ pub fn extrude(volume: Volume, layers: usize, z0: f64) -> Volume {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::NoProgress;
+    use crate::render::{ChaosJob, NoProgress, run_chaos};
     use nimbus_geom::geom::Ifs;
     use nimbus_geom::geom::space::{SpaceCurve, SpaceCurveSpec};
 
@@ -360,9 +350,9 @@ mod tests {
             threads,
             colours: None,
         };
-        let one = count_voxels(&job(1), &NoProgress).unwrap();
-        assert_eq!(one, count_voxels(&job(2), &NoProgress).unwrap());
-        assert_eq!(one, count_voxels(&job(3), &NoProgress).unwrap());
+        let one = run_chaos(&job(1), &NoProgress).unwrap();
+        assert_eq!(one, run_chaos(&job(2), &NoProgress).unwrap());
+        assert_eq!(one, run_chaos(&job(3), &NoProgress).unwrap());
         assert_eq!(one.total(), 300_000);
         let v = density_volume(&one, grid, None, 0.0, 2.5, false);
         let hit: Vec<f32> = v
