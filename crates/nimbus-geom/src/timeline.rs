@@ -219,6 +219,28 @@ impl ValueTrack {
         }
     }
 
+    /// One number held from keyframe to keyframe: `start` at t = 0 unless a keyframe is there,
+    /// then at each keyframe `(time, value, ease)` its value, or the one before where it gives
+    /// none. Times must increase (as [`ValueTrack::new`]).
+    pub fn held(
+        start: f64,
+        keys: impl IntoIterator<Item = (f64, Option<f64>, Ease)>,
+    ) -> ValueTrack {
+        let mut out = Vec::new();
+        let mut value = start;
+        for (time, v, ease) in keys {
+            if out.is_empty() && time > 0.0 {
+                out.push((0.0, vec![start], Ease::Linear));
+            }
+            value = v.unwrap_or(value);
+            out.push((time, vec![value], ease));
+        }
+        if out.is_empty() {
+            out.push((0.0, vec![start], Ease::Linear));
+        }
+        ValueTrack::new(out)
+    }
+
     /// The keyframes' values, in time order.
     pub fn values(&self) -> &[Vec<f64>] {
         &self.values

@@ -11,7 +11,7 @@ use super::SceneError;
 use super::raw::RawCurve;
 use super::validate::Ctx;
 use nimbus_base::rng::{WyRand, mix};
-use nimbus_geom::timeline::{Ease, Track, ValueTrack};
+use nimbus_geom::timeline::{Track, ValueTrack};
 
 /// Default jitter, as a fraction of the diameter of the curve's control points at its first
 /// keyframe.
@@ -91,19 +91,12 @@ pub(super) fn scatter(
     let own = s
         .jitter
         .map_or(DEFAULT_JITTER * (hi - lo).length(), |j| j.0);
-    let mut keys = Vec::new();
-    let mut jitter = own;
-    for key in &raw.keyframes {
-        let time = key.time.0;
-        if keys.is_empty() && time > 0.0 {
-            keys.push((0.0, vec![own], Ease::Linear));
-        }
-        jitter = key.jitter.map_or(jitter, |j| j.0);
-        keys.push((time, vec![jitter], key.ease.unwrap_or_default()));
-    }
-    if keys.is_empty() {
-        keys.push((0.0, vec![own], Ease::Linear));
-    }
+    let jitter = ValueTrack::held(
+        own,
+        raw.keyframes
+            .iter()
+            .map(|k| (k.time.0, k.jitter.map(|j| j.0), k.ease.unwrap_or_default())),
+    );
     let seed = mix(s.seed.unwrap_or(0) ^ mix(index as u64 + 1));
     let offsets = (0..s.copies.0)
         .map(|c| {
@@ -111,5 +104,5 @@ pub(super) fn scatter(
             std::array::from_fn(|_| in_ball(&mut rng))
         })
         .collect();
-    Ok(Some(Scatter::new(offsets, ValueTrack::new(keys))))
+    Ok(Some(Scatter::new(offsets, jitter)))
 }

@@ -46,25 +46,19 @@ pub(super) fn wind(cx: &Ctx<'_>, raw: Option<&RawWind>) -> Result<Option<Wind>, 
     };
     let block = Keyed::new(cx, "wind", w.time.is_some(), w.ease.is_some())?;
     let times = block.times(w.keyframes.iter().map(|k| k.time.map(|t| t.0)))?;
-    let mut shear = w.shear.map_or(0.0, |s| s.0);
-    let mut keys = Vec::with_capacity(w.keyframes.len() + 1);
-    for (k, (key, time)) in w.keyframes.iter().zip(times).enumerate() {
-        if !key.keyframes.is_empty() {
-            return Err(block.err_in(
-                k,
-                format!("wind keyframe {k}: `keyframes` belong on the wind itself"),
-            ));
-        }
-        if keys.is_empty() && time > 0.0 {
-            keys.push((0.0, vec![shear], Ease::Linear));
-        }
-        shear = key.shear.map_or(shear, |s| s.0);
-        keys.push((time, vec![shear], key.ease.unwrap_or_default()));
+    let shear = w.shear.map_or(0.0, |s| s.0);
+    if let Some(k) = w.keyframes.iter().position(|k| !k.keyframes.is_empty()) {
+        return Err(block.err_in(
+            k,
+            format!("wind keyframe {k}: `keyframes` belong on the wind itself"),
+        ));
     }
-    if keys.is_empty() {
-        keys.push((0.0, vec![shear], Ease::Linear));
-    }
+    let keys = w
+        .keyframes
+        .iter()
+        .zip(times)
+        .map(|(key, time)| (time, key.shear.map(|s| s.0), key.ease.unwrap_or_default()));
     Ok(Some(Wind {
-        shear: ValueTrack::new(keys),
+        shear: ValueTrack::held(shear, keys),
     }))
 }
