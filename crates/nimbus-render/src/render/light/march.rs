@@ -256,6 +256,8 @@ impl Source {
         cells
             .par_chunks_mut(t3)
             .enumerate()
+            // Tiles of empty bricks cost nothing: small tasks keep the threads even.
+            .with_max_len(64)
             .for_each(|(tile, out)| {
                 let (bx, by, bz) = (
                     tile % tiles[0],
@@ -322,6 +324,9 @@ pub(super) fn march(
         .par_chunks_mut(width as usize)
         .zip(transmittance.par_chunks_mut(width as usize))
         .enumerate()
+        // One row per task: rows through the cloud cost far more than rows of sky, and rayon's
+        // default split (a few long runs of rows) leaves a thread idle while another finishes.
+        .with_max_len(1)
         .for_each(|(y, (rad, tr))| {
             for x in 0..width as usize {
                 let (o, d, both) = rays.ray(x as f64 + 0.5, y as f64 + 0.5);
