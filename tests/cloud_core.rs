@@ -27,6 +27,7 @@ pub fn settings(view: ViewWindow, w: u32, h: u32, threads: usize) -> FrameSettin
         colour: false,
         rig: None,
         light: None,
+        share: nimbus::render::ChunkShare::WHOLE,
     }
 }
 

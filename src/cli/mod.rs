@@ -5,6 +5,8 @@ mod assemble;
 mod check;
 mod common;
 mod eval;
+mod merge;
+mod parts;
 mod render;
 mod watch;
 
@@ -46,6 +48,7 @@ enum Command {
     Check(check::CheckArgs),
     Watch(watch::WatchArgs),
     Assemble(assemble::AssembleArgs),
+    Merge(merge::MergeArgs),
     /// Print counts and properties of a mesh.
     Info(info::InfoArgs),
     /// Render a mesh, plain or coloured by a segmentation, to PNG (or a GIF turntable).
@@ -81,6 +84,7 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
             watch::run(args, nimbus::interrupt::flag())
         }
         Command::Assemble(args) => assemble::run(args),
+        Command::Merge(args) => merge::run(args),
         Command::Info(args) => info::run(&args),
         Command::View(args) => view::run(&args),
         Command::Segment(args) => segment::run(&args),
@@ -209,5 +213,6 @@ fn flag(option: nimbus::Setting) -> &'static str {
         nimbus::Setting::Storyboard => "--storyboard",
         nimbus::Setting::Fps => "--fps",
         nimbus::Setting::Stem => "--stem",
+        nimbus::Setting::PointsShard => "--points-shard",
     }
 }

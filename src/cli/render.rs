@@ -21,9 +21,9 @@ pub(crate) struct RenderArgs {
     scene: PathBuf,
     /// Output directory (created if missing).
     #[arg(short, long, required_unless_present_any = ["points_ply", "volume"])]
-    output: Option<PathBuf>,
+    pub(super) output: Option<PathBuf>,
     #[command(flatten)]
-    common: CommonArgs,
+    pub(super) common: CommonArgs,
     /// Render only frame N (0-based).
     #[arg(long, conflicts_with_all = ["time", "frames"])]
     frame: Option<usize>,
@@ -43,9 +43,19 @@ pub(crate) struct RenderArgs {
     /// `DIR/<scene-stem>.manifest.json`), so a killed render continues where it stopped.
     #[arg(long)]
     resume: bool,
-    /// Render only block I of N (1-based, contiguous) of the frames, for render farms.
-    #[arg(long, value_name = "I/N")]
+    /// Render only block I of N (1-based, contiguous) of the frames, for render farms; `auto`
+    /// reads I and N from a Slurm job array, a Kubernetes indexed Job or GNU parallel.
+    #[arg(long, value_name = "I/N|auto")]
     shard: Option<String>,
+    /// The number of shards for `--shard auto` or `--points-shard auto` where the scheduler
+    /// does not export it (Kubernetes indexed Jobs, GNU parallel).
+    #[arg(long, value_name = "N")]
+    pub(super) shards: Option<usize>,
+    /// Draw only share I of N of the points of the frame given by --frame (or --time) and write
+    /// its histograms to DIR/<scene-stem>_NNNNN.part-I-of-N.nhist, for `nimbus merge`; `auto`
+    /// as for --shard. Renders no image.
+    #[arg(long, value_name = "I/N|auto", requires = "output", conflicts_with_all = ["frames", "gif", "storyboard", "video", "shard", "resume", "points_ply", "volume"])]
+    pub(super) points_shard: Option<String>,
     /// Skip the PNG frames (with --gif).
     #[arg(long, requires = "gif", conflicts_with = "video")]
     no_png: bool,
@@ -77,7 +87,7 @@ pub(crate) struct RenderArgs {
 impl RenderArgs {
     /// The output directory (clap requires it unless `--points-ply` is given, which returns
     /// before any use).
-    fn out_dir(&self) -> &std::path::Path {
+    pub(super) fn out_dir(&self) -> &std::path::Path {
         self.output.as_deref().unwrap_or(std::path::Path::new("."))
     }
 }
@@ -108,7 +118,11 @@ fn points_ply(
 }
 
 /// The one frame `--frame` or `--time` names, which `flag` needs.
-fn one_frame(args: &RenderArgs, scene: &nimbus::scene::Scene, flag: &str) -> anyhow::Result<usize> {
+pub(super) fn one_frame(
+    args: &RenderArgs,
+    scene: &nimbus::scene::Scene,
+    flag: &str,
+) -> anyhow::Result<usize> {
     let frame = match (args.frame, args.time) {
         (Some(f), _) => f,
         (None, Some(t)) => {
@@ -152,6 +166,9 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     }
     if let Some(path) = &args.volume {
         return volume(&args, &scene, path, interrupted);
+    }
+    if let Some(spec) = &args.points_shard {
+        return super::parts::render_part(&args, &scene, spec, interrupted);
     }
     // A job its mesh cannot satisfy fails now, not after every frame was rendered.
     nimbus::pipeline::check_jobs(&scene)?;
@@ -237,8 +254,14 @@ fn output_options(args: &RenderArgs) -> anyhow::Result<OutputOptions> {
     out.shard = args
         .shard
         .as_deref()
-        .map(nimbus::pipeline::parse_shard)
+        .map(|s| super::parts::resolve(s, args.shards, nimbus::Setting::Shard))
         .transpose()?;
+    if out.shard.is_none() && args.shards.is_some() {
+        return Err(nimbus::Error::Base(nimbus::Failure::Usage(
+            "--shards N goes with --shard auto or --points-shard auto".into(),
+        ))
+        .into());
+    }
     if let Some(d) = args.common.max_disk {
         out.max_disk = d;
     }

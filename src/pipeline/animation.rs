@@ -235,7 +235,7 @@ impl Drawn {
 }
 
 /// Frame `i`'s chaos game (2-D, or 3-D through the rig's camera at the frame's time), with what
-/// its curves panel draws.
+/// its curves panel draws; a lit frame shaded.
 pub(super) fn chaos_frame(
     scene: &Scene,
     settings: &FrameSettings,
@@ -251,25 +251,31 @@ pub(super) fn chaos_frame(
             stats,
         });
     }
+    let (hist, sketch, stats) = count_plain_frame(scene, settings, i, reporter)?;
+    Ok(Chaosed {
+        index: i,
+        drawn: Drawn::Counts(hist),
+        sketch,
+        stats,
+    })
+}
+
+/// An unlit frame's histogram (of the settings' share of its chunks) and its sketch.
+pub(super) fn count_plain_frame(
+    scene: &Scene,
+    settings: &FrameSettings,
+    i: usize,
+    reporter: &dyn Reporter,
+) -> Result<(Histogram, Sketch, FrameStats)> {
     if let Some(rig) = &settings.rig {
         let g = super::reported_frame_ifs::<SpaceCurve>(scene, i, reporter)?;
         let (camera, fog) = rig.camera_at(scene.frame_time(i));
         let (hist, stats) = camera_pass(&g.ifs, &camera, fog, settings, i as u64, reporter)?;
-        return Ok(Chaosed {
-            index: i,
-            drawn: Drawn::Counts(hist),
-            sketch: Sketch::Space(g.curves, camera),
-            stats,
-        });
+        return Ok((hist, Sketch::Space(g.curves, camera), stats));
     }
     let g = super::reported_frame_ifs::<QuadBezier>(scene, i, reporter)?;
     let (hist, stats) = chaos_pass(&g.ifs, settings, i as u64, reporter)?;
-    Ok(Chaosed {
-        index: i,
-        drawn: Drawn::Counts(hist),
-        sketch: Sketch::Plane(g.curves),
-        stats,
-    })
+    Ok((hist, Sketch::Plane(g.curves), stats))
 }
 
 /// Runs the chaos games of `indices` and hands each frame to `sink` in frame order; stops early
@@ -332,7 +338,11 @@ struct FrameSink<'a> {
 
 /// A frame's PNG text chunks: what reproduces it (the scene file's SHA-256, the seed, the
 /// frame index) and the nimbus version, as flam3 embeds its genome.
-fn frame_text(scene_sha256: &str, seed: u64, index: usize) -> Vec<(&'static str, String)> {
+pub(super) fn frame_text(
+    scene_sha256: &str,
+    seed: u64,
+    index: usize,
+) -> Vec<(&'static str, String)> {
     let version = env!("CARGO_PKG_VERSION");
     let mut text = vec![("Software", format!("nimbus {version}"))];
     if !scene_sha256.is_empty() {

@@ -16,10 +16,18 @@ pub const DEFAULT_MAX_DISK: u64 = 64 << 30;
 /// # Errors
 /// [`crate::Failure::Usage`] for anything else.
 pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    parse_share(s, Setting::Shard)
+}
+
+/// Parses `I/N` with 1 <= I <= N for the setting `option`.
+///
+/// # Errors
+/// [`crate::Failure::Option`] naming `option` for anything else.
+pub fn parse_share(s: &str, option: Setting) -> Result<(usize, usize)> {
     let bad = || {
         Error::Base(crate::Failure::Option {
-            option: Setting::Shard,
-            message: format!("expects I/N with 1 <= I <= N, got `{s}`"),
+            option,
+            message: format!("expects I/N with 1 <= I <= N (or auto), got `{s}`"),
         })
     };
     let (i, n) = s.split_once('/').ok_or_else(bad)?;

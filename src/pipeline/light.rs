@@ -11,8 +11,8 @@ use crate::Result;
 use crate::geom::space::SpaceCurve;
 use crate::geom::{GeomError, QuadBezier};
 use crate::render::light::{
-    DEFAULT_OCTAVES, DEFAULT_VOLUME, LightRig, LightState, LitJob, Volume, camera_rays,
-    face_on_rays, lighting, plane_volume, shade, space_volume, tone_lit,
+    DEFAULT_OCTAVES, DEFAULT_VOLUME, LightRig, LightState, LitCounts, LitJob, camera_rays,
+    face_on_rays, lighting, plane_counts, shade, space_counts, tone_lit,
 };
 use crate::render::{FrameSettings, FrameStats, Sketch, cloud_panel, walk_warmup};
 use crate::scene::{LightFields, LightSpec, Scene};
@@ -103,15 +103,23 @@ pub(super) struct LitPanel {
     pub(super) colour: Vec<[f32; 3]>,
 }
 
-/// The density volume of frame `i` (in its space), what the frame is drawn with, and the
-/// frame's light.
-fn frame_volume(
+/// A lit frame after its chaos game: its histograms (of the settings' share of its chunks),
+/// what its curves panel draws, its light, and the walkers' warm-up.
+pub(super) struct LitDraw {
+    pub(super) counts: LitCounts,
+    pub(super) sketch: Sketch,
+    state: LightState,
+    pub(super) warmup: u32,
+}
+
+/// Frame `i`'s lit histograms (in its space) and what the frame is drawn with.
+pub(super) fn lit_counts(
     scene: &Scene,
     s: &FrameSettings,
     rig: &LightRig,
     i: usize,
     reporter: &dyn Reporter,
-) -> Result<(Volume, Sketch, LightState, u32)> {
+) -> Result<LitDraw> {
     let state = rig.at(scene.frame_time(i));
     let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
     let ss = s.supersample.max(1);
@@ -125,18 +133,30 @@ fn frame_volume(
         max_memory: s.max_memory,
         light: &state,
         volume: rig.volume,
+        share: s.share,
     };
     if let (Some(cameras), Some(bounds)) = (&s.rig, rig.bounds) {
         let g = super::reported_frame_ifs::<SpaceCurve>(scene, i, reporter)?;
         let warmup = walk_warmup(&g.ifs, s.warmup);
         let (camera, _) = cameras.camera_at(scene.frame_time(i));
-        let volume = space_volume(&g.ifs, bounds, &job(warmup), pixels, reporter)?;
-        return Ok((volume, Sketch::Space(g.curves, camera), state, warmup));
+        let counts = space_counts(&g.ifs, bounds, &job(warmup), pixels, reporter)?;
+        let sketch = Sketch::Space(g.curves, camera);
+        return Ok(LitDraw {
+            counts,
+            sketch,
+            state,
+            warmup,
+        });
     }
     let g = super::reported_frame_ifs::<QuadBezier>(scene, i, reporter)?;
     let warmup = walk_warmup(&g.ifs, s.warmup);
-    let volume = plane_volume(&g.ifs, &s.view, &job(warmup), pixels, reporter)?;
-    Ok((volume, Sketch::Plane(g.curves), state, warmup))
+    let counts = plane_counts(&g.ifs, &s.view, &job(warmup), pixels, reporter)?;
+    Ok(LitDraw {
+        counts,
+        sketch: Sketch::Plane(g.curves),
+        state,
+        warmup,
+    })
 }
 
 /// Frame `i` lit by `rig`: its volume, shadow volumes and view march, tone-mapped.
@@ -152,7 +172,36 @@ pub(super) fn lit_frame(
     reporter: &dyn Reporter,
 ) -> Result<(LitPanel, Sketch, FrameStats)> {
     let start = Instant::now();
-    let (volume, sketch, state, warmup) = frame_volume(scene, s, rig, i, reporter)?;
+    let draw = lit_counts(scene, s, rig, i, reporter)?;
+    let warmup = draw.warmup;
+    let (panel, sketch) = lit_finish(draw, s, rig)?;
+    let stats = FrameStats {
+        chaos: start.elapsed(),
+        warmup,
+        ..FrameStats::default()
+    };
+    Ok((panel, sketch, stats))
+}
+
+/// A lit frame's cloud panel from its histograms: the density volume, the shadow volumes and
+/// the view march, tone-mapped.
+///
+/// # Errors
+/// [`crate::Failure::Interrupted`] on cancellation; [`crate::Failure::Internal`] when threads
+/// cannot be started.
+pub(super) fn lit_finish(
+    draw: LitDraw,
+    s: &FrameSettings,
+    rig: &LightRig,
+) -> Result<(LitPanel, Sketch)> {
+    let LitDraw {
+        counts,
+        sketch,
+        state,
+        ..
+    } = draw;
+    let volume = counts.volume(&state, s.threads)?;
+    drop(counts);
     let space = matches!(sketch, Sketch::Space(..));
     let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
     let ss = s.supersample.max(1);
@@ -171,12 +220,7 @@ pub(super) fn lit_frame(
     crate::interrupt::check()?;
     let marched = shade(&volume, &light, up, &rays, (rw, rh), s.threads)?;
     let (alpha, colour) = tone_lit(&marched, &light, state.exposure, (cw, ch), s.transparent);
-    let stats = FrameStats {
-        chaos: start.elapsed(),
-        warmup,
-        ..FrameStats::default()
-    };
-    Ok((LitPanel { alpha, colour }, sketch, stats))
+    Ok((LitPanel { alpha, colour }, sketch))
 }
 
 /// Writes frame `i`'s extinction volume (per world unit) to `path` as an OpenVDB float grid
@@ -197,7 +241,8 @@ pub fn write_frame_volume(
             scene.path().display()
         ))));
     };
-    let (volume, ..) = frame_volume(scene, s, rig, i, reporter)?;
+    let draw = lit_counts(scene, s, rig, i, reporter)?;
+    let volume = draw.counts.volume(&draw.state, s.threads)?;
     let g = volume.sigma.grid;
     let dims = g.dims.map(|d| d as u32);
     let origin = (g.origin + DVec3::splat(0.5 * g.voxel)).to_array();

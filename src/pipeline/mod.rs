@@ -21,6 +21,8 @@ mod frames;
 mod jobs;
 mod light;
 pub mod measure;
+mod parts;
+mod scheduler;
 mod space;
 mod storyboard;
 mod turntable;
@@ -28,7 +30,7 @@ mod warnings;
 
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
 pub use check::{CurveSummary, JobSummary, LightSummary, Summary, summarize};
-pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
+pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, parse_share, shard_range};
 pub use frames::{
     FrameGeometry, SceneCurve, animation_sample, curves_at, frame_ifs, locate_divergence,
     resolve_view,
@@ -38,6 +40,8 @@ pub use jobs::{
     run_jobs_with_views,
 };
 pub use light::{resolve_light, write_frame_volume};
+pub use parts::{MergeReport, merge_parts, part_file_name, render_part};
+pub use scheduler::{SCHEDULER_VARIABLES, resolve_shard};
 pub use space::{
     DEFAULT_AZIMUTH, DEFAULT_ELEVATION, DEFAULT_FOV, attractor_sphere, resolve_rig,
     write_attractor_points,
@@ -235,6 +239,7 @@ pub fn frame_settings(scene: &Scene, o: &Overrides) -> Result<FrameSettings> {
         colour: scene.has_colour(),
         rig,
         light,
+        share: crate::render::ChunkShare::WHOLE,
     })
 }
 

@@ -124,6 +124,8 @@ pub enum Setting {
     Fps,
     /// Which scene's frames to assemble.
     Stem,
+    /// The share of one frame's points a part draws.
+    PointsShard,
 }
 
 impl Setting {
@@ -137,6 +139,7 @@ impl Setting {
             Setting::Storyboard => "storyboard",
             Setting::Fps => "fps",
             Setting::Stem => "stem",
+            Setting::PointsShard => "points-shard",
         }
     }
 }

@@ -1,9 +1,10 @@
-//! Output: frame naming, PNG, GIF, PLY and OpenVDB encoding (written atomically through
+//! Output: frame naming, PNG, GIF, PLY and OpenVDB encoding, histogram parts (written atomically through
 //! [`nimbus_base::files`]).
 
 mod assemble;
 mod gif;
 mod manifest;
+mod nhist;
 mod ply;
 mod png;
 mod quantise;
@@ -13,6 +14,9 @@ mod video;
 pub use assemble::{assemble_gif, read_picture};
 pub use gif::{GifFrame, GifPixels, GifSequence, GifSpec, encode_gif, gif_delays, write_gif};
 pub use manifest::{Manifest, sha256_hex};
+pub use nhist::{
+    BLOCK_CELLS, LayerCells, LayerHeader, LayerSums, NHIST_FORMAT, Part, PartHeader, write_part,
+};
 pub use ply::{PlyPoints, write_ply_points};
 pub use png::{
     PngCompression, PngImage, encode_image, encode_png, encode_png_with_text, write_png,

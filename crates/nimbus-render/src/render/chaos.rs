@@ -32,6 +32,43 @@ pub const LANES: usize = 4;
 /// Steps per lane between two histogram flushes (the index buffer holds `LANES` times this).
 pub(super) const BATCH_STEPS: usize = 256;
 
+/// Which of a frame's chunks a run draws: share `index` of `count` (1-based), a contiguous block
+/// of the frame's chunks (sizes differing by at most one chunk). The chunks of every share
+/// together are the frame's, each once, so the histograms of all shares add up to the whole
+/// frame's exactly (integer addition); [`ChunkShare::WHOLE`] is the whole frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ChunkShare {
+    /// Which share, 1-based.
+    pub index: u32,
+    /// Of how many.
+    pub count: u32,
+}
+
+impl ChunkShare {
+    /// Every chunk.
+    pub const WHOLE: ChunkShare = ChunkShare { index: 1, count: 1 };
+    /// No chunk: the frame's empty histograms, which `nimbus merge` fills with its parts' sums.
+    pub const NONE: ChunkShare = ChunkShare { index: 0, count: 1 };
+
+    /// The chunks (indices into the frame's chunks) of this share of a frame of `points`.
+    pub fn chunks(self, points: u64) -> std::ops::Range<u64> {
+        if self.index == 0 {
+            return 0..0;
+        }
+        let all = u128::from(points.div_ceil(CHUNK_POINTS));
+        let (i, n) = (u128::from(self.index), u128::from(self.count.max(1)));
+        // u128: chunk counts near u64::MAX times a share count would overflow u64.
+        ((all * (i - 1) / n) as u64)..((all * i / n) as u64)
+    }
+
+    /// The points this share of a frame of `points` draws.
+    pub fn points(self, points: u64) -> u64 {
+        let r = self.chunks(points);
+        let end = (r.end * CHUNK_POINTS).min(points);
+        end.saturating_sub(r.start * CHUNK_POINTS)
+    }
+}
+
 /// Cooperative cancellation and progress reporting for long renders.
 pub trait Progress: Sync {
     /// Called after each chunk with the number of points it drew.
@@ -119,6 +156,36 @@ impl Histogram {
         }
     }
 
+    /// A histogram of colour totals: each cell's count and r, g, b sums (as
+    /// [`ColourSums::for_each_total`] gives them), its counts saturating at `u32::MAX`.
+    pub fn from_colour_totals(width: u32, height: u32, totals: &[[u64; 4]]) -> Self {
+        let counts = totals
+            .iter()
+            .map(|t| u32::try_from(t[0]).unwrap_or(u32::MAX))
+            .collect();
+        Self {
+            width,
+            height,
+            counts,
+            colour: Some(ColourSums::from_totals(totals)),
+        }
+    }
+
+    /// Raster width and height.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// The hit counts, row-major, top row first.
+    pub fn counts(&self) -> &[u32] {
+        &self.counts
+    }
+
+    /// The colour sums, when the histogram has colour.
+    pub fn colour(&self) -> Option<&ColourSums> {
+        self.colour.as_ref()
+    }
+
     /// Number of pixels hit at least once.
     pub fn hit_pixels(&self) -> usize {
         self.counts.iter().filter(|&&c| c > 0).count()
@@ -148,6 +215,19 @@ pub fn histogram_bytes(width: u32, height: u32, threads: usize, colour: bool) ->
 /// [`Error::Interrupted`] when `progress` reports cancellation; [`Error::Internal`] when the raster
 /// is empty or there are no maps (callers check the canvas first, so either is a bug).
 pub fn run_chaos<T: Target>(job: &ChaosJob<'_, T>, progress: &dyn Progress) -> Result<Histogram> {
+    run_chaos_share(job, ChunkShare::WHOLE, progress)
+}
+
+/// [`run_chaos`] of only the chunks of `share`: one machine's part of a frame split across
+/// machines (`render --points-shard`), whose histograms add up to [`run_chaos`]'s.
+///
+/// # Errors
+/// As [`run_chaos`].
+pub fn run_chaos_share<T: Target>(
+    job: &ChaosJob<'_, T>,
+    share: ChunkShare,
+    progress: &dyn Progress,
+) -> Result<Histogram> {
     let (width, height) = job.target.size();
     if width == 0 || height == 0 || job.maps.is_empty() {
         return Err(Error::Internal("empty raster or no maps".into()));
@@ -160,6 +240,10 @@ pub fn run_chaos<T: Target>(job: &ChaosJob<'_, T>, progress: &dyn Progress) -> R
         frame: job.frame,
         threads: job.threads,
         colour: job.colours.is_some(),
+        chunks: {
+            let r = share.chunks(job.points);
+            (r.start, r.end)
+        },
     };
     with_selector(
         job.probabilities,
@@ -285,6 +369,8 @@ pub(super) struct Raster {
     pub(super) frame: u64,
     pub(super) threads: usize,
     pub(super) colour: bool,
+    /// The chunks to draw, `start..end` (all of the frame's, or one share's).
+    pub(super) chunks: (u64, u64),
 }
 
 /// One way of drawing a chunk's points into a worker's private histogram.
@@ -337,8 +423,12 @@ pub(super) fn run_with<K: Kernel>(
     kernel: &K,
     progress: &dyn Progress,
 ) -> Result<Histogram> {
-    let chunks = job.points.div_ceil(CHUNK_POINTS) as usize;
-    let next = AtomicUsize::new(0);
+    let chunks = job.chunks.0..job.chunks.1;
+    if chunks.is_empty() {
+        // Nothing to draw (a share of no chunk): no worker histograms to allocate and merge.
+        return Ok(Histogram::zeroed(job.width, job.height, job.colour));
+    }
+    let next = AtomicUsize::new(chunks.start as usize);
     // The first worker to finish hands its private histogram over as the merged one.
     let merged: Mutex<Option<Histogram>> = Mutex::new(None);
     let interrupted = AtomicBool::new(false);
@@ -358,7 +448,7 @@ pub(super) fn run_with<K: Kernel>(
                 break;
             }
             let k = next.fetch_add(1, Ordering::Relaxed);
-            if k >= chunks {
+            if k as u64 >= chunks.end {
                 break;
             }
             let n = CHUNK_POINTS.min(job.points - k as u64 * CHUNK_POINTS);
@@ -506,6 +596,56 @@ mod tests {
         for (c, s) in one.counts.iter().zip(sums.iter()) {
             assert_eq!(s[1], u64::from(*c) * 128);
             assert!(s[0] <= u64::from(*c) * 255 && s[2] <= u64::from(*c) * 255);
+        }
+    }
+
+    /// The shares of a frame cover its chunks once each, and their histograms (grey counts,
+    /// colour totals) add up to the whole frame's exactly.
+    #[test]
+    fn shares_of_a_frame_add_up_to_the_whole_frame() {
+        let ifs = stratus_ifs();
+        let colours: Vec<ColourMap> = (0..ifs.maps().len())
+            .map(|i| ColourMap::new([(i % 3) as f64 / 2.0, 0.25, 1.0], 0.5))
+            .collect();
+        // 9 chunks and a short last one: 7 shares leave some of one chunk, 11 some empty.
+        let points = 8 * CHUNK_POINTS + 1000;
+        for colour in [false, true] {
+            let mut j = job(&ifs, points, 2);
+            j.colours = colour.then_some(&colours[..]);
+            let whole = run_chaos(&j, &NoProgress).unwrap();
+            for n in [1, 2, 3, 7, 11] {
+                let mut totals = vec![[0u64; 4]; whole.counts.len()];
+                let mut drawn = 0;
+                let mut next = 0;
+                for i in 1..=n {
+                    let share = ChunkShare { index: i, count: n };
+                    assert_eq!(share.chunks(points).start, next);
+                    next = share.chunks(points).end;
+                    drawn += share.points(points);
+                    let part = run_chaos_share(&j, share, &NoProgress).unwrap();
+                    let mut k = 0;
+                    let mut add = |t: [u64; 4]| {
+                        for (a, b) in totals[k].iter_mut().zip(t) {
+                            *a += b;
+                        }
+                        k += 1;
+                    };
+                    match part.colour() {
+                        Some(sums) => sums.for_each_total(add),
+                        None => part
+                            .counts
+                            .iter()
+                            .for_each(|&c| add([u64::from(c), 0, 0, 0])),
+                    }
+                }
+                assert_eq!((next, drawn), (9, points), "{n} shares");
+                let merged = if colour {
+                    Histogram::from_colour_totals(96, 48, &totals)
+                } else {
+                    Histogram::from_counts(96, 48, totals.iter().map(|t| t[0] as u32).collect())
+                };
+                assert_eq!(merged, whole, "{n} shares, colour {colour}");
+            }
         }
     }
 

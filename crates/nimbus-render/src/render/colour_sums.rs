@@ -56,6 +56,17 @@ impl ColourSums {
         }
     }
 
+    /// Sums from each cell's count and r, g, b sums (what [`ColourSums::for_each_total`] gives).
+    pub fn from_totals(totals: &[[u64; 4]]) -> Self {
+        let mut sums = Self::zeroed(totals.len());
+        for (i, t) in totals.iter().enumerate() {
+            if t[0] > 0 {
+                sums.add(i, *t);
+            }
+        }
+        sums
+    }
+
     /// Raster cells.
     pub fn len(&self) -> usize {
         self.packed.len() - 1
@@ -178,7 +189,7 @@ impl ColourSums {
     /// Calls `f` with every cell's count and sums, in raster order: block by block, reading a
     /// block's wide cells only if it spilled and walking the overflow map alongside, which is
     /// several times quicker than [`ColourSums::total`] cell by cell.
-    pub(super) fn for_each_total(&self, mut f: impl FnMut([u64; 4])) {
+    pub fn for_each_total(&self, mut f: impl FnMut([u64; 4])) {
         let n = self.len();
         let packed: &[u64] = &self.packed;
         let mut overflow = self.overflow.range(..n as u32).peekable();

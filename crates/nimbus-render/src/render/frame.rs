@@ -7,8 +7,8 @@ use super::density::density_filter;
 use super::layout::{Canvas, PanelCurve, draw_panel, plane_panel_curves, space_panel_curves};
 use super::target::{CameraView, Fog, PixelView, Target};
 use super::{
-    ChaosJob, Histogram, Progress, ViewWindow, cloud_panel, histogram_bytes, run_chaos, tone_map,
-    tone_map_density, tone_map_histogram, white_point,
+    ChaosJob, Histogram, Progress, ViewWindow, cloud_panel, histogram_bytes, run_chaos_share,
+    tone_map, tone_map_density, tone_map_histogram, white_point,
 };
 use nimbus_base::pixmap::Image;
 use nimbus_base::style::{DensityFilter, Layout, Rgb, ToneMap};
@@ -62,6 +62,9 @@ pub struct FrameSettings {
     pub rig: Option<super::CameraRig>,
     /// The light over time, when the cloud is lit as a volume.
     pub light: Option<super::light::LightRig>,
+    /// Which of the frame's chunks to draw: the whole frame, or one machine's share of it
+    /// (`render --points-shard`), whose histograms `nimbus merge` adds up.
+    pub share: super::ChunkShare,
 }
 
 impl FrameSettings {
@@ -305,7 +308,7 @@ fn draw_frame<T: Target>(
         threads: s.threads,
         colours: colour.then(|| ifs.colour_maps()),
     };
-    let hist = run_chaos(&job, progress)?;
+    let hist = run_chaos_share(&job, s.share, progress)?;
     let stats = FrameStats {
         chaos: start.elapsed(),
         inside: hist.total(),

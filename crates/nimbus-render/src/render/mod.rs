@@ -18,8 +18,8 @@ mod walk;
 
 pub use camera_rig::{CameraRig, CameraState};
 pub use chaos::{
-    CHUNK_POINTS, ChaosJob, Histogram, LANES, NoProgress, PointBatches, Progress, histogram_bytes,
-    run_chaos, run_points, thread_pool,
+    CHUNK_POINTS, ChaosJob, ChunkShare, Histogram, LANES, NoProgress, PointBatches, Progress,
+    histogram_bytes, run_chaos, run_chaos_share, run_points, thread_pool,
 };
 pub use colour_sums::ColourSums;
 pub use composite::{Look, composite, mono_palette};
