@@ -121,23 +121,14 @@ pub fn render_part(
     crate::interrupt::check()?;
     let hists = counted.histograms();
     // A colour histogram goes out as each cell's count and sums.
-    let totals: Vec<Option<Vec<[u64; 4]>>> = hists
-        .par_iter()
-        .map(|h| {
-            h.colour().map(|sums| {
-                let mut t = Vec::with_capacity(sums.len());
-                sums.for_each_total(|c| t.push(c));
-                t
-            })
-        })
-        .collect();
+    let sums: Vec<Option<Sums<'_>>> = hists.iter().map(|h| h.colour().map(Sums)).collect();
     let layers: Vec<(u32, u32, LayerCells<'_>)> = hists
         .iter()
-        .zip(&totals)
-        .map(|(h, t)| {
+        .zip(&sums)
+        .map(|(h, sums)| {
             let (w, hh) = h.size();
-            let cells = match t {
-                Some(t) => LayerCells::Colour(t),
+            let cells = match sums {
+                Some(s) => LayerCells::Colour(s),
                 None => LayerCells::Counts(h.counts()),
             };
             (w, hh, cells)
@@ -161,6 +152,18 @@ pub fn render_part(
     let path = dir.join(part_file_name(&scene.stem(), i, shard));
     crate::output::write_part(&path, header, &layers)?;
     Ok(path)
+}
+
+/// A colour histogram's sums as the cells a part writes.
+struct Sums<'a>(&'a crate::render::ColourSums);
+
+impl crate::output::ColourCells for Sums<'_> {
+    fn cells(&self) -> usize {
+        self.0.len()
+    }
+    fn for_each_in(&self, range: std::ops::Range<usize>, f: &mut dyn FnMut([u64; 4])) {
+        range.for_each(|i| f(self.0.total(i)));
+    }
 }
 
 /// Adds up the parts among `inputs` (part files, or directories whose `.nhist` files are read)

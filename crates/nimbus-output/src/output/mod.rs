@@ -15,7 +15,8 @@ pub use assemble::{assemble_gif, read_picture};
 pub use gif::{GifFrame, GifPixels, GifSequence, GifSpec, encode_gif, gif_delays, write_gif};
 pub use manifest::{Manifest, sha256_hex};
 pub use nhist::{
-    BLOCK_CELLS, LayerCells, LayerHeader, LayerSums, NHIST_FORMAT, Part, PartHeader, write_part,
+    BLOCK_CELLS, ColourCells, LayerCells, LayerHeader, LayerSums, NHIST_FORMAT, Part, PartHeader,
+    write_part,
 };
 pub use ply::{PlyPoints, write_ply_points};
 pub use png::{

@@ -4,8 +4,10 @@
 //! A part file is the signature `nimbus-nhist\n`, the length of the header (u32, little-endian),
 //! the header as JSON ([`PartHeader`]: what binds the part to its set) and the histograms. Each
 //! histogram (a layer) is cut into blocks of [`BLOCK_CELLS`] cells, each block its cells as
-//! LEB128 varints (a grey layer's count; a colour layer's count and r, g, b sums) compressed as
-//! one zstd frame with its content checksum. The header lists every block's compressed length,
+//! LEB128 varints (a grey layer's count; a colour layer's count and r, g, b sums; a run of cells
+//! hit by nothing as a 0 and the run's length less one) compressed as one zstd frame with its
+//! content checksum. Most cells of a large frame are empty: the runs keep both the compression
+//! and a merge's decoding from walking them one by one. The header lists every block's compressed length,
 //! so a truncated file is found before anything is decoded, a damaged block fails its checksum,
 //! and a merge decodes the blocks of all parts in parallel, each into its own range of cells.
 
@@ -85,12 +87,29 @@ impl LayerHeader {
 }
 
 /// A histogram to write: grey counts, or per cell the count and r, g, b sums.
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub enum LayerCells<'a> {
     /// Hit counts, row-major.
     Counts(&'a [u32]),
     /// Count and colour sums per cell, row-major.
-    Colour(&'a [[u64; 4]]),
+    Colour(&'a dyn ColourCells),
+}
+
+/// A colour histogram's cells as a part writes them, a block at a time.
+pub trait ColourCells: Sync {
+    /// Cells in the raster.
+    fn cells(&self) -> usize;
+    /// Calls `f` with the count and r, g, b sums of every cell of `range`, in order.
+    fn for_each_in(&self, range: std::ops::Range<usize>, f: &mut dyn FnMut([u64; 4]));
+}
+
+impl ColourCells for Vec<[u64; 4]> {
+    fn cells(&self) -> usize {
+        self.len()
+    }
+    fn for_each_in(&self, range: std::ops::Range<usize>, f: &mut dyn FnMut([u64; 4])) {
+        self[range].iter().for_each(|&t| f(t));
+    }
 }
 
 /// Where a merge adds a layer's cells: grey counts (saturating) or colour totals.
@@ -118,7 +137,7 @@ pub fn write_part(
     for &(width, height, cells) in layers {
         let (n, colour) = match cells {
             LayerCells::Counts(c) => (c.len(), false),
-            LayerCells::Colour(c) => (c.len(), true),
+            LayerCells::Colour(c) => (c.cells(), true),
         };
         let blocks: Vec<Vec<u8>> = (0..n.div_ceil(BLOCK_CELLS))
             .into_par_iter()
@@ -156,15 +175,16 @@ pub fn write_part(
 
 /// One block of a layer as varints, zstd-compressed with a checksum.
 fn compress_block(cells: LayerCells<'_>, range: std::ops::Range<usize>) -> Result<Vec<u8>> {
-    let mut raw = Vec::with_capacity(range.len() * 2);
+    let mut raw = Vec::with_capacity(range.len() / 4);
+    let mut out = Cells {
+        raw: &mut raw,
+        zeros: 0,
+    };
     match cells {
-        LayerCells::Counts(c) => c[range]
-            .iter()
-            .for_each(|&v| varint(&mut raw, u64::from(v))),
-        LayerCells::Colour(c) => c[range]
-            .iter()
-            .for_each(|t| t.iter().for_each(|&v| varint(&mut raw, v))),
+        LayerCells::Counts(c) => c[range].iter().for_each(|&v| out.push(&[u64::from(v)])),
+        LayerCells::Colour(c) => c.for_each_in(range, &mut |t| out.push(&t)),
     }
+    out.end_run();
     let failed = |e: std::io::Error| Error::Internal(format!("zstd compression failed: {e}"));
     let mut enc = zstd::stream::write::Encoder::new(Vec::new(), LEVEL).map_err(failed)?;
     enc.include_checksum(true).map_err(failed)?;
@@ -172,6 +192,34 @@ fn compress_block(cells: LayerCells<'_>, range: std::ops::Range<usize>) -> Resul
         .map_err(failed)?;
     enc.write_all(&raw).map_err(failed)?;
     enc.finish().map_err(failed)
+}
+
+/// A block's cells as varints, empty cells as runs.
+struct Cells<'a> {
+    raw: &'a mut Vec<u8>,
+    /// Empty cells not yet written.
+    zeros: u64,
+}
+
+impl Cells<'_> {
+    /// A cell: its count first (a cell whose count is 0 has nothing else).
+    #[inline(always)]
+    fn push(&mut self, values: &[u64]) {
+        if values[0] == 0 {
+            self.zeros += 1;
+            return;
+        }
+        self.end_run();
+        values.iter().for_each(|&v| varint(self.raw, v));
+    }
+
+    fn end_run(&mut self) {
+        if self.zeros > 0 {
+            varint(self.raw, 0);
+            varint(self.raw, self.zeros - 1);
+            self.zeros = 0;
+        }
+    }
 }
 
 fn varint(out: &mut Vec<u8>, mut v: u64) {
@@ -300,24 +348,19 @@ impl Part {
             zstd::stream::decode_all(&self.bytes[range]).map_err(|e| damaged(&e.to_string()))?;
         let mut r = Varints { bytes: &raw, at: 0 };
         let ok = match sums {
-            LayerSums::Counts(c) => c.iter_mut().all(|s| match r.next() {
-                Some(v) => {
-                    *s = s.saturating_add(u32::try_from(v).unwrap_or(u32::MAX));
-                    true
-                }
-                None => false,
+            LayerSums::Counts(c) => add_cells(&mut r, c, |s, v, _| {
+                *s = s.saturating_add(u32::try_from(v).unwrap_or(u32::MAX));
+                Some(())
             }),
-            LayerSums::Colour(c) => c.iter_mut().all(|s| {
-                s.iter_mut().all(|s| match r.next() {
-                    Some(v) => {
-                        *s = s.saturating_add(v);
-                        true
-                    }
-                    None => false,
-                })
+            LayerSums::Colour(c) => add_cells(&mut r, c, |s, v, r| {
+                s[0] = s[0].saturating_add(v);
+                for s in &mut s[1..] {
+                    *s = s.saturating_add(r.next()?);
+                }
+                Some(())
             }),
         };
-        if !ok || r.at != raw.len() {
+        if ok.is_none() || r.at != raw.len() {
             return Err(damaged("its cells do not match the raster"));
         }
         Ok(())
@@ -327,6 +370,27 @@ impl Part {
     pub fn histogram_bytes(&self) -> u64 {
         self.blocks.iter().flatten().map(|r| r.len() as u64).sum()
     }
+}
+
+/// Adds a block's cells into `sums`: `add` adds a cell whose count is `v` (reading the rest of
+/// its numbers); a run of empty cells is skipped. `None` when the cells do not fit `sums`.
+fn add_cells<T>(
+    r: &mut Varints<'_>,
+    sums: &mut [T],
+    add: impl Fn(&mut T, u64, &mut Varints<'_>) -> Option<()>,
+) -> Option<()> {
+    let mut i = 0;
+    while i < sums.len() {
+        let v = r.next()?;
+        if v == 0 {
+            let run = usize::try_from(r.next()?).ok()?.checked_add(1)?;
+            i = i.checked_add(run).filter(|&end| end <= sums.len())?;
+        } else {
+            add(&mut sums[i], v, r)?;
+            i += 1;
+        }
+    }
+    Some(())
 }
 
 /// A reader of LEB128 varints.
@@ -382,10 +446,15 @@ mod tests {
         let counts: Vec<u32> = (0..n as u32)
             .map(|i| i.wrapping_mul(2_654_435_761) >> (i % 32))
             .collect();
-        let colour = vec![[3, 700, u64::MAX, 0], [0; 4]];
+        let mut counts = counts;
+        // A long run of empty cells across the blocks' boundary.
+        counts[BLOCK_CELLS - 3000..BLOCK_CELLS + 2].fill(0);
+        let mut colour = vec![[0u64; 4]; 9];
+        colour[1] = [3, 700, u64::MAX, 0];
+        colour[8] = [1, 0, 0, 255];
         let layers = [
             (n as u32, 1, LayerCells::Counts(&counts)),
-            (2, 1, LayerCells::Colour(&colour)),
+            (9, 1, LayerCells::Colour(&colour)),
         ];
         write_part(&path, header(), &layers).unwrap();
         let part = Part::read(&path).unwrap();
@@ -399,9 +468,12 @@ mod tests {
         }
         let want: Vec<u32> = counts.iter().map(|c| c.saturating_add(1)).collect();
         assert_eq!(sums, want);
-        let mut c = vec![[0u64; 4]; 2];
+        let mut c = vec![[0u64; 4]; 9];
         part.add_block(1, 0, LayerSums::Colour(&mut c)).unwrap();
         assert_eq!(c, colour);
+        // A block of other cells than the raster's is refused.
+        let mut short = vec![[0u64; 4]; 8];
+        assert!(part.add_block(1, 0, LayerSums::Colour(&mut short)).is_err());
         // Cut short, or with bytes past the end: refused, naming the file.
         let bytes = std::fs::read(&path).unwrap();
         std::fs::write(&path, &bytes[..bytes.len() - 3]).unwrap();
@@ -423,7 +495,7 @@ mod tests {
         flipped[last] ^= 0x55;
         std::fs::write(&path, &flipped).unwrap();
         let part = Part::read(&path).unwrap();
-        let mut c = vec![[0u64; 4]; 2];
+        let mut c = vec![[0u64; 4]; 9];
         let e = part
             .add_block(1, 0, LayerSums::Colour(&mut c))
             .unwrap_err()

@@ -78,7 +78,7 @@ impl ColourSums {
     }
 
     /// Cell `i`'s count and r, g, b sums.
-    pub(super) fn total(&self, i: usize) -> [u64; 4] {
+    pub fn total(&self, i: usize) -> [u64; 4] {
         let mut t = unpack(self.packed[i]);
         if self.dirty[i / WIDE_BLOCK] {
             for (t, &w) in t.iter_mut().zip(&self.wide[i]) {
