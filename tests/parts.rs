@@ -220,10 +220,14 @@ fn merge_refuses_mixed_missing_duplicated_and_damaged_parts() {
     let empty = tmp.path().join("empty");
     std::fs::create_dir(&empty).unwrap();
     refused(&[&empty], &["holds no histogram parts"]);
-    // The complete set still merges.
+    // The complete set still merges; into a directory, under the frame's usual name.
     let r = merge(&[&dir], &out);
     assert!(r.status.success(), "{}", stderr(&r));
     assert_eq!(&std::fs::read(&out).unwrap()[1..4], b"PNG");
+    let r = merge(&[&dir], &empty);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let named = std::fs::read(empty.join("stratus_00002.png")).unwrap();
+    assert_eq!(named, std::fs::read(&out).unwrap());
 }
 
 #[test]

@@ -8,8 +8,11 @@ use super::common::choice;
 use super::verbosity::status;
 use nimbus::output::PngCompression;
 
-/// Add up the histogram parts of one frame (`render --points-shard I/N`) and write the frame:
-/// the same PNG, byte for byte, as `render --frame F` of the same settings on one machine.
+/// Add up one frame's histogram parts (`render --points-shard I/N`) into its PNG.
+///
+/// The PNG is the same, byte for byte, as `render --frame F` of the same settings on one
+/// machine. A set that is mixed (scenes, frames, settings, versions), incomplete, duplicated or
+/// damaged is refused, naming the file, and no PNG is written.
 #[derive(Debug, Args)]
 pub(crate) struct MergeArgs {
     /// Part files (`.nhist`), or directories whose part files are read; every part of one set
