@@ -56,7 +56,9 @@ impl ChunkShare {
             return 0..0;
         }
         let all = u128::from(points.div_ceil(CHUNK_POINTS));
-        let (i, n) = (u128::from(self.index), u128::from(self.count.max(1)));
+        let n = u128::from(self.count.max(1));
+        // (A share past the last is the last: a range past the frame's chunks has no points.)
+        let i = u128::from(self.index).min(n);
         // u128: chunk counts near u64::MAX times a share count would overflow u64.
         ((all * (i - 1) / n) as u64)..((all * i / n) as u64)
     }
