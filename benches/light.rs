@@ -94,13 +94,9 @@ fn main() {
     let dir = tempfile::tempdir().unwrap();
     // The bundled lit scene at 256 voxels, its coarse preview, and the same scene unlit.
     let lit = dir.path().join("lit.ron");
-    std::fs::write(&lit, text.replacen("light: (", "light: (volume: 256, ", 1)).unwrap();
+    std::fs::write(&lit, text.replacen("volume: 448", "volume: 256", 1)).unwrap();
     let preview = dir.path().join("preview.ron");
-    std::fs::write(
-        &preview,
-        text.replacen("light: (", "light: (volume: 128, ", 1),
-    )
-    .unwrap();
+    std::fs::write(&preview, text.replacen("volume: 448", "volume: 128", 1)).unwrap();
     let start = text.find("    light: (").unwrap();
     let end = start + text[start..].find("\n    ),\n").unwrap() + "\n    ),\n".len();
     let unlit = dir.path().join("unlit.ron");

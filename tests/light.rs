@@ -145,6 +145,19 @@ fn bad_light_fields_point_at_the_value_and_exit_2() {
         ),
         ("keyframes: [(time: 1, volume: 32)]", "set once"),
         ("time: 1", "belongs in a keyframe"),
+        (
+            "turbulence: (amount: 5)",
+            "turbulence.amount must lie in [0, 4]",
+        ),
+        (
+            "turbulence: (roughness: 1.0)",
+            "turbulence.roughness must lie strictly",
+        ),
+        ("turbulence: (scale: 0)", "positive finite"),
+        (
+            "keyframes: [(time: 1, turbulence: (seed: 3))]",
+            "`turbulence.seed`",
+        ),
     ] {
         let text = lit(CUBICS, light);
         let scene = write(dir.path(), "bad.ron", &text);
@@ -155,6 +168,54 @@ fn bad_light_fields_point_at_the_value_and_exit_2() {
         // Every message is located: bad.ron:LINE:COL, on the light's line (line 4).
         assert!(err.contains("bad.ron:4:"), "{light}: {err}");
     }
+}
+
+#[test]
+fn turbulence_erodes_the_cloud_by_its_seed_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = |name: &str, light: &str| write(dir.path(), name, &lit(STRATUS, light));
+    let calm = scene("calm.ron", "volume: 48");
+    let rough = scene(
+        "rough.ron",
+        "volume: 48, turbulence: (amount: 1.5, scale: 2, seed: 4)",
+    );
+    let other = scene(
+        "other.ron",
+        "volume: 48, turbulence: (amount: 1.5, scale: 2, seed: 5)",
+    );
+    let a = render_frame(&calm, &dir.path().join("a"), &["1"]);
+    let b = render_frame(&rough, &dir.path().join("b"), &["1"]);
+    let b2 = render_frame(&rough, &dir.path().join("b2"), &["2"]);
+    let c = render_frame(&other, &dir.path().join("c"), &["1"]);
+    assert_ne!(a, b, "turbulence changes the frame");
+    assert_eq!(
+        b, b2,
+        "the same seed gives the same bytes on any thread count"
+    );
+    assert_ne!(b, c, "another seed erodes elsewhere");
+    // Erosion only takes density away: the eroded cloud lets more of the sky through (summed
+    // alpha of transparent renders).
+    let opaque = |name: &str, light: &str| {
+        let text = lit(STRATUS, light).replacen("canvas: (", "canvas: (transparent: true, ", 1);
+        let path = write(dir.path(), name, &text);
+        let out = dir.path().join(name.replace(".ron", ""));
+        render_frame(&path, &out, &["1"]);
+        let png = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| p.extension().is_some_and(|e| e == "png"))
+            .unwrap();
+        let (_, _, channels, data) = decode_png(&png);
+        data.chunks(channels as usize)
+            .map(|px| u32::from(*px.last().unwrap()))
+            .sum::<u32>()
+    };
+    let calm_alpha = opaque("tc.ron", "volume: 48");
+    let rough_alpha = opaque("tr.ron", "volume: 48, turbulence: (amount: 1.5, scale: 2)");
+    assert!(
+        rough_alpha < calm_alpha,
+        "erosion thins the cloud: {rough_alpha} vs {calm_alpha}"
+    );
 }
 
 #[test]

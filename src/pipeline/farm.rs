@@ -110,8 +110,8 @@ pub fn frame_key(
     if let Some(l) = &s.light {
         let at = l.at(scene.frame_time(i));
         key.text(&format!(
-            "light {at:?} {} {} {:?}",
-            l.volume, l.octaves, l.bounds
+            "light {at:?} {} {} {:?} {:?}",
+            l.volume, l.octaves, l.bounds, l.turbulence_seed
         ));
         key.u64(u64::from(s.transparent));
         key.u64(u64::from(s.depth));

@@ -69,13 +69,18 @@ pub fn resolve_light(
         n.smoothing = f.smoothing.unwrap_or(s.smoothing);
         n.thickness = f.thickness.unwrap_or(s.thickness);
         n.exposure = f.exposure.unwrap_or(s.exposure);
+        n.turbulence = f.turbulence.unwrap_or(s.turbulence);
+        n.turbulence_scale = f.turbulence_scale.unwrap_or(s.turbulence_scale);
+        n.roughness = f.roughness.unwrap_or(s.roughness);
         n
     };
     let state = fill(&LightState::defaults(size), &spec.fields);
     let keyframes = spec.keyframes.iter().map(|k| (k.time, k.fields, k.ease));
     let keys = super::frames::keyframe_states(state, keyframes, fill);
     let octaves = spec.octaves.unwrap_or(DEFAULT_OCTAVES);
-    Ok(LightRig::new(keys, volume, octaves, bounds))
+    let mut rig = LightRig::new(keys, volume, octaves, bounds);
+    rig.turbulence_seed = spec.turbulence_seed;
+    Ok(rig)
 }
 
 /// The box of a 3-D scene's attractor over the animation: per axis, the range of the sampled
@@ -125,6 +130,7 @@ fn frame_volume(
         max_memory: s.max_memory,
         light: &state,
         volume: rig.volume,
+        turbulence_seed: rig.turbulence_seed,
     };
     if let (Some(cameras), Some(bounds)) = (&s.rig, rig.bounds) {
         let g = super::reported_frame_ifs::<SpaceCurve>(scene, i, reporter)?;

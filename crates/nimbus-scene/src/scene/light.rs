@@ -6,8 +6,8 @@ use serde::Deserialize;
 
 use super::SceneError;
 use super::raw::{
-    Amount, Asymmetry, Colour, Elevation, Finite, NonNegative, Octaves, Positive, Smoothing, Unit,
-    VolumeSide,
+    Amount, Asymmetry, Colour, Elevation, Erosion, Finite, NonNegative, Octaves, Positive,
+    Roughness, Smoothing, Unit, VolumeSide,
 };
 use super::validate::{Ctx, Keyed};
 use nimbus_base::style::Rgb;
@@ -44,6 +44,8 @@ pub(super) struct RawLight {
     thickness: Option<Positive>,
     /// Radiance scale before the tone curve.
     exposure: Option<Positive>,
+    /// Fractal noise eroding the density.
+    turbulence: Option<RawTurbulence>,
     /// Voxels along the longest side (the light itself only).
     volume: Option<VolumeSide>,
     /// Scattering octaves (the light itself only).
@@ -67,6 +69,17 @@ struct RawSun {
 struct RawSky {
     zenith: Option<Colour>,
     horizon: Option<Colour>,
+}
+
+/// `turbulence: (amount: A, scale: S, roughness: R, seed: N)`.
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTurbulence {
+    amount: Option<Erosion>,
+    scale: Option<Positive>,
+    roughness: Option<Roughness>,
+    /// The noise's seed (the light itself only).
+    seed: Option<u64>,
 }
 
 /// `phase: (forward: G, backward: G, mix: M)`.
@@ -112,6 +125,12 @@ pub struct LightFields {
     pub thickness: Option<f64>,
     /// Radiance scale before the tone curve.
     pub exposure: Option<f64>,
+    /// How strongly fractal noise erodes the density.
+    pub turbulence: Option<f64>,
+    /// The noise's largest feature, world units.
+    pub turbulence_scale: Option<f64>,
+    /// Each octave of the noise's amplitude over the one before: the outline's roughness.
+    pub roughness: Option<f64>,
 }
 
 /// A light keyframe: the fields it sets from its time on.
@@ -136,6 +155,8 @@ pub struct LightSpec {
     pub volume: Option<u32>,
     /// Scattering octaves.
     pub octaves: Option<u32>,
+    /// The turbulence's seed.
+    pub turbulence_seed: Option<u64>,
 }
 
 impl RawLight {
@@ -143,6 +164,7 @@ impl RawLight {
         let sun = self.sun.unwrap_or_default();
         let sky = self.sky.unwrap_or_default();
         let phase = self.phase.unwrap_or_default();
+        let turbulence = self.turbulence.unwrap_or_default();
         LightFields {
             azimuth: sun.azimuth.map(|v| v.0),
             elevation: sun.elevation.map(|v| v.0),
@@ -159,6 +181,9 @@ impl RawLight {
             smoothing: self.smoothing.map(|v| v.0),
             thickness: self.thickness.map(|v| v.0),
             exposure: self.exposure.map(|v| v.0),
+            turbulence: turbulence.amount.map(|v| v.0),
+            turbulence_scale: turbulence.scale.map(|v| v.0),
+            roughness: turbulence.roughness.map(|v| v.0),
         }
     }
 }
@@ -185,12 +210,13 @@ pub(super) fn light(
     let times = block.times(l.keyframes.iter().map(|k| k.time.map(|t| t.0)))?;
     let mut keyframes = Vec::with_capacity(l.keyframes.len());
     for (k, (key, time)) in l.keyframes.iter().zip(times).enumerate() {
-        if key.volume.is_some() || key.octaves.is_some() || !key.keyframes.is_empty() {
+        let seeded = key.turbulence.is_some_and(|t| t.seed.is_some());
+        if key.volume.is_some() || key.octaves.is_some() || seeded || !key.keyframes.is_empty() {
             return Err(block.err_in(
                 k,
                 format!(
-                    "light keyframe {k}: `volume`, `octaves` and `keyframes` are set once, on \
-                     the light itself, not per keyframe"
+                    "light keyframe {k}: `volume`, `octaves`, `turbulence.seed` and `keyframes` \
+                     are set once, on the light itself, not per keyframe"
                 ),
             ));
         }
@@ -205,5 +231,6 @@ pub(super) fn light(
         keyframes,
         volume: l.volume.map(|v| v.0),
         octaves: l.octaves.map(|v| v.0),
+        turbulence_seed: l.turbulence.and_then(|t| t.seed),
     }))
 }

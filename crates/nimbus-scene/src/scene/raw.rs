@@ -418,6 +418,14 @@ checked_f64!(
     Smoothing, |v| (0.0..=32.0).contains(&v), "smoothing must lie in [0, 32] voxels"
 );
 checked_f64!(
+    /// The roughness of turbulence: each octave's amplitude over the one before, (0, 1).
+    Roughness, |v| v > 0.0 && v < 1.0, "turbulence.roughness must lie strictly between 0 and 1 (each octave's amplitude over the one before: 0.5 smooth, 0.78 the default, 0.9 very rough)"
+);
+checked_f64!(
+    /// How strongly turbulence erodes a lit density: [0, 4].
+    Erosion, |v| (0.0..=4.0).contains(&v), "turbulence.amount must lie in [0, 4] (0: none; about 1: the edges break up; 3: the core too)"
+);
+checked_f64!(
     /// A finite number >= 0 and at most 1e9 (an intensity, an extinction).
     Amount, |v| (0.0..=1e9).contains(&v), "must be a number in [0, 1e9]"
 );

@@ -346,7 +346,7 @@ pub(super) fn march(
 
 /// The optical depth across one voxel below which the skip treats it as empty space: a brick
 /// of such voxels dims a ray by under 0.1 %, and the smoothing's far tails are skipped.
-const NEGLIGIBLE: f64 = 1e-4;
+pub(super) const NEGLIGIBLE: f64 = 1e-4;
 
 /// Per brick of voxels, whether any extinction worth marching reaches into it (trilinear reads
 /// reach one voxel beyond a brick).

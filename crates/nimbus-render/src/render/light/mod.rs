@@ -9,11 +9,13 @@ mod march;
 mod phase;
 mod shadow;
 mod smooth;
+mod turbulence;
 mod volume;
 
 pub use march::{Lighting, Marched, Rays};
 pub use phase::{Phase, henyey_greenstein};
 pub use shadow::optical_depth;
+pub use turbulence::Turbulence;
 pub use volume::{Field, Tint, Volume, VoxelBox, VoxelView, density_volume, extrude, halved};
 
 use glam::{DAffine2, DVec2, DVec3};
@@ -35,6 +37,11 @@ pub const DEFAULT_OCTAVES: u32 = 4;
 pub const DEFAULT_OPTICAL_DEPTH: f64 = 24.0;
 /// A 2-D scene's default slab thickness, as a fraction of its view window's width.
 pub const DEFAULT_THICKNESS: f64 = 0.12;
+/// The turbulence's largest feature, as a fraction of the box's (or view window's) widest side.
+pub const DEFAULT_TURBULENCE_SCALE: f64 = 0.25;
+/// The turbulence's default roughness (each octave's amplitude over the one before), which
+/// gives the bundled clouds outlines near real clouds' dimension, 1.35 (Lovejoy 1982).
+pub const DEFAULT_ROUGHNESS: f64 = 0.78;
 
 /// Every number of a scene's light at one time, linear colours. The defaults are
 /// [`LightState::defaults`].
@@ -66,6 +73,12 @@ pub struct LightState {
     pub thickness: f64,
     /// Radiance scale before the tone curve.
     pub exposure: f64,
+    /// How strongly fractal noise erodes the density (0: not at all).
+    pub turbulence: f64,
+    /// The noise's largest feature, world units.
+    pub turbulence_scale: f64,
+    /// Each octave of the noise's amplitude over the one before: the outline's roughness.
+    pub roughness: f64,
 }
 
 impl LightState {
@@ -91,6 +104,9 @@ impl LightState {
             smoothing: 1.5,
             thickness: DEFAULT_THICKNESS * size,
             exposure: 1.0,
+            turbulence: 0.0,
+            turbulence_scale: DEFAULT_TURBULENCE_SCALE * size,
+            roughness: DEFAULT_ROUGHNESS,
         }
     }
 
@@ -111,6 +127,9 @@ impl LightState {
             self.smoothing,
             self.thickness,
             self.exposure,
+            self.turbulence,
+            self.turbulence_scale,
+            self.roughness,
         ]);
         v
     }
@@ -136,6 +155,9 @@ impl LightState {
             smoothing: v[18].max(0.0),
             thickness: v[19].max(1e-9),
             exposure: v[20].max(0.0),
+            turbulence: v[21].max(0.0),
+            turbulence_scale: v[22].max(1e-9),
+            roughness: v[23].clamp(0.01, 0.99),
         }
     }
 }
@@ -155,6 +177,8 @@ pub struct LightRig {
     /// Output pixels per marched ray along each side: 1, or 2 for a quick preview whose rays
     /// are spread twice as far apart.
     pub coarseness: u32,
+    /// The turbulence's seed (`None`: from the render's seed).
+    pub turbulence_seed: Option<u64>,
 }
 
 impl LightRig {
@@ -179,6 +203,7 @@ impl LightRig {
             octaves,
             bounds,
             coarseness: 1,
+            turbulence_seed: None,
         }
     }
 
@@ -237,6 +262,23 @@ pub struct LitJob<'a> {
     pub light: &'a LightState,
     /// Voxels along the longest side.
     pub volume: usize,
+    /// The turbulence's own seed, if the scene gives one.
+    pub turbulence_seed: Option<u64>,
+}
+
+impl LitJob<'_> {
+    /// The frame's turbulence: its light's, seeded by the scene's turbulence seed or else by
+    /// the render's seed (so `--seed` moves the noise as it moves the points).
+    fn turbulence(&self) -> Turbulence {
+        Turbulence {
+            amount: self.light.turbulence,
+            scale: self.light.turbulence_scale,
+            roughness: self.light.roughness,
+            seed: self
+                .turbulence_seed
+                .unwrap_or(self.seed ^ 0x7475_7262_756c_656e),
+        }
+    }
 }
 
 /// The bytes a lit frame of `cells` voxels and a `pixels`-pixel march allocates at most: the
@@ -313,14 +355,16 @@ pub fn space_volume(
     let light = job.light;
     let colour = sums.as_ref().map(|h| (h, coarse, 1));
     Ok(thread_pool(job.threads)?.install(|| {
-        density_volume(
+        let mut volume = density_volume(
             &hist,
             grid,
             colour,
             light.smoothing,
             light.extinction,
             false,
-        )
+        );
+        job.turbulence().erode(&mut volume.sigma, light.extinction);
+        volume
     }))
 }
 
@@ -373,8 +417,13 @@ pub fn plane_volume(
     };
     let light = job.light;
     let colour = hist.colour.is_some().then_some((&hist, grid, 0));
-    let flat = thread_pool(job.threads)?
-        .install(|| density_volume(&hist, grid, colour, light.smoothing, light.extinction, true));
+    let flat = thread_pool(job.threads)?.install(|| {
+        let mut flat = density_volume(&hist, grid, colour, light.smoothing, light.extinction, true);
+        // On the slab's one layer: the noise of the plane z = half a voxel, the same at every
+        // depth, as the density is.
+        job.turbulence().erode(&mut flat.sigma, light.extinction);
+        flat
+    });
     let depth = layers as f64 * voxel;
     Ok(extrude(flat, layers, -0.5 * depth))
 }
