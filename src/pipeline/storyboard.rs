@@ -105,7 +105,8 @@ fn check_budgets(settings: &FrameSettings, rows: usize, max_disk: u64) -> Result
         .saturating_mul(u64::from(settings.height) + 1)
         .saturating_mul(u64::from(settings.width));
     let memory = pixels.saturating_mul(4);
-    let histograms = crate::render::histogram_memory(settings);
+    let histograms = crate::render::histogram_memory(settings)
+        .saturating_add(crate::render::filter_memory(settings));
     if memory.saturating_add(histograms) > settings.max_memory {
         return Err(Error::Base(crate::Failure::Budget {
             what: what(),

@@ -123,6 +123,11 @@ impl Default for ToneMap {
     }
 }
 
+/// The largest density-filter radius, in output pixels: flam3's default is 9, and a kernel
+/// this wide already blurs a 512-pixel picture to a few blobs. Scenes refuse more; the
+/// renderer treats a larger radius as this one.
+pub const MAX_FILTER_RADIUS: f64 = 256.0;
+
 /// `render.density_filter`: density estimation (see `render::density_filter`): each pixel's
 /// hits are spread over radius = max(min_radius, max_radius / hits ^ curve) output pixels.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -144,7 +144,21 @@ pub fn histogram_memory(s: &FrameSettings) -> u64 {
     }
 }
 
-/// Checks the histogram memory of these settings against their budget.
+/// The memory a frame's density filter allocates on top of its histograms (0 without one, and
+/// for a lit frame, which does not filter): see [`super::density_memory`].
+pub fn filter_memory(s: &FrameSettings) -> u64 {
+    match (&s.density_filter, &s.light) {
+        (Some(f), None) => {
+            let (cw, ch, _) = cloud_panel(s.layout, s.width, s.height);
+            let ss = s.supersample.max(1);
+            let (rw, rh) = (cw.saturating_mul(ss), ch.saturating_mul(ss));
+            super::density_memory(rw, rh, ss, f, s.colour)
+        }
+        _ => 0,
+    }
+}
+
+/// Checks the memory of these settings (histograms and density filter) against their budget.
 ///
 /// # Errors
 /// [`Error::Budget`] with the estimate and the budget it exceeds.
@@ -155,7 +169,7 @@ pub fn check_memory(s: &FrameSettings) -> Result<()> {
             s.width, s.height
         )));
     }
-    let bytes = histogram_memory(s);
+    let bytes = histogram_memory(s).saturating_add(filter_memory(s));
     let ss = s.supersample.max(1);
     if bytes > s.max_memory {
         let what = match &s.light {
@@ -170,8 +184,16 @@ pub fn check_memory(s: &FrameSettings) -> Result<()> {
                 s.threads
             ),
             None => format!(
-                "the histograms of a {}x{} canvas at {}x supersampling with {} threads",
-                s.width, s.height, ss, s.threads
+                "the histograms{} of a {}x{} canvas at {}x supersampling with {} threads",
+                if s.density_filter.is_some() {
+                    " and the density filter"
+                } else {
+                    ""
+                },
+                s.width,
+                s.height,
+                ss,
+                s.threads
             ),
         };
         return Err(Error::Budget {

@@ -23,11 +23,11 @@ pub use chaos::{
 };
 pub use colour_sums::ColourSums;
 pub use composite::{Look, composite, mono_palette};
-pub use density::{Density, density_filter};
+pub use density::{Density, density_filter, density_memory};
 pub use frame::{
     DEFAULT_MAX_MEMORY, FrameSettings, FrameStats, Sketch, camera_pass, chaos_pass, check_memory,
-    compose, compose_lit, histogram_memory, human_bytes, render_frame, walk_warmup, warmup_for,
-    warmup_steps,
+    compose, compose_lit, filter_memory, histogram_memory, human_bytes, render_frame, walk_warmup,
+    warmup_for, warmup_steps,
 };
 pub use layout::{
     Canvas, PanelCurve, cloud_panel, curves_panel, draw_panel, plane_panel_curves,
