@@ -108,6 +108,10 @@ impl<S: Space> PartialEq for Ifs<S> {
 /// gives a chaos game whose points wander far and converge too slowly to draw.
 pub const DIVERGENCE_THRESHOLD: f64 = -1e-3;
 
+/// The most words (products of maps) the norm bound of a convergence check evaluates at one
+/// length before it leaves the question to the exponent's estimate.
+const BOUND_WORDS: usize = 256;
+
 impl<S: Space> Ifs<S> {
     /// Pools the maps of `curves`; each curve's two maps share its weight equally.
     ///
@@ -251,7 +255,7 @@ impl<S: Space> Ifs<S> {
         // Every map contracting: the exponent is at most the log of the largest norm, so the
         // estimate (thousands of matrix products) is needed only when some map expands.
         let largest = norms.iter().copied().fold(0.0, f64::max);
-        if largest.ln() < DIVERGENCE_THRESHOLD {
+        if largest.ln() < DIVERGENCE_THRESHOLD || self.norm_bound_contracts(&norms) {
             return Ok(());
         }
         let exponent = self.lyapunov_exponent();
@@ -260,6 +264,47 @@ impl<S: Space> Ifs<S> {
         }
         let culprits = largest_norms(&norms, &self.owners, &self.names);
         Err(GeomError::Divergent { exponent, culprits })
+    }
+
+    /// Whether a cheap upper bound of the top Lyapunov exponent already proves convergence:
+    /// for any submultiplicative norm and any word length k, the exponent is at most
+    /// (1/k) E[ln ||A_w||] over the words w of k maps drawn with the IFS's probabilities
+    /// (Furstenberg-Kesten; the bound decreases towards the exponent as k grows). Words of up
+    /// to [`BOUND_WORDS`] products are tried, longest last. A pooled cubic's maps often
+    /// stretch in one direction while contracting on average: the bound settles them in a
+    /// few dozen matrix products where the estimate takes 12 000 steps, which made `nimbus
+    /// check` of a 3-D scene some 300 times slower per frame than of a 2-D one.
+    fn norm_bound_contracts(&self, norms: &[f64]) -> bool {
+        let p = &self.probabilities;
+        let mean_log = |words: &[(f64, S::Map)]| -> f64 {
+            words
+                .iter()
+                .map(|(pw, m)| pw * S::operator_norm(m).ln())
+                .sum()
+        };
+        let first: f64 = p.iter().zip(norms).map(|(pi, n)| pi * n.ln()).sum();
+        if first < DIVERGENCE_THRESHOLD {
+            return true;
+        }
+        let mut words: Vec<(f64, S::Map)> =
+            p.iter().copied().zip(self.maps.iter().copied()).collect();
+        for k in 2.. {
+            if words.len().saturating_mul(self.maps.len()) > BOUND_WORDS {
+                return false;
+            }
+            words = words
+                .iter()
+                .flat_map(|(pw, w)| {
+                    p.iter()
+                        .zip(&self.maps)
+                        .map(move |(pi, m)| (pw * pi, S::compose(w, m)))
+                })
+                .collect();
+            if mean_log(&words) / f64::from(k) < DIVERGENCE_THRESHOLD {
+                return true;
+            }
+        }
+        false
     }
 
     /// A deterministic sample of attractor points (after a warm-up), for fitting a view window
