@@ -8,6 +8,7 @@
 //! | OFF | yes | no | by hand (no maintained crate) |
 //! | `.seg` labels | yes | yes | by hand (one integer per line) |
 
+mod head;
 mod obj;
 mod off;
 mod ply;
@@ -20,7 +21,7 @@ use std::path::Path;
 pub use ply_write::{PlyEncoding, PlyWriteOptions, encode_ply, write_ply};
 pub use seg::{parse_seg, read_seg, write_seg};
 
-use super::{Mesh, MeshError, Position};
+use super::{Mesh, MeshError};
 
 /// The file formats nimbus reads meshes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -83,21 +84,11 @@ pub struct MeshFile {
 /// data is malformed or truncated; an index is out of range; a face has fewer than three
 /// vertices; a coordinate is not finite; the mesh is empty.
 pub fn load_mesh(path: &Path) -> Result<MeshFile, MeshError> {
-    if MeshFormat::from_extension(path) == Some(MeshFormat::Ply) {
-        // A large file that is not a PLY at all fails before it is read whole.
-        let head = read_head(path, 3).map_err(|e| MeshError::io(path, e))?;
-        if !head.starts_with(b"ply") {
-            return Err(MeshError::malformed(
-                path,
-                Position::Byte(0),
-                "not a PLY file: it must start with `ply`",
-            ));
-        }
-    }
-    let bytes = nimbus_base::files::read_input(path, nimbus_base::files::MAX_MESH_BYTES, "mesh")
-        .map_err(|e| MeshError::io(path, e))?;
+    // Every format's header is checked on the first bytes and the size, before the file is
+    // read whole: a large file that is not a mesh, or announces more than it holds, fails now.
+    let (head, len) = read_head(path, head::HEAD_BYTES).map_err(|e| MeshError::io(path, e))?;
     let format = MeshFormat::from_extension(path)
-        .or_else(|| MeshFormat::sniff(&bytes))
+        .or_else(|| MeshFormat::sniff(&head))
         .ok_or_else(|| MeshError::UnknownFormat {
             path: path.to_path_buf(),
             ext: path
@@ -105,20 +96,23 @@ pub fn load_mesh(path: &Path) -> Result<MeshFile, MeshError> {
                 .map(|e| e.to_string_lossy().into_owned())
                 .unwrap_or_default(),
         })?;
+    head::check(path, format, &head, len)?;
+    let bytes = nimbus_base::files::read_input(path, nimbus_base::files::MAX_MESH_BYTES, "mesh")
+        .map_err(|e| MeshError::io(path, e))?;
     parse_mesh(path, &bytes, format)
 }
 
-/// The first `n` bytes of a regular file (fewer when it is shorter).
-fn read_head(path: &Path, n: u64) -> std::io::Result<Vec<u8>> {
+/// The first `n` bytes of a regular file (fewer when it is shorter) and its size.
+fn read_head(path: &Path, n: u64) -> std::io::Result<(Vec<u8>, u64)> {
     use std::io::Read;
     // The same checks as the whole read (a FIFO or a device is refused without blocking).
     let meta = std::fs::metadata(path)?;
     if !meta.is_file() {
-        return nimbus_base::files::read_input(path, 0, "mesh");
+        nimbus_base::files::read_input(path, 0, "mesh")?;
     }
     let mut head = Vec::new();
     std::fs::File::open(path)?.take(n).read_to_end(&mut head)?;
-    Ok(head)
+    Ok((head, meta.len()))
 }
 
 /// Parses a mesh from bytes already in memory; `path` only labels errors.

@@ -27,9 +27,10 @@ fn number<T: std::str::FromStr>(
     let at = Position::Line(line);
     let token =
         token.ok_or_else(|| MeshError::malformed(path, at, format!("{what} is missing")))?;
-    token
-        .parse()
-        .map_err(|_| MeshError::malformed(path, at, format!("{what}: {token:?} is not a number")))
+    token.parse().map_err(|_| {
+        let token = super::head::clip(token);
+        MeshError::malformed(path, at, format!("{what}: {token} is not a number"))
+    })
 }
 
 /// Reads an OFF file.
@@ -51,7 +52,7 @@ pub(super) fn read(path: &Path, bytes: &[u8]) -> Result<MeshBuilder, MeshError> 
         return Err(MeshError::malformed(
             path,
             Position::Line(first_line),
-            format!("expected \"OFF\", found {keyword:?}"),
+            format!("expected \"OFF\", found {}", super::head::clip(keyword)),
         ));
     }
     let (count_line, counts) = if words.is_empty() {
