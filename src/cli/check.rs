@@ -17,12 +17,22 @@ pub(crate) struct CheckArgs {
     /// `{"ok": false, "diagnostics": [...]}` (the exit code is the same as without --json).
     #[arg(long)]
     json: bool,
+    /// The memory budget of a frame (e.g. 8G, 512M), as `render --max-memory`: a scene whose
+    /// frame would exceed it is refused, as `render` refuses it.
+    #[arg(long, value_parser = super::common::parse_bytes)]
+    max_memory: Option<u64>,
 }
 
 pub(crate) fn run(args: CheckArgs) -> anyhow::Result<()> {
     let checked = nimbus::scene::load_scene(&args.scene)
         .map_err(nimbus::Error::from)
-        .and_then(|scene| nimbus::pipeline::summarize(&scene));
+        .and_then(|scene| {
+            let overrides = nimbus::pipeline::Overrides {
+                max_memory: args.max_memory,
+                ..Default::default()
+            };
+            nimbus::pipeline::summarize_with(&scene, &overrides)
+        });
     let s = match checked {
         Ok(s) => s,
         Err(err) => {
@@ -75,6 +85,17 @@ fn diagnostic(err: &nimbus::Error, scene: &Path) -> Value {
     })
 }
 
+/// Seconds as a short human-readable duration.
+fn duration(secs: f64) -> String {
+    match secs {
+        s if s < 1.0 => "under a second".into(),
+        s if s < 120.0 => format!("{s:.0} s"),
+        s if s < 7200.0 => format!("{:.0} min", s / 60.0),
+        s if s < 172_800.0 => format!("{:.0} h", s / 3600.0),
+        s => format!("{:.0} days", s / 86_400.0),
+    }
+}
+
 fn plural(n: usize, word: &str) -> String {
     format!("{n} {word}{}", if n == 1 { "" } else { "s" })
 }
@@ -105,6 +126,18 @@ fn print_summary(s: &Summary) {
             s.points_per_frame,
             s.total_points,
             human_bytes(s.histogram_memory)
+        );
+        if s.filter_memory > 0 {
+            println!(
+                "  density filter {} per frame",
+                human_bytes(s.filter_memory)
+            );
+        }
+        println!(
+            "  chaos game about {} on {} at {:.0} M points/s each (an estimate; tone map and encoding not counted)",
+            duration(s.estimated_seconds),
+            plural(s.threads, "thread"),
+            s.points_per_second / 1e6
         );
         if let Some(l) = &s.light {
             println!(

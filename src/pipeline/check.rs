@@ -7,7 +7,7 @@ use super::warnings::{WarningEntry, WarningLog};
 use crate::Result;
 use crate::geom::QuadBezier;
 use crate::geom::space::SpaceCurve;
-use crate::render::histogram_memory;
+use crate::render::{FrameSettings, check_memory, filter_memory, histogram_memory};
 use crate::scene::Scene;
 
 /// A validated scene's vital numbers.
@@ -37,6 +37,16 @@ pub struct Summary {
     pub total_points: u64,
     /// Histogram memory per frame at the machine's thread count, in bytes (0 without curves).
     pub histogram_memory: u64,
+    /// The density filter's memory per frame on top of the histograms, in bytes (0 without
+    /// one).
+    pub filter_memory: u64,
+    /// The chaos game's time for every frame at this machine's thread count, in seconds: an
+    /// estimate from [`chaos_rate`] (the tone map, density filter and encoding not counted).
+    pub estimated_seconds: f64,
+    /// The rate per thread the estimate assumes ([`chaos_rate`]).
+    pub points_per_second: f64,
+    /// The threads the estimate assumes (this machine's).
+    pub threads: usize,
     /// A lit scene's volume.
     pub light: Option<LightSummary>,
     /// Warnings over every frame (clamped u, least-squares maps), one per kind and curve with
@@ -91,11 +101,39 @@ impl Summary {
     }
 }
 
-/// Checks every frame's pooled IFS (building and convergence) and summarises the scene.
+/// Chaos-game points per second per thread that `nimbus check` assumes for its time estimate:
+/// the lower end of `cargo bench --bench chaos` on the 2-core development machine (85-98 M
+/// points/s per thread into a 4096x4096 histogram, 160-175 M into 1024x1024; README "Speed"),
+/// times 0.6 for colour sums (`docs/colour.md`: 0.61-0.65 of grey) and 0.6 for a 3-D camera
+/// (`benches/space.rs`' floor), each once.
+pub fn chaos_rate(s: &FrameSettings) -> f64 {
+    let mut rate = 85e6;
+    if s.colour {
+        rate *= 0.6;
+    }
+    if s.rig.is_some() {
+        rate *= 0.6;
+    }
+    rate
+}
+
+/// Checks every frame's pooled IFS (building and convergence) and summarises the scene, with
+/// no command-line overrides (see [`summarize_with`]).
 ///
 /// # Errors
-/// The first frame whose IFS cannot be built or diverges, naming its time and curves.
+/// As [`summarize_with`].
 pub fn summarize(scene: &Scene) -> Result<Summary> {
+    summarize_with(scene, &super::Overrides::default())
+}
+
+/// Checks every frame's pooled IFS (building and convergence), the jobs' meshes and the
+/// frame's memory against the budget (`overrides.max_memory` or the default), which is what
+/// `render` refuses before it starts, and summarises the scene.
+///
+/// # Errors
+/// The first frame whose IFS cannot be built or diverges, naming its time and curves; a job
+/// whose mesh does not load; [`crate::Error::Budget`] for a frame over the memory budget.
+pub fn summarize_with(scene: &Scene, overrides: &super::Overrides) -> Result<Summary> {
     super::check_jobs(scene)?;
     let mut warnings = WarningLog::default();
     if !scene.curves().is_empty() {
@@ -117,9 +155,21 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
     let settings = if scene.curves().is_empty() {
         None
     } else {
-        Some(super::frame_settings(scene, &super::Overrides::default())?)
+        Some(super::frame_settings(scene, overrides)?)
     };
+    if let Some(s) = &settings {
+        check_memory(s)?;
+    }
     let histogram_memory = settings.as_ref().map_or(0, histogram_memory);
+    let filter_memory = settings.as_ref().map_or(0, filter_memory);
+    let total_points = scene.render().points.saturating_mul(frames as u64);
+    let points_per_second = settings.as_ref().map_or(0.0, chaos_rate);
+    let threads = settings.as_ref().map_or(1, |s| s.threads.max(1));
+    let estimated_seconds = if points_per_second > 0.0 {
+        total_points as f64 / (points_per_second * threads as f64)
+    } else {
+        0.0
+    };
     let light = settings.as_ref().and_then(|s| {
         s.light.as_ref().map(|l| LightSummary {
             volume: l.volume,
@@ -146,8 +196,12 @@ pub fn summarize(scene: &Scene) -> Result<Summary> {
         size: [c.width, c.height],
         supersample: c.supersample,
         points_per_frame: scene.render().points,
-        total_points: scene.render().points.saturating_mul(frames as u64),
+        total_points,
         histogram_memory,
+        filter_memory,
+        estimated_seconds,
+        points_per_second,
+        threads,
         light,
         warnings: warnings.entries(),
         jobs: scene

@@ -73,8 +73,9 @@ pub fn load_job_mesh(job: &Job) -> crate::Result<Mesh> {
 }
 
 /// Checks every job of `scene` against its mesh (loaded, or generated): a `k` above the
-/// mesh's face count is an error naming the scene file, line and column, found before any
-/// frame is rendered. Returns the meshes' face counts.
+/// mesh's face count is an error naming the scene file, line and column, and a measure job's
+/// mesh must parse, all found before any frame is rendered (and by `nimbus check`). Returns
+/// the segmentation meshes' face counts.
 ///
 /// # Errors
 /// The errors of [`load_job_mesh`]; [`crate::Error::Scene`] for a `k` out of range.
@@ -100,6 +101,12 @@ pub fn check_jobs(scene: &Scene) -> crate::Result<Vec<usize>> {
             .into());
         }
         faces.push(n);
+    }
+    for job in scene.measure_jobs() {
+        crate::interrupt::check()?;
+        if let MeshSource::File(p) = job.mesh() {
+            load_mesh(p)?;
+        }
     }
     Ok(faces)
 }

@@ -27,7 +27,9 @@ mod turntable;
 mod warnings;
 
 pub use animation::{OutputOptions, RenderReport, frames_in_parallel, render_animation};
-pub use check::{CurveSummary, JobSummary, LightSummary, Summary, summarize};
+pub use check::{
+    CurveSummary, JobSummary, LightSummary, Summary, chaos_rate, summarize, summarize_with,
+};
 pub use farm::{DEFAULT_MAX_DISK, check_disk, frame_key, parse_shard, shard_range};
 pub use frames::{
     FrameGeometry, SceneCurve, animation_sample, curves_at, frame_ifs, locate_divergence,

@@ -22,7 +22,9 @@ pub use job::{
 };
 pub use light::{LightFields, LightKeyframe, LightSpec};
 pub use measure_job::{JobEntry, MeasureJob, MeasureJobError, MeasureJobSpec};
-pub use raw::{LimitError, MAX_SIDE, ToneKind, check_points, check_size};
+pub use raw::{
+    LimitError, MAX_FPS, MAX_POINTS, MAX_SIDE, MIN_FOV, MIN_FPS, ToneKind, check_points, check_size,
+};
 pub use scatter::Scatter;
 pub use spans::SpanIndex;
 pub use validate::job_error;

@@ -210,6 +210,17 @@ checked_f64!(
     NonNegative, |v| v.is_finite() && v >= 0.0, "must be a finite number >= 0"
 );
 checked_f64!(
+    /// A density-filter radius in output pixels: 0..=MAX_FILTER_RADIUS (256).
+    FilterRadius, |v| (0.0..=nimbus_base::style::MAX_FILTER_RADIUS).contains(&v),
+    "a density-filter radius must be 0..=256 output pixels"
+);
+checked_f64!(
+    /// A frame rate: MIN_FPS..=MAX_FPS frames per second (ffmpeg is handed the rate as a
+    /// decimal number, and a million frames per second is far past any display).
+    Fps, |v| (MIN_FPS..=MAX_FPS).contains(&v),
+    "fps must be a positive number between 0.001 and 1000000 frames per second"
+);
+checked_f64!(
     /// A number in [0, 1].
     Unit, |v| (0.0..=1.0).contains(&v), "must lie in [0, 1]"
 );
@@ -288,6 +299,18 @@ impl TryFrom<u32> for Depth {
 #[serde(try_from = "Pair<u32>")]
 pub(super) struct Size(pub u32, pub u32);
 
+/// The slowest frame rate a scene may give: one frame in 1000 s.
+pub const MIN_FPS: f64 = 1e-3;
+/// The fastest frame rate a scene may give.
+pub const MAX_FPS: f64 = 1e6;
+
+/// The most chaos-game points a frame may take (`render.points`, `--iterations`): 1e13 points
+/// run about 30 hours on one core at 85 M points/s, far beyond any real frame.
+pub const MAX_POINTS: u64 = 10_000_000_000_000;
+
+/// The narrowest perspective field of view, in degrees (a 2000 mm telephoto sees about 1).
+pub const MIN_FOV: f64 = 0.1;
+
 /// Largest accepted side of a canvas.
 pub const MAX_SIDE: u32 = 16_384;
 
@@ -307,6 +330,9 @@ pub enum LimitError {
     /// No points.
     #[error("points must be at least 1")]
     NoPoints,
+    /// More than [`MAX_POINTS`].
+    #[error("points must be at most 1e13 per frame (about 30 hours on one core), got {0}")]
+    TooManyPoints(u64),
 }
 
 /// The one check of a canvas size, for scene files and `--size` alike.
@@ -327,10 +353,13 @@ pub fn check_size(w: u32, h: u32) -> Result<(), LimitError> {
 /// The one check of a point count, for `render.points` and `--iterations` alike.
 ///
 /// # Errors
-/// [`LimitError::NoPoints`] for zero points.
+/// [`LimitError::NoPoints`] for zero points, [`LimitError::TooManyPoints`] above
+/// [`MAX_POINTS`].
 pub fn check_points(points: u64) -> Result<(), LimitError> {
     if points == 0 {
         Err(LimitError::NoPoints)
+    } else if points > MAX_POINTS {
+        Err(LimitError::TooManyPoints(points))
     } else {
         Ok(())
     }
@@ -393,8 +422,11 @@ pub(super) struct RawScene {
 }
 
 checked_f64!(
-    /// A field of view in degrees: 0 (orthographic) up to, not including, 179.
-    FieldOfView, |v| (0.0..179.0).contains(&v), "fov must lie in [0, 179) degrees (0 is orthographic)"
+    /// A field of view in degrees: 0 (orthographic), or from MIN_FOV up to, not including, 179.
+    /// Narrower perspective views stand the eye so far off that the projection's precision
+    /// collapses the picture (below about 1e-3 degrees it went blank).
+    FieldOfView, |v| v == 0.0 || (MIN_FOV..179.0).contains(&v),
+    "fov must be 0 (orthographic) or lie in [0.1, 179) degrees"
 );
 checked_f64!(
     /// An elevation in degrees, -90..=90.
@@ -580,9 +612,9 @@ pub(super) struct RawRender {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawDensityFilter {
     /// The radius of a pixel hit once.
-    pub(super) max_radius: Option<NonNegative>,
+    pub(super) max_radius: Option<FilterRadius>,
     /// The smallest radius.
-    pub(super) min_radius: Option<NonNegative>,
+    pub(super) min_radius: Option<FilterRadius>,
     /// How fast the radius shrinks with the hit count.
     pub(super) curve: Option<NonNegative>,
 }
@@ -592,7 +624,7 @@ pub(super) struct RawDensityFilter {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawTimeline {
     /// Frames per second.
-    pub(crate) fps: Option<Positive>,
+    pub(crate) fps: Option<Fps>,
     /// Duration in seconds (default: the last keyframe's time).
     pub(crate) duration: Option<NonNegative>,
 }

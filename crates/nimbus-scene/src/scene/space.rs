@@ -142,6 +142,22 @@ fn camera(cx: &Ctx<'_>, raw: &RawScene, space: bool) -> Result<Option<CameraSpec
         .map(|r| r.start)
         .or_else(|| cx.table("camera"))
         .unwrap_or(0);
+    // `width` frames an orthographic camera only: with a perspective one (fov > 0, the
+    // default 35 included) it would be ignored, so it is refused where it is written.
+    let width_ignored = |fov: Option<f64>, at: Option<Range<usize>>, what: &str| {
+        let fov = fov.map_or_else(|| "the default 35".to_string(), |f| f.to_string());
+        cx.err(
+            at,
+            format!(
+                "{what}: `width` frames an orthographic camera (fov: 0), but this camera is \
+                 perspective (fov {fov}); give fov: 0 or leave width out"
+            ),
+        )
+    };
+    let mut fov = own.fov;
+    if own.width.is_some() && fov != Some(0.0) {
+        return Err(width_ignored(fov, cx.key("width", camera_at), "camera"));
+    }
     let mut keyframes = Vec::with_capacity(c.keyframes.len());
     let mut last = f64::NEG_INFINITY;
     for (k, key) in c.keyframes.iter().enumerate() {
@@ -157,6 +173,15 @@ fn camera(cx: &Ctx<'_>, raw: &RawScene, space: bool) -> Result<Option<CameraSpec
             ));
         }
         last = key.time.0;
+        fov = key.fov.map(|f| f.0).or(fov);
+        if key.width.is_some() && fov != Some(0.0) {
+            let time = cx.nth_key("time", camera_at, k);
+            let at = time
+                .as_ref()
+                .and_then(|t| cx.key("width", t.start))
+                .or(time);
+            return Err(width_ignored(fov, at, &format!("camera keyframe {k}")));
+        }
         let f = fields(
             key.target,
             key.azimuth,

@@ -363,6 +363,27 @@ fn jobs(
                         .or_else(mesh_span);
                     cx.err(span, format!("job {}: {e}", i + 1))
                 })?;
+                let stem = resolved.mesh_stem();
+                if let Some(first) = measures
+                    .iter()
+                    .position(|m: &MeasureJob| m.mesh_stem() == stem)
+                {
+                    let first = entries
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, e)| matches!(e, JobEntry::Measure(_)))
+                        .nth(first)
+                        .map_or(0, |(j, _)| j + 1);
+                    return Err(cx.err(
+                        mesh_span(),
+                        format!(
+                            "job {}: job {first} already measures a mesh named {stem}: both \
+                             would write {stem}.measure.json; measure a mesh once, or rename \
+                             one of the meshes",
+                            i + 1
+                        ),
+                    ));
+                }
                 let p = resolved.mesh_path().map(Path::to_path_buf);
                 measures.push(resolved);
                 p
