@@ -14,7 +14,8 @@ pub(crate) struct AssembleArgs {
     /// The GIF to write.
     #[arg(short, long)]
     output: PathBuf,
-    /// Frames per second (default: the rate the render recorded in the frames' manifest).
+    /// Frames per second, 0.0016..=50 (a GIF shows a frame for 2 to 65535 hundredths of a
+    /// second; default: the rate the render recorded in the frames' manifest).
     #[arg(long)]
     fps: Option<f64>,
     /// Which scene's frames, when the directory holds several.
@@ -26,6 +27,9 @@ pub(crate) fn run(args: AssembleArgs) -> anyhow::Result<()> {
     let (n, fps) =
         nimbus::output::assemble_gif(&args.dir, &args.output, args.fps, args.stem.as_deref())
             .map_err(nimbus::Error::from)?;
+    if let Some(problem) = nimbus::output::gif_fps_problem(fps) {
+        eprintln!("warning: {problem}");
+    }
     status!("wrote {} ({n} frames at {fps} fps)", args.output.display());
     Ok(())
 }

@@ -61,10 +61,11 @@ pub(crate) struct RenderArgs {
     /// side-by-side row each (the paper's Figures 1 and 2).
     #[arg(long, value_name = "N", conflicts_with_all = ["frame", "time", "frames", "gif"])]
     storyboard: Option<usize>,
-    /// Write N attractor points of the frame given by --frame (or --time) in world coordinates
-    /// with their colours as a PLY point cloud (`x y z` float, `red green blue` uchar) that
-    /// Blender and MeshLab open; a 2-D scene's points get z = 0. Renders no images.
-    #[arg(long, num_args = 2, value_names = ["OUT.ply", "N"], conflicts_with_all = ["frames", "gif", "storyboard"])]
+    /// Write N attractor points (1..=1e13, 15 bytes each, within --max-disk) of the frame
+    /// given by --frame (or --time) in world coordinates with their colours as a PLY point
+    /// cloud (`x y z` float, `red green blue` uchar) that Blender and MeshLab open; a 2-D
+    /// scene's points get z = 0. Renders no images.
+    #[arg(long, num_args = 2, value_names = ["OUT.ply", "N"], conflicts_with_all = ["frames", "gif", "storyboard", "video", "shard", "resume"])]
     points_ply: Option<Vec<String>>,
     /// Write the lit density volume (extinction per world unit) of the frame given by --frame
     /// (or --time) as an OpenVDB file: a float grid named `density` with the voxel size and
@@ -94,11 +95,23 @@ fn points_ply(
             "--points-ply takes OUT.ply and N".into()
         )));
     };
-    let count: u64 = n.parse().map_err(|_| {
-        nimbus::Error::Base(nimbus::Failure::Usage(format!(
-            "--points-ply: N must be a whole number of points, got `{n}`"
-        )))
-    })?;
+    let usage = |m: String| nimbus::Error::Base(nimbus::Failure::Usage(m));
+    let count = super::common::parse_count(n).map_err(|e| usage(format!("--points-ply: {e}")))?;
+    nimbus::scene::check_points(count).map_err(|e| usage(format!("--points-ply: {e}")))?;
+    // The points are streamed into the file (15 bytes each): the disk is the budget.
+    let bytes = count.saturating_mul(15);
+    let max_disk = args
+        .common
+        .max_disk
+        .unwrap_or(nimbus::pipeline::DEFAULT_MAX_DISK);
+    if bytes > max_disk {
+        anyhow::bail!(nimbus::Error::Base(nimbus::Failure::Budget {
+            what: format!("a PLY file of {count} points"),
+            estimate: nimbus::render::human_bytes(bytes),
+            limit: nimbus::render::human_bytes(max_disk),
+            budget: nimbus::Budget::Disk,
+        }));
+    }
     let frame = one_frame(args, scene, "--points-ply")?;
     let seed = args.common.overrides().seed.unwrap_or(scene.render().seed);
     let path = PathBuf::from(path);
@@ -111,10 +124,7 @@ fn points_ply(
 fn one_frame(args: &RenderArgs, scene: &nimbus::scene::Scene, flag: &str) -> anyhow::Result<usize> {
     let frame = match (args.frame, args.time) {
         (Some(f), _) => f,
-        (None, Some(t)) => {
-            check_time(t)?;
-            scene.nearest_frame(t)
-        }
+        (None, Some(t)) => time_frame(t, scene)?,
         (None, None) => {
             anyhow::bail!(nimbus::Error::Base(nimbus::Failure::Usage(format!(
                 "{flag} needs --frame F (or --time T)"
@@ -163,14 +173,23 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
         return run_scene_jobs(&scene, args.out_dir());
     }
     let settings = frame_settings(&scene, &args.common.overrides())?;
+    // The budget `check` applies, with its message, before anything is rendered.
+    nimbus::render::check_memory(&settings)?;
     let selection = frame_selection(&args, &scene)?;
     let indices = selection.indices(scene.frame_count())?;
     let count = indices.len() as u64;
     if let Some(video) = &args.video {
         nimbus::output::VideoFormat::from_path(video).map_err(nimbus::Error::from)?;
         nimbus::output::check_ffmpeg().map_err(nimbus::Error::from)?;
+        // The video is written after every frame: a path it cannot go to fails now.
+        nimbus::files::check_writable(video).map_err(nimbus::Error::from)?;
     }
     let out = output_options(&args)?;
+    if args.gif
+        && let Some(problem) = nimbus::output::gif_fps_problem(scene.fps())
+    {
+        eprintln!("warning: --gif: {problem}");
+    }
     let bar = Bar::new(count * settings.points, count, interrupted);
     let report = render_animation(&scene, &settings, selection, &out, &bar)
         .with_context(|| format!("rendering {}", args.scene.display()));
@@ -203,25 +222,30 @@ fn frame_selection(
     Ok(if let Some(n) = args.frame {
         FrameSelection::single(n)
     } else if let Some(t) = args.time {
-        check_time(t)?;
-        // Past the end is out of range, like `--frame` past the last frame (half a frame of
-        // slack: the nearest frame is then the last).
-        let end = scene.duration() + 0.5 / scene.fps();
-        if t > end {
-            return Err(nimbus::Error::Base(nimbus::Failure::Usage(format!(
-                "--time {t} is past the end of the animation: it lasts {} s ({} frames at {} fps)",
-                scene.duration(),
-                scene.frame_count(),
-                scene.fps()
-            )))
-            .into());
-        }
-        FrameSelection::single(scene.nearest_frame(t))
+        FrameSelection::single(time_frame(t, scene)?)
     } else if let Some(f) = &args.frames {
         FrameSelection::parse(f)?
     } else {
         FrameSelection::All
     })
+}
+
+/// The frame nearest to `--time t`, the one rule for every use of the flag. Past the end is
+/// out of range, like `--frame` past the last frame (half a frame of slack: the nearest frame
+/// is then the last).
+fn time_frame(t: f64, scene: &nimbus::scene::Scene) -> anyhow::Result<usize> {
+    check_time(t)?;
+    let end = scene.duration() + 0.5 / scene.fps();
+    if t > end {
+        return Err(nimbus::Error::Base(nimbus::Failure::Usage(format!(
+            "--time {t} is past the end of the animation: it lasts {} s ({} frames at {} fps)",
+            scene.duration(),
+            scene.frame_count(),
+            scene.fps()
+        )))
+        .into());
+    }
+    Ok(scene.nearest_frame(t))
 }
 
 /// What to write and how, from the flags.

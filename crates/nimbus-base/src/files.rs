@@ -313,6 +313,16 @@ fn human_size(b: u64) -> String {
     }
 }
 
+/// Checks that `path` can be written (its directory exists and takes a new file, and `path` is
+/// not a directory) by creating and removing a temporary file beside it: for outputs written
+/// only after a long render, so a bad path fails before the work.
+///
+/// # Errors
+/// As [`AtomicFile::create`].
+pub fn check_writable(path: &Path) -> Result<()> {
+    AtomicFile::create(path).map(drop)
+}
+
 /// Creates the output directory (and parents) when missing.
 ///
 /// # Errors

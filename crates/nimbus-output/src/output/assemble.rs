@@ -65,6 +65,17 @@ pub fn assemble_gif(
             message: format!("must be positive, got {fps}"),
         });
     }
+    // A rate given for the GIF must be one it can play; a recorded one plays as near as it can.
+    if let Some(problem) = fps.and_then(super::gif::gif_fps_problem) {
+        return Err(Error::Option {
+            option: Setting::Fps,
+            message: format!(
+                "{fps} is not a GIF frame rate ({problem}); give {:.5}..=50",
+                super::gif::GIF_MIN_FPS,
+                fps = fps.unwrap_or_default()
+            ),
+        });
+    }
     let mut found = frame_files(dir)?;
     let (stem, frames) = match stem {
         Some(s) => (s.to_string(), found.remove(s).unwrap_or_default()),

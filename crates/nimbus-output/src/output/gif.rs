@@ -211,6 +211,29 @@ where
     Ok(count)
 }
 
+/// The fastest frame rate a GIF plays as it is: a frame for 2 hundredths of a second (browsers
+/// play shorter delays as 10).
+pub const GIF_MAX_FPS: f64 = 50.0;
+/// The slowest: a frame for 65535 hundredths of a second, the largest delay a GIF stores.
+pub const GIF_MIN_FPS: f64 = 100.0 / 65535.0;
+
+/// Why a GIF cannot play `fps` as it is (it plays [`GIF_MAX_FPS`] or [`GIF_MIN_FPS`]
+/// instead), or `None` when it can.
+pub fn gif_fps_problem(fps: f64) -> Option<String> {
+    if fps > GIF_MAX_FPS {
+        Some(format!(
+            "a GIF shows a frame for at least 2 hundredths of a second: {fps} fps plays at \
+             {GIF_MAX_FPS} fps"
+        ))
+    } else if fps < GIF_MIN_FPS {
+        Some(format!(
+            "a GIF shows a frame for at most 655.35 s: {fps} fps plays at {GIF_MIN_FPS:.5} fps"
+        ))
+    } else {
+        None
+    }
+}
+
 /// The GIF delays of `frames` frames at `fps`, in hundredths of a second.
 ///
 /// GIF delays are whole centiseconds, so the rounding error is carried from frame to frame

@@ -11,7 +11,10 @@ mod vdb;
 mod video;
 
 pub use assemble::{assemble_gif, read_picture};
-pub use gif::{GifFrame, GifPixels, GifSequence, GifSpec, encode_gif, gif_delays, write_gif};
+pub use gif::{
+    GIF_MAX_FPS, GIF_MIN_FPS, GifFrame, GifPixels, GifSequence, GifSpec, encode_gif, gif_delays,
+    gif_fps_problem, write_gif,
+};
 pub use manifest::{Manifest, sha256_hex};
 pub use ply::{PlyPoints, write_ply_points};
 pub use png::{
