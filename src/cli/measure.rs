@@ -23,7 +23,7 @@ pub(crate) struct MeasureArgs {
     /// Print the rows as a JSON list on stdout.
     #[arg(long, conflicts_with = "csv")]
     json: bool,
-    /// Write the rows as CSV (one header row).
+    /// Write the rows as CSV (one header row); `-` writes them to stdout.
     #[arg(long, value_name = "OUT.csv")]
     csv: Option<PathBuf>,
     /// The measures to compute (default: all six).
@@ -52,21 +52,22 @@ pub(crate) struct MeasureArgs {
     /// --min-faces when positive).
     #[arg(long, default_value_t = Params::default().patches.min_area)]
     min_area: f64,
-    /// OPC: rotation of the normals about +z in degrees.
+    /// OPC: rotation of the normals about +z in degrees, in [-360, 360].
     #[arg(long, default_value_t = Params::default().rotation, allow_negative_numbers = true)]
     rotation: f64,
-    /// OPCR: number of rotations.
+    /// OPCR: number of rotations, 1..=360.
     #[arg(long, default_value_t = Params::default().steps)]
     steps: u32,
-    /// OPCR: degrees between rotations.
+    /// OPCR: degrees between rotations, in (0, 360].
     #[arg(long, default_value_t = Params::default().step_size)]
     step_size: f64,
     /// Corrected variants of molaR quirks: size (true centroid size), kappa (three edges),
     /// lone-normal (a one-face vertex keeps its face's normal), slope (no rounding), or all.
     #[arg(long, value_delimiter = ',', value_parser = clap::builder::PossibleValuesParser::new(Fixes::NAMES))]
     fix: Vec<String>,
-    /// Render per-face values instead of printing rows (one mesh; needs -o).
-    #[arg(long, value_enum, requires = "output")]
+    /// Render per-face values instead of printing rows (one mesh; needs -o; no rows, so
+    /// neither --json nor --csv).
+    #[arg(long, value_enum, requires = "output", conflicts_with_all = ["json", "csv"])]
     map: Option<Map>,
     /// The map's output: .png (two views and a legend) or .ply (coloured mesh).
     #[arg(short, long, value_name = "OUT.png|OUT.ply", requires = "map")]
@@ -157,6 +158,8 @@ pub(crate) fn run(args: &MeasureArgs) -> anyhow::Result<()> {
     );
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else if args.csv.as_deref() == Some(std::path::Path::new("-")) {
+        print!("{}", to_csv(&rows, &params, &which));
     } else if let Some(csv) = &args.csv {
         nimbus::files::write_file_atomic(csv, to_csv(&rows, &params, &which).as_bytes())
             .map_err(nimbus::Error::from)?;

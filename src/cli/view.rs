@@ -26,8 +26,8 @@ pub(crate) struct ViewArgs {
     /// A segmentation to colour by (.seg: one label per face per line).
     #[arg(long)]
     labels: Option<PathBuf>,
-    /// Comma-separated views side by side: top, bottom, front, back, left, right, iso, or
-    /// AZIMUTH:ELEVATION in degrees.
+    /// Comma-separated views side by side (at most 64): top, bottom, front, back, left, right,
+    /// iso, or AZIMUTH:ELEVATION in degrees.
     #[arg(
         long,
         value_delimiter = ',',
@@ -35,8 +35,8 @@ pub(crate) struct ViewArgs {
         allow_hyphen_values = true
     )]
     views: Vec<View>,
-    /// Size of the whole image, WIDTHxHEIGHT; views share the width. By default each view is
-    /// 800x800.
+    /// Size of the whole image, WIDTHxHEIGHT, each side at most 8192; views share the width.
+    /// By default each view is 800x800, smaller when more than ten views would pass 8192.
     #[arg(long, value_parser = parse_view_size)]
     size: Option<(u32, u32)>,
     /// Write a GIF of N frames orbiting the mesh (at the first view's elevation).
@@ -57,8 +57,8 @@ pub(crate) struct ViewArgs {
     /// With a .ply output: give each face its own vertices and store colours per vertex.
     #[arg(long)]
     unwelded: bool,
-    /// Samples per pixel along each axis.
-    #[arg(long, default_value_t = 2)]
+    /// Samples per pixel along each axis, 1..=8.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=8))]
     supersample: u32,
 }
 
@@ -67,6 +67,9 @@ const UP_AXES: &[&str] = &["x", "y", "z", "-x", "-y", "-z"];
 
 /// The largest side of a mesh picture.
 const MAX_VIEW_SIDE: u32 = 8192;
+
+/// The most views one picture shows side by side.
+const MAX_VIEWS: usize = 64;
 
 /// Parses `WIDTHxHEIGHT` for a mesh picture.
 fn parse_view_size(s: &str) -> Result<(u32, u32), String> {
@@ -103,6 +106,13 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
             ))
             .into());
         }
+    }
+    if args.views.len() > MAX_VIEWS {
+        return Err(usage(format!(
+            "--views takes at most {MAX_VIEWS} views side by side, got {}",
+            args.views.len()
+        ))
+        .into());
     }
     if args.highlight.is_some() && args.labels.is_none() {
         return Err(usage("--highlight needs a segmentation (--labels)".into()).into());
@@ -141,7 +151,9 @@ pub(crate) fn run(args: &ViewArgs) -> anyhow::Result<()> {
     } else {
         args.views.len().max(1) as u32
     };
-    let (w, h) = args.size.unwrap_or((800 * tiles, 800));
+    // Square views of 800 pixels, narrower when they would pass the largest side together.
+    let side = 800.min(MAX_VIEW_SIDE / tiles);
+    let (w, h) = args.size.unwrap_or((side * tiles, side));
     let defaults = RenderSettings::default();
     let settings = RenderSettings {
         supersample: args.supersample,

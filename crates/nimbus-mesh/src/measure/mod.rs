@@ -109,6 +109,10 @@ impl Fixes {
     }
 }
 
+/// The most OPCR rotations: a full turn in whole degrees (molaR's default is 8; each
+/// rotation is a whole OPC pass).
+pub const MAX_STEPS: u32 = 360;
+
 /// The parameters of every measure, defaulting as molaR 6.0's code does.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
@@ -126,7 +130,7 @@ pub struct Params {
     pub patches: PatchRule,
     /// OPC: rotation of the normals in degrees (0).
     pub rotation: f64,
-    /// OPCR: number of rotations (8).
+    /// OPCR: number of rotations (8; at most [`MAX_STEPS`]).
     pub steps: u32,
     /// OPCR: degrees between rotations (5.625).
     pub step_size: f64,
@@ -214,6 +218,28 @@ impl Params {
             return Err(MeasureError::TooFew {
                 name: "steps",
                 min: 1,
+            });
+        }
+        if self.steps > MAX_STEPS {
+            return Err(MeasureError::OutOfRange {
+                name: "steps",
+                value: f64::from(self.steps),
+                expected: "must be 1..=360 rotations (molaR's default is 8)",
+            });
+        }
+        // Angles beyond a turn lose their degrees to rounding (1e308 degrees is no angle).
+        if self.rotation.abs() > 360.0 {
+            return Err(MeasureError::OutOfRange {
+                name: "rotation",
+                value: self.rotation,
+                expected: "must be an angle in degrees in [-360, 360]",
+            });
+        }
+        if !(self.step_size > 0.0 && self.step_size <= 360.0) {
+            return Err(MeasureError::OutOfRange {
+                name: "step-size",
+                value: self.step_size,
+                expected: "must be an angle in degrees in (0, 360]",
             });
         }
         Ok(())
@@ -419,6 +445,27 @@ mod tests {
             bad(|p| p.steps = 0),
             Err(("steps must be at least 1".to_string(), Some("steps")))
         );
+        assert_eq!(
+            bad(|p| p.steps = u32::MAX),
+            Err((
+                "steps must be 1..=360 rotations (molaR's default is 8), not 4294967295"
+                    .to_string(),
+                Some("steps")
+            ))
+        );
+        for (edit, name) in [
+            (
+                (|p: &mut Params| p.rotation = 1e308) as fn(&mut Params),
+                "rotation",
+            ),
+            (|p| p.rotation = -361.0, "rotation"),
+            (|p| p.step_size = 1e308, "step-size"),
+            (|p| p.step_size = 0.0, "step-size"),
+        ] {
+            assert_eq!(bad(edit).map_err(|e| e.1), Err(Some(name)));
+        }
+        assert_eq!(bad(|p| p.steps = MAX_STEPS), Ok(()));
+        assert_eq!(bad(|p| p.rotation = -360.0), Ok(()));
         assert_eq!(bad(|_| {}), Ok(()));
 
         let fixes = Fixes::named(&["size".into(), "sise".into()]).map_err(|e| e.to_string());
