@@ -280,7 +280,17 @@ fn bad_render_and_canvas_colour_settings_point_at_the_value() {
         (
             "    render: (density_filter: (max_radius: -1.0)),",
             "-1.0",
-            "must be a finite number >= 0",
+            "a density-filter radius must be 0..=256 output pixels, got -1",
+        ),
+        (
+            "    render: (density_filter: (max_radius: 1e308)),",
+            "1e308",
+            "a density-filter radius must be 0..=256 output pixels, got 1",
+        ),
+        (
+            "    render: (density_filter: (min_radius: 3000)),",
+            "3000",
+            "a density-filter radius must be 0..=256 output pixels, got 3000",
         ),
         (
             "    render: (density_filter: (max_radius: 2.0, min_radius: 3.0)),",

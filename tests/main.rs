@@ -12,6 +12,7 @@ mod eval_dataset;
 mod farm;
 mod layering;
 mod light;
+mod limits;
 mod measure;
 mod mesh;
 mod mesh_flags;

@@ -914,6 +914,16 @@ fn hostile_inputs(d: &Path) -> (Vec<&'static str>, Vec<&'static str>, Vec<&'stat
         .replace("size = [1000, 300]", "size = [64, 64, 99]");
     write(d, "extra.toml", &toml);
     std::fs::create_dir_all(d.join("dir.ron")).unwrap();
+    // Issue 24: a filter radius past its cap, and a mesh of zeros with each format's name.
+    let filter = small.replace(
+        "render: (",
+        "render: (density_filter: (max_radius: 1e308), ",
+    );
+    write(d, "filter.ron", &filter);
+    for ext in ["off", "stl"] {
+        let f = std::fs::File::create(d.join(format!("zeros.{ext}"))).unwrap();
+        f.set_len(256 << 20).unwrap();
+    }
     write(d, "fan.obj", &fan_obj(2000));
     write(d, "grid.obj", &grid_obj(20));
     write(d, "zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n");
@@ -940,6 +950,7 @@ fn hostile_inputs(d: &Path) -> (Vec<&'static str>, Vec<&'static str>, Vec<&'stat
             "dir.ron",
             "fifo.ron",
             "missing.ron",
+            "filter.ron",
         ],
         vec![
             "fan.obj",
@@ -948,6 +959,8 @@ fn hostile_inputs(d: &Path) -> (Vec<&'static str>, Vec<&'static str>, Vec<&'stat
             "zero.ply",
             "synthetic:molar",
             "dir.ron",
+            "zeros.off",
+            "zeros.stl",
         ],
         vec!["grid.seg", "empty.seg", "zero.ply", "dir.ron"],
     )
@@ -971,7 +984,7 @@ fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
 fn random_command(g: &mut Gen, scenes: &[&str], meshes: &[&str], labels: &[&str]) -> Vec<String> {
     let sizes = ["16x8", "1x1", "1x9", "100000x1", "0x4", "33x17"];
     let points = ["1000", "0", "2e4", "lots", "1e30"];
-    let args: Vec<&str> = match g.next() % 8 {
+    let args: Vec<&str> = match g.next() % 12 {
         0 | 1 => {
             let mut a = vec![
                 "render",
@@ -1025,7 +1038,67 @@ fn random_command(g: &mut Gen, scenes: &[&str], meshes: &[&str], labels: &[&str]
             "-o",
             g.pick(&["a.gif", "keep/keep_00000.png", "dir.ron", "keep/keep.gif"]),
         ],
-        _ => vec!["eval", g.pick(meshes), g.pick(labels), g.pick(labels)],
+        7 => vec!["eval", g.pick(meshes), g.pick(labels), g.pick(labels)],
+        // Issue 24's flags: counts, budgets and the flags beside --points-ply.
+        8 => {
+            let mut a = vec!["render", g.pick(scenes), "--points-ply", "p.ply"];
+            a.push(g.pick(&["100", "18446744073709551615", "1e9", "2e3", "-1"]));
+            a.extend(match g.next() % 5 {
+                0 => vec!["--time", g.pick(&["99", "0", "NaN"])],
+                1 => vec!["--frame", "0", "--video", "v.mp4"],
+                2 => vec!["--frame", "0", "--shard", "1/2"],
+                3 => vec!["--frame", "0", "--max-disk", "1K"],
+                _ => vec!["--frame", "0"],
+            });
+            a
+        }
+        9 => {
+            let mut a = vec!["view", g.pick(meshes), "-o", "v.png"];
+            a.extend(match g.next() % 3 {
+                0 => vec!["--supersample", g.pick(&["0", "4294967295", "3"])],
+                1 => vec![
+                    "--views",
+                    g.pick(&[
+                        "top,iso",
+                        "1e308:89",
+                        "top,top,top,top,top,top,top,top,top,top,top,top",
+                    ]),
+                ],
+                _ => vec![
+                    "--turntable",
+                    g.pick(&["0", "4294967295", "3"]),
+                    "-o",
+                    "t.gif",
+                ],
+            });
+            a
+        }
+        10 => {
+            let mut a = vec!["measure", g.pick(meshes)];
+            a.extend(match g.next() % 4 {
+                0 => vec!["--steps", g.pick(&["4294967295", "361", "0", "2"])],
+                1 => vec!["--rotation", g.pick(&["1e308", "-361", "45"])],
+                2 => vec!["--step-size", g.pick(&["1e308", "0", "5"])],
+                _ => vec!["--csv", g.pick(&["-", "m.csv", "dir.ron"])],
+            });
+            a
+        }
+        _ => match g.next() % 2 {
+            0 => vec![
+                "assemble",
+                "keep",
+                "-o",
+                "f.gif",
+                "--fps",
+                g.pick(&["1000", "0.001", "NaN", "12"]),
+            ],
+            _ => vec![
+                "check",
+                g.pick(scenes),
+                "--max-memory",
+                g.pick(&["1K", "1T", "0"]),
+            ],
+        },
     };
     args.into_iter().map(String::from).collect()
 }
@@ -1057,7 +1130,7 @@ fn reliability_property() {
     assert_eq!(code(&r), 0, "{}", stderr(&r));
     let mut before = snapshot(&d.join("keep"));
     let mut g = Gen(12);
-    for _ in 0..40 {
+    for _ in 0..60 {
         let args = random_command(&mut g, &scenes, &meshes, &labels);
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let signal = match g.next() % 5 {
