@@ -408,3 +408,54 @@ fn a_gigabyte_of_zeros_fails_on_its_header_in_every_format() {
         );
     }
 }
+
+#[test]
+fn warmups_world_lengths_and_turntable_delays_past_their_ranges_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = ron_scene("", CURVE).replace("seed: 3", "seed: 3, warmup: 4294967295");
+    let scene = write(dir.path(), "w.ron", &text);
+    let r = run(&["check", scene.to_str().unwrap()]);
+    assert_eq!(code(&r), 2);
+    assert!(
+        stderr(&r).contains("w.ron:3:") && stderr(&r).contains("at most 1000000 steps"),
+        "{}",
+        stderr(&r)
+    );
+    // A view or camera so wide the cloud is under a pixel: refused, not an empty picture.
+    let wide = ron_scene("    view: (centre: (0, 0), width: 1e308),", CURVE);
+    let cubic = r#"(name: "c", keyframes: [(time: 0, p0: (0, 0, 0), p1: (1, 2, 0), p2: (2, 0, 1), p3: (3, 1, 0))]),"#;
+    let far = ron_scene("    camera: (distance: 1e300),", cubic);
+    for (name, text) in [("wide.ron", wide), ("far.ron", far)] {
+        let scene = write(dir.path(), name, &text);
+        let r = run(&["check", scene.to_str().unwrap()]);
+        assert_eq!(code(&r), 2, "{name}");
+        assert!(
+            stderr(&r).contains(&format!("{name}:4:")) && stderr(&r).contains("at most 1e13"),
+            "{}",
+            stderr(&r)
+        );
+    }
+    let mesh = crate::util::small_molar(dir.path());
+    let gif = dir.path().join("t.gif");
+    let g = gif.to_str().unwrap();
+    for (frames, seconds) in [("720", "1"), ("1", "3600")] {
+        let args = [
+            "view",
+            &mesh,
+            "-o",
+            g,
+            "--size",
+            "16x16",
+            "--turntable",
+            frames,
+        ];
+        let r = run(&[&args[..], &["--turn-seconds", seconds]].concat());
+        assert_eq!(code(&r), 2, "{frames} frames in {seconds} s");
+        assert!(
+            stderr(&r).contains("a GIF shows a frame for 2 to 65535"),
+            "{}",
+            stderr(&r)
+        );
+    }
+    assert!(!gif.exists());
+}

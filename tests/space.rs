@@ -44,13 +44,13 @@ fn space_bad_input_exits_2_with_file_line_and_column() {
         (
             "fov.ron",
             ron_scene("camera: (fov: 179),", CUBIC),
-            "fov must lie in [0, 179)",
+            "fov must be 0 (orthographic) or lie in [0.1, 179)",
             "fov.ron:",
         ),
         (
             "fovneg.ron",
             ron_scene("camera: (fov: -5),", CUBIC),
-            "fov must lie in [0, 179)",
+            "fov must be 0 (orthographic) or lie in [0.1, 179)",
             "fovneg.ron:",
         ),
         (

@@ -50,8 +50,16 @@ pub fn write_turntable(
             "a turn must take between 0 and 3600 seconds, not {seconds}"
         ))));
     }
-    // GIF delays are in 1/100 s; at least 2: browsers slow down anything faster.
-    let delay = ((seconds * 100.0 / f64::from(n)).round() as u16).max(2);
+    // GIF delays are in 1/100 s, 2 to 65535: browsers slow down anything faster, and a delay
+    // past the field's range would be cut. A turn that needs either is refused, not bent.
+    let per_frame = (seconds * 100.0 / f64::from(n)).round();
+    if !(2.0..=65535.0).contains(&per_frame) {
+        return Err(crate::Error::Base(crate::Failure::Usage(format!(
+            "a turn of {seconds} s over {n} frames shows each frame for {per_frame} hundredths \
+             of a second; a GIF shows a frame for 2 to 65535: give more seconds or fewer frames"
+        ))));
+    }
+    let delay = per_frame as u16;
     let frames = (0..n).map(|i| {
         let img = scene.render(turntable_view(start, i, n), width, height, &orbit);
         Ok(GifFrame {

@@ -221,6 +221,13 @@ checked_f64!(
     "fps must be a positive number between 0.001 and 1000000 frames per second"
 );
 checked_f64!(
+    /// A length in world units (a view's or an orthographic camera's width, a camera's
+    /// distance): positive and at most 10 times the largest coordinate, past which the cloud
+    /// is less than a pixel and the picture is silently empty.
+    WorldLength, |v| v.is_finite() && v > 0.0 && v <= 10.0 * MAX_COORDINATE,
+    "a length in world units must be positive and at most 1e13 (coordinates are at most 1e12)"
+);
+checked_f64!(
     /// A number in [0, 1].
     Unit, |v| (0.0..=1.0).contains(&v), "must lie in [0, 1]"
 );
@@ -504,11 +511,11 @@ pub(super) struct RawCamera {
     /// Degrees above the x-y plane.
     pub(crate) elevation: Option<Elevation>,
     /// Distance from the target to the eye.
-    pub(crate) distance: Option<Positive>,
+    pub(crate) distance: Option<WorldLength>,
     /// Horizontal field of view in degrees (0: orthographic).
     pub(crate) fov: Option<FieldOfView>,
     /// Orthographic: world units across the image.
-    pub(crate) width: Option<Positive>,
+    pub(crate) width: Option<WorldLength>,
     /// Distance over which a point's weight halves.
     pub(crate) fog: Option<Positive>,
     /// Seconds per turn of the azimuth, over the whole animation.
@@ -531,11 +538,11 @@ pub(super) struct RawCameraKey {
     /// Degrees above the x-y plane.
     pub(crate) elevation: Option<Elevation>,
     /// Distance from the target to the eye.
-    pub(crate) distance: Option<Positive>,
+    pub(crate) distance: Option<WorldLength>,
     /// Horizontal field of view in degrees.
     pub(crate) fov: Option<FieldOfView>,
     /// Orthographic width.
-    pub(crate) width: Option<Positive>,
+    pub(crate) width: Option<WorldLength>,
     /// Fog halving distance.
     pub(crate) fog: Option<Positive>,
     /// Interpolation into this keyframe.
@@ -571,7 +578,7 @@ pub(super) struct RawView {
     #[serde(alias = "center")]
     pub(crate) centre: Option<Point>,
     /// Window width in world units (height follows the aspect).
-    pub(crate) width: Option<Positive>,
+    pub(crate) width: Option<WorldLength>,
     /// Lower-left corner.
     pub(crate) min: Option<Point>,
     /// Upper-right corner.

@@ -5,6 +5,7 @@ use std::ops::Range;
 
 use super::raw::{
     CurvePoint, Elevation, FieldOfView, Finite, Point3, Positive, RawCurve, RawKeyframe, RawScene,
+    WorldLength,
 };
 use super::validate::Ctx;
 use super::{CameraFields, CameraKeyframe, CameraSpec, SceneError};
@@ -77,9 +78,9 @@ fn fields(
     t: Option<Point3>,
     a: Option<Finite>,
     e: Option<Elevation>,
-    d: Option<Positive>,
+    d: Option<WorldLength>,
     f: Option<FieldOfView>,
-    w: Option<Positive>,
+    w: Option<WorldLength>,
     g: Option<Positive>,
 ) -> CameraFields {
     CameraFields {

@@ -16,6 +16,8 @@ use nimbus_mesh::segment::SegmentError;
 pub(super) const DEFAULT_SIZE: (u32, u32) = (800, 600);
 /// Default points per frame.
 pub(super) const DEFAULT_POINTS: u64 = 1_000_000;
+/// The most warm-up steps a scene may ask of each walker (ten times the derived maximum).
+pub(super) const MAX_WARMUP: u32 = 1_000_000;
 /// Default frames per second.
 pub(super) const DEFAULT_FPS: f64 = 24.0;
 /// Default split parameter (the paper gives none).
@@ -218,6 +220,15 @@ pub(super) fn validate(
     let points = r.points.unwrap_or(DEFAULT_POINTS);
     if let Err(e) = super::raw::check_points(points) {
         return Err(cx.err(cx.key("points", 0), format!("render.{e}")));
+    }
+    if let Some(w) = r.warmup.filter(|&w| w > MAX_WARMUP) {
+        return Err(cx.err(
+            cx.key("warmup", 0),
+            format!(
+                "render.warmup must be at most {MAX_WARMUP} steps (every walker of every chunk \
+                 discards them; the derived warm-up is at most 100000), got {w}"
+            ),
+        ));
     }
     let tone = match r.tone.unwrap_or(ToneKind::Log) {
         ToneKind::Points => ToneMap::Points,

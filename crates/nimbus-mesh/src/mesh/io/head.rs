@@ -5,7 +5,7 @@
 //!
 //! The element sizes are the least any writer can use, so a real file never fails here: an
 //! ascii vertex needs three numbers and their separators ("0 0 0\n", 6 bytes), an ascii
-//! triangle "3 0 1 2\n" (8); a binary PLY property at least one byte; a binary STL facet 50.
+//! triangle "3 0 1 2\n" (8); a binary PLY property at least one byte.
 
 use std::path::Path;
 
@@ -31,7 +31,7 @@ pub(super) fn check(
         MeshFormat::Ply => ply(path, head, len),
         MeshFormat::Off => off(path, head, len),
         MeshFormat::Obj => text(path, head, "OBJ"),
-        MeshFormat::Stl => stl(path, head, len),
+        MeshFormat::Stl => stl(path, head),
     }
 }
 
@@ -44,15 +44,26 @@ pub(super) fn clip(token: &str) -> String {
     format!("{out:?}")
 }
 
-/// Refuses a count of elements whose least size passes the file's.
+/// `n` and the noun, plural unless `n` is 1 ("1 face", "3 vertices").
+fn count(n: u64, one: &str) -> String {
+    match (n, one) {
+        (1, _) => format!("1 {one}"),
+        (_, "vertex") => format!("{n} vertices"),
+        _ => format!("{n} {one}s"),
+    }
+}
+
+/// Refuses a count of elements whose least size is more than twice the file's: not a file cut
+/// short (the reader names the element it stops in) but a header no file of this size can
+/// hold, refused before the file is read.
 fn fits(path: &Path, at: Position, what: &str, needed: u128, len: u64) -> Result<(), MeshError> {
-    if needed > u128::from(len) {
+    if needed > 2 * u128::from(len) {
         return Err(MeshError::malformed(
             path,
             at,
             format!(
-                "the header announces {what}, which need at least {needed} bytes, but the \
-                 file has {len}"
+                "file is truncated: the header announces {what}, which need at least \
+                 {needed} bytes, but the file has {len}"
             ),
         ));
     }
@@ -122,10 +133,10 @@ fn off(path: &Path, head: &[u8], len: u64) -> Result<(), MeshError> {
     } else {
         (line, words)
     };
-    let count = |i: usize| counts.get(i).and_then(|w| w.parse::<u64>().ok());
-    if let (Some(nv), Some(nf)) = (count(0), count(1)) {
+    let number = |i: usize| counts.get(i).and_then(|w| w.parse::<u64>().ok());
+    if let (Some(nv), Some(nf)) = (number(0), number(1)) {
         let needed = u128::from(nv) * 6 + u128::from(nf) * 8;
-        let what = format!("{nv} vertices and {nf} faces");
+        let what = format!("{} and {}", count(nv, "vertex"), count(nf, "face"));
         // The last line may go without its newline.
         fits(
             path,
@@ -181,7 +192,7 @@ fn ply(path: &Path, head: &[u8], len: u64) -> Result<(), MeshError> {
     let what: Vec<String> = elements
         .iter()
         .filter(|e| e.1 > 0)
-        .map(|(name, n, _)| format!("{n} {name}"))
+        .map(|(name, n, _)| count(*n, name))
         .collect();
     fits(
         path,
@@ -193,8 +204,8 @@ fn ply(path: &Path, head: &[u8], len: u64) -> Result<(), MeshError> {
 }
 
 /// STL: a binary file (not starting with `solid` and saying `facet` soon after) announces
-/// its facet count in bytes 80..84; 50 bytes each must fit, and a count of 0 is no mesh.
-fn stl(path: &Path, head: &[u8], len: u64) -> Result<(), MeshError> {
+/// its facet count in bytes 80..84; a count of 0 is no mesh.
+fn stl(path: &Path, head: &[u8]) -> Result<(), MeshError> {
     let ascii = head.trim_ascii_start().starts_with(b"solid")
         && head[..head.len().min(1024)]
             .windows(5)
@@ -203,6 +214,8 @@ fn stl(path: &Path, head: &[u8], len: u64) -> Result<(), MeshError> {
         // The reader handles ascii files and files too short for a binary header.
         return Ok(());
     }
+    // A count past the size is left to the reader, which names the facet it stops in; its
+    // reading is bounded by the file's own size.
     let n = u32::from_le_bytes([head[80], head[81], head[82], head[83]]);
     if n == 0 {
         return Err(MeshError::Empty {
@@ -210,13 +223,7 @@ fn stl(path: &Path, head: &[u8], len: u64) -> Result<(), MeshError> {
             what: "the binary STL header announces no facets".into(),
         });
     }
-    fits(
-        path,
-        Position::Byte(80),
-        &format!("{n} facets"),
-        84 + 50 * u128::from(n),
-        len,
-    )
+    Ok(())
 }
 
 #[cfg(test)]
@@ -245,10 +252,13 @@ mod tests {
     fn counts_past_the_size_fail_and_real_headers_pass() {
         let off = b"OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3";
         assert_eq!(run(MeshFormat::Off, off, off.len() as u64), Ok(()));
+        // Cut short: left to the reader, which names the vertex it stops in.
+        let cut = b"OFF\n3 1 0\n0 0 0\n1 0 0\n";
+        assert_eq!(run(MeshFormat::Off, cut, cut.len() as u64), Ok(()));
         let big = b"OFF\n1000000000 1 0\n0 0 0\n";
         let e = run(MeshFormat::Off, big, big.len() as u64).unwrap_err();
         assert!(
-            e.contains("m: line 2: the header announces 1000000000 vertices"),
+            e.contains("m: line 2: file is truncated: the header announces 1000000000 vertices"),
             "{e}"
         );
         let e = run(MeshFormat::Off, b"# x\n\nMESH 1 1\n", 20).unwrap_err();
@@ -258,15 +268,18 @@ mod tests {
             property float x\nproperty float y\nproperty float z\nend_header\n";
         let e = run(MeshFormat::Ply, ply, 200).unwrap_err();
         assert!(
-            e.contains("4000000000 vertex") && e.contains("12000000000 bytes"),
+            e.contains("4000000000 vertices") && e.contains("12000000000 bytes"),
             "{e}"
         );
-        assert_eq!(run(MeshFormat::Ply, ply, 48_000_000_200), Ok(()));
+        assert_eq!(run(MeshFormat::Ply, ply, 6_000_000_000), Ok(()));
 
         let mut stl = vec![b' '; 80];
-        stl.extend_from_slice(&3u32.to_le_bytes());
-        assert!(run(MeshFormat::Stl, &stl, 84 + 100).is_err());
-        assert_eq!(run(MeshFormat::Stl, &stl, 84 + 150), Ok(()));
+        stl.extend_from_slice(&0u32.to_le_bytes());
+        assert!(
+            run(MeshFormat::Stl, &stl, 1 << 30)
+                .unwrap_err()
+                .contains("no facets")
+        );
         let ascii = b"solid t\nfacet normal 0 0 1\n";
         assert_eq!(run(MeshFormat::Stl, ascii, 1 << 30), Ok(()));
 
