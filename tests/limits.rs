@@ -407,6 +407,32 @@ fn a_gigabyte_of_zeros_fails_on_its_header_in_every_format() {
             stderr(&r)
         );
     }
+    // The label reader too: it quoted the gigabyte-long token (45 s, 4 GB).
+    let mesh = write(
+        dir.path(),
+        "t.off",
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    );
+    let seg = dir.path().join("z.seg");
+    std::fs::File::create(&seg)
+        .unwrap()
+        .set_len(1 << 30)
+        .unwrap();
+    let png = dir.path().join("z.png");
+    let r = run(&[
+        "view",
+        mesh.to_str().unwrap(),
+        "--labels",
+        seg.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&r), 2, "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("z.seg: byte offset 0: not a .seg label file: it holds a NUL byte"),
+        "{}",
+        stderr(&r)
+    );
 }
 
 #[test]

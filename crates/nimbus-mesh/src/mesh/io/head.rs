@@ -30,7 +30,7 @@ pub(super) fn check(
     match format {
         MeshFormat::Ply => ply(path, head, len),
         MeshFormat::Off => off(path, head, len),
-        MeshFormat::Obj => text(path, head, "OBJ"),
+        MeshFormat::Obj => text(path, head, "an OBJ"),
         MeshFormat::Stl => stl(path, head),
     }
 }
@@ -72,12 +72,12 @@ fn fits(path: &Path, at: Position, what: &str, needed: u128, len: u64) -> Result
 
 /// A text format: no NUL byte and valid UTF-8 in the head (a character cut by the end of the
 /// head is fine).
-fn text(path: &Path, head: &[u8], format: &str) -> Result<(), MeshError> {
+pub(super) fn text(path: &Path, head: &[u8], format: &str) -> Result<(), MeshError> {
     if let Some(at) = head.iter().position(|&b| b == 0) {
         return Err(MeshError::malformed(
             path,
             Position::Byte(at as u64),
-            format!("not an {format} file: it holds a NUL byte (binary data)"),
+            format!("not {format} file: it holds a NUL byte (binary data)"),
         ));
     }
     if let Err(e) = std::str::from_utf8(head)
@@ -86,7 +86,7 @@ fn text(path: &Path, head: &[u8], format: &str) -> Result<(), MeshError> {
         return Err(MeshError::malformed(
             path,
             Position::Byte(e.valid_up_to() as u64),
-            format!("not an {format} file: not UTF-8 text"),
+            format!("not {format} file: not UTF-8 text"),
         ));
     }
     Ok(())
@@ -107,7 +107,7 @@ fn content_lines(head: &str) -> impl Iterator<Item = (usize, Vec<&str>)> {
 
 /// OFF: the keyword first, then counts the size can hold.
 fn off(path: &Path, head: &[u8], len: u64) -> Result<(), MeshError> {
-    text(path, head, "OFF")?;
+    text(path, head, "an OFF")?;
     let head = match std::str::from_utf8(head) {
         Ok(s) => s,
         Err(e) => std::str::from_utf8(&head[..e.valid_up_to()]).unwrap_or_default(),

@@ -31,7 +31,7 @@ pub fn parse_seg(path: &Path, text: &str) -> Result<Vec<u32>, MeshError> {
             MeshError::malformed(
                 path,
                 Position::Line(i + 1),
-                format!("label {t:?} is not an integer"),
+                format!("label {} is not an integer", super::head::clip(t)),
             )
         })?;
         raw.push(v);
@@ -58,6 +58,11 @@ pub fn parse_seg(path: &Path, text: &str) -> Result<Vec<u32>, MeshError> {
 /// [`MeshError::Io`] when the file cannot be read, [`MeshError::LabelCount`] on a count
 /// mismatch, and the errors of [`parse_seg`].
 pub fn read_seg(path: &Path, faces: usize) -> Result<Vec<u32>, MeshError> {
+    // Text, as far as the first bytes go, before the file is read whole (a gigabyte of zero
+    // bytes took 45 s and 4 GB to be refused).
+    let (head, _) =
+        super::read_head(path, super::head::HEAD_BYTES).map_err(|e| MeshError::io(path, e))?;
+    super::head::text(path, &head, "a .seg label")?;
     let text = nimbus_base::files::read_input_text(
         path,
         nimbus_base::files::MAX_TABLE_BYTES,
