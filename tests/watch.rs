@@ -432,3 +432,16 @@ fn a_scene_that_is_briefly_a_fifo_does_not_stop_the_watch() {
     w.wait("a preview after the FIFO", |w| w.renders() >= 2);
     w.interrupt();
 }
+
+#[test]
+fn ctrl_c_in_the_first_render_says_it_stopped_not_that_it_was_superseded() {
+    let dir = tempfile::tempdir().unwrap();
+    // Long enough that the signal lands inside the first render.
+    let scene = write(dir.path(), "scene.ron", &scene_text(1, 400_000_000));
+    let w = Watch::start(&scene, &dir.path().join("out"), &[]);
+    w.wait("the watch to start", |w| w.log().contains("watching"));
+    std::thread::sleep(Duration::from_millis(300));
+    let log = w.interrupt();
+    assert!(log.contains("start: render stopped"), "{log}");
+    assert!(!log.contains("superseded"), "{log}");
+}

@@ -263,6 +263,8 @@ pub fn render_scene_frame(
     i: usize,
     reporter: &dyn Reporter,
 ) -> Result<(Image, FrameStats)> {
+    #[cfg(test)]
+    inject_fault(scene);
     let frame = animation::chaos_frame(scene, settings, i, reporter)?;
     let mut stats = frame.stats;
     let start = std::time::Instant::now();
@@ -270,6 +272,21 @@ pub fn render_scene_frame(
     stats.tone = start.elapsed();
     stats.lit_pixels = lit;
     Ok((image, stats))
+}
+
+/// The seed of a scene whose every render panics, in the library's own test build only: the
+/// watch and the preview server must survive a render that panics whatever the cause, and their
+/// tests need one that does not hang on a bug that will be fixed. A seed, not a global switch,
+/// so the tests running beside it in the same process are not touched.
+#[cfg(test)]
+pub(crate) const PANIC_SEED: u64 = 0x0bad_5eed;
+
+#[cfg(test)]
+fn inject_fault(scene: &Scene) {
+    assert!(
+        scene.render().seed != PANIC_SEED,
+        "a fault injected for a test"
+    );
 }
 
 /// [`frame_ifs`], its warnings handed to `reporter`.

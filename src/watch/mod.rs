@@ -159,7 +159,19 @@ pub fn run_watch(
                     stop,
                     reporter,
                 };
-                rebuild(opts, &cause, &g, &mut jobs);
+                // Whatever a save holds, a render that panics must not end the watch: the
+                // panic is reported like any failed render and the last good preview stays.
+                let rebuilt = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    rebuild(opts, &cause, &g, &mut jobs);
+                }));
+                if let Err(payload) = rebuilt {
+                    // The cache may be half-updated: every job runs again next time.
+                    jobs = JobCache::default();
+                    reporter.error(&panicked(payload.as_ref()));
+                    reporter.status(&format!(
+                        "{cause}: render failed; the last good preview stays"
+                    ));
+                }
             }
         });
         let request = |cause: String| {
@@ -192,6 +204,18 @@ pub fn run_watch(
     })
 }
 
+/// The error a render that panicked is reported as: a bug, with the panic's message.
+pub(crate) fn panicked(payload: &(dyn std::any::Any + Send)) -> Error {
+    let message = payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "no message".into());
+    Error::Base(crate::Failure::Internal(format!(
+        "the render panicked ({message}); this is a bug in nimbus, please report it with the scene"
+    )))
+}
+
 /// One rebuild: parse, quick preview, refined preview, and the whole animation with `all`.
 fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobCache) {
     let start = Instant::now();
@@ -217,6 +241,10 @@ fn rebuild(opts: &WatchOptions, cause: &str, g: &Generation<'_>, jobs: &mut JobC
     let result = refresh(opts, &scene, cause, start, g, jobs);
     match result {
         Ok(line) => g.reporter.status(&line),
+        // Ctrl-C stops a render too: only a newer save supersedes it.
+        Err(Error::Base(crate::Failure::Interrupted)) if g.stop.load(Ordering::Relaxed) => {
+            g.reporter.status(&format!("{cause}: render stopped"));
+        }
         Err(Error::Base(crate::Failure::Interrupted)) => g
             .reporter
             .status(&format!("{cause}: superseded by a newer change")),
@@ -307,3 +335,6 @@ fn refresh(
     }
     Ok(line)
 }
+
+#[cfg(test)]
+mod tests;

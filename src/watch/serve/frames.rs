@@ -94,7 +94,11 @@ pub(super) fn frame_png(
     if let Some(png) = cache.pngs.get(&index) {
         return Ok(png.clone());
     }
-    let (image, _) = render_scene_frame(&current.scene, &current.settings, index, &stale)?;
+    // A render that panics answers this request with its error; the server and the cache live on.
+    let rendered = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        render_scene_frame(&current.scene, &current.settings, index, &stale)
+    }));
+    let (image, _) = rendered.map_err(|p| crate::watch::panicked(p.as_ref()))??;
     let mut png = Vec::new();
     encode_png(
         &mut png,

@@ -117,6 +117,10 @@ fn frame(shared: &Shared, stream: &mut TcpStream, req: &Request) {
             Err(Error::Base(crate::Failure::Interrupted)) if !shared.live.is_shut_down() => {
                 continue;
             }
+            // A bug (a render that panicked) is the server's fault; anything else the scene's.
+            Err(e @ Error::Base(crate::Failure::Internal(_))) => {
+                return respond_text(stream, 500, &e.to_string());
+            }
             Err(e) => return respond_text(stream, 409, &e.to_string()),
         }
     }
