@@ -105,12 +105,12 @@ fn frames_and_the_scene_summary_match_render_and_check() {
     Events::connect(&base).preview_after(0, "full");
 
     let expected = tempfile::tempdir().unwrap();
-    for (t, frame) in [("0", 0), ("0.5", 2), ("0.6", 2), ("1", 4), ("7", 4)] {
+    for (t, frame) in [("0", 0), ("0.5", 2), ("0.6", 2), ("1", 4), ("1.1", 4)] {
         let (status, kind, png) = get(&format!("{base}/frame.png?t={t}"));
         assert_eq!((status, kind.as_str()), (200, "image/png"), "t={t}");
         let served = write_bytes(expected.path(), "served.png", &png);
-        // The page clamps a time past the end to the last frame; `render --time` refuses one
-        // (out of range), so that frame is rendered by its number.
+        // Within half a frame past the end is the last frame, for the page as for `render`;
+        // rendered by its number here.
         let past_end = t.parse::<f64>().unwrap() > 1.0;
         let frame_arg = frame.to_string();
         let (flag, value) = if past_end {
@@ -143,6 +143,8 @@ fn frames_and_the_scene_summary_match_render_and_check() {
         "t=-1",
         "t=abc",
         "t=NaN",
+        "t=7",
+        "t=1.2",
         "frame=5",
         "frame=-1",
         "t=0&frame=0",
@@ -399,4 +401,47 @@ fn quiet_keeps_the_serving_line_on_stdout_and_drops_the_status_lines() {
         .read_to_string(&mut err)
         .unwrap();
     assert!(!err.contains("watching"), "{err}");
+}
+
+#[test]
+fn clients_trickling_their_request_heads_cannot_hold_the_server_full() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "slow.ron", &animated_scene(1, (64, 32)));
+    let (w, base) = serve(&scene, &dir.path().join("out"), &[]);
+    Events::connect(&base).preview_after(0, "full");
+    let addr = base.trim_start_matches("http://").to_string();
+    // Every slot taken by a client that sends one byte of its head a second, well inside any
+    // timeout per read, for 30 s.
+    let start = Instant::now();
+    let tricklers: Vec<_> = (0..64)
+        .map(|_| {
+            let mut s = TcpStream::connect(&addr).unwrap();
+            std::thread::spawn(move || {
+                for byte in b"GET / HTTP/1.1\r\nX-Slow: ".iter().cycle().take(30) {
+                    if s.write_all(&[*byte]).is_err() {
+                        return true; // the server hung up
+                    }
+                    std::thread::sleep(Duration::from_secs(1));
+                }
+                let mut rest = [0u8; 1];
+                matches!(s.read(&mut rest), Ok(0) | Err(_))
+            })
+        })
+        .collect();
+    std::thread::sleep(Duration::from_millis(500));
+    assert_eq!(raw(&base, b"GET / HTTP/1.1\r\n\r\n").0, 503);
+    // The head's deadline (10 s at most) frees the slots while they still trickle.
+    while get(&format!("{base}/")).0 != 200 {
+        assert!(
+            start.elapsed() < Duration::from_secs(14),
+            "still refused after {:?}",
+            start.elapsed()
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    assert!(start.elapsed() < Duration::from_secs(14));
+    for t in tricklers {
+        assert!(t.join().unwrap(), "a trickling client was never dropped");
+    }
+    w.interrupt();
 }

@@ -47,6 +47,12 @@ pub(super) fn frame_index(
 ) -> Result<usize, String> {
     match (t, frame) {
         (Some(t), None) => match t.parse::<f64>() {
+            // Past the end is out of range, as for `render --time` (half a frame of slack,
+            // where the nearest frame is the last).
+            Ok(s) if s.is_finite() && s > scene.duration() + 0.5 / scene.fps() => Err(format!(
+                "t = {t} is past the end of the animation: it lasts {} s",
+                scene.duration()
+            )),
             Ok(t) if t.is_finite() && t >= 0.0 => Ok(scene.nearest_frame(t)),
             _ => Err(format!("t must be a time in seconds >= 0, got `{t}`")),
         },
@@ -179,7 +185,10 @@ mod tests {
         let live = Live::default();
         let scene = scene_version(&live, 1, 1).scene;
         assert_eq!(frame_index(&scene, Some("0.4"), None), Ok(1));
-        assert_eq!(frame_index(&scene, Some("9"), None), Ok(2));
+        // 1 s at 2 fps: a quarter of a second of slack past the end.
+        assert_eq!(frame_index(&scene, Some("1.25"), None), Ok(2));
+        assert!(frame_index(&scene, Some("1.26"), None).is_err());
+        assert!(frame_index(&scene, Some("9"), None).is_err());
         assert_eq!(frame_index(&scene, None, Some("2")), Ok(2));
         for (t, f) in [
             (Some("-1"), None),

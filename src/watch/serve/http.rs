@@ -3,12 +3,15 @@
 
 use std::io::{Read, Write};
 use std::net::TcpStream;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// Largest request head accepted; browsers send well under 2 KiB to a local page.
 const MAX_HEAD: usize = 16 * 1024;
-/// A client that sends nothing for this long is dropped.
-pub(super) const READ_TIMEOUT: Duration = Duration::from_secs(10);
+/// A client whose request head has not all arrived this long after it connected is dropped.
+pub(super) const HEAD_DEADLINE: Duration = Duration::from_secs(10);
+/// The head's deadline while most connection slots are taken: slow clients then hold a slot
+/// for at most this long, so they cannot keep the server full (and at 503) for long.
+pub(super) const BUSY_HEAD_DEADLINE: Duration = Duration::from_secs(2);
 /// A client that reads nothing for this long is dropped.
 pub(super) const WRITE_TIMEOUT: Duration = Duration::from_secs(10);
 
@@ -42,11 +45,17 @@ pub(super) enum Refused {
     Status(u16, String),
 }
 
-/// Reads and parses one request head.
-pub(super) fn read_request(stream: &mut TcpStream) -> Result<Request, Refused> {
+/// Reads and parses one request head, which must arrive whole within `deadline`: a timeout per
+/// read alone lets a client trickle one byte just inside it and hold its connection for ever.
+pub(super) fn read_request(stream: &mut TcpStream, deadline: Duration) -> Result<Request, Refused> {
+    let end = Instant::now() + deadline;
     let mut buf = Vec::with_capacity(1024);
     let mut chunk = [0u8; 2048];
     loop {
+        let left = end.saturating_duration_since(Instant::now());
+        if left.is_zero() || stream.set_read_timeout(Some(left)).is_err() {
+            return Err(Refused::Gone);
+        }
         let n = match stream.read(&mut chunk) {
             Ok(0) | Err(_) => return Err(Refused::Gone),
             Ok(n) => n,

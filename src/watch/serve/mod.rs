@@ -1,9 +1,10 @@
 //! `nimbus watch --serve`: a live preview page on this machine.
 //!
 //! A hand-rolled HTTP/1.1 server on `std::net` (the request head parsed by `httparse`): one
-//! thread per connection, at most [`MAX_CONNECTIONS`] of them (more get 503), a read and a write
-//! timeout on each so a silent or non-reading client only ever holds its own thread, and one
-//! request per connection. No path from a request reaches the file system: the server answers
+//! thread per connection, at most [`MAX_CONNECTIONS`] of them (more get 503), a deadline for the
+//! whole request head (10 s, 2 s once the server is three-quarters full) and a write timeout, so
+//! a silent, trickling or non-reading client only ever holds its own thread and not for long,
+//! and one request per connection. No path from a request reaches the file system: the server answers
 //! from what the watch handed it (the preview's bytes, the newest good scene) and from a table
 //! of the job images nimbus wrote, looked up by name.
 
@@ -150,13 +151,24 @@ fn accept_loop(listener: &TcpListener, shared: &Arc<Shared>) {
                 if open > MAX_CONNECTIONS {
                     refuse_busy(stream);
                 } else {
-                    routes::handle(&guard.shared, stream);
+                    routes::handle(&guard.shared, stream, head_deadline(open));
                 }
                 drop(guard);
             });
         if spawned.is_err() {
             std::thread::sleep(Duration::from_millis(20));
         }
+    }
+}
+
+/// How long connection number `open` may take to send its request head: the whole of
+/// [`http::HEAD_DEADLINE`] while most slots are free, [`http::BUSY_HEAD_DEADLINE`] once three
+/// quarters are taken, so clients that trickle their heads cannot hold the server full.
+fn head_deadline(open: usize) -> Duration {
+    if open > MAX_CONNECTIONS * 3 / 4 {
+        http::BUSY_HEAD_DEADLINE
+    } else {
+        http::HEAD_DEADLINE
     }
 }
 
@@ -181,9 +193,8 @@ impl Drop for ConnectionGuard {
 
 /// 503 for a connection over the limit, after reading what it sent so the close is clean.
 fn refuse_busy(mut stream: TcpStream) {
-    let _ = stream.set_read_timeout(Some(Duration::from_secs(1)));
     let _ = stream.set_write_timeout(Some(Duration::from_secs(1)));
-    if http::read_request(&mut stream).is_ok() {
+    if http::read_request(&mut stream, Duration::from_secs(1)).is_ok() {
         respond_text(
             &mut stream,
             503,

@@ -19,11 +19,10 @@ const PAGE: &str = include_str!("page.html");
 pub(super) type SummaryJson = std::result::Result<Arc<String>, String>;
 
 /// Serves one request.
-pub(super) fn handle(shared: &Shared, mut stream: TcpStream) {
-    let _ = stream.set_read_timeout(Some(http::READ_TIMEOUT));
+pub(super) fn handle(shared: &Shared, mut stream: TcpStream, head_deadline: Duration) {
     let _ = stream.set_write_timeout(Some(http::WRITE_TIMEOUT));
     let _ = stream.set_nodelay(true);
-    let req = match http::read_request(&mut stream) {
+    let req = match http::read_request(&mut stream, head_deadline) {
         Ok(req) => req,
         Err(Refused::Gone) => return,
         Err(Refused::Status(status, message)) => {
