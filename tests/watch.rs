@@ -445,3 +445,27 @@ fn ctrl_c_in_the_first_render_says_it_stopped_not_that_it_was_superseded() {
     assert!(log.contains("start: render stopped"), "{log}");
     assert!(!log.contains("superseded"), "{log}");
 }
+
+#[test]
+fn the_debounce_is_capped_at_ten_seconds() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "scene.ron", &scene_text(1, 20_000));
+    let out = dir.path().join("out");
+    for ms in ["18446744073709551615", "10001"] {
+        let r = run(&[
+            "watch",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--debounce-ms",
+            ms,
+        ]);
+        assert_eq!(r.status.code(), Some(2), "{ms}: {}", stderr(&r));
+        assert!(stderr(&r).contains("0..=10000"), "{ms}: {}", stderr(&r));
+    }
+    // The cap itself is a debounce like any other.
+    let mut w = Watch::start(&scene, &out, &["--debounce-ms", "10000"]);
+    w.wait("the first preview", |w| w.renders() >= 1);
+    assert!(w.alive());
+    w.interrupt();
+}

@@ -31,8 +31,10 @@ pub(crate) struct WatchArgs {
     /// Poll the file system instead of native events (network file systems).
     #[arg(long)]
     poll: bool,
-    /// Debounce in milliseconds.
-    #[arg(long, default_value_t = DEFAULT_DEBOUNCE.as_millis() as u64)]
+    /// Debounce in milliseconds, at most 10000 (a longer wait would look like a watch that
+    /// never renders).
+    #[arg(long, default_value_t = DEFAULT_DEBOUNCE.as_millis() as u64,
+          value_parser = clap::value_parser!(u64).range(0..=MAX_DEBOUNCE_MS))]
     debounce_ms: u64,
     /// Also serve a live preview page at ADDR (default: this machine only, a free port).
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = serve::DEFAULT_ADDR)]
@@ -41,6 +43,9 @@ pub(crate) struct WatchArgs {
     #[arg(long, requires = "serve")]
     open: bool,
 }
+
+/// The longest debounce `--debounce-ms` takes.
+const MAX_DEBOUNCE_MS: u64 = 10_000;
 
 /// Status lines on stderr, stamped with the wall-clock time; scene errors as snippets.
 struct Terminal;

@@ -310,6 +310,63 @@ fn segmentation_jobs_announce_their_images_and_only_those_are_served() {
 }
 
 #[test]
+fn job_images_of_meshes_named_with_spaces_and_accents_load() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "my tooth ü.off",
+        "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+    );
+    let job = "\n    jobs: [(mesh: \"my tooth ü.off\", method: \"bottom-up\", threshold: 0.01)],";
+    let text = animated_scene(1, (64, 32)).replace("\n    curves:", &format!("{job}\n    curves:"));
+    let scene = write(dir.path(), "jobs.ron", &text);
+    let out = dir.path().join("out");
+    let (w, base) = serve(&scene, &out, &[]);
+    let events = Events::connect(&base);
+    let jobs = events.wait_for("the jobs event", |e| e["kind"] == "jobs");
+    let listed = &jobs["jobs"][0];
+    assert_eq!(listed["name"], "my tooth ü.bottom-up", "{jobs}");
+    let image = listed["image"].as_str().unwrap();
+    assert_eq!(image, "/jobs/my%20tooth%20%C3%BC.bottom-up.png");
+    let (status, kind, png) = get(&format!("{base}{image}"));
+    assert_eq!((status, kind.as_str()), (200, "image/png"));
+    assert_eq!(
+        png,
+        std::fs::read(out.join("my tooth ü.bottom-up.png")).unwrap()
+    );
+    w.interrupt();
+}
+
+#[test]
+fn head_requests_get_heads_only_for_errors_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "head.ron", &animated_scene(1, (64, 32)));
+    let (w, base) = serve(&scene, &dir.path().join("out"), &[]);
+    Events::connect(&base).preview_after(0, "full");
+    for (target, expected) in [
+        ("/", 200),
+        ("/preview.png", 200),
+        ("/nothing", 404),
+        ("/frame.png?t=-1", 400),
+        ("/frame.png?t=99", 400),
+        ("/jobs/none.png", 404),
+    ] {
+        let (status, answer) = raw(
+            &base,
+            format!("HEAD {target} HTTP/1.1\r\nHost: x\r\n\r\n").as_bytes(),
+        );
+        assert_eq!(status, expected, "{target}: {answer}");
+        let (head, body) = answer.split_once("\r\n\r\n").unwrap();
+        assert!(body.is_empty(), "HEAD {target} carried a body: {body:?}");
+        assert!(
+            !head.contains("Content-Length: 0"),
+            "{target}: the head says the GET's length"
+        );
+    }
+    w.interrupt();
+}
+
+#[test]
 fn open_hands_the_address_to_the_desktop_opener_and_its_absence_is_no_error() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write(dir.path(), "open.ron", &animated_scene(1, (64, 32)));

@@ -88,6 +88,11 @@ fn parse_line(method: Option<&str>, target: Option<&str>) -> Result<Request, Ref
         ));
     }
     let (path, query) = target.split_once('?').unwrap_or((target, ""));
+    // Browsers percent-encode what is not plain ASCII in a path (a job's mesh named `my tooth`
+    // is asked for as `my%20tooth`): the routes see the name as nimbus wrote it.
+    let path = percent_decode(path).ok_or_else(|| {
+        Refused::Status(400, "the path is not valid percent-encoded UTF-8".into())
+    })?;
     let query = query
         .split('&')
         .filter(|p| !p.is_empty())
@@ -98,9 +103,40 @@ fn parse_line(method: Option<&str>, target: Option<&str>) -> Result<Request, Ref
         .collect();
     Ok(Request {
         head_only,
-        path: path.to_string(),
+        path,
         query,
     })
+}
+
+/// `text` with every `%XX` replaced by its byte; `None` for a bad escape or bytes that are not
+/// UTF-8.
+fn percent_decode(text: &str) -> Option<String> {
+    let bytes = text.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// `name` as one path segment of a URL: every byte but the unreserved ones percent-encoded.
+pub(super) fn percent_encode(name: &str) -> String {
+    name.bytes()
+        .map(|b| match b {
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'.' | b'_' | b'~' => {
+                (b as char).to_string()
+            }
+            _ => format!("%{b:02X}"),
+        })
+        .collect()
 }
 
 fn reason(status: u16) -> &'static str {
@@ -137,15 +173,15 @@ pub(super) fn respond(
     let _ = stream.flush();
 }
 
-/// A plain-text error response.
-pub(super) fn respond_text(stream: &mut TcpStream, status: u16, message: &str) {
+/// A plain-text error response (its head alone for a HEAD request).
+pub(super) fn respond_text(stream: &mut TcpStream, status: u16, message: &str, head_only: bool) {
     let body = format!("{status} {}: {message}\n", reason(status));
     respond(
         stream,
         status,
         "text/plain; charset=utf-8",
         body.as_bytes(),
-        false,
+        head_only,
     );
 }
 
@@ -184,6 +220,25 @@ mod tests {
         assert_eq!(r.param("frame"), None);
         assert!(!r.head_only);
         assert!(parse_line(Some("HEAD"), Some("/")).unwrap().head_only);
+    }
+
+    #[test]
+    fn paths_are_percent_decoded_and_names_encoded_both_ways() {
+        let name = "my tooth ü#1?.png";
+        let encoded = percent_encode(name);
+        assert_eq!(encoded, "my%20tooth%20%C3%BC%231%3F.png");
+        let r = parse_line(Some("GET"), Some(&format!("/jobs/{encoded}?v=2"))).unwrap();
+        assert_eq!(r.path, format!("/jobs/{name}"));
+        assert_eq!(r.param("v"), Some("2"));
+        for bad in ["/a%2", "/a%zz", "/%ff"] {
+            assert!(
+                matches!(
+                    parse_line(Some("GET"), Some(bad)),
+                    Err(Refused::Status(400, _))
+                ),
+                "{bad}"
+            );
+        }
     }
 
     #[test]

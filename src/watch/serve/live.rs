@@ -162,7 +162,7 @@ impl Live {
             .keys()
             .map(|name| JobImage {
                 name: name.trim_end_matches(".png").to_string(),
-                image: format!("/jobs/{name}"),
+                image: format!("/jobs/{}", super::http::percent_encode(name)),
             })
             .collect();
         let event = Event::Jobs { version, jobs };

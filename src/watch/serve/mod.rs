@@ -194,11 +194,12 @@ impl Drop for ConnectionGuard {
 /// 503 for a connection over the limit, after reading what it sent so the close is clean.
 fn refuse_busy(mut stream: TcpStream) {
     let _ = stream.set_write_timeout(Some(Duration::from_secs(1)));
-    if http::read_request(&mut stream, Duration::from_secs(1)).is_ok() {
+    if let Ok(req) = http::read_request(&mut stream, Duration::from_secs(1)) {
         respond_text(
             &mut stream,
             503,
             &format!("more than {MAX_CONNECTIONS} connections are open"),
+            req.head_only,
         );
     }
 }

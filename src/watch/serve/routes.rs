@@ -26,7 +26,8 @@ pub(super) fn handle(shared: &Shared, mut stream: TcpStream, head_deadline: Dura
         Ok(req) => req,
         Err(Refused::Gone) => return,
         Err(Refused::Status(status, message)) => {
-            return respond_text(&mut stream, status, &message);
+            // The method is unknown when the head does not parse: a body, as for GET.
+            return respond_text(&mut stream, status, &message, false);
         }
     };
     let s = &mut stream;
@@ -41,7 +42,7 @@ pub(super) fn handle(shared: &Shared, mut stream: TcpStream, head_deadline: Dura
         "/events" => event_stream(&shared.live, s, req.head_only),
         "/preview.png" => match shared.live.preview_png() {
             Some(png) => respond(s, 200, "image/png", &png, req.head_only),
-            None => respond_text(s, 404, "no preview has been written yet"),
+            None => respond_text(s, 404, "no preview has been written yet", req.head_only),
         },
         "/frame.png" => frame(shared, s, &req),
         "/scene.json" => scene_json(shared, s, req.head_only),
@@ -51,9 +52,9 @@ pub(super) fn handle(shared: &Shared, mut stream: TcpStream, head_deadline: Dura
         {
             Some(file) => match std::fs::read(&file) {
                 Ok(png) => respond(s, 200, "image/png", &png, req.head_only),
-                Err(_) => respond_text(s, 404, "that job image is gone"),
+                Err(_) => respond_text(s, 404, "that job image is gone", req.head_only),
             },
-            None => respond_text(s, 404, "no such page"),
+            None => respond_text(s, 404, "no such page", req.head_only),
         },
     }
 }
@@ -105,11 +106,11 @@ fn frame(shared: &Shared, stream: &mut TcpStream, req: &Request) {
     // A save during the render cancels it; the frame is then rendered from the newer scene.
     for _ in 0..3 {
         let Some(current) = shared.live.current_scene() else {
-            return respond_text(stream, 404, "the scene has not rendered yet");
+            return respond_text(stream, 404, "the scene has not rendered yet", req.head_only);
         };
         let index = match frames::frame_index(&current.scene, req.param("t"), req.param("frame")) {
             Ok(i) => i,
-            Err(message) => return respond_text(stream, 400, &message),
+            Err(message) => return respond_text(stream, 400, &message, req.head_only),
         };
         match frames::frame_png(&shared.live, &shared.frames, &current, index) {
             Ok(png) => return respond(stream, 200, "image/png", &png, req.head_only),
@@ -118,20 +119,25 @@ fn frame(shared: &Shared, stream: &mut TcpStream, req: &Request) {
             }
             // A bug (a render that panicked) is the server's fault; anything else the scene's.
             Err(e @ Error::Base(crate::Failure::Internal(_))) => {
-                return respond_text(stream, 500, &e.to_string());
+                return respond_text(stream, 500, &e.to_string(), req.head_only);
             }
-            Err(e) => return respond_text(stream, 409, &e.to_string()),
+            Err(e) => return respond_text(stream, 409, &e.to_string(), req.head_only),
         }
     }
-    respond_text(stream, 503, "the scene keeps changing; ask again")
+    respond_text(
+        stream,
+        503,
+        "the scene keeps changing; ask again",
+        req.head_only,
+    )
 }
 
 /// `/scene.json`: what `nimbus check --json` prints for the newest good scene.
 fn scene_json(shared: &Shared, stream: &mut TcpStream, head_only: bool) {
     match summary(shared) {
         Some(Ok(json)) => respond(stream, 200, "application/json", json.as_bytes(), head_only),
-        Some(Err(message)) => respond_text(stream, 409, &message),
-        None => respond_text(stream, 404, "the scene has not parsed yet"),
+        Some(Err(message)) => respond_text(stream, 409, &message, head_only),
+        None => respond_text(stream, 404, "the scene has not parsed yet", head_only),
     }
 }
 
