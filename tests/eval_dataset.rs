@@ -48,9 +48,17 @@ fn a_benchmark_directory_is_scored_per_category_with_missing_meshes_listed() {
     let o = run(&["eval", "--dataset", d, p]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
-    for needle in ["Human", "Cup", "overall", "missing predictions (1): 41"] {
+    for needle in ["Human", "Cup", "overall"] {
         assert!(out.contains(needle), "{needle}: {out}");
     }
+    // What is missing is a warning, on stderr: stdout is the table alone.
+    assert!(!out.contains("missing"), "{out}");
+    assert!(
+        stderr(&o).contains("warning: missing predictions (1) in"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stderr(&o).ends_with(": 41\n"), "{}", stderr(&o));
 
     let o = run(&["eval", "--dataset", d, p, "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -141,4 +149,97 @@ fn single_mesh_json_counts_its_references() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["reference_count"], 2);
     assert!(v["RI"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn scoring_nothing_is_an_error_that_names_what_is_missing() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, _) = benchmark(dir.path());
+    let d = data.to_str().unwrap();
+    let empty = dir.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    let chart = dir.path().join("chart.png");
+    let e = empty.to_str().unwrap();
+    for extra in [
+        vec![],
+        vec!["--json"],
+        vec!["--plot", chart.to_str().unwrap()],
+    ] {
+        let mut args = vec!["eval", "--dataset", d, e];
+        args.extend(extra.iter().copied());
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains("a prediction for none of the 3 meshes") && err.contains("1, 21, 41"),
+            "{err}"
+        );
+        assert!(o.stdout.is_empty(), "{args:?}");
+    }
+    assert!(!chart.exists());
+
+    // Predictions that are not files are errors that say what they are, not "missing".
+    let odd = dir.path().join("odd");
+    std::fs::create_dir_all(odd.join("1.seg")).unwrap();
+    let o = run(&["eval", "--dataset", d, odd.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("1.seg"), "{}", stderr(&o));
+    std::fs::remove_dir(odd.join("1.seg")).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", odd.join("1.seg")).unwrap();
+    let o = run(&["eval", "--dataset", d, odd.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+}
+
+#[test]
+fn segment_outputs_are_scored_as_they_are_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, _) = benchmark(dir.path());
+    let pred = dir.path().join("watershed");
+    // The obvious loop: one `segment -o PRED` per mesh, then `eval --dataset DIR PRED`.
+    for id in ["1", "21", "41"] {
+        let mesh = data.join("off").join(format!("{id}.off"));
+        let o = run(&[
+            "segment",
+            mesh.to_str().unwrap(),
+            "--method",
+            "watershed",
+            "--k",
+            "2",
+            "-o",
+            pred.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert!(pred.join("1.watershed-k2.seg").is_file());
+    let (d, p) = (data.to_str().unwrap(), pred.to_str().unwrap());
+    let o = run(&["eval", "--dataset", d, p, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["overall"]["meshes"], 3, "{v}");
+    assert_eq!(v["missing"], serde_json::json!([]));
+    assert!(!stderr(&o).contains("missing"), "{}", stderr(&o));
+
+    // A second method's outputs in the same folder: which one is meant is not guessed.
+    let mesh = data.join("off").join("21.off");
+    let o = run(&[
+        "segment",
+        mesh.to_str().unwrap(),
+        "--method",
+        "lloyd",
+        "--k",
+        "2",
+        "-o",
+        p,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&["eval", "--dataset", d, p]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("2 predictions for mesh 21")
+            && err.contains("21.lloyd-geometric-k2")
+            && err.contains("21.watershed-k2.seg"),
+        "{err}"
+    );
 }

@@ -14,7 +14,8 @@ use super::verbosity::status;
 #[derive(Debug, Args)]
 pub(crate) struct EvalArgs {
     /// MESH COMPUTED.seg REFERENCE.seg... (the scores are averaged over the references); with
-    /// --dataset, the one folder of predictions PRED_DIR/<id>.seg.
+    /// --dataset, the one folder of predictions PRED_DIR/<id>.seg (or <id>.<tag>.seg, as
+    /// `nimbus segment -o PRED_DIR` writes them).
     #[arg(
         required = true,
         value_name = "MESH COMPUTED.seg REFERENCE.seg... | PRED_DIR"
@@ -147,6 +148,15 @@ fn run_dataset(args: &EvalArgs, dataset: &Path, pred: &Path) -> anyhow::Result<(
         )));
     }
     let report = evaluate_dataset(dataset, pred, rand_index(args), args.plot.is_some())?;
+    // A warning, not a result: on stderr (the JSON lists them too, under `missing`).
+    if !report.missing.is_empty() {
+        status!(
+            "warning: missing predictions ({}) in {}: {}",
+            report.missing.len(),
+            pred.display(),
+            report.missing.join(", ")
+        );
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -175,13 +185,6 @@ fn print_table(r: &DatasetEvaluation) {
     r.categories.iter().for_each(row);
     if let Some(o) = &r.overall {
         row(o);
-    }
-    if !r.missing.is_empty() {
-        println!(
-            "missing predictions ({}): {}",
-            r.missing.len(),
-            r.missing.join(", ")
-        );
     }
 }
 

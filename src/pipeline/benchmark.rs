@@ -1,6 +1,6 @@
 //! Scoring a whole benchmark directory, laid out like the Princeton Segmentation Benchmark
 //! (`off/<id>.off`, `seg/<id>/*.seg` the human segmentations), against predictions
-//! `PRED_DIR/<id>.seg`: every metric per mesh and per reference, means per category and
+//! `PRED_DIR/<id>.seg` (or `<id>.<tag>.seg`, as `nimbus segment` names them): every metric per mesh and per reference, means per category and
 //! overall, and optionally the human baseline (every pair of humans of a mesh, scored once).
 
 use std::path::{Path, PathBuf};
@@ -103,8 +103,8 @@ pub struct DatasetEvaluation {
 /// Scores the predictions in `predictions` against the benchmark in `dataset`.
 ///
 /// # Errors
-/// [`crate::Failure::Usage`] when `dataset` has no `off/` folder of `.off` meshes or a mesh has no
-/// reference; [`crate::Failure::Read`] for unreadable folders; [`Error::Mesh`] for a mesh or a `.seg`
+/// [`crate::Failure::Usage`] when `dataset` has no `off/` folder of `.off` meshes, a mesh has no
+/// reference, no mesh has a prediction, or a mesh has two; [`crate::Failure::Read`] for unreadable folders; [`Error::Mesh`] for a mesh or a `.seg`
 /// that does not read or does not match the mesh's face count.
 pub fn evaluate_dataset(
     dataset: &Path,
@@ -113,15 +113,24 @@ pub fn evaluate_dataset(
     human: bool,
 ) -> Result<DatasetEvaluation> {
     let ids = mesh_ids(dataset)?;
+    let names = file_names(predictions)?;
     let mut meshes = Vec::new();
     let mut missing = Vec::new();
-    for id in ids {
-        let prediction = predictions.join(format!("{id}.seg"));
-        if !prediction.is_file() {
-            missing.push(id);
+    for id in &ids {
+        let Some(prediction) = prediction_of(id, &names, predictions)? else {
+            missing.push(id.clone());
             continue;
-        }
-        meshes.push(evaluate_mesh(dataset, &id, &prediction, ri, human)?);
+        };
+        meshes.push(evaluate_mesh(dataset, id, &prediction, ri, human)?);
+    }
+    if meshes.is_empty() {
+        return Err(Error::Base(crate::Failure::Usage(format!(
+            "{} holds a prediction for none of the {} meshes of {} (expected <id>.seg or              <id>.<method>...seg as `nimbus segment` writes, for ids such as {}): nothing to score",
+            predictions.display(),
+            ids.len(),
+            dataset.join("off").display(),
+            ids.iter().take(5).cloned().collect::<Vec<_>>().join(", ")
+        ))));
     }
     let mut names: Vec<String> = meshes.iter().map(|m| m.category.clone()).collect();
     names.sort();
@@ -141,6 +150,62 @@ pub fn evaluate_dataset(
         overall,
         missing,
     })
+}
+
+/// The entry names of the predictions folder.
+fn file_names(dir: &Path) -> Result<Vec<String>> {
+    let entries = std::fs::read_dir(dir).map_err(|source| {
+        Error::Base(crate::Failure::Read {
+            path: dir.to_path_buf(),
+            source,
+        })
+    })?;
+    let mut names: Vec<String> = entries
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .collect();
+    names.sort();
+    Ok(names)
+}
+
+/// The prediction of mesh `id`: `<id>.seg`, or `<id>.<tag>.seg` as `nimbus segment` names its
+/// output (the tag starts with the method's name), so a folder of `segment -o PRED` runs is
+/// scored as it is. A name that matches but is not a regular file is kept, so its reader says
+/// what it is rather than the mesh passing as missing.
+///
+/// # Errors
+/// [`crate::Failure::Usage`] when more than one file matches (two methods' outputs in one folder).
+fn prediction_of(id: &str, names: &[String], dir: &Path) -> Result<Option<PathBuf>> {
+    let matches: Vec<&String> = names
+        .iter()
+        .filter(|name| {
+            let Some(stem) = name.strip_suffix(".seg") else {
+                return false;
+            };
+            stem == id
+                || stem
+                    .strip_prefix(id)
+                    .and_then(|rest| rest.strip_prefix('.'))
+                    .is_some_and(|tag| {
+                        crate::scene::MethodName::NAMES
+                            .iter()
+                            .any(|m| tag == *m || tag.starts_with(&format!("{m}-")))
+                    })
+        })
+        .collect();
+    match matches.as_slice() {
+        [] => Ok(None),
+        [one] => Ok(Some(dir.join(one))),
+        several => Err(Error::Base(crate::Failure::Usage(format!(
+            "{} holds {} predictions for mesh {id}: {}; keep one method's files per folder",
+            dir.display(),
+            several.len(),
+            several
+                .iter()
+                .map(|s| s.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )))),
+    }
 }
 
 fn group(name: String, of: &[&MeshEvaluation]) -> GroupMean {
