@@ -7,9 +7,9 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
-use crate::files::write_file_atomic;
-use crate::mesh::{Mesh, PlyWriteOptions, Topology, load_mesh, synthetic, write_ply, write_seg};
-use crate::output::{PngCompression, write_png};
+use crate::files::StagedFiles;
+use crate::mesh::{Mesh, PlyWriteOptions, Topology, encode_ply, load_mesh, seg_text, synthetic};
+use crate::output::{PngCompression, encode_image};
 use crate::render::mesh::{MeshScene, MeshStyle, RenderSettings, View, face_colors};
 use crate::scene::{Job, JobSpec, MeshSource, MethodName, Scene};
 use crate::segment::watershed;
@@ -160,23 +160,38 @@ pub fn run_job_with_views(
     let runtime = start.elapsed();
     // A segmentation the interrupt cut short is never written.
     crate::interrupt::check()?;
-    write_seg(&outputs[0], seg.labels())?;
+    // The outputs describe one segmentation: they replace the previous ones all together, once
+    // every one is written, or not at all.
+    let mut staged = StagedFiles::default();
+    staged.stage_bytes(&outputs[0], seg_text(seg.labels()).as_bytes())?;
     let colors = face_colors(sm.topology(), seg.labels(), None)?;
-    write_ply(
-        &outputs[1],
-        mesh,
-        &PlyWriteOptions {
+    staged.stage(&outputs[1], |w| {
+        let opts = PlyWriteOptions {
             face_colors: Some(&colors),
             ..Default::default()
-        },
+        };
+        encode_ply(w, mesh, &opts).map_err(|source| crate::Failure::Write {
+            path: outputs[1].clone(),
+            user_fixable: source.kind() == std::io::ErrorKind::InvalidInput,
+            source,
+        })
+    })?;
+    stage_png(
+        &mut staged,
+        &outputs[2],
+        mesh,
+        sm.topology(),
+        seg.labels(),
+        views,
     )?;
-    render_png(&outputs[2], mesh, sm.topology(), seg.labels(), views)?;
     if let Some(w) = &ws {
-        render_png(
+        let markers = w.face_markers.labels();
+        stage_png(
+            &mut staged,
             &outputs[4],
             mesh,
             sm.topology(),
-            w.face_markers.labels(),
+            markers,
             views,
         )?;
     }
@@ -196,7 +211,9 @@ pub fn run_job_with_views(
         per_segment: segment_summaries(&sm, &seg),
     };
     let json = serde_json::to_string_pretty(&summary).expect("summary serializes") + "\n";
-    write_file_atomic(&outputs[3], json.as_bytes())?;
+    staged.stage_bytes(&outputs[3], json.as_bytes())?;
+    crate::interrupt::check()?;
+    staged.commit()?;
     Ok(JobReport {
         tag,
         outputs,
@@ -244,8 +261,9 @@ fn effective_parameters(method: &Method, watershed_threshold: Option<f64>) -> se
     }
 }
 
-/// The views side by side, 600x600 each.
-fn render_png(
+/// The views side by side, 600x600 each, staged at `path`.
+fn stage_png(
+    staged: &mut StagedFiles,
     path: &Path,
     mesh: &Mesh,
     topology: &Topology,
@@ -262,7 +280,9 @@ fn render_png(
     )?;
     let tiles = views.len().max(1) as u32;
     let img = scene.render_views(views, 600 * tiles, 600, &RenderSettings::default());
-    Ok(write_png(path, &img, PngCompression::Small)?)
+    Ok(staged.stage(path, |w| {
+        encode_image(w, path, &img, PngCompression::Small, &[])
+    })?)
 }
 
 /// Runs `jobs` (a scene's, whose meshes are resolved against the scene file's folder),

@@ -374,3 +374,57 @@ fn bundled_tooth_scene_renders_the_papers_figures() {
     );
     assert!(dir.path().join("tooth-segmentation_00000.png").is_file());
 }
+
+#[test]
+fn a_segment_that_fails_part_way_replaces_none_of_its_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let tet = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    let mesh = write(dir.path(), "m.off", tet);
+    let out = dir.path().join("out");
+    let segment = || {
+        run(&[
+            "segment",
+            mesh.to_str().unwrap(),
+            "--method",
+            "lloyd",
+            "--k",
+            "2",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+    };
+    let o = segment();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let file = |ext: &str| out.join(format!("m.lloyd-geometric-k2-n10.{ext}"));
+    let before: Vec<Vec<u8>> = ["seg", "ply", "json"]
+        .iter()
+        .map(|e| std::fs::read(file(e)).unwrap())
+        .collect();
+    // Another mesh under the same name, and the picture's place taken by a directory: the
+    // picture cannot be written, so neither are the labels, the mesh or the summary.
+    write(
+        dir.path(),
+        "m.off",
+        "OFF\n6 8 0\n1 0 0\n-1 0 0\n0 1 0\n0 -1 0\n0 0 1\n0 0 -1\n\
+         3 0 2 4\n3 2 1 4\n3 1 3 4\n3 3 0 4\n3 2 0 5\n3 1 2 5\n3 3 1 5\n3 0 3 5\n",
+    );
+    std::fs::remove_file(file("png")).unwrap();
+    std::fs::create_dir(file("png")).unwrap();
+    let o = segment();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is a directory"), "{}", stderr(&o));
+    for (ext, old) in ["seg", "ply", "json"].iter().zip(&before) {
+        assert_eq!(
+            &std::fs::read(file(ext)).unwrap(),
+            old,
+            ".{ext} was replaced"
+        );
+    }
+    crate::watch::no_temp_files(&out);
+    // With the way clear, all four are of the new mesh.
+    std::fs::remove_dir(file("png")).unwrap();
+    let o = segment();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(read_seg(&file("seg"), 8).unwrap().len(), 8);
+    assert!(file("png").is_file());
+}

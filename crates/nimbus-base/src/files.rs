@@ -207,6 +207,63 @@ where
     file.commit()
 }
 
+/// Outputs that belong together (a segmentation's labels, coloured mesh, picture and summary):
+/// each is written whole into its own temporary file by [`StagedFiles::stage`], and only
+/// [`StagedFiles::commit`], once every one is complete, renames them over their destinations,
+/// one right after the other. A failure or an interrupt before the commit leaves every
+/// destination as it was (dropping the set removes its temporary files), so a set is never
+/// half new and half old.
+#[derive(Debug, Default)]
+pub struct StagedFiles {
+    files: Vec<AtomicFile>,
+}
+
+impl StagedFiles {
+    /// Writes `path`'s content (with `fill`) into a temporary file, kept until the commit.
+    ///
+    /// # Errors
+    /// As [`write_atomic`]; the outputs staged so far stay uncommitted.
+    pub fn stage<F>(&mut self, path: &Path, fill: F) -> Result<()>
+    where
+        F: FnOnce(&mut dyn Write) -> Result<()>,
+    {
+        let mut file = AtomicFile::create(path)?;
+        {
+            let mut buffered = std::io::BufWriter::with_capacity(1 << 16, file.file());
+            fill(&mut buffered)?;
+            buffered.flush().map_err(|source| Error::Write {
+                path: path.to_path_buf(),
+                source,
+                user_fixable: false,
+            })?;
+        }
+        self.files.push(file);
+        Ok(())
+    }
+
+    /// [`StagedFiles::stage`] of bytes already in memory.
+    ///
+    /// # Errors
+    /// As [`StagedFiles::stage`].
+    pub fn stage_bytes(&mut self, path: &Path, bytes: &[u8]) -> Result<()> {
+        self.stage(path, |w| {
+            w.write_all(bytes).map_err(|source| Error::Write {
+                path: path.to_path_buf(),
+                source,
+                user_fixable: false,
+            })
+        })
+    }
+
+    /// Renames every staged file over its destination, in the order they were staged.
+    ///
+    /// # Errors
+    /// [`Error::Write`] when a rename fails (the ones before it are done).
+    pub fn commit(self) -> Result<()> {
+        self.files.into_iter().try_for_each(AtomicFile::commit)
+    }
+}
+
 /// Writes `bytes` to `path` atomically (see [`write_atomic`]).
 ///
 /// # Errors

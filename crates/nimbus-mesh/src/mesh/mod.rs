@@ -26,7 +26,7 @@ pub use geometry::{Aabb, face_areas, face_centroids, face_normals, vertex_normal
 pub use info::{MeshInfo, Orientation};
 pub use io::{
     MeshFile, MeshFormat, PlyEncoding, PlyWriteOptions, encode_ply, load_mesh, parse_mesh,
-    parse_seg, read_seg, write_ply, write_seg,
+    parse_seg, read_seg, seg_text, write_ply, write_seg,
 };
 pub use quality::EdgeLengths;
 pub use topology::{NO_EDGE, Topology};

@@ -18,7 +18,7 @@ mod stl;
 use std::path::Path;
 
 pub use ply_write::{PlyEncoding, PlyWriteOptions, encode_ply, write_ply};
-pub use seg::{parse_seg, read_seg, write_seg};
+pub use seg::{parse_seg, read_seg, seg_text, write_seg};
 
 use super::{Mesh, MeshError, Position};
 

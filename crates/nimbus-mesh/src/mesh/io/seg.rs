@@ -80,12 +80,17 @@ pub fn read_seg(path: &Path, faces: usize) -> Result<Vec<u32>, MeshError> {
 /// # Errors
 /// [`nimbus_base::Error::Write`] when the file cannot be written.
 pub fn write_seg(path: &Path, labels: &[u32]) -> nimbus_base::Result<()> {
+    nimbus_base::files::write_file_atomic(path, seg_text(labels).as_bytes())
+}
+
+/// The text of a `.seg` file: one label per face, one per line.
+pub fn seg_text(labels: &[u32]) -> String {
     let mut text = String::with_capacity(labels.len() * 3);
     for l in labels {
         text.push_str(&l.to_string());
         text.push('\n');
     }
-    nimbus_base::files::write_file_atomic(path, text.as_bytes())
+    text
 }
 
 #[cfg(test)]
