@@ -353,3 +353,67 @@ fn space_fog_keyframed_from_off_rolls_in_as_the_keyframes_say() {
         assert!((got - want).abs() < 1e-9, "t = {t}: {got}, want {want}");
     }
 }
+
+#[test]
+fn space_a_view_margin_and_a_cubic_copy_of_a_quadratic_are_refused_where_written() {
+    let quad =
+        r#"(name: "q", keyframes: [(time: 0, p0: (0, 0, 0), p1: (1, 2, 1), p2: (2, 0, 0))]),"#;
+    let copy = r#"(name: "d", copy: "q", keyframes: [(time: 0, p3: (3, 1, 1))]),"#;
+    for (name, text, message, at) in [
+        (
+            "margin.ron",
+            ron_scene("    view: (margin: 0.3),", CUBIC),
+            "framed by `camera`",
+            "margin.ron:4:5",
+        ),
+        (
+            "copy.ron",
+            ron_scene("", &format!("{quad}\n{copy}")),
+            "copies 'q', a quadratic, and a copy has its source's degree",
+            "copy.ron:7:",
+        ),
+    ] {
+        let (code, err, _) = run_scene(name, &text, "check", &[]);
+        assert_eq!(code, 2, "{name}: {err}");
+        assert!(err.contains(message), "{name}: {err}");
+        assert!(err.contains(at), "{name}: {err}");
+    }
+    // A copy of a cubic is still a cubic, and may move its p3.
+    let copy = r#"(name: "d", copy: "c", keyframes: [(time: 1, p3: (3, 1, 1))]),"#;
+    let (code, err, _) = run_scene(
+        "ok.ron",
+        &ron_scene("", &format!("{CUBIC}\n{copy}")),
+        "check",
+        &[],
+    );
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
+fn keyframes_typed_exactly_a_microsecond_apart_are_accepted() {
+    let dir = tempfile::tempdir().unwrap();
+    for (t0, t1, ok) in [
+        ("1", "1.000001", true),
+        ("0.000001", "0.000002", true),
+        ("1000", "1000.000001", true),
+        ("1", "1.0000009", false),
+    ] {
+        let curve = format!(
+            r#"(name: "c", keyframes: [(time: {t0}, p0: (0, 0), p1: (1, 2), p2: (2, 0)), (time: {t1}, p1: (1, 1))]),"#
+        );
+        let scene = write(
+            dir.path(),
+            "gap.ron",
+            &ron_scene("    timeline: (fps: 1, duration: 1001),", &curve),
+        );
+        let r = run(&["check", scene.to_str().unwrap(), "-q"]);
+        assert_eq!(r.status.success(), ok, "{t0} -> {t1}: {}", stderr(&r));
+        if !ok {
+            assert!(
+                stderr(&r).contains("at least 1e-6 s apart"),
+                "{}",
+                stderr(&r)
+            );
+        }
+    }
+}

@@ -106,7 +106,12 @@ pub(super) fn space_and_camera(
 /// camera in a 2-D scene or a `view` in a 3-D one.
 fn camera(cx: &Ctx<'_>, raw: &RawScene, space: bool) -> Result<Option<CameraSpec>, SceneError> {
     let v = &raw.view;
-    let has_view = v.centre.is_some() || v.width.is_some() || v.min.is_some() || v.max.is_some();
+    // `margin` too: the camera's fit has no margin of its own to set.
+    let has_view = v.centre.is_some()
+        || v.width.is_some()
+        || v.min.is_some()
+        || v.max.is_some()
+        || v.margin.is_some();
     if space && has_view {
         return Err(cx.err(
             cx.key("view", 0),

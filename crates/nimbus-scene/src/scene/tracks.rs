@@ -64,12 +64,11 @@ fn is_cubic(
     name: &dyn Fn() -> Option<Range<usize>>,
     space: bool,
 ) -> Result<bool, SceneError> {
-    let sizes = |k: &RawKeyframe| (k.control.as_ref().map(|c| c.0.len()), k.p3.is_some());
-    let cubic_at = c.keyframes.iter().map(sizes).enumerate();
-    let Some((k, (n, _))) = cubic_at.clone().find(|(_, (n, p3))| *n == Some(4) || *p3) else {
+    let Some((k, field)) = first_cubic_key(c) else {
         return Ok(false);
     };
-    let field = if n == Some(4) { "control" } else { "p3" };
+    let sizes = |k: &RawKeyframe| k.control.as_ref().map(|c| c.0.len());
+    let cubic_at = c.keyframes.iter().map(sizes).enumerate();
     if !space {
         return Err(cx.err(
             field_span(cx, name, k, field),
@@ -80,7 +79,7 @@ fn is_cubic(
             ),
         ));
     }
-    if let Some((q, _)) = cubic_at.clone().find(|(_, (n, _))| *n == Some(3)) {
+    if let Some((q, _)) = cubic_at.clone().find(|(_, n)| *n == Some(3)) {
         return Err(cx.err(
             field_span(cx, name, q, "control"),
             format!(
@@ -91,6 +90,18 @@ fn is_cubic(
         ));
     }
     Ok(true)
+}
+
+/// The first keyframe of `c` that makes it a cubic, and the field that does (`p3` or four
+/// `control` points).
+fn first_cubic_key(c: &RawCurve) -> Option<(usize, &'static str)> {
+    c.keyframes.iter().enumerate().find_map(|(k, key)| {
+        if key.control.as_ref().is_some_and(|c| c.0.len() == 4) {
+            Some((k, "control"))
+        } else {
+            key.p3.is_some().then_some((k, "p3"))
+        }
+    })
 }
 
 /// Curve names to indices: names must be non-empty and unique, and every copy must name a
@@ -177,6 +188,20 @@ pub(super) fn curves(
         }
         for &i in chain.iter().rev() {
             let src = raw[i].copy.as_ref().map(|src| seen[src.as_str()]);
+            // A copy has its source's degree: `p3` cannot turn a quadratic's copy into a cubic.
+            if let (Some(j), Some((k, field))) = (src, first_cubic_key(&raw[i])) {
+                if !cubic[j] {
+                    return Err(cx.err(
+                        field_span(cx, &|| name_span(i), k, field),
+                        format!(
+                            "curve '{}', keyframe {k}: `{field}` makes a cubic, but the curve \
+                             copies '{}', a quadratic, and a copy has its source's degree; drop \
+                             `{field}` or make '{}' a cubic",
+                            raw[i].name, raw[j].name, raw[j].name
+                        ),
+                    ));
+                }
+            }
             cubic[i] |= src.is_some_and(|j| cubic[j]);
             let copied = src.and_then(|j| resolved[j].as_ref());
             let span = || name_span(i);
@@ -202,6 +227,14 @@ pub(super) fn curves(
 
 /// The least time between two keyframes of a curve: a spline's tangents divide by it.
 const MIN_KEY_GAP: f64 = 1e-6;
+
+/// Whether keyframes at `a` < `b` are closer than [`MIN_KEY_GAP`], allowing for the rounding of
+/// typed decimals: `1.000001` and `1` are 9.99999999917733e-7 apart as floats, and keyframes
+/// typed exactly 1e-6 s apart must pass.
+fn too_close(a: f64, b: f64) -> bool {
+    let rounding = 8.0 * f64::EPSILON * (a.abs() + b.abs() + MIN_KEY_GAP);
+    b - a < MIN_KEY_GAP - rounding
+}
 
 /// Curve `c`'s track, given the track of the curve it copies (already resolved) and whether it
 /// is a cubic.
@@ -245,7 +278,7 @@ fn resolve(
                 last.u = p.u.or(last.u);
                 last.colours = p.colours.or(last.colours);
             }
-            Some(last) if p.time > last.time && p.time - last.time < MIN_KEY_GAP => {
+            Some(last) if p.time > last.time && too_close(last.time, p.time) => {
                 return Err(cx.err(
                     key_time(k),
                     format!(
