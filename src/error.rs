@@ -1,5 +1,6 @@
 //! The crate's top-level error type and the exit code each kind of failure maps to.
 
+pub use nimbus_base::error::compact_numbers;
 use std::path::PathBuf;
 
 /// The failures every layer shares, under the name the program's code uses for them.

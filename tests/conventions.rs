@@ -95,6 +95,9 @@ fn quiet_prints_nothing_and_verbose_adds_timings() {
     let o = run(&["-q", "check", scene.to_str().unwrap()]);
     assert!(o.status.success());
     assert!(stdout(&o).contains(": ok"));
+    // The verdict only: the summary is for the normal level.
+    assert_eq!(stdout(&o).lines().count(), 1, "{}", stdout(&o));
+    assert!(stderr(&o).is_empty(), "{}", stderr(&o));
     let o = run(&[
         "render",
         "--quiet",
@@ -447,4 +450,104 @@ fn scene_messages_use_the_scene_words_and_point_where_they_should() {
             "{err}"
         );
     }
+}
+
+#[test]
+fn scene_messages_name_blocks_as_written_and_say_each_thing_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let space =
+        r#"(name: "c", keyframes: [(time: 0, p0: (0, 0, 0), p1: (1, 2, 1), p2: (2, 0, 0))]),"#;
+    let flat = r#"(name: "c", keyframes: [(time: 0, p0: (0, 0), p1: (1, 2), p2: (2, 0))]),"#;
+    let cases = [
+        (
+            ron_scene("    camera: (fogg: 1),", space),
+            "unknown field `fogg` in `camera`,",
+        ),
+        (
+            ron_scene("    camera: (keyframes: [(time: 0, fogg: 1)]),", space),
+            "unknown field `fogg` in `camera keyframe`,",
+        ),
+        (
+            ron_scene("", flat).replace("seed: 3)", "seed: 3, density_filter: (fogg: 1))"),
+            "unknown field `fogg` in `density_filter`,",
+        ),
+        (
+            ron_scene("    jobs: [(fogg: 1)],", flat),
+            "unknown field `fogg` in `job`,",
+        ),
+        (
+            ron_scene("", flat).replace("size: (64, 32)", "size: (64.0, 32.0)"),
+            "expected a whole number here (such as 64), not a decimal",
+        ),
+        (
+            ron_scene("    timeline: (fps: \"8\"),", flat),
+            "expected a number, not a string: drop the quotes",
+        ),
+        (
+            ron_scene("", &flat.replace("(time: 0,", "(time: 0, u: 1e308,")),
+            "u must lie strictly between 0 and 1, got 1e308",
+        ),
+    ];
+    for (k, (text, message)) in cases.iter().enumerate() {
+        let p = write(dir.path(), &format!("m{k}.ron"), text);
+        let o = run(&["check", p.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2));
+        let err = stderr(&o);
+        assert!(err.starts_with("error: "), "{err}");
+        assert!(err.contains(message), "{message}: {err}");
+        assert!(!err.contains("Raw"), "{err}");
+        // Once: in the header, not again as the label or the help.
+        assert_eq!(err.matches(message).count(), 1, "{err}");
+        assert!(err.matches("expected one of").count() <= 1, "{err}");
+
+        // With --json the diagnostic is the result: JSON on stdout and nothing on stderr.
+        let o = run(&["check", p.to_str().unwrap(), "--json", "-q"]);
+        assert_eq!(o.status.code(), Some(2));
+        assert_eq!(stderr(&o), "", "{message}");
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(
+            v["diagnostics"][0]["message"]
+                .as_str()
+                .unwrap()
+                .contains(message)
+        );
+    }
+    // A line too long to echo whole says `error:` like the others.
+    let p = write(
+        dir.path(),
+        "deep.ron",
+        &format!("Scene(curves: {}", "(".repeat(100_000)),
+    );
+    let err = stderr(&run(&["check", p.to_str().unwrap()]));
+    assert!(err.starts_with("error: "), "{}", &err[..err.len().min(200)]);
+}
+
+#[test]
+fn a_huge_azimuth_is_a_turn_and_an_infinite_one_is_blamed_on_the_azimuth() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = write(
+        dir.path(),
+        "t.off",
+        "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+    );
+    let out = dir.path().join("v.png");
+    let view = |v: &str| {
+        run(&[
+            "view",
+            mesh.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--views",
+            v,
+        ])
+    };
+    assert!(view("1e308:89").status.success());
+    let o = view("inf:89");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("azimuth must be a finite number"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("elevation"), "{}", stderr(&o));
 }

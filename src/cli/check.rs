@@ -27,17 +27,22 @@ pub(crate) fn run(args: CheckArgs) -> anyhow::Result<()> {
         Ok(s) => s,
         Err(err) => {
             if args.json {
+                // The diagnostics are the result: on stdout as JSON, and nothing on stderr.
                 let diagnostics = vec![diagnostic(&err, &args.scene)];
                 let v = json!({"ok": false, "diagnostics": diagnostics});
                 println!("{}", serde_json::to_string_pretty(&v)?);
+                return Err(super::Reported::new(&err).into());
             }
             return Err(err.into());
         }
     };
     if args.json {
         println!("{}", serde_json::to_string_pretty(&s.to_check_json())?);
-    } else {
+    } else if super::verbosity::status_on() {
         print_summary(&s);
+    } else {
+        // --quiet: the verdict alone, without the summary.
+        println!("{}: ok", s.path);
     }
     Ok(())
 }
@@ -94,8 +99,10 @@ fn print_summary(s: &Summary) {
             curves.join(", ")
         );
         println!(
-            "  {} frames over {} s at {} fps",
-            s.frames, s.duration, s.fps
+            "  {} over {} s at {} fps",
+            plural(s.frames, "frame"),
+            s.duration,
+            s.fps
         );
         println!(
             "  {}x{} pixels at {}x supersampling, {} points per frame, {} in all; histograms {} per frame",

@@ -120,9 +120,37 @@ pub(crate) fn interrupted_exit_code() -> u8 {
     }
 }
 
+/// An error the command already reported as its result (`check --json`'s diagnostics on
+/// stdout): [`report`] prints nothing more, and the exit code is the error's.
+#[derive(Debug)]
+pub(crate) struct Reported {
+    code: u8,
+    message: String,
+}
+
+impl Reported {
+    pub(crate) fn new(err: &nimbus::Error) -> Reported {
+        Reported {
+            code: err.exit_code(),
+            message: err.to_string(),
+        }
+    }
+}
+
+impl std::fmt::Display for Reported {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Reported {}
+
 /// The exit code for an error: the library's own classification when it is a nimbus error,
 /// 1 (internal) otherwise.
 pub(crate) fn exit_code(err: &anyhow::Error) -> u8 {
+    if let Some(r) = err.downcast_ref::<Reported>() {
+        return r.code;
+    }
     // A lower layer's failure that reached here without becoming a `nimbus::Error` is
     // classified the same way.
     err.chain()
@@ -140,6 +168,9 @@ pub(crate) fn exit_code(err: &anyhow::Error) -> u8 {
 /// Prints an error to stderr: a scene diagnostic as a snippet of the file, anything else with
 /// its chain of causes.
 pub(crate) fn report(err: &anyhow::Error) {
+    if err.downcast_ref::<Reported>().is_some() {
+        return;
+    }
     if let Some(nimbus::Error::Scene(scene)) =
         err.chain().find_map(|e| e.downcast_ref::<nimbus::Error>())
     {
@@ -166,7 +197,7 @@ pub(crate) fn report(err: &anyhow::Error) {
             text = format!("{text}: {c}");
         }
     }
-    eprintln!("error: {text}");
+    eprintln!("error: {}", nimbus::error::compact_numbers(&text));
 }
 
 /// A library error in the command line's words: options and budgets are named by their flags.

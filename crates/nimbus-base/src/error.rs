@@ -146,3 +146,57 @@ impl std::fmt::Display for Setting {
         f.write_str(self.name())
     }
 }
+
+/// The longest plain number a message keeps as written: `f64`'s `Display` prints 1e308 as 309
+/// digits and 1e-300 as 301, which bury the message.
+const LONGEST_PLAIN_NUMBER: usize = 17;
+
+/// `message` with every number longer than [`LONGEST_PLAIN_NUMBER`] characters written in
+/// exponent form (`1e308`, `1.5e-300`); numbers inside words (`a123...`) are left alone.
+pub fn compact_numbers(message: &str) -> String {
+    let bytes = message.as_bytes();
+    let mut out = String::with_capacity(message.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let in_word = i > 0 && (bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_');
+        if !bytes[i].is_ascii_digit() || in_word {
+            let c = message[i..].chars().next().expect("in bounds");
+            out.push(c);
+            i += c.len_utf8();
+            continue;
+        }
+        let start = i;
+        while i < bytes.len() && (bytes[i].is_ascii_digit() || bytes[i] == b'.') {
+            i += 1;
+        }
+        // A sentence's full stop is not part of the number.
+        let end = if bytes[i - 1] == b'.' { i - 1 } else { i };
+        let token = &message[start..end];
+        match token.parse::<f64>() {
+            Ok(x) if token.len() > LONGEST_PLAIN_NUMBER && x.is_finite() => {
+                out.push_str(&format!("{x:e}"));
+            }
+            _ => out.push_str(token),
+        }
+        out.push_str(&message[end..i]);
+    }
+    out
+}
+
+#[cfg(test)]
+mod compact_tests {
+    use super::compact_numbers;
+
+    #[test]
+    fn long_numbers_are_written_in_exponent_form() {
+        let huge = format!("got {}, and {}.", 1e308, 1.5e-300);
+        assert_eq!(compact_numbers(&huge), "got 1e308, and 1.5e-300.");
+        let plain = "frame 97 of 1200x330 at 0.05 s, 12345678901234567 points";
+        assert_eq!(compact_numbers(plain), plain);
+        assert_eq!(
+            compact_numbers("curve c123456789012345678901"),
+            "curve c123456789012345678901"
+        );
+        assert_eq!(compact_numbers("ü 1000000000000000000000"), "ü 1e21");
+    }
+}

@@ -65,7 +65,7 @@ impl SceneError {
             path: path.to_path_buf(),
             text,
             span,
-            message: capped(message.into()),
+            message: capped(nimbus_base::error::compact_numbers(&message.into())),
             help: None,
         }
     }
@@ -99,9 +99,10 @@ impl SceneError {
         let mut report = Report::build(kind, (name.clone(), span.clone()))
             .with_config(config)
             .with_message(self.to_string());
+        // The header says what is wrong; the label only marks where (the message printed
+        // twice was noise).
         if self.span.is_some() {
-            report =
-                report.with_label(Label::new((name.clone(), span)).with_message(&self.message));
+            report = report.with_label(Label::new((name.clone(), span)).with_message("here"));
         }
         if let Some(help) = &self.help {
             report = report.with_help(help);
@@ -155,7 +156,7 @@ impl SceneError {
         let width = text[span.start..span.end.min(to)].chars().count().max(1);
         let (line_no, _) = line_col(text, span.start);
         let mut out = format!(
-            "Error: {self}\n {line_no} | {lead}{}{tail}\n {:w$} | {}{}\n",
+            "error: {self}\n {line_no} | {lead}{}{tail}\n {:w$} | {}{}\n",
             &text[from..to],
             "",
             " ".repeat(offset),
@@ -260,16 +261,17 @@ pub(super) fn from_ron(path: &Path, text: Arc<str>, err: &ron::error::SpannedErr
     let help = match &err.code {
         ron::Error::NoSuchStructField {
             expected, found, ..
-        } => suggest(found, expected.iter().copied()).or_else(|| Some(one_of(expected))),
+        } => suggest(found, expected.iter().copied()),
         ron::Error::NoSuchEnumVariant {
             expected, found, ..
-        } => suggest(found, expected.iter().copied()).or_else(|| Some(one_of(expected))),
+        } => suggest(found, expected.iter().copied()),
         ron::Error::Message(m) => hint_in_message(m),
         _ => None,
     };
     let message = match &err.code {
         ron::Error::Message(m) => super::plain_words::plain(strip_hint(m)),
-        other => super::plain_words::plain(&other.to_string()),
+        other => super::plain_words::ron_code(other, text.get(start..).unwrap_or("").trim_start())
+            .unwrap_or_else(|| super::plain_words::plain(&other.to_string())),
     };
     SceneError::new(path, text, Some(start..end), message).with_help(help)
 }
@@ -286,11 +288,6 @@ pub(super) fn from_toml(path: &Path, text: Arc<str>, err: &toml::de::Error) -> S
     SceneError::new(path, text, span, message).with_help(help)
 }
 
-fn one_of(expected: &[&str]) -> String {
-    let list: Vec<String> = expected.iter().map(|e| format!("`{e}`")).collect();
-    format!("expected one of {}", list.join(", "))
-}
-
 fn hint_in_message(m: &str) -> Option<String> {
     m.split_once(HINT_MARK).map(|(_, h)| h.trim().to_string())
 }
@@ -303,7 +300,7 @@ fn unknown_field_hint(msg: &str) -> Option<String> {
     let rest = msg.strip_prefix("unknown field `")?;
     let (found, rest) = rest.split_once('`')?;
     let expected: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
-    suggest(found, expected.iter().copied()).or_else(|| Some(one_of(&expected)))
+    suggest(found, expected.iter().copied())
 }
 
 #[cfg(test)]

@@ -3,15 +3,27 @@
 
 use std::ops::Range;
 
-/// The schema's struct names and the scene words they stand for.
-const SECTIONS: [(&str, &str); 8] = [
+/// The schema's struct names and the scene words they stand for, a name before any name it
+/// starts (`RawCameraKey` before `RawCamera`), so none is half replaced. Every `Raw` struct of
+/// the schema is here: `rust_names_become_scene_words` reads the sources to check it.
+const SECTIONS: [(&str, &str); 18] = [
     ("RawScene", "scene"),
     ("RawCanvas", "canvas"),
     ("RawView", "view"),
     ("RawRender", "render"),
+    ("RawDensityFilter", "density_filter"),
     ("RawTimeline", "timeline"),
     ("RawCurve", "curve"),
     ("RawKeyframe", "keyframe"),
+    ("RawScatter", "scatter"),
+    ("RawCameraKey", "camera keyframe"),
+    ("RawCamera", "camera"),
+    ("RawLight", "light"),
+    ("RawSun", "sun"),
+    ("RawSky", "sky"),
+    ("RawPhase", "phase"),
+    ("RawWind", "wind"),
+    ("RawJob", "job"),
     ("JobSpec", "job"),
 ];
 
@@ -46,7 +58,36 @@ pub(super) fn plain(message: &str) -> String {
         let found = found.replacen("string ", "the string ", 1);
         return format!("expected {expected}, got {found}");
     }
+    if m == "cannot recurse further; max recursion depth met" {
+        return "brackets nested too deeply: no scene value nests this far".into();
+    }
     m
+}
+
+/// A ron error in the scene's words, told by the text where it was met: `64.0` where a whole
+/// number belongs makes ron ask for a comma after `64`, and `"8"` where a number belongs
+/// makes it ask for a float.
+pub(super) fn ron_code(code: &ron::Error, at: &str) -> Option<String> {
+    use ron::Error as E;
+    let what = match code {
+        E::ExpectedFloat => "a number",
+        E::ExpectedInteger => "a whole number",
+        E::ExpectedBoolean => "true or false",
+        E::ExpectedComma
+            if at.starts_with('.') && at[1..].starts_with(|c: char| c.is_ascii_digit()) =>
+        {
+            return Some(
+                "expected a whole number here (such as 64), not a decimal: drop the `.` and what follows"
+                    .into(),
+            );
+        }
+        _ => return None,
+    };
+    Some(match at.chars().next() {
+        Some('"') => format!("expected {what}, not a string: drop the quotes"),
+        Some('(' | '[') => format!("expected {what}, not a list or a section"),
+        _ => format!("expected {what}"),
+    })
 }
 
 /// For an unclosed `[` (TOML reports the end of the line or the next line), the span of the
@@ -89,6 +130,45 @@ mod tests {
         assert_eq!(
             plain("expected struct RawCurve"),
             "expected a `curve` section"
+        );
+        assert_eq!(
+            plain("unknown field `fogg` in `RawCameraKey`, expected one of `fog`"),
+            "unknown field `fogg` in `camera keyframe`, expected one of `fog`"
+        );
+        // No struct of the schema keeps its Rust name in a message.
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/src/scene");
+        for file in std::fs::read_dir(dir).unwrap() {
+            let text = std::fs::read_to_string(file.unwrap().path()).unwrap();
+            for name in text
+                .split("struct ")
+                .skip(1)
+                .filter_map(|rest| rest.split(|c: char| !c.is_alphanumeric()).next())
+                .filter(|n| n.starts_with("Raw"))
+            {
+                assert!(
+                    SECTIONS.iter().any(|(raw, _)| *raw == name),
+                    "{name} has no scene word"
+                );
+                assert!(!plain(&format!("in `{name}`")).contains("Raw"), "{name}");
+            }
+        }
+    }
+
+    #[test]
+    fn ron_codes_are_told_by_the_text_they_met() {
+        assert_eq!(
+            ron_code(&ron::Error::ExpectedFloat, "\"8\"), curves").as_deref(),
+            Some("expected a number, not a string: drop the quotes")
+        );
+        assert!(
+            ron_code(&ron::Error::ExpectedComma, ".0, 32.0)")
+                .unwrap()
+                .contains("whole number")
+        );
+        assert_eq!(ron_code(&ron::Error::ExpectedComma, "x)"), None);
+        assert_eq!(
+            ron_code(&ron::Error::ExpectedFloat, "x").as_deref(),
+            Some("expected a number")
         );
     }
 

@@ -63,9 +63,12 @@ pub enum ViewParseError {
          AZIMUTH:ELEVATION in degrees"
     )]
     UnknownView(String),
-    /// An elevation outside -90..=90 (or an azimuth that is not finite).
+    /// An elevation outside -90..=90.
     #[error("view {0:?}: elevation must be within -90..=90")]
     Elevation(String),
+    /// An azimuth that is not a finite number.
+    #[error("view {0:?}: azimuth must be a finite number of degrees")]
+    Azimuth(String),
 }
 
 impl FromStr for UpAxis {
@@ -188,12 +191,25 @@ impl FromStr for View {
             _ => {
                 let bad = || ViewParseError::UnknownView(s.to_string());
                 let (a, e) = s.split_once(':').ok_or_else(bad)?;
-                let azimuth: f32 = a.trim().parse().map_err(|_| bad())?;
-                let elevation: f32 = e.trim().parse().map_err(|_| bad())?;
-                if !azimuth.is_finite() || !(-90.0..=90.0).contains(&elevation) {
+                let azimuth: f64 = a.trim().parse().map_err(|_| bad())?;
+                let elevation: f64 = e.trim().parse().map_err(|_| bad())?;
+                if !azimuth.is_finite() {
+                    return Err(ViewParseError::Azimuth(s.to_string()));
+                }
+                if !(-90.0..=90.0).contains(&elevation) {
                     return Err(ViewParseError::Elevation(s.to_string()));
                 }
-                View { azimuth, elevation }
+                // Any azimuth is a turn; past a full one it is taken modulo 360 in f64, so
+                // 1e39 (beyond f32) and 1e20 (beyond its precision) keep an angle.
+                let azimuth = if azimuth.abs() > 360.0 {
+                    azimuth.rem_euclid(360.0)
+                } else {
+                    azimuth
+                };
+                View {
+                    azimuth: azimuth as f32,
+                    elevation: elevation as f32,
+                }
             }
         })
     }
@@ -225,6 +241,20 @@ mod tests {
             err("30:95"),
             "view \"30:95\": elevation must be within -90..=90"
         );
+        assert_eq!(
+            "inf:89".parse::<View>().unwrap_err().to_string(),
+            "view \"inf:89\": azimuth must be a finite number of degrees"
+        );
+        // A huge azimuth is a turn like any other (it was refused as a bad elevation).
+        let huge = "1e308:89".parse::<View>().unwrap();
+        assert!((0.0..360.0).contains(&huge.azimuth) && huge.elevation == 89.0);
+        assert_eq!(
+            "1e400:0".parse::<View>().unwrap_err().to_string(),
+            "view \"1e400:0\": azimuth must be a finite number of degrees"
+        );
+        assert_eq!("-90:10".parse::<View>().unwrap().azimuth, -90.0);
+        assert_eq!("720.5:10".parse::<View>().unwrap().azimuth, 0.5);
+        assert!("1e39:10".parse::<View>().unwrap().azimuth.is_finite());
         assert_eq!(
             "w".parse::<UpAxis>().unwrap_err().to_string(),
             "unknown axis \"w\": expected x, y, z, -x, -y or -z"
