@@ -2,6 +2,7 @@
 
 mod browser;
 mod http;
+mod property;
 mod webdriver;
 
 use std::io::{BufRead, BufReader, Read, Write};
