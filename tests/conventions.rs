@@ -551,3 +551,87 @@ fn a_huge_azimuth_is_a_turn_and_an_infinite_one_is_blamed_on_the_azimuth() {
     );
     assert!(!stderr(&o).contains("elevation"), "{}", stderr(&o));
 }
+
+#[test]
+fn the_man_page_holds_every_subcommand_and_its_options() {
+    let man = stdout(&run(&["man"]));
+    assert!(
+        !man.contains("nimbus-render(1)"),
+        "a page nothing generates is named"
+    );
+    let help = stdout(&run(&["--help"]));
+    let subcommands: Vec<&str> = help
+        .split("Commands:")
+        .nth(1)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .take_while(|l| !l.trim().is_empty())
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|s| *s != "help")
+        .collect();
+    assert!(subcommands.len() >= 10, "{subcommands:?}");
+    for sub in subcommands {
+        let heading = format!(".SS \"nimbus {sub}\"");
+        let at = man.find(&heading).unwrap_or_else(|| panic!("no {heading}"));
+        let section = &man[at..];
+        let section = &section[..section[1..].find(".SS ").map_or(section.len(), |i| i + 1)];
+        let sub_help = stdout(&run(&[sub, "--help"]));
+        for flag in sub_help
+            .split_whitespace()
+            .filter(|w| w.starts_with("--") && w.len() > 2)
+            .map(|w| {
+                w.trim_end_matches([',', '.', ')', ']'])
+                    .split(['=', '<'])
+                    .next()
+                    .unwrap()
+            })
+        {
+            let roff = flag.replace('-', "\\-");
+            assert!(
+                section.contains(&roff),
+                "nimbus {sub}: {flag} is not in the man page"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_readme_install_lines_work_on_a_fresh_home() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let lines: Vec<&str> = readme
+        .lines()
+        .map(str::trim)
+        .skip_while(|l| !l.starts_with("mkdir -p ~/.local"))
+        .take_while(|l| !l.is_empty())
+        .map(|l| l.split("  #").next().unwrap().trim())
+        .collect();
+    assert_eq!(lines.len(), 3, "{lines:?}");
+    let home = tempfile::tempdir().unwrap();
+    let bin = std::path::Path::new(env!("CARGO_BIN_EXE_nimbus"))
+        .parent()
+        .unwrap();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let o = std::process::Command::new("sh")
+        .args(["-ec", &lines.join("\n")])
+        .env("HOME", home.path())
+        .env("PATH", path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let page = home.path().join(".local/share/man/man1/nimbus.1");
+    assert!(
+        std::fs::read_to_string(page)
+            .unwrap()
+            .contains(".SS \"nimbus segment\"")
+    );
+    assert!(
+        home.path()
+            .join(".local/share/bash-completion/completions/nimbus")
+            .is_file()
+    );
+}

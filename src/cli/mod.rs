@@ -94,12 +94,46 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Man => {
-            let mut text = Vec::new();
-            clap_mangen::Man::new(Cli::command()).render(&mut text)?;
-            print_text(&text);
+            print_text(&man_page()?);
             Ok(())
         }
     }
+}
+
+/// The one man page, nimbus(1): the global options, then every subcommand with its synopsis,
+/// description and options (clap_mangen alone writes a page naming nimbus-render(1) and the
+/// rest, which nothing generates).
+fn man_page() -> std::io::Result<Vec<u8>> {
+    let mut cmd = Cli::command();
+    // Sets each subcommand's binary name to `nimbus SUB` for its synopsis.
+    cmd.build();
+    let top = clap_mangen::Man::new(cmd.clone());
+    let mut text = Vec::new();
+    top.render_title(&mut text)?;
+    top.render_name_section(&mut text)?;
+    top.render_synopsis_section(&mut text)?;
+    top.render_description_section(&mut text)?;
+    top.render_options_section(&mut text)?;
+    text.extend_from_slice(b".SH COMMANDS\n");
+    for sub in cmd.get_subcommands().filter(|s| s.get_name() != "help") {
+        let man = clap_mangen::Man::new(sub.clone());
+        let mut part = Vec::new();
+        man.render_synopsis_section(&mut part)?;
+        man.render_description_section(&mut part)?;
+        man.render_options_section(&mut part)?;
+        // One subsection per subcommand: its synopsis heads it, its sections become paragraphs.
+        let part = String::from_utf8_lossy(&part)
+            .replacen(
+                ".SH SYNOPSIS\n",
+                &format!(".SS \"nimbus {}\"\n", sub.get_name()),
+                1,
+            )
+            .replace(".SH DESCRIPTION\n", ".PP\n")
+            .replace(".SH OPTIONS\n", ".PP\nOptions:\n");
+        text.extend_from_slice(part.as_bytes());
+    }
+    top.render_version_section(&mut text)?;
+    Ok(text)
 }
 
 /// Prints generated text through the binary's `println!`, so `nimbus man | head` ends quietly.
