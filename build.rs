@@ -43,4 +43,21 @@ fn main() {
     // No "-modified" mark: the script reruns only when HEAD moves, so it would go stale.
     let commit = commit.unwrap_or_else(|| "unknown".to_string());
     println!("cargo:rustc-env=NIMBUS_GIT_COMMIT={commit}");
+    shared_data();
+}
+
+/// `cfg(nimbus_data)` when the shared test data is there (or under CI, where its absence must
+/// fail the tests rather than skip them): without it the tests that need the data are built
+/// `#[ignore]`d, so `cargo test` lists them as ignored, with the reason, in its summary.
+fn shared_data() {
+    println!("cargo:rustc-check-cfg=cfg(nimbus_data)");
+    println!("cargo:rerun-if-env-changed=NIMBUS_DATA");
+    println!("cargo:rerun-if-env-changed=CI");
+    let data = std::env::var_os("NIMBUS_DATA").map(PathBuf::from);
+    if let Some(d) = data.as_ref().filter(|d| d.is_dir()) {
+        println!("cargo:rerun-if-changed={}", d.display());
+    }
+    if std::env::var_os("CI").is_some() || data.is_some_and(|d| d.is_dir()) {
+        println!("cargo:rustc-cfg=nimbus_data");
+    }
 }

@@ -14,6 +14,10 @@ fn close(got: f64, want: f64, rel: f64, what: &str) {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn tooth_matches_molar_published_values() {
     let Some(dir) = data_dir("teeth") else { return };
     let mesh = load_mesh(&dir.join("molar-chlorocebus.ply")).unwrap().mesh;
@@ -58,6 +62,10 @@ fn tooth() -> Option<nimbus::mesh::Mesh> {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn tooth_rfi_fails_and_warns_where_molar_does() {
     let Some(mesh) = tooth() else { return };
     let topology = Topology::new(&mesh);
@@ -82,6 +90,10 @@ fn tooth_rfi_fails_and_warns_where_molar_does() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn tooth_other_settings_match_molar() {
     let Some(mesh) = tooth() else { return };
     let topology = Topology::new(&mesh);
@@ -129,6 +141,10 @@ fn tooth_other_settings_match_molar() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn tooth_size_quirk_follows_the_mesh_position() {
     let Some(mesh) = tooth() else { return };
     let moved: Vec<glam::DVec3> = mesh

@@ -64,6 +64,10 @@ const TEETH: [Tooth; 3] = [
 ];
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn teeth_match_their_readme() {
     let Some(dir) = data_dir("teeth") else { return };
     for t in &TEETH {
@@ -175,6 +179,10 @@ const PSB: [(u32, usize, usize); 19] = [
 ];
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn psb_meshes_are_closed_manifold_oriented_and_connected() {
     let Some(dir) = data_dir("psb") else { return };
     for &(id, faces, segs) in &PSB {

@@ -98,6 +98,10 @@ fn adjacent_segments_never_share_a_colour() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn human_segmentations_colour_properly() {
     let Some(dir) = data_dir("psb") else { return };
     let m = load_mesh(&dir.join("off/1.off")).unwrap().mesh;
@@ -192,6 +196,10 @@ fn default_top_looks_away_from_the_rim() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn shared_teeth_get_the_right_up_axis() {
     let Some(dir) = data_dir("teeth") else { return };
     for (file, want) in [

@@ -81,6 +81,10 @@ fn at_or_below(name: &str, reference: [f64; 4]) {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn sphere_within_float_rounding() {
     let Some(e) = errors("sphere_ico5.ply") else {
         return;
@@ -91,6 +95,10 @@ fn sphere_within_float_rounding() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn fine_torus_at_or_below_the_reference() {
     at_or_below(
         "torus_R2_r0.5_512x128.ply",
@@ -99,6 +107,10 @@ fn fine_torus_at_or_below_the_reference() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn ellipsoid_at_or_below_the_reference() {
     at_or_below(
         "ellipsoid_3_2_1.ply",
@@ -107,6 +119,10 @@ fn ellipsoid_at_or_below_the_reference() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn jittered_torus_at_or_below_the_reference() {
     at_or_below(
         "torus_R2_r0.5_128x32_jitter0.3.ply",
@@ -133,6 +149,10 @@ fn quadric_near(name: &str, rings: usize, reference: [f64; 4], slack: f64) {
 // README's libigl rows: within 2 % on the regular meshes (float rounding), 10 % on the
 // jittered torus.
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn quadric_fit_on_the_sphere_matches_libigl() {
     quadric_near(
         "sphere_ico5.ply",
@@ -149,6 +169,10 @@ fn quadric_fit_on_the_sphere_matches_libigl() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn quadric_fit_on_the_ellipsoid_and_tori_matches_libigl() {
     quadric_near(
         "ellipsoid_3_2_1.ply",
@@ -174,6 +198,10 @@ fn quadric_fit_on_the_ellipsoid_and_tori_matches_libigl() {
 /// (where k1 and k2 differ) the inward copy's k2·R must equal the outward one's, not −k1·R.
 /// (The labels are not compared: the torus is symmetric, so float noise decides ties.)
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn watershed_height_ignores_the_winding() {
     use nimbus::segment::SegmentMesh;
     use nimbus::segment::watershed::{self, Height, WatershedParams};

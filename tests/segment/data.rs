@@ -12,6 +12,10 @@ use nimbus::segment::{Distance, Method, SegmentMesh};
 use crate::mesh::data_dir;
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn every_algorithm_segments_the_real_teeth() {
     let Some(dir) = data_dir("teeth") else { return };
     for name in ["molar-chlorocebus.ply", "ex_tooth1.ply"] {
@@ -45,6 +49,10 @@ fn every_algorithm_segments_the_real_teeth() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn paper_normal_score_leaves_a_giant_segment_on_a_tooth() {
     // The paper's observation, and the reason for the plane-fit score.
     let Some(dir) = data_dir("teeth") else { return };
@@ -67,6 +75,10 @@ fn paper_normal_score_leaves_a_giant_segment_on_a_tooth() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn psb_humans_score_as_the_notes_say() {
     let Some(dir) = data_dir("psb") else { return };
     let mesh = load_mesh(&dir.join("off/341.off")).unwrap().mesh;
