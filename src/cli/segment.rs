@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use super::common::choice;
-use super::verbosity::status;
+use super::verbosity::{detail, status};
 use nimbus::pipeline::run_jobs_with_views;
 use nimbus::render::mesh::View;
 use nimbus::scene::{Finite, JobSpec, MethodName, SegmentCount};
@@ -84,8 +84,20 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         ..JobSpec::new(args.mesh.clone(), args.method)
     };
     let job = spec.resolve(Path::new("")).map_err(nimbus::Error::from)?;
+    let start = std::time::Instant::now();
     let reports = run_jobs_with_views(&[job], &args.output, &args.views)?;
+    let total = start.elapsed();
     for r in reports {
+        detail!(
+            "{}: segmented in {:.1} ms; loading, segmenting and writing took {:.1} ms",
+            r.tag,
+            r.runtime.as_secs_f64() * 1e3,
+            total.as_secs_f64() * 1e3
+        );
+        for o in &r.outputs {
+            let bytes = std::fs::metadata(o).map_or(0, |m| m.len());
+            detail!("  {} ({bytes} bytes)", o.display());
+        }
         // The binary's `println!` ends quietly on a closed pipe (`| head`).
         println!(
             "{}: {} segment{} in {:.1} ms",

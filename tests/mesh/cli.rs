@@ -185,3 +185,39 @@ fn view_to_ply_exports_the_segment_colours() {
         assert!(header.contains("property uchar red"), "{header}");
     }
 }
+
+#[test]
+fn info_says_every_count_and_the_format_by_name_and_verbose_adds_timings() {
+    let dir = tempfile::tempdir().unwrap();
+    let tet = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    let mesh = crate::util::write(dir.path(), "t.off", tet);
+    let mesh = mesh.to_str().unwrap();
+    let o = crate::util::run(&["info", mesh]);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(out.contains("t.off (OFF)"), "{out}");
+    // Zero is an answer: these rows are there for a clean mesh too.
+    assert!(out.contains("unreferenced vertices  0"), "{out}");
+    assert!(out.contains("duplicate vertices     0"), "{out}");
+    assert_eq!(crate::util::stderr(&o), "");
+    let o = crate::util::run(&["-v", "info", mesh]);
+    assert!(
+        crate::util::stderr(&o).contains(" ms"),
+        "{}",
+        crate::util::stderr(&o)
+    );
+
+    let out_dir = dir.path().join("seg");
+    let seg = |extra: &[&str]| {
+        let mut args = vec!["segment", mesh, "--method", "lloyd", "--k", "2", "-o"];
+        args.push(out_dir.to_str().unwrap());
+        args.extend_from_slice(extra);
+        crate::util::stderr(&crate::util::run(&args))
+    };
+    let normal = seg(&[]);
+    let verbose = seg(&["-v"]);
+    assert!(!normal.contains("segmented in"), "{normal}");
+    assert!(
+        verbose.contains("segmented in") && verbose.contains(" bytes)"),
+        "{verbose}"
+    );
+}

@@ -90,7 +90,8 @@ fn psb_humans_score_as_the_notes_say() {
         .collect();
     assert_eq!(humans.len(), 14);
     let e = EvalMesh::new(&mesh);
-    // None and Every against the humans (psb-metrics.md: 0.718 and 0.282 on Bearing).
+    // None and Every against the humans (0.718 and 0.282 on Bearing, by an evaluator checked
+    // against the benchmark's segEval).
     let none = e.score_all(&vec![0; n], &humans, RandIndex::Benchmark);
     let every = e.score_all(
         &(0..n as u32).collect::<Vec<_>>(),

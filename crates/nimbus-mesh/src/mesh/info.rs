@@ -154,12 +154,9 @@ impl fmt::Display for MeshInfo {
         writeln!(f, "non-manifold vertices  {}", self.non_manifold_vertices)?;
         writeln!(f, "degenerate faces       {}", self.degenerate_faces)?;
         writeln!(f, "duplicate faces        {}", self.duplicate_faces)?;
-        if self.unreferenced_vertices > 0 {
-            writeln!(f, "unreferenced vertices  {}", self.unreferenced_vertices)?;
-        }
-        if self.duplicate_vertices > 0 {
-            writeln!(f, "duplicate vertices     {}", self.duplicate_vertices)?;
-        }
+        // Always said, like the other counts: a 0 is an answer too.
+        writeln!(f, "unreferenced vertices  {}", self.unreferenced_vertices)?;
+        writeln!(f, "duplicate vertices     {}", self.duplicate_vertices)?;
         let label = format!("slivers (< {SLIVER_DEGREES}°)");
         writeln!(
             f,

@@ -9,7 +9,7 @@
 use color_quant::NeuQuant;
 
 /// NeuQuant's sampling factor: 1 looks at every pixel (slow), 30 at one in 30. At 10 a
-/// 512 x 512 frame took 37 ms of NeuQuant alone on the project machine (notes/performance.md),
+/// 512 x 512 frame took 37 ms of NeuQuant alone on the project machine (`benches/animation.rs`),
 /// too close to its 40 ms budget once pixels are mapped and dithered; 30 takes about half that,
 /// and a cloud's smooth colours lose little (see `benches/animation.rs`).
 pub const DEFAULT_SPEED: i32 = 30;

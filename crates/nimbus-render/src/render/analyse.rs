@@ -1,5 +1,4 @@
-//! Statistics of a cloud picture that real clouds are known by (issue 23,
-//! `../shared/notes/cloud-light.md`): the slope of its brightness field's power spectrum
+//! Statistics of a cloud picture that real clouds are known by (issue 23): the slope of its brightness field's power spectrum
 //! (E(k) ∝ k^(−5/3) for Landsat cloud fields, Cahalan and Snider 1989), the box-counting
 //! dimension of its outline (≈ 1.35, Lovejoy 1982), how much of its bounding box it fills, and
 //! how nearly it is its own mirror image.
