@@ -22,7 +22,7 @@ pub(crate) struct SegmentArgs {
     #[arg(long, value_parser = choice::<MethodName>(MethodName::NAMES))]
     method: MethodName,
     /// Number of segments (required by top-down and lloyd; bottom-up without --threshold
-    /// defaults to 10).
+    /// defaults to 10, merged by the plane-fit score unless --score says otherwise).
     #[arg(long)]
     k: Option<usize>,
     /// geometric, geodesic or angular (Katz and Tal's concavity-weighted geodesic; top-down, lloyd).
@@ -37,7 +37,8 @@ pub(crate) struct SegmentArgs {
     /// Random seed (default 0).
     #[arg(long)]
     seed: Option<u64>,
-    /// Bottom-up score: normal (the paper's) or plane-fit (Garland's).
+    /// Bottom-up score: normal (the paper's; the default with --threshold) or plane-fit
+    /// (Garland's; the default when merging stops at --k segments).
     #[arg(long, value_parser = choice::<Score>(Score::NAMES))]
     score: Option<Score>,
     /// Watershed: rounds of curvature smoothing.

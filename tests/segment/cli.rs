@@ -428,3 +428,70 @@ fn a_segment_that_fails_part_way_replaces_none_of_its_outputs() {
     assert_eq!(read_seg(&file("seg"), 8).unwrap().len(), 8);
     assert!(file("png").is_file());
 }
+
+/// Writes `mesh` as `name` in `dir` and returns its path.
+fn mesh_file(dir: &std::path::Path, name: &str, mesh: &nimbus::mesh::Mesh) -> String {
+    let path = dir.join(name);
+    write_ply(&path, mesh, &PlyWriteOptions::default()).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+/// `nimbus segment MESH --method bottom-up EXTRA -o DIR`: the labels of its one `.seg`.
+fn bottom_up(mesh: &str, out: &std::path::Path, extra: &[&str], faces: usize) -> Vec<u32> {
+    let mut args = vec!["segment", mesh, "--method", "bottom-up", "-o"];
+    args.push(out.to_str().unwrap());
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let seg = std::fs::read_dir(out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "seg"))
+        .unwrap();
+    let labels = read_seg(&seg, faces).unwrap();
+    std::fs::remove_dir_all(out).unwrap();
+    labels
+}
+
+fn sizes(labels: &[u32]) -> Vec<usize> {
+    let mut n = vec![0; *labels.iter().max().unwrap() as usize + 1];
+    for &l in labels {
+        n[l as usize] += 1;
+    }
+    n
+}
+
+#[test]
+fn the_default_bottom_up_finds_the_two_slopes_of_a_roof_and_balances_a_sphere() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    // A roof: two planes of slope 1/2 meeting in a ridge along x = 20. The answer at k = 2
+    // is its two slopes.
+    let roof = nimbus::mesh::shapes::grid(40, 20, |x, _| -0.5 * (x - 20.0).abs());
+    let roof_path = mesh_file(dir.path(), "roof.ply", &roof);
+    let n = roof.face_count();
+    let side = |f: usize| {
+        let [a, b, c] = roof.faces()[f];
+        let p = roof.positions();
+        p[a as usize].x + p[b as usize].x + p[c as usize].x > 60.0
+    };
+    let labels = bottom_up(&roof_path, &out, &["--k", "2"], n);
+    assert_eq!(sizes(&labels), vec![n / 2, n / 2], "the slopes are halves");
+    let right = labels[(0..n).rfind(|&f| side(f)).unwrap()];
+    assert!(
+        (0..n).all(|f| (labels[f] == right) == side(f)),
+        "split at the ridge"
+    );
+
+    // No flag at all on a sphere: ten segments of comparable size (by symmetry the answer has
+    // no giant), where the normal score puts nearly everything in one.
+    let sphere = nimbus::mesh::shapes::icosphere(3);
+    let sphere_path = mesh_file(dir.path(), "sphere.ply", &sphere);
+    let n = sphere.face_count();
+    let default = sizes(&bottom_up(&sphere_path, &out, &[], n));
+    assert_eq!(default.len(), 10);
+    assert!(*default.iter().max().unwrap() < n / 4, "{default:?}");
+    assert!(*default.iter().min().unwrap() > n / 40, "{default:?}");
+    let normal = sizes(&bottom_up(&sphere_path, &out, &["--score", "normal"], n));
+    assert!(*normal.iter().max().unwrap() > n / 2, "{normal:?}");
+}

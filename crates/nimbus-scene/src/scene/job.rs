@@ -196,7 +196,7 @@ impl JobSpec {
                 // the generated molar 0.05 leaves one segment and 0.02 already 73).
                 k: k.or(self.threshold.is_none().then_some(DEFAULT_BOTTOM_UP_K)),
                 threshold: self.threshold.map(|t| t.0),
-                score: self.score.unwrap_or_default(),
+                score: self.bottom_up_score(),
                 compactness: DEFAULT_COMPACTNESS,
             }),
             MethodName::TopDown => Method::TopDown(TopDownParams {
@@ -221,6 +221,18 @@ impl JobSpec {
         })
     }
 
+    /// The score bottom-up merges by: as given, else the paper's normal score when a threshold
+    /// stops the merging (the paper's algorithm), and Garland's plane-fit cost when it stops at
+    /// k segments: single linkage on the normal score, stopped at k, leaves one giant segment
+    /// and k - 1 slivers on any smooth surface (9,978 of a tooth's 9,999 faces in one).
+    pub fn bottom_up_score(&self) -> Score {
+        self.score.unwrap_or(if self.threshold.is_some() {
+            Score::Normal
+        } else {
+            Score::PlaneFit
+        })
+    }
+
     /// The output tag: method, then distance / score, k and N (see the module docs).
     pub fn tag(&self) -> String {
         let mut t = self.method.as_str().to_string();
@@ -228,7 +240,7 @@ impl JobSpec {
             t.push('-');
             t.push_str(self.distance.unwrap_or_default().as_str());
         }
-        if self.score == Some(Score::PlaneFit) {
+        if self.method == MethodName::BottomUp && self.bottom_up_score() == Score::PlaneFit {
             t.push_str("-plane-fit");
         }
         if let Some(k) = self.k {
