@@ -417,3 +417,82 @@ fn keyframes_typed_exactly_a_microsecond_apart_are_accepted() {
         }
     }
 }
+
+/// A 3-D scene whose camera narrows its fov from 35 to 12 degrees over 3 s, the cloud barely
+/// changing; `camera` is put in as given.
+fn narrowing(camera: &str, timeline: &str) -> String {
+    format!(
+        "Scene(
+    canvas: (size: (96, 48), supersample: 1),
+    render: (points: 40000, seed: 3),
+    {timeline}
+    camera: {camera},
+    curves: [
+        (name: \"a\", keyframes: [
+            (time: 0, p0: (0, 0, 0), p1: (1, 2, 1), p2: (2, 0, 0)),
+            (time: 1, p1: (1, 2.5, 1)),
+        ]),
+        (name: \"b\", keyframes: [(time: 0, p0: (0, 0, 0), p1: (1, -1, 0.5), p2: (2, 0.5, 0))]),
+    ],
+)
+"
+    )
+}
+
+#[test]
+fn space_a_fitted_camera_keeps_the_cloud_inside_after_its_fov_narrows() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = narrowing(
+        "(keyframes: [(time: 3, fov: 12)])",
+        "timeline: (fps: 8, duration: 3),",
+    );
+    let scene = write(dir.path(), "cam.ron", &text);
+    let out = dir.path().join("o");
+    for frame in ["0", "24"] {
+        let r = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--frame",
+            frame,
+            "-q",
+        ]);
+        assert!(r.status.success(), "{}", stderr(&r));
+        let (w, h, channels, px) =
+            decode_png(&out.join(format!("cam_{:05}.png", frame.parse::<u32>().unwrap())));
+        let lit = |x: u32, y: u32| {
+            let i = ((y * w + x) as usize) * channels;
+            px[i..i + channels.min(3)].iter().any(|&v| v > 0)
+        };
+        let border = (0..w)
+            .flat_map(|x| [(x, 0), (x, h - 1)])
+            .chain((0..h).flat_map(|y| [(0, y), (w - 1, y)]))
+            .filter(|&(x, y)| lit(x, y))
+            .count();
+        assert_eq!(
+            border, 0,
+            "frame {frame}: the cloud touches the panel's edge"
+        );
+        let all = (0..w)
+            .flat_map(|x| (0..h).map(move |y| (x, y)))
+            .filter(|&(x, y)| lit(x, y))
+            .count();
+        assert!(all > 100, "frame {frame}: {all} lit pixels");
+    }
+}
+
+#[test]
+fn space_camera_keyframes_after_the_curves_last_one_are_honoured() {
+    let dir = tempfile::tempdir().unwrap();
+    // No duration: the curves stop at 1 s, the camera turns on until 3 s.
+    let text = narrowing(
+        "(keyframes: [(time: 3, azimuth: 120)])",
+        "timeline: (fps: 4),",
+    );
+    let scene = write(dir.path(), "late.ron", &text);
+    let r = run(&["check", scene.to_str().unwrap(), "--json"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(v["frames"], 13, "3 s at 4 fps: {v}");
+}

@@ -80,13 +80,16 @@ pub fn resolve_rig(
     let reach = radius * (1.0 + FIT_MARGIN);
     let fov = own.fov.unwrap_or(DEFAULT_FOV);
     // The narrower of the two half-angles must hold the sphere.
-    let half = (0.5 * fov.to_radians()).tan();
-    let narrow = half.min(half / aspect).atan();
-    let fitted_distance = if fov > 0.0 {
-        reach / narrow.sin()
-    } else {
-        3.0 * reach
+    let fit_distance = |fov: f64| {
+        let half = (0.5 * fov.to_radians()).tan();
+        let narrow = half.min(half / aspect).atan();
+        if fov > 0.0 {
+            reach / narrow.sin()
+        } else {
+            3.0 * reach
+        }
     };
+    let fitted_distance = fit_distance(fov);
     let defaults = CameraState {
         camera: Camera {
             target: centre,
@@ -98,24 +101,37 @@ pub fn resolve_rig(
         },
         fog: None,
     };
-    // A keyframe sets the fields it gives; the others hold from the state before it.
-    let fill = |s: &CameraState, f: &CameraFields| {
+    // A keyframe sets the fields it gives; the others hold from the state before it, except a
+    // fitted distance (no keyframe so far gave one), which is fitted again to a new fov: held,
+    // a narrower fov cut the cloud off at the panel's edge.
+    let fill = |(s, fitted): &(CameraState, bool), f: &CameraFields| {
         let c = &s.camera;
-        CameraState {
+        let fov = f.fov.unwrap_or(c.fov);
+        let fitted = *fitted && f.distance.is_none();
+        let held = if fitted {
+            fit_distance(fov)
+        } else {
+            c.distance
+        };
+        let state = CameraState {
             camera: Camera {
                 target: f.target.unwrap_or(c.target),
                 azimuth: f.azimuth.unwrap_or(c.azimuth),
                 elevation: f.elevation.unwrap_or(c.elevation),
-                distance: f.distance.unwrap_or(c.distance),
-                fov: f.fov.unwrap_or(c.fov),
+                distance: f.distance.unwrap_or(held),
+                fov,
                 width: f.width.unwrap_or(c.width),
             },
             fog: f.fog.or(s.fog),
-        }
+        };
+        (state, fitted)
     };
-    let state = fill(&defaults, own);
+    let state = fill(&(defaults, true), own);
     let keyframes = spec.keyframes.iter().map(|k| (k.time, k.fields, k.ease));
-    let keys = super::frames::keyframe_states(state, keyframes, fill);
+    let keys = super::frames::keyframe_states(state, keyframes, fill)
+        .into_iter()
+        .map(|(t, (state, _), ease)| (t, state, ease))
+        .collect();
     Ok(CameraRig::new(keys, spec.revolution, radius))
 }
 

@@ -250,9 +250,20 @@ pub(super) fn validate(
     }
     let (space, camera) = super::space::space_and_camera(&cx, &raw)?;
     let curves = super::tracks::curves(&cx, &raw.curves, space)?;
+    let light = super::light::light(&cx, raw.light.as_ref(), space)?;
+    // Without a duration the animation lasts until the last keyframe of anything that moves:
+    // a camera or light keyframe after the curves' last one is honoured, not dropped.
+    let camera_keys = camera
+        .iter()
+        .flat_map(|c| c.keyframes.iter().map(|k| k.time));
+    let light_keys = light
+        .iter()
+        .flat_map(|l| l.keyframes.iter().map(|k| k.time));
     let last_key = curves
         .iter()
         .filter_map(|c| c.track.times().last().copied())
+        .chain(camera_keys)
+        .chain(light_keys)
         .fold(0.0, f64::max);
     let fps = raw.timeline.fps.map_or(DEFAULT_FPS, |f| f.0);
     let duration = raw.timeline.duration.map_or(last_key, |d| d.0);
@@ -262,7 +273,6 @@ pub(super) fn validate(
             format!("{duration} s at {fps} fps is over a million frames"),
         ));
     }
-    let light = super::light::light(&cx, raw.light.as_ref(), space)?;
     let wind = super::wind::wind(&cx, raw.wind.as_ref())?;
     let (jobs, measure_jobs) = jobs(&cx, path, raw.jobs)?;
     Ok(Scene {
