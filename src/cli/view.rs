@@ -27,7 +27,8 @@ pub(crate) struct ViewArgs {
     #[arg(long)]
     labels: Option<PathBuf>,
     /// Comma-separated views side by side: top, bottom, front, back, left, right, iso, or
-    /// AZIMUTH:ELEVATION in degrees.
+    /// AZIMUTH:ELEVATION in degrees. `front` looks from -y (z up) whichever way the model
+    /// faces: a model facing +y shows its back there.
     #[arg(
         long,
         value_delimiter = ',',
