@@ -158,7 +158,10 @@ pub fn compact_numbers(message: &str) -> String {
     let mut out = String::with_capacity(message.len());
     let mut i = 0;
     while i < bytes.len() {
-        let in_word = i > 0 && (bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_');
+        // Inside a word or a quoted name (`curve '12345678901234567890'`) it is text, not a
+        // number nimbus printed.
+        let in_word =
+            i > 0 && (bytes[i - 1].is_ascii_alphanumeric() || b"_'\"`".contains(&bytes[i - 1]));
         if !bytes[i].is_ascii_digit() || in_word {
             let c = message[i..].chars().next().expect("in bounds");
             out.push(c);
@@ -198,5 +201,8 @@ mod compact_tests {
             "curve c123456789012345678901"
         );
         assert_eq!(compact_numbers("ü 1000000000000000000000"), "ü 1e21");
+        let quoted = "curve '123456789012345678901' and `123456789012345678901`";
+        assert_eq!(compact_numbers(quoted), quoted);
+        assert_eq!(compact_numbers(&format!("got {}", -1e300)), "got -1e300");
     }
 }
