@@ -94,12 +94,46 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Man => {
-            let mut text = Vec::new();
-            clap_mangen::Man::new(Cli::command()).render(&mut text)?;
-            print_text(&text);
+            print_text(&man_page()?);
             Ok(())
         }
     }
+}
+
+/// The one man page, nimbus(1): the global options, then every subcommand with its synopsis,
+/// description and options (clap_mangen alone writes a page naming nimbus-render(1) and the
+/// rest, which nothing generates).
+fn man_page() -> std::io::Result<Vec<u8>> {
+    let mut cmd = Cli::command();
+    // Sets each subcommand's binary name to `nimbus SUB` for its synopsis.
+    cmd.build();
+    let top = clap_mangen::Man::new(cmd.clone());
+    let mut text = Vec::new();
+    top.render_title(&mut text)?;
+    top.render_name_section(&mut text)?;
+    top.render_synopsis_section(&mut text)?;
+    top.render_description_section(&mut text)?;
+    top.render_options_section(&mut text)?;
+    text.extend_from_slice(b".SH COMMANDS\n");
+    for sub in cmd.get_subcommands().filter(|s| s.get_name() != "help") {
+        let man = clap_mangen::Man::new(sub.clone());
+        let mut part = Vec::new();
+        man.render_synopsis_section(&mut part)?;
+        man.render_description_section(&mut part)?;
+        man.render_options_section(&mut part)?;
+        // One subsection per subcommand: its synopsis heads it, its sections become paragraphs.
+        let part = String::from_utf8_lossy(&part)
+            .replacen(
+                ".SH SYNOPSIS\n",
+                &format!(".SS \"nimbus {}\"\n", sub.get_name()),
+                1,
+            )
+            .replace(".SH DESCRIPTION\n", ".PP\n")
+            .replace(".SH OPTIONS\n", ".PP\nOptions:\n");
+        text.extend_from_slice(part.as_bytes());
+    }
+    top.render_version_section(&mut text)?;
+    Ok(text)
 }
 
 /// Prints generated text through the binary's `println!`, so `nimbus man | head` ends quietly.
@@ -120,9 +154,37 @@ pub(crate) fn interrupted_exit_code() -> u8 {
     }
 }
 
+/// An error the command already reported as its result (`check --json`'s diagnostics on
+/// stdout): [`report`] prints nothing more, and the exit code is the error's.
+#[derive(Debug)]
+pub(crate) struct Reported {
+    code: u8,
+    message: String,
+}
+
+impl Reported {
+    pub(crate) fn new(err: &nimbus::Error) -> Reported {
+        Reported {
+            code: err.exit_code(),
+            message: err.to_string(),
+        }
+    }
+}
+
+impl std::fmt::Display for Reported {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Reported {}
+
 /// The exit code for an error: the library's own classification when it is a nimbus error,
 /// 1 (internal) otherwise.
 pub(crate) fn exit_code(err: &anyhow::Error) -> u8 {
+    if let Some(r) = err.downcast_ref::<Reported>() {
+        return r.code;
+    }
     // A lower layer's failure that reached here without becoming a `nimbus::Error` is
     // classified the same way.
     err.chain()
@@ -140,6 +202,9 @@ pub(crate) fn exit_code(err: &anyhow::Error) -> u8 {
 /// Prints an error to stderr: a scene diagnostic as a snippet of the file, anything else with
 /// its chain of causes.
 pub(crate) fn report(err: &anyhow::Error) {
+    if err.downcast_ref::<Reported>().is_some() {
+        return;
+    }
     if let Some(nimbus::Error::Scene(scene)) =
         err.chain().find_map(|e| e.downcast_ref::<nimbus::Error>())
     {
@@ -166,7 +231,7 @@ pub(crate) fn report(err: &anyhow::Error) {
             text = format!("{text}: {c}");
         }
     }
-    eprintln!("error: {text}");
+    eprintln!("error: {}", nimbus::error::compact_numbers(&text));
 }
 
 /// A library error in the command line's words: options and budgets are named by their flags.

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use super::common::choice;
-use super::verbosity::status;
+use super::verbosity::{detail, status};
 use nimbus::pipeline::run_jobs_with_views;
 use nimbus::render::mesh::View;
 use nimbus::scene::{Finite, JobSpec, MethodName, SegmentCount};
@@ -22,7 +22,7 @@ pub(crate) struct SegmentArgs {
     #[arg(long, value_parser = choice::<MethodName>(MethodName::NAMES))]
     method: MethodName,
     /// Number of segments (required by top-down and lloyd; bottom-up without --threshold
-    /// defaults to 10).
+    /// defaults to 10, merged by the plane-fit score unless --score says otherwise).
     #[arg(long)]
     k: Option<usize>,
     /// geometric, geodesic or angular (Katz and Tal's concavity-weighted geodesic; top-down, lloyd).
@@ -37,7 +37,8 @@ pub(crate) struct SegmentArgs {
     /// Random seed (default 0).
     #[arg(long)]
     seed: Option<u64>,
-    /// Bottom-up score: normal (the paper's) or plane-fit (Garland's).
+    /// Bottom-up score: normal (the paper's; the default with --threshold) or plane-fit
+    /// (Garland's; the default when merging stops at --k segments).
     #[arg(long, value_parser = choice::<Score>(Score::NAMES))]
     score: Option<Score>,
     /// Watershed: rounds of curvature smoothing.
@@ -84,8 +85,20 @@ pub(crate) fn run(args: &SegmentArgs) -> anyhow::Result<()> {
         ..JobSpec::new(args.mesh.clone(), args.method)
     };
     let job = spec.resolve(Path::new("")).map_err(nimbus::Error::from)?;
+    let start = std::time::Instant::now();
     let reports = run_jobs_with_views(&[job], &args.output, &args.views)?;
+    let total = start.elapsed();
     for r in reports {
+        detail!(
+            "{}: segmented in {:.1} ms; loading, segmenting and writing took {:.1} ms",
+            r.tag,
+            r.runtime.as_secs_f64() * 1e3,
+            total.as_secs_f64() * 1e3
+        );
+        for o in &r.outputs {
+            let bytes = std::fs::metadata(o).map_or(0, |m| m.len());
+            detail!("  {} ({bytes} bytes)", o.display());
+        }
         // The binary's `println!` ends quietly on a closed pipe (`| head`).
         println!(
             "{}: {} segment{} in {:.1} ms",

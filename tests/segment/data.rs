@@ -12,6 +12,10 @@ use nimbus::segment::{Distance, Method, SegmentMesh};
 use crate::mesh::data_dir;
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn every_algorithm_segments_the_real_teeth() {
     let Some(dir) = data_dir("teeth") else { return };
     for name in ["molar-chlorocebus.ply", "ex_tooth1.ply"] {
@@ -45,6 +49,10 @@ fn every_algorithm_segments_the_real_teeth() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn paper_normal_score_leaves_a_giant_segment_on_a_tooth() {
     // The paper's observation, and the reason for the plane-fit score.
     let Some(dir) = data_dir("teeth") else { return };
@@ -67,6 +75,10 @@ fn paper_normal_score_leaves_a_giant_segment_on_a_tooth() {
 }
 
 #[test]
+#[cfg_attr(
+    not(nimbus_data),
+    ignore = "needs the shared test data: set NIMBUS_DATA (README, Test data)"
+)]
 fn psb_humans_score_as_the_notes_say() {
     let Some(dir) = data_dir("psb") else { return };
     let mesh = load_mesh(&dir.join("off/341.off")).unwrap().mesh;
@@ -78,7 +90,8 @@ fn psb_humans_score_as_the_notes_say() {
         .collect();
     assert_eq!(humans.len(), 14);
     let e = EvalMesh::new(&mesh);
-    // None and Every against the humans (psb-metrics.md: 0.718 and 0.282 on Bearing).
+    // None and Every against the humans (0.718 and 0.282 on Bearing, by an evaluator checked
+    // against the benchmark's segEval).
     let none = e.score_all(&vec![0; n], &humans, RandIndex::Benchmark);
     let every = e.score_all(
         &(0..n as u32).collect::<Vec<_>>(),
