@@ -206,7 +206,7 @@ fn turbulence_erodes_the_cloud_by_its_seed_alone() {
             .find(|p| p.extension().is_some_and(|e| e == "png"))
             .unwrap();
         let (_, _, channels, data) = decode_png(&png);
-        data.chunks(channels as usize)
+        data.chunks(channels)
             .map(|px| u32::from(*px.last().unwrap()))
             .sum::<u32>()
     };

@@ -99,7 +99,7 @@ impl Turbulence {
     /// Erodes `field` in place (voxel centres in world coordinates), whose mean density is
     /// `mean` (extinction per world unit). Voxels too thin to dim a ray are left alone.
     pub fn erode(&self, field: &mut Field, mean: f64) {
-        if self.amount <= 0.0 || !(self.scale > 0.0) {
+        if self.amount <= 0.0 || self.scale.is_nan() || self.scale <= 0.0 {
             return;
         }
         let g = field.grid;
