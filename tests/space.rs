@@ -44,13 +44,13 @@ fn space_bad_input_exits_2_with_file_line_and_column() {
         (
             "fov.ron",
             ron_scene("camera: (fov: 179),", CUBIC),
-            "fov must lie in [0, 179)",
+            "fov must be 0 (orthographic) or lie in [0.1, 179)",
             "fov.ron:",
         ),
         (
             "fovneg.ron",
             ron_scene("camera: (fov: -5),", CUBIC),
-            "fov must lie in [0, 179)",
+            "fov must be 0 (orthographic) or lie in [0.1, 179)",
             "fovneg.ron:",
         ),
         (
@@ -352,4 +352,147 @@ fn space_fog_keyframed_from_off_rolls_in_as_the_keyframes_say() {
         let got = halving(t).unwrap();
         assert!((got - want).abs() < 1e-9, "t = {t}: {got}, want {want}");
     }
+}
+
+#[test]
+fn space_a_view_margin_and_a_cubic_copy_of_a_quadratic_are_refused_where_written() {
+    let quad =
+        r#"(name: "q", keyframes: [(time: 0, p0: (0, 0, 0), p1: (1, 2, 1), p2: (2, 0, 0))]),"#;
+    let copy = r#"(name: "d", copy: "q", keyframes: [(time: 0, p3: (3, 1, 1))]),"#;
+    for (name, text, message, at) in [
+        (
+            "margin.ron",
+            ron_scene("    view: (margin: 0.3),", CUBIC),
+            "framed by `camera`",
+            "margin.ron:4:5",
+        ),
+        (
+            "copy.ron",
+            ron_scene("", &format!("{quad}\n{copy}")),
+            "copies 'q', a quadratic, and a copy has its source's degree",
+            "copy.ron:7:",
+        ),
+    ] {
+        let (code, err, _) = run_scene(name, &text, "check", &[]);
+        assert_eq!(code, 2, "{name}: {err}");
+        assert!(err.contains(message), "{name}: {err}");
+        assert!(err.contains(at), "{name}: {err}");
+    }
+    // A copy of a cubic is still a cubic, and may move its p3.
+    let copy = r#"(name: "d", copy: "c", keyframes: [(time: 1, p3: (3, 1, 1))]),"#;
+    let (code, err, _) = run_scene(
+        "ok.ron",
+        &ron_scene("", &format!("{CUBIC}\n{copy}")),
+        "check",
+        &[],
+    );
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
+fn keyframes_typed_exactly_a_microsecond_apart_are_accepted() {
+    let dir = tempfile::tempdir().unwrap();
+    for (t0, t1, ok) in [
+        ("1", "1.000001", true),
+        ("0.000001", "0.000002", true),
+        ("1000", "1000.000001", true),
+        ("1", "1.0000009", false),
+    ] {
+        let curve = format!(
+            r#"(name: "c", keyframes: [(time: {t0}, p0: (0, 0), p1: (1, 2), p2: (2, 0)), (time: {t1}, p1: (1, 1))]),"#
+        );
+        let scene = write(
+            dir.path(),
+            "gap.ron",
+            &ron_scene("    timeline: (fps: 1, duration: 1001),", &curve),
+        );
+        let r = run(&["check", scene.to_str().unwrap(), "-q"]);
+        assert_eq!(r.status.success(), ok, "{t0} -> {t1}: {}", stderr(&r));
+        if !ok {
+            assert!(
+                stderr(&r).contains("at least 1e-6 s apart"),
+                "{}",
+                stderr(&r)
+            );
+        }
+    }
+}
+
+/// A 3-D scene whose camera narrows its fov from 35 to 12 degrees over 3 s, the cloud barely
+/// changing; `camera` is put in as given.
+fn narrowing(camera: &str, timeline: &str) -> String {
+    format!(
+        "Scene(
+    canvas: (size: (96, 48), supersample: 1),
+    render: (points: 40000, seed: 3),
+    {timeline}
+    camera: {camera},
+    curves: [
+        (name: \"a\", keyframes: [
+            (time: 0, p0: (0, 0, 0), p1: (1, 2, 1), p2: (2, 0, 0)),
+            (time: 1, p1: (1, 2.5, 1)),
+        ]),
+        (name: \"b\", keyframes: [(time: 0, p0: (0, 0, 0), p1: (1, -1, 0.5), p2: (2, 0.5, 0))]),
+    ],
+)
+"
+    )
+}
+
+#[test]
+fn space_a_fitted_camera_keeps_the_cloud_inside_after_its_fov_narrows() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = narrowing(
+        "(keyframes: [(time: 3, fov: 12)])",
+        "timeline: (fps: 8, duration: 3),",
+    );
+    let scene = write(dir.path(), "cam.ron", &text);
+    let out = dir.path().join("o");
+    for frame in ["0", "24"] {
+        let r = run(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--frame",
+            frame,
+            "-q",
+        ]);
+        assert!(r.status.success(), "{}", stderr(&r));
+        let (w, h, channels, px) =
+            decode_png(&out.join(format!("cam_{:05}.png", frame.parse::<u32>().unwrap())));
+        let lit = |x: u32, y: u32| {
+            let i = ((y * w + x) as usize) * channels;
+            px[i..i + channels.min(3)].iter().any(|&v| v > 0)
+        };
+        let border = (0..w)
+            .flat_map(|x| [(x, 0), (x, h - 1)])
+            .chain((0..h).flat_map(|y| [(0, y), (w - 1, y)]))
+            .filter(|&(x, y)| lit(x, y))
+            .count();
+        assert_eq!(
+            border, 0,
+            "frame {frame}: the cloud touches the panel's edge"
+        );
+        let all = (0..w)
+            .flat_map(|x| (0..h).map(move |y| (x, y)))
+            .filter(|&(x, y)| lit(x, y))
+            .count();
+        assert!(all > 100, "frame {frame}: {all} lit pixels");
+    }
+}
+
+#[test]
+fn space_camera_keyframes_after_the_curves_last_one_are_honoured() {
+    let dir = tempfile::tempdir().unwrap();
+    // No duration: the curves stop at 1 s, the camera turns on until 3 s.
+    let text = narrowing(
+        "(keyframes: [(time: 3, azimuth: 120)])",
+        "timeline: (fps: 4),",
+    );
+    let scene = write(dir.path(), "late.ron", &text);
+    let r = run(&["check", scene.to_str().unwrap(), "--json"]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(v["frames"], 13, "3 s at 4 fps: {v}");
 }

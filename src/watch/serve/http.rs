@@ -3,12 +3,15 @@
 
 use std::io::{Read, Write};
 use std::net::TcpStream;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// Largest request head accepted; browsers send well under 2 KiB to a local page.
 const MAX_HEAD: usize = 16 * 1024;
-/// A client that sends nothing for this long is dropped.
-pub(super) const READ_TIMEOUT: Duration = Duration::from_secs(10);
+/// A client whose request head has not all arrived this long after it connected is dropped.
+pub(super) const HEAD_DEADLINE: Duration = Duration::from_secs(10);
+/// The head's deadline while most connection slots are taken: slow clients then hold a slot
+/// for at most this long, so they cannot keep the server full (and at 503) for long.
+pub(super) const BUSY_HEAD_DEADLINE: Duration = Duration::from_secs(2);
 /// A client that reads nothing for this long is dropped.
 pub(super) const WRITE_TIMEOUT: Duration = Duration::from_secs(10);
 
@@ -42,11 +45,17 @@ pub(super) enum Refused {
     Status(u16, String),
 }
 
-/// Reads and parses one request head.
-pub(super) fn read_request(stream: &mut TcpStream) -> Result<Request, Refused> {
+/// Reads and parses one request head, which must arrive whole within `deadline`: a timeout per
+/// read alone lets a client trickle one byte just inside it and hold its connection for ever.
+pub(super) fn read_request(stream: &mut TcpStream, deadline: Duration) -> Result<Request, Refused> {
+    let end = Instant::now() + deadline;
     let mut buf = Vec::with_capacity(1024);
     let mut chunk = [0u8; 2048];
     loop {
+        let left = end.saturating_duration_since(Instant::now());
+        if left.is_zero() || stream.set_read_timeout(Some(left)).is_err() {
+            return Err(Refused::Gone);
+        }
         let n = match stream.read(&mut chunk) {
             Ok(0) | Err(_) => return Err(Refused::Gone),
             Ok(n) => n,
@@ -79,6 +88,11 @@ fn parse_line(method: Option<&str>, target: Option<&str>) -> Result<Request, Ref
         ));
     }
     let (path, query) = target.split_once('?').unwrap_or((target, ""));
+    // Browsers percent-encode what is not plain ASCII in a path (a job's mesh named `my tooth`
+    // is asked for as `my%20tooth`): the routes see the name as nimbus wrote it.
+    let path = percent_decode(path).ok_or_else(|| {
+        Refused::Status(400, "the path is not valid percent-encoded UTF-8".into())
+    })?;
     let query = query
         .split('&')
         .filter(|p| !p.is_empty())
@@ -89,9 +103,40 @@ fn parse_line(method: Option<&str>, target: Option<&str>) -> Result<Request, Ref
         .collect();
     Ok(Request {
         head_only,
-        path: path.to_string(),
+        path,
         query,
     })
+}
+
+/// `text` with every `%XX` replaced by its byte; `None` for a bad escape or bytes that are not
+/// UTF-8.
+fn percent_decode(text: &str) -> Option<String> {
+    let bytes = text.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// `name` as one path segment of a URL: every byte but the unreserved ones percent-encoded.
+pub(super) fn percent_encode(name: &str) -> String {
+    name.bytes()
+        .map(|b| match b {
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'-' | b'.' | b'_' | b'~' => {
+                (b as char).to_string()
+            }
+            _ => format!("%{b:02X}"),
+        })
+        .collect()
 }
 
 fn reason(status: u16) -> &'static str {
@@ -128,15 +173,15 @@ pub(super) fn respond(
     let _ = stream.flush();
 }
 
-/// A plain-text error response.
-pub(super) fn respond_text(stream: &mut TcpStream, status: u16, message: &str) {
+/// A plain-text error response (its head alone for a HEAD request).
+pub(super) fn respond_text(stream: &mut TcpStream, status: u16, message: &str, head_only: bool) {
     let body = format!("{status} {}: {message}\n", reason(status));
     respond(
         stream,
         status,
         "text/plain; charset=utf-8",
         body.as_bytes(),
-        false,
+        head_only,
     );
 }
 
@@ -175,6 +220,25 @@ mod tests {
         assert_eq!(r.param("frame"), None);
         assert!(!r.head_only);
         assert!(parse_line(Some("HEAD"), Some("/")).unwrap().head_only);
+    }
+
+    #[test]
+    fn paths_are_percent_decoded_and_names_encoded_both_ways() {
+        let name = "my tooth ü#1?.png";
+        let encoded = percent_encode(name);
+        assert_eq!(encoded, "my%20tooth%20%C3%BC%231%3F.png");
+        let r = parse_line(Some("GET"), Some(&format!("/jobs/{encoded}?v=2"))).unwrap();
+        assert_eq!(r.path, format!("/jobs/{name}"));
+        assert_eq!(r.param("v"), Some("2"));
+        for bad in ["/a%2", "/a%zz", "/%ff"] {
+            assert!(
+                matches!(
+                    parse_line(Some("GET"), Some(bad)),
+                    Err(Refused::Status(400, _))
+                ),
+                "{bad}"
+            );
+        }
     }
 
     #[test]

@@ -16,6 +16,8 @@ use nimbus_mesh::segment::SegmentError;
 pub(super) const DEFAULT_SIZE: (u32, u32) = (800, 600);
 /// Default points per frame.
 pub(super) const DEFAULT_POINTS: u64 = 1_000_000;
+/// The most warm-up steps a scene may ask of each walker (ten times the derived maximum).
+pub(super) const MAX_WARMUP: u32 = 1_000_000;
 /// Default frames per second.
 pub(super) const DEFAULT_FPS: f64 = 24.0;
 /// Default split parameter (the paper gives none).
@@ -219,6 +221,15 @@ pub(super) fn validate(
     if let Err(e) = super::raw::check_points(points) {
         return Err(cx.err(cx.key("points", 0), format!("render.{e}")));
     }
+    if let Some(w) = r.warmup.filter(|&w| w > MAX_WARMUP) {
+        return Err(cx.err(
+            cx.key("warmup", 0),
+            format!(
+                "render.warmup must be at most {MAX_WARMUP} steps (every walker of every chunk \
+                 discards them; the derived warm-up is at most 100000), got {w}"
+            ),
+        ));
+    }
     let tone = match r.tone.unwrap_or(ToneKind::Log) {
         ToneKind::Points => ToneMap::Points,
         ToneKind::Density => ToneMap::Density {
@@ -250,9 +261,20 @@ pub(super) fn validate(
     }
     let (space, camera) = super::space::space_and_camera(&cx, &raw)?;
     let curves = super::tracks::curves(&cx, &raw.curves, space)?;
+    let light = super::light::light(&cx, raw.light.as_ref(), space)?;
+    // Without a duration the animation lasts until the last keyframe of anything that moves:
+    // a camera or light keyframe after the curves' last one is honoured, not dropped.
+    let camera_keys = camera
+        .iter()
+        .flat_map(|c| c.keyframes.iter().map(|k| k.time));
+    let light_keys = light
+        .iter()
+        .flat_map(|l| l.keyframes.iter().map(|k| k.time));
     let last_key = curves
         .iter()
         .filter_map(|c| c.track.times().last().copied())
+        .chain(camera_keys)
+        .chain(light_keys)
         .fold(0.0, f64::max);
     let fps = raw.timeline.fps.map_or(DEFAULT_FPS, |f| f.0);
     let duration = raw.timeline.duration.map_or(last_key, |d| d.0);
@@ -262,7 +284,6 @@ pub(super) fn validate(
             format!("{duration} s at {fps} fps is over a million frames"),
         ));
     }
-    let light = super::light::light(&cx, raw.light.as_ref(), space)?;
     let wind = super::wind::wind(&cx, raw.wind.as_ref())?;
     let (jobs, measure_jobs) = jobs(&cx, path, raw.jobs)?;
     Ok(Scene {
@@ -363,6 +384,27 @@ fn jobs(
                         .or_else(mesh_span);
                     cx.err(span, format!("job {}: {e}", i + 1))
                 })?;
+                let stem = resolved.mesh_stem();
+                if let Some(first) = measures
+                    .iter()
+                    .position(|m: &MeasureJob| m.mesh_stem() == stem)
+                {
+                    let first = entries
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, e)| matches!(e, JobEntry::Measure(_)))
+                        .nth(first)
+                        .map_or(0, |(j, _)| j + 1);
+                    return Err(cx.err(
+                        mesh_span(),
+                        format!(
+                            "job {}: job {first} already measures a mesh named {stem}: both \
+                             would write {stem}.measure.json; measure a mesh once, or rename \
+                             one of the meshes",
+                            i + 1
+                        ),
+                    ));
+                }
                 let p = resolved.mesh_path().map(Path::to_path_buf);
                 measures.push(resolved);
                 p

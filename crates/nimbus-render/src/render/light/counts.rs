@@ -9,7 +9,7 @@ use super::super::chaos::{ChaosJob, Histogram, Progress, run_chaos_share, thread
 use super::super::target::PixelView;
 use super::super::view::ViewWindow;
 use super::volume::{Volume, VoxelBox, VoxelView, density_volume, extrude, halved};
-use super::{LightState, LitJob, check_budget};
+use super::{LightState, LitJob, Turbulence, check_budget};
 use nimbus_base::Result;
 use nimbus_geom::geom::{Ifs, Space3};
 
@@ -27,6 +27,8 @@ pub struct LitCounts {
     grid: VoxelBox,
     /// A 2-D scene's slab: its layers of voxels (its grid is a picture, rows from the top).
     slab: Option<usize>,
+    /// The erosion of the density (a 2-D scene's on the slab's one layer).
+    turbulence: Turbulence,
 }
 
 impl LitCounts {
@@ -53,20 +55,21 @@ impl LitCounts {
         let Some(layers) = self.slab else {
             let colour = self.sums.as_ref().map(|h| (h, halved(self.grid), 1));
             return Ok(pool.install(|| {
-                density_volume(
-                    &self.counts,
-                    self.grid,
-                    colour,
-                    smoothing,
-                    extinction,
-                    false,
-                )
+                let (hist, grid) = (&self.counts, self.grid);
+                let mut volume = density_volume(hist, grid, colour, smoothing, extinction, false);
+                self.turbulence.erode(&mut volume.sigma, extinction);
+                volume
             }));
         };
         let hist = &self.counts;
         let colour = hist.colour.is_some().then_some((hist, self.grid, 0));
-        let flat =
-            pool.install(|| density_volume(hist, self.grid, colour, smoothing, extinction, true));
+        let flat = pool.install(|| {
+            let mut flat = density_volume(hist, self.grid, colour, smoothing, extinction, true);
+            // On the slab's one layer: the noise of the plane z = half a voxel, the same at
+            // every depth, as the density is.
+            self.turbulence.erode(&mut flat.sigma, extinction);
+            flat
+        });
         let depth = layers as f64 * self.grid.voxel;
         Ok(extrude(flat, layers, -0.5 * depth))
     }
@@ -129,6 +132,7 @@ pub fn space_counts(
         sums,
         grid,
         slab: None,
+        turbulence: job.turbulence(),
     })
 }
 
@@ -198,5 +202,6 @@ pub fn plane_counts(
         sums: None,
         grid,
         slab: Some(layers),
+        turbulence: job.turbulence(),
     })
 }
