@@ -6,7 +6,7 @@ use std::ops::Range;
 /// The schema's struct names and the scene words they stand for, a name before any name it
 /// starts (`RawCameraKey` before `RawCamera`), so none is half replaced. Every `Raw` struct of
 /// the schema is here: `rust_names_become_scene_words` reads the sources to check it.
-const SECTIONS: [(&str, &str); 18] = [
+const SECTIONS: [(&str, &str); 19] = [
     ("RawScene", "scene"),
     ("RawCanvas", "canvas"),
     ("RawView", "view"),
@@ -22,6 +22,7 @@ const SECTIONS: [(&str, &str); 18] = [
     ("RawSun", "sun"),
     ("RawSky", "sky"),
     ("RawPhase", "phase"),
+    ("RawTurbulence", "turbulence"),
     ("RawWind", "wind"),
     ("RawJob", "job"),
     ("JobSpec", "job"),
