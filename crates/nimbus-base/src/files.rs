@@ -194,6 +194,14 @@ pub fn write_atomic<F>(path: &Path, fill: F) -> Result<()>
 where
     F: FnOnce(&mut dyn Write) -> Result<()>,
 {
+    filled(path, fill)?.commit()
+}
+
+/// A temporary file beside `path` holding what `fill` wrote, flushed, not yet renamed.
+fn filled<F>(path: &Path, fill: F) -> Result<AtomicFile>
+where
+    F: FnOnce(&mut dyn Write) -> Result<()>,
+{
     let mut file = AtomicFile::create(path)?;
     {
         let mut buffered = std::io::BufWriter::with_capacity(1 << 16, file.file());
@@ -204,7 +212,7 @@ where
             user_fixable: false,
         })?;
     }
-    file.commit()
+    Ok(file)
 }
 
 /// Outputs that belong together (a segmentation's labels, coloured mesh, picture and summary):
@@ -227,17 +235,7 @@ impl StagedFiles {
     where
         F: FnOnce(&mut dyn Write) -> Result<()>,
     {
-        let mut file = AtomicFile::create(path)?;
-        {
-            let mut buffered = std::io::BufWriter::with_capacity(1 << 16, file.file());
-            fill(&mut buffered)?;
-            buffered.flush().map_err(|source| Error::Write {
-                path: path.to_path_buf(),
-                source,
-                user_fixable: false,
-            })?;
-        }
-        self.files.push(file);
+        self.files.push(filled(path, fill)?);
         Ok(())
     }
 
