@@ -7,7 +7,7 @@
 //! - how well parts compress: a dense 2-D frame (`scenes/cumulonimbus.ron`, the cloud alone)
 //!   and a sparse 3-D one (`scenes/cumulus-3d.ron`).
 //!
-//! Run: `cargo bench --bench farm` (1e10 points: about 40 CPU-seconds for each of the two runs
+//! Run: `cargo bench --bench farm` (1e10 points: about 130 CPU-seconds for each of the two runs
 //! of the 2-D frame); `-- --points 1e9` for a quicker run, `-- --parts N`, `-- --threads T`.
 //! CPU is the children's user + system time from `getrusage(RUSAGE_CHILDREN)`, which holds on a
 //! shared machine; the wall times need a quiet one (the load average is printed).
