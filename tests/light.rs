@@ -200,12 +200,8 @@ fn turbulence_erodes_the_cloud_by_its_seed_alone() {
         let path = write(dir.path(), name, &text);
         let out = dir.path().join(name.replace(".ron", ""));
         render_frame(&path, &out, &["1"]);
-        let png = std::fs::read_dir(&out)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .find(|p| p.extension().is_some_and(|e| e == "png"))
-            .unwrap();
-        let (_, _, channels, data) = decode_png(&png);
+        let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let (_, _, channels, data) = decode_png(&out.join(format!("{stem}_00000.png")));
         data.chunks(channels)
             .map(|px| u32::from(*px.last().unwrap()))
             .sum::<u32>()
