@@ -16,6 +16,8 @@ use nimbus::style::Layout;
 
 /// Render a scene's frames to PNG files named `<scene-stem>_NNNNN.png`.
 #[derive(Debug, Args)]
+// What `--no-png` leaves to write: a GIF, a video or both.
+#[command(group(clap::ArgGroup::new("sequence").args(["gif", "video"]).multiple(true)))]
 pub(crate) struct RenderArgs {
     /// The scene file (.ron or .toml).
     scene: PathBuf,
@@ -56,8 +58,9 @@ pub(crate) struct RenderArgs {
     /// as for --shard. Renders no image.
     #[arg(long, value_name = "I/N|auto", requires = "output", conflicts_with_all = ["frames", "gif", "storyboard", "video", "shard", "resume", "points_ply", "volume"])]
     pub(super) points_shard: Option<String>,
-    /// Skip the PNG frames (with --gif).
-    #[arg(long, requires = "gif", conflicts_with = "video")]
+    /// Skip the PNG frames (with --gif or --video): the frames go from memory into the GIF and
+    /// the video, and nothing is left to --resume.
+    #[arg(long, requires = "sequence")]
     no_png: bool,
     /// Dither the GIF's colour frames (Floyd-Steinberg over each frame's 256 colours); grey
     /// frames are exact and never dithered.
@@ -214,7 +217,12 @@ pub(crate) fn run(args: RenderArgs, interrupted: &'static AtomicBool) -> anyhow:
     let report = report?;
     say_written(&args, &report);
     if let Some(video) = &args.video {
-        encode_video(&args, &scene, indices, video)?;
+        if args.no_png {
+            // Piped while the frames were encoded (`output_options`).
+            say_video(video, count, scene.fps());
+        } else {
+            encode_video(&args, &scene, indices, video)?;
+        }
     }
     detail!(
         "{:.2} s wall{}: chaos game {:.2} s, tone map {:.2} s, encoding {:.2} s (overlapped)",
@@ -275,6 +283,11 @@ fn output_options(args: &RenderArgs) -> anyhow::Result<OutputOptions> {
     );
     out.resume = args.resume;
     out.dither = args.dither;
+    // Without PNG files the frames go straight from memory into ffmpeg; with them the video is
+    // encoded from the files afterwards, which also covers the frames --resume skipped.
+    if args.no_png {
+        out.video.clone_from(&args.video);
+    }
     out.shard = args
         .shard
         .as_deref()
@@ -331,13 +344,16 @@ fn encode_video(
         })
         .collect();
     nimbus::output::encode_video(&frames, scene.fps(), video).map_err(nimbus::Error::from)?;
-    status!(
-        "wrote {} ({} frames at {} fps)",
-        video.display(),
-        frames.len(),
-        scene.fps()
-    );
+    say_video(video, frames.len() as u64, scene.fps());
     Ok(())
+}
+
+fn say_video(video: &std::path::Path, frames: u64, fps: f64) {
+    let plural = if frames == 1 { "" } else { "s" };
+    status!(
+        "wrote {} ({frames} frame{plural} at {fps} fps)",
+        video.display()
+    );
 }
 
 /// Runs the scene's segmentation jobs and prints one result line each.

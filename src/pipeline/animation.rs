@@ -61,6 +61,11 @@ pub struct OutputOptions {
     pub max_disk: u64,
     /// Dither the GIF's colour frames.
     pub dither: bool,
+    /// Pipe every frame into this video (H.264 `.mp4` or VP9 `.webm`, through ffmpeg) at the
+    /// scene's frame rate as it is encoded; the video replaces an earlier one only when every
+    /// frame succeeded. With `png` false (`render --video --no-png`) no PNG file is written or
+    /// read back: the frames go from memory to ffmpeg.
+    pub video: Option<PathBuf>,
 }
 
 impl OutputOptions {
@@ -75,6 +80,7 @@ impl OutputOptions {
             shard: None,
             max_disk: DEFAULT_MAX_DISK,
             dither: false,
+            video: None,
         }
     }
 }
@@ -120,6 +126,24 @@ pub fn render_animation(
             message: "skips frames a GIF would need: build the GIF with `nimbus assemble`".into(),
         }));
     }
+    if out.resume && !out.png {
+        // The manifest records PNG files: without them there is nothing a resumed render could
+        // skip, and a piped video needs every frame anyway.
+        return Err(Error::Base(crate::Failure::Option {
+            option: Setting::Resume,
+            message: "skips frames whose PNG files are complete, and --no-png writes none: \
+                      drop --no-png to make a render resumable"
+                .into(),
+        }));
+    }
+    if out.resume && out.video.is_some() {
+        return Err(Error::Base(crate::Failure::Option {
+            option: Setting::Resume,
+            message: "skips frames the piped video would need: encode the video after the \
+                      frames are complete"
+                .into(),
+        }));
+    }
     crate::render::check_memory(settings)?;
     check_disk(settings, indices.len(), out)?;
     prepare_dir(&out.dir)?;
@@ -157,6 +181,12 @@ pub fn render_animation(
     let delays = crate::output::gif_delays(scene.fps(), todo.len());
     let todo_len = todo.len();
     let gif_path = out.dir.join(format!("{stem}.gif"));
+    // Started before any frame is drawn: a missing ffmpeg or an unwritable path fails now.
+    let video = out
+        .video
+        .as_deref()
+        .map(|v| crate::output::VideoStream::start(scene.fps(), v))
+        .transpose()?;
     let (tx, rx) = std::sync::mpsc::sync_channel::<Chaosed>(4);
     std::thread::scope(|scope| {
         let encoder = scope.spawn(|| {
@@ -170,6 +200,7 @@ pub fn render_animation(
                 manifest_path: &manifest_path,
                 scene_sha256: &scene_sha256,
                 seed: settings.seed,
+                video,
             };
             encode_frames(rx, settings, sink, reporter)
         });
@@ -183,10 +214,21 @@ pub fn render_animation(
             )))
         });
         let chaos = rendered?;
-        let (mut report, gif) = encoded?;
-        // The GIF replaces an earlier one only when it holds every frame: a failed or
-        // interrupted render drops it (and its temporary file) above or here.
+        let (mut report, gif, video) = encoded?;
+        // The GIF and the video replace earlier ones only when they hold every frame: a failed
+        // or interrupted render drops them (and their temporary files) above or here.
         crate::interrupt::check()?;
+        if let Some(v) = video {
+            if v.frames() != todo_len {
+                return Err(Error::Base(crate::Failure::Internal(format!(
+                    "the video got {} of {todo_len} frames; it was not written",
+                    v.frames()
+                ))));
+            }
+            let t = Instant::now();
+            v.finish()?;
+            report.encode += t.elapsed();
+        }
         if let Some(g) = gif {
             if g.frames() != todo_len {
                 return Err(Error::Base(crate::Failure::Internal(format!(
@@ -334,6 +376,7 @@ struct FrameSink<'a> {
     manifest_path: &'a Path,
     scene_sha256: &'a str,
     seed: u64,
+    video: Option<crate::output::VideoStream>,
 }
 
 /// A frame's PNG text chunks: what reproduces it (the scene file's SHA-256, the seed, the
@@ -354,15 +397,22 @@ pub(super) fn frame_text(
     text
 }
 
-/// The encoder thread: tone map and layout, then PNG frames (recorded in the manifest) and the
-/// GIF, in frame order. The GIF comes back unfinished: the caller commits it only when every
-/// frame succeeded.
+/// What the encoder thread hands back: the report, and the GIF and video unfinished (the caller
+/// commits them only when every frame succeeded).
+type Encoded = (
+    RenderReport,
+    Option<crate::output::GifSequence>,
+    Option<crate::output::VideoStream>,
+);
+
+/// The encoder thread: tone map and layout, then PNG frames (recorded in the manifest), the GIF
+/// and the piped video, in frame order.
 fn encode_frames(
     rx: std::sync::mpsc::Receiver<Chaosed>,
     settings: &FrameSettings,
     mut sink: FrameSink<'_>,
     reporter: &dyn Reporter,
-) -> Result<(RenderReport, Option<crate::output::GifSequence>)> {
+) -> Result<Encoded> {
     let out = sink.out;
     let mut report = RenderReport::default();
     let mut gif: Option<crate::output::GifSequence> = None;
@@ -383,8 +433,16 @@ fn encode_frames(
         let t = Instant::now();
         let name = crate::output::frame_file_name(sink.stem, i);
         let path = out.dir.join(&name);
-        if out.png {
-            write_png_frame(&mut sink, &mut pacer, &name, &path, &image, i)?;
+        let png = if out.png {
+            Some(write_png_frame(
+                &mut sink, &mut pacer, &name, &path, &image, i,
+            )?)
+        } else {
+            None
+        };
+        if let Some(video) = sink.video.as_mut() {
+            let text = || frame_text(sink.scene_sha256, sink.seed, i);
+            add_video_frame(video, png, &path, &image, text)?;
         }
         if out.gif {
             let delay = sink.delays.get(n).copied().unwrap_or(2);
@@ -399,7 +457,29 @@ fn encode_frames(
     if pacer.unsaved {
         sink.manifest.save(sink.manifest_path)?;
     }
-    Ok((report, gif))
+    Ok((report, gif, sink.video))
+}
+
+/// Pipes a frame into the video (`text` makes its PNG text chunks): the bytes of its PNG file when one was written, else the
+/// image encoded for ffmpeg alone (the quick compression: ffmpeg decodes the same pixels).
+fn add_video_frame(
+    video: &mut crate::output::VideoStream,
+    png: Option<Vec<u8>>,
+    path: &Path,
+    image: &crate::pixmap::Image,
+    text: impl FnOnce() -> Vec<(&'static str, String)>,
+) -> Result<()> {
+    let bytes = match png {
+        Some(bytes) => bytes,
+        None => {
+            let mut bytes = Vec::new();
+            let text = text();
+            crate::output::encode_image(&mut bytes, path, image, PngCompression::Fast, &text)?;
+            bytes
+        }
+    };
+    video.add_png(&bytes)?;
+    Ok(())
 }
 
 /// When to save the manifest: saving costs at most about 5 % of the time between saves, so a
@@ -422,6 +502,7 @@ impl SavePacer {
 }
 
 /// Writes frame `i`'s PNG, records it in the manifest and saves the manifest when it is due.
+/// Returns the file's bytes.
 fn write_png_frame(
     sink: &mut FrameSink<'_>,
     pacer: &mut SavePacer,
@@ -429,7 +510,7 @@ fn write_png_frame(
     path: &Path,
     image: &crate::pixmap::Image,
     i: usize,
-) -> Result<()> {
+) -> Result<Vec<u8>> {
     let mut bytes = Vec::new();
     let text = frame_text(sink.scene_sha256, sink.seed, i);
     crate::output::encode_image(&mut bytes, path, image, sink.out.compression, &text)?;
@@ -444,7 +525,7 @@ fn write_png_frame(
         pacer.last_save = Instant::now();
         pacer.unsaved = false;
     }
-    Ok(())
+    Ok(bytes)
 }
 
 /// Adds a frame to the GIF, creating it (with the first frame's palette) on the first frame.

@@ -27,7 +27,7 @@ pub use png::{
 };
 pub use quantise::{DEFAULT_SPEED, Quantised, quantise};
 pub use vdb::{DenseGrid, write_vdb};
-pub use video::{VideoFormat, check_ffmpeg, encode_video};
+pub use video::{VideoFormat, VideoStream, check_ffmpeg, encode_video};
 
 /// The file name of frame `index` of a scene whose file stem is `stem`: `<stem>_NNNNN.png`,
 /// zero-padded to 5 digits, 0-based.

@@ -100,54 +100,159 @@ fn missing(e: &std::io::Error) -> Error {
 /// [`Error::Encode`] with ffmpeg's own message when it fails; [`Error::Write`] when the
 /// output cannot be written. Nothing is left at `out` on failure.
 pub fn encode_video(frames: &[PathBuf], fps: f64, out: &Path) -> Result<()> {
-    let format = VideoFormat::from_path(out)?;
-    let file = AtomicFile::create(out)?;
-    let mut child = Command::new(FFMPEG)
-        .args(["-hide_banner", "-loglevel", "error", "-nostdin", "-y"])
-        .args(["-f", "image2pipe", "-c:v", "png", "-framerate"])
-        .arg(format!("{fps}"))
-        .args(["-i", "-", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
-        .args(["-pix_fmt", "yuv420p"])
-        .args(format.codec_args())
-        .arg(file.temp_path())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .map_err(|e| missing(&e))?;
-    let fed = feed(child.stdin.take(), frames);
-    let output = child.wait_with_output().map_err(|e| Error::Encode {
-        path: out.to_path_buf(),
-        message: format!("waiting for ffmpeg: {e}"),
-    })?;
-    if !output.status.success() {
-        let said = String::from_utf8_lossy(&output.stderr);
-        return Err(Error::Encode {
-            path: out.to_path_buf(),
-            message: format!("ffmpeg failed ({}): {}", output.status, said.trim()),
-        });
-    }
-    // ffmpeg succeeded, so a failed write on our side can only be a frame we could not read.
-    fed?;
-    file.commit()
-}
-
-/// Writes the frames' bytes into ffmpeg's stdin, then closes it.
-fn feed(stdin: Option<std::process::ChildStdin>, frames: &[PathBuf]) -> Result<()> {
-    let Some(mut stdin) = stdin else {
-        return Ok(());
-    };
+    let mut video = VideoStream::start(fps, out)?;
     for f in frames {
         let bytes = std::fs::read(f).map_err(|source| Error::Read {
             path: f.clone(),
             source,
         })?;
-        if stdin.write_all(&bytes).is_err() {
+        video.add_png(&bytes)?;
+    }
+    video.finish()
+}
+
+/// A video being encoded: one ffmpeg process that takes PNG frames on its stdin as they come
+/// (so `render --video --no-png` needs no PNG files at all) and writes a temporary file beside
+/// `out`, renamed over it by [`VideoStream::finish`]. Dropped unfinished (a failed or
+/// interrupted render), it kills ffmpeg and removes the temporary file.
+pub struct VideoStream {
+    child: std::process::Child,
+    stdin: Option<std::process::ChildStdin>,
+    /// ffmpeg's messages, read on their own thread: a chatty ffmpeg blocked on a full stderr
+    /// pipe would stop reading its stdin, and the render would wait on it forever.
+    stderr: Option<std::thread::JoinHandle<Vec<u8>>>,
+    frames: usize,
+    /// Declared after the child: the process is reaped (in `drop`) before the file goes.
+    file: Option<AtomicFile>,
+}
+
+impl VideoStream {
+    /// Starts ffmpeg encoding PNG frames at `fps` into `out` (its format by extension).
+    ///
+    /// # Errors
+    /// [`Error::Usage`] for an extension other than .mp4 or .webm, or when ffmpeg is missing;
+    /// [`Error::Write`] when the temporary file cannot be created beside `out`.
+    pub fn start(fps: f64, out: &Path) -> Result<VideoStream> {
+        let format = VideoFormat::from_path(out)?;
+        let file = AtomicFile::create(out)?;
+        let mut command = Command::new(FFMPEG);
+        command
+            .args(["-hide_banner", "-loglevel", "error", "-nostdin", "-y"])
+            .args(["-f", "image2pipe", "-c:v", "png", "-framerate"])
+            .arg(format!("{fps}"))
+            .args(["-i", "-", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
+            .args(["-pix_fmt", "yuv420p"])
+            .args(format.codec_args())
+            .arg(file.temp_path())
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
+        // Its own process group: a Ctrl-C at the terminal reaches nimbus alone, which stops
+        // ffmpeg itself (an ffmpeg stopped by the signal would look like an encoding failure).
+        #[cfg(unix)]
+        std::os::unix::process::CommandExt::process_group(&mut command, 0);
+        let mut child = command.spawn().map_err(|e| missing(&e))?;
+        let stdin = child.stdin.take();
+        let stderr = child.stderr.take().map(|mut pipe| {
+            std::thread::spawn(move || {
+                let mut said = Vec::new();
+                let _ = std::io::Read::read_to_end(&mut pipe, &mut said);
+                said
+            })
+        });
+        Ok(VideoStream {
+            child,
+            stdin,
+            stderr,
+            frames: 0,
+            file: Some(file),
+        })
+    }
+
+    /// Sends one frame, a whole PNG file's bytes.
+    ///
+    /// # Errors
+    /// [`Error::Encode`] with ffmpeg's message when ffmpeg stopped reading (it failed).
+    pub fn add_png(&mut self, png: &[u8]) -> Result<()> {
+        let written = match self.stdin.as_mut() {
+            Some(stdin) => stdin.write_all(png),
+            None => Err(std::io::Error::from(std::io::ErrorKind::BrokenPipe)),
+        };
+        if written.is_err() {
             // ffmpeg stopped reading: its exit status and message tell why.
-            break;
+            self.stdin = None;
+            return Err(self.wait_for_failure());
+        }
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// The number of frames sent so far.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Closes ffmpeg's input, waits for it and renames the video over `out`.
+    ///
+    /// # Errors
+    /// [`Error::Encode`] with ffmpeg's message when it fails; [`Error::Write`] when the rename
+    /// fails. Nothing is left at `out` on failure.
+    pub fn finish(mut self) -> Result<()> {
+        self.stdin = None;
+        let (status, said) = self.wait()?;
+        if !status.success() {
+            return Err(self.failed(status, &said));
+        }
+        match self.file.take() {
+            Some(file) => file.commit(),
+            None => Ok(()),
         }
     }
-    Ok(())
+
+    /// ffmpeg's exit status and its messages.
+    fn wait(&mut self) -> Result<(std::process::ExitStatus, String)> {
+        let status = self.child.wait().map_err(|e| Error::Encode {
+            path: self.out(),
+            message: format!("waiting for ffmpeg: {e}"),
+        })?;
+        let said = self
+            .stderr
+            .take()
+            .and_then(|t| t.join().ok())
+            .unwrap_or_default();
+        Ok((status, String::from_utf8_lossy(&said).trim().to_string()))
+    }
+
+    fn wait_for_failure(&mut self) -> Error {
+        match self.wait() {
+            Ok((status, said)) => self.failed(status, &said),
+            Err(e) => e,
+        }
+    }
+
+    fn failed(&self, status: std::process::ExitStatus, said: &str) -> Error {
+        Error::Encode {
+            path: self.out(),
+            message: format!("ffmpeg failed ({status}): {said}"),
+        }
+    }
+
+    fn out(&self) -> PathBuf {
+        self.file
+            .as_ref()
+            .map_or_else(PathBuf::new, |f| f.path().to_path_buf())
+    }
+}
+
+impl Drop for VideoStream {
+    fn drop(&mut self) {
+        if self.file.is_some() {
+            // Unfinished: stop ffmpeg before its temporary file is removed (the field's drop).
+            self.stdin = None;
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
 }
 
 #[cfg(test)]
