@@ -11,6 +11,12 @@
 //! of the 2-D frame); `-- --points 1e9` for a quicker run, `-- --parts N`, `-- --threads T`.
 //! CPU is the children's user + system time from `getrusage(RUSAGE_CHILDREN)`, which holds on a
 //! shared machine; the wall times need a quiet one (the load average is printed).
+//!
+//! The parts and the single run are minutes apart, and on a virtual machine the host's load
+//! moves a memory-bound chaos game's CPU time by tens of per cent between them. So the bench
+//! also runs, right after part 1, a single render of exactly part 1's chunks (the same random
+//! streams, hence the same points), and an empty part: a part's own cost beside its chunks is
+//! their difference, measured back to back, and the empty part is the fixed floor.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -110,6 +116,7 @@ fn split(dir: &Path, scene: &Path, o: &Options, whole: bool) {
         nimbus(&[&["render", s, "-o", out][..], &frame].concat())
     });
     let mut parts = Vec::new();
+    let mut same_chunks = None;
     for i in 1..=o.parts {
         let shard = format!("{i}/{}", o.parts);
         let out = parts_dir.to_str().unwrap();
@@ -120,6 +127,9 @@ fn split(dir: &Path, scene: &Path, o: &Options, whole: bool) {
             ]
             .concat(),
         ));
+        if i == 1 && whole {
+            same_chunks = Some(single_of_part_one(dir, s, o));
+        }
     }
     let merged = dir.join(format!("{stem}-merged.png"));
     let merge = nimbus(&[
@@ -133,6 +143,33 @@ fn split(dir: &Path, scene: &Path, o: &Options, whole: bool) {
         part_cpu / o.parts as f64,
         parts.iter().map(|p| p.1).sum::<f64>() / o.parts as f64,
     );
+    if let Some((points, cpu)) = same_chunks {
+        let part = parts[0].0;
+        println!(
+            "  part 1 beside one render of its {points} points (which also tone-maps and writes \
+             a PNG): {part:.2} s CPU against {cpu:.2} s ({:+.2} %)",
+            (part / cpu - 1.0) * 100.0
+        );
+        let empty_dir = dir.join(format!("{stem}-empty"));
+        let empty = nimbus(&[
+            "render",
+            s,
+            "-o",
+            empty_dir.to_str().unwrap(),
+            "--frame",
+            "48",
+            "--iterations",
+            "1",
+            "--points-shard",
+            &format!("1/{}", o.parts.max(2)),
+            "--threads",
+            &o.threads,
+        ]);
+        println!(
+            "  an empty part:   {:8.2} s CPU (start-up, scene, an untouched histogram, its file)",
+            empty.0
+        );
+    }
     if let Some((cpu, wall)) = single {
         println!("  single render:   {cpu:8.2} s CPU, {wall:7.2} s wall");
         println!(
@@ -173,6 +210,33 @@ fn split(dir: &Path, scene: &Path, o: &Options, whole: bool) {
         if colour { "colour" } else { "grey" },
         raw as f64 / bytes as f64
     );
+}
+
+/// The points of a chunk (`nimbus_render::render::CHUNK_POINTS`).
+const CHUNK_POINTS: u64 = 1 << 18;
+
+/// A single render of exactly part 1's chunks (0..k: the same random streams, so the same
+/// points): (its point count, its CPU seconds).
+fn single_of_part_one(dir: &Path, scene: &str, o: &Options) -> (u64, f64) {
+    let points: f64 = o.points.parse().expect("--points is a number");
+    let chunks = (points as u64).div_ceil(CHUNK_POINTS);
+    // Part 1 of N draws chunks 0..chunks/N (`ChunkShare::chunks`).
+    let own = (chunks / o.parts as u64 * CHUNK_POINTS).min(points as u64);
+    let out = dir.join("same-chunks");
+    let n = own.to_string();
+    let (cpu, _) = nimbus(&[
+        "render",
+        scene,
+        "-o",
+        out.to_str().unwrap(),
+        "--frame",
+        "48",
+        "--iterations",
+        &n,
+        "--threads",
+        &o.threads,
+    ]);
+    (own, cpu)
 }
 
 fn main() {
