@@ -8,6 +8,7 @@ mod colour_sums;
 mod composite;
 mod density;
 mod frame;
+mod lanes;
 mod layout;
 pub mod light;
 mod select;

@@ -11,6 +11,8 @@
 
 use glam::{DAffine2, DAffine3};
 
+use super::chaos::LANES;
+use super::lanes;
 use super::walk::Walk;
 use nimbus_base::rng::WyRand;
 use nimbus_geom::geom::camera::Projection;
@@ -39,6 +41,19 @@ pub trait Locate<P>: Sync + Copy {
     /// The cell index of `p`, or `dump` when it is not drawn (outside the grid, non-finite, or
     /// thinned by fog, for which it may draw from `rng`).
     fn cell(&self, p: P, rng: &mut WyRand, dump: u32) -> u32;
+    /// Whether `cell` draws from the stream (fog); a locator that does not is also asked for
+    /// all walkers at once.
+    const DRAWS: bool = false;
+    /// The cells of every walker, in walker order: `cell` of each.
+    #[inline(always)]
+    fn cells<S: Walk<Lane = P>>(
+        &self,
+        lanes: &S::Lanes,
+        rng: &mut WyRand,
+        dump: u32,
+    ) -> [u32; LANES] {
+        std::array::from_fn(|l| self.cell(S::get(lanes, l), rng, dump))
+    }
 }
 
 /// A computation generic over a target's locator (Rust closures cannot be generic).
@@ -159,14 +174,14 @@ impl<S: Walk> Sink for PointList<S> {
 
 /// The pixel of a point already in pixel coordinates.
 #[derive(Debug, Clone, Copy)]
-struct Pixels {
-    w: u32,
-    wf: f32,
-    hf: f32,
+pub(super) struct Pixels {
+    pub(super) w: u32,
+    pub(super) wf: f32,
+    pub(super) hf: f32,
 }
 
 impl Pixels {
-    fn new(w: u32, h: u32) -> Self {
+    pub(super) fn new(w: u32, h: u32) -> Self {
         Self {
             w,
             wf: w as f32,
@@ -176,12 +191,12 @@ impl Pixels {
 
     /// Whether (x, y) is on the raster; NaN fails every comparison, so a non-finite point is not.
     #[inline(always)]
-    fn inside(&self, x: f32, y: f32) -> bool {
+    pub(super) fn inside(&self, x: f32, y: f32) -> bool {
         x >= 0.0 && x < self.wf && y >= 0.0 && y < self.hf
     }
 
     #[inline(always)]
-    fn index(&self, x: f32, y: f32) -> u32 {
+    pub(super) fn index(&self, x: f32, y: f32) -> u32 {
         (y as u32) * self.w + (x as u32)
     }
 }
@@ -194,6 +209,16 @@ impl Locate<[f32; 2]> for Pixels {
         } else {
             dump
         }
+    }
+
+    #[inline(always)]
+    fn cells<S: Walk<Lane = [f32; 2]>>(
+        &self,
+        lanes: &S::Lanes,
+        _: &mut WyRand,
+        dump: u32,
+    ) -> [u32; LANES] {
+        lanes::pixel_cells(self, S::column(lanes, 0), S::column(lanes, 1), None, dump)
     }
 }
 
@@ -208,6 +233,27 @@ struct Seen<const PERSPECTIVE: bool, const FOG: bool> {
 }
 
 impl<const PERSPECTIVE: bool, const FOG: bool> Locate<[f32; 3]> for Seen<PERSPECTIVE, FOG> {
+    const DRAWS: bool = FOG;
+
+    #[inline(always)]
+    fn cells<S: Walk<Lane = [f32; 3]>>(
+        &self,
+        lanes: &S::Lanes,
+        rng: &mut WyRand,
+        dump: u32,
+    ) -> [u32; LANES] {
+        if FOG {
+            // (Never asked: a fogged locator draws, so it is given one walker at a time.)
+            return std::array::from_fn(|l| self.cell(S::get(lanes, l), rng, dump));
+        }
+        let (xs, ys) = (S::column(lanes, 0), S::column(lanes, 1));
+        if PERSPECTIVE {
+            lanes::perspective_cells(&self.pixels, xs, ys, S::column(lanes, 2), self.near, dump)
+        } else {
+            lanes::pixel_cells(&self.pixels, xs, ys, None, dump)
+        }
+    }
+
     #[inline(always)]
     fn cell(&self, [x, y, z]: [f32; 3], rng: &mut WyRand, dump: u32) -> u32 {
         let (px, py) = if PERSPECTIVE {

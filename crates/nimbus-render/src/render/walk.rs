@@ -44,18 +44,29 @@ pub trait Walk: Space {
     fn get(lanes: &Self::Lanes, l: usize) -> Self::Lane;
     /// Sets walker `l`'s point.
     fn set(lanes: &mut Self::Lanes, l: usize, p: Self::Lane);
+    /// Coordinate `axis` of every walker.
+    fn column(lanes: &Self::Lanes, axis: usize) -> [f32; LANES];
+    /// Steps every walker, walker `l` by map `ks[l]`: the arithmetic of [`Walk::step`], walker by
+    /// walker, so a space may do it for all walkers at once (the plane does, in SIMD).
+    #[inline(always)]
+    fn step_lanes(maps: &[Self::Packed], ks: &[usize; LANES], lanes: &mut Self::Lanes) {
+        for (l, &k) in ks.iter().enumerate() {
+            let q = Self::step(&maps[k], Self::get(lanes, l));
+            Self::set(lanes, l, q);
+        }
+    }
 }
 
 /// A map of the plane packed for the inner loop: (x, y) -> (a x + b y + e, c x + d y + f).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[repr(C, align(32))]
 pub struct PackedMap {
-    a: f32,
-    b: f32,
-    c: f32,
-    d: f32,
-    e: f32,
-    f: f32,
+    pub(super) a: f32,
+    pub(super) b: f32,
+    pub(super) c: f32,
+    pub(super) d: f32,
+    pub(super) e: f32,
+    pub(super) f: f32,
 }
 
 impl Walk for Plane {
@@ -104,6 +115,16 @@ impl Walk for Plane {
     fn set(lanes: &mut Self::Lanes, l: usize, [x, y]: [f32; 2]) {
         lanes[0][l] = x;
         lanes[1][l] = y;
+    }
+
+    #[inline(always)]
+    fn column(lanes: &Self::Lanes, axis: usize) -> [f32; LANES] {
+        lanes[axis]
+    }
+
+    #[inline(always)]
+    fn step_lanes(maps: &[PackedMap], ks: &[usize; LANES], lanes: &mut Self::Lanes) {
+        super::lanes::step_plane(maps, ks, lanes);
     }
 }
 
@@ -160,6 +181,11 @@ impl Walk for Space3 {
     fn set(lanes: &mut Self::Lanes, l: usize, p: [f32; 3]) {
         lanes[l] = p;
     }
+
+    #[inline(always)]
+    fn column(lanes: &Self::Lanes, axis: usize) -> [f32; LANES] {
+        std::array::from_fn(|l| lanes[l][axis])
+    }
 }
 
 /// A colour map packed for the inner loop: c -> keep * c + add.
@@ -179,14 +205,6 @@ impl PackedColour {
     }
 }
 
-/// A joint map, its spatial and colour parts side by side: one lookup per colour step.
-#[derive(Debug, Clone, Copy)]
-#[repr(C, align(64))]
-struct Joint<M> {
-    spatial: M,
-    colour: PackedColour,
-}
-
 /// A walker's starting state: the fixed point of one map (in grid coordinates) and that map's
 /// colour, a point of the joint attractor.
 #[derive(Debug, Clone, Copy)]
@@ -204,11 +222,18 @@ fn level(v: f32) -> u64 {
     u64::from((v * 255.0 + 8_388_608.0).to_bits() & 0xff)
 }
 
+/// A hit's increment of its cell's packed count and colour sums (see [`ColourSums`]).
+#[inline(always)]
+fn packed_colour(c: &[f32; 3]) -> u64 {
+    1 | level(c[0]) << 16 | level(c[1]) << 32 | level(c[2]) << 48
+}
+
 /// The walkers of one frame: its maps in grid coordinates, their colours, where walkers start,
 /// the map selector and the warm-up.
 pub(super) struct Walkers<'a, S: Walk, Sel> {
     maps: Vec<S::Packed>,
-    joint: Vec<Joint<S::Packed>>,
+    /// The maps' colour parts (same order), empty without colour.
+    colour_maps: Vec<PackedColour>,
     starts: Vec<Start<S::Lane>>,
     sel: &'a Sel,
     warmup: u32,
@@ -254,19 +279,15 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
                 colour: colour_of(0),
             });
         }
-        let joint = colours.map_or_else(Vec::new, |c| {
-            packed
-                .iter()
-                .zip(c)
-                .map(|(&spatial, c)| Joint {
-                    spatial,
-                    colour: PackedColour::new(c),
-                })
-                .collect()
+        let colour_maps = colours.map_or_else(Vec::new, |c| {
+            let mut packed_colours: Vec<PackedColour> = c.iter().map(PackedColour::new).collect();
+            // A colour step reads the colour of every map it may pick.
+            packed_colours.resize(packed.len(), PackedColour::default());
+            packed_colours
         });
         Self {
             maps: packed,
-            joint,
+            colour_maps,
             starts,
             sel,
             warmup,
@@ -291,7 +312,7 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
     ) {
         let hot = Hot::<S, Sel> {
             maps: &self.maps,
-            joint: &self.joint,
+            colour_maps: &self.colour_maps,
             sel: self.sel.clone(),
         };
         let mut p = S::Lanes::default();
@@ -302,11 +323,7 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
             S::set(&mut p, l, q);
         }
         for _ in 0..self.warmup {
-            for (l, cl) in c.iter_mut().enumerate() {
-                let mut q = S::get(&p, l);
-                hot.step::<COLOUR>(rng, &mut q, cl);
-                S::set(&mut p, l, q);
-            }
+            hot.step_all::<COLOUR>(rng, &mut p, &mut c);
         }
         let mut cells = [R::Cell::default(); LANES * BATCH_STEPS];
         let mut colours = [R::Colour::default(); LANES * BATCH_STEPS];
@@ -314,11 +331,25 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
         while remaining > 0 {
             let steps = (remaining as usize).div_ceil(LANES).min(BATCH_STEPS);
             for s in 0..steps {
-                for l in 0..LANES {
-                    let mut q = S::get(&p, l);
-                    hot.step::<COLOUR>(rng, &mut q, &mut c[l]);
-                    S::set(&mut p, l, q);
-                    (cells[s * LANES + l], colours[s * LANES + l]) = record.put(q, &c[l], rng);
+                let at = s * LANES;
+                if R::DRAWS {
+                    // A record that draws (a fog coin) takes its draw right after its walker's
+                    // step, walker by walker, as the stream has always been consumed.
+                    for l in 0..LANES {
+                        hot.step_one::<COLOUR>(rng, &mut p, l, &mut c[l]);
+                        (cells[at + l], colours[at + l]) = record.put(S::get(&p, l), &c[l], rng);
+                    }
+                } else {
+                    // Without one, the walkers' draws come first, then the walkers move and are
+                    // located together: the same draws in the same order, fewer instructions.
+                    hot.step_all::<COLOUR>(rng, &mut p, &mut c);
+                    record.put_lanes::<S>(
+                        &p,
+                        &c,
+                        rng,
+                        &mut cells[at..at + LANES],
+                        &mut colours[at..at + LANES],
+                    );
                 }
             }
             let take = (steps * LANES).min(remaining as usize);
@@ -341,25 +372,52 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
 /// histogram does not overlap them).
 struct Hot<'a, S: Walk, Sel> {
     maps: &'a [S::Packed],
-    joint: &'a [Joint<S::Packed>],
+    colour_maps: &'a [PackedColour],
     sel: Sel,
 }
 
 impl<S: Walk, Sel: Select> Hot<'_, S, Sel> {
+    /// The colour part of map `k` applied to a walker's colour.
     #[inline(always)]
-    fn step<const COLOUR: bool>(&self, rng: &mut WyRand, p: &mut S::Lane, c: &mut [f32; 3]) {
+    fn colour_step(&self, k: usize, c: &mut [f32; 3]) {
+        let m = &self.colour_maps[k];
+        *c = [
+            m.keep * c[0] + m.add[0],
+            m.keep * c[1] + m.add[1],
+            m.keep * c[2] + m.add[2],
+        ];
+    }
+
+    /// One step of walker `l`: one draw picks its map.
+    #[inline(always)]
+    fn step_one<const COLOUR: bool>(
+        &self,
+        rng: &mut WyRand,
+        p: &mut S::Lanes,
+        l: usize,
+        c: &mut [f32; 3],
+    ) {
         let k = self.sel.pick(rng.next_u64());
+        S::set(p, l, S::step(&self.maps[k], S::get(p, l)));
         if COLOUR {
-            let joint = &self.joint[k];
-            *p = S::step(&joint.spatial, *p);
-            let m = &joint.colour;
-            *c = [
-                m.keep * c[0] + m.add[0],
-                m.keep * c[1] + m.add[1],
-                m.keep * c[2] + m.add[2],
-            ];
-        } else {
-            *p = S::step(&self.maps[k], *p);
+            self.colour_step(k, c);
+        }
+    }
+
+    /// One step of every walker: their draws in walker order, then the moves.
+    #[inline(always)]
+    fn step_all<const COLOUR: bool>(
+        &self,
+        rng: &mut WyRand,
+        p: &mut S::Lanes,
+        c: &mut [[f32; 3]; LANES],
+    ) {
+        let ks: [usize; LANES] = std::array::from_fn(|_| self.sel.pick(rng.next_u64()));
+        S::step_lanes(self.maps, &ks, p);
+        if COLOUR {
+            for (cl, &k) in c.iter_mut().zip(&ks) {
+                self.colour_step(k, cl);
+            }
         }
     }
 }
@@ -372,8 +430,26 @@ trait Record<P> {
     type Cell: Copy + Default;
     /// What a step leaves in the second buffer (`()` when nothing).
     type Colour: Copy + Default;
+    /// Whether `put` draws from the chunk's stream (a fog coin): such a record is given its
+    /// walkers one at a time, each right after its step.
+    const DRAWS: bool;
     /// A step's point and colour (the rng is the chunk's, for a fog coin).
     fn put(&self, p: P, c: &[f32; 3], rng: &mut WyRand) -> (Self::Cell, Self::Colour);
+    /// Every walker's step at once (for a record that does not draw): what `put` leaves for
+    /// each, in walker order.
+    #[inline(always)]
+    fn put_lanes<S: Walk<Lane = P>>(
+        &self,
+        p: &S::Lanes,
+        c: &[[f32; 3]; LANES],
+        rng: &mut WyRand,
+        cells: &mut [Self::Cell],
+        colours: &mut [Self::Colour],
+    ) {
+        for l in 0..LANES {
+            (cells[l], colours[l]) = self.put(S::get(p, l), &c[l], rng);
+        }
+    }
     /// A complete batch.
     fn batch(&mut self, cells: &[Self::Cell], colours: &[Self::Colour]);
 }
@@ -389,10 +465,23 @@ struct Counted<L, F> {
 impl<P, L: Locate<P>, F: FnMut(&[u32])> Record<P> for Counted<L, F> {
     type Cell = u32;
     type Colour = ();
+    const DRAWS: bool = L::DRAWS;
 
     #[inline(always)]
     fn put(&self, p: P, _c: &[f32; 3], rng: &mut WyRand) -> (u32, ()) {
         (self.locator.cell(p, rng, self.dump), ())
+    }
+
+    #[inline(always)]
+    fn put_lanes<S: Walk<Lane = P>>(
+        &self,
+        p: &S::Lanes,
+        _c: &[[f32; 3]; LANES],
+        rng: &mut WyRand,
+        cells: &mut [u32],
+        _colours: &mut [()],
+    ) {
+        cells.copy_from_slice(&self.locator.cells::<S>(p, rng, self.dump));
     }
 
     #[inline(always)]
@@ -412,14 +501,26 @@ struct Coloured<L, F> {
 impl<P, L: Locate<P>, F: FnMut(&[u32], &[u64])> Record<P> for Coloured<L, F> {
     type Cell = u32;
     type Colour = u64;
+    const DRAWS: bool = L::DRAWS;
 
     #[inline(always)]
     fn put(&self, p: P, c: &[f32; 3], rng: &mut WyRand) -> (u32, u64) {
-        let cell = self.locator.cell(p, rng, self.dump);
-        (
-            cell,
-            1 | level(c[0]) << 16 | level(c[1]) << 32 | level(c[2]) << 48,
-        )
+        (self.locator.cell(p, rng, self.dump), packed_colour(c))
+    }
+
+    #[inline(always)]
+    fn put_lanes<S: Walk<Lane = P>>(
+        &self,
+        p: &S::Lanes,
+        c: &[[f32; 3]; LANES],
+        rng: &mut WyRand,
+        cells: &mut [u32],
+        colours: &mut [u64],
+    ) {
+        cells.copy_from_slice(&self.locator.cells::<S>(p, rng, self.dump));
+        for (out, cl) in colours.iter_mut().zip(c) {
+            *out = packed_colour(cl);
+        }
     }
 
     #[inline(always)]
@@ -435,6 +536,7 @@ struct Listed<F>(F);
 impl<P: Copy + Default, F: FnMut(&[P], &[[f32; 3]])> Record<P> for Listed<F> {
     type Cell = P;
     type Colour = [f32; 3];
+    const DRAWS: bool = false;
 
     #[inline(always)]
     fn put(&self, p: P, c: &[f32; 3], _rng: &mut WyRand) -> (P, [f32; 3]) {

@@ -1,0 +1,372 @@
+//! The chaos game's [`LANES`] walkers moved and located together: on x86-64 with SSE2 (part of
+//! the architecture's baseline, so no CPU check), elsewhere walker by walker.
+//!
+//! Why: a scalar step of one walker is about fifty instructions, half of them the saturating
+//! float-to-integer casts and the branches of the pixel test; four walkers in one register take
+//! a quarter of the shuffles and no branch. The arithmetic is the scalar one, operation for
+//! operation (IEEE single multiplies and adds, no fused multiply-add, truncation of values already
+//! known to be in range), so every frame keeps its bytes on any machine: the tests compare both
+//! paths bit for bit.
+
+use super::chaos::LANES;
+use super::target::Pixels;
+use super::walk::PackedMap;
+
+/// Walker `l` of `lanes` (x in `lanes[0]`, y in `lanes[1]`) moved by map `ks[l]`.
+#[inline(always)]
+pub(super) fn step_plane(maps: &[PackedMap], ks: &[usize; LANES], lanes: &mut [[f32; LANES]; 2]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        sse::step_plane(maps, ks, lanes)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        scalar::step_plane(maps, ks, lanes)
+    }
+}
+
+/// The cells of the points (xs, ys) on `pixels`, `dump` for those off the raster (or not `ok`).
+#[inline(always)]
+pub(super) fn pixel_cells(
+    pixels: &Pixels,
+    xs: [f32; LANES],
+    ys: [f32; LANES],
+    ok: Option<[bool; LANES]>,
+    dump: u32,
+) -> [u32; LANES] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        sse::pixel_cells(pixels, xs, ys, ok, dump)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        scalar::pixel_cells(pixels, xs, ys, ok, dump)
+    }
+}
+
+/// The cells of homogeneous points (x, y, z) seen in perspective: (x / z, y / z) on `pixels`
+/// (as one reciprocal and two products), drawn only in front of `near`.
+#[inline(always)]
+pub(super) fn perspective_cells(
+    pixels: &Pixels,
+    xs: [f32; LANES],
+    ys: [f32; LANES],
+    zs: [f32; LANES],
+    near: f32,
+    dump: u32,
+) -> [u32; LANES] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        sse::perspective_cells(pixels, xs, ys, zs, near, dump)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        scalar::perspective_cells(pixels, xs, ys, zs, near, dump)
+    }
+}
+
+/// The walker-by-walker definitions (the reference the SIMD path is tested against).
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+mod scalar {
+    use super::{LANES, PackedMap, Pixels};
+    use crate::render::walk::Walk;
+    use nimbus_geom::geom::Plane;
+
+    pub(super) fn step_plane(
+        maps: &[PackedMap],
+        ks: &[usize; LANES],
+        lanes: &mut [[f32; LANES]; 2],
+    ) {
+        for (l, &k) in ks.iter().enumerate() {
+            let [x, y] = Plane::step(&maps[k], [lanes[0][l], lanes[1][l]]);
+            (lanes[0][l], lanes[1][l]) = (x, y);
+        }
+    }
+
+    pub(super) fn pixel_cells(
+        pixels: &Pixels,
+        xs: [f32; LANES],
+        ys: [f32; LANES],
+        ok: Option<[bool; LANES]>,
+        dump: u32,
+    ) -> [u32; LANES] {
+        std::array::from_fn(|l| {
+            let (x, y) = (xs[l], ys[l]);
+            if ok.is_none_or(|ok| ok[l]) && pixels.inside(x, y) {
+                pixels.index(x, y)
+            } else {
+                dump
+            }
+        })
+    }
+
+    pub(super) fn perspective_cells(
+        pixels: &Pixels,
+        xs: [f32; LANES],
+        ys: [f32; LANES],
+        zs: [f32; LANES],
+        near: f32,
+        dump: u32,
+    ) -> [u32; LANES] {
+        let inv: [f32; LANES] = std::array::from_fn(|l| 1.0 / zs[l]);
+        pixel_cells(
+            pixels,
+            std::array::from_fn(|l| xs[l] * inv[l]),
+            std::array::from_fn(|l| ys[l] * inv[l]),
+            Some(std::array::from_fn(|l| zs[l] > near)),
+            dump,
+        )
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod sse {
+    // Inside functions enabling SSE2 these intrinsics are safe to call, and arrays become
+    // registers through `bytemuck` casts (plain bits, no pointer): the only `unsafe` is the call
+    // into such a function, sound because SSE2 is part of every x86-64 target (checked below).
+    use std::arch::x86_64::{
+        __m128, __m128i, _mm_add_epi32, _mm_add_ps, _mm_and_ps, _mm_and_si128, _mm_andnot_si128,
+        _mm_castps_si128, _mm_cmpge_ps, _mm_cmpgt_ps, _mm_cmplt_ps, _mm_cvttps_epi32, _mm_div_ps,
+        _mm_movehl_ps, _mm_movelh_ps, _mm_mul_epu32, _mm_mul_ps, _mm_or_si128, _mm_set1_epi32,
+        _mm_set1_ps, _mm_setr_ps, _mm_setzero_ps, _mm_shuffle_epi32, _mm_srli_epi64,
+        _mm_unpackhi_ps, _mm_unpacklo_epi32, _mm_unpacklo_ps,
+    };
+
+    use super::{LANES, PackedMap, Pixels};
+
+    // The code below is written for four walkers in one register.
+    const _: () = assert!(LANES == 4);
+    // Every x86-64 target has SSE2; a target without it would not build this module.
+    #[cfg(not(target_feature = "sse2"))]
+    compile_error!("an x86-64 target without SSE2");
+
+    /// [`step`] (see [`super::step_plane`]).
+    #[inline(always)]
+    pub(super) fn step_plane(
+        maps: &[PackedMap],
+        ks: &[usize; LANES],
+        lanes: &mut [[f32; LANES]; 2],
+    ) {
+        // SAFETY: SSE2 is enabled on every x86-64 target (see the `compile_error!` above).
+        unsafe { step(maps, ks, lanes) }
+    }
+
+    /// [`located`] (see [`super::pixel_cells`]).
+    #[inline(always)]
+    pub(super) fn pixel_cells(
+        pixels: &Pixels,
+        xs: [f32; LANES],
+        ys: [f32; LANES],
+        ok: Option<[bool; LANES]>,
+        dump: u32,
+    ) -> [u32; LANES] {
+        // SAFETY: as in `step_plane`.
+        unsafe { located(pixels, xs, ys, ok, dump) }
+    }
+
+    /// [`seen`] (see [`super::perspective_cells`]).
+    #[inline(always)]
+    pub(super) fn perspective_cells(
+        pixels: &Pixels,
+        xs: [f32; LANES],
+        ys: [f32; LANES],
+        zs: [f32; LANES],
+        near: f32,
+        dump: u32,
+    ) -> [u32; LANES] {
+        // SAFETY: as in `step_plane`.
+        unsafe { seen(pixels, xs, ys, zs, near, dump) }
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn step(maps: &[PackedMap], ks: &[usize; LANES], lanes: &mut [[f32; LANES]; 2]) {
+        let m = ks.map(|k| &maps[k]);
+        // Rows (a, b, c, d) of the four maps, transposed into a column per coefficient.
+        let r: [__m128; 4] = m.map(|m| bytemuck::cast([m.a, m.b, m.c, m.d]));
+        let ab01 = _mm_unpacklo_ps(r[0], r[1]);
+        let ab23 = _mm_unpacklo_ps(r[2], r[3]);
+        let cd01 = _mm_unpackhi_ps(r[0], r[1]);
+        let cd23 = _mm_unpackhi_ps(r[2], r[3]);
+        let a = _mm_movelh_ps(ab01, ab23);
+        let b = _mm_movehl_ps(ab23, ab01);
+        let c = _mm_movelh_ps(cd01, cd23);
+        let d = _mm_movehl_ps(cd23, cd01);
+        let e = _mm_setr_ps(m[0].e, m[1].e, m[2].e, m[3].e);
+        let f = _mm_setr_ps(m[0].f, m[1].f, m[2].f, m[3].f);
+        let x: __m128 = bytemuck::cast(lanes[0]);
+        let y: __m128 = bytemuck::cast(lanes[1]);
+        // (a x + b y) + e, as the scalar step rounds it.
+        let nx = _mm_add_ps(_mm_add_ps(_mm_mul_ps(a, x), _mm_mul_ps(b, y)), e);
+        let ny = _mm_add_ps(_mm_add_ps(_mm_mul_ps(c, x), _mm_mul_ps(d, y)), f);
+        *lanes = [bytemuck::cast(nx), bytemuck::cast(ny)];
+    }
+
+    /// The cells of (x, y) where `ok` is all ones and the point is on the raster, `dump`
+    /// elsewhere.
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn cells_of(pixels: &Pixels, x: __m128, y: __m128, ok: __m128, dump: u32) -> [u32; 4] {
+        let zero = _mm_setzero_ps();
+        // NaN fails every comparison, so a non-finite walker is not inside.
+        let inside = _mm_and_ps(
+            _mm_and_ps(
+                _mm_cmpge_ps(x, zero),
+                _mm_cmplt_ps(x, _mm_set1_ps(pixels.wf)),
+            ),
+            _mm_and_ps(
+                _mm_cmpge_ps(y, zero),
+                _mm_cmplt_ps(y, _mm_set1_ps(pixels.hf)),
+            ),
+        );
+        let inside = _mm_castps_si128(_mm_and_ps(inside, ok));
+        // Truncation, exact for the points inside (0 <= v < 2^31); the rest is masked off.
+        let xi = _mm_cvttps_epi32(x);
+        let yi = _mm_cvttps_epi32(y);
+        let w = _mm_set1_epi32(pixels.w as i32);
+        // y * w, modulo 2^32 as the scalar u32 product: SSE2 multiplies the even elements, so
+        // the odd ones are shifted down for a second multiply.
+        let even = _mm_mul_epu32(yi, w);
+        let odd = _mm_mul_epu32(_mm_srli_epi64::<32>(yi), w);
+        let rows = _mm_unpacklo_epi32(
+            _mm_shuffle_epi32::<0b00_00_10_00>(even),
+            _mm_shuffle_epi32::<0b00_00_10_00>(odd),
+        );
+        let index = _mm_add_epi32(rows, xi);
+        let cells: __m128i = _mm_or_si128(
+            _mm_and_si128(inside, index),
+            _mm_andnot_si128(inside, _mm_set1_epi32(dump as i32)),
+        );
+        bytemuck::cast(cells)
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn located(
+        pixels: &Pixels,
+        xs: [f32; LANES],
+        ys: [f32; LANES],
+        ok: Option<[bool; LANES]>,
+        dump: u32,
+    ) -> [u32; LANES] {
+        let ok: __m128 =
+            bytemuck::cast(ok.map_or([u32::MAX; 4], |ok| ok.map(|b| if b { u32::MAX } else { 0 })));
+        cells_of(pixels, bytemuck::cast(xs), bytemuck::cast(ys), ok, dump)
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn seen(
+        pixels: &Pixels,
+        xs: [f32; LANES],
+        ys: [f32; LANES],
+        zs: [f32; LANES],
+        near: f32,
+        dump: u32,
+    ) -> [u32; LANES] {
+        let z: __m128 = bytemuck::cast(zs);
+        // One correctly rounded reciprocal, then two products: the scalar operations.
+        let inv = _mm_div_ps(_mm_set1_ps(1.0), z);
+        let x = _mm_mul_ps(bytemuck::cast(xs), inv);
+        let y = _mm_mul_ps(bytemuck::cast(ys), inv);
+        cells_of(pixels, x, y, _mm_cmpgt_ps(z, _mm_set1_ps(near)), dump)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nimbus_base::rng::WyRand;
+
+    /// Awkward values: edges of the raster, just inside and outside them, negative zero,
+    /// fractions below zero (which truncate to 0 but are off the raster), huge values and NaN.
+    fn awkward(r: &mut WyRand, edge: f32) -> f32 {
+        let picks = [
+            0.0,
+            -0.0,
+            -0.5,
+            -1.0,
+            edge,
+            edge - 0.5,
+            f32::from_bits(edge.to_bits() - 1),
+            f32::from_bits(edge.to_bits() + 1),
+            3e9,
+            -3e9,
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        let k = (r.next_u64() % (picks.len() as u64 + 4)) as usize;
+        picks
+            .get(k)
+            .copied()
+            .unwrap_or_else(|| r.next_f32() * (edge + 4.0) - 2.0)
+    }
+
+    #[test]
+    fn cells_match_the_walker_by_walker_definition() {
+        let mut r = WyRand::new(3);
+        for (w, h) in [(1u32, 1u32), (7, 5), (96, 48), (4096, 4096), (65_536, 3)] {
+            let pixels = Pixels::new(w, h);
+            for _ in 0..20_000 {
+                let xs = std::array::from_fn(|_| awkward(&mut r, w as f32));
+                let ys = std::array::from_fn(|_| awkward(&mut r, h as f32));
+                let zs = std::array::from_fn(|_| awkward(&mut r, 2.0));
+                let ok = std::array::from_fn(|_| r.next_u64() & 1 == 0);
+                let dump = w * h;
+                assert_eq!(
+                    pixel_cells(&pixels, xs, ys, None, dump),
+                    scalar::pixel_cells(&pixels, xs, ys, None, dump),
+                    "{xs:?} {ys:?} on {w}x{h}"
+                );
+                assert_eq!(
+                    pixel_cells(&pixels, xs, ys, Some(ok), dump),
+                    scalar::pixel_cells(&pixels, xs, ys, Some(ok), dump)
+                );
+                assert_eq!(
+                    perspective_cells(&pixels, xs, ys, zs, 0.25, dump),
+                    scalar::perspective_cells(&pixels, xs, ys, zs, 0.25, dump),
+                    "{xs:?} {ys:?} {zs:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn steps_match_the_walker_by_walker_definition_bit_for_bit() {
+        use crate::render::walk::Walk;
+        use glam::{DAffine2, DMat2, DVec2};
+        use nimbus_geom::geom::Plane;
+        let mut r = WyRand::new(11);
+        let mut f = || f64::from(r.next_f32()) * 4.0 - 2.0;
+        let maps: Vec<PackedMap> = (0..9)
+            .map(|_| {
+                Plane::pack(&DAffine2::from_mat2_translation(
+                    DMat2::from_cols_array(&[f(), f(), f(), f()]),
+                    DVec2::new(f() * 100.0, f() * 100.0),
+                ))
+            })
+            .collect();
+        let mut r = WyRand::new(12);
+        let mut a = [[0.3f32, -7.0, 1e-30, 5e3], [2.0, 0.0, -1e3, 17.0]];
+        let mut b = a;
+        for _ in 0..10_000 {
+            let ks = std::array::from_fn(|_| (r.next_u64() % maps.len() as u64) as usize);
+            step_plane(&maps, &ks, &mut a);
+            scalar::step_plane(&maps, &ks, &mut b);
+            assert_eq!(
+                a.map(|c| c.map(f32::to_bits)),
+                b.map(|c| c.map(f32::to_bits))
+            );
+            // Keep the walkers bounded so the comparison stays on finite values.
+            for c in a.iter_mut().chain(b.iter_mut()) {
+                for v in c.iter_mut() {
+                    if !v.is_finite() || v.abs() > 1e6 {
+                        *v = 1.5;
+                    }
+                }
+            }
+        }
+    }
+}
