@@ -240,6 +240,84 @@ const GOLDEN: [(&str, usize, &str); 4] = [
     ),
 ];
 
+/// 3-D variants of `scenes/cumulus-3d.ron` (its colour curves, or grey without their colours;
+/// perspective, orthographic, fogged), frame 40, with their pixel hashes as the kernel drew
+/// them before its walkers went SIMD (issue 26): every way a 3-D point is located.
+const GOLDEN_3D: &[(&str, &str)] = &[
+    (
+        "perspective colour",
+        "0182664747cb5416937f7295272ac68196197b93afb4bfecde8e269199b14e9b",
+    ),
+    (
+        "perspective grey",
+        "bf89e394719045470638107160089b651b1f06cbe71c544a16e3661b7a6a77c3",
+    ),
+    (
+        "orthographic colour",
+        "eb4316029a2019d2bd010a2d51b224606eea04d271850e531de88cece1608a5b",
+    ),
+    (
+        "fogged colour",
+        "9dbcf3a330da2058501c39a24755d0699b37d8bb94384987b1c1711348a912ad",
+    ),
+];
+
+/// The text of a [`GOLDEN_3D`] variant.
+fn cumulus_variant(name: &str) -> String {
+    let mut text = std::fs::read_to_string(root().join("scenes/cumulus-3d.ron")).unwrap();
+    let camera = "camera: (azimuth: 20, elevation: 12, fov: 35, revolution: 16)";
+    assert!(
+        text.contains(camera),
+        "cumulus-3d.ron's camera line changed"
+    );
+    if name.contains("grey") {
+        for colour in ["#fffaf0", "#8d9bb3", "#e9edf5", "#d5dcea"] {
+            text = text.replace(&format!("colour: \"{colour}\", "), "");
+        }
+        assert!(
+            !text.contains("colour:"),
+            "cumulus-3d.ron has other colours"
+        );
+    }
+    if name.contains("orthographic") {
+        text = text.replace(
+            camera,
+            "camera: (azimuth: 20, elevation: 12, fov: 0, revolution: 16)",
+        );
+    }
+    if name.contains("fogged") {
+        text = text.replace(
+            camera,
+            "camera: (azimuth: 20, elevation: 12, fov: 35, fog: 2, revolution: 16)",
+        );
+    }
+    text
+}
+
+#[test]
+fn golden_3d_frames_are_the_same_for_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, golden) in GOLDEN_3D {
+        let scene = dir.path().join(format!("{}.ron", name.replace(' ', "-")));
+        std::fs::write(&scene, cumulus_variant(name)).unwrap();
+        for threads in ["1", "2"] {
+            let out = dir
+                .path()
+                .join(format!("{}-{threads}", name.replace(' ', "-")));
+            render_ok(
+                &scene,
+                &out,
+                "64x48",
+                "300000",
+                &["--frame", "40", "--threads", threads],
+            );
+            let stem = scene.file_stem().unwrap().to_str().unwrap();
+            let hash = pixels_sha256(&out.join(format!("{stem}_00040.png")));
+            assert_eq!(hash, *golden, "{name} with {threads} threads");
+        }
+    }
+}
+
 #[test]
 fn golden_frames_are_the_same_for_any_thread_count() {
     for (name, frame, golden) in GOLDEN {
