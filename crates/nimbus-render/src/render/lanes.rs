@@ -10,7 +10,7 @@
 
 use super::chaos::LANES;
 use super::target::Pixels;
-use super::walk::PackedMap;
+use super::walk::{PackedColour, PackedMap, PackedMap3, Tints};
 
 /// Walker `l` of `lanes` (x in `lanes[0]`, y in `lanes[1]`) moved by map `ks[l]`.
 #[inline(always)]
@@ -22,6 +22,19 @@ pub(super) fn step_plane(maps: &[PackedMap], ks: &[usize; LANES], lanes: &mut [[
     #[cfg(not(target_arch = "x86_64"))]
     {
         scalar::step_plane(maps, ks, lanes)
+    }
+}
+
+/// Walker `l` of `lanes` (one array per coordinate) moved by the space map `ks[l]`.
+#[inline(always)]
+pub(super) fn step_space(maps: &[PackedMap3], ks: &[usize; LANES], lanes: &mut [[f32; LANES]; 3]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        sse::step_space(maps, ks, lanes)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        scalar::step_space(maps, ks, lanes)
     }
 }
 
@@ -65,12 +78,62 @@ pub(super) fn perspective_cells(
     }
 }
 
+/// Walker `l`'s colour blended by the colour part of map `ks[l]`: keep * c + add per channel.
+#[inline(always)]
+pub(super) fn colour_step(maps: &[PackedColour], ks: &[usize; LANES], c: &mut Tints) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        sse::colour_step(maps, ks, c)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        scalar::colour_step(maps, ks, c)
+    }
+}
+
+/// Each walker's hit increment: count 1 and its colour's three levels (see `packed_colour`).
+#[inline(always)]
+pub(super) fn packed_colours(c: &Tints) -> [u64; LANES] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        sse::packed_colours(c)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        scalar::packed_colours(c)
+    }
+}
+
 /// The walker-by-walker definitions (the reference the SIMD path is tested against).
 #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 mod scalar {
-    use super::{LANES, PackedMap, Pixels};
-    use crate::render::walk::Walk;
-    use nimbus_geom::geom::Plane;
+    use super::{LANES, PackedColour, PackedMap, PackedMap3, Pixels, Tints};
+    use crate::render::walk::{Walk, packed_colour};
+    use nimbus_geom::geom::{Plane, Space3};
+
+    pub(super) fn step_space(
+        maps: &[PackedMap3],
+        ks: &[usize; LANES],
+        lanes: &mut [[f32; LANES]; 3],
+    ) {
+        for (l, &k) in ks.iter().enumerate() {
+            let p = Space3::step(&maps[k], Space3::get(lanes, l));
+            Space3::set(lanes, l, p);
+        }
+    }
+
+    pub(super) fn colour_step(maps: &[PackedColour], ks: &[usize; LANES], c: &mut Tints) {
+        for (l, &k) in ks.iter().enumerate() {
+            let m = &maps[k];
+            for (channel, add) in c.iter_mut().zip(m.add) {
+                channel[l] = m.keep * channel[l] + add;
+            }
+        }
+    }
+
+    pub(super) fn packed_colours(c: &Tints) -> [u64; LANES] {
+        std::array::from_fn(|l| packed_colour(&[c[0][l], c[1][l], c[2][l]]))
+    }
 
     pub(super) fn step_plane(
         maps: &[PackedMap],
@@ -129,11 +192,11 @@ mod sse {
         __m128, __m128i, _mm_add_epi32, _mm_add_ps, _mm_and_ps, _mm_and_si128, _mm_andnot_si128,
         _mm_castps_si128, _mm_cmpge_ps, _mm_cmpgt_ps, _mm_cmplt_ps, _mm_cvttps_epi32, _mm_div_ps,
         _mm_movehl_ps, _mm_movelh_ps, _mm_mul_epu32, _mm_mul_ps, _mm_or_si128, _mm_set1_epi32,
-        _mm_set1_ps, _mm_setr_ps, _mm_setzero_ps, _mm_shuffle_epi32, _mm_srli_epi64,
-        _mm_unpackhi_ps, _mm_unpacklo_epi32, _mm_unpacklo_ps,
+        _mm_set1_ps, _mm_setr_ps, _mm_setzero_ps, _mm_shuffle_epi32, _mm_slli_epi32,
+        _mm_srli_epi64, _mm_unpackhi_epi32, _mm_unpackhi_ps, _mm_unpacklo_epi32, _mm_unpacklo_ps,
     };
 
-    use super::{LANES, PackedMap, Pixels};
+    use super::{LANES, PackedColour, PackedMap, PackedMap3, Pixels, Tints};
 
     // The code below is written for four walkers in one register.
     const _: () = assert!(LANES == 4);
@@ -150,6 +213,89 @@ mod sse {
     ) {
         // SAFETY: SSE2 is enabled on every x86-64 target (see the `compile_error!` above).
         unsafe { step(maps, ks, lanes) }
+    }
+
+    /// [`step3`] (see [`super::step_space`]).
+    #[inline(always)]
+    pub(super) fn step_space(
+        maps: &[PackedMap3],
+        ks: &[usize; LANES],
+        lanes: &mut [[f32; LANES]; 3],
+    ) {
+        // SAFETY: as in `step_plane`.
+        unsafe { step3(maps, ks, lanes) }
+    }
+
+    /// Four rows transposed into four columns.
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn transpose(r: [__m128; 4]) -> [__m128; 4] {
+        let lo01 = _mm_unpacklo_ps(r[0], r[1]);
+        let lo23 = _mm_unpacklo_ps(r[2], r[3]);
+        let hi01 = _mm_unpackhi_ps(r[0], r[1]);
+        let hi23 = _mm_unpackhi_ps(r[2], r[3]);
+        [
+            _mm_movelh_ps(lo01, lo23),
+            _mm_movehl_ps(lo23, lo01),
+            _mm_movelh_ps(hi01, hi23),
+            _mm_movehl_ps(hi23, hi01),
+        ]
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn step3(maps: &[PackedMap3], ks: &[usize; LANES], lanes: &mut [[f32; LANES]; 3]) {
+        let m = ks.map(|k| &maps[k]);
+        // The twelve coefficients (matrix by columns, then translation) of each map as three
+        // rows of four, transposed into a column per coefficient.
+        let row = |i: usize| {
+            m.map(|m| {
+                let all = [
+                    m.m[0], m.m[1], m.m[2], m.m[3], m.m[4], m.m[5], m.m[6], m.m[7],
+                ];
+                let v: [f32; 4] = match i {
+                    0 => [all[0], all[1], all[2], all[3]],
+                    1 => [all[4], all[5], all[6], all[7]],
+                    _ => [m.m[8], m.t[0], m.t[1], m.t[2]],
+                };
+                bytemuck::cast::<[f32; 4], __m128>(v)
+            })
+        };
+        let [m0, m1, m2, m3] = transpose(row(0));
+        let [m4, m5, m6, m7] = transpose(row(1));
+        let [m8, t0, t1, t2] = transpose(row(2));
+        let x: __m128 = bytemuck::cast(lanes[0]);
+        let y: __m128 = bytemuck::cast(lanes[1]);
+        let z: __m128 = bytemuck::cast(lanes[2]);
+        // ((m0 x + m3 y) + m6 z) + t0, as the scalar step rounds it.
+        let axis = |a: __m128, b: __m128, c: __m128, t: __m128| {
+            _mm_add_ps(
+                _mm_add_ps(
+                    _mm_add_ps(_mm_mul_ps(a, x), _mm_mul_ps(b, y)),
+                    _mm_mul_ps(c, z),
+                ),
+                t,
+            )
+        };
+        *lanes = [
+            bytemuck::cast(axis(m0, m3, m6, t0)),
+            bytemuck::cast(axis(m1, m4, m7, t1)),
+            bytemuck::cast(axis(m2, m5, m8, t2)),
+        ];
+    }
+
+    /// [`blend`] (see [`super::colour_step`]).
+    #[inline(always)]
+    pub(super) fn colour_step(maps: &[PackedColour], ks: &[usize; LANES], c: &mut Tints) {
+        // SAFETY: as in `step_plane`.
+        unsafe { blend(maps, ks, c) }
+    }
+
+    /// [`levels`] (see [`super::packed_colours`]).
+    #[inline(always)]
+    pub(super) fn packed_colours(c: &Tints) -> [u64; LANES] {
+        // SAFETY: as in `step_plane`.
+        unsafe { levels(c) }
     }
 
     /// [`located`] (see [`super::pixel_cells`]).
@@ -184,15 +330,7 @@ mod sse {
     fn step(maps: &[PackedMap], ks: &[usize; LANES], lanes: &mut [[f32; LANES]; 2]) {
         let m = ks.map(|k| &maps[k]);
         // Rows (a, b, c, d) of the four maps, transposed into a column per coefficient.
-        let r: [__m128; 4] = m.map(|m| bytemuck::cast([m.a, m.b, m.c, m.d]));
-        let ab01 = _mm_unpacklo_ps(r[0], r[1]);
-        let ab23 = _mm_unpacklo_ps(r[2], r[3]);
-        let cd01 = _mm_unpackhi_ps(r[0], r[1]);
-        let cd23 = _mm_unpackhi_ps(r[2], r[3]);
-        let a = _mm_movelh_ps(ab01, ab23);
-        let b = _mm_movehl_ps(ab23, ab01);
-        let c = _mm_movelh_ps(cd01, cd23);
-        let d = _mm_movehl_ps(cd23, cd01);
+        let [a, b, c, d] = transpose(m.map(|m| bytemuck::cast([m.a, m.b, m.c, m.d])));
         let e = _mm_setr_ps(m[0].e, m[1].e, m[2].e, m[3].e);
         let f = _mm_setr_ps(m[0].f, m[1].f, m[2].f, m[3].f);
         let x: __m128 = bytemuck::cast(lanes[0]);
@@ -201,6 +339,42 @@ mod sse {
         let nx = _mm_add_ps(_mm_add_ps(_mm_mul_ps(a, x), _mm_mul_ps(b, y)), e);
         let ny = _mm_add_ps(_mm_add_ps(_mm_mul_ps(c, x), _mm_mul_ps(d, y)), f);
         *lanes = [bytemuck::cast(nx), bytemuck::cast(ny)];
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn blend(maps: &[PackedColour], ks: &[usize; LANES], c: &mut Tints) {
+        // Rows (keep, add r, add g, add b) of the four colour maps, transposed.
+        let [keep, r, g, b] = transpose(ks.map(|k| {
+            let m = &maps[k];
+            bytemuck::cast([m.keep, m.add[0], m.add[1], m.add[2]])
+        }));
+        let add = [r, g, b];
+        for (channel, add) in c.iter_mut().zip(add) {
+            let v: __m128 = bytemuck::cast(*channel);
+            *channel = bytemuck::cast(_mm_add_ps(_mm_mul_ps(keep, v), add));
+        }
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn levels(c: &Tints) -> [u64; LANES] {
+        // `level` of each channel: v * 255 + 2^23 leaves the rounded level in the low bits.
+        let level = |v: [f32; LANES]| {
+            let v: __m128 = bytemuck::cast(v);
+            let bits = _mm_castps_si128(_mm_add_ps(
+                _mm_mul_ps(v, _mm_set1_ps(255.0)),
+                _mm_set1_ps(8_388_608.0),
+            ));
+            _mm_and_si128(bits, _mm_set1_epi32(0xff))
+        };
+        let (r, g, b) = (level(c[0]), level(c[1]), level(c[2]));
+        // Low word 1 | r << 16, high word g | b << 16: 1 | r << 16 | g << 32 | b << 48.
+        let low = _mm_or_si128(_mm_set1_epi32(1), _mm_slli_epi32::<16>(r));
+        let high = _mm_or_si128(g, _mm_slli_epi32::<16>(b));
+        let first: [u64; 2] = bytemuck::cast(_mm_unpacklo_epi32(low, high));
+        let second: [u64; 2] = bytemuck::cast(_mm_unpackhi_epi32(low, high));
+        [first[0], first[1], second[0], second[1]]
     }
 
     /// The cells of (x, y) where `ok` is all ones and the point is on the raster, `dump`
@@ -329,6 +503,83 @@ mod tests {
                     scalar::perspective_cells(&pixels, xs, ys, zs, 0.25, dump),
                     "{xs:?} {ys:?} {zs:?}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn colours_match_the_walker_by_walker_definition_bit_for_bit() {
+        let mut r = WyRand::new(5);
+        let maps: Vec<PackedColour> = (0..7)
+            .map(|_| {
+                let blend = r.next_f32();
+                PackedColour {
+                    keep: 1.0 - blend,
+                    add: [r.next_f32(), r.next_f32(), r.next_f32()].map(|c| c * blend),
+                }
+            })
+            .collect();
+        let mut a: Tints = [
+            [0.0, 1.0, 0.5, 0.25],
+            [1.0, 0.0, 0.2, 0.9],
+            [0.3, 0.3, 1.0, 0.0],
+        ];
+        let mut b = a;
+        for _ in 0..10_000 {
+            let ks = std::array::from_fn(|_| (r.next_u64() % maps.len() as u64) as usize);
+            colour_step(&maps, &ks, &mut a);
+            scalar::colour_step(&maps, &ks, &mut b);
+            assert_eq!(
+                a.map(|c| c.map(f32::to_bits)),
+                b.map(|c| c.map(f32::to_bits))
+            );
+            assert_eq!(packed_colours(&a), scalar::packed_colours(&b));
+        }
+        // Every level, and the halves between them (ties to even), pack as the scalar does.
+        for i in 0..=510u32 {
+            let v = i as f32 / 510.0;
+            let t: Tints = [[v, 1.0 - v, 0.0, 1.0], [0.5, v, v, 0.0], [1.0, 0.0, v, v]];
+            assert_eq!(packed_colours(&t), scalar::packed_colours(&t), "{v}");
+        }
+    }
+
+    #[test]
+    fn space_steps_match_the_walker_by_walker_definition_bit_for_bit() {
+        use crate::render::walk::Walk;
+        use glam::{DAffine3, DMat3, DVec3};
+        use nimbus_geom::geom::Space3;
+        let mut r = WyRand::new(21);
+        let mut f = || f64::from(r.next_f32()) * 4.0 - 2.0;
+        let maps: Vec<PackedMap3> = (0..6)
+            .map(|_| {
+                let m: [f64; 9] = std::array::from_fn(|_| f());
+                Space3::pack(&DAffine3::from_mat3_translation(
+                    DMat3::from_cols_array(&m),
+                    DVec3::new(f() * 50.0, f() * 50.0, f() * 50.0),
+                ))
+            })
+            .collect();
+        let mut r = WyRand::new(22);
+        let mut a = [
+            [0.3f32, -7.0, 1e-30, 5e3],
+            [2.0, 0.0, -1e3, 17.0],
+            [1.0, 2.0, 3.0, -4.0],
+        ];
+        let mut b = a;
+        for _ in 0..10_000 {
+            let ks = std::array::from_fn(|_| (r.next_u64() % maps.len() as u64) as usize);
+            step_space(&maps, &ks, &mut a);
+            scalar::step_space(&maps, &ks, &mut b);
+            assert_eq!(
+                a.map(|c| c.map(f32::to_bits)),
+                b.map(|c| c.map(f32::to_bits))
+            );
+            for c in a.iter_mut().chain(b.iter_mut()) {
+                for v in c.iter_mut() {
+                    if !v.is_finite() || v.abs() > 1e6 {
+                        *v = 1.5;
+                    }
+                }
             }
         }
     }

@@ -132,8 +132,8 @@ impl Walk for Plane {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[repr(C, align(64))]
 pub struct PackedMap3 {
-    m: [f32; 9],
-    t: [f32; 3],
+    pub(super) m: [f32; 9],
+    pub(super) t: [f32; 3],
 }
 
 impl Walk for Space3 {
@@ -170,30 +170,38 @@ impl Walk for Space3 {
         p
     }
 
-    type Lanes = [[f32; 3]; LANES];
+    // One array per coordinate, as in the plane: the walkers move in SIMD.
+    type Lanes = [[f32; LANES]; 3];
 
     #[inline(always)]
     fn get(lanes: &Self::Lanes, l: usize) -> [f32; 3] {
-        lanes[l]
+        [lanes[0][l], lanes[1][l], lanes[2][l]]
     }
 
     #[inline(always)]
     fn set(lanes: &mut Self::Lanes, l: usize, p: [f32; 3]) {
-        lanes[l] = p;
+        for (axis, v) in lanes.iter_mut().zip(p) {
+            axis[l] = v;
+        }
     }
 
     #[inline(always)]
     fn column(lanes: &Self::Lanes, axis: usize) -> [f32; LANES] {
-        std::array::from_fn(|l| lanes[l][axis])
+        lanes[axis]
+    }
+
+    #[inline(always)]
+    fn step_lanes(maps: &[PackedMap3], ks: &[usize; LANES], lanes: &mut Self::Lanes) {
+        super::lanes::step_space(maps, ks, lanes);
     }
 }
 
 /// A colour map packed for the inner loop: c -> keep * c + add.
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C, align(16))]
-struct PackedColour {
-    keep: f32,
-    add: [f32; 3],
+pub(super) struct PackedColour {
+    pub(super) keep: f32,
+    pub(super) add: [f32; 3],
 }
 
 impl PackedColour {
@@ -222,9 +230,27 @@ fn level(v: f32) -> u64 {
     u64::from((v * 255.0 + 8_388_608.0).to_bits() & 0xff)
 }
 
+/// The colours of a chunk's [`LANES`] walkers, one array per channel (so a step blends the
+/// walkers' reds in one register, their greens in another, ...).
+pub(super) type Tints = [[f32; LANES]; 3];
+
+/// Walker `l`'s colour.
+#[inline(always)]
+fn tint(t: &Tints, l: usize) -> [f32; 3] {
+    [t[0][l], t[1][l], t[2][l]]
+}
+
+/// Sets walker `l`'s colour.
+#[inline(always)]
+fn set_tint(t: &mut Tints, l: usize, c: [f32; 3]) {
+    for (channel, v) in t.iter_mut().zip(c) {
+        channel[l] = v;
+    }
+}
+
 /// A hit's increment of its cell's packed count and colour sums (see [`ColourSums`]).
 #[inline(always)]
-fn packed_colour(c: &[f32; 3]) -> u64 {
+pub(super) fn packed_colour(c: &[f32; 3]) -> u64 {
     1 | level(c[0]) << 16 | level(c[1]) << 32 | level(c[2]) << 48
 }
 
@@ -295,9 +321,11 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
         }
     }
 
-    fn restart(&self, rng: &mut WyRand, p: &mut S::Lane, c: &mut [f32; 3]) {
+    /// Walker `l` back at one of the starts, drawn from the stream.
+    fn restart_lane(&self, rng: &mut WyRand, p: &mut S::Lanes, c: &mut Tints, l: usize) {
         let s = self.starts[(rng.next_u64() % self.starts.len() as u64) as usize];
-        (*p, *c) = (s.p, s.colour);
+        S::set(p, l, s.p);
+        set_tint(c, l, s.colour);
     }
 
     /// Walks `n` points of one chunk: every step's point and colour go to `record`, which is
@@ -316,11 +344,9 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
             sel: self.sel.clone(),
         };
         let mut p = S::Lanes::default();
-        let mut c = [[0f32; 3]; LANES];
-        for (l, cl) in c.iter_mut().enumerate() {
-            let mut q = S::get(&p, l);
-            self.restart(rng, &mut q, cl);
-            S::set(&mut p, l, q);
+        let mut c = Tints::default();
+        for l in 0..LANES {
+            self.restart_lane(rng, &mut p, &mut c, l);
         }
         for _ in 0..self.warmup {
             hot.step_all::<COLOUR>(rng, &mut p, &mut c);
@@ -336,8 +362,9 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
                     // A record that draws (a fog coin) takes its draw right after its walker's
                     // step, walker by walker, as the stream has always been consumed.
                     for l in 0..LANES {
-                        hot.step_one::<COLOUR>(rng, &mut p, l, &mut c[l]);
-                        (cells[at + l], colours[at + l]) = record.put(S::get(&p, l), &c[l], rng);
+                        hot.step_one::<COLOUR>(rng, &mut p, l, &mut c);
+                        (cells[at + l], colours[at + l]) =
+                            record.put(S::get(&p, l), &tint(&c, l), rng);
                     }
                 } else {
                     // Without one, the walkers' draws come first, then the walkers move and are
@@ -355,11 +382,9 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
             let take = (steps * LANES).min(remaining as usize);
             record.batch(&cells[..take], &colours[..take]);
             remaining -= take as u64;
-            for (l, cl) in c.iter_mut().enumerate() {
-                let mut q = S::get(&p, l);
-                if !S::lane_finite(q) {
-                    self.restart(rng, &mut q, cl);
-                    S::set(&mut p, l, q);
+            for l in 0..LANES {
+                if !S::lane_finite(S::get(&p, l)) {
+                    self.restart_lane(rng, &mut p, &mut c, l);
                 }
             }
         }
@@ -377,15 +402,13 @@ struct Hot<'a, S: Walk, Sel> {
 }
 
 impl<S: Walk, Sel: Select> Hot<'_, S, Sel> {
-    /// The colour part of map `k` applied to a walker's colour.
+    /// The colour part of map `k` applied to walker `l`'s colour.
     #[inline(always)]
-    fn colour_step(&self, k: usize, c: &mut [f32; 3]) {
+    fn colour_step(&self, k: usize, c: &mut Tints, l: usize) {
         let m = &self.colour_maps[k];
-        *c = [
-            m.keep * c[0] + m.add[0],
-            m.keep * c[1] + m.add[1],
-            m.keep * c[2] + m.add[2],
-        ];
+        for (channel, add) in c.iter_mut().zip(m.add) {
+            channel[l] = m.keep * channel[l] + add;
+        }
     }
 
     /// One step of walker `l`: one draw picks its map.
@@ -395,29 +418,22 @@ impl<S: Walk, Sel: Select> Hot<'_, S, Sel> {
         rng: &mut WyRand,
         p: &mut S::Lanes,
         l: usize,
-        c: &mut [f32; 3],
+        c: &mut Tints,
     ) {
         let k = self.sel.pick(rng.next_u64());
         S::set(p, l, S::step(&self.maps[k], S::get(p, l)));
         if COLOUR {
-            self.colour_step(k, c);
+            self.colour_step(k, c, l);
         }
     }
 
     /// One step of every walker: their draws in walker order, then the moves.
     #[inline(always)]
-    fn step_all<const COLOUR: bool>(
-        &self,
-        rng: &mut WyRand,
-        p: &mut S::Lanes,
-        c: &mut [[f32; 3]; LANES],
-    ) {
+    fn step_all<const COLOUR: bool>(&self, rng: &mut WyRand, p: &mut S::Lanes, c: &mut Tints) {
         let ks: [usize; LANES] = std::array::from_fn(|_| self.sel.pick(rng.next_u64()));
         S::step_lanes(self.maps, &ks, p);
         if COLOUR {
-            for (cl, &k) in c.iter_mut().zip(&ks) {
-                self.colour_step(k, cl);
-            }
+            super::lanes::colour_step(self.colour_maps, &ks, c);
         }
     }
 }
@@ -441,13 +457,13 @@ trait Record<P> {
     fn put_lanes<S: Walk<Lane = P>>(
         &self,
         p: &S::Lanes,
-        c: &[[f32; 3]; LANES],
+        c: &Tints,
         rng: &mut WyRand,
         cells: &mut [Self::Cell],
         colours: &mut [Self::Colour],
     ) {
         for l in 0..LANES {
-            (cells[l], colours[l]) = self.put(S::get(p, l), &c[l], rng);
+            (cells[l], colours[l]) = self.put(S::get(p, l), &tint(c, l), rng);
         }
     }
     /// A complete batch.
@@ -476,7 +492,7 @@ impl<P, L: Locate<P>, F: FnMut(&[u32])> Record<P> for Counted<L, F> {
     fn put_lanes<S: Walk<Lane = P>>(
         &self,
         p: &S::Lanes,
-        _c: &[[f32; 3]; LANES],
+        _c: &Tints,
         rng: &mut WyRand,
         cells: &mut [u32],
         _colours: &mut [()],
@@ -512,15 +528,13 @@ impl<P, L: Locate<P>, F: FnMut(&[u32], &[u64])> Record<P> for Coloured<L, F> {
     fn put_lanes<S: Walk<Lane = P>>(
         &self,
         p: &S::Lanes,
-        c: &[[f32; 3]; LANES],
+        c: &Tints,
         rng: &mut WyRand,
         cells: &mut [u32],
         colours: &mut [u64],
     ) {
         cells.copy_from_slice(&self.locator.cells::<S>(p, rng, self.dump));
-        for (out, cl) in colours.iter_mut().zip(c) {
-            *out = packed_colour(cl);
-        }
+        colours.copy_from_slice(&super::lanes::packed_colours(c));
     }
 
     #[inline(always)]
