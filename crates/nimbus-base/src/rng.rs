@@ -26,16 +26,45 @@ impl WyRand {
     /// The next 64 random bits.
     #[inline(always)]
     pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0xa076_1d64_78bd_642f);
-        let t = u128::from(self.state) * u128::from(self.state ^ 0xe703_7ed1_a0b4_28db);
-        ((t >> 64) as u64) ^ (t as u64)
+        self.state = self.state.wrapping_add(INCREMENT);
+        output(self.state)
+    }
+
+    /// The `k`-th next 64 random bits (`ahead(1)` is what `next_u64` returns next), without
+    /// moving: the state of a wyrand is a counter, so draws far apart in the stream cost the same
+    /// as the next one and do not wait for each other.
+    #[inline(always)]
+    pub fn ahead(&self, k: u64) -> u64 {
+        output(self.state.wrapping_add(k.wrapping_mul(INCREMENT)))
+    }
+
+    /// Moves past the next `n` draws.
+    #[inline(always)]
+    pub fn skip(&mut self, n: u64) {
+        self.state = self.state.wrapping_add(n.wrapping_mul(INCREMENT));
     }
 
     /// A float in [0, 1) with 24 random bits.
     #[inline(always)]
     pub fn next_f32(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 * (1.0 / (1u32 << 24) as f32)
+        unit_f32(self.next_u64())
     }
+}
+
+/// The float in [0, 1) that [`WyRand::next_f32`] makes of 64 random bits (their top 24).
+#[inline(always)]
+pub fn unit_f32(r: u64) -> f32 {
+    (r >> 40) as f32 * (1.0 / (1u32 << 24) as f32)
+}
+
+/// wyrand's increment of its state per draw.
+const INCREMENT: u64 = 0xa076_1d64_78bd_642f;
+
+/// wyrand's output for a state.
+#[inline(always)]
+fn output(state: u64) -> u64 {
+    let t = u128::from(state) * u128::from(state ^ 0xe703_7ed1_a0b4_28db);
+    ((t >> 64) as u64) ^ (t as u64)
 }
 
 /// splitmix64's finaliser: a bijective mix of one word.
@@ -49,6 +78,19 @@ pub fn mix(x: u64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ahead_and_skip_follow_the_stream() {
+        let mut a = WyRand::new(77);
+        let b = a.clone();
+        let draws: Vec<u64> = (0..9).map(|_| a.next_u64()).collect();
+        for (k, d) in draws.iter().enumerate() {
+            assert_eq!(b.ahead(k as u64 + 1), *d);
+        }
+        let mut c = b.clone();
+        c.skip(5);
+        assert_eq!(c.next_u64(), draws[5]);
+    }
 
     // wyrand from state 0, computed independently with Python big integers.
     const GOLDEN_FIRST: u64 = 1_233_057_930_238_600_590;

@@ -54,6 +54,22 @@ pub trait Locate<P>: Sync + Copy {
     ) -> [u32; LANES] {
         std::array::from_fn(|l| self.cell(S::get(lanes, l), rng, dump))
     }
+    /// For a locator that draws one coin for each point that could be drawn (fog: the points
+    /// on the raster) and none for the rest: every walker's cell before its coin (`dump` for
+    /// those that do not draw), all at once; `None` for a locator that does not work so.
+    #[inline(always)]
+    fn cells_before_coin<S: Walk<Lane = P>>(
+        &self,
+        _lanes: &S::Lanes,
+        _dump: u32,
+    ) -> Option<[u32; LANES]> {
+        None
+    }
+    /// Whether a point that drew the coin `r` (as `cell` draws it) is drawn.
+    #[inline(always)]
+    fn keeps(&self, _p: P, _r: u64) -> bool {
+        true
+    }
 }
 
 /// A computation generic over a target's locator (Rust closures cannot be generic).
@@ -246,12 +262,21 @@ impl<const PERSPECTIVE: bool, const FOG: bool> Locate<[f32; 3]> for Seen<PERSPEC
             // (Never asked: a fogged locator draws, so it is given one walker at a time.)
             return std::array::from_fn(|l| self.cell(S::get(lanes, l), rng, dump));
         }
-        let (xs, ys) = (S::column(lanes, 0), S::column(lanes, 1));
-        if PERSPECTIVE {
-            lanes::perspective_cells(&self.pixels, xs, ys, S::column(lanes, 2), self.near, dump)
-        } else {
-            lanes::pixel_cells(&self.pixels, xs, ys, None, dump)
-        }
+        self.geometric_cells::<S>(lanes, dump)
+    }
+
+    #[inline(always)]
+    fn cells_before_coin<S: Walk<Lane = [f32; 3]>>(
+        &self,
+        lanes: &S::Lanes,
+        dump: u32,
+    ) -> Option<[u32; LANES]> {
+        FOG.then(|| self.geometric_cells::<S>(lanes, dump))
+    }
+
+    #[inline(always)]
+    fn keeps(&self, [_, _, z]: [f32; 3], r: u64) -> bool {
+        !FOG || nimbus_base::rng::unit_f32(r) < exp2_neg((z - self.fog_ref) * self.fog_rate)
     }
 
     #[inline(always)]
@@ -267,12 +292,29 @@ impl<const PERSPECTIVE: bool, const FOG: bool> Locate<[f32; 3]> for Seen<PERSPEC
             inside &= z > self.near;
         }
         if FOG && inside {
-            inside = rng.next_f32() < exp2_neg((z - self.fog_ref) * self.fog_rate);
+            inside = self.keeps([x, y, z], rng.next_u64());
         }
         if inside {
             self.pixels.index(px, py)
         } else {
             dump
+        }
+    }
+}
+
+impl<const PERSPECTIVE: bool, const FOG: bool> Seen<PERSPECTIVE, FOG> {
+    /// Every walker's pixel on the raster (in front of the near plane), before any fog.
+    #[inline(always)]
+    fn geometric_cells<S: Walk<Lane = [f32; 3]>>(
+        &self,
+        lanes: &S::Lanes,
+        dump: u32,
+    ) -> [u32; LANES] {
+        let (xs, ys) = (S::column(lanes, 0), S::column(lanes, 1));
+        if PERSPECTIVE {
+            lanes::perspective_cells(&self.pixels, xs, ys, S::column(lanes, 2), self.near, dump)
+        } else {
+            lanes::pixel_cells(&self.pixels, xs, ys, None, dump)
         }
     }
 }

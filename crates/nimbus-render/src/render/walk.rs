@@ -360,11 +360,24 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
                 let at = s * LANES;
                 if R::DRAWS {
                     // A record that draws (a fog coin) takes its draw right after its walker's
-                    // step, walker by walker, as the stream has always been consumed.
-                    for l in 0..LANES {
-                        hot.step_one::<COLOUR>(rng, &mut p, l, &mut c);
-                        (cells[at + l], colours[at + l]) =
-                            record.put(S::get(&p, l), &tint(&c, l), rng);
+                    // step, walker by walker, so where a walker's map is drawn depends on
+                    // whether the walkers before it drew. Mostly every walker does: assume so
+                    // (maps from draws 1, 3, 5, 7, coins from 2, 4, 6, 8), move all at once,
+                    // and walk them one by one only when a walker did not draw.
+                    let before = (p, c);
+                    let ks = std::array::from_fn(|l| hot.sel.pick(rng.ahead(2 * l as u64 + 1)));
+                    hot.move_all::<COLOUR>(&ks, &mut p, &mut c);
+                    let coins = std::array::from_fn(|l| rng.ahead(2 * l as u64 + 2));
+                    let cells = &mut cells[at..at + LANES];
+                    let colours = &mut colours[at..at + LANES];
+                    if record.put_lanes_drawn::<S>(&p, &c, &coins, cells, colours) {
+                        rng.skip(2 * LANES as u64);
+                    } else {
+                        (p, c) = before;
+                        for l in 0..LANES {
+                            hot.step_one::<COLOUR>(rng, &mut p, l, &mut c);
+                            (cells[l], colours[l]) = record.put(S::get(&p, l), &tint(&c, l), rng);
+                        }
                     }
                 } else {
                     // Without one, the walkers' draws come first, then the walkers move and are
@@ -431,9 +444,15 @@ impl<S: Walk, Sel: Select> Hot<'_, S, Sel> {
     #[inline(always)]
     fn step_all<const COLOUR: bool>(&self, rng: &mut WyRand, p: &mut S::Lanes, c: &mut Tints) {
         let ks: [usize; LANES] = std::array::from_fn(|_| self.sel.pick(rng.next_u64()));
-        S::step_lanes(self.maps, &ks, p);
+        self.move_all::<COLOUR>(&ks, p, c);
+    }
+
+    /// Every walker moved by its map `ks[l]`.
+    #[inline(always)]
+    fn move_all<const COLOUR: bool>(&self, ks: &[usize; LANES], p: &mut S::Lanes, c: &mut Tints) {
+        S::step_lanes(self.maps, ks, p);
         if COLOUR {
-            super::lanes::colour_step(self.colour_maps, &ks, c);
+            super::lanes::colour_step(self.colour_maps, ks, c);
         }
     }
 }
@@ -465,6 +484,19 @@ trait Record<P> {
         for l in 0..LANES {
             (cells[l], colours[l]) = self.put(S::get(p, l), &tint(c, l), rng);
         }
+    }
+    /// For a record that draws: every walker's step at once when each draws one coin, walker
+    /// `l` the coin `coins[l]`; false (leaving nothing) when some walker would not draw.
+    #[inline(always)]
+    fn put_lanes_drawn<S: Walk<Lane = P>>(
+        &self,
+        _p: &S::Lanes,
+        _c: &Tints,
+        _coins: &[u64; LANES],
+        _cells: &mut [Self::Cell],
+        _colours: &mut [Self::Colour],
+    ) -> bool {
+        false
     }
     /// A complete batch.
     fn batch(&mut self, cells: &[Self::Cell], colours: &[Self::Colour]);
@@ -501,9 +533,47 @@ impl<P, L: Locate<P>, F: FnMut(&[u32])> Record<P> for Counted<L, F> {
     }
 
     #[inline(always)]
+    fn put_lanes_drawn<S: Walk<Lane = P>>(
+        &self,
+        p: &S::Lanes,
+        _c: &Tints,
+        coins: &[u64; LANES],
+        cells: &mut [u32],
+        _colours: &mut [()],
+    ) -> bool {
+        drawn_cells::<P, S, L>(&self.locator, p, coins, self.dump, cells)
+    }
+
+    #[inline(always)]
     fn batch(&mut self, cells: &[u32], _: &[()]) {
         (self.hits)(cells);
     }
+}
+
+/// The cells of walkers that each drew one coin (`coins[l]`) into `cells`, or false when some
+/// walker would not have drawn.
+#[inline(always)]
+fn drawn_cells<P, S: Walk<Lane = P>, L: Locate<P>>(
+    locator: &L,
+    p: &S::Lanes,
+    coins: &[u64; LANES],
+    dump: u32,
+    cells: &mut [u32],
+) -> bool {
+    let Some(before) = locator.cells_before_coin::<S>(p, dump) else {
+        return false;
+    };
+    if before.contains(&dump) {
+        return false;
+    }
+    for (l, (out, cell)) in cells.iter_mut().zip(before).enumerate() {
+        *out = if locator.keeps(S::get(p, l), coins[l]) {
+            cell
+        } else {
+            dump
+        };
+    }
+    true
 }
 
 /// A colour raster's record: each step's cell index and its packed colour increment (see
@@ -535,6 +605,22 @@ impl<P, L: Locate<P>, F: FnMut(&[u32], &[u64])> Record<P> for Coloured<L, F> {
     ) {
         cells.copy_from_slice(&self.locator.cells::<S>(p, rng, self.dump));
         colours.copy_from_slice(&super::lanes::packed_colours(c));
+    }
+
+    #[inline(always)]
+    fn put_lanes_drawn<S: Walk<Lane = P>>(
+        &self,
+        p: &S::Lanes,
+        c: &Tints,
+        coins: &[u64; LANES],
+        cells: &mut [u32],
+        colours: &mut [u64],
+    ) -> bool {
+        let drawn = drawn_cells::<P, S, L>(&self.locator, p, coins, self.dump, cells);
+        if drawn {
+            colours.copy_from_slice(&super::lanes::packed_colours(c));
+        }
+        drawn
     }
 
     #[inline(always)]
