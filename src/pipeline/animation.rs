@@ -441,8 +441,7 @@ fn encode_frames(
             None
         };
         if let Some(video) = sink.video.as_mut() {
-            let text = || frame_text(sink.scene_sha256, sink.seed, i);
-            add_video_frame(video, png, &path, &image, text)?;
+            add_video_frame(video, png, &path, &image)?;
         }
         if out.gif {
             let delay = sink.delays.get(n).copied().unwrap_or(2);
@@ -460,21 +459,20 @@ fn encode_frames(
     Ok((report, gif, sink.video))
 }
 
-/// Pipes a frame into the video (`text` makes its PNG text chunks): the bytes of its PNG file when one was written, else the
-/// image encoded for ffmpeg alone (the quick compression: ffmpeg decodes the same pixels).
+/// Pipes a frame into the video: the bytes of its PNG file when one was written, else the image
+/// encoded for ffmpeg alone (quick compression and no text chunks: ffmpeg decodes the same
+/// pixels either way).
 fn add_video_frame(
     video: &mut crate::output::VideoStream,
     png: Option<Vec<u8>>,
     path: &Path,
     image: &crate::pixmap::Image,
-    text: impl FnOnce() -> Vec<(&'static str, String)>,
 ) -> Result<()> {
     let bytes = match png {
         Some(bytes) => bytes,
         None => {
             let mut bytes = Vec::new();
-            let text = text();
-            crate::output::encode_image(&mut bytes, path, image, PngCompression::Fast, &text)?;
+            crate::output::encode_image(&mut bytes, path, image, PngCompression::Fast, &[])?;
             bytes
         }
     };
