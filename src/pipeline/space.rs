@@ -42,15 +42,17 @@ pub fn attractor_sphere(scene: &Scene, layout: Layout) -> Result<(DVec3, f64), G
     }
     // A pooled attractor with strongly shearing maps throws a few sparse points far out; the
     // 99th percentile of the distances from the median point frames the cloud itself.
+    // (Selection, not sorting: the value at a rank is the same, in a tenth of the time, which
+    // was a tenth of a whole 3-D frame's CPU at 3e7 points.)
     let median = |axis: usize| {
         let mut v: Vec<f64> = points.iter().map(|p| p[axis]).collect();
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
+        let mid = v.len() / 2;
+        *v.select_nth_unstable_by(mid, f64::total_cmp).1
     };
     let centre = DVec3::new(median(0), median(1), median(2));
     let mut d: Vec<f64> = points.iter().map(|p| p.distance(centre)).collect();
-    d.sort_by(f64::total_cmp);
-    let radius = d[(d.len() * 99 / 100).min(d.len() - 1)];
+    let rank = (d.len() * 99 / 100).min(d.len() - 1);
+    let radius = *d.select_nth_unstable_by(rank, f64::total_cmp).1;
     Ok((centre, radius.max(1e-9)))
 }
 

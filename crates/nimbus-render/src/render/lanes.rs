@@ -104,10 +104,30 @@ pub(super) fn packed_colours(c: &Tints) -> [u64; LANES] {
     }
 }
 
+/// Which walkers at depths `zs` keep their point given their fog coins: the coin's float in
+/// [0, 1) (`unit_f32`) below the fog weight `exp2_neg((z - reference) * rate)`.
+#[inline(always)]
+pub(super) fn fog_keeps(
+    zs: [f32; LANES],
+    coins: &[u64; LANES],
+    reference: f32,
+    rate: f32,
+) -> [bool; LANES] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        sse::fog_keeps(zs, coins, reference, rate)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        scalar::fog_keeps(zs, coins, reference, rate)
+    }
+}
+
 /// The walker-by-walker definitions (the reference the SIMD path is tested against).
 #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 mod scalar {
     use super::{LANES, PackedColour, PackedMap, PackedMap3, Pixels, Tints};
+    use crate::render::target::exp2_neg;
     use crate::render::walk::{Walk, packed_colour};
     use nimbus_geom::geom::{Plane, Space3};
 
@@ -133,6 +153,17 @@ mod scalar {
 
     pub(super) fn packed_colours(c: &Tints) -> [u64; LANES] {
         std::array::from_fn(|l| packed_colour(&[c[0][l], c[1][l], c[2][l]]))
+    }
+
+    pub(super) fn fog_keeps(
+        zs: [f32; LANES],
+        coins: &[u64; LANES],
+        reference: f32,
+        rate: f32,
+    ) -> [bool; LANES] {
+        std::array::from_fn(|l| {
+            nimbus_base::rng::unit_f32(coins[l]) < exp2_neg((zs[l] - reference) * rate)
+        })
     }
 
     pub(super) fn step_plane(
@@ -289,6 +320,73 @@ mod sse {
     pub(super) fn colour_step(maps: &[PackedColour], ks: &[usize; LANES], c: &mut Tints) {
         // SAFETY: as in `step_plane`.
         unsafe { blend(maps, ks, c) }
+    }
+
+    /// [`fogged`] (see [`super::fog_keeps`]).
+    #[inline(always)]
+    pub(super) fn fog_keeps(
+        zs: [f32; LANES],
+        coins: &[u64; LANES],
+        reference: f32,
+        rate: f32,
+    ) -> [bool; LANES] {
+        // SAFETY: as in `step_plane`.
+        unsafe { fogged(zs, coins, reference, rate) }
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn fogged(zs: [f32; LANES], coins: &[u64; LANES], reference: f32, rate: f32) -> [bool; LANES] {
+        use std::arch::x86_64::{
+            _mm_castsi128_ps, _mm_cmple_ps, _mm_cmpnlt_ps, _mm_cvtepi32_ps, _mm_setr_epi32,
+            _mm_sub_epi32, _mm_sub_ps,
+        };
+        // `exp2_neg`, operation for operation.
+        let d = _mm_mul_ps(
+            _mm_sub_ps(bytemuck::cast(zs), _mm_set1_ps(reference)),
+            _mm_set1_ps(rate),
+        );
+        let k = _mm_cvttps_epi32(d);
+        let x = _mm_mul_ps(
+            _mm_sub_ps(d, _mm_cvtepi32_ps(k)),
+            _mm_set1_ps(std::f32::consts::LN_2),
+        );
+        let x2 = _mm_mul_ps(x, x);
+        let x4 = _mm_mul_ps(x2, x2);
+        let c = _mm_set1_ps;
+        let p = _mm_add_ps(
+            _mm_add_ps(
+                _mm_sub_ps(c(1.0), x),
+                _mm_mul_ps(x2, _mm_sub_ps(c(0.5), _mm_mul_ps(x, c(1.0 / 6.0)))),
+            ),
+            _mm_mul_ps(
+                x4,
+                _mm_add_ps(
+                    _mm_sub_ps(c(1.0 / 24.0), _mm_mul_ps(x, c(1.0 / 120.0))),
+                    _mm_mul_ps(x2, c(1.0 / 720.0)),
+                ),
+            ),
+        );
+        let scale = _mm_castsi128_ps(_mm_slli_epi32::<23>(_mm_sub_epi32(_mm_set1_epi32(127), k)));
+        let weight = _mm_mul_ps(p, scale);
+        // NaN or d >= 126: 0; else d <= 0: 1.
+        let none = _mm_cmpnlt_ps(d, c(126.0));
+        let full = _mm_cmple_ps(d, _mm_setzero_ps());
+        let select = |mask: __m128, yes: __m128, no: __m128| {
+            _mm_castsi128_ps(_mm_or_si128(
+                _mm_and_si128(_mm_castps_si128(mask), _mm_castps_si128(yes)),
+                _mm_andnot_si128(_mm_castps_si128(mask), _mm_castps_si128(no)),
+            ))
+        };
+        let weight = select(full, c(1.0), select(none, _mm_setzero_ps(), weight));
+        // `unit_f32`: the top 24 bits, exact in f32, times 2^-24.
+        let top = coins.map(|r| (r >> 40) as i32);
+        let unit = _mm_mul_ps(
+            _mm_cvtepi32_ps(_mm_setr_epi32(top[0], top[1], top[2], top[3])),
+            c(1.0 / (1u32 << 24) as f32),
+        );
+        let kept: [u32; 4] = bytemuck::cast(_mm_cmplt_ps(unit, weight));
+        kept.map(|m| m != 0)
     }
 
     /// [`levels`] (see [`super::packed_colours`]).
@@ -540,6 +638,41 @@ mod tests {
             let v = i as f32 / 510.0;
             let t: Tints = [[v, 1.0 - v, 0.0, 1.0], [0.5, v, v, 0.0], [1.0, 0.0, v, v]];
             assert_eq!(packed_colours(&t), scalar::packed_colours(&t), "{v}");
+        }
+    }
+
+    #[test]
+    fn fog_coins_match_the_walker_by_walker_definition() {
+        let mut r = WyRand::new(31);
+        for _ in 0..50_000 {
+            let zs = std::array::from_fn(|_| match r.next_u64() % 8 {
+                0 => f32::NAN,
+                1 => 1.0 + (r.next_u64() % 130) as f32,
+                2 => -r.next_f32(),
+                3 => 0.0,
+                _ => r.next_f32() * 140.0,
+            });
+            let coins = std::array::from_fn(|_| r.next_u64());
+            let (reference, rate) = (1.0 + r.next_f32(), 0.5 + 2.0 * r.next_f32());
+            assert_eq!(
+                fog_keeps(zs, &coins, reference, rate),
+                scalar::fog_keeps(zs, &coins, reference, rate),
+                "{zs:?}"
+            );
+        }
+        // Coins at the weight itself: one bit either way decides.
+        for i in 0..2000u32 {
+            let z = i as f32 / 100.0;
+            let w = crate::render::target::exp2_neg(z);
+            let top = (w * 16_777_216.0) as u64;
+            for t in [top.saturating_sub(1), top, top + 1] {
+                let coins = [t << 40; 4];
+                let zs = [z; 4];
+                assert_eq!(
+                    fog_keeps(zs, &coins, 0.0, 1.0),
+                    scalar::fog_keeps(zs, &coins, 0.0, 1.0)
+                );
+            }
         }
     }
 

@@ -70,6 +70,15 @@ pub trait Locate<P>: Sync + Copy {
     fn keeps(&self, _p: P, _r: u64) -> bool {
         true
     }
+    /// `keeps` of every walker, walker `l` with the coin `coins[l]`.
+    #[inline(always)]
+    fn keeps_lanes<S: Walk<Lane = P>>(
+        &self,
+        lanes: &S::Lanes,
+        coins: &[u64; LANES],
+    ) -> [bool; LANES] {
+        std::array::from_fn(|l| self.keeps(S::get(lanes, l), coins[l]))
+    }
 }
 
 /// A computation generic over a target's locator (Rust closures cannot be generic).
@@ -272,6 +281,18 @@ impl<const PERSPECTIVE: bool, const FOG: bool> Locate<[f32; 3]> for Seen<PERSPEC
         dump: u32,
     ) -> Option<[u32; LANES]> {
         FOG.then(|| self.geometric_cells::<S>(lanes, dump))
+    }
+
+    #[inline(always)]
+    fn keeps_lanes<S: Walk<Lane = [f32; 3]>>(
+        &self,
+        lanes: &S::Lanes,
+        coins: &[u64; LANES],
+    ) -> [bool; LANES] {
+        if !FOG {
+            return [true; LANES];
+        }
+        lanes::fog_keeps(S::column(lanes, 2), coins, self.fog_ref, self.fog_rate)
     }
 
     #[inline(always)]

@@ -566,12 +566,9 @@ fn drawn_cells<P, S: Walk<Lane = P>, L: Locate<P>>(
     if before.contains(&dump) {
         return false;
     }
-    for (l, (out, cell)) in cells.iter_mut().zip(before).enumerate() {
-        *out = if locator.keeps(S::get(p, l), coins[l]) {
-            cell
-        } else {
-            dump
-        };
+    let keeps = locator.keeps_lanes::<S>(p, coins);
+    for ((out, cell), keep) in cells.iter_mut().zip(before).zip(keeps) {
+        *out = if keep { cell } else { dump };
     }
     true
 }
