@@ -7,7 +7,7 @@
 //! - colour (two curves, red and blue) against the same curves grey, 5e7 points, 1024² and 4096²:
 //!   target >= 0.6;
 //! - 3-D (the curves of `scenes/cumulus-3d.ron`, grey, no density filter) against the 2-D stratus
-//!   at 3e7 points: target >= 0.6 for perspective; fog against no fog: target >= 0.7;
+//!   at 1e8 points: target >= 0.6 for perspective; fog against no fog: target >= 0.7;
 //! - the 2-D stratus at 4096², 1e8 points, two threads against one, wall: target >= 1.8.
 //!
 //! Run: `cargo bench --bench process` (`-- --repeat N` for N runs per case, default 3;
@@ -283,7 +283,7 @@ fn main() {
             &perspective,
             48,
             "1024x1024",
-            30_000_000,
+            100_000_000,
             1,
         ),
         case(
@@ -291,7 +291,7 @@ fn main() {
             &orthographic,
             48,
             "1024x1024",
-            30_000_000,
+            100_000_000,
             1,
         ),
         case(
@@ -299,7 +299,7 @@ fn main() {
             &fogged,
             48,
             "1024x1024",
-            30_000_000,
+            100_000_000,
             1,
         ),
     ];
