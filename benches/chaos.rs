@@ -6,9 +6,10 @@
 //!
 //! Run: `cargo bench --bench chaos` (add `-- --quick` for fewer points, `-- --ratios` for the
 //! one-thread uniform cases only, five alternating runs each with medians, `-- --side 4096` for
-//! one histogram size, `-- --repeat N` for N runs per case, `-- --verbose` for every run's
-//! rates, `-- --same-size-frames` to time each run after an untimed one of the same size, as an
-//! animation's frames follow each other). CPU time is read from
+//! one histogram size (any N: 2048 places the binning threshold, 16384 is a poster), `-- --maps
+//! N`, `-- --threads N` and `-- --points P` to narrow the cases, `-- --repeat N` for N runs per
+//! case, `-- --verbose` for every run's rates, `-- --same-size-frames` to time each run after an
+//! untimed one of the same size, as an animation's frames follow each other). CPU time is read from
 //! `/proc/self/stat` (user + system, all threads), so on a shared machine the CPU figure is the
 //! one that compares across runs.
 
@@ -96,7 +97,22 @@ fn main() {
     // `--verbose`: every run's rates.
     let verbose = args.iter().any(|a| a == "--verbose");
     let same_size = args.iter().any(|a| a == "--same-size-frames");
-    let points: u64 = if quick { 10_000_000 } else { 60_000_000 };
+    // `--points N`: points per case.
+    let points: u64 = args
+        .iter()
+        .position(|a| a == "--points")
+        .and_then(|i| args.get(i + 1)?.parse::<f64>().ok())
+        .map_or(if quick { 10_000_000 } else { 60_000_000 }, |p| p as u64);
+    // `--maps N`: only the N-map cases (8 or 32).
+    let only_maps: Option<usize> = args
+        .iter()
+        .position(|a| a == "--maps")
+        .and_then(|i| args.get(i + 1)?.parse().ok());
+    // `--threads N`: only the N-thread cases.
+    let only_threads: Option<usize> = args
+        .iter()
+        .position(|a| a == "--threads")
+        .and_then(|i| args.get(i + 1)?.parse().ok());
     println!("chaos-game kernel: {points} points per case; M points/s (wall) and per CPU-second");
     println!(
         "{:<5} {:<11} {:<9} {:>7} {:<7} {:>10} {:>10} {:>8} {:>17}",
@@ -111,6 +127,9 @@ fn main() {
         "colour/grey"
     );
     for &n in &[8usize, 32] {
+        if only_maps.is_some_and(|m| m != n) {
+            continue;
+        }
         let maps = random_maps(n, 7 + n as u64);
         // Fit the view to a sample of the attractor.
         let probe = nimbus::geom::fixed_point(&maps[0]).unwrap_or(DVec2::ZERO);
@@ -123,10 +142,9 @@ fn main() {
                 hi = hi.max(x);
             }
         }
-        for &side in &[1024u32, 4096] {
-            if only_side.is_some_and(|s| s != side) {
-                continue;
-            }
+        // `--side N` runs any size (2048 to find the binning threshold, 16384 for a poster).
+        let sides = only_side.map_or(vec![1024u32, 4096], |s| vec![s]);
+        for &side in &sides {
             let view = ViewWindow::fit(lo, hi, 0.0, side, side);
             for weighted in [false, true] {
                 if ratios && weighted {
@@ -147,7 +165,7 @@ fn main() {
                     })
                     .collect();
                 for threads in [1usize, 2] {
-                    if ratios && threads > 1 {
+                    if (ratios && threads > 1) || only_threads.is_some_and(|t| t != threads) {
                         continue;
                     }
                     let job = |colour: bool| ChaosJob {

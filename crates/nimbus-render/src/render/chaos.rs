@@ -16,11 +16,12 @@
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+use super::binned::{GreyShared, binned, binned_bytes, colour_tiles};
 use super::cells::Cells;
 use super::colour_sums::ColourSums;
 use super::select::{Select, SelectorUser, with_selector};
 use super::target::{Locate, PixelView, PointList, Sink, Target, Visit};
-use super::walk::{Colours, Counts, Walk, Walkers};
+use super::walk::{BinnedColours, BinnedCounts, Colours, Counts, Walk, Walkers};
 use nimbus_base::rng::WyRand;
 use nimbus_base::{Error, Result};
 use nimbus_geom::geom::{ColourMap, Space};
@@ -199,15 +200,22 @@ impl Histogram {
     }
 }
 
-/// Bytes of histogram memory a job of this raster size uses with `threads` workers, at most: one
-/// private histogram per worker plus the merged counts (the first finished worker's histogram
-/// becomes the merged one; grey counts are copied out of it, colour counts read out beside its
-/// sums). With colour, a worker keeps a packed u64 per pixel and, where cells spill, four u32
-/// (see `colour_sums.rs`; counted in full, though only spilled stretches are ever touched).
+/// Bytes of histogram memory a job of this raster size uses with `threads` workers, at most.
+/// Below the binning threshold: one private histogram per worker plus the merged counts (the
+/// first finished worker's histogram becomes the merged one; grey counts are copied out of it,
+/// colour counts read out beside its sums). With colour, a worker keeps a packed u64 per pixel
+/// and, where cells spill, four u32 (see `colour_sums.rs`; counted in full, though only spilled
+/// stretches are ever touched). From the threshold on, one shared histogram and every worker's
+/// tile buffers (see `binned.rs`).
 pub fn histogram_bytes(width: u32, height: u32, threads: usize, colour: bool) -> u64 {
-    let cells = u64::from(width) * u64::from(height) + 1;
+    let raster = u64::from(width) * u64::from(height);
+    let threads = threads.max(1) as u64;
+    if usize::try_from(raster).is_ok_and(binned) {
+        return binned_bytes(raster, threads, colour);
+    }
+    let cells = raster + 1;
     let (worker, merged) = if colour { (24, 4) } else { (4, 4) };
-    cells * (worker * threads.max(1) as u64 + merged)
+    cells * (worker * threads + merged)
 }
 
 /// Runs the chaos game and returns the merged histogram (with colour sums when the job has
@@ -231,6 +239,22 @@ pub fn run_chaos_share<T: Target>(
     progress: &dyn Progress,
 ) -> Result<Histogram> {
     let (width, height) = job.target.size();
+    draw(
+        job,
+        share,
+        progress,
+        binned(width as usize * height as usize),
+    )
+}
+
+/// [`run_chaos_share`] binned or not (the tests ask for both on small rasters).
+fn draw<T: Target>(
+    job: &ChaosJob<'_, T>,
+    share: ChunkShare,
+    progress: &dyn Progress,
+    bin: bool,
+) -> Result<Histogram> {
+    let (width, height) = job.target.size();
     if width == 0 || height == 0 || job.maps.is_empty() {
         return Err(Error::Internal("empty raster or no maps".into()));
     }
@@ -242,6 +266,7 @@ pub fn run_chaos_share<T: Target>(
         frame: job.frame,
         threads: job.threads,
         colour: job.colours.is_some(),
+        bin,
         chunks: {
             let r = share.chunks(job.points);
             (r.start, r.end)
@@ -351,12 +376,53 @@ struct Drive<'a, S: Walk, Sel> {
 impl<S: Walk, Sel: Select> Visit<S> for Drive<'_, S, Sel> {
     type Output = Result<Histogram>;
     fn visit<L: Locate<S::Lane>>(self, locator: &L) -> Result<Histogram> {
-        if self.raster.colour {
-            let kernel = Colours(self.walkers, locator);
-            run_with(&self.raster, &kernel, self.progress)
-        } else {
-            let kernel = Counts(self.walkers, locator);
-            run_with(&self.raster, &kernel, self.progress)
+        let r = &self.raster;
+        let zeroed = || Histogram::zeroed(r.width, r.height, r.colour);
+        if r.chunks.0 >= r.chunks.1 {
+            // Nothing to draw (a share of no chunk): no histograms to allocate and merge.
+            return Ok(zeroed());
+        }
+        let cells = r.width as usize * r.height as usize;
+        match (r.colour, r.bin) {
+            (false, false) => {
+                let kernel = Counts(self.walkers, locator);
+                Ok(run_with(r, &kernel, self.progress)?.unwrap_or_else(zeroed))
+            }
+            (true, false) => {
+                let kernel = Colours(self.walkers, locator);
+                Ok(run_with(r, &kernel, self.progress)?.unwrap_or_else(zeroed))
+            }
+            (false, true) => {
+                let mut shared = GreyShared::zeroed(cells);
+                let tiles = shared.tiles();
+                run_with(
+                    r,
+                    &BinnedCounts(self.walkers, locator, &tiles),
+                    self.progress,
+                )?;
+                drop(tiles);
+                Ok(Histogram::from_counts(
+                    r.width,
+                    r.height,
+                    shared.into_counts(),
+                ))
+            }
+            (true, true) => {
+                let mut sums = ColourSums::zeroed(cells);
+                let tiles = colour_tiles(&mut sums);
+                run_with(
+                    r,
+                    &BinnedColours(self.walkers, locator, &tiles),
+                    self.progress,
+                )?;
+                let overflow: Vec<_> = tiles
+                    .into_iter()
+                    .map(|t| t.into_inner().unwrap_or_else(|p| p.into_inner()))
+                    .map(|t| t.into_overflow())
+                    .collect();
+                sums.absorb(overflow);
+                Ok(colour_histogram(r, sums))
+            }
         }
     }
 }
@@ -371,13 +437,16 @@ pub(super) struct Raster {
     pub(super) frame: u64,
     pub(super) threads: usize,
     pub(super) colour: bool,
+    /// Whether the workers share one histogram through tile buffers (`binned.rs`).
+    pub(super) bin: bool,
     /// The chunks to draw, `start..end` (all of the frame's, or one share's).
     pub(super) chunks: (u64, u64),
 }
 
-/// One way of drawing a chunk's points into a worker's private histogram.
+/// One way of drawing a chunk's points into a worker's histogram (private, or buffers into a
+/// shared one).
 pub(super) trait Kernel: Sync {
-    /// A worker's private histogram.
+    /// A worker's private histogram or buffers.
     type Local: Send;
     /// Points a private histogram can take before it must be flushed (its sums could overflow).
     const FLUSH_POINTS: u64;
@@ -385,16 +454,25 @@ pub(super) trait Kernel: Sync {
     fn local(&self) -> Self::Local;
     /// Draws `n` points of one chunk.
     fn run_chunk(&self, rng: &mut WyRand, n: u64, local: &mut Self::Local);
-    /// Adds a finished private histogram into the merged one.
-    fn flush(&self, merged: &mut Histogram, local: Self::Local);
-    /// The merged histogram made of the first finished private one. The default flushes it into
-    /// an empty histogram; a kernel overrides this to reuse its private histogram or rebuild it
-    /// in one sequential pass, which on a one-thread 4096² frame saves a walk over a zeroed
-    /// merged histogram whose fresh pages would be faulted in twice (read, then written).
-    fn first(&self, raster: &Raster, local: Self::Local) -> Histogram {
-        let mut merged = Histogram::zeroed(raster.width, raster.height, raster.colour);
-        self.flush(&mut merged, local);
-        merged
+    /// Hands a worker's finished local over: a private histogram is added into the merged one
+    /// (the first becomes it, see [`merge_local`]); buffers are flushed into the shared tiles.
+    fn hand_over(&self, raster: &Raster, merged: &Mutex<Option<Histogram>>, local: Self::Local);
+}
+
+/// Adds a finished private histogram into the merged one with `flush`; the first finished
+/// becomes the merged one through `first`, which reuses the private histogram or rebuilds it in
+/// one sequential pass: on a one-thread 4096² frame that saves a walk over a zeroed merged
+/// histogram whose fresh pages would be faulted in twice (read, then written).
+pub(super) fn merge_local<L>(
+    merged: &Mutex<Option<Histogram>>,
+    local: L,
+    flush: impl FnOnce(&mut Histogram, L),
+    first: impl FnOnce(L) -> Histogram,
+) {
+    let mut m = merged.lock().unwrap_or_else(|p| p.into_inner());
+    match m.as_mut() {
+        Some(h) => flush(h, local),
+        None => *m = Some(first(local)),
     }
 }
 
@@ -418,29 +496,19 @@ pub(super) fn counts_histogram(raster: &Raster, local: Cells<u32>) -> Histogram 
 }
 
 /// Runs `kernel` on every chunk of the frame on `threads` workers: each chunk has its own
-/// stream `WyRand::for_chunk(seed, frame, k)` and draws into the worker's private histogram,
-/// merged with integer addition, so the result does not depend on the thread count.
+/// stream `WyRand::for_chunk(seed, frame, k)` and draws into the worker's histogram, merged or
+/// shared with integer addition, so the result does not depend on the thread count. Returns
+/// the merged private histograms (`None` when the kernel shares one, or drew nothing).
 pub(super) fn run_with<K: Kernel>(
     job: &Raster,
     kernel: &K,
     progress: &dyn Progress,
-) -> Result<Histogram> {
+) -> Result<Option<Histogram>> {
     let chunks = job.chunks.0..job.chunks.1;
-    if chunks.is_empty() {
-        // Nothing to draw (a share of no chunk): no worker histograms to allocate and merge.
-        return Ok(Histogram::zeroed(job.width, job.height, job.colour));
-    }
     let next = AtomicUsize::new(chunks.start as usize);
-    // The first worker to finish hands its private histogram over as the merged one.
     let merged: Mutex<Option<Histogram>> = Mutex::new(None);
     let interrupted = AtomicBool::new(false);
-    let flush = |local: K::Local| {
-        let mut m = merged.lock().unwrap_or_else(|p| p.into_inner());
-        match m.as_mut() {
-            Some(h) => kernel.flush(h, local),
-            None => *m = Some(kernel.first(job, local)),
-        }
-    };
+    let flush = |local: K::Local| kernel.hand_over(job, &merged, local);
     let worker = || {
         let mut local = kernel.local();
         let mut local_points: u64 = 0;
@@ -476,8 +544,7 @@ pub(super) fn run_with<K: Kernel>(
     if interrupted.load(Ordering::Relaxed) {
         return Err(Error::Interrupted);
     }
-    let merged = merged.into_inner().unwrap_or_else(|p| p.into_inner());
-    Ok(merged.unwrap_or_else(|| Histogram::zeroed(job.width, job.height, job.colour)))
+    Ok(merged.into_inner().unwrap_or_else(|p| p.into_inner()))
 }
 
 /// A rayon pool of `threads` threads, built once per thread count and kept for the process:
@@ -648,6 +715,80 @@ mod tests {
                 };
                 assert_eq!(merged, whole, "{n} shares, colour {colour}");
             }
+        }
+    }
+
+    /// The binned path (forced on a small raster: several grey and colour tiles) gives exactly
+    /// the direct path's histogram, for 1, 2 and 3 threads, grey and colour, with points landing
+    /// outside the window (the dump slot) and shares of a frame.
+    #[test]
+    fn binned_histograms_are_the_direct_ones() {
+        let ifs = stratus_ifs();
+        let colours: Vec<ColourMap> = (0..ifs.maps().len())
+            .map(|i| ColourMap::new([(i % 2) as f64, 0.25 * i as f64, 1.0], 0.5))
+            .collect();
+        // 400 x 300: two grey tiles and four colour tiles; the window holds part of the cloud.
+        let view = ViewWindow::from_centre_width(DVec2::new(3.0, -1.5), 16.0, 400, 300);
+        let points = 5 * CHUNK_POINTS + 777;
+        for colour in [false, true] {
+            let mut j = job(&ifs, points, 1);
+            j.target = PixelView {
+                world_to_pixel: view.world_to_pixel(400, 300),
+                width: 400,
+                height: 300,
+            };
+            j.colours = colour.then_some(&colours[..]);
+            let direct = draw(&j, ChunkShare::WHOLE, &NoProgress, false).unwrap();
+            assert!(direct.total() > points / 2 && direct.total() < points);
+            for threads in [1, 2, 3] {
+                j.threads = threads;
+                let binned = draw(&j, ChunkShare::WHOLE, &NoProgress, true).unwrap();
+                assert_eq!(binned, direct, "{threads} threads, colour {colour}");
+                assert_eq!(binned.counts, direct.counts);
+            }
+            let share = ChunkShare { index: 2, count: 3 };
+            assert_eq!(
+                draw(&j, share, &NoProgress, true).unwrap(),
+                draw(&j, share, &NoProgress, false).unwrap()
+            );
+        }
+    }
+
+    /// Walkers that turn NaN go to the dump slot on the binned path too, never into a cell.
+    #[test]
+    fn binned_divergent_walkers_land_nowhere() {
+        let maps = [
+            DAffine2::from_scale(DVec2::splat(1e300)),
+            DAffine2::from_scale(DVec2::splat(0.5)),
+        ];
+        let colours = [
+            ColourMap::new([1.0, 0.0, 0.0], 0.5),
+            ColourMap::new([0.0, 0.0, 1.0], 0.5),
+        ];
+        for colour in [false, true] {
+            let j = ChaosJob {
+                maps: &maps,
+                probabilities: &[0.5, 0.5],
+                target: PixelView {
+                    world_to_pixel: DAffine2::IDENTITY,
+                    width: 300,
+                    height: 300,
+                },
+                points: 100_000,
+                warmup: 0,
+                seed: 1,
+                frame: 0,
+                threads: 2,
+                colours: colour.then_some(&colours[..]),
+            };
+            let binned = draw(&j, ChunkShare::WHOLE, &NoProgress, true).unwrap();
+            assert_eq!(
+                binned,
+                draw(&j, ChunkShare::WHOLE, &NoProgress, false).unwrap()
+            );
+            // Only the contraction towards (0, 0) ever lands (in pixel 0), far fewer than drawn.
+            assert_eq!(binned.total(), u64::from(binned.counts[0]));
+            assert!(binned.total() < 100_000);
         }
     }
 

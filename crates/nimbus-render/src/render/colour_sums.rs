@@ -121,6 +121,34 @@ impl ColourSums {
         }
     }
 
+    /// The sums split into tiles of `cells` cells (a multiple of [`WIDE_BLOCK`]; the last tile
+    /// is shorter) for the binned kernel, which adds into them under a lock per tile. Their
+    /// overflow entries come back with [`ColourSums::absorb`].
+    pub(super) fn tiles(&mut self, cells: usize) -> Vec<ColourTile<'_>> {
+        assert!(cells % WIDE_BLOCK == 0 && cells <= 1 << 16);
+        let packed: &mut [u64] = &mut self.packed;
+        packed
+            .chunks_mut(cells)
+            .zip(self.wide.chunks_mut(cells))
+            .zip(self.dirty.chunks_mut(cells / WIDE_BLOCK))
+            .enumerate()
+            .map(|(k, ((packed, wide), dirty))| ColourTile {
+                base: k * cells,
+                packed,
+                wide,
+                dirty,
+                overflow: BTreeMap::new(),
+            })
+            .collect()
+    }
+
+    /// Takes back the overflow entries of tiles (each cell's in at most one tile).
+    pub(super) fn absorb(&mut self, overflow: impl IntoIterator<Item = BTreeMap<u32, [u64; 4]>>) {
+        for map in overflow {
+            self.overflow.extend(map);
+        }
+    }
+
     /// Adds a count and sums to cell `i` (merging histograms; the dump slot is never given).
     pub(super) fn add(&mut self, i: usize, t: [u64; 4]) {
         let wide = &mut self.wide[i];
@@ -211,6 +239,45 @@ impl ColourSums {
                 f(t);
             }
         }
+    }
+}
+
+/// A tile of a [`ColourSums`]: its cells from `base` on, with the overflow entries of its
+/// cells kept aside until [`ColourSums::absorb`] takes them back.
+pub(super) struct ColourTile<'h> {
+    base: usize,
+    packed: &'h mut [u64],
+    wide: &'h mut [[u32; 4]],
+    dirty: &'h mut [bool],
+    overflow: BTreeMap<u32, [u64; 4]>,
+}
+
+impl ColourTile<'_> {
+    /// Adds binned entries: a cell offset in the low 16 bits, colour levels where a packed
+    /// increment has them (the count, always one, is put back here). The same spill as
+    /// [`ColourSums::hits`], so the sums are the same whichever path added them.
+    #[inline(always)]
+    pub(super) fn add(&mut self, entries: &[u64]) {
+        for &e in entries {
+            let o = (e & 0xffff) as usize;
+            let cell = &mut self.packed[o];
+            *cell += (e & !0xffff) | 1;
+            if *cell & 0xffff == SPILL_AT {
+                let dirty = &mut self.dirty[o / WIDE_BLOCK];
+                spill(
+                    cell,
+                    &mut self.wide[o],
+                    dirty,
+                    &mut self.overflow,
+                    self.base + o,
+                );
+            }
+        }
+    }
+
+    /// The tile's overflow entries.
+    pub(super) fn into_overflow(self) -> BTreeMap<u32, [u64; 4]> {
+        self.overflow
     }
 }
 

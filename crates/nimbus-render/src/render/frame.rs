@@ -8,7 +8,7 @@ use super::layout::{Canvas, PanelCurve, draw_panel, plane_panel_curves, space_pa
 use super::target::{CameraView, Fog, PixelView, Target};
 use super::{
     ChaosJob, Histogram, Progress, ViewWindow, cloud_panel, histogram_bytes, run_chaos_share,
-    tone_map, tone_map_density, tone_map_histogram, white_point,
+    thread_pool, tone_map, tone_map_density, tone_map_histogram, white_point,
 };
 use nimbus_base::pixmap::Image;
 use nimbus_base::style::{DensityFilter, Layout, Rgb, ToneMap};
@@ -347,6 +347,21 @@ fn draw_frame<T: Target>(
 /// from the background to the foreground, indexed, as it always was; any other frame goes
 /// through [`composite`].
 pub fn compose(hist: &Histogram, curves: &Sketch, s: &FrameSettings) -> (Image, usize) {
+    on_frame_threads(s.threads, || compose_on(hist, curves, s))
+}
+
+/// Runs `f` on the frame's pool of `threads` threads, so the tone map's parallel passes use as
+/// many threads as the chaos game did (never the whole machine behind `--threads 1`'s back);
+/// on the calling thread only when no pool can be started (the passes then run there too).
+fn on_frame_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    match thread_pool(threads.max(1)) {
+        Ok(pool) => pool.install(f),
+        Err(_) => f(),
+    }
+}
+
+/// [`compose`] on the current rayon pool.
+fn compose_on(hist: &Histogram, curves: &Sketch, s: &FrameSettings) -> (Image, usize) {
     let look = s.look();
     let plain = hist.colour.is_none() && s.density_filter.is_none() && !look.needs_samples();
     if plain {
@@ -392,8 +407,9 @@ pub fn compose_lit(
 
 /// Brightness values as ramp levels.
 fn levels(values: &[f32]) -> Vec<u8> {
+    use rayon::prelude::*;
     values
-        .iter()
+        .par_iter()
         .map(|&v| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8)
         .collect()
 }

@@ -1,6 +1,7 @@
 //! Rendering: the chaos game (one kernel for the plane and space, into any [`Target`]) into
 //! density histograms, tone mapping, figure layout.
 
+mod binned;
 mod camera_rig;
 mod cells;
 mod chaos;

@@ -2,6 +2,12 @@
 //!
 //! Every transcendental function here comes from `libm` (pure Rust), evaluated once per distinct
 //! count into a lookup table, so the same histogram gives the same bytes on every platform.
+//!
+//! The passes run on rayon's current pool (the frame's, see `frame.rs`), row by row or in
+//! stretches of cells: each output value is computed exactly as in one sequential pass (the
+//! same additions in the same order), so the thread count never changes a byte.
+
+use rayon::prelude::*;
 
 use super::Histogram;
 use super::density::Density;
@@ -18,14 +24,29 @@ const MAX_LUT: usize = 1 << 20;
 /// table kept aside) finds it in one linear scan without copying or sorting the histogram.
 pub fn white_point(hist: &Histogram) -> u32 {
     const TABLE: usize = 1 << 16;
-    let mut freq = vec![0u64; TABLE];
-    let mut beyond: Vec<u32> = Vec::new();
-    for &c in &hist.counts {
-        match freq.get_mut(c as usize) {
-            Some(f) => *f += 1,
-            None => beyond.push(c),
-        }
-    }
+    // Stretches of 2^20 cells are counted in parallel and their tables added (integers).
+    let (freq, mut beyond) = hist
+        .counts
+        .par_chunks(1 << 20)
+        .map(|stretch| {
+            let mut freq = vec![0u64; TABLE];
+            let mut beyond: Vec<u32> = Vec::new();
+            for &c in stretch {
+                match freq.get_mut(c as usize) {
+                    Some(f) => *f += 1,
+                    None => beyond.push(c),
+                }
+            }
+            (freq, beyond)
+        })
+        .reduce(
+            || (vec![0u64; TABLE], Vec::new()),
+            |(mut fa, mut ba), (fb, bb)| {
+                fa.iter_mut().zip(&fb).for_each(|(a, b)| *a += b);
+                ba.extend(bb);
+                (fa, ba)
+            },
+        );
     let hits = hist.counts.len() as u64 - freq[0];
     if hits == 0 {
         return 1;
@@ -127,8 +148,8 @@ pub fn tone_map_histogram(hist: &Histogram, ss: u32, tone: &ToneMap) -> Layer {
 fn tone_map_cells(
     width: u32,
     height: u32,
-    count: impl Fn(usize) -> f32,
-    sums: Option<impl Fn(usize) -> [f32; 3]>,
+    count: impl Fn(usize) -> f32 + Sync,
+    sums: Option<impl Fn(usize) -> [f32; 3] + Sync>,
     ss: u32,
     tone: &ToneMap,
     white: u32,
@@ -151,7 +172,11 @@ fn tone_map_cells(
     let norm = 1.0 / (ss * ss) as f32;
     let mut alpha = vec![0f32; w * h];
     let mut colour = sums.as_ref().map(|_| vec![[0f32; 3]; w * h]);
-    for y in 0..h {
+    if w == 0 || h == 0 {
+        return Layer { alpha, colour };
+    }
+    // One output row: its brightness and, with colour, its mean colours.
+    let row = |y: usize, alpha: &mut [f32], mut colour: Option<&mut [[f32; 3]]>| {
         for x in 0..w {
             let (mut b_sum, mut c_sum) = (0f32, [0f32; 3]);
             for sy in 0..ss {
@@ -174,14 +199,24 @@ fn tone_map_cells(
                 }
                 b_sum += row;
             }
-            let o = y * w + x;
-            alpha[o] = if ss == 1 { b_sum } else { b_sum * norm };
+            alpha[x] = if ss == 1 { b_sum } else { b_sum * norm };
             if let Some(out) = colour.as_mut() {
                 if b_sum > 0.0 {
-                    out[o] = c_sum.map(|v| (v / b_sum).clamp(0.0, 1.0));
+                    out[x] = c_sum.map(|v| (v / b_sum).clamp(0.0, 1.0));
                 }
             }
         }
+    };
+    match colour.as_mut() {
+        Some(colour) => alpha
+            .par_chunks_mut(w)
+            .zip(colour.par_chunks_mut(w))
+            .enumerate()
+            .for_each(|(y, (a, c))| row(y, a, Some(c))),
+        None => alpha
+            .par_chunks_mut(w)
+            .enumerate()
+            .for_each(|(y, a)| row(y, a, None)),
     }
     Layer { alpha, colour }
 }
@@ -202,21 +237,26 @@ pub fn tone_map(hist: &Histogram, ss: u32, tone: &ToneMap) -> Vec<f32> {
         None => brightness(tone, white, c),
     };
     if ss == 1 {
-        return hist.counts.iter().map(|&c| tone_of(c)).collect();
+        return hist.counts.par_iter().map(|&c| tone_of(c)).collect();
     }
     let norm = 1.0 / (ss * ss) as f32;
     let mut out = vec![0f32; w * h];
-    for (y, out_row) in out.chunks_exact_mut(w).enumerate() {
-        for sy in 0..ss {
-            let row = &hist.counts[(y * ss + sy) * stride..][..w * ss];
-            for (o, cell) in out_row.iter_mut().zip(row.chunks_exact(ss)) {
-                *o += cell.iter().map(|&c| tone_of(c)).sum::<f32>();
-            }
-        }
-        for o in out_row.iter_mut() {
-            *o *= norm;
-        }
+    if w == 0 {
+        return out;
     }
+    out.par_chunks_exact_mut(w)
+        .enumerate()
+        .for_each(|(y, out_row)| {
+            for sy in 0..ss {
+                let row = &hist.counts[(y * ss + sy) * stride..][..w * ss];
+                for (o, cell) in out_row.iter_mut().zip(row.chunks_exact(ss)) {
+                    *o += cell.iter().map(|&c| tone_of(c)).sum::<f32>();
+                }
+            }
+            for o in out_row.iter_mut() {
+                *o *= norm;
+            }
+        });
     out
 }
 

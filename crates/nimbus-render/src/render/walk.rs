@@ -11,12 +11,15 @@
 
 use glam::{DAffine2, DAffine3};
 
+use std::sync::Mutex;
+
+use super::binned::{ColourBins, GreyBins, GreyTiles};
 use super::cells::Cells;
 use super::chaos::{
     BATCH_STEPS, Histogram, Kernel, LANES, Raster, colour_histogram, counts_histogram,
-    flush_colour, flush_counts,
+    flush_colour, flush_counts, merge_local,
 };
-use super::colour_sums::ColourSums;
+use super::colour_sums::{ColourSums, ColourTile};
 use super::select::Select;
 use super::target::Locate;
 use nimbus_base::rng::WyRand;
@@ -495,12 +498,48 @@ impl<S: Walk, Sel: Select, L: Locate<S::Lane>> Kernel for Counts<'_, S, Sel, L> 
         self.0.run::<_, false>(&mut record, rng, n);
     }
 
-    fn flush(&self, merged: &mut Histogram, local: Cells<u32>) {
-        flush_counts(merged, &local);
+    fn hand_over(&self, raster: &Raster, merged: &Mutex<Option<Histogram>>, local: Cells<u32>) {
+        merge_local(
+            merged,
+            local,
+            |m, l| flush_counts(m, &l),
+            |l| counts_histogram(raster, l),
+        );
+    }
+}
+
+/// The counting kernel of a big raster: hits go through a worker's tile buffers into one
+/// histogram the workers share (see `binned.rs`).
+pub(super) struct BinnedCounts<'a, 't, 'h, S: Walk, Sel, L>(
+    pub(super) &'a Walkers<'a, S, Sel>,
+    pub(super) &'a L,
+    pub(super) &'t GreyTiles<'h>,
+);
+
+impl<'t, 'h, S: Walk, Sel: Select, L: Locate<S::Lane>> Kernel
+    for BinnedCounts<'_, 't, 'h, S, Sel, L>
+{
+    type Local = GreyBins<'t, 'h>;
+    // The shared counts saturate: nothing to flush early.
+    const FLUSH_POINTS: u64 = u64::MAX;
+
+    fn local(&self) -> GreyBins<'t, 'h> {
+        GreyBins::new(self.2)
     }
 
-    fn first(&self, raster: &Raster, local: Cells<u32>) -> Histogram {
-        counts_histogram(raster, local)
+    #[inline(never)]
+    fn run_chunk(&self, rng: &mut WyRand, n: u64, bins: &mut GreyBins<'t, 'h>) {
+        let mut record = Counted {
+            locator: *self.1,
+            // The dump slot is the shared histogram's cell past the raster.
+            dump: self.0.cells as u32,
+            hits: |index: &[u32]| bins.hits(index),
+        };
+        self.0.run::<_, false>(&mut record, rng, n);
+    }
+
+    fn hand_over(&self, _: &Raster, _: &Mutex<Option<Histogram>>, bins: GreyBins<'t, 'h>) {
+        bins.finish();
     }
 }
 
@@ -530,12 +569,47 @@ impl<S: Walk, Sel: Select, L: Locate<S::Lane>> Kernel for Colours<'_, S, Sel, L>
         self.0.run::<_, true>(&mut record, rng, n);
     }
 
-    fn flush(&self, merged: &mut Histogram, local: ColourSums) {
-        flush_colour(merged, &local);
+    fn hand_over(&self, raster: &Raster, merged: &Mutex<Option<Histogram>>, local: ColourSums) {
+        merge_local(
+            merged,
+            local,
+            |m, l| flush_colour(m, &l),
+            |l| colour_histogram(raster, l),
+        );
+    }
+}
+
+/// The colour kernel of a big raster: hits and their packed colours go through a worker's tile
+/// buffers into colour sums the workers share (see `binned.rs`).
+pub(super) struct BinnedColours<'a, 't, 'h, S: Walk, Sel, L>(
+    pub(super) &'a Walkers<'a, S, Sel>,
+    pub(super) &'a L,
+    pub(super) &'t [Mutex<ColourTile<'h>>],
+);
+
+impl<'t, 'h, S: Walk, Sel: Select, L: Locate<S::Lane>> Kernel
+    for BinnedColours<'_, 't, 'h, S, Sel, L>
+{
+    type Local = ColourBins<'t, 'h>;
+    // The shared sums spill and overflow as a private histogram's do: nothing to flush early.
+    const FLUSH_POINTS: u64 = u64::MAX;
+
+    fn local(&self) -> ColourBins<'t, 'h> {
+        ColourBins::new(self.2)
     }
 
-    fn first(&self, raster: &Raster, local: ColourSums) -> Histogram {
-        colour_histogram(raster, local)
+    #[inline(never)]
+    fn run_chunk(&self, rng: &mut WyRand, n: u64, bins: &mut ColourBins<'t, 'h>) {
+        let mut record = Coloured {
+            locator: *self.1,
+            dump: self.0.cells as u32,
+            hits: |index: &[u32], colour: &[u64]| bins.hits(index, colour),
+        };
+        self.0.run::<_, true>(&mut record, rng, n);
+    }
+
+    fn hand_over(&self, _: &Raster, _: &Mutex<Option<Histogram>>, bins: ColourBins<'t, 'h>) {
+        bins.finish();
     }
 }
 
