@@ -20,6 +20,7 @@
 
 use std::sync::{Mutex, MutexGuard, PoisonError};
 
+use super::cells::Cells;
 use super::colour_sums::{ColourSums, ColourTile};
 
 /// Cells from which a raster is binned: below it the private histograms of the direct path fit
@@ -28,20 +29,22 @@ use super::colour_sums::{ColourSums, ColourTile};
 pub(super) const BIN_FROM_CELLS: usize = 3 << 20;
 
 /// Hits a full buffer holds per 64-byte line of its tile: a burst pays for bringing the tile's
-/// lines in only when each line takes several hits.
-const HITS_PER_LINE: usize = 4;
+/// lines in only when each line takes several hits (grey: 8 measured faster than 4; colour stays
+/// at 4, whose buffers already take as much memory per cell as the merged counts).
+const GREY_HITS_PER_LINE: usize = 8;
+const COLOUR_HITS_PER_LINE: usize = 4;
 
 /// Grey tile: 2^16 u32 counts, 256 KiB (half of a Zen 1 core's L2), offsets fit in a u16.
 const GREY_SHIFT: u32 = 16;
 const GREY_TILE: usize = 1 << GREY_SHIFT;
 /// Offsets a grey buffer holds before it is flushed.
-const GREY_CAP: usize = HITS_PER_LINE * GREY_TILE / 16;
+const GREY_CAP: usize = GREY_HITS_PER_LINE * GREY_TILE / 16;
 
 /// Colour tile: 2^15 packed u64 cells, 256 KiB.
 const COLOUR_SHIFT: u32 = 15;
 pub(super) const COLOUR_TILE: usize = 1 << COLOUR_SHIFT;
 /// Entries a colour buffer holds before it is flushed.
-const COLOUR_CAP: usize = HITS_PER_LINE * COLOUR_TILE / 8;
+const COLOUR_CAP: usize = COLOUR_HITS_PER_LINE * COLOUR_TILE / 8;
 
 /// Whether a raster of `cells` cells is binned.
 pub(super) fn binned(cells: usize) -> bool {
@@ -106,10 +109,13 @@ impl GreyShared {
     }
 }
 
-/// A worker's grey buffers: per tile, the offsets of hits not yet added.
+/// A worker's grey buffers: per tile, the offsets of hits not yet added, `GREY_CAP` cells from
+/// `t * GREY_CAP` on. One buffer (on huge pages where the kernel offers them, see `cells.rs`):
+/// appends go to hundreds of tiles' buffers at random, and with 4 KiB pages nearly every one
+/// would miss the first-level TLB.
 pub(super) struct GreyBins<'t, 'h> {
     tiles: &'t GreyTiles<'h>,
-    buf: Vec<[u16; GREY_CAP]>,
+    buf: Cells<u16>,
     fill: Vec<u32>,
 }
 
@@ -118,7 +124,7 @@ impl<'t, 'h> GreyBins<'t, 'h> {
     pub(super) fn new(tiles: &'t GreyTiles<'h>) -> Self {
         Self {
             tiles,
-            buf: vec![[0; GREY_CAP]; tiles.len()],
+            buf: Cells::zeroed(tiles.len() * GREY_CAP),
             fill: vec![0; tiles.len()],
         }
     }
@@ -126,46 +132,50 @@ impl<'t, 'h> GreyBins<'t, 'h> {
     /// Appends a batch of cell indices (the dump slot included: it is a cell of the last tile).
     #[inline(always)]
     pub(super) fn hits(&mut self, index: &[u32]) {
+        // Locals, so the stores into the buffer cannot be taken for changes of the fields.
+        let (tiles, buf, fill) = (self.tiles, &mut self.buf[..], &mut self.fill[..]);
         for &i in index {
             let t = (i >> GREY_SHIFT) as usize;
             // (The mask keeps the offset provably inside the buffer: a fill is always below it.)
-            let f = self.fill[t] as usize & (GREY_CAP - 1);
-            self.buf[t][f] = i as u16;
+            let f = fill[t] as usize & (GREY_CAP - 1);
+            let start = t * GREY_CAP;
+            buf[start + f] = i as u16;
             if f + 1 == GREY_CAP {
-                self.burst(t, GREY_CAP);
+                grey_burst(&tiles[t], &buf[start..start + GREY_CAP]);
+                fill[t] = 0;
             } else {
-                self.fill[t] = (f + 1) as u32;
+                fill[t] = (f + 1) as u32;
             }
         }
     }
 
-    /// Adds the first `n` offsets of tile `t`'s buffer into the tile and empties the buffer.
-    #[inline(never)]
-    fn burst(&mut self, t: usize, n: usize) {
-        let mut tile = take(&self.tiles[t]);
-        for &o in &self.buf[t][..n] {
-            let c = &mut tile[o as usize];
-            *c = c.saturating_add(1);
-        }
-        self.fill[t] = 0;
-    }
-
     /// Adds every buffer's remaining offsets into the tiles.
-    pub(super) fn finish(mut self) {
-        for t in 0..self.fill.len() {
-            let n = self.fill[t] as usize;
+    pub(super) fn finish(self) {
+        for (t, &n) in self.fill.iter().enumerate() {
             if n > 0 {
-                self.burst(t, n);
+                let start = t * GREY_CAP;
+                grey_burst(&self.tiles[t], &self.buf[start..start + n as usize]);
             }
         }
     }
 }
 
+/// Adds a buffer's offsets into its tile.
+#[inline(never)]
+fn grey_burst(tile: &Mutex<&mut [u32; GREY_TILE]>, offsets: &[u16]) {
+    let mut tile = take(tile);
+    for &o in offsets {
+        let c = &mut tile[o as usize];
+        *c = c.saturating_add(1);
+    }
+}
+
 /// A worker's colour buffers: per tile, entries of a hit's offset in its low 16 bits and its
-/// colour levels where the packed increment has them (the increment's count is always one).
+/// colour levels where the packed increment has them (the increment's count is always one),
+/// laid out as the grey buffers are.
 pub(super) struct ColourBins<'t, 'h> {
     tiles: &'t [Mutex<ColourTile<'h>>],
-    buf: Vec<[u64; COLOUR_CAP]>,
+    buf: Cells<u64>,
     fill: Vec<u32>,
 }
 
@@ -174,7 +184,7 @@ impl<'t, 'h> ColourBins<'t, 'h> {
     pub(super) fn new(tiles: &'t [Mutex<ColourTile<'h>>]) -> Self {
         Self {
             tiles,
-            buf: vec![[0; COLOUR_CAP]; tiles.len()],
+            buf: Cells::zeroed(tiles.len() * COLOUR_CAP),
             fill: vec![0; tiles.len()],
         }
     }
@@ -182,31 +192,27 @@ impl<'t, 'h> ColourBins<'t, 'h> {
     /// Appends a batch of cell indices and their packed increments.
     #[inline(always)]
     pub(super) fn hits(&mut self, index: &[u32], increments: &[u64]) {
+        let (tiles, buf, fill) = (self.tiles, &mut self.buf[..], &mut self.fill[..]);
         for (&i, &q) in index.iter().zip(increments) {
             let t = (i >> COLOUR_SHIFT) as usize;
-            let f = self.fill[t] as usize & (COLOUR_CAP - 1);
-            self.buf[t][f] = (q & !0xffff) | u64::from(i & (COLOUR_TILE as u32 - 1));
+            let f = fill[t] as usize & (COLOUR_CAP - 1);
+            let start = t * COLOUR_CAP;
+            buf[start + f] = (q & !0xffff) | u64::from(i & (COLOUR_TILE as u32 - 1));
             if f + 1 == COLOUR_CAP {
-                self.burst(t, COLOUR_CAP);
+                take(&tiles[t]).add(&buf[start..start + COLOUR_CAP]);
+                fill[t] = 0;
             } else {
-                self.fill[t] = (f + 1) as u32;
+                fill[t] = (f + 1) as u32;
             }
         }
     }
 
-    /// Adds the first `n` entries of tile `t`'s buffer into the tile and empties the buffer.
-    #[inline(never)]
-    fn burst(&mut self, t: usize, n: usize) {
-        take(&self.tiles[t]).add(&self.buf[t][..n]);
-        self.fill[t] = 0;
-    }
-
     /// Adds every buffer's remaining entries into the tiles.
-    pub(super) fn finish(mut self) {
-        for t in 0..self.fill.len() {
-            let n = self.fill[t] as usize;
+    pub(super) fn finish(self) {
+        for (t, &n) in self.fill.iter().enumerate() {
             if n > 0 {
-                self.burst(t, n);
+                let start = t * COLOUR_CAP;
+                take(&self.tiles[t]).add(&self.buf[start..start + n as usize]);
             }
         }
     }

@@ -256,7 +256,7 @@ impl ColourTile<'_> {
     /// Adds binned entries: a cell offset in the low 16 bits, colour levels where a packed
     /// increment has them (the count, always one, is put back here). The same spill as
     /// [`ColourSums::hits`], so the sums are the same whichever path added them.
-    #[inline(always)]
+    #[inline(never)]
     pub(super) fn add(&mut self, entries: &[u64]) {
         for &e in entries {
             let o = (e & 0xffff) as usize;
