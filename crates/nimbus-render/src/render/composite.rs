@@ -17,6 +17,8 @@
 //! `points` and `density` tones use P = sRGB(m). Transparent output stores P as straight
 //! (not premultiplied) colour with alpha b; 16-bit output keeps 16 bits of the same values.
 
+use rayon::prelude::*;
+
 use nimbus_base::pixmap::{Image, Samples, ramp};
 use nimbus_base::style::{Rgb, linear_to_srgb};
 
@@ -96,18 +98,21 @@ pub fn composite(
         let f = x - i as f32;
         table[i] + f * (table[i + 1] - table[i])
     };
-    let shown: Vec<[f32; 3]> = colour.iter().map(|c| c.map(display)).collect();
+    // Pixel by pixel on the current rayon pool (the frame's): each byte as one pass makes it.
+    let shown: Vec<[f32; 3]> = colour.par_iter().map(|c| c.map(display)).collect();
     let bg = look.background.0.map(i32::from);
-    let mut data = Vec::with_capacity(alpha.len() * 3);
-    for (&a, p) in alpha.iter().zip(&shown) {
-        let level = (a.clamp(0.0, 1.0) * 255.0 + 0.5) as i32;
-        for ch in 0..3 {
-            let f = (p[ch] * 255.0 + 0.5) as i32;
-            let b = bg[ch];
-            // The rounding of `ramp`: the same bytes as a grey cloud of that colour.
-            data.push((b + ((f - b) * level + if f >= b { 127 } else { -127 }) / 255) as u8);
-        }
-    }
+    let mut data = vec![0u8; alpha.len() * 3];
+    data.par_chunks_exact_mut(3)
+        .zip(alpha.par_iter().zip(&shown))
+        .for_each(|(out, (&a, p))| {
+            let level = (a.clamp(0.0, 1.0) * 255.0 + 0.5) as i32;
+            for ch in 0..3 {
+                let f = (p[ch] * 255.0 + 0.5) as i32;
+                let b = bg[ch];
+                // The rounding of `ramp`: the same bytes as a grey cloud of that colour.
+                out[ch] = (b + ((f - b) * level + if f >= b { 127 } else { -127 }) / 255) as u8;
+            }
+        });
     let fg_lin = fg.0.map(|c| f32::from(c) / 255.0);
     let mut image = Image::rgb(width, height, data);
     if look.needs_samples() {

@@ -401,7 +401,9 @@ pub fn compose_lit(
     };
     let lit = alpha.iter().filter(|&&v| v > 0.0).count();
     let (alpha, colours) = lay_out(alpha, Some(colour), curves, s);
-    let image = composite(&alpha, colours.as_deref(), s.width, s.height, &look);
+    let image = on_frame_threads(s.threads, || {
+        composite(&alpha, colours.as_deref(), s.width, s.height, &look)
+    });
     (image, lit)
 }
 
