@@ -3,6 +3,7 @@
 mod analyse;
 mod animation;
 mod bad_input;
+mod binned;
 mod cloud_core;
 mod colour;
 mod conventions;
