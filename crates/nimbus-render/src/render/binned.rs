@@ -46,6 +46,13 @@ pub(super) const COLOUR_TILE: usize = 1 << COLOUR_SHIFT;
 /// Entries a colour buffer holds before it is flushed.
 const COLOUR_CAP: usize = COLOUR_HITS_PER_LINE * COLOUR_TILE / 8;
 
+/// Bytes ahead of a buffer's tail that an append reads: the line the tail reaches next is
+/// fetched while the tail is still in the current one. A store to a line that is not cached
+/// waits for it (the buffer was last read a whole round of bursts ago, so that is DRAM), and a
+/// few such stores fill the store queue and stall the append loop; a load does not stall (it
+/// overlaps with the rest of the loop) and leaves the line owned, so the store later hits.
+const LINE_AHEAD: usize = 64;
+
 /// Whether a raster of `cells` cells is binned.
 pub(super) fn binned(cells: usize) -> bool {
     cells >= BIN_FROM_CELLS
@@ -134,11 +141,13 @@ impl<'t, 'h> GreyBins<'t, 'h> {
     pub(super) fn hits(&mut self, index: &[u32]) {
         // Locals, so the stores into the buffer cannot be taken for changes of the fields.
         let (tiles, buf, fill) = (self.tiles, &mut self.buf[..], &mut self.fill[..]);
+        let mut ahead = 0u16;
         for &i in index {
             let t = (i >> GREY_SHIFT) as usize;
             // (The mask keeps the offset provably inside the buffer: a fill is always below it.)
             let f = fill[t] as usize & (GREY_CAP - 1);
             let start = t * GREY_CAP;
+            ahead ^= buf[start + ((f + LINE_AHEAD / 2) & (GREY_CAP - 1))];
             buf[start + f] = i as u16;
             if f + 1 == GREY_CAP {
                 grey_burst(&tiles[t], &buf[start..start + GREY_CAP]);
@@ -147,6 +156,7 @@ impl<'t, 'h> GreyBins<'t, 'h> {
                 fill[t] = (f + 1) as u32;
             }
         }
+        std::hint::black_box(ahead);
     }
 
     /// Adds every buffer's remaining offsets into the tiles.
@@ -193,10 +203,12 @@ impl<'t, 'h> ColourBins<'t, 'h> {
     #[inline(always)]
     pub(super) fn hits(&mut self, index: &[u32], increments: &[u64]) {
         let (tiles, buf, fill) = (self.tiles, &mut self.buf[..], &mut self.fill[..]);
+        let mut ahead = 0u64;
         for (&i, &q) in index.iter().zip(increments) {
             let t = (i >> COLOUR_SHIFT) as usize;
             let f = fill[t] as usize & (COLOUR_CAP - 1);
             let start = t * COLOUR_CAP;
+            ahead ^= buf[start + ((f + LINE_AHEAD / 8) & (COLOUR_CAP - 1))];
             buf[start + f] = (q & !0xffff) | u64::from(i & (COLOUR_TILE as u32 - 1));
             if f + 1 == COLOUR_CAP {
                 take(&tiles[t]).add(&buf[start..start + COLOUR_CAP]);
@@ -205,6 +217,7 @@ impl<'t, 'h> ColourBins<'t, 'h> {
                 fill[t] = (f + 1) as u32;
             }
         }
+        std::hint::black_box(ahead);
     }
 
     /// Adds every buffer's remaining entries into the tiles.
