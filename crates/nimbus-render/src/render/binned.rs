@@ -83,7 +83,15 @@ fn take<T>(tile: &Mutex<T>) -> MutexGuard<'_, T> {
 }
 
 /// The grey histogram's tiles, each under its lock.
-pub(super) type GreyTiles<'h> = [Mutex<&'h mut [u32; GREY_TILE]>];
+pub(super) type GreyTiles<'h> = [Mutex<GreyTile<'h>>];
+
+/// A grey tile's counts and how many hits were ever added into it: while that total is at most
+/// `u32::MAX` no count of the tile can reach the limit, and a burst adds without the
+/// saturating compare (one instruction less in the chain of a cell hit twice in a row).
+pub(super) struct GreyTile<'h> {
+    counts: &'h mut [u32; GREY_TILE],
+    total: u64,
+}
 
 /// The grey histogram shared by tile: counts of `cells` cells and the dump slot.
 pub(super) struct GreyShared {
@@ -102,10 +110,16 @@ impl GreyShared {
     }
 
     /// The counts split into lockable tiles.
-    pub(super) fn tiles(&mut self) -> Vec<Mutex<&mut [u32; GREY_TILE]>> {
+    pub(super) fn tiles(&mut self) -> Vec<Mutex<GreyTile<'_>>> {
+        // (Zeroed counts: every tile's total is 0.)
         self.counts
             .chunks_exact_mut(GREY_TILE)
-            .map(|t| Mutex::new(t.try_into().expect("whole tiles")))
+            .map(|t| {
+                Mutex::new(GreyTile {
+                    counts: t.try_into().expect("whole tiles"),
+                    total: 0,
+                })
+            })
             .collect()
     }
 
@@ -172,11 +186,20 @@ impl<'t, 'h> GreyBins<'t, 'h> {
 
 /// Adds a buffer's offsets into its tile.
 #[inline(never)]
-fn grey_burst(tile: &Mutex<&mut [u32; GREY_TILE]>, offsets: &[u16]) {
+fn grey_burst(tile: &Mutex<GreyTile<'_>>, offsets: &[u16]) {
     let mut tile = take(tile);
-    for &o in offsets {
-        let c = &mut tile[o as usize];
-        *c = c.saturating_add(1);
+    tile.total += offsets.len() as u64;
+    let unsaturated = tile.total <= u64::from(u32::MAX);
+    let counts = &mut *tile.counts;
+    if unsaturated {
+        for &o in offsets {
+            counts[o as usize] += 1;
+        }
+    } else {
+        for &o in offsets {
+            let c = &mut counts[o as usize];
+            *c = c.saturating_add(1);
+        }
     }
 }
 
@@ -253,10 +276,14 @@ mod tests {
     fn binned_counts_saturate_at_the_largest_count() {
         let cells = GREY_TILE + 10;
         let mut shared = GreyShared::zeroed(cells);
-        shared.counts[7] = u32::MAX - 2;
-        shared.counts[GREY_TILE + 3] = 5;
         {
             let tiles = shared.tiles();
+            // Counts as if hits had been added before (both the count and the tile's total).
+            for (t, o, c) in [(0, 7, u32::MAX - 2), (1, 3, 5)] {
+                let mut tile = take(&tiles[t]);
+                tile.counts[o] = c;
+                tile.total = u64::from(c);
+            }
             let mut bins = GreyBins::new(&tiles);
             // Enough hits of cell 7 to fill its buffer twice over, a few of the second tile.
             bins.hits(&vec![7; 2 * GREY_CAP + 5]);
