@@ -11,6 +11,8 @@
 
 use glam::{DAffine2, DAffine3};
 
+use super::chaos::LANES;
+use super::lanes;
 use super::walk::Walk;
 use nimbus_base::rng::WyRand;
 use nimbus_geom::geom::camera::Projection;
@@ -39,6 +41,44 @@ pub trait Locate<P>: Sync + Copy {
     /// The cell index of `p`, or `dump` when it is not drawn (outside the grid, non-finite, or
     /// thinned by fog, for which it may draw from `rng`).
     fn cell(&self, p: P, rng: &mut WyRand, dump: u32) -> u32;
+    /// Whether `cell` draws from the stream (fog); a locator that does not is also asked for
+    /// all walkers at once.
+    const DRAWS: bool = false;
+    /// The cells of every walker, in walker order: `cell` of each.
+    #[inline(always)]
+    fn cells<S: Walk<Lane = P>>(
+        &self,
+        lanes: &S::Lanes,
+        rng: &mut WyRand,
+        dump: u32,
+    ) -> [u32; LANES] {
+        std::array::from_fn(|l| self.cell(S::get(lanes, l), rng, dump))
+    }
+    /// For a locator that draws one coin for each point that could be drawn (fog: the points
+    /// on the raster) and none for the rest: every walker's cell before its coin (`dump` for
+    /// those that do not draw), all at once; `None` for a locator that does not work so.
+    #[inline(always)]
+    fn cells_before_coin<S: Walk<Lane = P>>(
+        &self,
+        _lanes: &S::Lanes,
+        _dump: u32,
+    ) -> Option<[u32; LANES]> {
+        None
+    }
+    /// Whether a point that drew the coin `r` (as `cell` draws it) is drawn.
+    #[inline(always)]
+    fn keeps(&self, _p: P, _r: u64) -> bool {
+        true
+    }
+    /// `keeps` of every walker, walker `l` with the coin `coins[l]`.
+    #[inline(always)]
+    fn keeps_lanes<S: Walk<Lane = P>>(
+        &self,
+        lanes: &S::Lanes,
+        coins: &[u64; LANES],
+    ) -> [bool; LANES] {
+        std::array::from_fn(|l| self.keeps(S::get(lanes, l), coins[l]))
+    }
 }
 
 /// A computation generic over a target's locator (Rust closures cannot be generic).
@@ -159,14 +199,14 @@ impl<S: Walk> Sink for PointList<S> {
 
 /// The pixel of a point already in pixel coordinates.
 #[derive(Debug, Clone, Copy)]
-struct Pixels {
-    w: u32,
-    wf: f32,
-    hf: f32,
+pub(super) struct Pixels {
+    pub(super) w: u32,
+    pub(super) wf: f32,
+    pub(super) hf: f32,
 }
 
 impl Pixels {
-    fn new(w: u32, h: u32) -> Self {
+    pub(super) fn new(w: u32, h: u32) -> Self {
         Self {
             w,
             wf: w as f32,
@@ -176,12 +216,12 @@ impl Pixels {
 
     /// Whether (x, y) is on the raster; NaN fails every comparison, so a non-finite point is not.
     #[inline(always)]
-    fn inside(&self, x: f32, y: f32) -> bool {
+    pub(super) fn inside(&self, x: f32, y: f32) -> bool {
         x >= 0.0 && x < self.wf && y >= 0.0 && y < self.hf
     }
 
     #[inline(always)]
-    fn index(&self, x: f32, y: f32) -> u32 {
+    pub(super) fn index(&self, x: f32, y: f32) -> u32 {
         (y as u32) * self.w + (x as u32)
     }
 }
@@ -194,6 +234,16 @@ impl Locate<[f32; 2]> for Pixels {
         } else {
             dump
         }
+    }
+
+    #[inline(always)]
+    fn cells<S: Walk<Lane = [f32; 2]>>(
+        &self,
+        lanes: &S::Lanes,
+        _: &mut WyRand,
+        dump: u32,
+    ) -> [u32; LANES] {
+        lanes::pixel_cells(self, S::column(lanes, 0), S::column(lanes, 1), None, dump)
     }
 }
 
@@ -208,6 +258,48 @@ struct Seen<const PERSPECTIVE: bool, const FOG: bool> {
 }
 
 impl<const PERSPECTIVE: bool, const FOG: bool> Locate<[f32; 3]> for Seen<PERSPECTIVE, FOG> {
+    const DRAWS: bool = FOG;
+
+    #[inline(always)]
+    fn cells<S: Walk<Lane = [f32; 3]>>(
+        &self,
+        lanes: &S::Lanes,
+        rng: &mut WyRand,
+        dump: u32,
+    ) -> [u32; LANES] {
+        if FOG {
+            // (Never asked: a fogged locator draws, so it is given one walker at a time.)
+            return std::array::from_fn(|l| self.cell(S::get(lanes, l), rng, dump));
+        }
+        self.geometric_cells::<S>(lanes, dump)
+    }
+
+    #[inline(always)]
+    fn cells_before_coin<S: Walk<Lane = [f32; 3]>>(
+        &self,
+        lanes: &S::Lanes,
+        dump: u32,
+    ) -> Option<[u32; LANES]> {
+        FOG.then(|| self.geometric_cells::<S>(lanes, dump))
+    }
+
+    #[inline(always)]
+    fn keeps_lanes<S: Walk<Lane = [f32; 3]>>(
+        &self,
+        lanes: &S::Lanes,
+        coins: &[u64; LANES],
+    ) -> [bool; LANES] {
+        if !FOG {
+            return [true; LANES];
+        }
+        lanes::fog_keeps(S::column(lanes, 2), coins, self.fog_ref, self.fog_rate)
+    }
+
+    #[inline(always)]
+    fn keeps(&self, [_, _, z]: [f32; 3], r: u64) -> bool {
+        !FOG || nimbus_base::rng::unit_f32(r) < exp2_neg((z - self.fog_ref) * self.fog_rate)
+    }
+
     #[inline(always)]
     fn cell(&self, [x, y, z]: [f32; 3], rng: &mut WyRand, dump: u32) -> u32 {
         let (px, py) = if PERSPECTIVE {
@@ -221,12 +313,29 @@ impl<const PERSPECTIVE: bool, const FOG: bool> Locate<[f32; 3]> for Seen<PERSPEC
             inside &= z > self.near;
         }
         if FOG && inside {
-            inside = rng.next_f32() < exp2_neg((z - self.fog_ref) * self.fog_rate);
+            inside = self.keeps([x, y, z], rng.next_u64());
         }
         if inside {
             self.pixels.index(px, py)
         } else {
             dump
+        }
+    }
+}
+
+impl<const PERSPECTIVE: bool, const FOG: bool> Seen<PERSPECTIVE, FOG> {
+    /// Every walker's pixel on the raster (in front of the near plane), before any fog.
+    #[inline(always)]
+    fn geometric_cells<S: Walk<Lane = [f32; 3]>>(
+        &self,
+        lanes: &S::Lanes,
+        dump: u32,
+    ) -> [u32; LANES] {
+        let (xs, ys) = (S::column(lanes, 0), S::column(lanes, 1));
+        if PERSPECTIVE {
+            lanes::perspective_cells(&self.pixels, xs, ys, S::column(lanes, 2), self.near, dump)
+        } else {
+            lanes::pixel_cells(&self.pixels, xs, ys, None, dump)
         }
     }
 }

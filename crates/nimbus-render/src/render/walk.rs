@@ -47,18 +47,29 @@ pub trait Walk: Space {
     fn get(lanes: &Self::Lanes, l: usize) -> Self::Lane;
     /// Sets walker `l`'s point.
     fn set(lanes: &mut Self::Lanes, l: usize, p: Self::Lane);
+    /// Coordinate `axis` of every walker.
+    fn column(lanes: &Self::Lanes, axis: usize) -> [f32; LANES];
+    /// Steps every walker, walker `l` by map `ks[l]`: the arithmetic of [`Walk::step`], walker by
+    /// walker, so a space may do it for all walkers at once (the plane does, in SIMD).
+    #[inline(always)]
+    fn step_lanes(maps: &[Self::Packed], ks: &[usize; LANES], lanes: &mut Self::Lanes) {
+        for (l, &k) in ks.iter().enumerate() {
+            let q = Self::step(&maps[k], Self::get(lanes, l));
+            Self::set(lanes, l, q);
+        }
+    }
 }
 
 /// A map of the plane packed for the inner loop: (x, y) -> (a x + b y + e, c x + d y + f).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[repr(C, align(32))]
 pub struct PackedMap {
-    a: f32,
-    b: f32,
-    c: f32,
-    d: f32,
-    e: f32,
-    f: f32,
+    pub(super) a: f32,
+    pub(super) b: f32,
+    pub(super) c: f32,
+    pub(super) d: f32,
+    pub(super) e: f32,
+    pub(super) f: f32,
 }
 
 impl Walk for Plane {
@@ -108,14 +119,24 @@ impl Walk for Plane {
         lanes[0][l] = x;
         lanes[1][l] = y;
     }
+
+    #[inline(always)]
+    fn column(lanes: &Self::Lanes, axis: usize) -> [f32; LANES] {
+        lanes[axis]
+    }
+
+    #[inline(always)]
+    fn step_lanes(maps: &[PackedMap], ks: &[usize; LANES], lanes: &mut Self::Lanes) {
+        super::lanes::step_plane(maps, ks, lanes);
+    }
 }
 
 /// A map of space packed as f32: (x, y, z) -> M (x, y, z) + t.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[repr(C, align(64))]
 pub struct PackedMap3 {
-    m: [f32; 9],
-    t: [f32; 3],
+    pub(super) m: [f32; 9],
+    pub(super) t: [f32; 3],
 }
 
 impl Walk for Space3 {
@@ -152,25 +173,38 @@ impl Walk for Space3 {
         p
     }
 
-    type Lanes = [[f32; 3]; LANES];
+    // One array per coordinate, as in the plane: the walkers move in SIMD.
+    type Lanes = [[f32; LANES]; 3];
 
     #[inline(always)]
     fn get(lanes: &Self::Lanes, l: usize) -> [f32; 3] {
-        lanes[l]
+        [lanes[0][l], lanes[1][l], lanes[2][l]]
     }
 
     #[inline(always)]
     fn set(lanes: &mut Self::Lanes, l: usize, p: [f32; 3]) {
-        lanes[l] = p;
+        for (axis, v) in lanes.iter_mut().zip(p) {
+            axis[l] = v;
+        }
+    }
+
+    #[inline(always)]
+    fn column(lanes: &Self::Lanes, axis: usize) -> [f32; LANES] {
+        lanes[axis]
+    }
+
+    #[inline(always)]
+    fn step_lanes(maps: &[PackedMap3], ks: &[usize; LANES], lanes: &mut Self::Lanes) {
+        super::lanes::step_space(maps, ks, lanes);
     }
 }
 
 /// A colour map packed for the inner loop: c -> keep * c + add.
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C, align(16))]
-struct PackedColour {
-    keep: f32,
-    add: [f32; 3],
+pub(super) struct PackedColour {
+    pub(super) keep: f32,
+    pub(super) add: [f32; 3],
 }
 
 impl PackedColour {
@@ -180,14 +214,6 @@ impl PackedColour {
             add: m.colour().map(|c| (m.blend() * c) as f32),
         }
     }
-}
-
-/// A joint map, its spatial and colour parts side by side: one lookup per colour step.
-#[derive(Debug, Clone, Copy)]
-#[repr(C, align(64))]
-struct Joint<M> {
-    spatial: M,
-    colour: PackedColour,
 }
 
 /// A walker's starting state: the fixed point of one map (in grid coordinates) and that map's
@@ -207,11 +233,36 @@ fn level(v: f32) -> u64 {
     u64::from((v * 255.0 + 8_388_608.0).to_bits() & 0xff)
 }
 
+/// The colours of a chunk's [`LANES`] walkers, one array per channel (so a step blends the
+/// walkers' reds in one register, their greens in another, ...).
+pub(super) type Tints = [[f32; LANES]; 3];
+
+/// Walker `l`'s colour.
+#[inline(always)]
+fn tint(t: &Tints, l: usize) -> [f32; 3] {
+    [t[0][l], t[1][l], t[2][l]]
+}
+
+/// Sets walker `l`'s colour.
+#[inline(always)]
+fn set_tint(t: &mut Tints, l: usize, c: [f32; 3]) {
+    for (channel, v) in t.iter_mut().zip(c) {
+        channel[l] = v;
+    }
+}
+
+/// A hit's increment of its cell's packed count and colour sums (see [`ColourSums`]).
+#[inline(always)]
+pub(super) fn packed_colour(c: &[f32; 3]) -> u64 {
+    1 | level(c[0]) << 16 | level(c[1]) << 32 | level(c[2]) << 48
+}
+
 /// The walkers of one frame: its maps in grid coordinates, their colours, where walkers start,
 /// the map selector and the warm-up.
 pub(super) struct Walkers<'a, S: Walk, Sel> {
     maps: Vec<S::Packed>,
-    joint: Vec<Joint<S::Packed>>,
+    /// The maps' colour parts (same order), empty without colour.
+    colour_maps: Vec<PackedColour>,
     starts: Vec<Start<S::Lane>>,
     sel: &'a Sel,
     warmup: u32,
@@ -257,19 +308,15 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
                 colour: colour_of(0),
             });
         }
-        let joint = colours.map_or_else(Vec::new, |c| {
-            packed
-                .iter()
-                .zip(c)
-                .map(|(&spatial, c)| Joint {
-                    spatial,
-                    colour: PackedColour::new(c),
-                })
-                .collect()
+        let colour_maps = colours.map_or_else(Vec::new, |c| {
+            let mut packed_colours: Vec<PackedColour> = c.iter().map(PackedColour::new).collect();
+            // A colour step reads the colour of every map it may pick.
+            packed_colours.resize(packed.len(), PackedColour::default());
+            packed_colours
         });
         Self {
             maps: packed,
-            joint,
+            colour_maps,
             starts,
             sel,
             warmup,
@@ -277,9 +324,11 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
         }
     }
 
-    fn restart(&self, rng: &mut WyRand, p: &mut S::Lane, c: &mut [f32; 3]) {
+    /// Walker `l` back at one of the starts, drawn from the stream.
+    fn restart_lane(&self, rng: &mut WyRand, p: &mut S::Lanes, c: &mut Tints, l: usize) {
         let s = self.starts[(rng.next_u64() % self.starts.len() as u64) as usize];
-        (*p, *c) = (s.p, s.colour);
+        S::set(p, l, s.p);
+        set_tint(c, l, s.colour);
     }
 
     /// Walks `n` points of one chunk: every step's point and colour go to `record`, which is
@@ -294,22 +343,16 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
     ) {
         let hot = Hot::<S, Sel> {
             maps: &self.maps,
-            joint: &self.joint,
+            colour_maps: &self.colour_maps,
             sel: self.sel.clone(),
         };
         let mut p = S::Lanes::default();
-        let mut c = [[0f32; 3]; LANES];
-        for (l, cl) in c.iter_mut().enumerate() {
-            let mut q = S::get(&p, l);
-            self.restart(rng, &mut q, cl);
-            S::set(&mut p, l, q);
+        let mut c = Tints::default();
+        for l in 0..LANES {
+            self.restart_lane(rng, &mut p, &mut c, l);
         }
         for _ in 0..self.warmup {
-            for (l, cl) in c.iter_mut().enumerate() {
-                let mut q = S::get(&p, l);
-                hot.step::<COLOUR>(rng, &mut q, cl);
-                S::set(&mut p, l, q);
-            }
+            hot.step_all::<COLOUR>(rng, &mut p, &mut c);
         }
         let mut cells = [R::Cell::default(); LANES * BATCH_STEPS];
         let mut colours = [R::Colour::default(); LANES * BATCH_STEPS];
@@ -317,21 +360,47 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
         while remaining > 0 {
             let steps = (remaining as usize).div_ceil(LANES).min(BATCH_STEPS);
             for s in 0..steps {
-                for l in 0..LANES {
-                    let mut q = S::get(&p, l);
-                    hot.step::<COLOUR>(rng, &mut q, &mut c[l]);
-                    S::set(&mut p, l, q);
-                    (cells[s * LANES + l], colours[s * LANES + l]) = record.put(q, &c[l], rng);
+                let at = s * LANES;
+                if R::DRAWS {
+                    // A record that draws (a fog coin) takes its draw right after its walker's
+                    // step, walker by walker, so where a walker's map is drawn depends on
+                    // whether the walkers before it drew. Mostly every walker does: assume so
+                    // (maps from draws 1, 3, 5, 7, coins from 2, 4, 6, 8), move all at once,
+                    // and walk them one by one only when a walker did not draw.
+                    let before = (p, c);
+                    let ks = std::array::from_fn(|l| hot.sel.pick(rng.ahead(2 * l as u64 + 1)));
+                    hot.move_all::<COLOUR>(&ks, &mut p, &mut c);
+                    let coins = std::array::from_fn(|l| rng.ahead(2 * l as u64 + 2));
+                    let cells = &mut cells[at..at + LANES];
+                    let colours = &mut colours[at..at + LANES];
+                    if record.put_lanes_drawn::<S>(&p, &c, &coins, cells, colours) {
+                        rng.skip(2 * LANES as u64);
+                    } else {
+                        (p, c) = before;
+                        for l in 0..LANES {
+                            hot.step_one::<COLOUR>(rng, &mut p, l, &mut c);
+                            (cells[l], colours[l]) = record.put(S::get(&p, l), &tint(&c, l), rng);
+                        }
+                    }
+                } else {
+                    // Without one, the walkers' draws come first, then the walkers move and are
+                    // located together: the same draws in the same order, fewer instructions.
+                    hot.step_all::<COLOUR>(rng, &mut p, &mut c);
+                    record.put_lanes::<S>(
+                        &p,
+                        &c,
+                        rng,
+                        &mut cells[at..at + LANES],
+                        &mut colours[at..at + LANES],
+                    );
                 }
             }
             let take = (steps * LANES).min(remaining as usize);
             record.batch(&cells[..take], &colours[..take]);
             remaining -= take as u64;
-            for (l, cl) in c.iter_mut().enumerate() {
-                let mut q = S::get(&p, l);
-                if !S::lane_finite(q) {
-                    self.restart(rng, &mut q, cl);
-                    S::set(&mut p, l, q);
+            for l in 0..LANES {
+                if !S::lane_finite(S::get(&p, l)) {
+                    self.restart_lane(rng, &mut p, &mut c, l);
                 }
             }
         }
@@ -344,25 +413,49 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
 /// histogram does not overlap them).
 struct Hot<'a, S: Walk, Sel> {
     maps: &'a [S::Packed],
-    joint: &'a [Joint<S::Packed>],
+    colour_maps: &'a [PackedColour],
     sel: Sel,
 }
 
 impl<S: Walk, Sel: Select> Hot<'_, S, Sel> {
+    /// The colour part of map `k` applied to walker `l`'s colour.
     #[inline(always)]
-    fn step<const COLOUR: bool>(&self, rng: &mut WyRand, p: &mut S::Lane, c: &mut [f32; 3]) {
+    fn colour_step(&self, k: usize, c: &mut Tints, l: usize) {
+        let m = &self.colour_maps[k];
+        for (channel, add) in c.iter_mut().zip(m.add) {
+            channel[l] = m.keep * channel[l] + add;
+        }
+    }
+
+    /// One step of walker `l`: one draw picks its map.
+    #[inline(always)]
+    fn step_one<const COLOUR: bool>(
+        &self,
+        rng: &mut WyRand,
+        p: &mut S::Lanes,
+        l: usize,
+        c: &mut Tints,
+    ) {
         let k = self.sel.pick(rng.next_u64());
+        S::set(p, l, S::step(&self.maps[k], S::get(p, l)));
         if COLOUR {
-            let joint = &self.joint[k];
-            *p = S::step(&joint.spatial, *p);
-            let m = &joint.colour;
-            *c = [
-                m.keep * c[0] + m.add[0],
-                m.keep * c[1] + m.add[1],
-                m.keep * c[2] + m.add[2],
-            ];
-        } else {
-            *p = S::step(&self.maps[k], *p);
+            self.colour_step(k, c, l);
+        }
+    }
+
+    /// One step of every walker: their draws in walker order, then the moves.
+    #[inline(always)]
+    fn step_all<const COLOUR: bool>(&self, rng: &mut WyRand, p: &mut S::Lanes, c: &mut Tints) {
+        let ks: [usize; LANES] = std::array::from_fn(|_| self.sel.pick(rng.next_u64()));
+        self.move_all::<COLOUR>(&ks, p, c);
+    }
+
+    /// Every walker moved by its map `ks[l]`.
+    #[inline(always)]
+    fn move_all<const COLOUR: bool>(&self, ks: &[usize; LANES], p: &mut S::Lanes, c: &mut Tints) {
+        S::step_lanes(self.maps, ks, p);
+        if COLOUR {
+            super::lanes::colour_step(self.colour_maps, ks, c);
         }
     }
 }
@@ -375,8 +468,39 @@ trait Record<P> {
     type Cell: Copy + Default;
     /// What a step leaves in the second buffer (`()` when nothing).
     type Colour: Copy + Default;
+    /// Whether `put` draws from the chunk's stream (a fog coin): such a record is given its
+    /// walkers one at a time, each right after its step.
+    const DRAWS: bool;
     /// A step's point and colour (the rng is the chunk's, for a fog coin).
     fn put(&self, p: P, c: &[f32; 3], rng: &mut WyRand) -> (Self::Cell, Self::Colour);
+    /// Every walker's step at once (for a record that does not draw): what `put` leaves for
+    /// each, in walker order.
+    #[inline(always)]
+    fn put_lanes<S: Walk<Lane = P>>(
+        &self,
+        p: &S::Lanes,
+        c: &Tints,
+        rng: &mut WyRand,
+        cells: &mut [Self::Cell],
+        colours: &mut [Self::Colour],
+    ) {
+        for l in 0..LANES {
+            (cells[l], colours[l]) = self.put(S::get(p, l), &tint(c, l), rng);
+        }
+    }
+    /// For a record that draws: every walker's step at once when each draws one coin, walker
+    /// `l` the coin `coins[l]`; false (leaving nothing) when some walker would not draw.
+    #[inline(always)]
+    fn put_lanes_drawn<S: Walk<Lane = P>>(
+        &self,
+        _p: &S::Lanes,
+        _c: &Tints,
+        _coins: &[u64; LANES],
+        _cells: &mut [Self::Cell],
+        _colours: &mut [Self::Colour],
+    ) -> bool {
+        false
+    }
     /// A complete batch.
     fn batch(&mut self, cells: &[Self::Cell], colours: &[Self::Colour]);
 }
@@ -392,6 +516,7 @@ struct Counted<L, F> {
 impl<P, L: Locate<P>, F: FnMut(&[u32])> Record<P> for Counted<L, F> {
     type Cell = u32;
     type Colour = ();
+    const DRAWS: bool = L::DRAWS;
 
     #[inline(always)]
     fn put(&self, p: P, _c: &[f32; 3], rng: &mut WyRand) -> (u32, ()) {
@@ -399,9 +524,56 @@ impl<P, L: Locate<P>, F: FnMut(&[u32])> Record<P> for Counted<L, F> {
     }
 
     #[inline(always)]
+    fn put_lanes<S: Walk<Lane = P>>(
+        &self,
+        p: &S::Lanes,
+        _c: &Tints,
+        rng: &mut WyRand,
+        cells: &mut [u32],
+        _colours: &mut [()],
+    ) {
+        cells.copy_from_slice(&self.locator.cells::<S>(p, rng, self.dump));
+    }
+
+    #[inline(always)]
+    fn put_lanes_drawn<S: Walk<Lane = P>>(
+        &self,
+        p: &S::Lanes,
+        _c: &Tints,
+        coins: &[u64; LANES],
+        cells: &mut [u32],
+        _colours: &mut [()],
+    ) -> bool {
+        drawn_cells::<P, S, L>(&self.locator, p, coins, self.dump, cells)
+    }
+
+    #[inline(always)]
     fn batch(&mut self, cells: &[u32], _: &[()]) {
         (self.hits)(cells);
     }
+}
+
+/// The cells of walkers that each drew one coin (`coins[l]`) into `cells`, or false when some
+/// walker would not have drawn.
+#[inline(always)]
+fn drawn_cells<P, S: Walk<Lane = P>, L: Locate<P>>(
+    locator: &L,
+    p: &S::Lanes,
+    coins: &[u64; LANES],
+    dump: u32,
+    cells: &mut [u32],
+) -> bool {
+    let Some(before) = locator.cells_before_coin::<S>(p, dump) else {
+        return false;
+    };
+    if before.contains(&dump) {
+        return false;
+    }
+    let keeps = locator.keeps_lanes::<S>(p, coins);
+    for ((out, cell), keep) in cells.iter_mut().zip(before).zip(keeps) {
+        *out = if keep { cell } else { dump };
+    }
+    true
 }
 
 /// A colour raster's record: each step's cell index and its packed colour increment (see
@@ -415,14 +587,40 @@ struct Coloured<L, F> {
 impl<P, L: Locate<P>, F: FnMut(&[u32], &[u64])> Record<P> for Coloured<L, F> {
     type Cell = u32;
     type Colour = u64;
+    const DRAWS: bool = L::DRAWS;
 
     #[inline(always)]
     fn put(&self, p: P, c: &[f32; 3], rng: &mut WyRand) -> (u32, u64) {
-        let cell = self.locator.cell(p, rng, self.dump);
-        (
-            cell,
-            1 | level(c[0]) << 16 | level(c[1]) << 32 | level(c[2]) << 48,
-        )
+        (self.locator.cell(p, rng, self.dump), packed_colour(c))
+    }
+
+    #[inline(always)]
+    fn put_lanes<S: Walk<Lane = P>>(
+        &self,
+        p: &S::Lanes,
+        c: &Tints,
+        rng: &mut WyRand,
+        cells: &mut [u32],
+        colours: &mut [u64],
+    ) {
+        cells.copy_from_slice(&self.locator.cells::<S>(p, rng, self.dump));
+        colours.copy_from_slice(&super::lanes::packed_colours(c));
+    }
+
+    #[inline(always)]
+    fn put_lanes_drawn<S: Walk<Lane = P>>(
+        &self,
+        p: &S::Lanes,
+        c: &Tints,
+        coins: &[u64; LANES],
+        cells: &mut [u32],
+        colours: &mut [u64],
+    ) -> bool {
+        let drawn = drawn_cells::<P, S, L>(&self.locator, p, coins, self.dump, cells);
+        if drawn {
+            colours.copy_from_slice(&super::lanes::packed_colours(c));
+        }
+        drawn
     }
 
     #[inline(always)]
@@ -438,6 +636,7 @@ struct Listed<F>(F);
 impl<P: Copy + Default, F: FnMut(&[P], &[[f32; 3]])> Record<P> for Listed<F> {
     type Cell = P;
     type Colour = [f32; 3];
+    const DRAWS: bool = false;
 
     #[inline(always)]
     fn put(&self, p: P, c: &[f32; 3], _rng: &mut WyRand) -> (P, [f32; 3]) {
