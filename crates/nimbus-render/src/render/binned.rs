@@ -310,7 +310,7 @@ mod tests {
         let mut incr = Vec::new();
         for k in 0..3 * COLOUR_CAP {
             // Half the hits on a few cells (they spill many times), the rest spread out.
-            let i = if k.is_multiple_of(2) {
+            let i = if k % 2 == 0 {
                 (rng.next_u64() % 4) as u32 * COLOUR_TILE as u32 + 1
             } else {
                 (rng.next_u64() % (cells as u64 + 1)) as u32
@@ -329,7 +329,7 @@ mod tests {
             let tiles = colour_tiles(&mut binned);
             let (mut a, mut b) = (ColourBins::new(&tiles), ColourBins::new(&tiles));
             for (k, (i, q)) in index.chunks(1000).zip(incr.chunks(1000)).enumerate() {
-                if k.is_multiple_of(2) {
+                if k % 2 == 0 {
                     a.hits(i, q)
                 } else {
                     b.hits(i, q)

@@ -125,7 +125,7 @@ impl ColourSums {
     /// is shorter) for the binned kernel, which adds into them under a lock per tile. Their
     /// overflow entries come back with [`ColourSums::absorb`].
     pub(super) fn tiles(&mut self, cells: usize) -> Vec<ColourTile<'_>> {
-        assert!(cells.is_multiple_of(WIDE_BLOCK) && cells <= 1 << 16);
+        assert!(cells % WIDE_BLOCK == 0 && cells <= 1 << 16);
         let packed: &mut [u64] = &mut self.packed;
         packed
             .chunks_mut(cells)
