@@ -102,14 +102,14 @@ impl Summary {
 }
 
 /// Chaos-game points per second per thread that `nimbus check` assumes for its time estimate:
-/// the lower end of `cargo bench --bench chaos` on the 2-core development machine (85-98 M
-/// points/s per thread into a 4096x4096 histogram, 160-175 M into 1024x1024; README "Speed"),
-/// times 0.6 for colour sums (`docs/colour.md`: 0.61-0.65 of grey) and 0.6 for a 3-D camera
-/// (`benches/space.rs`' floor), each once.
+/// below the whole-render figures of `cargo bench --bench process` and the kernel's of
+/// `cargo bench --bench chaos` on the 2-core development machine (docs/performance.md: 290-320 M
+/// points/s per thread into a 1024x1024 histogram, about 130-150 M into 4096x4096), times 0.5
+/// for colour sums (0.48-0.57 of grey) and 0.6 for a 3-D camera (0.61-0.69), each once.
 pub fn chaos_rate(s: &FrameSettings) -> f64 {
-    let mut rate = 85e6;
+    let mut rate = 120e6;
     if s.colour {
-        rate *= 0.6;
+        rate *= 0.5;
     }
     if s.rig.is_some() {
         rate *= 0.6;

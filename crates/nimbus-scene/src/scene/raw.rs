@@ -312,7 +312,7 @@ pub const MIN_FPS: f64 = 1e-3;
 pub const MAX_FPS: f64 = 1e6;
 
 /// The most chaos-game points a frame may take (`render.points`, `--iterations`): 1e13 points
-/// run about 30 hours on one core at 85 M points/s, far beyond any real frame.
+/// run about 23 hours on one core at 120 M points/s, far beyond any real frame.
 pub const MAX_POINTS: u64 = 10_000_000_000_000;
 
 /// The narrowest perspective field of view, in degrees (a 2000 mm telephoto sees about 1).
