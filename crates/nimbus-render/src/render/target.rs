@@ -250,11 +250,11 @@ impl Locate<[f32; 2]> for Pixels {
 /// A camera's pixel of a point in its homogeneous pixel coordinates, for one projection
 /// (`PERSPECTIVE`) and fog (`FOG`).
 #[derive(Debug, Clone, Copy)]
-struct Seen<const PERSPECTIVE: bool, const FOG: bool> {
-    pixels: Pixels,
-    near: f32,
-    fog_ref: f32,
-    fog_rate: f32,
+pub(super) struct Seen<const PERSPECTIVE: bool, const FOG: bool> {
+    pub(super) pixels: Pixels,
+    pub(super) near: f32,
+    pub(super) fog_ref: f32,
+    pub(super) fog_rate: f32,
 }
 
 impl<const PERSPECTIVE: bool, const FOG: bool> Locate<[f32; 3]> for Seen<PERSPECTIVE, FOG> {

@@ -366,21 +366,20 @@ impl<'a, S: Walk, Sel: Select> Walkers<'a, S, Sel> {
                     // step, walker by walker, so where a walker's map is drawn depends on
                     // whether the walkers before it drew. Mostly every walker does: assume so
                     // (maps from draws 1, 3, 5, 7, coins from 2, 4, 6, 8), move all at once,
-                    // and walk them one by one only when a walker did not draw.
+                    // and walk one by one only the walkers after the first that did not draw.
                     let before = (p, c);
                     let ks = std::array::from_fn(|l| hot.sel.pick(rng.ahead(2 * l as u64 + 1)));
                     hot.move_all::<COLOUR>(&ks, &mut p, &mut c);
                     let coins = std::array::from_fn(|l| rng.ahead(2 * l as u64 + 2));
                     let cells = &mut cells[at..at + LANES];
                     let colours = &mut colours[at..at + LANES];
-                    if record.put_lanes_drawn::<S>(&p, &c, &coins, cells, colours) {
-                        rng.skip(2 * LANES as u64);
-                    } else {
-                        (p, c) = before;
-                        for l in 0..LANES {
-                            hot.step_one::<COLOUR>(rng, &mut p, l, &mut c);
-                            (cells[l], colours[l]) = record.put(S::get(&p, l), &tint(&c, l), rng);
-                        }
+                    let (done, draws) = record.put_lanes_drawn::<S>(&p, &c, &coins, cells, colours);
+                    rng.skip(draws);
+                    for l in done..LANES {
+                        S::set(&mut p, l, S::get(&before.0, l));
+                        set_tint(&mut c, l, tint(&before.1, l));
+                        hot.step_one::<COLOUR>(rng, &mut p, l, &mut c);
+                        (cells[l], colours[l]) = record.put(S::get(&p, l), &tint(&c, l), rng);
                     }
                 } else {
                     // Without one, the walkers' draws come first, then the walkers move and are
@@ -488,8 +487,10 @@ trait Record<P> {
             (cells[l], colours[l]) = self.put(S::get(p, l), &tint(c, l), rng);
         }
     }
-    /// For a record that draws: every walker's step at once when each draws one coin, walker
-    /// `l` the coin `coins[l]`; false (leaving nothing) when some walker would not draw.
+    /// For a record that draws: the walkers' steps at once, made as though each drew one coin
+    /// (walker `l` the coin `coins[l]`), kept for the walkers up to and including the first that
+    /// does not draw (all of them when every walker draws): how many that is and how many draws
+    /// of the stream they took, (0, 0) for a record that cannot tell.
     #[inline(always)]
     fn put_lanes_drawn<S: Walk<Lane = P>>(
         &self,
@@ -498,8 +499,8 @@ trait Record<P> {
         _coins: &[u64; LANES],
         _cells: &mut [Self::Cell],
         _colours: &mut [Self::Colour],
-    ) -> bool {
-        false
+    ) -> (usize, u64) {
+        (0, 0)
     }
     /// A complete batch.
     fn batch(&mut self, cells: &[Self::Cell], colours: &[Self::Colour]);
@@ -543,7 +544,7 @@ impl<P, L: Locate<P>, F: FnMut(&[u32])> Record<P> for Counted<L, F> {
         coins: &[u64; LANES],
         cells: &mut [u32],
         _colours: &mut [()],
-    ) -> bool {
+    ) -> (usize, u64) {
         drawn_cells::<P, S, L>(&self.locator, p, coins, self.dump, cells)
     }
 
@@ -553,8 +554,8 @@ impl<P, L: Locate<P>, F: FnMut(&[u32])> Record<P> for Counted<L, F> {
     }
 }
 
-/// The cells of walkers that each drew one coin (`coins[l]`) into `cells`, or false when some
-/// walker would not have drawn.
+/// The cells of walkers that each drew one coin (walker `l` the coin `coins[l]`) into `cells`:
+/// how many walkers are done and how many draws they took (see [`Record::put_lanes_drawn`]).
 #[inline(always)]
 fn drawn_cells<P, S: Walk<Lane = P>, L: Locate<P>>(
     locator: &L,
@@ -562,18 +563,22 @@ fn drawn_cells<P, S: Walk<Lane = P>, L: Locate<P>>(
     coins: &[u64; LANES],
     dump: u32,
     cells: &mut [u32],
-) -> bool {
+) -> (usize, u64) {
     let Some(before) = locator.cells_before_coin::<S>(p, dump) else {
-        return false;
+        return (0, 0);
     };
-    if before.contains(&dump) {
-        return false;
-    }
     let keeps = locator.keeps_lanes::<S>(p, coins);
-    for ((out, cell), keep) in cells.iter_mut().zip(before).zip(keeps) {
+    // The first walker that does not draw is done too (it is where it should be, off the
+    // raster); those after it drew their maps from the wrong draws.
+    let (done, draws) = match before.iter().position(|&c| c == dump) {
+        // Walker j drew its map only.
+        Some(j) => (j + 1, 2 * j as u64 + 1),
+        None => (LANES, 2 * LANES as u64),
+    };
+    for ((out, cell), keep) in cells.iter_mut().zip(before).zip(keeps).take(done) {
         *out = if keep { cell } else { dump };
     }
-    true
+    (done, draws)
 }
 
 /// A colour raster's record: each step's cell index and its packed colour increment (see
@@ -615,12 +620,9 @@ impl<P, L: Locate<P>, F: FnMut(&[u32], &[u64])> Record<P> for Coloured<L, F> {
         coins: &[u64; LANES],
         cells: &mut [u32],
         colours: &mut [u64],
-    ) -> bool {
-        let drawn = drawn_cells::<P, S, L>(&self.locator, p, coins, self.dump, cells);
-        if drawn {
-            colours.copy_from_slice(&super::lanes::packed_colours(c));
-        }
-        drawn
+    ) -> (usize, u64) {
+        colours.copy_from_slice(&super::lanes::packed_colours(c));
+        drawn_cells::<P, S, L>(&self.locator, p, coins, self.dump, cells)
     }
 
     #[inline(always)]
@@ -815,6 +817,139 @@ impl<'t, 'h, S: Walk, Sel: Select, L: Locate<S::Lane>> Kernel
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::select::Uniform;
+    use crate::render::target::{Pixels, Seen};
+    use glam::{DAffine2, DAffine3, DMat3, DVec2, DVec3};
+
+    /// A record that hides its all-walkers-at-once paths, so the walk takes one walker at a
+    /// time, each step followed by its cell, as the kernel did before its walkers moved
+    /// together: the reference the lane paths must match hit for hit.
+    struct OneByOne<R>(R);
+
+    impl<P, R: Record<P>> Record<P> for OneByOne<R> {
+        type Cell = R::Cell;
+        type Colour = R::Colour;
+        const DRAWS: bool = true;
+        fn put(&self, p: P, c: &[f32; 3], rng: &mut WyRand) -> (Self::Cell, Self::Colour) {
+            self.0.put(p, c, rng)
+        }
+        fn batch(&mut self, cells: &[Self::Cell], colours: &[Self::Colour]) {
+            self.0.batch(cells, colours);
+        }
+    }
+
+    /// Every cell and colour a walk of `n` points of chunk `k` leaves, in order, walked with
+    /// all walkers at once or one by one.
+    fn walk<S: Walk, L: Locate<S::Lane>>(
+        walkers: &Walkers<'_, S, Uniform>,
+        locator: L,
+        one_by_one: bool,
+        k: u64,
+    ) -> (Vec<u32>, Vec<u64>) {
+        let mut seen = (Vec::new(), Vec::new());
+        let record = Coloured {
+            locator,
+            dump: u32::MAX,
+            hits: |cells: &[u32], colours: &[u64]| {
+                seen.0.extend_from_slice(cells);
+                seen.1.extend_from_slice(colours);
+            },
+        };
+        let mut rng = WyRand::for_chunk(5, 0, k);
+        if one_by_one {
+            walkers.run::<_, true>(&mut OneByOne(record), &mut rng, 20_003);
+        } else {
+            let mut record = record;
+            walkers.run::<_, true>(&mut record, &mut rng, 20_003);
+        }
+        seen
+    }
+
+    fn colours(n: usize) -> Vec<ColourMap> {
+        (0..n)
+            .map(|i| ColourMap::new([(i % 2) as f64, 0.3, ((i / 2) % 2) as f64], 0.4))
+            .collect()
+    }
+
+    #[test]
+    fn plane_walkers_at_once_leave_what_one_by_one_leaves() {
+        let maps: Vec<DAffine2> = (0..5)
+            .map(|i| {
+                let a = f64::from(i) * 1.3;
+                DAffine2::from_angle_translation(a, DVec2::new(a.cos(), a.sin()))
+                    * DAffine2::from_scale(DVec2::splat(0.55))
+            })
+            .collect();
+        let colours = colours(maps.len());
+        let sel = Uniform { n: 5 };
+        // A raster over part of the attractor, so walkers leave it and come back.
+        let to_grid = DAffine2::from_scale(DVec2::splat(40.0))
+            * DAffine2::from_translation(DVec2::new(0.5, 0.2));
+        let walkers = Walkers::<Plane, _>::new(&maps, Some(&colours), &to_grid, &sel, 16, 0);
+        let pixels = Pixels::new(64, 48);
+        for k in 0..4 {
+            assert_eq!(
+                walk(&walkers, pixels, false, k),
+                walk(&walkers, pixels, true, k)
+            );
+        }
+    }
+
+    #[test]
+    fn fogged_walkers_at_once_leave_what_one_by_one_leaves() {
+        let maps: Vec<DAffine3> = (0..6)
+            .map(|i| {
+                let a = f64::from(i);
+                DAffine3::from_mat3_translation(
+                    DMat3::from_euler(glam::EulerRot::ZXY, a, 0.7 * a, 0.3) * 0.5,
+                    DVec3::new(a.sin(), a.cos(), 0.2 * a),
+                )
+            })
+            .collect();
+        let colours = colours(maps.len());
+        let sel = Uniform { n: 6 };
+        // Homogeneous pixel coordinates: x and y scaled by the raster, depth about 3 to 5, so
+        // (x / z, y / z) falls on and off a 32 x 24 raster, and the fog thins by depth.
+        let to_grid = DAffine3::from_translation(DVec3::new(40.0, 30.0, 4.0))
+            * DAffine3::from_scale(DVec3::new(30.0, 30.0, 1.0));
+        let walkers = Walkers::<Space3, _>::new(&maps, Some(&colours), &to_grid, &sel, 16, 0);
+        let seen = |fog_rate| Seen::<true, true> {
+            pixels: Pixels::new(32, 24),
+            near: 0.5,
+            fog_ref: 3.5,
+            fog_rate,
+        };
+        for rate in [0.0, 0.8, 3.0] {
+            for k in 0..4 {
+                let at_once = walk(&walkers, seen(rate), false, k);
+                // Both kinds of walker: drawn and thinned, and off the raster.
+                assert!(at_once.0.contains(&u32::MAX) && at_once.0.iter().any(|&c| c != u32::MAX));
+                let reference = walk(&walkers, seen(rate), true, k);
+                if let Some(i) = (0..at_once.0.len())
+                    .find(|&i| at_once.0[i] != reference.0[i] || at_once.1[i] != reference.1[i])
+                {
+                    panic!(
+                        "rate {rate} chunk {k} hit {i}: {:?} {:?} / {:?} {:?}",
+                        &at_once.0[i.saturating_sub(5)..i + 4],
+                        &reference.0[i.saturating_sub(5)..i + 4],
+                        &at_once.1[i.saturating_sub(2)..i + 2],
+                        &reference.1[i.saturating_sub(2)..i + 2]
+                    );
+                }
+                assert_eq!(at_once, reference, "rate {rate}");
+            }
+        }
+        let orthographic = Seen::<false, false> {
+            pixels: Pixels::new(32, 24),
+            near: 0.0,
+            fog_ref: 0.0,
+            fog_rate: 0.0,
+        };
+        assert_eq!(
+            walk(&walkers, orthographic, false, 0),
+            walk(&walkers, orthographic, true, 0)
+        );
+    }
 
     #[test]
     fn levels_round_to_nearest() {
