@@ -4,7 +4,7 @@
 //! At 4096² a histogram is 64 MB of counts (128 MB of packed colour sums), so a hit added
 //! straight into it misses every cache and the walk waits on DRAM. Here a hit only appends its
 //! offset inside its tile to that tile's buffer (the buffers' tails are a few KiB, hot in L1);
-//! a full buffer is added into its tile in one burst, which then holds [`HITS_PER_LINE`] hits per
+//! a full buffer is added into its tile in one burst, which then holds [`GREY_HITS_PER_LINE`] hits per
 //! cache line of the tile on average, so the tile's lines come from DRAM once per burst instead
 //! of once per hit and the burst itself runs at L2 speed.
 //!

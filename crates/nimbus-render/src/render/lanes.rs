@@ -12,116 +12,15 @@ use super::chaos::LANES;
 use super::target::Pixels;
 use super::walk::{PackedColour, PackedMap, PackedMap3, Tints};
 
-/// Walker `l` of `lanes` (x in `lanes[0]`, y in `lanes[1]`) moved by map `ks[l]`.
-#[inline(always)]
-pub(super) fn step_plane(maps: &[PackedMap], ks: &[usize; LANES], lanes: &mut [[f32; LANES]; 2]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        sse::step_plane(maps, ks, lanes)
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        scalar::step_plane(maps, ks, lanes)
-    }
-}
-
-/// Walker `l` of `lanes` (one array per coordinate) moved by the space map `ks[l]`.
-#[inline(always)]
-pub(super) fn step_space(maps: &[PackedMap3], ks: &[usize; LANES], lanes: &mut [[f32; LANES]; 3]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        sse::step_space(maps, ks, lanes)
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        scalar::step_space(maps, ks, lanes)
-    }
-}
-
-/// The cells of the points (xs, ys) on `pixels`, `dump` for those off the raster (or not `ok`).
-#[inline(always)]
-pub(super) fn pixel_cells(
-    pixels: &Pixels,
-    xs: [f32; LANES],
-    ys: [f32; LANES],
-    ok: Option<[bool; LANES]>,
-    dump: u32,
-) -> [u32; LANES] {
-    #[cfg(target_arch = "x86_64")]
-    {
-        sse::pixel_cells(pixels, xs, ys, ok, dump)
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        scalar::pixel_cells(pixels, xs, ys, ok, dump)
-    }
-}
-
-/// The cells of homogeneous points (x, y, z) seen in perspective: (x / z, y / z) on `pixels`
-/// (as one reciprocal and two products), drawn only in front of `near`.
-#[inline(always)]
-pub(super) fn perspective_cells(
-    pixels: &Pixels,
-    xs: [f32; LANES],
-    ys: [f32; LANES],
-    zs: [f32; LANES],
-    near: f32,
-    dump: u32,
-) -> [u32; LANES] {
-    #[cfg(target_arch = "x86_64")]
-    {
-        sse::perspective_cells(pixels, xs, ys, zs, near, dump)
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        scalar::perspective_cells(pixels, xs, ys, zs, near, dump)
-    }
-}
-
-/// Walker `l`'s colour blended by the colour part of map `ks[l]`: keep * c + add per channel.
-#[inline(always)]
-pub(super) fn colour_step(maps: &[PackedColour], ks: &[usize; LANES], c: &mut Tints) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        sse::colour_step(maps, ks, c)
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        scalar::colour_step(maps, ks, c)
-    }
-}
-
-/// Each walker's hit increment: count 1 and its colour's three levels (see `packed_colour`).
-#[inline(always)]
-pub(super) fn packed_colours(c: &Tints) -> [u64; LANES] {
-    #[cfg(target_arch = "x86_64")]
-    {
-        sse::packed_colours(c)
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        scalar::packed_colours(c)
-    }
-}
-
-/// Which walkers at depths `zs` keep their point given their fog coins: the coin's float in
-/// [0, 1) (`unit_f32`) below the fog weight `exp2_neg((z - reference) * rate)`.
-#[inline(always)]
-pub(super) fn fog_keeps(
-    zs: [f32; LANES],
-    coins: &[u64; LANES],
-    reference: f32,
-    rate: f32,
-) -> [bool; LANES] {
-    #[cfg(target_arch = "x86_64")]
-    {
-        sse::fog_keeps(zs, coins, reference, rate)
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        scalar::fog_keeps(zs, coins, reference, rate)
-    }
-}
+// The functions the walk calls, from the SIMD module on x86-64, else the definitions.
+#[cfg(not(target_arch = "x86_64"))]
+pub(super) use scalar::{
+    colour_step, fog_keeps, packed_colours, perspective_cells, pixel_cells, step_plane, step_space,
+};
+#[cfg(target_arch = "x86_64")]
+pub(super) use sse::{
+    colour_step, fog_keeps, packed_colours, perspective_cells, pixel_cells, step_plane, step_space,
+};
 
 /// The walker-by-walker definitions (the reference the SIMD path is tested against).
 #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
@@ -131,7 +30,8 @@ mod scalar {
     use crate::render::walk::{Walk, packed_colour};
     use nimbus_geom::geom::{Plane, Space3};
 
-    pub(super) fn step_space(
+    /// Walker `l` of `lanes` (one array per coordinate) moved by the space map `ks[l]`.
+    pub(in crate::render) fn step_space(
         maps: &[PackedMap3],
         ks: &[usize; LANES],
         lanes: &mut [[f32; LANES]; 3],
@@ -142,7 +42,12 @@ mod scalar {
         }
     }
 
-    pub(super) fn colour_step(maps: &[PackedColour], ks: &[usize; LANES], c: &mut Tints) {
+    /// Walker `l`'s colour blended by the colour part of map `ks[l]`: keep * c + add per channel.
+    pub(in crate::render) fn colour_step(
+        maps: &[PackedColour],
+        ks: &[usize; LANES],
+        c: &mut Tints,
+    ) {
         for (l, &k) in ks.iter().enumerate() {
             let m = &maps[k];
             for (channel, add) in c.iter_mut().zip(m.add) {
@@ -151,11 +56,14 @@ mod scalar {
         }
     }
 
-    pub(super) fn packed_colours(c: &Tints) -> [u64; LANES] {
+    /// Each walker's hit increment: count 1 and its colour's three levels (see `packed_colour`).
+    pub(in crate::render) fn packed_colours(c: &Tints) -> [u64; LANES] {
         std::array::from_fn(|l| packed_colour(&[c[0][l], c[1][l], c[2][l]]))
     }
 
-    pub(super) fn fog_keeps(
+    /// Which walkers at depths `zs` keep their point given their fog coins: the coin's float in
+    /// [0, 1) (`unit_f32`) below the fog weight `exp2_neg((z - reference) * rate)`.
+    pub(in crate::render) fn fog_keeps(
         zs: [f32; LANES],
         coins: &[u64; LANES],
         reference: f32,
@@ -166,7 +74,8 @@ mod scalar {
         })
     }
 
-    pub(super) fn step_plane(
+    /// Walker `l` of `lanes` (x in `lanes[0]`, y in `lanes[1]`) moved by map `ks[l]`.
+    pub(in crate::render) fn step_plane(
         maps: &[PackedMap],
         ks: &[usize; LANES],
         lanes: &mut [[f32; LANES]; 2],
@@ -177,7 +86,8 @@ mod scalar {
         }
     }
 
-    pub(super) fn pixel_cells(
+    /// The cells of the points (xs, ys) on `pixels`, `dump` for those off the raster (or not `ok`).
+    pub(in crate::render) fn pixel_cells(
         pixels: &Pixels,
         xs: [f32; LANES],
         ys: [f32; LANES],
@@ -194,7 +104,9 @@ mod scalar {
         })
     }
 
-    pub(super) fn perspective_cells(
+    /// The cells of homogeneous points (x, y, z) seen in perspective: (x / z, y / z) on `pixels`
+    /// (as one reciprocal and two products), drawn only in front of `near`.
+    pub(in crate::render) fn perspective_cells(
         pixels: &Pixels,
         xs: [f32; LANES],
         ys: [f32; LANES],
@@ -235,9 +147,9 @@ mod sse {
     #[cfg(not(target_feature = "sse2"))]
     compile_error!("an x86-64 target without SSE2");
 
-    /// [`step`] (see [`super::step_plane`]).
+    /// [`step`] (the definition: [`super::scalar::step_plane`]).
     #[inline(always)]
-    pub(super) fn step_plane(
+    pub(in crate::render) fn step_plane(
         maps: &[PackedMap],
         ks: &[usize; LANES],
         lanes: &mut [[f32; LANES]; 2],
@@ -246,9 +158,9 @@ mod sse {
         unsafe { step(maps, ks, lanes) }
     }
 
-    /// [`step3`] (see [`super::step_space`]).
+    /// [`step3`] (the definition: [`super::scalar::step_space`]).
     #[inline(always)]
-    pub(super) fn step_space(
+    pub(in crate::render) fn step_space(
         maps: &[PackedMap3],
         ks: &[usize; LANES],
         lanes: &mut [[f32; LANES]; 3],
@@ -315,16 +227,20 @@ mod sse {
         ];
     }
 
-    /// [`blend`] (see [`super::colour_step`]).
+    /// [`blend`] (the definition: [`super::scalar::colour_step`]).
     #[inline(always)]
-    pub(super) fn colour_step(maps: &[PackedColour], ks: &[usize; LANES], c: &mut Tints) {
+    pub(in crate::render) fn colour_step(
+        maps: &[PackedColour],
+        ks: &[usize; LANES],
+        c: &mut Tints,
+    ) {
         // SAFETY: as in `step_plane`.
         unsafe { blend(maps, ks, c) }
     }
 
-    /// [`fogged`] (see [`super::fog_keeps`]).
+    /// [`fogged`] (the definition: [`super::scalar::fog_keeps`]).
     #[inline(always)]
-    pub(super) fn fog_keeps(
+    pub(in crate::render) fn fog_keeps(
         zs: [f32; LANES],
         coins: &[u64; LANES],
         reference: f32,
@@ -389,16 +305,16 @@ mod sse {
         kept.map(|m| m != 0)
     }
 
-    /// [`levels`] (see [`super::packed_colours`]).
+    /// [`levels`] (the definition: [`super::scalar::packed_colours`]).
     #[inline(always)]
-    pub(super) fn packed_colours(c: &Tints) -> [u64; LANES] {
+    pub(in crate::render) fn packed_colours(c: &Tints) -> [u64; LANES] {
         // SAFETY: as in `step_plane`.
         unsafe { levels(c) }
     }
 
-    /// [`located`] (see [`super::pixel_cells`]).
+    /// [`located`] (the definition: [`super::scalar::pixel_cells`]).
     #[inline(always)]
-    pub(super) fn pixel_cells(
+    pub(in crate::render) fn pixel_cells(
         pixels: &Pixels,
         xs: [f32; LANES],
         ys: [f32; LANES],
@@ -409,9 +325,9 @@ mod sse {
         unsafe { located(pixels, xs, ys, ok, dump) }
     }
 
-    /// [`seen`] (see [`super::perspective_cells`]).
+    /// [`seen`] (the definition: [`super::scalar::perspective_cells`]).
     #[inline(always)]
-    pub(super) fn perspective_cells(
+    pub(in crate::render) fn perspective_cells(
         pixels: &Pixels,
         xs: [f32; LANES],
         ys: [f32; LANES],
