@@ -188,14 +188,19 @@ impl Image {
     pub fn from_levels(levels: Vec<u8>, width: u32, height: u32, palette: Vec<Rgb>) -> Image {
         let grey = palette.iter().all(Rgb::is_grey);
         let channels = if grey { 1 } else { 3 };
+        // In parallel (on the caller's rayon pool): a 4096² frame has 16 M pixels, and this
+        // pass was one of the serial tails of a two-thread render. The bytes do not depend on
+        // how the pixels are split.
+        use rayon::prelude::*;
         let data = if grey {
             let lut: Vec<u8> = palette.iter().map(|c| c.0[0]).collect();
-            levels.iter().map(|&l| lut[usize::from(l)]).collect()
+            levels.par_iter().map(|&l| lut[usize::from(l)]).collect()
         } else {
-            levels
-                .iter()
-                .flat_map(|&l| palette[usize::from(l)].0)
-                .collect()
+            let mut data = vec![0u8; levels.len() * 3];
+            data.par_chunks_mut(3)
+                .zip(levels.par_iter())
+                .for_each(|(px, &l)| px.copy_from_slice(&palette[usize::from(l)].0));
+            data
         };
         Image {
             width,
@@ -220,5 +225,22 @@ mod tests {
         assert_eq!((c.channels, c.data), (3, vec![255, 200, 0, 0, 0, 64]));
         let r = ramp(Rgb([10, 200, 0]), Rgb([20, 100, 255]));
         assert_eq!((r[0], r[255]), (Rgb([10, 200, 0]), Rgb([20, 100, 255])));
+    }
+
+    #[test]
+    fn levels_become_their_palette_colours_pixel_by_pixel() {
+        // Enough pixels for the parallel pass to split them.
+        let levels: Vec<u8> = (0..300_007u32).map(|i| (i * 7919 % 256) as u8).collect();
+        let colour = ramp(Rgb([10, 200, 0]), Rgb([20, 100, 255]));
+        let c = Image::from_levels(levels.clone(), 300_007, 1, colour.clone());
+        let want: Vec<u8> = levels
+            .iter()
+            .flat_map(|&l| colour[usize::from(l)].0)
+            .collect();
+        assert_eq!((c.channels, &c.data), (3, &want));
+        let grey = ramp(Rgb([30, 30, 30]), Rgb::WHITE);
+        let g = Image::from_levels(levels.clone(), 300_007, 1, grey.clone());
+        let want: Vec<u8> = levels.iter().map(|&l| grey[usize::from(l)].0[0]).collect();
+        assert_eq!((g.channels, &g.data), (1, &want));
     }
 }

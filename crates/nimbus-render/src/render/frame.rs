@@ -366,7 +366,7 @@ fn compose_on(hist: &Histogram, curves: &Sketch, s: &FrameSettings) -> (Image, u
     let plain = hist.colour.is_none() && s.density_filter.is_none() && !look.needs_samples();
     if plain {
         let cloud = tone_map(hist, s.supersample.max(1), &s.tone);
-        let lit = cloud.iter().filter(|&&v| v > 0.0).count();
+        let lit = lit_pixels(&cloud);
         let (values, _) = lay_out(&cloud, None, curves, s);
         let palette = mono_palette(&look);
         let image = Image::from_levels(levels(&values), s.width, s.height, palette);
@@ -379,7 +379,7 @@ fn compose_on(hist: &Histogram, curves: &Sketch, s: &FrameSettings) -> (Image, u
         }
         None => tone_map_histogram(hist, s.supersample, &s.tone),
     };
-    let lit = layer.alpha.iter().filter(|&&v| v > 0.0).count();
+    let lit = lit_pixels(&layer.alpha);
     let (alpha, colours) = lay_out(&layer.alpha, layer.colour.as_deref(), curves, s);
     let image = composite(&alpha, colours.as_deref(), s.width, s.height, &look);
     (image, lit)
@@ -405,6 +405,12 @@ pub fn compose_lit(
         composite(&alpha, colours.as_deref(), s.width, s.height, &look)
     });
     (image, lit)
+}
+
+/// The cloud pixels with any brightness (in parallel on the frame's pool).
+fn lit_pixels(values: &[f32]) -> usize {
+    use rayon::prelude::*;
+    values.par_iter().filter(|&&v| v > 0.0).count()
 }
 
 /// Brightness values as ramp levels.
