@@ -22,15 +22,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-/// CPU seconds of the waited-for children so far (user + system, from getrusage).
-fn children_cpu() -> f64 {
-    // SAFETY: getrusage writes the struct it is given and nothing else.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let rc = unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) };
-    assert_eq!(rc, 0, "getrusage failed");
-    let secs = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
-    secs(usage.ru_utime) + secs(usage.ru_stime)
-}
+#[path = "common/children.rs"]
+mod children;
+use children::children_cpu;
 
 fn load_average() -> String {
     std::fs::read_to_string("/proc/loadavg")

@@ -16,14 +16,9 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
-/// CPU seconds of the waited-for children so far (`cutime + cstime`, in 1/100 s).
-fn children_cpu() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    let rest = stat.rsplit_once(')').map_or("", |r| r.1);
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let tick = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    (tick(13) + tick(14)) / 100.0
-}
+#[path = "common/children.rs"]
+mod children;
+use children::children_cpu;
 
 /// One `nimbus render` of frame 48: (CPU seconds, wall seconds).
 fn render(scene: &Path, out: &Path, size: &str, points: &str, threads: &str) -> (f64, f64) {

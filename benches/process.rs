@@ -17,14 +17,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
-fn children_cpu() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    let rest = stat.rsplit_once(')').map_or("", |r| r.1);
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let tick = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    // cutime and cstime, fields 16 and 17, in ticks of 1/100 s.
-    (tick(13) + tick(14)) / 100.0
-}
+#[path = "common/children.rs"]
+mod children;
+use children::children_cpu;
 
 /// (CPU seconds, wall seconds) of one child process.
 fn timed(cmd: &mut Command) -> (f64, f64) {
