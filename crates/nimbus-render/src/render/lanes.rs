@@ -592,6 +592,16 @@ mod tests {
         }
     }
 
+    /// Walkers far out or not finite put back near the origin (the same in both walks), so the
+    /// comparison stays on finite values.
+    fn rein_in<const N: usize>(lanes: &mut [[f32; LANES]; N]) {
+        for v in lanes.iter_mut().flatten() {
+            if !v.is_finite() || v.abs() > 1e6 {
+                *v = 1.5;
+            }
+        }
+    }
+
     #[test]
     fn space_steps_match_the_walker_by_walker_definition_bit_for_bit() {
         use crate::render::walk::Walk;
@@ -623,13 +633,8 @@ mod tests {
                 a.map(|c| c.map(f32::to_bits)),
                 b.map(|c| c.map(f32::to_bits))
             );
-            for c in a.iter_mut().chain(b.iter_mut()) {
-                for v in c.iter_mut() {
-                    if !v.is_finite() || v.abs() > 1e6 {
-                        *v = 1.5;
-                    }
-                }
-            }
+            rein_in(&mut a);
+            rein_in(&mut b);
         }
     }
 
@@ -659,14 +664,8 @@ mod tests {
                 a.map(|c| c.map(f32::to_bits)),
                 b.map(|c| c.map(f32::to_bits))
             );
-            // Keep the walkers bounded so the comparison stays on finite values.
-            for c in a.iter_mut().chain(b.iter_mut()) {
-                for v in c.iter_mut() {
-                    if !v.is_finite() || v.abs() > 1e6 {
-                        *v = 1.5;
-                    }
-                }
-            }
+            rein_in(&mut a);
+            rein_in(&mut b);
         }
     }
 }
